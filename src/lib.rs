@@ -6,6 +6,7 @@
 //! - [`analysis`]: sweeps, soil-population bounds, Monte-Carlo percentiles, go/no-go.
 //! - [`plot`]: PNG and SVG line charts (plotters).
 //! - [`sim`]: the simulated single-leg testbed (rapier3d), scenarios, sensors, MCAP.
+//! - [`validation`]: the simulated testbed checked against the analytic model (CI gate).
 //! - [`viewer`]: recordings as rich Rerun recordings.
 //! - [`cli`]: the `testbed-sim` command line.
 #![warn(missing_docs)]
@@ -16,4 +17,5 @@ pub mod data;
 pub mod plot;
 pub mod sim;
 pub mod terramech;
+pub mod validation;
 pub mod viewer;

@@ -16,8 +16,21 @@ pub struct Series {
     pub label: String,
     /// (x, y) points, in plot units.
     pub points: Vec<(f64, f64)>,
-    /// Draw a marker at each point (for measured or sparse data).
-    pub markers: bool,
+    /// How the points are drawn.
+    pub style: Style,
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    /// A line through the points (a model curve).
+    Line,
+    /// A line with a marker at each point (sparse data).
+    LineAndMarkers,
+    /// Filled markers only (measurements).
+    Markers,
+    /// Hollow markers only (a model evaluated at measured states).
+    HollowMarkers,
 }
 
 /// A shaded band between two curves (e.g. the bounds over a soil class).
@@ -151,11 +164,25 @@ fn draw<DB: DrawingBackend>(
     }
     for (k, s) in chart.series.iter().enumerate() {
         let color = Palette99::pick(k).to_rgba();
-        c.draw_series(LineSeries::new(s.points.clone(), color.stroke_width(2)))?
-            .label(s.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-        if s.markers {
-            c.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+        match s.style {
+            Style::Line | Style::LineAndMarkers => {
+                c.draw_series(LineSeries::new(s.points.clone(), color.stroke_width(2)))?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                if s.style == Style::LineAndMarkers {
+                    c.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+                }
+            }
+            Style::Markers => {
+                c.draw_series(s.points.iter().map(|&p| Circle::new(p, 5, color.filled())))?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
+            }
+            Style::HollowMarkers => {
+                c.draw_series(s.points.iter().map(|&p| Circle::new(p, 7, color.stroke_width(2))))?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 7, color.stroke_width(2)));
+            }
         }
     }
     for (x, label) in &chart.markers {

@@ -4,7 +4,9 @@
 
 use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::sim::soil_contact::{ContactModel, static_sinkage};
-use testbed_sim::sim::testbed::{CarriageMode, HipProfile, LegSpring, Testbed, TestbedConfig, names};
+use testbed_sim::sim::testbed::{
+    CarriageMode, HipProfile, LegSpring, ServoFeedback, Testbed, TestbedConfig, names,
+};
 use testbed_sim::terramech::{LegState, ModelOptions, evaluate_leg, gravity};
 
 const URDF: &str = include_str!("../urdf/testbed.urdf");
@@ -31,6 +33,7 @@ fn config(carriage: CarriageMode, tilt_deg: f64) -> TestbedConfig {
             preload: 0.0,
             load_setpoint: None,
             servo_gain: 0.0,
+            servo_feedback: ServoFeedback::Potentiometer,
         },
         hip: None,
         contact: None,
@@ -167,6 +170,7 @@ fn soil_config(load: f64) -> (TestbedConfig, ContactModel) {
         preload: 0.0,
         load_setpoint: Some(load),
         servo_gain: 0.02,
+        servo_feedback: ServoFeedback::Potentiometer,
     };
     cfg.contact = Some(model.clone());
     (cfg, model)

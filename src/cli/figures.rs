@@ -21,7 +21,7 @@ use super::DbArgs;
 use super::sweep::{Row, write_tables};
 use crate::analysis::population::bounds;
 use crate::analysis::sweep::{Axis, SweepPoint, SweepSpec, linspace};
-use crate::plot::{Band, Chart, Series, write_chart};
+use crate::plot::{Band, Chart, Series, Style, write_chart};
 use crate::terramech::{Conditions, Gait, ModelOptions, Soil, Vehicle, gravity, predict};
 
 /// Arguments of `figures`.
@@ -51,7 +51,7 @@ fn components(points: &[SweepPoint], to_edge: f64, with_fa: bool) -> Vec<Series>
     let line = |label: &str, f: fn(&SweepPoint) -> f64| Series {
         label: label.into(),
         points: points.iter().map(|p| (p.x / to_edge, f(p))).collect(),
-        markers: false,
+        style: Style::Line,
     };
     let mut s = vec![
         line("Ho soil shear thrust", |p| p.prediction.leg.forces.shear_ho),
@@ -192,7 +192,7 @@ pub(super) fn run(a: &FiguresArgs) -> anyhow::Result<String> {
                 .iter()
                 .map(|p| (p.x, p.prediction.leg.forces.total()))
                 .collect(),
-            markers: false,
+            style: Style::Line,
         });
         all_rows.extend(rows(&hex.id, &lunar_ids, Axis::Slip, 1.0, &pts));
     }
@@ -243,7 +243,7 @@ pub(super) fn run(a: &FiguresArgs) -> anyhow::Result<String> {
                 .iter()
                 .map(|p| (p.x, p.prediction.leg.forces.total()))
                 .collect(),
-            markers: false,
+            style: Style::Line,
         })
         .collect();
     let stem = a.out.join("fig7");

@@ -1,6 +1,6 @@
 //! The `testbed-sim` command line: clap arguments → validated inputs → `run` → exit code.
 //!
-//! Exit codes: 0 success, 2 bad input (usage, unknown id, value out of range, broken data file)
+//! Exit codes: 0 success, 1 a validation outside tolerance, 2 bad input (usage, unknown id, value out of range, broken data file)
 //! or a failed run, 3 a NO-GO verdict from `assess`, 130 a run interrupted by Ctrl-C (its
 //! recording is finished and readable).
 
@@ -11,6 +11,7 @@ mod predict;
 mod report;
 mod run;
 mod sweep;
+mod validate;
 mod view;
 
 use std::io::Write;
@@ -47,6 +48,8 @@ enum Command {
     Figures(figures::FiguresArgs),
     /// GO / NO-GO for a slope: available thrust against m g sin(slope) × margin.
     Assess(assess::AssessArgs),
+    /// Validate the simulated testbed against the analytic model (exit 1 on a regression).
+    Validate(validate::ValidateArgs),
 }
 
 /// What a command prints and the exit code it ends with.
@@ -110,6 +113,7 @@ pub fn main() -> ExitCode {
         Command::Sweep(a) => sweep::run(&a).map(Output::from),
         Command::Figures(a) => figures::run(&a).map(Output::from),
         Command::Assess(a) => assess::run(&a),
+        Command::Validate(a) => validate::run(&a),
     };
     match result.and_then(|out| emit(&out.text).map(|_| out.code)) {
         Ok(code) => ExitCode::from(code),

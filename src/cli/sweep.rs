@@ -9,7 +9,7 @@ use serde::Serialize;
 use super::report::csv_table;
 use super::{DbArgs, progress_bar, resolve_gravity, select_soils};
 use crate::analysis::sweep::{Axis, SweepPoint, SweepSpec, linspace};
-use crate::plot::{Chart, Series, write_chart};
+use crate::plot::{Chart, Series, Style, write_chart};
 use crate::terramech::error::check_range;
 use crate::terramech::leg::MIN_STEPPING_ANGLE_DEG;
 use crate::terramech::{Conditions, DraughtModel, Gait, ModelOptions};
@@ -216,14 +216,14 @@ fn chart(title: String, axis: Axis, points: &[SweepPoint], soil_ids: &[&str], to
                     .filter(|p| p.gait == g)
                     .map(|p| (xs(p), p.prediction.leg.forces.total()))
                     .collect(),
-                markers: true,
+                style: Style::LineAndMarkers,
             })
             .collect()
     } else if keys.len() == 1 {
         let comp = |label: &str, f: fn(&SweepPoint) -> f64| Series {
             label: label.to_string(),
             points: points.iter().map(|p| (xs(p), f(p))).collect(),
-            markers: false,
+            style: Style::Line,
         };
         vec![
             comp("Ho soil shear thrust", |p| p.prediction.leg.forces.shear_ho),
@@ -241,7 +241,7 @@ fn chart(title: String, axis: Axis, points: &[SweepPoint], soil_ids: &[&str], to
                     .filter(|p| p.soil == s && p.gait == g)
                     .map(|p| (xs(p), p.prediction.leg.forces.total()))
                     .collect(),
-                markers: false,
+                style: Style::Line,
             })
             .collect()
     };

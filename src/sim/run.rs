@@ -43,9 +43,10 @@ pub struct RunSummary {
     pub peak_horizontal_n: f64,
     /// Carriage travel over the run [m].
     pub carriage_travel_m: f64,
-    /// The carriage speed used [m/s] (derived from `slip` for a driven-by-slip run).
+    /// The carriage speed [m/s]: the set speed, or for a run driven by slip (1 − i) h θ̇,
+    /// its speed with the hip vertical.
     pub carriage_speed_m_s: Option<f64>,
-    /// The foot's nominal stroke speed Vt = hip rate × hip-to-foot length [m/s].
+    /// The stroke speed Vt = hip rate × hip height above the foot at release [m/s].
     pub stroke_speed_m_s: f64,
 }
 
@@ -84,23 +85,42 @@ pub fn run(
     probe_cfg.carriage_height = 1.0;
     let probe = Testbed::from_urdf_str("urdf/testbed.urdf", urdf, probe_cfg)?;
     let drop = 1.0 - probe.foot_base_world()[2];
-    let hip_to_foot = probe.body_position(names::HIP_LINK)[2] - probe.foot_base_world()[2];
     let mut cfg = resolved.config.clone();
-    cfg.carriage_height = drop + resolved.clearance;
     let hip = cfg.hip.expect("scenarios always have a hip sweep");
-    let vt = hip.rate * hip_to_foot;
-    let mode = match (resolved.mode, resolved.slip) {
-        (CarriageMode::Driven { max_force, .. }, Some(i)) => CarriageMode::Driven {
-            speed: (1.0 - i) * vt,
-            max_force,
-        },
-        (m, _) => m,
-    };
-    let carriage_speed = match mode {
-        CarriageMode::Driven { speed, .. } => Some(speed),
-        _ => None,
-    };
+    // The probe stands with the hip at its start angle, so the clearance is the foot's there.
+    cfg.carriage_height = drop + resolved.clearance;
     let mut tb = Testbed::from_urdf_str("urdf/testbed.urdf", urdf, cfg)?;
+    // The load servo keeps the foot at its height h below the hip (a flat stroke), so the
+    // foot moves along the rails at Vt(θ) = h θ̇ / cos² θ; h is taken at release from the leg
+    // as it stands (extended by the servo, sunk into the soil), as an operator would measure
+    // it. A carriage driven by slip follows V = (1 − i) Vt(θ) through the whole stroke, so
+    // the slip is i at every hip angle; the summary reports Vt at the vertical, h θ̇.
+    let hip_to_foot = |tb: &Testbed| tb.body_position(names::HIP_LINK)[2] - tb.foot_base_world()[2];
+    let mut height = hip_to_foot(&tb);
+    let hip_angle = |t: f64| -> (f64, f64) {
+        if t < hip.hold {
+            return (hip.start, 0.0);
+        }
+        let a = hip.start + hip.rate * (t - hip.hold);
+        if a >= hip.end {
+            (hip.end, 0.0)
+        } else {
+            (a, hip.rate)
+        }
+    };
+    let slip_speed = |height: f64, t: f64| -> Option<CarriageMode> {
+        match (resolved.mode, resolved.slip) {
+            (CarriageMode::Driven { max_force, .. }, Some(i)) => {
+                let (a, rate) = hip_angle(t);
+                Some(CarriageMode::Driven {
+                    speed: (1.0 - i) * height * rate / a.cos().powi(2),
+                    max_force,
+                })
+            }
+            _ => None,
+        }
+    };
+    let mut carriage_speed = None;
 
     let sc = &resolved.scenario;
     let s = &sc.sensors;
@@ -132,8 +152,17 @@ pub fn run(
     let start = Instant::now();
     for k in 0..steps {
         if !released && tb.time >= sc.carriage.release_s {
-            tb.set_carriage(mode);
+            height = hip_to_foot(&tb);
+            tb.set_carriage(resolved.mode);
+            carriage_speed = match (resolved.mode, resolved.slip) {
+                (CarriageMode::Driven { .. }, Some(i)) => Some((1.0 - i) * height * hip.rate),
+                (CarriageMode::Driven { speed, .. }, None) => Some(speed),
+                _ => None,
+            };
             released = true;
+        }
+        if released && let Some(mode) = slip_speed(height, tb.time) {
+            tb.set_carriage(mode);
         }
         if stop() {
             recorder.finish()?;
@@ -327,7 +356,7 @@ pub fn run(
         peak_horizontal_n: peak_h,
         carriage_travel_m: tb.carriage_position() - x0,
         carriage_speed_m_s: carriage_speed,
-        stroke_speed_m_s: vt,
+        stroke_speed_m_s: height * hip.rate,
     })
 }
 

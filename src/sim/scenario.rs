@@ -6,7 +6,7 @@
 use serde::Deserialize;
 
 use super::soil_contact::ContactModel;
-use super::testbed::{CarriageMode, HipProfile, LegSpring, TestbedConfig};
+use super::testbed::{CarriageMode, HipProfile, LegSpring, ServoFeedback, TestbedConfig};
 use crate::data::{DataError, SoilDb, VehicleDb};
 use crate::terramech::error::{ParamError, check_non_negative, check_positive, check_range};
 use crate::terramech::leg::MIN_STEPPING_ANGLE_DEG;
@@ -172,6 +172,13 @@ pub struct LegSection {
     /// Servo gain [m/(N·s)], > 0.
     #[serde(default = "default_servo_gain")]
     pub servo_gain_m_n_s: f64,
+    /// What the servo holds at `load_n`: `potentiometer` (the spring's axial load, default)
+    /// or `vertical_load` (the soil's normal load, from the F/T sensor).
+    #[serde(default = "default_servo_feedback")]
+    pub servo_feedback: String,
+}
+fn default_servo_feedback() -> String {
+    "potentiometer".into()
 }
 fn default_servo_gain() -> f64 {
     0.02
@@ -417,6 +424,11 @@ impl Scenario {
         check_non_negative("leg.preload_n", l.preload_n)?;
         check_positive("leg.load_n", l.load_n)?;
         check_positive("leg.servo_gain_m_n_s", l.servo_gain_m_n_s)?;
+        let servo_feedback = match l.servo_feedback.as_str() {
+            "potentiometer" => ServoFeedback::Potentiometer,
+            "vertical_load" => ServoFeedback::VerticalLoad,
+            other => anyhow::bail!("leg.servo_feedback = '{other}': allowed potentiometer, vertical_load"),
+        };
 
         let h = &self.hip;
         check_range("hip.start_deg", h.start_deg, -45.0, false, 45.0, false)?;
@@ -488,6 +500,7 @@ impl Scenario {
                 preload: l.preload_n,
                 load_setpoint: Some(l.load_n),
                 servo_gain: l.servo_gain_m_n_s,
+                servo_feedback,
             },
             hip: Some(HipProfile {
                 start: h.start_deg.to_radians(),

@@ -15,8 +15,9 @@
 //! Horizontal force along travel, opposing the foot's slip displacement j accumulated during
 //! the stance (reset when the foot leaves the soil):
 //! ```text
-//! i_eff = |ĵ| / ŝ                    local slip ratio: slip ĵ and stroke ŝ (relative to the
-//!                                    carriage) accumulated over a window fading as e^(−s/l)
+//! i_eff = |ĵ| / max(ŝ, l)            local slip ratio: slip ĵ and stroke ŝ (relative to the
+//!                                    carriage) accumulated over a window fading as e^(−s/l),
+//!                                    l the foot length (ŝ → l + ds/2 in a steady stroke)
 //! Ho    = Janosi–Hanamoto thrust at slip i_eff (eq. 7, the same function as the analytic model)
 //! P     = (Fd + Fa + Ff)(z, N) · (1 − e^(−|j| / j_m))   passive resistances, mobilised over j_m
 //! F_x   = −sign(j) (Ho + P)
@@ -105,20 +106,6 @@ impl Trench {
         }
         lo..hi.max(lo + 1)
     }
-
-    /// The deepest plastic sinkage under the span [x_lo, x_hi].
-    pub fn depth_under(&mut self, x_lo: f64, x_hi: f64) -> f64 {
-        let r = self.range(x_lo, x_hi);
-        self.depth[r].iter().copied().fold(0.0, f64::max)
-    }
-
-    /// Deepens every cell of the span to at least `d`.
-    pub fn press(&mut self, x_lo: f64, x_hi: f64, d: f64) {
-        let r = self.range(x_lo, x_hi);
-        for c in &mut self.depth[r] {
-            *c = c.max(d);
-        }
-    }
 }
 
 /// The soil's memory and the stance's shear state: per run, cloned with the simulation state.
@@ -185,12 +172,16 @@ pub fn step(model: &ContactModel, state: &mut ContactState, input: &ContactInput
     let foot = &model.leg.foot;
     let half = 0.5 * foot.length();
     let (x_lo, x_hi) = (input.x - half, input.x + half);
-    let s_p = state.trench.depth_under(x_lo, x_hi);
     let z = input.sinkage;
+    let cells = state.trench.range(x_lo, x_hi);
+    let floor = state.trench.depth[cells.clone()]
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
 
-    // Out of contact: above the surface, or above the compacted floor of an earlier footprint.
-    // No force, and the stance ends, so shear displacement resets for the next one.
-    if z <= 0.0 || z <= s_p {
+    // Out of contact: above the surface, or above the compacted floor of an earlier footprint
+    // everywhere under the foot. No force, and the stance ends, so shear displacement resets.
+    if z <= 0.0 || z <= floor {
         if state.in_contact {
             state.in_contact = false;
             state.shear_displacement = 0.0;
@@ -200,7 +191,7 @@ pub fn step(model: &ContactModel, state: &mut ContactState, input: &ContactInput
         }
         return ContactForce {
             sinkage: z.max(0.0),
-            plastic_sinkage: s_p,
+            plastic_sinkage: state.trench.depth[cells].iter().copied().fold(0.0, f64::max),
             ..ContactForce::default()
         };
     }
@@ -220,13 +211,15 @@ pub fn step(model: &ContactModel, state: &mut ContactState, input: &ContactInput
     state.window_slip = state.window_slip * fade + dj;
     state.window_stroke = state.window_stroke * fade + ds;
     let j = state.shear_displacement.abs();
-    let slip = if state.window_stroke > 1e-3 * foot.length() {
-        (state.window_slip.abs() / state.window_stroke).min(1.0)
-    } else {
-        0.0
-    };
+    // The window's stroke is one foot length in a steady stroke; dividing by at least that
+    // makes the slip build up over the first foot length of travel, as shearing does, and
+    // reads creep of a standing foot (a few µm of slip over as little stroke) as no slip.
+    let slip = (state.window_slip.abs() / state.window_stroke.max(foot.length())).min(1.0);
 
-    // Normal: elastic trial against the Lyasko-softened Bekker yield.
+    // Normal: per cell of the footprint, an elastic trial against the Lyasko-softened Bekker
+    // yield. Each cell keeps its own plastic depth, so a foot moving onto fresh soil is carried
+    // by the fresh cells and can ride up out of a deeper rut behind it; at constant z every
+    // cell sits at the yield stress and the plate obeys Bekker over its whole area.
     let k_ss = lyasko::slip_sinkage_factor(slip);
     let yield_stress = bekker::pressure(
         model.soil.k_c,
@@ -235,18 +228,23 @@ pub fn step(model: &ContactModel, state: &mut ContactState, input: &ContactInput
         foot.bekker_b(),
         z / k_ss,
     );
-    let trial = model.elastic_modulus * (z - s_p);
-    // Plastic loading only happens where z − σ_yield/K_e ≥ s_p, so the footprint's new
-    // plastic depth is the larger of the two: no second look-up needed.
-    let mut plastic_sinkage = s_p;
-    let stress = if trial >= yield_stress {
-        let new_plastic = z - yield_stress / model.elastic_modulus;
-        state.trench.press(x_lo, x_hi, new_plastic);
-        plastic_sinkage = plastic_sinkage.max(new_plastic);
-        yield_stress
-    } else {
-        trial.max(0.0)
-    };
+    let new_plastic = z - yield_stress / model.elastic_modulus;
+    let (cell, origin) = (state.trench.cell, state.trench.origin);
+    let (mut stress, mut plastic_sinkage) = (0.0, 0.0f64);
+    for (k, s_p) in state.trench.depth[cells.clone()].iter_mut().enumerate() {
+        let left = origin + (cells.start + k) as f64 * cell;
+        let overlap = (left + cell).min(x_hi) - left.max(x_lo);
+        let trial = model.elastic_modulus * (z - *s_p);
+        let sigma = if trial >= yield_stress {
+            *s_p = s_p.max(new_plastic);
+            yield_stress
+        } else {
+            trial.max(0.0)
+        };
+        stress += sigma * overlap.max(0.0);
+        plastic_sinkage = plastic_sinkage.max(*s_p);
+    }
+    let stress = stress / foot.length();
     let normal = (foot.area() * (stress + model.damping * input.sinking_speed)).max(0.0);
 
     // Horizontal: the analytic laws at the stance's slip, sinkage and normal load.

@@ -14,7 +14,7 @@ use std::collections::HashMap;
 use anyhow::{Context, bail};
 use rapier3d::prelude::*;
 
-use super::math::{to_f64, to_glam};
+use super::math::{glam_rotation, to_f64, to_glam};
 use super::soil_contact::{self, ContactForce, ContactInput, ContactModel, ContactState};
 
 /// Names of the links and joints the simulator drives; the URDF must have them.
@@ -35,6 +35,8 @@ pub mod names {
     pub const FOOT_MOUNT: &str = "foot_mount";
     /// The link the hip turns.
     pub const HIP_LINK: &str = "hip_link";
+    /// The F/T sensor link (the frame of its readings).
+    pub const FT_SENSOR: &str = "ft_sensor";
 }
 
 /// How the carriage moves on its bearings.
@@ -69,6 +71,20 @@ pub struct LegSpring {
     pub load_setpoint: Option<f64>,
     /// Servo gain: base speed per newton of load error [m/(N·s)], ≥ 0.
     pub servo_gain: f64,
+    /// What the servo holds at the set-point.
+    pub servo_feedback: ServoFeedback,
+}
+
+/// The load the leg servo regulates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ServoFeedback {
+    /// The spring's axial load, from the potentiometer.
+    #[default]
+    Potentiometer,
+    /// The vertical load on the soil: the F/T sensor's force turned into the bin frame plus
+    /// the foot's weight. A tilted leg passes part of the horizontal thrust along its axis
+    /// (F tan θ); this holds the soil's normal load instead.
+    VerticalLoad,
 }
 
 /// The hip actuator: a position servo following a constant-rate sweep.
@@ -232,6 +248,41 @@ impl Testbed {
             }
         }
 
+        // The hip starts at its sweep's start angle: the hip link and everything below it
+        // turned about the hip axis through its anchor (the foot's clearance in `run` is for
+        // this pose).
+        let hip_angle = config.hip.map_or(0.0, |h| h.start);
+        let mut turned: Vec<String> = Vec::new();
+        let mut hip_axis = [0.0, 1.0, 0.0];
+        if let Some(j) = robot.joints.iter().find(|j| j.name == names::HIP) {
+            hip_axis = vec3(&j.axis.xyz);
+            let mut stack = vec![j.child.link.clone()];
+            while let Some(l) = stack.pop() {
+                stack.extend(
+                    robot
+                        .joints
+                        .iter()
+                        .filter(|c| c.parent.link == l)
+                        .map(|c| c.child.link.clone()),
+                );
+                turned.push(l);
+            }
+        }
+        let hip_rotation = glam_rotation(hip_axis, hip_angle);
+        if let Some(anchor) = robot
+            .joints
+            .iter()
+            .find(|j| j.name == names::HIP)
+            .map(|j| position[&j.child.link])
+        {
+            for l in &turned {
+                let p = position[l];
+                let r =
+                    to_f64(hip_rotation * to_glam([p[0] - anchor[0], p[1] - anchor[1], p[2] - anchor[2]]));
+                position.insert(l.clone(), [anchor[0] + r[0], anchor[1] + r[1], anchor[2] + r[2]]);
+            }
+        }
+
         // Bodies with the URDF inertials (diagonal inertia tensors; rotated joint frames are
         // not supported yet and are refused rather than silently misread).
         let mut bodies = HashMap::new();
@@ -264,8 +315,15 @@ impl Testbed {
             } else {
                 RigidBodyBuilder::dynamic()
             };
+            let angle = if turned.contains(&link.name) {
+                hip_angle
+            } else {
+                0.0
+            };
+            let axis = to_glam(hip_axis).normalize() * angle as Real;
             let body = builder
                 .translation(to_glam(position[&link.name]))
+                .rotation(axis)
                 .additional_mass_properties(props)
                 .can_sleep(false)
                 .build();
@@ -487,6 +545,26 @@ impl Testbed {
         })
     }
 
+    /// A link's mass from the URDF [kg].
+    pub fn link_mass(&self, name: &str) -> f64 {
+        self.body(name).mass() as f64
+    }
+
+    /// Mass moving along the rails: every link but the fixed frame [kg].
+    pub fn moving_mass(&self) -> f64 {
+        self.world
+            .bodies
+            .iter()
+            .filter(|(_, b)| b.is_dynamic())
+            .map(|(_, b)| b.mass() as f64)
+            .sum()
+    }
+
+    /// Coulomb friction of the rail's bearings, from the URDF's `<dynamics friction>` [N].
+    pub fn bearing_friction(&self) -> f64 {
+        self.bearing_friction
+    }
+
     /// Carriage position along the rails [m].
     pub fn carriage_position(&self) -> f64 {
         self.joint_position(names::RAIL)
@@ -505,6 +583,15 @@ impl Testbed {
     /// Leg load as the potentiometer gives it: preload + k × compression [N].
     pub fn potentiometer_load(&self) -> f64 {
         self.config.spring.preload + self.config.spring.stiffness * self.leg_compression()
+    }
+
+    /// Vertical load of the foot on the soil from the F/T sensor [N]: the sensor's force in
+    /// the bin frame (z up) plus the foot's weight along the bin's normal.
+    pub fn vertical_load(&self) -> f64 {
+        let (f, _) = self.ft_sensor();
+        let sensor = self.body(names::FT_SENSOR);
+        let world = to_f64(*sensor.rotation() * to_glam(f));
+        world[2] + self.link_mass(names::FOOT) * self.config.gravity * self.config.tilt.cos()
     }
 
     /// The foot base centre in the world frame [m].
@@ -578,9 +665,24 @@ impl Testbed {
         let dt = self.config.dt;
 
         // Leg load servo: move the spring's base until the potentiometer reads the set-point.
+        // While the hip sweeps, it also feeds forward the leg length that keeps the foot at
+        // its height, ℓ = h / cos θ (dℓ/dt = ℓ tan θ θ̇): without it the foot's arc (13 mm over
+        // 16°) loads the soil by ℓ tan θ θ̇ / gain, 0.9 N at 0.2 rad/s, and the soil keeps
+        // the extra sinkage.
         if let Some(set) = self.config.spring.load_setpoint {
-            let err = set - self.potentiometer_load();
-            self.spring_base += self.config.spring.servo_gain * err * dt;
+            let err = set
+                - match self.config.spring.servo_feedback {
+                    ServoFeedback::Potentiometer => self.potentiometer_load(),
+                    ServoFeedback::VerticalLoad => self.vertical_load(),
+                };
+            let mut rate = self.config.spring.servo_gain * err;
+            if self.config.hip.is_some() {
+                let (angle, hip_rate) = self.hip_target();
+                let (h, f) = (self.body_position(names::HIP_LINK), self.foot_base_world());
+                let length = ((h[0] - f[0]).powi(2) + (h[2] - f[2]).powi(2)).sqrt();
+                rate += length * angle.tan() * hip_rate;
+            }
+            self.spring_base += rate * dt;
             self.apply_spring();
         }
         // Hip actuator: a stiff position servo along the sweep (force-based: the gains are

@@ -1,0 +1,113 @@
+//! `testbed-sim validate [SUITE] [--report DIR]`: the simulated testbed against the analytic
+//! model. Exit 0 when every curve and run is within the suite's tolerances, 1 when any is not
+//! (naming them), 2 for bad input.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use clap::Args;
+
+use super::run::TESTBED_URDF;
+use super::{DbArgs, Output};
+use crate::validation::{Perturbation, SoilField, Suite, report, run_suite};
+
+/// Arguments of `validate`.
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// A suite file, or a directory whose *.toml files are suites.
+    #[arg(default_value = "scenarios/validation")]
+    suite: PathBuf,
+    /// Write validation.json, summary.md, a plot per curve and the generated scenarios here.
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
+    /// Scale one parameter of the simulated soil only (not the model's), e.g. cohesion=1.2:
+    /// checks that the gate notices a soil unlike its record.
+    #[arg(long, value_name = "FIELD=FACTOR")]
+    perturb: Option<String>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    db: DbArgs,
+}
+
+fn parse_perturbation(s: &str) -> anyhow::Result<Perturbation> {
+    let allowed = SoilField::NAMES.join(", ");
+    let (field, factor) = s
+        .split_once('=')
+        .with_context(|| format!("--perturb = '{s}': expected FIELD=FACTOR with FIELD one of {allowed}"))?;
+    let field = SoilField::parse(field.trim())
+        .with_context(|| format!("--perturb field '{field}': allowed {allowed}"))?;
+    let factor: f64 = factor
+        .trim()
+        .parse()
+        .ok()
+        .filter(|f: &f64| f.is_finite() && *f > 0.0)
+        .with_context(|| format!("--perturb factor '{factor}': allowed a finite number > 0"))?;
+    Ok(Perturbation { field, factor })
+}
+
+fn suite_files(path: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    if !path.is_dir() {
+        return Ok(vec![path.to_path_buf()]);
+    }
+    let mut files: Vec<PathBuf> = std::fs::read_dir(path)
+        .with_context(|| format!("reading suite directory {}", path.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        anyhow::bail!("suite directory {} holds no .toml suite", path.display());
+    }
+    Ok(files)
+}
+
+/// Runs `validate`.
+pub fn run(a: &ValidateArgs) -> anyhow::Result<Output> {
+    let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
+    let perturbation = a.perturb.as_deref().map(parse_perturbation).transpose()?;
+    let files = suite_files(&a.suite)?;
+    // Parse and check every suite before running any.
+    let suites: Vec<Suite> = files
+        .iter()
+        .map(|f| {
+            let text = std::fs::read_to_string(f).with_context(|| format!("reading {}", f.display()))?;
+            let s = Suite::parse(&f.display().to_string(), &text)?;
+            s.validate().with_context(|| format!("in {}", f.display()))?;
+            Ok(s)
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let mut text = String::new();
+    let mut pass = true;
+    for s in &suites {
+        let runs = s.soils.len() * s.feet.len() * s.slips.len() + s.free.len() + s.braked.len();
+        let bar = super::progress_bar(runs as u64, a.quiet);
+        bar.set_message(format!("suite {}", s.name));
+        let result = run_suite(s, &soils, &vehicles, TESTBED_URDF, perturbation, &|| bar.inc(1))?;
+        bar.finish_and_clear();
+        text.push_str(&report::markdown(&result));
+        if let Some(dir) = &a.report {
+            let dir = if suites.len() > 1 {
+                dir.join(&s.name)
+            } else {
+                dir.clone()
+            };
+            let files = report::write(&result, &dir)?;
+            text.push_str(&format!("\nReport: {} files in {}\n", files.len(), dir.display()));
+        }
+        text.push('\n');
+        pass &= result.pass;
+        if !result.pass {
+            eprintln!(
+                "validate: suite '{}' FAILED: {}",
+                s.name,
+                result.failures().join(", ")
+            );
+        }
+    }
+    Ok(Output {
+        text,
+        code: if pass { 0 } else { 1 },
+    })
+}

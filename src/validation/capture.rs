@@ -1,0 +1,217 @@
+//! The sensor readings of a run, decoded from the recorded messages themselves: validation
+//! sees exactly what a user's MCAP holds, through the same CDR layouts.
+
+use anyhow::Context;
+
+use crate::sim::cdr::CdrReader;
+use crate::sim::record::Recorder;
+
+/// One F/T reading rotated into the bin frame with the sensor link's pose of the same step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WrenchSample {
+    /// Time [s].
+    pub t: f64,
+    /// Force the foot exerts on the sensor, in the bin frame [N].
+    pub force: [f64; 3],
+}
+
+/// Everything the validation reads, as time series.
+#[derive(Debug, Clone, Default)]
+pub struct Capture {
+    /// F/T readings in the bin frame.
+    pub wrench: Vec<WrenchSample>,
+    /// (t, encoder x [m]).
+    pub encoder: Vec<(f64, f64)>,
+    /// (t, foot marker x − carriage marker x [m], foot marker z [m]) when both are visible.
+    pub markers: Vec<(f64, f64, f64)>,
+    /// The F/T sensor link's orientation (x, y, z, w) from the latest /tf.
+    sensor_rotation: Option<[f64; 4]>,
+    /// F/T readings waiting for the /tf of their step.
+    pending: Vec<(f64, [f64; 3])>,
+}
+
+/// A [`Recorder`] that keeps the decoded readings in memory.
+#[derive(Debug, Default)]
+pub struct CaptureRecorder {
+    /// The readings so far.
+    pub capture: Capture,
+}
+
+/// Rotates `v` by the unit quaternion `q` = (x, y, z, w).
+fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+    let (u, w) = ([q[0], q[1], q[2]], q[3]);
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    // v' = v + 2 w (u × v) + 2 u × (u × v)
+    let uv = cross(u, v);
+    let uuv = cross(u, uv);
+    [
+        v[0] + 2.0 * (w * uv[0] + uuv[0]),
+        v[1] + 2.0 * (w * uv[1] + uuv[1]),
+        v[2] + 2.0 * (w * uv[2] + uuv[2]),
+    ]
+}
+
+impl Capture {
+    fn decode(&mut self, topic: &str, payload: &[u8]) -> anyhow::Result<()> {
+        let mut r = CdrReader::new(payload)?;
+        match topic {
+            "/testbed/ft_sensor" => {
+                let (t, _) = r.header()?;
+                let f = r.vec3()?;
+                // The run records the sensor before /tf in a step: rotate once the pose comes.
+                self.pending.push((t, f));
+            }
+            "/tf" => {
+                let n = r.u32()?;
+                for _ in 0..n {
+                    let (t, _) = r.header()?;
+                    let child = r.string()?;
+                    let _p = r.vec3()?;
+                    let q = [r.f64()?, r.f64()?, r.f64()?, r.f64()?];
+                    if child == "ft_sensor" {
+                        self.sensor_rotation = Some(q);
+                        for (tf, f) in self.pending.drain(..) {
+                            debug_assert!((tf - t).abs() < 1e-9);
+                            self.wrench.push(WrenchSample {
+                                t: tf,
+                                force: rotate(q, f),
+                            });
+                        }
+                    }
+                }
+            }
+            "/testbed/carriage" => {
+                let (t, _) = r.header()?;
+                let _mode = r.string()?;
+                let (_x, _v, enc) = (r.f64()?, r.f64()?, r.f64()?);
+                self.encoder.push((t, enc));
+            }
+            "/testbed/mocap/markers" => {
+                let (t, _) = r.header()?;
+                let n = r.u32()?;
+                let (mut carriage, mut foot) = (None, None);
+                for _ in 0..n {
+                    let name = r.string()?;
+                    let occluded = r.bool()?;
+                    let p = r.vec3()?;
+                    match (name.as_str(), occluded) {
+                        ("carriage", false) => carriage = Some(p),
+                        ("foot", false) => foot = Some(p),
+                        _ => {}
+                    }
+                }
+                if let (Some(c), Some(f)) = (carriage, foot) {
+                    self.markers.push((t, f[0] - c[0], f[2]));
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+impl Recorder for CaptureRecorder {
+    fn record(&mut self, topic: &'static str, _t: f64, payload: &[u8]) -> anyhow::Result<()> {
+        self.capture
+            .decode(topic, payload)
+            .with_context(|| format!("decoding a {topic} message"))
+    }
+    fn finish(&mut self) -> anyhow::Result<()> {
+        Ok(())
+    }
+}
+
+/// Least-squares slope of (t, y) pairs [y per s]; `None` with fewer than two distinct times.
+pub fn slope(points: impl Iterator<Item = (f64, f64)>) -> Option<f64> {
+    let (mut n, mut st, mut sy, mut stt, mut sty) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (t, y) in points {
+        n += 1.0;
+        st += t;
+        sy += y;
+        stt += t * t;
+        sty += t * y;
+    }
+    let d = n * stt - st * st;
+    (n >= 2.0 && d > 0.0).then(|| (n * sty - st * sy) / d)
+}
+
+/// Least-squares fit of y = y₀ + v t + ½ a t²; returns a [y per s²].
+pub fn acceleration(points: &[(f64, f64)]) -> Option<f64> {
+    if points.len() < 3 {
+        return None;
+    }
+    // Normal equations of the basis (1, t, t²/2), centred in t for conditioning.
+    let tm = points.iter().map(|p| p.0).sum::<f64>() / points.len() as f64;
+    let mut m = [[0.0f64; 3]; 3];
+    let mut b = [0.0f64; 3];
+    for &(t, y) in points {
+        let s = t - tm;
+        let phi = [1.0, s, 0.5 * s * s];
+        for i in 0..3 {
+            b[i] += phi[i] * y;
+            for j in 0..3 {
+                m[i][j] += phi[i] * phi[j];
+            }
+        }
+    }
+    // y(t) about tm has the same second derivative, so a is the t²/2 coefficient.
+    solve3(m, b).map(|x| x[2])
+}
+
+/// Gaussian elimination with partial pivoting on a 3 × 3 system.
+fn solve3(mut m: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
+    for c in 0..3 {
+        let p = (c..3).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
+        if m[p][c].abs() < 1e-300 {
+            return None;
+        }
+        m.swap(c, p);
+        b.swap(c, p);
+        for r in c + 1..3 {
+            let f = m[r][c] / m[c][c];
+            for k in c..3 {
+                m[r][k] -= f * m[c][k];
+            }
+            b[r] -= f * b[c];
+        }
+    }
+    let mut x = [0.0; 3];
+    for r in (0..3).rev() {
+        let s: f64 = (r + 1..3).map(|k| m[r][k] * x[k]).sum();
+        x[r] = (b[r] - s) / m[r][r];
+    }
+    Some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // A quarter turn about y takes x to −z (right-handed).
+    #[test]
+    fn quaternion_rotation() {
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let v = rotate([0.0, h, 0.0, h], [1.0, 0.0, 0.0]);
+        assert!((v[0]).abs() < 1e-12 && (v[2] + 1.0).abs() < 1e-12, "{v:?}");
+    }
+
+    // Fits recover the coefficients of exact polynomials.
+    #[test]
+    fn fits_are_exact_on_polynomials() {
+        let p: Vec<(f64, f64)> = (0..50)
+            .map(|k| {
+                let t = 1.0 + 0.01 * k as f64;
+                (t, 0.3 - 0.2 * t + 0.5 * 1.7 * t * t)
+            })
+            .collect();
+        assert!((acceleration(&p).unwrap() - 1.7).abs() < 1e-9);
+        let q = p.iter().map(|&(t, _)| (t, 2.0 - 0.4 * t));
+        assert!((slope(q).unwrap() + 0.4).abs() < 1e-12);
+    }
+}

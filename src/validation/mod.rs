@@ -1,0 +1,686 @@
+//! Validation: the simulated testbed against the analytic model, as a CI gate.
+//!
+//! A [`Suite`] lists soils, feet and slips. Each (soil, foot, slip) is one driven stroke of the
+//! testbed, run through the ordinary scenario path and read from its recorded sensor messages
+//! ([`capture`]): the F/T sensor (rotated into the bin frame with the sensor link's /tf pose)
+//! gives the horizontal force and the normal load, the encoder and motion capture give the
+//! slip 1 − V/Vt, and motion capture gives the sinkage, all averaged while the hip is in the
+//! suite's window. Each point is compared with
+//! - the LPTPT force Ho + Fd + Fa + Ff at the measured slip, sinkage and load (paper Fig. 5);
+//! - the slip sinkage z₀ (1 + i)/(1 − 0.5 i) at the measured load and slip (Bekker z₀, Lyasko).
+//!
+//! Free and braked runs with the leg lifted are compared with the carriage's closed-form
+//! dynamics. Every curve has an RMS and a worst relative error, checked against the suite's
+//! tolerances.
+
+pub mod capture;
+pub mod report;
+pub mod suite;
+
+use std::time::Instant;
+
+use anyhow::Context;
+use rayon::prelude::*;
+use serde::Serialize;
+
+pub use suite::{DynamicsRun, Suite, SuiteFoot, Tolerances};
+
+use crate::data::{SoilDb, VehicleDb};
+use crate::sim::run::{FOOT_MARKER_HEIGHT, run};
+use crate::sim::scenario::{ResolvedScenario, Scenario};
+use crate::sim::testbed::CarriageMode;
+use crate::terramech::{LegState, Soil, bekker, evaluate_leg, lyasko};
+use capture::{CaptureRecorder, acceleration, slope};
+
+/// A soil parameter that [`Perturbation`] can scale.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SoilField {
+    /// Cohesion c.
+    Cohesion,
+    /// Friction angle φ.
+    FrictionAngle,
+    /// Shear deformation modulus K.
+    ShearModulus,
+    /// Bekker k_c.
+    KC,
+    /// Bekker k_φ.
+    KPhi,
+}
+
+impl SoilField {
+    /// The names `--perturb` accepts.
+    pub const NAMES: [&str; 5] = ["cohesion", "friction_angle", "shear_modulus", "k_c", "k_phi"];
+
+    /// Parses one of [`SoilField::NAMES`].
+    pub fn parse(s: &str) -> Option<SoilField> {
+        Some(match s {
+            "cohesion" => SoilField::Cohesion,
+            "friction_angle" => SoilField::FrictionAngle,
+            "shear_modulus" => SoilField::ShearModulus,
+            "k_c" => SoilField::KC,
+            "k_phi" => SoilField::KPhi,
+            _ => return None,
+        })
+    }
+}
+
+/// Scales one parameter of the *simulated* soil only, leaving the model's: a self-test showing
+/// that the gate notices a soil that differs from its record.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Perturbation {
+    /// Which parameter.
+    pub field: SoilField,
+    /// Factor applied to it, > 0.
+    pub factor: f64,
+}
+
+impl Perturbation {
+    fn apply(&self, soil: &mut Soil) {
+        let p = match self.field {
+            SoilField::Cohesion => &mut soil.cohesion,
+            SoilField::FrictionAngle => &mut soil.friction_angle,
+            SoilField::ShearModulus => &mut soil.shear_modulus_ref,
+            SoilField::KC => &mut soil.k_c,
+            SoilField::KPhi => &mut soil.k_phi,
+        };
+        *p *= self.factor;
+    }
+}
+
+/// What a curve compares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CurveKind {
+    /// Horizontal force against slip: F/T sensor against Ho + Fd + Fa + Ff.
+    ForceSlip,
+    /// Sinkage against slip: motion capture against z₀ (1 + i)/(1 − 0.5 i).
+    SlipSinkage,
+}
+
+impl CurveKind {
+    /// Short name used in file names and messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            CurveKind::ForceSlip => "force-slip",
+            CurveKind::SlipSinkage => "slip-sinkage",
+        }
+    }
+}
+
+/// One driven stroke, measured and predicted.
+#[derive(Debug, Clone, Serialize)]
+pub struct StrokePoint {
+    /// Carriage slip set-point.
+    pub slip_set: f64,
+    /// Slip measured from the encoder and motion capture, 1 − V/Vt.
+    pub slip: f64,
+    /// Carriage speed V [m/s] and the foot's stroke speed Vt [m/s], measured.
+    pub carriage_speed_m_s: f64,
+    /// Stroke speed Vt [m/s].
+    pub stroke_speed_m_s: f64,
+    /// Normal load from the F/T sensor plus the foot's weight [N].
+    pub normal_n: f64,
+    /// Horizontal force from the F/T sensor [N] (on the foot, opposing its slip: positive).
+    pub force_n: f64,
+    /// LPTPT force at the measured slip, sinkage and load [N].
+    pub predicted_force_n: f64,
+    /// The prediction's components Ho, Fd, Fa, Ff [N].
+    pub predicted_components_n: [f64; 4],
+    /// Sinkage from motion capture [m].
+    pub sinkage_m: f64,
+    /// z₀ (1 + i)/(1 − 0.5 i) at the measured load and slip [m].
+    pub predicted_sinkage_m: f64,
+    /// Bekker static sinkage z₀ at the measured load [m].
+    pub static_sinkage_m: f64,
+    /// Samples averaged (F/T, motion capture).
+    pub samples: [usize; 2],
+    /// Wall-clock time of the run [s].
+    pub wall_s: f64,
+}
+
+/// One compared point of a curve.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct CurvePoint {
+    /// Measured slip.
+    pub slip: f64,
+    /// Measured value (N or m).
+    pub measured: f64,
+    /// Predicted value (N or m).
+    pub predicted: f64,
+    /// (measured − predicted) / predicted.
+    pub error: f64,
+}
+
+/// A curve of one soil and foot, with its verdict.
+#[derive(Debug, Clone, Serialize)]
+pub struct Curve {
+    /// What is compared.
+    pub kind: CurveKind,
+    /// Soil id.
+    pub soil: String,
+    /// Foot name.
+    pub foot: String,
+    /// The compared points, by slip.
+    pub points: Vec<CurvePoint>,
+    /// The analytic curve at the foot's nominal load over slip (for the plot): (slip, value).
+    pub model_line: Vec<(f64, f64)>,
+    /// RMS relative error.
+    pub rms_error: f64,
+    /// Largest |relative error|.
+    pub worst_error: f64,
+    /// The tolerances applied (RMS, worst).
+    pub tolerance: [f64; 2],
+    /// Whether both are within tolerance.
+    pub pass: bool,
+}
+
+impl Curve {
+    /// `soil / foot / kind`, the curve's name in messages.
+    pub fn label(&self) -> String {
+        format!("{} / {} / {}", self.soil, self.foot, self.kind.name())
+    }
+}
+
+/// A free or braked run against closed-form dynamics.
+#[derive(Debug, Clone, Serialize)]
+pub struct DynamicsCheck {
+    /// Run name.
+    pub name: String,
+    /// `free`, `braked-hold` or `braked-slip`.
+    pub kind: String,
+    /// What is compared, with its unit.
+    pub quantity: String,
+    /// Measured from the encoder.
+    pub measured: f64,
+    /// Closed form.
+    pub expected: f64,
+    /// Relative error (acceleration) or travel [mm] (hold).
+    pub error: f64,
+    /// Tolerance on `error`.
+    pub tolerance: f64,
+    /// Within tolerance.
+    pub pass: bool,
+    /// The closed form used.
+    pub formula: String,
+}
+
+/// The suite's outcome.
+#[derive(Debug, Clone, Serialize)]
+pub struct SuiteResult {
+    /// Suite name.
+    pub suite: String,
+    /// The simulated soil's perturbation, if any.
+    pub perturbation: Option<Perturbation>,
+    /// Tolerances used.
+    #[serde(skip)]
+    pub tolerances: Option<Tolerances>,
+    /// Every stroke: (soil, foot, point).
+    pub strokes: Vec<(String, String, StrokePoint)>,
+    /// Force/slip and slip/sinkage curves.
+    pub curves: Vec<Curve>,
+    /// Free and braked runs.
+    pub dynamics: Vec<DynamicsCheck>,
+    /// The generated scenario files: (file name, text).
+    #[serde(skip)]
+    pub scenarios: Vec<(String, String)>,
+    /// Wall-clock time of the whole suite [s].
+    pub wall_s: f64,
+    /// Every curve and run within tolerance.
+    pub pass: bool,
+}
+
+impl SuiteResult {
+    /// The names of the curves and runs outside tolerance.
+    pub fn failures(&self) -> Vec<String> {
+        let mut f: Vec<String> = self
+            .curves
+            .iter()
+            .filter(|c| !c.pass)
+            .map(|c| c.label())
+            .collect();
+        f.extend(
+            self.dynamics
+                .iter()
+                .filter(|d| !d.pass)
+                .map(|d| format!("{} ({})", d.name, d.kind)),
+        );
+        f
+    }
+}
+
+/// Link masses the closed forms need, read from the URDF.
+#[derive(Debug, Clone, Copy)]
+struct Masses {
+    /// The foot link (below the F/T sensor) [kg].
+    foot: f64,
+    /// Everything below the leg spring [kg].
+    lower_leg: f64,
+    /// Everything on the rails [kg].
+    moving: f64,
+    /// Bearing friction of the rail [N].
+    bearing_friction: f64,
+}
+
+fn masses(urdf: &str) -> anyhow::Result<Masses> {
+    let robot = urdf_rs::read_from_string(urdf).context("reading the URDF")?;
+    let mass = |link: &str| {
+        robot
+            .links
+            .iter()
+            .find(|l| l.name == link)
+            .map(|l| l.inertial.mass.value)
+            .unwrap_or(0.0)
+    };
+    // Links below a joint: its child and, recursively, theirs.
+    let below = |joint: &str| -> f64 {
+        let mut stack: Vec<String> = robot
+            .joints
+            .iter()
+            .filter(|j| j.name == joint)
+            .map(|j| j.child.link.clone())
+            .collect();
+        let mut total = 0.0;
+        while let Some(l) = stack.pop() {
+            total += mass(&l);
+            stack.extend(
+                robot
+                    .joints
+                    .iter()
+                    .filter(|j| j.parent.link == l)
+                    .map(|j| j.child.link.clone()),
+            );
+        }
+        total
+    };
+    let rail = robot.joints.iter().find(|j| j.name == "rail");
+    Ok(Masses {
+        foot: mass("foot"),
+        lower_leg: below("leg_spring"),
+        moving: below("rail"),
+        bearing_friction: rail.and_then(|j| j.dynamics.as_ref()).map_or(0.0, |d| d.friction),
+    })
+}
+
+/// One run of the suite to do.
+enum Job {
+    Stroke { soil: String, foot: usize, slip: f64 },
+    Dynamics { run: usize, braked: bool },
+}
+
+/// Runs the whole suite; `done()` is called after each run (from any thread).
+pub fn run_suite(
+    suite: &Suite,
+    soils: &SoilDb,
+    vehicles: &VehicleDb,
+    urdf: &str,
+    perturbation: Option<Perturbation>,
+    done: &(dyn Fn() + Sync),
+) -> anyhow::Result<SuiteResult> {
+    suite.validate()?;
+    let m = masses(urdf)?;
+    let mut jobs = Vec::new();
+    for soil in &suite.soils {
+        soils.get(soil).with_context(|| "in the suite's soils")?;
+        for foot in 0..suite.feet.len() {
+            for &slip in &suite.slips {
+                jobs.push(Job::Stroke {
+                    soil: soil.clone(),
+                    foot,
+                    slip,
+                });
+            }
+        }
+    }
+    jobs.extend((0..suite.free.len()).map(|run| Job::Dynamics { run, braked: false }));
+    jobs.extend((0..suite.braked.len()).map(|run| Job::Dynamics { run, braked: true }));
+    let scenarios: Vec<(String, String)> = jobs
+        .iter()
+        .map(|j| match j {
+            Job::Stroke { soil, foot, slip } => {
+                let f = &suite.feet[*foot];
+                (
+                    format!("{soil}_{}_slip{:.2}.toml", f.name, slip),
+                    suite.stroke_scenario(soil, f, *slip),
+                )
+            }
+            Job::Dynamics { run, braked } => {
+                let r = if *braked {
+                    &suite.braked[*run]
+                } else {
+                    &suite.free[*run]
+                };
+                (
+                    format!("{}.toml", r.name),
+                    suite.dynamics_scenario(r, *braked, &suite.soils[0], &suite.feet[0]),
+                )
+            }
+        })
+        .collect();
+    // Resolve everything before running anything: bad input fails fast, naming the file.
+    let resolved: Vec<ResolvedScenario> = scenarios
+        .iter()
+        .map(|(name, text)| {
+            let mut r = Scenario::parse(name, text)?
+                .resolve(soils, vehicles)
+                .with_context(|| format!("generated scenario {name}"))?;
+            if let (Some(p), Some(c)) = (perturbation, r.config.contact.as_mut()) {
+                p.apply(&mut c.soil);
+                c.soil
+                    .validate()
+                    .with_context(|| format!("the perturbed soil of {name}"))?;
+            }
+            Ok(r)
+        })
+        .collect::<anyhow::Result<_>>()?;
+
+    let start = Instant::now();
+    enum Outcome {
+        Stroke(StrokePoint),
+        Dynamics(DynamicsCheck),
+    }
+    let outcomes: Vec<Outcome> = jobs
+        .par_iter()
+        .zip(resolved.par_iter())
+        .zip(scenarios.par_iter())
+        .map(|((job, r), (name, _))| {
+            let out = match job {
+                Job::Stroke { slip, .. } => {
+                    measure_stroke(suite, r, urdf, m, *slip, soils).map(Outcome::Stroke)
+                }
+                Job::Dynamics { run, braked } => {
+                    let d = if *braked {
+                        &suite.braked[*run]
+                    } else {
+                        &suite.free[*run]
+                    };
+                    measure_dynamics(suite, d, *braked, r, urdf, m).map(Outcome::Dynamics)
+                }
+            };
+            done();
+            out.with_context(|| format!("running {name}"))
+        })
+        .collect::<anyhow::Result<_>>()?;
+
+    let mut strokes = Vec::new();
+    let mut dynamics = Vec::new();
+    for (job, o) in jobs.iter().zip(outcomes) {
+        match (job, o) {
+            (Job::Stroke { soil, foot, .. }, Outcome::Stroke(p)) => {
+                strokes.push((soil.clone(), suite.feet[*foot].name.clone(), p))
+            }
+            (_, Outcome::Dynamics(d)) => dynamics.push(d),
+            _ => unreachable!("each job gives its own kind of outcome"),
+        }
+    }
+    let mut curves = Vec::new();
+    for soil in &suite.soils {
+        for (k, foot) in suite.feet.iter().enumerate() {
+            let pts: Vec<&StrokePoint> = strokes
+                .iter()
+                .filter(|(s, f, _)| s == soil && *f == foot.name)
+                .map(|(_, _, p)| p)
+                .collect();
+            let r = resolved
+                .iter()
+                .zip(&jobs)
+                .find_map(|(r, j)| match j {
+                    Job::Stroke { soil: s, foot, .. } if s == soil && *foot == k => Some(r),
+                    _ => None,
+                })
+                .expect("every curve has runs");
+            curves.extend(curves_of(suite, soils, soil, &foot.name, r, m, &pts)?);
+        }
+    }
+    let pass = curves.iter().all(|c| c.pass) && dynamics.iter().all(|d| d.pass);
+    Ok(SuiteResult {
+        suite: suite.name.clone(),
+        perturbation,
+        tolerances: Some(suite.tolerances),
+        strokes,
+        curves,
+        dynamics,
+        scenarios,
+        wall_s: start.elapsed().as_secs_f64(),
+        pass,
+    })
+}
+
+/// Mean of `f` over the samples with time in [t0, t1].
+fn window_mean<T>(
+    samples: &[T],
+    t: impl Fn(&T) -> f64,
+    f: impl Fn(&T) -> f64,
+    t0: f64,
+    t1: f64,
+) -> (f64, usize) {
+    let (mut s, mut n) = (0.0, 0usize);
+    for x in samples.iter().filter(|x| (t0..=t1).contains(&t(x))) {
+        s += f(x);
+        n += 1;
+    }
+    (s / n.max(1) as f64, n)
+}
+
+fn measure_stroke(
+    suite: &Suite,
+    r: &ResolvedScenario,
+    urdf: &str,
+    m: Masses,
+    slip_set: f64,
+    soils: &SoilDb,
+) -> anyhow::Result<StrokePoint> {
+    let mut rec = CaptureRecorder::default();
+    let summary = run(r, urdf, suite.seed, &mut rec, &|_| {}, &|| false)?;
+    let c = rec.capture;
+    let (t0, t1) = (
+        suite.time_at_hip(suite.stroke.window_start_deg),
+        suite.time_at_hip(suite.stroke.window_end_deg),
+    );
+    let g = r.config.gravity;
+    let (fx, n_ft) = window_mean(&c.wrench, |w| w.t, |w| w.force[0], t0, t1);
+    let (fz, _) = window_mean(&c.wrench, |w| w.t, |w| w.force[2], t0, t1);
+    let (marker_z, n_mocap) = window_mean(&c.markers, |p| p.0, |p| p.2, t0, t1);
+    let inside = |t: f64| (t0..=t1).contains(&t);
+    let v = slope(c.encoder.iter().copied().filter(|p| inside(p.0)));
+    let vt = slope(c.markers.iter().filter(|p| inside(p.0)).map(|p| (p.0, -p.1)));
+    let (Some(v), Some(vt)) = (v, vt) else {
+        anyhow::bail!("the window [{t0:.3}, {t1:.3}] s holds too few encoder or motion-capture samples");
+    };
+    if n_ft == 0 || vt <= 0.0 {
+        anyhow::bail!("no F/T samples or no stroke in the window [{t0:.3}, {t1:.3}] s");
+    }
+    let slip = 1.0 - v / vt;
+    let normal = fz + m.foot * g;
+    let sinkage = FOOT_MARKER_HEIGHT - marker_z;
+    let model = r.config.contact.as_ref().expect("strokes have soil");
+    // The model's soil is the record's, whatever perturbation the simulated soil carries.
+    let soil = &soils.get(&r.soil_id)?.soil;
+    let state = LegState {
+        gravity: g,
+        load: normal,
+        slip: slip.clamp(0.0, 1.0),
+        sinkage: sinkage.max(0.0),
+        stepping_angle: model.stepping_angle,
+        surcharge: 0.0,
+    };
+    let e = evaluate_leg(soil, &model.leg, &state, &model.options)?;
+    let foot = &model.leg.foot;
+    let z0 = bekker::static_sinkage(normal, foot.area(), foot.bekker_b(), soil.k_c, soil.k_phi, soil.n);
+    Ok(StrokePoint {
+        slip_set,
+        slip,
+        carriage_speed_m_s: v,
+        stroke_speed_m_s: vt,
+        normal_n: normal,
+        // The sensor reads the foot's push on it, which is the soil's force on the foot; the
+        // soil resists the backward slip, so it is forward (+x) on a slipping foot.
+        force_n: fx,
+        predicted_force_n: e.forces.total(),
+        predicted_components_n: [
+            e.forces.shear_ho,
+            e.forces.draught_fd,
+            e.forces.active_fa,
+            e.forces.friction_ff,
+        ],
+        sinkage_m: sinkage,
+        predicted_sinkage_m: lyasko::slip_sinkage(z0, state.slip),
+        static_sinkage_m: z0,
+        samples: [n_ft, n_mocap],
+        wall_s: summary.wall_s,
+    })
+}
+
+fn measure_dynamics(
+    suite: &Suite,
+    d: &DynamicsRun,
+    braked: bool,
+    r: &ResolvedScenario,
+    urdf: &str,
+    m: Masses,
+) -> anyhow::Result<DynamicsCheck> {
+    let mut rec = CaptureRecorder::default();
+    run(r, urdf, suite.seed, &mut rec, &|_| {}, &|| false)?;
+    let enc = &rec.capture.encoder;
+    let (g, theta) = (r.config.gravity, r.config.tilt);
+    let pull = m.moving * g * theta.sin(); // downhill along −x for θ > 0
+    let resist = m.bearing_friction
+        + match r.mode {
+            CarriageMode::Braked { force } => force,
+            _ => 0.0,
+        };
+    let tol = &suite.tolerances;
+    if braked && resist >= pull.abs() {
+        let travel = enc.iter().map(|p| p.1.abs()).fold(0.0, f64::max) * 1e3;
+        return Ok(DynamicsCheck {
+            name: d.name.clone(),
+            kind: "braked-hold".into(),
+            quantity: "largest carriage travel [mm]".into(),
+            measured: travel,
+            expected: 0.0,
+            error: travel,
+            tolerance: tol.hold_travel_mm,
+            pass: travel <= tol.hold_travel_mm,
+            formula: format!(
+                "held: F_brake + F_bearing = {resist:.4} N ≥ M g sin θ = {:.4} N",
+                pull.abs()
+            ),
+        });
+    }
+    let expected = -(pull.abs() - resist).max(0.0) * pull.signum() / m.moving;
+    let measured = acceleration(enc).unwrap_or(f64::NAN);
+    let error = if expected == 0.0 {
+        measured.abs()
+    } else {
+        measured / expected - 1.0
+    };
+    Ok(DynamicsCheck {
+        name: d.name.clone(),
+        kind: if braked { "braked-slip" } else { "free" }.into(),
+        quantity: "carriage acceleration [m/s²]".into(),
+        measured,
+        expected,
+        error,
+        tolerance: tol.acceleration,
+        pass: error.abs() <= tol.acceleration,
+        formula: format!(
+            "a = −sign(θ) (M g |sin θ| − F_brake − F_bearing) / M, M = {:.4} kg, F_bearing = {:.3} N",
+            m.moving, m.bearing_friction
+        ),
+    })
+}
+
+/// RMS and worst |relative error|.
+fn errors(points: &[CurvePoint]) -> (f64, f64) {
+    let n = points.len().max(1) as f64;
+    let rms = (points.iter().map(|p| p.error * p.error).sum::<f64>() / n).sqrt();
+    let worst = points.iter().map(|p| p.error.abs()).fold(0.0, f64::max);
+    (rms, worst)
+}
+
+/// The force/slip and slip/sinkage curves of one soil and foot.
+fn curves_of(
+    suite: &Suite,
+    soils: &SoilDb,
+    soil_id: &str,
+    foot: &str,
+    r: &ResolvedScenario,
+    m: Masses,
+    points: &[&StrokePoint],
+) -> anyhow::Result<Vec<Curve>> {
+    let tol = suite.tolerances;
+    let model = r.config.contact.as_ref().expect("strokes have soil");
+    let soil = &soils.get(soil_id)?.soil;
+    let f = &model.leg.foot;
+    // The nominal load: the servo's set-point plus the weight below the spring.
+    let g = r.config.gravity;
+    let load = r.config.spring.load_setpoint.unwrap_or(0.0) + m.lower_leg * g;
+    let z0 = bekker::static_sinkage(load, f.area(), f.bekker_b(), soil.k_c, soil.k_phi, soil.n);
+    let slips: Vec<f64> = (1..=98).map(|k| k as f64 * 0.01).collect();
+    let mut force_line = Vec::new();
+    let mut sink_line = Vec::new();
+    for &i in &slips {
+        let z = lyasko::slip_sinkage(z0, i);
+        let state = LegState {
+            gravity: g,
+            load,
+            slip: i,
+            sinkage: z,
+            stepping_angle: model.stepping_angle,
+            surcharge: 0.0,
+        };
+        force_line.push((
+            i,
+            evaluate_leg(soil, &model.leg, &state, &model.options)?
+                .forces
+                .total(),
+        ));
+        sink_line.push((i, z));
+    }
+    let mk = |kind,
+              measured: &dyn Fn(&StrokePoint) -> f64,
+              predicted: &dyn Fn(&StrokePoint) -> f64,
+              line,
+              t: [f64; 2]| {
+        let pts: Vec<CurvePoint> = points
+            .iter()
+            .map(|p| {
+                let (mv, pv) = (measured(p), predicted(p));
+                CurvePoint {
+                    slip: p.slip,
+                    measured: mv,
+                    predicted: pv,
+                    error: mv / pv - 1.0,
+                }
+            })
+            .collect();
+        let (rms, worst) = errors(&pts);
+        Curve {
+            kind,
+            soil: soil_id.to_string(),
+            foot: foot.to_string(),
+            points: pts,
+            model_line: line,
+            rms_error: rms,
+            worst_error: worst,
+            tolerance: t,
+            pass: rms <= t[0] && worst <= t[1],
+        }
+    };
+    Ok(vec![
+        mk(
+            CurveKind::ForceSlip,
+            &|p| p.force_n,
+            &|p| p.predicted_force_n,
+            force_line,
+            [tol.force_rms, tol.force_worst],
+        ),
+        mk(
+            CurveKind::SlipSinkage,
+            &|p| p.sinkage_m,
+            &|p| p.predicted_sinkage_m,
+            sink_line,
+            [tol.sinkage_rms, tol.sinkage_worst],
+        ),
+    ])
+}

@@ -1,0 +1,159 @@
+//! The validation report: `validation.json` (every point), `summary.md` (one row per curve and
+//! run), a PNG and SVG plot per curve (measured points over the model), and the generated
+//! scenario files, so that any point can be re-run with `testbed-sim run`.
+
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+
+use super::{Curve, CurveKind, SuiteResult};
+use crate::plot::{Chart, Series, Style, write_chart};
+
+/// The summary as markdown (also what `validate` prints).
+pub fn markdown(r: &SuiteResult) -> String {
+    let mut s = String::new();
+    let verdict = if r.pass { "PASS" } else { "FAIL" };
+    let _ = writeln!(s, "# Validation suite `{}`: {verdict}\n", r.suite);
+    if let Some(p) = r.perturbation {
+        let _ = writeln!(
+            s,
+            "Simulated soil perturbed: {:?} × {} (the model keeps the soil record's value).\n",
+            p.field, p.factor
+        );
+    }
+    let _ = writeln!(
+        s,
+        "{} strokes, {} curves, {} dynamics runs in {:.1} s wall-clock.\n",
+        r.strokes.len(),
+        r.curves.len(),
+        r.dynamics.len(),
+        r.wall_s
+    );
+    s.push_str("| curve | points | RMS error | worst error | tolerance (RMS / worst) | verdict |\n");
+    s.push_str("|---|---|---|---|---|---|\n");
+    for c in &r.curves {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.2} % | {:.2} % | {:.1} % / {:.1} % | {} |",
+            c.label(),
+            c.points.len(),
+            100.0 * c.rms_error,
+            100.0 * c.worst_error,
+            100.0 * c.tolerance[0],
+            100.0 * c.tolerance[1],
+            if c.pass { "pass" } else { "**FAIL**" }
+        );
+    }
+    if !r.dynamics.is_empty() {
+        s.push_str("\n| run | check | measured | closed form | error | tolerance | verdict |\n");
+        s.push_str("|---|---|---|---|---|---|---|\n");
+        for d in &r.dynamics {
+            let (err, tol) = if d.kind == "braked-hold" {
+                (format!("{:.4} mm", d.error), format!("{} mm", d.tolerance))
+            } else {
+                (
+                    format!("{:+.2} %", 100.0 * d.error),
+                    format!("{:.1} %", 100.0 * d.tolerance),
+                )
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {}: {} | {:.5} | {:.5} | {err} | {tol} | {} |",
+                d.name,
+                d.kind,
+                d.quantity,
+                d.measured,
+                d.expected,
+                if d.pass { "pass" } else { "**FAIL**" }
+            );
+        }
+    }
+    let failures = r.failures();
+    if !failures.is_empty() {
+        let _ = writeln!(s, "\nOutside tolerance: {}.", failures.join(", "));
+    }
+    s
+}
+
+fn chart(c: &Curve) -> Chart {
+    let (scale, unit, what) = match c.kind {
+        CurveKind::ForceSlip => (1.0, "N", "horizontal force"),
+        CurveKind::SlipSinkage => (1e3, "mm", "sinkage"),
+    };
+    let (model, predicted) = match c.kind {
+        CurveKind::ForceSlip => (
+            "LPTPT Ho + Fd + Fa + Ff at the nominal load and Lyasko sinkage",
+            "LPTPT at the measured slip, sinkage and load",
+        ),
+        CurveKind::SlipSinkage => (
+            "z0 (1 + i) / (1 - 0.5 i) at the nominal load",
+            "z0 (1 + i) / (1 - 0.5 i) at the measured load and slip",
+        ),
+    };
+    Chart {
+        title: format!(
+            "{}: RMS {:.2} %, worst {:.2} % ({})",
+            c.label(),
+            100.0 * c.rms_error,
+            100.0 * c.worst_error,
+            if c.pass { "pass" } else { "FAIL" }
+        ),
+        x_label: "slip ratio i [-]".into(),
+        y_label: format!("{what} [{unit}]"),
+        series: vec![
+            Series {
+                label: model.into(),
+                points: c.model_line.iter().map(|&(x, y)| (x, y * scale)).collect(),
+                style: Style::Line,
+            },
+            Series {
+                label: predicted.into(),
+                points: c.points.iter().map(|p| (p.slip, p.predicted * scale)).collect(),
+                style: Style::HollowMarkers,
+            },
+            Series {
+                label: "simulated testbed (F/T sensor, motion capture)".into(),
+                points: c.points.iter().map(|p| (p.slip, p.measured * scale)).collect(),
+                style: Style::Markers,
+            },
+        ],
+        ..Chart::default()
+    }
+}
+
+/// File-name form of a curve.
+fn stem(c: &Curve) -> String {
+    format!("{}_{}_{}", c.soil, c.foot, c.kind.name())
+}
+
+/// Writes the report into `dir` (created); returns the files written.
+pub fn write(r: &SuiteResult, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let plots = dir.join("plots");
+    let scenarios = dir.join("scenarios");
+    for d in [dir, &plots, &scenarios] {
+        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+    }
+    let mut files = Vec::new();
+    let json = dir.join("validation.json");
+    let text = serde_json::to_string_pretty(r)?;
+    std::fs::write(&json, text + "\n").with_context(|| format!("writing {}", json.display()))?;
+    files.push(json);
+    let md = dir.join("summary.md");
+    let mut summary = markdown(r);
+    summary.push_str("\n## Plots\n\n");
+    for c in &r.curves {
+        let _ = writeln!(summary, "![{}](plots/{}.png)", c.label(), stem(c));
+    }
+    std::fs::write(&md, summary).with_context(|| format!("writing {}", md.display()))?;
+    files.push(md);
+    for c in &r.curves {
+        files.extend(write_chart(&chart(c), &plots.join(stem(c)))?);
+    }
+    for (name, text) in &r.scenarios {
+        let p = scenarios.join(name);
+        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
+        files.push(p);
+    }
+    Ok(files)
+}

@@ -1,0 +1,220 @@
+//! `testbed-sim validate` (issue 5): the simulated testbed against the LPTPT model.
+//!
+//! - A small suite passes and writes its report (JSON of every point, markdown, PNG/SVG per
+//!   curve, re-runnable scenarios), and the JSON's predictions are the model's at the
+//!   measured state (recomputed here from the JSON alone).
+//! - The gate can fail: the default suite with the simulated soil's cohesion raised 20 %
+//!   exits 1 and names the force/slip curves; halving the simulated K fails too.
+//! - Bad suites are exit-2 errors naming the field.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use testbed_sim::data::{SoilDb, VehicleDb};
+use testbed_sim::terramech::{LegState, ModelOptions, bekker, evaluate_leg, gravity, lyasko};
+
+fn cli(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
+        .args(args)
+        .output()
+        .expect("binary runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("testbed-sim-validation-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The default suite cut down to one soil, one foot and three slips.
+fn small_suite() -> String {
+    let text = std::fs::read_to_string("scenarios/validation/default.toml").unwrap();
+    let mut v: toml::Table = toml::from_str(&text).unwrap();
+    v.insert("name".into(), "small".into());
+    v.insert("soils".into(), toml::Value::Array(vec!["viking-vl1".into()]));
+    v.insert(
+        "slips".into(),
+        toml::Value::Array(vec![0.1.into(), 0.5.into(), 0.9.into()]),
+    );
+    let feet = v["foot"].as_array().unwrap()[..1].to_vec();
+    v.insert("foot".into(), toml::Value::Array(feet));
+    v.insert("braked".into(), toml::Value::Array(vec![]));
+    let free = v["free"].as_array().unwrap()[..1].to_vec();
+    v.insert("free".into(), toml::Value::Array(free));
+    toml::to_string(&v).unwrap()
+}
+
+#[test]
+fn a_small_suite_passes_and_writes_its_report() {
+    let dir = tmp("small");
+    let suite = dir.join("small.toml");
+    std::fs::write(&suite, small_suite()).unwrap();
+    let report = dir.join("report");
+    let out = cli(&[
+        "validate",
+        suite.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("viking-vl1 / safer-1 / force-slip"), "{stdout}");
+    for f in [
+        "validation.json",
+        "summary.md",
+        "plots/viking-vl1_safer-1_force-slip.png",
+        "plots/viking-vl1_safer-1_force-slip.svg",
+        "plots/viking-vl1_safer-1_slip-sinkage.png",
+        "plots/viking-vl1_safer-1_slip-sinkage.svg",
+        "scenarios/viking-vl1_safer-1_slip0.50.toml",
+        "scenarios/free_5deg.toml",
+    ] {
+        let p = report.join(f);
+        assert!(
+            p.is_file() && std::fs::metadata(&p).unwrap().len() > 100,
+            "{}",
+            p.display()
+        );
+    }
+
+    // Every point's prediction is the LPTPT model at the measured slip, sinkage and load
+    // (paper eqs. 1–10), and the sinkage the Bekker z₀ times Lyasko's factor: recomputed from
+    // the JSON alone to 1e-9.
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("validation.json")).unwrap()).unwrap();
+    let soil = SoilDb::builtin().get("viking-vl1").unwrap().soil.clone();
+    let leg = VehicleDb::builtin().get("safer-1").unwrap().vehicle.leg;
+    let strokes = json["strokes"].as_array().unwrap();
+    assert_eq!(strokes.len(), 3);
+    for s in strokes {
+        let p = &s[2];
+        let f = |k: &str| p[k].as_f64().unwrap();
+        let state = LegState {
+            gravity: gravity::MARS,
+            load: f("normal_n"),
+            slip: f("slip"),
+            sinkage: f("sinkage_m"),
+            stepping_angle: std::f64::consts::FRAC_PI_2,
+            surcharge: 0.0,
+        };
+        let e = evaluate_leg(&soil, &leg, &state, &ModelOptions::default()).unwrap();
+        assert!((e.forces.total() - f("predicted_force_n")).abs() < 1e-9);
+        let z0 = bekker::static_sinkage(
+            f("normal_n"),
+            leg.foot.area(),
+            leg.foot.bekker_b(),
+            soil.k_c,
+            soil.k_phi,
+            soil.n,
+        );
+        assert!((lyasko::slip_sinkage(z0, f("slip")) - f("predicted_sinkage_m")).abs() < 1e-12);
+        // The carriage tracked its slip set-point (encoder and motion capture), within 0.01.
+        assert!((f("slip") - f("slip_set")).abs() < 0.01, "{p}");
+        // Tight agreement, as the default tolerances claim: force within 1 %, sinkage 3 %.
+        assert!((f("force_n") / f("predicted_force_n") - 1.0).abs() < 0.01, "{p}");
+        assert!(
+            (f("sinkage_m") / f("predicted_sinkage_m") - 1.0).abs() < 0.03,
+            "{p}"
+        );
+    }
+    assert_eq!(json["pass"], true);
+
+    // A generated scenario is an ordinary scenario: `run` accepts it.
+    let out = cli(&[
+        "run",
+        report
+            .join("scenarios/viking-vl1_safer-1_slip0.50.toml")
+            .to_str()
+            .unwrap(),
+        "--no-record",
+        "--quiet",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+// The check can fail: with the simulated soil's cohesion 20 % above its record the testbed
+// pushes harder than the model says and the force/slip curves leave their tolerance; the
+// sinkage curves (Bekker and Lyasko have no cohesion) stay inside theirs.
+#[test]
+fn a_soil_unlike_its_record_fails_the_gate_and_names_the_curve() {
+    let out = cli(&["validate", "--perturb", "cohesion=1.2", "--quiet"]);
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(stderr.contains("FAILED"), "{stderr}");
+    assert!(stderr.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
+    assert!(!stderr.contains("slip-sinkage"), "{stderr}");
+    assert!(stdout.contains("Cohesion × 1.2"), "{stdout}");
+
+    // Halving the simulated K (the shear deformation modulus) raises Ho at low slip.
+    let dir = tmp("k");
+    let suite = dir.join("small.toml");
+    std::fs::write(&suite, small_suite()).unwrap();
+    let out = cli(&[
+        "validate",
+        suite.to_str().unwrap(),
+        "--perturb",
+        "shear_modulus=0.5",
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("viking-vl1 / safer-1 / force-slip"));
+}
+
+#[test]
+fn bad_suites_are_exit_2_errors_naming_the_field() {
+    let dir = tmp("bad");
+    let base = small_suite();
+    let cases: Vec<(String, &str)> = vec![
+        (
+            base.replace("slips = [0.1, 0.5, 0.9]", "slips = [0.1, 1.5]"),
+            "slips[1]",
+        ),
+        (
+            base.replace("force_rms = 0.03", "force_rms = -0.03"),
+            "tolerances.force_rms",
+        ),
+        (
+            base.replace("[tolerances]", "[tolerances]\nforce_rmss = 1.0"),
+            "force_rmss",
+        ),
+        (base.replace("\"viking-vl1\"", "\"viking-vl9\""), "viking-vl9"),
+        (
+            base.replace("window_end_deg = 4.0", "window_end_deg = 40.0"),
+            "stroke.window_end_deg",
+        ),
+    ];
+    for (k, (text, needle)) in cases.iter().enumerate() {
+        assert_ne!(text, &base, "case {k} did not change the suite");
+        let p = dir.join(format!("bad{k}.toml"));
+        std::fs::write(&p, text).unwrap();
+        let out = cli(&["validate", p.to_str().unwrap(), "--quiet"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "case {k}: {stderr}");
+        assert!(stderr.contains(needle), "case {k}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+    for (arg, needle) in [
+        ("cohesion", "FIELD=FACTOR"),
+        ("cohesin=1.2", "allowed cohesion"),
+        ("cohesion=-1", "factor"),
+    ] {
+        let out = cli(&["validate", "--perturb", arg, "--quiet"]);
+        assert_eq!(out.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&out.stderr).contains(needle), "{arg}");
+    }
+}

@@ -8,7 +8,7 @@
 //! - Every force is finite for every valid input.
 
 use proptest::prelude::*;
-use testbed_sim::terramech::reece::{DraughtInput, DraughtModel, draught};
+use testbed_sim::terramech::reece::{self, DraughtInput, DraughtModel, draught};
 use testbed_sim::terramech::{
     FootShape, LegGeometry, LegState, ModelOptions, Soil, bekker, evaluate_leg, janosi_hanamoto, lyasko,
     mohr_coulomb,
@@ -103,5 +103,50 @@ proptest! {
         prop_assert!(e.forces.total().is_finite(), "{:?}", e.forces);
         prop_assert!(e.forces.shear_ho >= 0.0 && e.forces.draught_fd >= 0.0 && e.forces.friction_ff >= 0.0);
         if !tension { prop_assert!(e.forces.active_fa >= 0.0, "no-tension Fa is a pressure"); }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2048, ..ProptestConfig::default() })]
+
+    // The closed-form β* of the planar wedge (reece::planar_optimum, the root of a quadratic in
+    // cot β) is the same angle the search finds (Brent on the analytic dF/dβ; McKyes 1985's
+    // "minimise the force" rule), to 1e-9 rad, and gives the same force to 1e-12 relative.
+    // Where the closed form declines (φ ≈ 0, minimum on the boundary) the search decides.
+    #[test]
+    fn closed_form_failure_angle_equals_the_search(
+        phi in 1.0..55.0f64, dr in 0.0..1.0f64, alpha in 20.0..90.0f64,
+        rho in 800.0..2000.0f64, c in 0.0..5000.0f64, car in 0.0..1.0f64,
+        z in 0.0..0.1f64, q in 0.0..2000.0f64,
+    ) {
+        let delta = dr * phi;
+        prop_assume!(alpha + delta + phi < 179.0);
+        let input = DraughtInput {
+            rake: alpha.to_radians(),
+            phi: phi.to_radians(),
+            delta: delta.to_radians(),
+            unit_weight: rho * 3.71,
+            cohesion: c,
+            adhesion: car * c,
+            surcharge: q,
+            depth: z,
+            width: 0.01,
+        };
+        let search = reece::optimal_failure_angle_by_search(DraughtModel::Planar2d, &input);
+        if let Some(closed) = reece::planar_optimum(&input) {
+            prop_assert!((closed - search).abs() < 1e-9 * search.max(1.0) + 1e-12,
+                "closed {closed} vs search {search}");
+            let f = |b: f64| {
+                let n = reece::factors_at(DraughtModel::Planar2d, &input, b).unwrap();
+                input.unit_weight * z * n.n_gamma + c * n.n_c + q * n.n_q + input.adhesion * n.n_ca
+            };
+            let (fc, fs) = (f(closed), f(search));
+            prop_assert!((fc - fs).abs() <= 1e-12 * fs.abs().max(1e-300), "{fc} vs {fs}");
+        }
+        // The draught uses whichever applies; it is the search's to 1e-12.
+        let d = draught(DraughtModel::Planar2d, &input).unwrap();
+        let s = reece::factors_at(DraughtModel::Planar2d, &input, search).unwrap();
+        let want = input.width * z * (input.unit_weight * z * s.n_gamma + c * s.n_c + q * s.n_q + input.adhesion * s.n_ca);
+        prop_assert!((d.resultant - want).abs() <= 1e-12 * want.abs() + 1e-300);
     }
 }

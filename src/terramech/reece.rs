@@ -132,6 +132,73 @@ pub const BETA_GRID_POINTS: usize = 64;
 /// If all the weights of the objective vanish (z = 0 in a soil with no cohesion, adhesion or
 /// surcharge) the force is zero for every β and McKyes' rule (minimise N_γ) picks β*.
 pub fn optimal_failure_angle(model: DraughtModel, input: &DraughtInput) -> f64 {
+    if model == DraughtModel::Planar2d
+        && let Some(beta) = planar_optimum(input)
+    {
+        return beta;
+    }
+    optimal_failure_angle_by_search(model, input)
+}
+
+/// β* of the 2-D wedge in closed form, or `None` where it does not apply (φ ≈ 0, or the
+/// minimum on the boundary β = 90°), in which case the search decides.
+///
+/// With v = cot β, p = cot φ, a = cot α, A = α + δ and W = γ z / 2 + q, the objective is a
+/// quadratic over a linear function of v (multiply N and D by v + p, using
+/// cot(β + φ) = (v p − 1)/(v + p)):
+/// ```text
+/// G(v) = (A₂ v² + A₁ v + A₀) / (B₁ v + B₀)
+/// A₂ = W + c p,  A₁ = W (a + p) + c_a (1 − a p),  A₀ = W a p + c p + c_a (p + a)
+/// B₁ = cos A + p sin A,  B₀ = p cos A − sin A          (B₁ v + B₀ = D (v + p) > 0)
+/// ```
+/// dG/dv = 0 is the quadratic A₂B₁ v² + 2 A₂B₀ v + (A₁B₀ − A₀B₁) = 0, whose root with
+/// B₁ v + B₀ > 0 is the minimum. (The unweighted case, McKyes' min N_γ, is W = 1, c = c_a = 0.)
+pub fn planar_optimum(input: &DraughtInput) -> Option<f64> {
+    if input.phi < 1e-6 {
+        return None;
+    }
+    let weighted = input.unit_weight * input.depth + input.cohesion + input.surcharge + input.adhesion > 0.0;
+    let (w, c, ca) = if weighted {
+        (
+            0.5 * input.unit_weight * input.depth + input.surcharge,
+            input.cohesion,
+            input.adhesion,
+        )
+    } else {
+        (1.0, 0.0, 0.0)
+    };
+    let (p, a) = (1.0 / input.phi.tan(), mckyes::cot(input.rake));
+    let (sa, ca_) = (input.rake + input.delta).sin_cos();
+    let (a2, a1, a0) = (
+        w + c * p,
+        w * (a + p) + ca * (1.0 - a * p),
+        w * a * p + c * p + ca * (p + a),
+    );
+    let (b1, b0) = (ca_ + p * sa, p * ca_ - sa);
+    let (qa, qb, qc) = (a2 * b1, a2 * b0, a1 * b0 - a0 * b1);
+    if qa <= 0.0 {
+        return None;
+    }
+    let disc = qb * qb - qa * qc;
+    if disc < 0.0 {
+        return None;
+    }
+    // Of the two roots, the larger has B₁ v + B₀ > 0 (qa > 0): the minimum. The form avoids
+    // cancellation when qb > 0.
+    let v = if qb <= 0.0 {
+        (-qb + disc.sqrt()) / qa
+    } else {
+        qc / (-qb - disc.sqrt())
+    };
+    let beta = 1.0f64.atan2(v);
+    let hi = physical_beta_max(input).min(std::f64::consts::FRAC_PI_2) * (1.0 - 1e-9);
+    (b1 * v + b0 > 0.0 && beta > 1e-9 && beta < hi).then_some(beta)
+}
+
+/// β* by search: Brent on the analytic slope for the 2-D factors, a grid and golden section
+/// for the 3-D ones (and wherever the slope does not change sign). The reference the closed
+/// form is tested against.
+pub fn optimal_failure_angle_by_search(model: DraughtModel, input: &DraughtInput) -> f64 {
     let weighted = input.unit_weight * input.depth + input.cohesion + input.surcharge + input.adhesion > 0.0;
     let (lo, hi) = (
         1e-9,

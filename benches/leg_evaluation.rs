@@ -1,13 +1,16 @@
 //! Rates of the analytic model: one full leg evaluation, and a sweep over slip × sinkage.
 //!
 //! Run: `cargo bench --bench leg_evaluation`. Criterion reports time per iteration; the
-//! sweep's throughput is reported in elements (leg evaluations) per second.
+//! sweep's throughput is reported in elements (leg evaluations) per second, through
+//! `evaluate_leg` (the reference) and through the prepared `LegModel`.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use testbed_sim::data::{SoilDb, VehicleDb};
-use testbed_sim::terramech::{Conditions, Gait, LegState, ModelOptions, evaluate_leg, gravity, predict};
+use testbed_sim::terramech::{
+    Conditions, Gait, LegModel, LegState, ModelOptions, evaluate_leg, gravity, predict,
+};
 
 fn benches(c: &mut Criterion) {
     let soils = SoilDb::builtin();
@@ -49,6 +52,29 @@ fn benches(c: &mut Criterion) {
                     acc += evaluate_leg(&soil, &vehicle.leg, black_box(&state), &options)
                         .unwrap()
                         .forces
+                        .total();
+                }
+            }
+            acc
+        })
+    });
+
+    // The same sweep through the prepared model (constants once, β* in closed form).
+    let model = LegModel::new(
+        &soil,
+        &vehicle.leg,
+        gravity::MARS,
+        std::f64::consts::FRAC_PI_2,
+        &options,
+    )
+    .unwrap();
+    group.bench_function("prepared_slip_x_sinkage_101x101", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for i in 0..=100 {
+                for k in 0..=100 {
+                    acc += black_box(&model)
+                        .forces(0.63, i as f64 / 100.0, k as f64 * 2e-4, 0.0)
                         .total();
                 }
             }

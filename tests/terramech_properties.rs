@@ -10,8 +10,8 @@
 use proptest::prelude::*;
 use testbed_sim::terramech::reece::{self, DraughtInput, DraughtModel, draught};
 use testbed_sim::terramech::{
-    FootShape, LegGeometry, LegState, ModelOptions, Soil, bekker, evaluate_leg, janosi_hanamoto, lyasko,
-    mohr_coulomb,
+    FootShape, LegGeometry, LegModel, LegState, ModelOptions, Soil, bekker, evaluate_leg, janosi_hanamoto,
+    lyasko, mohr_coulomb,
 };
 
 fn foot() -> impl Strategy<Value = FootShape> {
@@ -148,5 +148,41 @@ proptest! {
         let s = reece::factors_at(DraughtModel::Planar2d, &input, search).unwrap();
         let want = input.width * z * (input.unit_weight * z * s.n_gamma + c * s.n_c + q * s.n_q + input.adhesion * s.n_ca);
         prop_assert!((d.resultant - want).abs() <= 1e-12 * want.abs() + 1e-300);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2048, ..ProptestConfig::default() })]
+
+    // The prepared LegModel (constants computed once, β* in closed form) gives the same four
+    // forces as the straightforward evaluate_leg for any valid soil, foot, state and draught
+    // model, to 1e-12 relative (of the largest force) — the optimised path checked against
+    // the reference.
+    #[test]
+    fn prepared_leg_model_equals_evaluate_leg(
+        s in soil(), f in foot(), leg_width in 0.001..0.05f64,
+        alpha in 20.0..90.0f64, g in 1.0..10.0f64, load in 0.0..500.0f64,
+        slip in 0.0..1.0f64, z in 0.0..0.1f64, q in 0.0..2000.0f64,
+        three_d in any::<bool>(), tension in any::<bool>(),
+    ) {
+        prop_assume!(alpha.to_radians() + s.friction_angle + s.soil_tool_friction < std::f64::consts::PI - 1e-3);
+        let leg = LegGeometry { foot: f, leg_width };
+        let options = ModelOptions {
+            draught: if three_d { DraughtModel::SideCrescent3d } else { DraughtModel::Planar2d },
+            active_tension: tension,
+        };
+        let state = LegState { gravity: g, load, slip, sinkage: z, stepping_angle: alpha.to_radians(), surcharge: q };
+        let want = evaluate_leg(&s, &leg, &state, &options).unwrap().forces;
+        let got = LegModel::new(&s, &leg, g, alpha.to_radians(), &options).unwrap().forces(load, slip, z, q);
+        let scale = [want.shear_ho, want.draught_fd, want.active_fa, want.friction_ff]
+            .iter().fold(1e-300f64, |m, x| m.max(x.abs()));
+        for (name, a, b) in [
+            ("Ho", got.shear_ho, want.shear_ho),
+            ("Fd", got.draught_fd, want.draught_fd),
+            ("Fa", got.active_fa, want.active_fa),
+            ("Ff", got.friction_ff, want.friction_ff),
+        ] {
+            prop_assert!((a - b).abs() <= 1e-12 * scale, "{name}: prepared {a} vs reference {b}");
+        }
     }
 }

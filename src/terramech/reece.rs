@@ -154,45 +154,83 @@ pub fn optimal_failure_angle(model: DraughtModel, input: &DraughtInput) -> f64 {
 /// dG/dv = 0 is the quadratic A₂B₁ v² + 2 A₂B₀ v + (A₁B₀ − A₀B₁) = 0, whose root with
 /// B₁ v + B₀ > 0 is the minimum. (The unweighted case, McKyes' min N_γ, is W = 1, c = c_a = 0.)
 pub fn planar_optimum(input: &DraughtInput) -> Option<f64> {
-    if input.phi < 1e-6 {
-        return None;
-    }
+    let wedge = PlanarWedge::new(input.rake, input.phi, input.delta)?;
     let weighted = input.unit_weight * input.depth + input.cohesion + input.surcharge + input.adhesion > 0.0;
-    let (w, c, ca) = if weighted {
-        (
+    let (v, _) = if weighted {
+        wedge.optimum(
             0.5 * input.unit_weight * input.depth + input.surcharge,
             input.cohesion,
             input.adhesion,
-        )
+        )?
     } else {
-        (1.0, 0.0, 0.0)
+        wedge.optimum(1.0, 0.0, 0.0)?
     };
-    let (p, a) = (1.0 / input.phi.tan(), mckyes::cot(input.rake));
-    let (sa, ca_) = (input.rake + input.delta).sin_cos();
-    let (a2, a1, a0) = (
-        w + c * p,
-        w * (a + p) + ca * (1.0 - a * p),
-        w * a * p + c * p + ca * (p + a),
-    );
-    let (b1, b0) = (ca_ + p * sa, p * ca_ - sa);
-    let (qa, qb, qc) = (a2 * b1, a2 * b0, a1 * b0 - a0 * b1);
-    if qa <= 0.0 {
-        return None;
+    Some(1.0f64.atan2(v))
+}
+
+/// The planar wedge of one face, with what depends only on α, φ and δ computed once: the
+/// closed-form optimum of [`planar_optimum`] without trigonometry per call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanarWedge {
+    /// p = cot φ.
+    p: f64,
+    /// a = cot α.
+    a: f64,
+    /// B₁ = cos A + p sin A and B₀ = p cos A − sin A, A = α + δ.
+    b1: f64,
+    b0: f64,
+    /// The smallest admissible cot β: cot(min(90°, β_max)).
+    v_min: f64,
+}
+
+impl PlanarWedge {
+    /// The wedge of a face at rake `rake` in soil with friction `phi` and interface friction
+    /// `delta` [rad]; `None` where the closed form does not apply (φ ≈ 0, or no wedge).
+    pub fn new(rake: f64, phi: f64, delta: f64) -> Option<PlanarWedge> {
+        let beta_max = std::f64::consts::PI - (rake + delta + phi);
+        if phi < 1e-6 || beta_max <= 1e-6 {
+            return None;
+        }
+        let p = 1.0 / phi.tan();
+        let (sa, ca) = (rake + delta).sin_cos();
+        let hi = beta_max.min(std::f64::consts::FRAC_PI_2) * (1.0 - 1e-9);
+        Some(PlanarWedge {
+            p,
+            a: mckyes::cot(rake),
+            b1: ca + p * sa,
+            b0: p * ca - sa,
+            v_min: mckyes::cot(hi),
+        })
     }
-    let disc = qb * qb - qa * qc;
-    if disc < 0.0 {
-        return None;
+
+    /// (cot β*, G(β*)) for the weights W = γ z / 2 + q, c and c_a, where G = F / (w z) is the
+    /// objective; `None` when the minimum is not interior (the search decides then).
+    pub fn optimum(&self, w: f64, c: f64, ca: f64) -> Option<(f64, f64)> {
+        let (p, a) = (self.p, self.a);
+        let (a2, a1, a0) = (
+            w + c * p,
+            w * (a + p) + ca * (1.0 - a * p),
+            w * a * p + c * p + ca * (p + a),
+        );
+        let (qa, qb, qc) = (a2 * self.b1, a2 * self.b0, a1 * self.b0 - a0 * self.b1);
+        if qa <= 0.0 {
+            return None;
+        }
+        let disc = qb * qb - qa * qc;
+        if disc < 0.0 {
+            return None;
+        }
+        // Of the two roots, the larger has B₁ v + B₀ > 0 (qa > 0): the minimum. The second
+        // form avoids cancellation when qb > 0.
+        let v = if qb <= 0.0 {
+            (-qb + disc.sqrt()) / qa
+        } else {
+            qc / (-qb - disc.sqrt())
+        };
+        let den = self.b1 * v + self.b0;
+        // β* in (1e-9, hi): v below cot(1e-9) ≈ 1e9 and above v_min.
+        (den > 0.0 && v > self.v_min && v < 1e9).then(|| (v, (a2 * v * v + a1 * v + a0) / den))
     }
-    // Of the two roots, the larger has B₁ v + B₀ > 0 (qa > 0): the minimum. The form avoids
-    // cancellation when qb > 0.
-    let v = if qb <= 0.0 {
-        (-qb + disc.sqrt()) / qa
-    } else {
-        qc / (-qb - disc.sqrt())
-    };
-    let beta = 1.0f64.atan2(v);
-    let hi = physical_beta_max(input).min(std::f64::consts::FRAC_PI_2) * (1.0 - 1e-9);
-    (b1 * v + b0 > 0.0 && beta > 1e-9 && beta < hi).then_some(beta)
 }
 
 /// β* by search: Brent on the analytic slope for the 2-D factors, a grid and golden section

@@ -1,0 +1,163 @@
+//! A leg's LPTPT model prepared once for a soil, leg, gravity and stepping angle, so that
+//! each evaluation does only the work that depends on load, slip, sinkage and surcharge.
+//!
+//! Same equations as [`evaluate_leg`](super::evaluate_leg), which stays the straightforward
+//! reference (tests compare the two to 1e-12 relative). Precomputed: K scaled to the foot
+//! (Godbole–Alcock), tan φ, the planar wedge's constants ([`PlanarWedge`]: β* in closed form, no
+//! trigonometry per call), Rankine's K_a and √K_a, and Jáky's K₀ tan δ. What remains per call
+//! is one `expm1` (eq. 7), one square root (β*) and arithmetic. A disc foot's Ho and the 3-D
+//! draught factors fall back to the reference functions.
+
+use super::error::ParamError;
+use super::janosi_hanamoto::{self, mobilised_fraction};
+use super::reece::{self, DraughtInput, DraughtModel, PlanarWedge};
+use super::{FootShape, LegForces, LegGeometry, LegState, ModelOptions, Soil, godbole_alcock, rankine};
+
+/// The prepared model of one leg (constant; evaluate with [`LegModel::forces`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegModel {
+    soil: Soil,
+    leg: LegGeometry,
+    gravity: f64,
+    stepping_angle: f64,
+    options: ModelOptions,
+    /// γ = ρ g [N/m³].
+    gamma: f64,
+    /// K scaled to the foot [m].
+    k: f64,
+    tan_phi: f64,
+    /// The planar wedge, when its closed form applies.
+    wedge: Option<PlanarWedge>,
+    /// sin(α + δ): Fd = F sin(α + δ).
+    sin_rake_delta: f64,
+    ka: f64,
+    sqrt_ka: f64,
+    /// K₀ tan δ of the side friction.
+    k0_tan_delta: f64,
+}
+
+impl LegModel {
+    /// Prepares the model; errors where no planar failure wedge exists (α + δ + φ ≥ 180°).
+    pub fn new(
+        soil: &Soil,
+        leg: &LegGeometry,
+        gravity: f64,
+        stepping_angle: f64,
+        options: &ModelOptions,
+    ) -> Result<LegModel, ParamError> {
+        let probe = DraughtInput {
+            rake: stepping_angle,
+            phi: soil.friction_angle,
+            delta: soil.soil_tool_friction,
+            unit_weight: soil.unit_weight(gravity),
+            cohesion: soil.cohesion,
+            adhesion: soil.adhesion,
+            surcharge: 0.0,
+            depth: 0.0,
+            width: leg.foot.width(),
+        };
+        reece::check_wedge(&probe)?;
+        let ka = rankine::active_coefficient(soil.friction_angle);
+        Ok(LegModel {
+            soil: soil.clone(),
+            leg: *leg,
+            gravity,
+            stepping_angle,
+            options: *options,
+            gamma: soil.unit_weight(gravity),
+            k: godbole_alcock::scaled_shear_modulus(
+                soil.shear_modulus_ref,
+                soil.shear_ref_area,
+                leg.foot.area(),
+            ),
+            tan_phi: soil.friction_angle.tan(),
+            wedge: match options.draught {
+                DraughtModel::Planar2d => {
+                    PlanarWedge::new(stepping_angle, soil.friction_angle, soil.soil_tool_friction)
+                }
+                DraughtModel::SideCrescent3d => None,
+            },
+            sin_rake_delta: (stepping_angle + soil.soil_tool_friction).sin(),
+            ka,
+            sqrt_ka: ka.sqrt(),
+            k0_tan_delta: super::side_friction::at_rest_coefficient(soil.friction_angle)
+                * soil.soil_tool_friction.tan(),
+        })
+    }
+
+    /// Ho, Fd, Fa and Ff [N] at leg load `load` [N], slip ratio `slip`, sinkage `sinkage` [m]
+    /// and surcharge `surcharge` [Pa] (the same inputs as [`LegState`]).
+    pub fn forces(&self, load: f64, slip: f64, sinkage: f64, surcharge: f64) -> LegForces {
+        let s = &self.soil;
+        let foot = &self.leg.foot;
+        let z = sinkage;
+
+        let ho = match *foot {
+            FootShape::Rectangle { length, width } => {
+                (length * width * s.cohesion + load * self.tan_phi)
+                    * mobilised_fraction(slip * length / self.k)
+            }
+            FootShape::Circle { .. } => {
+                janosi_hanamoto::foot_thrust(foot, s.cohesion, s.friction_angle, load, slip, self.k)
+            }
+        };
+
+        let w = 0.5 * self.gamma * z + surcharge;
+        let weighted = self.gamma * z + s.cohesion + surcharge + s.adhesion > 0.0;
+        let closed = self.wedge.and_then(|wedge| {
+            if weighted {
+                wedge.optimum(w, s.cohesion, s.adhesion)
+            } else {
+                // No weights: the force is zero whatever β is.
+                Some((0.0, 0.0))
+            }
+        });
+        let fd = match closed {
+            Some((_, g)) => foot.width() * z * g * self.sin_rake_delta,
+            None => self.reference_draught(sinkage, surcharge),
+        };
+
+        // Rankine active force on the shank, tension allowed or not (rankine::active_force).
+        let slope = self.gamma * self.ka;
+        let top = surcharge * self.ka - 2.0 * s.cohesion * self.sqrt_ka;
+        let per_width = if self.options.active_tension || top >= 0.0 {
+            0.5 * slope * z * z + top * z
+        } else if slope > 0.0 {
+            let crack = -top / slope;
+            if z > crack {
+                0.5 * slope * (z - crack).powi(2)
+            } else {
+                0.0
+            }
+        } else {
+            0.0
+        };
+        let fa = self.leg.leg_width * per_width;
+
+        let ff = 2.0
+            * foot.length()
+            * (s.adhesion * z + self.k0_tan_delta * (surcharge * z + 0.5 * self.gamma * z * z));
+
+        LegForces {
+            shear_ho: ho,
+            draught_fd: fd,
+            active_fa: fa,
+            friction_ff: ff,
+        }
+    }
+
+    /// Fd by the reference path (3-D factors, φ ≈ 0, or a minimum on the β = 90° boundary).
+    fn reference_draught(&self, sinkage: f64, surcharge: f64) -> f64 {
+        let state = LegState {
+            gravity: self.gravity,
+            load: 0.0,
+            slip: 0.0,
+            sinkage,
+            stepping_angle: self.stepping_angle,
+            surcharge,
+        };
+        // The wedge was checked in `new`, so the reference cannot refuse.
+        super::evaluate_leg(&self.soil, &self.leg, &state, &self.options)
+            .map_or(f64::NAN, |e| e.forces.draught_fd)
+    }
+}

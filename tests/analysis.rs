@@ -1,12 +1,12 @@
 //! Trafficability analysis (paper section 3): sweeps equal single predictions, class bounds
 //! contain every member, cube-root mass scaling is exact, go/no-go flips where thrust equals
-//! demand, Monte-Carlo percentiles are reproducible from a seed.
+//! demand, Monte-Carlo percentiles are reproducible from a seed, design grids equal predict.
 
 use testbed_sim::analysis::assess::{AssessSpec, Statistic};
 use testbed_sim::analysis::population::{Member, bounds, percentile, sample_soils};
 use testbed_sim::analysis::sweep::{Axis, SweepSpec, linspace};
 use testbed_sim::data::{SoilDb, VehicleDb};
-use testbed_sim::terramech::{Conditions, Gait, ModelOptions, gravity, predict};
+use testbed_sim::terramech::{Conditions, Gait, ModelOptions, Soil, Vehicle, gravity, predict};
 
 fn base(g: f64) -> Conditions {
     Conditions {
@@ -292,4 +292,90 @@ fn assess_statistics() {
         min.available(Gait::Wave, t).unwrap().0,
     );
     assert!(amin <= a5 && a5 <= a50, "min {amin} ≤ P5 {a5} ≤ P50 {a50}");
+}
+
+// The fast design grid (prepared LegModel per design) gives predict's drawbar pull at every
+// point, to 1e-12 relative: for every built-in vehicle, both gaits, ten soils of every class,
+// given sinkages and predicted (Lyasko) sinkages, on a slope.
+#[test]
+fn design_grid_equals_predict_at_every_point() {
+    use testbed_sim::analysis::grid::{design_grids, drawbar_pull_grid};
+    let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
+    let soil_list: Vec<&Soil> = soils.records.iter().step_by(3).map(|r| &r.soil).collect();
+    let vehicle_list: Vec<&Vehicle> = vehicles.records.iter().map(|r| &r.vehicle).collect();
+    let slips = linspace(0.0, 1.0, 11);
+    let sinkages = linspace(0.0, 0.03, 7);
+    for gait in Gait::ALL {
+        let cond = Conditions {
+            gravity: gravity::MARS,
+            gait,
+            slip: 0.0,
+            sinkage: None,
+            stepping_angle: 0.0,
+            slope: 5f64.to_radians(),
+            surcharge: 50.0,
+        };
+        let grids = design_grids(
+            &soil_list,
+            &vehicle_list,
+            &cond,
+            &slips,
+            &sinkages,
+            &ModelOptions::default(),
+        )
+        .unwrap();
+        let mut k = 0;
+        for s in &soil_list {
+            for v in &vehicle_list {
+                let g = &grids[k];
+                k += 1;
+                for (a, &i) in slips.iter().enumerate() {
+                    for (b, &z) in sinkages.iter().enumerate() {
+                        let c = Conditions {
+                            slip: i,
+                            sinkage: Some(z),
+                            stepping_angle: v.stepping_angle,
+                            ..cond
+                        };
+                        let want = predict(v, s, &c, &ModelOptions::default()).unwrap().drawbar_pull;
+                        let got = g[a * sinkages.len() + b];
+                        assert!(
+                            (got - want).abs() <= 1e-12 * want.abs().max(1e-9),
+                            "{got} vs {want}"
+                        );
+                    }
+                }
+                // Predicted sinkage.
+                let c0 = Conditions {
+                    stepping_angle: v.stepping_angle,
+                    ..cond
+                };
+                let g = drawbar_pull_grid(v, s, &c0, &slips, &[], &ModelOptions::default()).unwrap();
+                for (a, &i) in slips.iter().enumerate() {
+                    let want = predict(v, s, &Conditions { slip: i, ..c0 }, &ModelOptions::default())
+                        .unwrap()
+                        .drawbar_pull;
+                    assert!(
+                        (g[a] - want).abs() <= 1e-12 * want.abs().max(1e-9),
+                        "{} vs {want}",
+                        g[a]
+                    );
+                }
+            }
+        }
+    }
+    // Bad input is refused as predict refuses it, naming the field.
+    let v = &vehicles.records[0].vehicle;
+    let s = &soils.records[0].soil;
+    let cond = Conditions {
+        gravity: 3.71,
+        gait: Gait::Wave,
+        slip: 0.0,
+        sinkage: None,
+        stepping_angle: v.stepping_angle,
+        slope: 0.0,
+        surcharge: 0.0,
+    };
+    let e = drawbar_pull_grid(v, s, &cond, &[0.5, 1.5], &[], &ModelOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("slip"), "{e}");
 }

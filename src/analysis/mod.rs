@@ -5,6 +5,7 @@
 //! progress through a caller-supplied callback, so the CLI can draw a bar and tests need none.
 
 pub mod assess;
+pub mod grid;
 pub mod population;
 pub mod rng;
 pub mod sweep;

@@ -88,19 +88,27 @@ impl LegModel {
     /// Ho, Fd, Fa and Ff [N] at leg load `load` [N], slip ratio `slip`, sinkage `sinkage` [m]
     /// and surcharge `surcharge` [Pa] (the same inputs as [`LegState`]).
     pub fn forces(&self, load: f64, slip: f64, sinkage: f64, surcharge: f64) -> LegForces {
+        self.forces_at_fraction(load, self.shear_fraction(slip), sinkage, surcharge)
+    }
+
+    /// The mobilised fraction of the Mohr–Coulomb thrust at `slip`: Ho / (A c + W tan φ),
+    /// eq. 7's bracket for a rectangle, the disc integral over A for a disc. It depends on
+    /// slip alone, so a grid computes it once per slip.
+    pub fn shear_fraction(&self, slip: f64) -> f64 {
+        match self.leg.foot {
+            FootShape::Rectangle { length, .. } => mobilised_fraction(slip * length / self.k),
+            FootShape::Circle { radius } => {
+                janosi_hanamoto::disc_integral(radius, slip, self.k) / self.leg.foot.area()
+            }
+        }
+    }
+
+    /// [`forces`](Self::forces) with the slip given as its [`shear_fraction`](Self::shear_fraction).
+    pub fn forces_at_fraction(&self, load: f64, fraction: f64, sinkage: f64, surcharge: f64) -> LegForces {
         let s = &self.soil;
         let foot = &self.leg.foot;
         let z = sinkage;
-
-        let ho = match *foot {
-            FootShape::Rectangle { length, width } => {
-                (length * width * s.cohesion + load * self.tan_phi)
-                    * mobilised_fraction(slip * length / self.k)
-            }
-            FootShape::Circle { .. } => {
-                janosi_hanamoto::foot_thrust(foot, s.cohesion, s.friction_angle, load, slip, self.k)
-            }
-        };
+        let ho = (foot.area() * s.cohesion + load * self.tan_phi) * fraction;
 
         let w = 0.5 * self.gamma * z + surcharge;
         let weighted = self.gamma * z + s.cohesion + surcharge + s.adhesion > 0.0;

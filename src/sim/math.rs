@@ -1,6 +1,6 @@
 //! The one place where rapier's glam math types meet the model's f64 arrays.
 
-use rapier3d::math::{Real, Rotation, Vector};
+use rapier3d::math::{Real, Vector};
 
 /// glam (f32) vector → [f64; 3].
 pub fn to_f64(v: Vector) -> [f64; 3] {
@@ -10,9 +10,4 @@ pub fn to_f64(v: Vector) -> [f64; 3] {
 /// [f64; 3] → glam (f32) vector.
 pub fn to_glam(v: [f64; 3]) -> Vector {
     Vector::new(v[0] as Real, v[1] as Real, v[2] as Real)
-}
-
-/// Rotation by `angle` [rad] about `axis` (normalised here) as rapier's glam quaternion.
-pub fn glam_rotation(axis: [f64; 3], angle: f64) -> Rotation {
-    Rotation::from_axis_angle(to_glam(axis).normalize(), angle as Real)
 }

@@ -26,7 +26,8 @@ pub struct Scenario {
     /// Time step [s], > 0 (1 ms is the design point).
     #[serde(default = "default_dt")]
     pub dt_s: f64,
-    /// Rapier solver iterations (substeps), 1–32.
+    /// Constraint-solver (PGS) iterations per step, 1–32 (the joints are reduced coordinates;
+    /// the iterations converge the motors and limits).
     #[serde(default = "default_iterations")]
     pub solver_iterations: usize,
     /// Noise seed (`--seed` overrides).

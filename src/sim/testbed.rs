@@ -14,7 +14,7 @@ use std::collections::HashMap;
 use anyhow::{Context, bail};
 use rapier3d::prelude::*;
 
-use super::math::{glam_rotation, to_f64, to_glam};
+use super::math::{to_f64, to_glam};
 use super::soil_contact::{self, ContactForce, ContactInput, ContactModel, ContactState};
 
 /// Names of the links and joints the simulator drives; the URDF must have them.
@@ -125,7 +125,7 @@ pub struct TestbedConfig {
     pub contact: Option<ContactModel>,
     /// Time step [s], > 0.
     pub dt: f64,
-    /// Solver iterations (rapier substeps), ≥ 1.
+    /// PGS iterations of the constraint solver per step (one substep), ≥ 1.
     pub solver_iterations: usize,
 }
 
@@ -151,7 +151,9 @@ pub const DEFAULT_HIP_STIFFNESS: f64 = 2000.0;
 pub const DEFAULT_HIP_DAMPING: f64 = 20.0;
 
 struct JointInfo {
-    handle: ImpulseJointHandle,
+    handle: MultibodyJointHandle,
+    /// Revolute (true) or prismatic/fixed.
+    revolute: bool,
     parent: RigidBodyHandle,
     child: RigidBodyHandle,
     axis: [f64; 3],
@@ -181,6 +183,8 @@ pub struct Testbed {
     pub last_wrench: SoilWrench,
     /// Coulomb friction of the rail's bearings, from the URDF [N].
     bearing_friction: f64,
+    /// The F/T sensor's last reading (force, torque) in its frame.
+    ft_reading: ([f64; 3], [f64; 3]),
 }
 
 fn vec3(v: &urdf_rs::Vec3) -> [f64; 3] {
@@ -207,7 +211,13 @@ impl Testbed {
         let (s, c) = (config.tilt.sin(), config.tilt.cos());
         world.gravity = to_glam([-config.gravity * s, 0.0, -config.gravity * c]);
         world.integration_parameters.dt = config.dt as Real;
-        world.integration_parameters.num_solver_iterations = config.solver_iterations.max(1);
+        // One substep per step, and `solver_iterations` PGS iterations inside it: the brake,
+        // drive, hip and spring motors act on one multibody and converge together (at 4, a
+        // braked carriage under 2 N creeps at the motor's F / gain = 2 µm/s; with one PGS
+        // iteration per substep it crept at 54 µm/s even with 4 substeps, at a quarter of
+        // the speed).
+        world.integration_parameters.num_solver_iterations = 1;
+        world.integration_parameters.num_internal_pgs_iterations = config.solver_iterations.max(1);
 
         // Link poses at q = 0: walk the joint tree from the root.
         let child_of: HashMap<&str, &urdf_rs::Joint> =
@@ -248,40 +258,7 @@ impl Testbed {
             }
         }
 
-        // The hip starts at its sweep's start angle: the hip link and everything below it
-        // turned about the hip axis through its anchor (the foot's clearance in `run` is for
-        // this pose).
         let hip_angle = config.hip.map_or(0.0, |h| h.start);
-        let mut turned: Vec<String> = Vec::new();
-        let mut hip_axis = [0.0, 1.0, 0.0];
-        if let Some(j) = robot.joints.iter().find(|j| j.name == names::HIP) {
-            hip_axis = vec3(&j.axis.xyz);
-            let mut stack = vec![j.child.link.clone()];
-            while let Some(l) = stack.pop() {
-                stack.extend(
-                    robot
-                        .joints
-                        .iter()
-                        .filter(|c| c.parent.link == l)
-                        .map(|c| c.child.link.clone()),
-                );
-                turned.push(l);
-            }
-        }
-        let hip_rotation = glam_rotation(hip_axis, hip_angle);
-        if let Some(anchor) = robot
-            .joints
-            .iter()
-            .find(|j| j.name == names::HIP)
-            .map(|j| position[&j.child.link])
-        {
-            for l in &turned {
-                let p = position[l];
-                let r =
-                    to_f64(hip_rotation * to_glam([p[0] - anchor[0], p[1] - anchor[1], p[2] - anchor[2]]));
-                position.insert(l.clone(), [anchor[0] + r[0], anchor[1] + r[1], anchor[2] + r[2]]);
-            }
-        }
 
         // Bodies with the URDF inertials (diagonal inertia tensors; rotated joint frames are
         // not supported yet and are refused rather than silently misread).
@@ -315,15 +292,8 @@ impl Testbed {
             } else {
                 RigidBodyBuilder::dynamic()
             };
-            let angle = if turned.contains(&link.name) {
-                hip_angle
-            } else {
-                0.0
-            };
-            let axis = to_glam(hip_axis).normalize() * angle as Real;
             let body = builder
                 .translation(to_glam(position[&link.name]))
-                .rotation(axis)
                 .additional_mass_properties(props)
                 .can_sleep(false)
                 .build();
@@ -378,11 +348,19 @@ impl Testbed {
                     j.name
                 ),
             };
-            let handle = world.impulse_joints.insert(parent, child, data, true);
+            // Reduced coordinates (Featherstone): the chain is a tree from the fixed frame, so
+            // each joint is exact by construction and costs no constraint iterations; only
+            // motors and limits are solved. (Impulse joints with 4 iterations ran the
+            // braked-slope scenario at 13× real time, this at several times that.)
+            let handle = world
+                .multibody_joints
+                .insert(parent, child, data, true)
+                .with_context(|| format!("{source}: joint '{}' closes a loop", j.name))?;
             joints.insert(
                 j.name.clone(),
                 JointInfo {
                     handle,
+                    revolute: matches!(j.joint_type, urdf_rs::JointType::Revolute),
                     parent,
                     child,
                     axis,
@@ -395,6 +373,18 @@ impl Testbed {
             if !joints.contains_key(name) {
                 bail!("{source}: the testbed needs a joint named '{name}'");
             }
+        }
+        // The hip starts at its sweep's start angle (the foot's clearance in `run` is for this
+        // pose). A multibody places its links from its joint coordinates (zero when inserted):
+        // set the hip's and run the forward kinematics once.
+        if hip_angle != 0.0
+            && let Some((mb, link)) = world.multibody_joints.get_mut(joints[names::HIP].handle)
+        {
+            if let Some(l) = mb.link_mut(link) {
+                l.joint.apply_displacement(&[hip_angle as Real]);
+            }
+            mb.forward_kinematics(&world.bodies, false);
+            mb.update_rigid_bodies(&mut world.bodies, true);
         }
         for name in [names::CARRIAGE, names::FOOT] {
             if !bodies.contains_key(name) {
@@ -439,6 +429,7 @@ impl Testbed {
                 .find(|j| j.name == names::RAIL)
                 .and_then(|j| j.dynamics.as_ref())
                 .map_or(0.0, |d| d.friction),
+            ft_reading: ([0.0; 3], [0.0; 3]),
         };
         if let Some(c) = &tb.config.contact {
             tb.soil_state.trench.cell = c.trench_cell;
@@ -462,22 +453,15 @@ impl Testbed {
     pub fn joint_position(&self, name: &str) -> f64 {
         let j = &self.joints[name];
         let (p, c) = (&self.world.bodies[j.parent], &self.world.bodies[j.child]);
-        match self
-            .world
-            .impulse_joints
-            .get(j.handle)
-            .map(|x| x.data.locked_axes)
-        {
-            Some(locked)
-                if !locked.contains(JointAxesMask::ANG_X) && locked.contains(JointAxesMask::LIN_X) =>
-            {
+        match j.revolute {
+            true => {
                 // revolute about the (unit) axis: angle of the child's rotation relative to the parent
                 let rel = p.rotation().inverse() * *c.rotation();
                 let (axis, angle) = rel.to_axis_angle();
                 let a = to_f64(axis);
                 angle as f64 * (a[0] * j.axis[0] + a[1] * j.axis[1] + a[2] * j.axis[2])
             }
-            _ => {
+            false => {
                 let anchor = p.position().transform_point(to_glam(j.origin));
                 let d = to_f64(c.translation() - anchor);
                 let axis_w = to_f64(p.rotation() * to_glam(j.axis).normalize());
@@ -495,27 +479,49 @@ impl Testbed {
         dv[0] * axis_w[0] + dv[1] * axis_w[1] + dv[2] * axis_w[2]
     }
 
-    /// Reaction of a joint from the solver's impulses: the force and torque the joint applied
-    /// to its parent body (body 1) during the last step, in the parent's frame [N, N·m].
+    /// The F/T sensor between leg and foot: the force and torque the foot exerts on the sensor,
+    /// in the sensor frame [N, N·m], over the last step.
     ///
-    /// Rapier 0.36 stores the impulse of the last *substep* for joint DOFs, so the force is the
-    /// impulse over dt / substeps (the hanging-mass test pins this down; a rapier upgrade that
-    /// changes the convention fails it).
-    pub fn joint_reaction(&self, name: &str) -> ([f64; 3], [f64; 3]) {
-        let Some(j) = self.world.impulse_joints.get(self.joints[name].handle) else {
-            return ([0.0; 3], [0.0; 3]);
-        };
-        let h = self.config.dt / self.config.solver_iterations.max(1) as f64;
-        let i = j.impulses;
-        let f = [i[0] as f64 / h, i[1] as f64 / h, i[2] as f64 / h];
-        let t = [i[3] as f64 / h, i[4] as f64 / h, i[5] as f64 / h];
-        (f, t)
+    /// Reduced coordinates have no joint reaction to read, so the sensor is the foot's
+    /// Newton–Euler balance: the foot pushes on the sensor with F = F_soil + m g − m a (a from
+    /// the change of the foot's centre-of-mass velocity over the step), and with the moment of
+    /// those forces about the mounting point (the foot's own rotational inertia, I ω̇ of a 5 g
+    /// part, is left out). The hanging-mass and pressed-foot tests check both ends.
+    pub fn ft_sensor(&self) -> ([f64; 3], [f64; 3]) {
+        self.ft_reading
     }
 
-    /// The F/T sensor between leg and foot: the force and torque the foot exerts on the sensor,
-    /// in the sensor frame (the `foot_mount` joint's parent frame) [N, N·m].
-    pub fn ft_sensor(&self) -> ([f64; 3], [f64; 3]) {
-        self.joint_reaction(names::FOOT_MOUNT)
+    fn update_ft_sensor(&mut self, wrench: &SoilWrench, com_velocity_before: [f64; 3]) {
+        let foot = self.body(names::FOOT);
+        let m = foot.mass() as f64;
+        let com = to_f64(foot.center_of_mass());
+        let v = to_f64(foot.velocity_at_point(to_glam(com)));
+        let g = to_f64(self.world.gravity);
+        let dt = self.config.dt;
+        let inertial: [f64; 3] = std::array::from_fn(|k| m * g[k] - m * (v[k] - com_velocity_before[k]) / dt);
+        let f: [f64; 3] = std::array::from_fn(|k| wrench.force[k] + inertial[k]);
+        let mount = &self.joints[names::FOOT_MOUNT];
+        let sensor = &self.world.bodies[mount.parent];
+        let anchor = to_f64(sensor.position().transform_point(to_glam(mount.origin)));
+        let cross = |a: [f64; 3], b: [f64; 3]| {
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
+        };
+        let arm = |p: [f64; 3]| [p[0] - anchor[0], p[1] - anchor[1], p[2] - anchor[2]];
+        let (t1, t2) = (cross(arm(wrench.point), wrench.force), cross(arm(com), inertial));
+        let t: [f64; 3] = std::array::from_fn(|k| t1[k] + t2[k]);
+        let to_sensor = sensor.rotation().inverse();
+        self.ft_reading = (to_f64(to_sensor * to_glam(f)), to_f64(to_sensor * to_glam(t)));
+    }
+
+    /// A joint's parameters (motors, limits) in the multibody, to change them.
+    fn joint_data_mut(&mut self, name: &str) -> Option<&mut GenericJoint> {
+        let handle = self.joints[name].handle;
+        let (mb, link) = self.world.multibody_joints.get_mut(handle)?;
+        Some(&mut mb.link_mut(link)?.joint.data)
     }
 
     /// A link's origin in the world frame [m].
@@ -615,36 +621,29 @@ impl Testbed {
 
     fn apply_carriage_mode(&mut self) {
         let bearing = self.bearing_friction;
-        let rail = &self.joints[names::RAIL];
-        let Some(j) = self.world.impulse_joints.get_mut(rail.handle, true) else {
-            return;
-        };
         let (target, force) = match self.config.carriage {
             CarriageMode::Free => (0.0, bearing),
             CarriageMode::Driven { speed, max_force } => (speed, max_force),
             CarriageMode::Braked { force } => (0.0, force + bearing),
         };
-        j.data.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
-        j.data
-            .set_motor_velocity(JointAxis::LinX, target as Real, COULOMB_GAIN);
-        j.data.set_motor_max_force(JointAxis::LinX, force as Real);
+        let Some(data) = self.joint_data_mut(names::RAIL) else {
+            return;
+        };
+        data.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
+        data.set_motor_velocity(JointAxis::LinX, target as Real, COULOMB_GAIN);
+        data.set_motor_max_force(JointAxis::LinX, force as Real);
     }
 
     fn apply_spring(&mut self) {
         let s = self.config.spring;
-        let info = &self.joints[names::LEG_SPRING];
-        let c = s.damping + info.damping;
+        let c = s.damping + self.joints[names::LEG_SPRING].damping;
+        let base = self.spring_base;
         // A force-based position motor is an exact linear spring-damper: F = k (x_ref − x) − c ẋ.
         // The preload is a constant force at the same joint, added in `step`.
-        if let Some(j) = self.world.impulse_joints.get_mut(info.handle, true) {
-            j.data.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
-            j.data.set_motor_position(
-                JointAxis::LinX,
-                self.spring_base as Real,
-                s.stiffness as Real,
-                c as Real,
-            );
-            j.data.set_motor_max_force(JointAxis::LinX, Real::MAX);
+        if let Some(data) = self.joint_data_mut(names::LEG_SPRING) {
+            data.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
+            data.set_motor_position(JointAxis::LinX, base as Real, s.stiffness as Real, c as Real);
+            data.set_motor_max_force(JointAxis::LinX, Real::MAX);
         }
     }
 
@@ -695,11 +694,9 @@ impl Testbed {
             .map_or((DEFAULT_HIP_STIFFNESS, DEFAULT_HIP_DAMPING), |h| {
                 (h.stiffness, h.damping)
             });
-        let hip = self.joints[names::HIP].handle;
-        if let Some(j) = self.world.impulse_joints.get_mut(hip, true) {
-            j.data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
-            j.data
-                .set_motor(JointAxis::AngX, angle as Real, rate as Real, k as Real, c as Real);
+        if let Some(data) = self.joint_data_mut(names::HIP) {
+            data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
+            data.set_motor(JointAxis::AngX, angle as Real, rate as Real, k as Real, c as Real);
         }
 
         // User forces persist in rapier until reset: clear them all once, then accumulate.
@@ -734,8 +731,11 @@ impl Testbed {
         let foot = self.bodies[names::FOOT];
         self.world.bodies[foot].add_force_at_point(to_glam(wrench.force), to_glam(wrench.point), true);
         self.last_wrench = wrench;
+        let foot_body = self.body(names::FOOT);
+        let com_velocity = to_f64(foot_body.velocity_at_point(foot_body.center_of_mass()));
 
         self.world.step();
+        self.update_ft_sensor(&wrench, com_velocity);
         self.time += dt;
         self.steps += 1;
         wrench

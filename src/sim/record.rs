@@ -130,11 +130,31 @@ pub fn schema_text(ty: &str) -> String {
 }
 
 /// An MCAP file being written.
+///
+/// The MCAP writer (framing, zstd, indexes) runs on its own thread: the step loop only
+/// appends each CDR payload to a batch and hands full batches over a bounded channel, so on
+/// a machine with two cores recording overlaps the physics instead of adding to it (zstd
+/// alone was a fifth of a recorded run). The bound keeps memory flat on long runs; one
+/// writer thread keeps the file byte-identical from run to run.
 pub struct McapRecorder {
-    writer: Option<mcap::Writer<BufWriter<File>>>,
+    tx: Option<std::sync::mpsc::SyncSender<Batch>>,
+    worker: Option<std::thread::JoinHandle<anyhow::Result<()>>>,
+    batch: Batch,
     channels: BTreeMap<&'static str, u16>,
     sequence: u32,
 }
+
+/// Messages on their way to the writer thread: headers, and their payloads end to end.
+#[derive(Default)]
+struct Batch {
+    headers: Vec<(mcap::records::MessageHeader, std::ops::Range<usize>)>,
+    data: Vec<u8>,
+}
+
+/// Messages per batch handed to the writer thread.
+const BATCH_MESSAGES: usize = 512;
+/// Batches in flight before the step loop waits for the writer.
+const BATCHES_IN_FLIGHT: usize = 16;
 
 /// What to attach and tag a recording with.
 #[derive(Debug, Clone, Serialize)]
@@ -183,19 +203,54 @@ impl McapRecorder {
                 metadata: pairs.clone(),
             })?;
         }
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(BATCHES_IN_FLIGHT);
+        let name = path.display().to_string();
+        let worker = std::thread::Builder::new()
+            .name("mcap-writer".into())
+            .spawn(move || -> anyhow::Result<()> {
+                for batch in rx {
+                    for (header, range) in &batch.headers {
+                        w.write_to_known_channel(header, &batch.data[range.clone()])
+                            .with_context(|| format!("writing {name}"))?;
+                    }
+                }
+                w.finish().with_context(|| format!("finishing {name}"))?;
+                Ok(())
+            })
+            .context("starting the MCAP writer thread")?;
         Ok(McapRecorder {
-            writer: Some(w),
+            tx: Some(tx),
+            worker: Some(worker),
+            batch: Batch::default(),
             channels,
             sequence: 0,
         })
+    }
+
+    /// Hands the current batch to the writer; if the writer has stopped, its error.
+    fn flush_batch(&mut self) -> anyhow::Result<()> {
+        let Some(tx) = self.tx.as_ref() else {
+            anyhow::bail!("recording already finished")
+        };
+        let batch = std::mem::take(&mut self.batch);
+        if tx.send(batch).is_err() {
+            // The writer thread ended early: report why.
+            self.tx = None;
+            return match self.worker.take().map(|h| h.join()) {
+                Some(Ok(Err(e))) => Err(e),
+                Some(Err(_)) => anyhow::bail!("the MCAP writer thread panicked"),
+                _ => anyhow::bail!("the MCAP writer stopped"),
+            };
+        }
+        Ok(())
     }
 }
 
 impl Recorder for McapRecorder {
     fn record(&mut self, topic: &'static str, t: f64, payload: &[u8]) -> anyhow::Result<()> {
-        let Some(w) = self.writer.as_mut() else {
+        if self.tx.is_none() {
             anyhow::bail!("recording already finished")
-        };
+        }
         let channel_id = self.channels[topic];
         let ns = (t * 1e9).round() as u64;
         self.sequence += 1;
@@ -205,15 +260,27 @@ impl Recorder for McapRecorder {
             log_time: ns,
             publish_time: ns,
         };
-        w.write_to_known_channel(&header, payload)?;
+        let start = self.batch.data.len();
+        self.batch.data.extend_from_slice(payload);
+        self.batch.headers.push((header, start..self.batch.data.len()));
+        if self.batch.headers.len() >= BATCH_MESSAGES {
+            self.flush_batch()?;
+        }
         Ok(())
     }
 
     fn finish(&mut self) -> anyhow::Result<()> {
-        if let Some(mut w) = self.writer.take() {
-            w.finish()?;
+        if self.tx.is_none() {
+            return Ok(());
         }
-        Ok(())
+        self.flush_batch()?;
+        // Closing the channel ends the writer's loop; it then writes the summary.
+        self.tx = None;
+        match self.worker.take().map(|h| h.join()) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => anyhow::bail!("the MCAP writer thread panicked"),
+            None => Ok(()),
+        }
     }
 }
 

@@ -275,7 +275,7 @@ fn leaving_the_bin_stops_the_run_and_keeps_the_recording() {
 // complete MCAP (summary, indexes) whose every message reads back.
 #[test]
 fn sigint_leaves_a_readable_recording() {
-    let p = variant("long", "duration_s = 3.0", "duration_s = 600.0");
+    let p = variant("long", "duration_s = 3.0", "duration_s = 3600.0");
     let out = std::env::temp_dir().join(format!("testbed-sim-sigint-{}.mcap", std::process::id()));
     let child = Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
         .args([

@@ -68,7 +68,7 @@ fn variant(tag: &str, from: &str, to: &str) -> std::path::PathBuf {
 
 #[test]
 fn bad_scenarios_are_clear_errors_before_the_run() {
-    let cases: [(&str, &str, &str, &[&str]); 10] = [
+    let cases: [(&str, &str, &str, &[&str]); 11] = [
         (
             "bin",
             "tilt_deg = 10.0",
@@ -118,6 +118,12 @@ fn bad_scenarios_are_clear_errors_before_the_run() {
             "mode = \"braked\"",
             "mode = \"parked\"",
             &["carriage.mode = 'parked'", "free, driven, braked"],
+        ),
+        (
+            "settle",
+            "mode = \"braked\"",
+            "mode = \"braked\"\nsettle = \"floating\"",
+            &["carriage.settle = 'floating'", "braked, free"],
         ),
     ];
     for (tag, from, to, needles) in cases {

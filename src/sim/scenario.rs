@@ -148,6 +148,14 @@ pub struct CarriageSection {
     /// Time the carriage stays braked while the foot settles before its mode applies [s].
     #[serde(default)]
     pub release_s: f64,
+    /// The carriage while the foot settles (before `release_s`): `braked` (default) or `free`.
+    /// A leg tilted at the hip's start angle extends diagonally as it settles; a free
+    /// carriage lets the rails take that motion instead of shearing the soil with it.
+    #[serde(default = "default_settle")]
+    pub settle: String,
+}
+fn default_settle() -> String {
+    "braked".into()
 }
 fn default_clearance() -> f64 {
     2.0
@@ -419,6 +427,12 @@ impl Scenario {
             other => anyhow::bail!("carriage.mode = '{other}': allowed free, driven, braked"),
         };
 
+        let settle_mode = match c.settle.as_str() {
+            "braked" => CarriageMode::Braked { force: 1e3 },
+            "free" => CarriageMode::Free,
+            other => anyhow::bail!("carriage.settle = '{other}': allowed braked, free"),
+        };
+
         let l = &self.leg;
         check_positive("leg.spring_n_m", l.spring_n_m)?;
         check_non_negative("leg.damping_n_s_m", l.damping_n_s_m)?;
@@ -494,7 +508,7 @@ impl Scenario {
             carriage_height: 0.0,
             tilt: self.soil.tilt_deg.to_radians(),
             gravity: g,
-            carriage: CarriageMode::Braked { force: 1e3 },
+            carriage: settle_mode,
             spring: LegSpring {
                 stiffness: l.spring_n_m,
                 damping: l.damping_n_s_m,

@@ -67,7 +67,7 @@ pub struct Tolerances {
     pub hold_travel_mm: f64,
 }
 
-/// The driven stroke: the foot settles with the carriage braked and the hip at its start angle,
+/// The driven stroke: the foot settles (carriage braked, or free: `settle_carriage`) with the hip at its start angle,
 /// then the hip sweeps the foot back at a constant rate while the carriage is driven at
 /// V = (1 − i) Vt. Forces, slip and sinkage are averaged while the hip is inside the window.
 #[derive(Debug, Clone, Deserialize)]
@@ -100,6 +100,9 @@ pub struct Stroke {
     /// Soil-contact keys of the scenario's `[soil]` section (elastic modulus, damping, …).
     #[serde(default)]
     pub soil_contact: Option<toml::Table>,
+    /// The carriage while the foot settles: `braked` or `free` (the scenario's
+    /// `carriage.settle`).
+    pub settle_carriage: Option<String>,
 }
 
 fn default_alpha() -> f64 {
@@ -274,6 +277,9 @@ impl Suite {
             "\n[carriage]\nmode = \"driven\"\nslip = {slip}\nrelease_s = {}",
             s.settle_s
         );
+        if let Some(m) = &s.settle_carriage {
+            let _ = writeln!(t, "settle = {}", quote(m));
+        }
         let _ = writeln!(
             t,
             "\n[leg]\nspring_n_m = {}\ndamping_n_s_m = {}\nload_n = {}",

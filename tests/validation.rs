@@ -185,7 +185,7 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
             "slips[1]",
         ),
         (
-            base.replace("force_rms = 0.03", "force_rms = -0.03"),
+            base.replace("force_rms = 0.02", "force_rms = -0.02"),
             "tolerances.force_rms",
         ),
         (

@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use testbed_sim::data::{SoilDb, VehicleDb};
-use testbed_sim::sim::record::{McapRecorder, NullRecorder, RecordingInfo};
+use testbed_sim::sim::record::{McapRecorder, NullRecorder, Recorder, RecordingInfo};
 use testbed_sim::sim::run::{metadata, run};
 use testbed_sim::sim::scenario::Scenario;
 
@@ -23,6 +23,20 @@ fn step_loop(c: &mut Criterion) {
     group.sample_size(10).measurement_time(Duration::from_secs(15));
     group.bench_function("no_recording", |b| {
         b.iter(|| run(&resolved, URDF, 1, &mut NullRecorder, &|_| {}, &|| false).unwrap())
+    });
+    // Every message built, none written: what the recording costs the step loop itself.
+    struct BuildOnly;
+    impl Recorder for BuildOnly {
+        fn record(&mut self, _: &'static str, _: f64, payload: &[u8]) -> anyhow::Result<()> {
+            std::hint::black_box(payload);
+            Ok(())
+        }
+        fn finish(&mut self) -> anyhow::Result<()> {
+            Ok(())
+        }
+    }
+    group.bench_function("messages_built_not_written", |b| {
+        b.iter(|| run(&resolved, URDF, 1, &mut BuildOnly, &|_| {}, &|| false).unwrap())
     });
     let path = std::env::temp_dir().join(format!("testbed-sim-bench-{}.mcap", std::process::id()));
     let info = RecordingInfo {

@@ -125,8 +125,9 @@ fn potentiometer_load_equals_the_spring_force() {
     }
 }
 
-// Impulse-to-force conversion, checked with a hanging mass: with the leg hanging free the
-// foot (5 g) hangs from the sensor, so the sensor feels exactly the foot's weight, straight down.
+// The F/T sensor (the foot's Newton–Euler balance) checked with a hanging mass: with the leg
+// hanging free the foot (5 g) hangs from the sensor, so the sensor feels exactly the foot's
+// weight, straight down, and no moment.
 #[test]
 fn ft_sensor_reads_a_hanging_mass() {
     let mut tb = Testbed::from_urdf_str(

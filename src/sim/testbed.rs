@@ -1,7 +1,8 @@
 //! The rapier world of the single-leg testbed, built from `urdf/testbed.urdf`.
 //!
 //! Every URDF link is a dynamic rigid body (the root is fixed) with the URDF's inertial
-//! properties; every joint is a rapier impulse joint with the URDF's axis and limits. URDF
+//! properties; the joints, with the URDF's axes and limits, form one rapier multibody rooted
+//! at the fixed frame (reduced coordinates: the chain cannot drift apart). URDF
 //! `<dynamics friction>` is a Coulomb friction force (a velocity motor held at zero speed whose
 //! force saturates at the friction), `<dynamics damping>` a viscous force applied each step.
 //! There are no colliders: the only contact is the soil, applied as a wrench on the foot.

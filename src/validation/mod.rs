@@ -187,7 +187,7 @@ impl Curve {
 pub struct DynamicsCheck {
     /// Run name.
     pub name: String,
-    /// `free`, `braked-hold` or `braked-slip`.
+    /// `free`, `free-hold`, `braked-hold` or `braked-slip`.
     pub kind: String,
     /// What is compared, with its unit.
     pub quantity: String,
@@ -550,11 +550,13 @@ fn measure_dynamics(
             _ => 0.0,
         };
     let tol = &suite.tolerances;
-    if braked && resist >= pull.abs() {
+    let kind = if braked { "braked" } else { "free" };
+    if resist >= pull.abs() {
+        // Held (by the brake, or by bearing friction on a shallow tilt): compare travel.
         let travel = enc.iter().map(|p| p.1.abs()).fold(0.0, f64::max) * 1e3;
         return Ok(DynamicsCheck {
             name: d.name.clone(),
-            kind: "braked-hold".into(),
+            kind: format!("{kind}-hold"),
             quantity: "largest carriage travel [mm]".into(),
             measured: travel,
             expected: 0.0,
@@ -567,13 +569,10 @@ fn measure_dynamics(
             ),
         });
     }
-    let expected = -(pull.abs() - resist).max(0.0) * pull.signum() / m.moving;
+    // Slipping: pull > resist, so the expected acceleration is non-zero.
+    let expected = -(pull.abs() - resist) * pull.signum() / m.moving;
     let measured = acceleration(enc).unwrap_or(f64::NAN);
-    let error = if expected == 0.0 {
-        measured.abs()
-    } else {
-        measured / expected - 1.0
-    };
+    let error = measured / expected - 1.0;
     Ok(DynamicsCheck {
         name: d.name.clone(),
         kind: if braked { "braked-slip" } else { "free" }.into(),

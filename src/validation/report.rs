@@ -49,7 +49,7 @@ pub fn markdown(r: &SuiteResult) -> String {
         s.push_str("\n| run | check | measured | closed form | error | tolerance | verdict |\n");
         s.push_str("|---|---|---|---|---|---|---|\n");
         for d in &r.dynamics {
-            let (err, tol) = if d.kind == "braked-hold" {
+            let (err, tol) = if d.kind.ends_with("-hold") {
                 (format!("{:.4} mm", d.error), format!("{} mm", d.tolerance))
             } else {
                 (

@@ -89,6 +89,17 @@ impl Cdr {
     pub fn into_bytes(self) -> Vec<u8> {
         self.buf
     }
+
+    /// The payload so far.
+    pub fn bytes(&self) -> &[u8] {
+        &self.buf
+    }
+
+    /// Starts a new payload in the same buffer (the step loop builds every message in one).
+    pub fn clear(&mut self) -> &mut Self {
+        self.buf.truncate(4);
+        self
+    }
 }
 
 /// Reads a CDR_LE payload written by [`Cdr`] (or any ROS 2 writer), field by field.

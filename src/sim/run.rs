@@ -149,6 +149,8 @@ pub fn run(
     let mut stroke_end: Option<(f64, f64, f64, f64)> = None; // (+ foot-marker sinkage)
     // Building messages costs more than the physics; skip it when nothing is kept.
     let recording = recorder.enabled();
+    // One buffer for every message (each is recorded before the next is built).
+    let mut m = Cdr::new();
     let start = Instant::now();
     for k in 0..steps {
         if !released && tb.time >= sc.carriage.release_s {
@@ -246,14 +248,14 @@ pub fn run(
                 }
             }
             if recording {
-                let mut m = Cdr::new();
+                m.clear();
                 m.header(t, SOIL_BIN_FRAME).sequence(markers.len());
                 for marker in &markers {
                     m.string(marker.name)
                         .bool(marker.position.is_none())
                         .vec3(marker.position.unwrap_or([f64::NAN; 3]));
                 }
-                recorder.record("/testbed/mocap/markers", t, &m.into_bytes())?;
+                recorder.record("/testbed/mocap/markers", t, m.bytes())?;
             }
         }
         if !recording {
@@ -276,34 +278,34 @@ pub fn run(
                 ft_noise.add(tq[1], st),
                 ft_noise.add(tq[2], st),
             ];
-            let mut m = Cdr::new();
+            m.clear();
             m.header(t, "ft_sensor").vec3(force).vec3(torque);
-            recorder.record("/testbed/ft_sensor", t, &m.into_bytes())?;
+            recorder.record("/testbed/ft_sensor", t, m.bytes())?;
         }
         if pot_rate.due(k) {
             let c = pot_noise.add(tb.leg_compression(), s.pot_noise_mm * 1e-3);
             let spring = tb.config().spring;
-            let mut m = Cdr::new();
+            m.clear();
             m.header(t, "lower_leg")
                 .f64(c)
                 .f64(spring.preload + spring.stiffness * c)
                 .f64(spring.load_setpoint.unwrap_or(f64::NAN));
-            recorder.record("/testbed/leg/potentiometer", t, &m.into_bytes())?;
+            recorder.record("/testbed/leg/potentiometer", t, m.bytes())?;
         }
         let mode_name = match tb.config().carriage {
             CarriageMode::Free => "free",
             CarriageMode::Driven { .. } => "driven",
             CarriageMode::Braked { .. } => "braked",
         };
-        let mut m = Cdr::new();
+        m.clear();
         m.header(t, SOIL_BIN_FRAME)
             .string(mode_name)
             .f64(tb.carriage_position())
             .f64(tb.carriage_velocity())
             .f64(enc);
-        recorder.record("/testbed/carriage", t, &m.into_bytes())?;
+        recorder.record("/testbed/carriage", t, m.bytes())?;
         let c = w.contact;
-        let mut m = Cdr::new();
+        m.clear();
         m.header(t, "foot")
             .f64(c.sinkage)
             .f64(c.plastic_sinkage)
@@ -315,8 +317,8 @@ pub fn run(
             .f64(c.draught_fd)
             .f64(c.active_fa)
             .f64(c.friction_ff);
-        recorder.record("/testbed/soil/contact", t, &m.into_bytes())?;
-        let mut m = Cdr::new();
+        recorder.record("/testbed/soil/contact", t, m.bytes())?;
+        m.clear();
         m.sequence(link_names.len());
         for n in &link_names {
             let (p, q) = tb.body_pose(n);
@@ -328,7 +330,7 @@ pub fn run(
                 .f64(q[2])
                 .f64(q[3]);
         }
-        recorder.record("/tf", t, &m.into_bytes())?;
+        recorder.record("/tf", t, m.bytes())?;
         if k % 100 == 99 {
             progress(100);
         }

@@ -690,3 +690,57 @@ fn assess_exit_codes_and_json() {
         assert_bad_input(&run(&args), needles);
     }
 }
+
+// `grid` writes one CSV row per (soil, vehicle, slip, sinkage), each the drawbar pull that
+// `predict` gives at the same inputs (to 1e-12 relative), and refuses bad steps with exit 2.
+#[test]
+fn grid_rows_equal_predict() {
+    use testbed_sim::data::{SoilDb, VehicleDb};
+    use testbed_sim::terramech::{Conditions, Gait, ModelOptions, gravity, predict};
+    let out = std::env::temp_dir().join(format!("testbed-sim-grid-{}.csv", std::process::id()));
+    let o = run(&[
+        "grid",
+        "--soil",
+        "viking-vl1,viking-vl2",
+        "--vehicle",
+        "safer-1,dfki-scorpion",
+        "--slip-steps",
+        "5",
+        "--sinkage-max-mm",
+        "20",
+        "--sinkage-steps",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert_eq!(rows.len(), 2 * 2 * 5 * 3);
+    let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
+    for row in rows {
+        let f: Vec<&str> = row.split(',').collect();
+        let v = &vehicles.get(f[1]).unwrap().vehicle;
+        let cond = Conditions {
+            gravity: gravity::MARS,
+            gait: Gait::Wave,
+            slip: f[3].parse().unwrap(),
+            sinkage: Some(f[4].parse::<f64>().unwrap() * 1e-3),
+            stepping_angle: v.stepping_angle,
+            slope: 0.0,
+            surcharge: 0.0,
+        };
+        let want = predict(v, &soils.get(f[0]).unwrap().soil, &cond, &ModelOptions::default())
+            .unwrap()
+            .drawbar_pull;
+        let got: f64 = f[5].parse().unwrap();
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs().max(1e-9),
+            "{row}: {got} vs {want}"
+        );
+    }
+    std::fs::remove_file(&out).ok();
+    let o = run(&["grid", "--soil", "viking-vl1", "--slip-steps", "1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--slip-steps = 1"));
+}

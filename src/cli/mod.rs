@@ -6,6 +6,7 @@
 
 mod assess;
 mod figures;
+mod grid;
 mod list;
 mod predict;
 mod report;
@@ -44,6 +45,8 @@ enum Command {
     Vehicles(list::ListVehiclesArgs),
     /// Sweep sinkage, slip, mass, stepping angle or soil; write CSV, JSON and a plot.
     Sweep(sweep::SweepArgs),
+    /// Drawbar pull of many designs (soils × vehicles) over slip × sinkage, fast; one CSV.
+    Grid(grid::GridArgs),
     /// Regenerate the paper's figures 3, 5, 6, 7, 9 and Table 1 from the model.
     Figures(figures::FiguresArgs),
     /// GO / NO-GO for a slope: available thrust against m g sin(slope) × margin.
@@ -111,6 +114,7 @@ pub fn main() -> ExitCode {
         Command::Soils(a) => list::run_soils(&a).map(Output::from),
         Command::Vehicles(a) => list::run_vehicles(&a).map(Output::from),
         Command::Sweep(a) => sweep::run(&a).map(Output::from),
+        Command::Grid(a) => grid::run(&a).map(Output::from),
         Command::Figures(a) => figures::run(&a).map(Output::from),
         Command::Assess(a) => assess::run(&a),
         Command::Validate(a) => validate::run(&a),

@@ -1,0 +1,161 @@
+//! `testbed-sim grid`: drawbar pull of many designs (soils × vehicles) over slip × sinkage,
+//! through the prepared fast path (`analysis::grid`), as one CSV.
+
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+
+use super::{DbArgs, resolve_gravity, select_soils};
+use crate::analysis::grid::design_grids;
+use crate::analysis::sweep::linspace;
+use crate::terramech::error::check_range;
+use crate::terramech::{Conditions, Gait, ModelOptions, Soil, Vehicle};
+
+/// Arguments of `grid`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct GridArgs {
+    /// Soil ids (comma-separated or repeated).
+    #[arg(long, value_delimiter = ',')]
+    soil: Vec<String>,
+    /// All the soils of a class instead.
+    #[arg(long)]
+    soil_class: Option<String>,
+    /// Vehicle ids (comma-separated); default: every vehicle in the database.
+    #[arg(long, value_delimiter = ',')]
+    vehicle: Vec<String>,
+    /// Gait.
+    #[arg(long, default_value = "wave")]
+    gait: String,
+    /// Gravity: earth, mars, moon or m/s². Default: the soils' body.
+    #[arg(long)]
+    gravity: Option<String>,
+    /// Slip values from 0 to 1, ≥ 2.
+    #[arg(long, default_value_t = 101)]
+    slip_steps: usize,
+    /// Largest sinkage [mm]; the grid runs from 0. Omitted: each slip's Lyasko sinkage.
+    #[arg(long, value_name = "MM")]
+    sinkage_max_mm: Option<f64>,
+    /// Sinkage values, ≥ 2 (with --sinkage-max-mm).
+    #[arg(long, default_value_t = 101)]
+    sinkage_steps: usize,
+    /// Slope [deg], in [0, 90).
+    #[arg(long, value_name = "DEG", default_value_t = 0.0)]
+    slope_deg: f64,
+    /// CSV output file.
+    #[arg(long, default_value = "out/grid.csv")]
+    out: PathBuf,
+    #[command(flatten)]
+    db: DbArgs,
+}
+
+/// Runs `grid`.
+pub fn run(a: &GridArgs) -> anyhow::Result<String> {
+    let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
+    let soil_recs = select_soils(&soils, &a.soil, a.soil_class.as_deref())?;
+    let vehicle_recs: Vec<_> = if a.vehicle.is_empty() {
+        vehicles.records.iter().collect()
+    } else {
+        a.vehicle
+            .iter()
+            .map(|id| vehicles.get(id).map_err(anyhow::Error::from))
+            .collect::<anyhow::Result<_>>()?
+    };
+    let gait: Gait = a
+        .gait
+        .parse()
+        .map_err(|e: String| anyhow::anyhow!("--gait: {e}"))?;
+    let (g, g_label) = resolve_gravity(a.gravity.as_deref(), &soil_recs)?;
+    check_range("slope_deg", a.slope_deg, 0.0, false, 90.0, true)?;
+    for (name, n) in [("slip_steps", a.slip_steps), ("sinkage_steps", a.sinkage_steps)] {
+        if n < 2 {
+            anyhow::bail!("--{} = {n}: allowed an integer ≥ 2", name.replace('_', "-"));
+        }
+    }
+    let slips = linspace(0.0, 1.0, a.slip_steps);
+    let sinkages = match a.sinkage_max_mm {
+        Some(mm) => {
+            check_range("sinkage_max_mm", mm, 0.0, true, 1e4, false)?;
+            linspace(0.0, mm * 1e-3, a.sinkage_steps)
+        }
+        None => Vec::new(),
+    };
+    let cond = Conditions {
+        gravity: g,
+        gait,
+        slip: 0.0,
+        sinkage: None,
+        stepping_angle: 0.0, // each vehicle's own
+        slope: a.slope_deg.to_radians(),
+        surcharge: 0.0,
+    };
+    let soil_list: Vec<&Soil> = soil_recs.iter().map(|r| &r.soil).collect();
+    let vehicle_list: Vec<&Vehicle> = vehicle_recs.iter().map(|r| &r.vehicle).collect();
+    let start = Instant::now();
+    let grids = design_grids(
+        &soil_list,
+        &vehicle_list,
+        &cond,
+        &slips,
+        &sinkages,
+        &ModelOptions::default(),
+    )?;
+    let compute = start.elapsed().as_secs_f64();
+    let points: usize = grids.iter().map(Vec::len).sum();
+
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let file = std::fs::File::create(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    writeln!(w, "soil,vehicle,gait,slip,sinkage_mm,drawbar_pull_n")?;
+    let mut k = 0;
+    let mut best = (f64::NEG_INFINITY, String::new());
+    for s in &soil_recs {
+        for v in &vehicle_recs {
+            let grid = &grids[k];
+            k += 1;
+            for (a_i, &i) in slips.iter().enumerate() {
+                if sinkages.is_empty() {
+                    writeln!(w, "{},{},{gait},{i},,{}", s.id, v.id, grid[a_i])?;
+                } else {
+                    for (b, &z) in sinkages.iter().enumerate() {
+                        writeln!(
+                            w,
+                            "{},{},{gait},{i},{},{}",
+                            s.id,
+                            v.id,
+                            z * 1e3,
+                            grid[a_i * sinkages.len() + b]
+                        )?;
+                    }
+                }
+            }
+            if let Some(m) = grid.iter().copied().reduce(f64::max)
+                && m > best.0
+            {
+                best = (m, format!("{} on {}", v.id, s.id));
+            }
+        }
+    }
+    w.flush()
+        .with_context(|| format!("writing {}", a.out.display()))?;
+    Ok(format!(
+        "grid: {} soils × {} vehicles × {} slips × {} = {points} points, gait {gait}, gravity {g_label}\n\
+         computed in {:.3} s ({:.1} M points/s); largest drawbar pull {:.3} N ({})\nwrote {}\n",
+        soil_recs.len(),
+        vehicle_recs.len(),
+        slips.len(),
+        if sinkages.is_empty() {
+            "Lyasko sinkage".to_string()
+        } else {
+            format!("{} sinkages", sinkages.len())
+        },
+        compute,
+        points as f64 / compute.max(1e-9) / 1e6,
+        best.0,
+        best.1,
+        a.out.display()
+    ))
+}

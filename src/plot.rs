@@ -163,7 +163,13 @@ fn draw<DB: DrawingBackend>(
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill.filled()));
     }
     for (k, s) in chart.series.iter().enumerate() {
-        let color = Palette99::pick(k).to_rgba();
+        // Measurements in dark blue and model-at-measured-state in orange, so that they stand
+        // out from the palette's lines whatever their order.
+        let color = match s.style {
+            Style::Markers => RGBColor(20, 60, 160).to_rgba(),
+            Style::HollowMarkers => RGBColor(230, 120, 0).to_rgba(),
+            Style::Line | Style::LineAndMarkers => Palette99::pick(k).to_rgba(),
+        };
         match s.style {
             Style::Line | Style::LineAndMarkers => {
                 c.draw_series(LineSeries::new(s.points.clone(), color.stroke_width(2)))?

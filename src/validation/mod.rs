@@ -28,7 +28,7 @@ pub use suite::{DynamicsRun, Suite, SuiteFoot, Tolerances};
 use crate::data::{SoilDb, VehicleDb};
 use crate::sim::run::{FOOT_MARKER_HEIGHT, run};
 use crate::sim::scenario::{ResolvedScenario, Scenario};
-use crate::sim::testbed::CarriageMode;
+use crate::sim::testbed::{CarriageMode, ServoFeedback};
 use crate::terramech::{LegState, Soil, bekker, evaluate_leg, lyasko};
 use capture::{CaptureRecorder, acceleration, slope};
 
@@ -611,9 +611,14 @@ fn curves_of(
     let model = r.config.contact.as_ref().expect("strokes have soil");
     let soil = &soils.get(soil_id)?.soil;
     let f = &model.leg.foot;
-    // The nominal load: the servo's set-point plus the weight below the spring.
+    // The nominal load on the soil: the servo's set-point, plus the weight below the spring
+    // when the servo holds the spring's axial load.
     let g = r.config.gravity;
-    let load = r.config.spring.load_setpoint.unwrap_or(0.0) + m.lower_leg * g;
+    let set = r.config.spring.load_setpoint.unwrap_or(0.0);
+    let load = match r.config.spring.servo_feedback {
+        ServoFeedback::VerticalLoad => set,
+        ServoFeedback::Potentiometer => set + m.lower_leg * g,
+    };
     let z0 = bekker::static_sinkage(load, f.area(), f.bekker_b(), soil.k_c, soil.k_phi, soil.n);
     let slips: Vec<f64> = (1..=98).map(|k| k as f64 * 0.01).collect();
     let mut force_line = Vec::new();

@@ -15,6 +15,7 @@ use std::path::Path;
 use anyhow::{Context, bail};
 
 use crate::sim::cdr::CdrReader;
+use crate::sim::math::rotate;
 
 /// Arrow length per newton of force [m/N].
 const ARROW_SCALE: f64 = 0.05;
@@ -158,7 +159,7 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
                     let q = [r.f64()? as f32, r.f64()? as f32, r.f64()? as f32, r.f64()? as f32];
                     if child == "foot" {
                         // The foot base in the bin frame: the foot origin plus the rotated base offset.
-                        let qv = rotate(q, foot_base);
+                        let qv = rotate(q.map(f64::from), foot_base);
                         foot_world = [p[0] + qv[0], p[1] + qv[1], p[2] + qv[2]];
                     }
                     if scene {
@@ -277,25 +278,4 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
         messages,
         duration_s: t_end,
     })
-}
-
-/// Rotates `v` by the unit quaternion (x, y, z, w).
-fn rotate(q: [f32; 4], v: [f64; 3]) -> [f64; 3] {
-    let (x, y, z, w) = (q[0] as f64, q[1] as f64, q[2] as f64, q[3] as f64);
-    // v' = v + 2 w (u × v) + 2 u × (u × v), u = (x, y, z)
-    let u = [x, y, z];
-    let cross = |a: [f64; 3], b: [f64; 3]| {
-        [
-            a[1] * b[2] - a[2] * b[1],
-            a[2] * b[0] - a[0] * b[2],
-            a[0] * b[1] - a[1] * b[0],
-        ]
-    };
-    let uv = cross(u, v);
-    let uuv = cross(u, uv);
-    [
-        v[0] + 2.0 * (w * uv[0] + uuv[0]),
-        v[1] + 2.0 * (w * uv[1] + uuv[1]),
-        v[2] + 2.0 * (w * uv[2] + uuv[2]),
-    ]
 }

@@ -10,7 +10,7 @@
 //! tested; scenarios, the `run` command, sensors with noise and the recording do not yet.
 
 pub mod cdr;
-mod math;
+pub(crate) mod math;
 pub mod record;
 pub mod run;
 pub mod scenario;

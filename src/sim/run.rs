@@ -97,26 +97,12 @@ pub fn run(
     // the slip is i at every hip angle; the summary reports Vt at the vertical, h θ̇.
     let hip_to_foot = |tb: &Testbed| tb.body_position(names::HIP_LINK)[2] - tb.foot_base_world()[2];
     let mut height = hip_to_foot(&tb);
-    let hip_angle = |t: f64| -> (f64, f64) {
-        if t < hip.hold {
-            return (hip.start, 0.0);
-        }
-        let a = hip.start + hip.rate * (t - hip.hold);
-        if a >= hip.end {
-            (hip.end, 0.0)
-        } else {
-            (a, hip.rate)
-        }
-    };
-    let slip_speed = |height: f64, t: f64| -> Option<CarriageMode> {
+    let slip_speed = |height: f64, (a, rate): (f64, f64)| -> Option<CarriageMode> {
         match (resolved.mode, resolved.slip) {
-            (CarriageMode::Driven { max_force, .. }, Some(i)) => {
-                let (a, rate) = hip_angle(t);
-                Some(CarriageMode::Driven {
-                    speed: (1.0 - i) * height * rate / a.cos().powi(2),
-                    max_force,
-                })
-            }
+            (CarriageMode::Driven { max_force, .. }, Some(i)) => Some(CarriageMode::Driven {
+                speed: (1.0 - i) * height * rate / a.cos().powi(2),
+                max_force,
+            }),
             _ => None,
         }
     };
@@ -163,7 +149,7 @@ pub fn run(
             };
             released = true;
         }
-        if released && let Some(mode) = slip_speed(height, tb.time) {
+        if released && let Some(mode) = slip_speed(height, tb.hip_target()) {
             tb.set_carriage(mode);
         }
         if stop() {

@@ -15,7 +15,7 @@ use std::collections::HashMap;
 use anyhow::{Context, bail};
 use rapier3d::prelude::*;
 
-use super::math::{to_f64, to_glam};
+use super::math::{cross, to_f64, to_glam};
 use super::soil_contact::{self, ContactForce, ContactInput, ContactModel, ContactState};
 
 /// Names of the links and joints the simulator drives; the URDF must have them.
@@ -504,13 +504,6 @@ impl Testbed {
         let mount = &self.joints[names::FOOT_MOUNT];
         let sensor = &self.world.bodies[mount.parent];
         let anchor = to_f64(sensor.position().transform_point(to_glam(mount.origin)));
-        let cross = |a: [f64; 3], b: [f64; 3]| {
-            [
-                a[1] * b[2] - a[2] * b[1],
-                a[2] * b[0] - a[0] * b[2],
-                a[0] * b[1] - a[1] * b[0],
-            ]
-        };
         let arm = |p: [f64; 3]| [p[0] - anchor[0], p[1] - anchor[1], p[2] - anchor[2]];
         let (t1, t2) = (cross(arm(wrench.point), wrench.force), cross(arm(com), inertial));
         let t: [f64; 3] = std::array::from_fn(|k| t1[k] + t2[k]);
@@ -555,21 +548,6 @@ impl Testbed {
     /// A link's mass from the URDF [kg].
     pub fn link_mass(&self, name: &str) -> f64 {
         self.body(name).mass() as f64
-    }
-
-    /// Mass moving along the rails: every link but the fixed frame [kg].
-    pub fn moving_mass(&self) -> f64 {
-        self.world
-            .bodies
-            .iter()
-            .filter(|(_, b)| b.is_dynamic())
-            .map(|(_, b)| b.mass() as f64)
-            .sum()
-    }
-
-    /// Coulomb friction of the rail's bearings, from the URDF's `<dynamics friction>` [N].
-    pub fn bearing_friction(&self) -> f64 {
-        self.bearing_friction
     }
 
     /// Carriage position along the rails [m].
@@ -648,7 +626,8 @@ impl Testbed {
         }
     }
 
-    fn hip_target(&self) -> (f64, f64) {
+    /// The hip servo's target now: angle [rad] and rate [rad/s] along the sweep.
+    pub fn hip_target(&self) -> (f64, f64) {
         match self.config.hip {
             None => (0.0, 0.0),
             Some(h) if self.time < h.hold => (h.start, 0.0),

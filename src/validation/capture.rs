@@ -4,6 +4,7 @@
 use anyhow::Context;
 
 use crate::sim::cdr::CdrReader;
+use crate::sim::math::rotate;
 use crate::sim::record::Recorder;
 
 /// One F/T reading rotated into the bin frame with the sensor link's pose of the same step.
@@ -35,26 +36,6 @@ pub struct Capture {
 pub struct CaptureRecorder {
     /// The readings so far.
     pub capture: Capture,
-}
-
-/// Rotates `v` by the unit quaternion `q` = (x, y, z, w).
-fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
-    let (u, w) = ([q[0], q[1], q[2]], q[3]);
-    let cross = |a: [f64; 3], b: [f64; 3]| {
-        [
-            a[1] * b[2] - a[2] * b[1],
-            a[2] * b[0] - a[0] * b[2],
-            a[0] * b[1] - a[1] * b[0],
-        ]
-    };
-    // v' = v + 2 w (u × v) + 2 u × (u × v)
-    let uv = cross(u, v);
-    let uuv = cross(u, uv);
-    [
-        v[0] + 2.0 * (w * uv[0] + uuv[0]),
-        v[1] + 2.0 * (w * uv[1] + uuv[1]),
-        v[2] + 2.0 * (w * uv[2] + uuv[2]),
-    ]
 }
 
 impl Capture {

@@ -228,7 +228,7 @@ impl Suite {
         for r in &self.braked {
             if r.brake_force_n.is_none() {
                 return Err(ParamError::new(
-                    &format!("braked '{}'.brake_force_n", r.name),
+                    format!("braked '{}'.brake_force_n", r.name),
                     f64::NAN,
                     "a brake force in N (it is missing)",
                 ));

@@ -11,7 +11,9 @@
 use super::error::ParamError;
 use super::janosi_hanamoto::{self, mobilised_fraction};
 use super::reece::{self, DraughtInput, DraughtModel, PlanarWedge};
-use super::{FootShape, LegForces, LegGeometry, LegState, ModelOptions, Soil, godbole_alcock, rankine};
+use super::{
+    FootShape, LegForces, LegGeometry, LegState, ModelOptions, Soil, godbole_alcock, rankine, side_friction,
+};
 
 /// The prepared model of one leg (constant; evaluate with [`LegModel::forces`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -80,7 +82,7 @@ impl LegModel {
             sin_rake_delta: (stepping_angle + soil.soil_tool_friction).sin(),
             ka,
             sqrt_ka: ka.sqrt(),
-            k0_tan_delta: super::side_friction::at_rest_coefficient(soil.friction_angle)
+            k0_tan_delta: side_friction::at_rest_coefficient(soil.friction_angle)
                 * soil.soil_tool_friction.tan(),
         })
     }
@@ -125,26 +127,24 @@ impl LegModel {
             None => self.reference_draught(sinkage, surcharge),
         };
 
-        // Rankine active force on the shank, tension allowed or not (rankine::active_force).
-        let slope = self.gamma * self.ka;
-        let top = surcharge * self.ka - 2.0 * s.cohesion * self.sqrt_ka;
-        let per_width = if self.options.active_tension || top >= 0.0 {
-            0.5 * slope * z * z + top * z
-        } else if slope > 0.0 {
-            let crack = -top / slope;
-            if z > crack {
-                0.5 * slope * (z - crack).powi(2)
-            } else {
-                0.0
-            }
-        } else {
-            0.0
-        };
-        let fa = self.leg.leg_width * per_width;
-
-        let ff = 2.0
-            * foot.length()
-            * (s.adhesion * z + self.k0_tan_delta * (surcharge * z + 0.5 * self.gamma * z * z));
+        let fa = self.leg.leg_width
+            * rankine::active_force_per_width(
+                self.ka,
+                self.sqrt_ka,
+                self.gamma,
+                s.cohesion,
+                surcharge,
+                z,
+                self.options.active_tension,
+            );
+        let ff = side_friction::side_friction_force(
+            s.adhesion,
+            self.k0_tan_delta,
+            self.gamma,
+            surcharge,
+            z,
+            foot.length(),
+        );
 
         LegForces {
             shear_ho: ho,

@@ -37,6 +37,35 @@ pub fn active_coefficient(phi: f64) -> f64 {
     (1.0 - phi.sin()) / (1.0 + phi.sin())
 }
 
+/// The active resultant per unit width [N/m] for K_a = `ka` (and its square root, passed in
+/// so that a prepared model computes it once): σ_a(s) = K_a (q + γ s) − 2 c √K_a integrated
+/// over the depth, the tension zone kept or dropped (then from the crack depth down).
+#[inline]
+pub fn active_force_per_width(
+    ka: f64,
+    sqrt_ka: f64,
+    unit_weight: f64,
+    cohesion: f64,
+    surcharge: f64,
+    depth: f64,
+    allow_tension: bool,
+) -> f64 {
+    let slope = unit_weight * ka; // dσ_a/ds [Pa/m]
+    let top = surcharge * ka - 2.0 * cohesion * sqrt_ka; // σ_a at the surface [Pa]
+    if allow_tension || top >= 0.0 {
+        0.5 * slope * depth * depth + top * depth
+    } else if slope > 0.0 {
+        let crack = -top / slope;
+        if depth > crack {
+            0.5 * slope * (depth - crack).powi(2)
+        } else {
+            0.0
+        }
+    } else {
+        0.0
+    }
+}
+
 /// Rankine active resultant on a face of `width` [m] and `depth` [m].
 pub fn active_force(
     unit_weight: f64,
@@ -48,20 +77,15 @@ pub fn active_force(
     allow_tension: bool,
 ) -> Active {
     let ka = active_coefficient(phi);
-    let slope = unit_weight * ka; // dσ_a/ds [Pa/m]
-    let top = surcharge * ka - 2.0 * cohesion * ka.sqrt(); // σ_a at the surface [Pa]
-    let per_width = if allow_tension || top >= 0.0 {
-        0.5 * slope * depth * depth + top * depth
-    } else if slope > 0.0 {
-        let crack = -top / slope;
-        if depth > crack {
-            0.5 * slope * (depth - crack).powi(2)
-        } else {
-            0.0
-        }
-    } else {
-        0.0
-    };
+    let per_width = active_force_per_width(
+        ka,
+        ka.sqrt(),
+        unit_weight,
+        cohesion,
+        surcharge,
+        depth,
+        allow_tension,
+    );
     Active {
         ka,
         force: width * per_width,

@@ -39,11 +39,30 @@ pub fn side_friction(
     side_length: f64,
 ) -> SideFriction {
     let k0 = at_rest_coefficient(phi);
-    let per_side =
-        adhesion * depth + k0 * delta.tan() * (surcharge * depth + 0.5 * unit_weight * depth * depth);
     SideFriction {
         k0,
         side_length,
-        force: 2.0 * side_length * per_side,
+        force: side_friction_force(
+            adhesion,
+            k0 * delta.tan(),
+            unit_weight,
+            surcharge,
+            depth,
+            side_length,
+        ),
     }
+}
+
+/// Ff [N] for a given K₀ tan δ (a prepared model computes it once).
+#[inline]
+pub fn side_friction_force(
+    adhesion: f64,
+    k0_tan_delta: f64,
+    unit_weight: f64,
+    surcharge: f64,
+    depth: f64,
+    side_length: f64,
+) -> f64 {
+    2.0 * side_length
+        * (adhesion * depth + k0_tan_delta * (surcharge * depth + 0.5 * unit_weight * depth * depth))
 }

@@ -321,7 +321,8 @@ fn non_finite_state_names_the_body() {
     let mut tb = Testbed::from_urdf_str("testbed.urdf", URDF, config(CarriageMode::Free, 0.0)).unwrap();
     run(&mut tb, 0.01);
     assert_eq!(tb.non_finite_body(), None);
-    let foot = tb.bodies[names::FOOT];
+    let foot = tb.link_body(names::FOOT).unwrap();
     tb.world.bodies[foot].set_linvel(rapier3d::math::Vector::new(f32::NAN, 0.0, 0.0), true);
-    assert_eq!(tb.non_finite_body(), Some(names::FOOT));
+    // The foot is welded (fixed joints) onto the lower leg's body: the message names them all.
+    assert_eq!(tb.non_finite_body().as_deref(), Some("foot+ft_sensor+lower_leg"));
 }

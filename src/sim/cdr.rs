@@ -29,7 +29,7 @@ impl Cdr {
     fn align(&mut self, n: usize) {
         let offset = self.buf.len() - 4;
         let pad = (n - offset % n) % n;
-        self.buf.extend(std::iter::repeat_n(0u8, pad));
+        self.buf.resize(self.buf.len() + pad, 0);
     }
 
     /// int32.

@@ -232,7 +232,12 @@ impl McapRecorder {
         let Some(tx) = self.tx.as_ref() else {
             anyhow::bail!("recording already finished")
         };
-        let batch = std::mem::take(&mut self.batch);
+        // The next batch starts at this one's size: no regrowing the buffers message by message.
+        let next = Batch {
+            headers: Vec::with_capacity(self.batch.headers.capacity()),
+            data: Vec::with_capacity(self.batch.data.capacity()),
+        };
+        let batch = std::mem::replace(&mut self.batch, next);
         if tx.send(batch).is_err() {
             // The writer thread ended early: report why.
             self.tx = None;

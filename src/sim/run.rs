@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-use anyhow::bail;
+use anyhow::{Context, bail};
 use serde::Serialize;
 
 use super::cdr::Cdr;
@@ -83,13 +83,15 @@ pub fn run(
     // Carriage height from the URDF: the foot's drop below the rail joint at zero joint angles.
     let mut probe_cfg = resolved.config.clone();
     probe_cfg.carriage_height = 1.0;
-    let probe = Testbed::from_urdf_str("urdf/testbed.urdf", urdf, probe_cfg)?;
+    let source = "urdf/testbed.urdf";
+    let robot = urdf_rs::read_from_string(urdf).with_context(|| format!("reading URDF {source}"))?;
+    let probe = Testbed::from_robot(source, &robot, probe_cfg)?;
     let drop = 1.0 - probe.foot_base_world()[2];
     let mut cfg = resolved.config.clone();
     let hip = cfg.hip.expect("scenarios always have a hip sweep");
     // The probe stands with the hip at its start angle, so the clearance is the foot's there.
     cfg.carriage_height = drop + resolved.clearance;
-    let mut tb = Testbed::from_urdf_str("urdf/testbed.urdf", urdf, cfg)?;
+    let mut tb = Testbed::from_robot(source, &robot, cfg)?;
     // The load servo keeps the foot at its height h below the hip (a flat stroke), so the
     // foot moves along the rails at Vt(θ) = h θ̇ / cos² θ; h is taken at release from the leg
     // as it stands (extended by the servo, sunk into the soil), as an operator would measure
@@ -118,11 +120,7 @@ pub fn run(
     );
     let (mut ft_noise, mut pot_noise, mut mocap_noise) =
         (Noise::new(seed, 1), Noise::new(seed, 2), Noise::new(seed, 3));
-    let link_names: Vec<String> = {
-        let mut v: Vec<String> = tb.bodies.keys().cloned().collect();
-        v.sort();
-        v
-    };
+    let link_count = tb.link_names().count();
     let sweep_end = hip.hold + (hip.end - hip.start) / hip.rate;
     let steps = (sc.duration_s / dt).round() as u64;
     let x0 = tb.carriage_position();
@@ -196,7 +194,7 @@ pub fn run(
 
         // Sensors.
         let enc = encoder(tb.carriage_position(), s.encoder_resolution_mm * 1e-3);
-        let carriage_marker = tb.body_position(names::CARRIAGE);
+        let carriage_marker = tb.carriage_origin();
         let foot_base = tb.foot_base_world();
         let foot_marker = [foot_base[0], foot_base[1], foot_base[2] + FOOT_MARKER_HEIGHT];
         let mut markers = [
@@ -305,9 +303,8 @@ pub fn run(
             .f64(c.friction_ff);
         recorder.record("/testbed/soil/contact", t, m.bytes())?;
         m.clear();
-        m.sequence(link_names.len());
-        for n in &link_names {
-            let (p, q) = tb.body_pose(n);
+        m.sequence(link_count);
+        for (n, (p, q)) in tb.link_poses() {
             m.header(t, SOIL_BIN_FRAME)
                 .string(n)
                 .vec3(p)

@@ -29,9 +29,8 @@
 //! stiff but finite force rather than a discontinuity.
 
 use crate::terramech::error::{ParamError, check_positive};
-use crate::terramech::janosi_hanamoto::foot_thrust;
 use crate::terramech::{
-    FootShape, LegGeometry, LegState, ModelOptions, Soil, bekker, evaluate_leg, godbole_alcock, lyasko,
+    FootShape, LegGeometry, LegModel, ModelOptions, Soil, bekker, godbole_alcock, lyasko,
 };
 
 /// The constants of the coupling for one foot.
@@ -66,6 +65,18 @@ impl ContactModel {
         crate::terramech::error::check_non_negative("soil_damping_pa_s_m", self.damping)?;
         check_positive("mobilisation_length_m", self.mobilisation_length)?;
         check_positive("trench_cell_m", self.trench_cell)
+    }
+
+    /// The analytic laws of this soil and leg, prepared for [`step`]; errors where the model
+    /// has no planar failure wedge (α + δ + φ ≥ 180°).
+    pub fn laws(&self) -> Result<LegModel, ParamError> {
+        LegModel::new(
+            &self.soil,
+            &self.leg,
+            self.gravity,
+            self.stepping_angle,
+            &self.options,
+        )
     }
 
     /// K scaled to the foot [m] (Godbole–Alcock).
@@ -167,8 +178,14 @@ pub struct ContactForce {
     pub plastic_sinkage: f64,
 }
 
-/// Advances the coupling one step and returns the soil's force on the foot.
-pub fn step(model: &ContactModel, state: &mut ContactState, input: &ContactInput) -> ContactForce {
+/// Advances the coupling one step and returns the soil's force on the foot. `laws` is the
+/// analytic model prepared for this soil and leg ([`ContactModel::laws`]).
+pub fn step(
+    model: &ContactModel,
+    laws: &LegModel,
+    state: &mut ContactState,
+    input: &ContactInput,
+) -> ContactForce {
     let foot = &model.leg.foot;
     let half = 0.5 * foot.length();
     let (x_lo, x_hi) = (input.x - half, input.x + half);
@@ -247,30 +264,15 @@ pub fn step(model: &ContactModel, state: &mut ContactState, input: &ContactInput
     let stress = stress / foot.length();
     let normal = (foot.area() * (stress + model.damping * input.sinking_speed)).max(0.0);
 
-    // Horizontal: the analytic laws at the stance's slip, sinkage and normal load.
-    let k = model.shear_modulus();
-    let ho = foot_thrust(
-        foot,
-        model.soil.cohesion,
-        model.soil.friction_angle,
-        normal,
-        slip,
-        k,
+    // Horizontal: the analytic laws at the stance's slip, sinkage and normal load (the same
+    // equations as `evaluate_leg`, prepared once per run).
+    let forces = laws.forces(normal, slip, z, 0.0);
+    let (ho, fd, fa, ff) = (
+        forces.shear_ho,
+        forces.draught_fd,
+        forces.active_fa,
+        forces.friction_ff,
     );
-    let state_for_laws = LegState {
-        gravity: model.gravity,
-        load: normal,
-        slip,
-        sinkage: z,
-        stepping_angle: model.stepping_angle,
-        surcharge: 0.0,
-    };
-    let (fd, fa, ff) = match evaluate_leg(&model.soil, &model.leg, &state_for_laws, &model.options) {
-        Ok(e) => (e.forces.draught_fd, e.forces.active_fa, e.forces.friction_ff),
-        // The model's domain was validated with the scenario; a refusal here cannot happen
-        // for valid inputs, and no passive force is the safe reading if it does.
-        Err(_) => (0.0, 0.0, 0.0),
-    };
     let mobilised = -(-j / model.mobilisation_length).exp_m1();
     let (fd, fa, ff) = (fd * mobilised, fa * mobilised, ff * mobilised);
     let direction = -state.shear_displacement.signum() * (j > 0.0) as u8 as f64;

@@ -17,6 +17,7 @@ use rapier3d::prelude::*;
 
 use super::math::{cross, to_f64, to_glam};
 use super::soil_contact::{self, ContactForce, ContactInput, ContactModel, ContactState};
+use crate::terramech::LegModel;
 
 /// Names of the links and joints the simulator drives; the URDF must have them.
 pub mod names {
@@ -151,30 +152,66 @@ pub const DEFAULT_HIP_STIFFNESS: f64 = 2000.0;
 /// See [`DEFAULT_HIP_STIFFNESS`].
 pub const DEFAULT_HIP_DAMPING: f64 = 20.0;
 
+/// A URDF link: the rigid body that carries it, and where on that body it sits.
+///
+/// A link hung from its parent by a fixed joint is welded onto the parent's body (its mass
+/// added with its offset) instead of getting a body of its own: a weld has no dynamics, and in
+/// rapier's reduced coordinates every multibody link costs its share of the mass matrix and
+/// the kinematics each step, with or without degrees of freedom.
+#[derive(Debug, Clone, Copy)]
+struct Link {
+    body: RigidBodyHandle,
+    /// The link frame's origin in the body's frame [m] (zero for the body's own link).
+    offset: [f64; 3],
+    /// The link's own mass from the URDF [kg].
+    mass: f64,
+    /// The link's own centre of mass in the body's frame [m].
+    com: [f64; 3],
+}
+
 struct JointInfo {
-    handle: MultibodyJointHandle,
+    /// The multibody joint; `None` for a fixed joint (the child is welded onto the parent).
+    handle: Option<MultibodyJointHandle>,
     /// Revolute (true) or prismatic/fixed.
     revolute: bool,
     parent: RigidBodyHandle,
     child: RigidBodyHandle,
     axis: [f64; 3],
-    origin: [f64; 3],
+    /// The joint frame's origin in the parent body's frame [m].
+    anchor: [f64; 3],
     damping: f64,
+}
+
+/// The links and joints the step loop reads every step, looked up once.
+struct Named {
+    carriage: Link,
+    hip_link: Link,
+    ft_sensor: Link,
+    foot: Link,
+    rail: usize,
+    hip: usize,
+    spring: usize,
 }
 
 /// A testbed world in progress: the rapier sets, the soil state and the controllers' state.
 pub struct Testbed {
     /// The rapier world.
     pub world: PhysicsWorld,
-    /// Body of each URDF link, by link name.
-    pub bodies: HashMap<String, RigidBodyHandle>,
-    joints: HashMap<String, JointInfo>,
+    /// Every URDF link by name, sorted by name.
+    links: Vec<(String, Link)>,
+    /// Every URDF joint by name.
+    joints: Vec<(String, JointInfo)>,
+    named: Named,
+    /// The bodies `step` applies forces to: the damped and preloaded joints' and the foot's.
+    forced: Vec<RigidBodyHandle>,
     config: TestbedConfig,
+    /// The analytic laws prepared for this soil and foot (the horizontal soil force).
+    laws: Option<LegModel>,
     /// The soil's memory and the stance state.
     pub soil_state: ContactState,
     /// Offset of the spring's base along the leg axis, moved by the load servo [m].
     spring_base: f64,
-    /// The foot base centre in the foot frame [m].
+    /// The foot base centre in the foot's body frame [m].
     foot_base: [f64; 3],
     /// Simulated time [s].
     pub time: f64,
@@ -192,6 +229,15 @@ fn vec3(v: &urdf_rs::Vec3) -> [f64; 3] {
     [v.0[0], v.0[1], v.0[2]]
 }
 
+/// A pose as recorded: origin [m] and unit quaternion (x, y, z, w).
+fn pose((origin, q): ([f64; 3], Rotation)) -> ([f64; 3], [f64; 4]) {
+    (origin, [q.x as f64, q.y as f64, q.z as f64, q.w as f64])
+}
+
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
 impl Testbed {
     /// Builds the world from URDF text (named `source` in errors).
     pub fn from_urdf_str(source: &str, urdf: &str, config: TestbedConfig) -> anyhow::Result<Testbed> {
@@ -205,9 +251,13 @@ impl Testbed {
         robot: &urdf_rs::Robot,
         config: TestbedConfig,
     ) -> anyhow::Result<Testbed> {
-        if let Some(c) = &config.contact {
-            c.validate()?;
-        }
+        let laws = match &config.contact {
+            Some(c) => {
+                c.validate()?;
+                Some(c.laws()?)
+            }
+            None => None,
+        };
         let mut world = PhysicsWorld::new();
         let (s, c) = (config.tilt.sin(), config.tilt.cos());
         world.gravity = to_glam([-config.gravity * s, 0.0, -config.gravity * c]);
@@ -220,50 +270,6 @@ impl Testbed {
         world.integration_parameters.num_solver_iterations = 1;
         world.integration_parameters.num_internal_pgs_iterations = config.solver_iterations.max(1);
 
-        // Link poses at q = 0: walk the joint tree from the root.
-        let child_of: HashMap<&str, &urdf_rs::Joint> =
-            robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
-        let root = robot
-            .links
-            .iter()
-            .find(|l| !child_of.contains_key(l.name.as_str()))
-            .context("the URDF has no root link")?;
-        if root.name != names::FRAME {
-            bail!(
-                "{source}: the root link is '{}': the testbed expects '{}'",
-                root.name,
-                names::FRAME
-            );
-        }
-        let mut position: HashMap<String, [f64; 3]> = HashMap::new();
-        position.insert(root.name.clone(), [0.0; 3]);
-        let mut pending: Vec<&urdf_rs::Joint> = robot.joints.iter().collect();
-        while !pending.is_empty() {
-            let before = pending.len();
-            pending.retain(|j| {
-                let Some(p) = position.get(&j.parent.link).copied() else {
-                    return true;
-                };
-                let mut o = vec3(&j.origin.xyz);
-                if j.name == names::RAIL {
-                    o[2] = config.carriage_height;
-                }
-                position.insert(j.child.link.clone(), [p[0] + o[0], p[1] + o[1], p[2] + o[2]]);
-                false
-            });
-            if pending.len() == before {
-                bail!(
-                    "{source}: joints {:?} do not connect to the root",
-                    pending.iter().map(|j| &j.name).collect::<Vec<_>>()
-                );
-            }
-        }
-
-        let hip_angle = config.hip.map_or(0.0, |h| h.start);
-
-        // Bodies with the URDF inertials (diagonal inertia tensors; rotated joint frames are
-        // not supported yet and are refused rather than silently misread).
-        let mut bodies = HashMap::new();
         for link in &robot.links {
             let i = &link.inertial;
             if vec3(&i.origin.rpy) != [0.0; 3]
@@ -283,26 +289,7 @@ impl Testbed {
                     i.mass.value
                 );
             }
-            let props = MassProperties::new(
-                to_glam(vec3(&i.origin.xyz)),
-                i.mass.value as Real,
-                to_glam([i.inertia.ixx, i.inertia.iyy, i.inertia.izz]),
-            );
-            let builder = if link.name == root.name {
-                RigidBodyBuilder::fixed()
-            } else {
-                RigidBodyBuilder::dynamic()
-            };
-            let body = builder
-                .translation(to_glam(position[&link.name]))
-                .additional_mass_properties(props)
-                .can_sleep(false)
-                .build();
-            bodies.insert(link.name.clone(), world.bodies.insert(body));
         }
-
-        // Joints.
-        let mut joints = HashMap::new();
         for j in &robot.joints {
             if vec3(&j.origin.rpy) != [0.0; 3] {
                 bail!(
@@ -310,19 +297,144 @@ impl Testbed {
                     j.name
                 );
             }
-            let mut origin = vec3(&j.origin.xyz);
-            if j.name == names::RAIL {
-                origin[2] = config.carriage_height;
+            if !matches!(
+                j.joint_type,
+                urdf_rs::JointType::Prismatic | urdf_rs::JointType::Revolute | urdf_rs::JointType::Fixed
+            ) {
+                bail!(
+                    "{source}: joint '{}' has type {:?}: the testbed uses prismatic, revolute and fixed",
+                    j.name,
+                    j.joint_type
+                );
             }
+        }
+        let origin_of = |j: &urdf_rs::Joint| {
+            let mut o = vec3(&j.origin.xyz);
+            if j.name == names::RAIL {
+                o[2] = config.carriage_height;
+            }
+            o
+        };
+
+        // Walk the joint tree from the root (joint angles zero): each link's world position at
+        // q = 0, and the link whose body carries it (itself, or the nearest ancestor it is
+        // welded to by fixed joints) with its offset on that body.
+        let child_of: HashMap<&str, &urdf_rs::Joint> =
+            robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
+        let root = robot
+            .links
+            .iter()
+            .find(|l| !child_of.contains_key(l.name.as_str()))
+            .context("the URDF has no root link")?;
+        if root.name != names::FRAME {
+            bail!(
+                "{source}: the root link is '{}': the testbed expects '{}'",
+                root.name,
+                names::FRAME
+            );
+        }
+        // link → (world position at q = 0, carrying link, offset on the carrier)
+        let mut placed: HashMap<&str, ([f64; 3], &str, [f64; 3])> = HashMap::new();
+        placed.insert(root.name.as_str(), ([0.0; 3], root.name.as_str(), [0.0; 3]));
+        let mut order: Vec<&urdf_rs::Joint> = Vec::new();
+        let mut pending: Vec<&urdf_rs::Joint> = robot.joints.iter().collect();
+        while !pending.is_empty() {
+            let before = pending.len();
+            pending.retain(|j| {
+                let Some(&(p, carrier, offset)) = placed.get(j.parent.link.as_str()) else {
+                    return true;
+                };
+                let o = origin_of(j);
+                let position = add(p, o);
+                let entry = match j.joint_type {
+                    urdf_rs::JointType::Fixed => (position, carrier, add(offset, o)),
+                    _ => (position, j.child.link.as_str(), [0.0; 3]),
+                };
+                placed.insert(j.child.link.as_str(), entry);
+                order.push(j);
+                false
+            });
+            if pending.len() == before {
+                bail!(
+                    "{source}: joints {:?} do not connect to the root",
+                    pending.iter().map(|j| &j.name).collect::<Vec<_>>()
+                );
+            }
+        }
+
+        // One body per carrying link, with the summed mass properties of the links it carries
+        // (the URDF inertials: diagonal tensors about each link's centre of mass).
+        let mut carried: HashMap<&str, MassProperties> = HashMap::new();
+        for link in &robot.links {
+            let (_, carrier, offset) = placed[link.name.as_str()];
+            let i = &link.inertial;
+            let props = MassProperties::new(
+                to_glam(add(offset, vec3(&i.origin.xyz))),
+                i.mass.value as Real,
+                to_glam([i.inertia.ixx, i.inertia.iyy, i.inertia.izz]),
+            );
+            carried
+                .entry(carrier)
+                .and_modify(|m| *m += props)
+                .or_insert(props);
+        }
+        let mut body_of: HashMap<&str, RigidBodyHandle> = HashMap::new();
+        for link in &robot.links {
+            let name = link.name.as_str();
+            let Some(props) = carried.get(name) else {
+                continue;
+            };
+            let builder = if name == root.name {
+                RigidBodyBuilder::fixed()
+            } else {
+                RigidBodyBuilder::dynamic()
+            };
+            let body = builder
+                .translation(to_glam(placed[name].0))
+                .additional_mass_properties(*props)
+                .can_sleep(false)
+                .build();
+            body_of.insert(name, world.bodies.insert(body));
+        }
+        let mut links: Vec<(String, Link)> = robot
+            .links
+            .iter()
+            .map(|link| {
+                let (_, carrier, offset) = placed[link.name.as_str()];
+                let link_info = Link {
+                    body: body_of[carrier],
+                    offset,
+                    mass: link.inertial.mass.value,
+                    com: add(offset, vec3(&link.inertial.origin.xyz)),
+                };
+                (link.name.clone(), link_info)
+            })
+            .collect();
+        links.sort_by(|a, b| a.0.cmp(&b.0));
+        let link = |name: &str| -> anyhow::Result<Link> {
+            links
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, l)| *l)
+                .with_context(|| format!("{source}: the testbed needs a link named '{name}'"))
+        };
+
+        // Joints, parent before child. Movable ones form one multibody rooted at the fixed
+        // frame: reduced coordinates (Featherstone), so each joint is exact by construction
+        // and costs no constraint iterations; only motors and limits are solved. (Impulse
+        // joints with 4 iterations ran the braked-slope scenario at 13× real time.)
+        let mut joints = Vec::new();
+        for j in order {
+            let (parent, child) = (link(&j.parent.link)?, link(&j.child.link)?);
+            let anchor = add(parent.offset, origin_of(j));
             let axis = vec3(&j.axis.xyz);
-            let (parent, child) = (bodies[&j.parent.link], bodies[&j.child.link]);
             let (lo, hi) = (j.limit.lower as Real, j.limit.upper as Real);
             let friction = j.dynamics.as_ref().map_or(0.0, |d| d.friction);
             let damping = j.dynamics.as_ref().map_or(0.0, |d| d.damping);
-            let data: GenericJoint = match j.joint_type {
+            let data: Option<GenericJoint> = match j.joint_type {
                 urdf_rs::JointType::Prismatic => {
                     let mut b = PrismaticJointBuilder::new(to_glam(axis).normalize())
-                        .local_anchor1(to_glam(origin))
+                        .local_anchor1(to_glam(anchor))
                         .local_anchor2(Vector::ZERO)
                         .limits([lo, hi])
                         .motor_model(MotorModel::ForceBased);
@@ -331,66 +443,69 @@ impl Testbed {
                             .motor_velocity(0.0, COULOMB_GAIN)
                             .motor_max_force(friction as Real);
                     }
-                    b.build().into()
+                    Some(b.build().into())
                 }
-                urdf_rs::JointType::Revolute => RevoluteJointBuilder::new(to_glam(axis).normalize())
-                    .local_anchor1(to_glam(origin))
-                    .local_anchor2(Vector::ZERO)
-                    .limits([lo, hi])
-                    .build()
-                    .into(),
-                urdf_rs::JointType::Fixed => FixedJointBuilder::new()
-                    .local_anchor1(to_glam(origin))
-                    .local_anchor2(Vector::ZERO)
-                    .build()
-                    .into(),
-                ref other => bail!(
-                    "{source}: joint '{}' has type {other:?}: the testbed uses prismatic, revolute and fixed",
-                    j.name
+                urdf_rs::JointType::Revolute => Some(
+                    RevoluteJointBuilder::new(to_glam(axis).normalize())
+                        .local_anchor1(to_glam(anchor))
+                        .local_anchor2(Vector::ZERO)
+                        .limits([lo, hi])
+                        .build()
+                        .into(),
                 ),
+                _ => None, // fixed: welded above
             };
-            // Reduced coordinates (Featherstone): the chain is a tree from the fixed frame, so
-            // each joint is exact by construction and costs no constraint iterations; only
-            // motors and limits are solved. (Impulse joints with 4 iterations ran the
-            // braked-slope scenario at 13× real time, this at several times that.)
-            let handle = world
-                .multibody_joints
-                .insert(parent, child, data, true)
-                .with_context(|| format!("{source}: joint '{}' closes a loop", j.name))?;
-            joints.insert(
+            let handle = match data {
+                Some(data) => Some(
+                    world
+                        .multibody_joints
+                        .insert(parent.body, child.body, data, true)
+                        .with_context(|| format!("{source}: joint '{}' closes a loop", j.name))?,
+                ),
+                None => None,
+            };
+            joints.push((
                 j.name.clone(),
                 JointInfo {
                     handle,
                     revolute: matches!(j.joint_type, urdf_rs::JointType::Revolute),
-                    parent,
-                    child,
+                    parent: parent.body,
+                    child: child.body,
                     axis,
-                    origin,
+                    anchor,
                     damping,
                 },
-            );
+            ));
         }
-        for name in [names::RAIL, names::HIP, names::LEG_SPRING, names::FOOT_MOUNT] {
-            if !joints.contains_key(name) {
-                bail!("{source}: the testbed needs a joint named '{name}'");
-            }
-        }
+        let joint = |name: &str| -> anyhow::Result<usize> {
+            joints
+                .iter()
+                .position(|(n, _)| n == name)
+                .with_context(|| format!("{source}: the testbed needs a joint named '{name}'"))
+        };
+        joint(names::FOOT_MOUNT)?;
+        let named = Named {
+            carriage: link(names::CARRIAGE)?,
+            hip_link: link(names::HIP_LINK)?,
+            ft_sensor: link(names::FT_SENSOR)?,
+            foot: link(names::FOOT)?,
+            rail: joint(names::RAIL)?,
+            hip: joint(names::HIP)?,
+            spring: joint(names::LEG_SPRING)?,
+        };
         // The hip starts at its sweep's start angle (the foot's clearance in `run` is for this
         // pose). A multibody places its links from its joint coordinates (zero when inserted):
         // set the hip's and run the forward kinematics once.
+        let hip_angle = config.hip.map_or(0.0, |h| h.start);
         if hip_angle != 0.0
-            && let Some((mb, link)) = world.multibody_joints.get_mut(joints[names::HIP].handle)
+            && let Some(handle) = joints[named.hip].1.handle
+            && let Some((mb, link)) = world.multibody_joints.get_mut(handle)
         {
             if let Some(l) = mb.link_mut(link) {
                 l.joint.apply_displacement(&[hip_angle as Real]);
             }
             mb.forward_kinematics(&world.bodies, false);
             mb.update_rigid_bodies(&mut world.bodies, true);
-        }
-        for name in [names::CARRIAGE, names::FOOT] {
-            if !bodies.contains_key(name) {
-                bail!("{source}: the testbed needs a link named '{name}'");
-            }
         }
 
         // The foot's base: the lowest point of its first visual box or cylinder.
@@ -413,14 +528,30 @@ impl Testbed {
             None => [0.0; 3],
         };
 
+        let mut forced = vec![named.foot.body];
+        for (_, j) in &joints {
+            if j.handle.is_some() {
+                forced.extend([j.parent, j.child]);
+            }
+        }
+        let mut seen = Vec::new();
+        forced.retain(|&h| {
+            world.bodies[h].is_dynamic() && !seen.contains(&h) && {
+                seen.push(h);
+                true
+            }
+        });
         let mut tb = Testbed {
+            forced,
             world,
-            bodies,
+            foot_base: add(named.foot.offset, foot_base),
+            links,
             joints,
+            named,
             config,
+            laws,
             soil_state: ContactState::default(),
             spring_base: 0.0,
-            foot_base,
             time: 0.0,
             steps: 0,
             last_wrench: SoilWrench::default(),
@@ -445,14 +576,40 @@ impl Testbed {
         &self.config
     }
 
-    fn body(&self, name: &str) -> &RigidBody {
-        &self.world.bodies[self.bodies[name]]
+    fn link(&self, name: &str) -> Link {
+        match self.links.binary_search_by(|(n, _)| n.as_str().cmp(name)) {
+            Ok(k) => self.links[k].1,
+            Err(_) => panic!("the testbed has no link named '{name}'"),
+        }
+    }
+
+    fn joint(&self, name: &str) -> &JointInfo {
+        &self
+            .joints
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("the testbed has no joint named '{name}'"))
+            .1
+    }
+
+    /// The names of the URDF links, sorted.
+    pub fn link_names(&self) -> impl Iterator<Item = &str> {
+        self.links.iter().map(|(n, _)| n.as_str())
+    }
+
+    /// The rigid body carrying a link (links welded by fixed joints share their parent's).
+    pub fn link_body(&self, name: &str) -> Option<RigidBodyHandle> {
+        let k = self.links.binary_search_by(|(n, _)| n.as_str().cmp(name)).ok()?;
+        Some(self.links[k].1.body)
     }
 
     /// Position of a joint's coordinate: the child's offset from its anchor along the axis [m]
     /// (prismatic) or the rotation about the axis [rad] (revolute, small angles exact).
     pub fn joint_position(&self, name: &str) -> f64 {
-        let j = &self.joints[name];
+        self.joint_position_of(self.joint(name))
+    }
+
+    fn joint_position_of(&self, j: &JointInfo) -> f64 {
         let (p, c) = (&self.world.bodies[j.parent], &self.world.bodies[j.child]);
         match j.revolute {
             true => {
@@ -463,7 +620,7 @@ impl Testbed {
                 angle as f64 * (a[0] * j.axis[0] + a[1] * j.axis[1] + a[2] * j.axis[2])
             }
             false => {
-                let anchor = p.position().transform_point(to_glam(j.origin));
+                let anchor = p.position().transform_point(to_glam(j.anchor));
                 let d = to_f64(c.translation() - anchor);
                 let axis_w = to_f64(p.rotation() * to_glam(j.axis).normalize());
                 d[0] * axis_w[0] + d[1] * axis_w[1] + d[2] * axis_w[2]
@@ -473,7 +630,10 @@ impl Testbed {
 
     /// Rate of change of a prismatic joint coordinate [m/s].
     pub fn joint_velocity(&self, name: &str) -> f64 {
-        let j = &self.joints[name];
+        self.joint_velocity_of(self.joint(name))
+    }
+
+    fn joint_velocity_of(&self, j: &JointInfo) -> f64 {
         let (p, c) = (&self.world.bodies[j.parent], &self.world.bodies[j.child]);
         let axis_w = to_f64(p.rotation() * to_glam(j.axis).normalize());
         let dv = to_f64(c.linvel() - p.linvel());
@@ -483,86 +643,110 @@ impl Testbed {
     /// The F/T sensor between leg and foot: the force and torque the foot exerts on the sensor,
     /// in the sensor frame [N, N·m], over the last step.
     ///
-    /// Reduced coordinates have no joint reaction to read, so the sensor is the foot's
-    /// Newton–Euler balance: the foot pushes on the sensor with F = F_soil + m g − m a (a from
-    /// the change of the foot's centre-of-mass velocity over the step), and with the moment of
-    /// those forces about the mounting point (the foot's own rotational inertia, I ω̇ of a 5 g
+    /// Reduced coordinates have no joint reaction to read (and the foot is welded onto the
+    /// leg's body), so the sensor is the foot's Newton–Euler balance: the foot pushes on the
+    /// sensor with F = F_soil + m g − m a (m and the centre of mass the foot link's own, a from
+    /// the change of that point's velocity over the step), and with the moment of those
+    /// forces about the mounting point (the foot's own rotational inertia, I ω̇ of a 5 g
     /// part, is left out). The hanging-mass and pressed-foot tests check both ends.
     pub fn ft_sensor(&self) -> ([f64; 3], [f64; 3]) {
         self.ft_reading
     }
 
+    /// The foot's centre of mass [m] and its velocity [m/s], in the world frame.
+    fn foot_com_motion(&self) -> ([f64; 3], [f64; 3]) {
+        let foot = self.named.foot;
+        let body = &self.world.bodies[foot.body];
+        let com = body.position().transform_point(to_glam(foot.com));
+        (to_f64(com), to_f64(body.velocity_at_point(com)))
+    }
+
     fn update_ft_sensor(&mut self, wrench: &SoilWrench, com_velocity_before: [f64; 3]) {
-        let foot = self.body(names::FOOT);
-        let m = foot.mass() as f64;
-        let com = to_f64(foot.center_of_mass());
-        let v = to_f64(foot.velocity_at_point(to_glam(com)));
+        let m = self.named.foot.mass;
+        let (com, v) = self.foot_com_motion();
         let g = to_f64(self.world.gravity);
         let dt = self.config.dt;
         let inertial: [f64; 3] = std::array::from_fn(|k| m * g[k] - m * (v[k] - com_velocity_before[k]) / dt);
         let f: [f64; 3] = std::array::from_fn(|k| wrench.force[k] + inertial[k]);
-        let mount = &self.joints[names::FOOT_MOUNT];
-        let sensor = &self.world.bodies[mount.parent];
-        let anchor = to_f64(sensor.position().transform_point(to_glam(mount.origin)));
+        // The mount is the foot link's origin (the fixed joint's frame).
+        let anchor = self.link_world(self.named.foot).0;
         let arm = |p: [f64; 3]| [p[0] - anchor[0], p[1] - anchor[1], p[2] - anchor[2]];
         let (t1, t2) = (cross(arm(wrench.point), wrench.force), cross(arm(com), inertial));
         let t: [f64; 3] = std::array::from_fn(|k| t1[k] + t2[k]);
-        let to_sensor = sensor.rotation().inverse();
+        let to_sensor = self.world.bodies[self.named.ft_sensor.body].rotation().inverse();
         self.ft_reading = (to_f64(to_sensor * to_glam(f)), to_f64(to_sensor * to_glam(t)));
     }
 
     /// A joint's parameters (motors, limits) in the multibody, to change them.
-    fn joint_data_mut(&mut self, name: &str) -> Option<&mut GenericJoint> {
-        let handle = self.joints[name].handle;
+    fn joint_data_mut(&mut self, joint: usize) -> Option<&mut GenericJoint> {
+        let handle = self.joints[joint].1.handle?;
         let (mb, link) = self.world.multibody_joints.get_mut(handle)?;
         Some(&mut mb.link_mut(link)?.joint.data)
     }
 
+    /// A link's origin [m] and rotation in the world frame.
+    fn link_world(&self, link: Link) -> ([f64; 3], Rotation) {
+        let b = &self.world.bodies[link.body];
+        (
+            to_f64(b.position().transform_point(to_glam(link.offset))),
+            *b.rotation(),
+        )
+    }
+
     /// A link's origin in the world frame [m].
     pub fn body_position(&self, name: &str) -> [f64; 3] {
-        to_f64(self.body(name).translation())
+        self.link_world(self.link(name)).0
     }
 
     /// A link's pose in the world frame: origin [m] and unit quaternion (x, y, z, w).
     pub fn body_pose(&self, name: &str) -> ([f64; 3], [f64; 4]) {
-        let b = self.body(name);
-        let q = b.rotation();
-        (
-            to_f64(b.translation()),
-            [q.x as f64, q.y as f64, q.z as f64, q.w as f64],
-        )
+        pose(self.link_world(self.link(name)))
     }
 
-    /// The first link whose position or velocity is not finite, if any.
-    pub fn non_finite_body(&self) -> Option<&str> {
-        self.bodies.iter().find_map(|(name, &h)| {
-            let b = &self.world.bodies[h];
-            let ok = b.translation().is_finite()
+    /// Every link's name and pose (as [`body_pose`](Self::body_pose)), sorted by name.
+    pub fn link_poses(&self) -> impl Iterator<Item = (&str, ([f64; 3], [f64; 4]))> {
+        self.links
+            .iter()
+            .map(|(n, l)| (n.as_str(), pose(self.link_world(*l))))
+    }
+
+    /// The links of the first body whose position or velocity is not finite, if any, joined
+    /// with '+' (links welded by fixed joints share one body).
+    pub fn non_finite_body(&self) -> Option<String> {
+        let (_, bad) = self.links.iter().find(|(_, l)| {
+            let b = &self.world.bodies[l.body];
+            !(b.translation().is_finite()
                 && b.linvel().is_finite()
                 && b.angvel().is_finite()
-                && b.rotation().is_finite();
-            (!ok).then_some(name.as_str())
-        })
+                && b.rotation().is_finite())
+        })?;
+        let names: Vec<&str> = self
+            .links
+            .iter()
+            .filter(|(_, l)| l.body == bad.body)
+            .map(|(n, _)| n.as_str())
+            .collect();
+        Some(names.join("+"))
     }
 
     /// A link's mass from the URDF [kg].
     pub fn link_mass(&self, name: &str) -> f64 {
-        self.body(name).mass() as f64
+        self.link(name).mass
     }
 
     /// Carriage position along the rails [m].
     pub fn carriage_position(&self) -> f64 {
-        self.joint_position(names::RAIL)
+        self.joint_position_of(&self.joints[self.named.rail].1)
     }
 
     /// Carriage velocity along the rails [m/s].
     pub fn carriage_velocity(&self) -> f64 {
-        self.joint_velocity(names::RAIL)
+        self.joint_velocity_of(&self.joints[self.named.rail].1)
     }
 
     /// Spring compression [m]: how far the lower leg has been pushed back into the housing.
     pub fn leg_compression(&self) -> f64 {
-        self.spring_base - self.joint_position(names::LEG_SPRING)
+        self.spring_base - self.joint_position_of(&self.joints[self.named.spring].1)
     }
 
     /// Leg load as the potentiometer gives it: preload + k × compression [N].
@@ -574,15 +758,20 @@ impl Testbed {
     /// the bin frame (z up) plus the foot's weight along the bin's normal.
     pub fn vertical_load(&self) -> f64 {
         let (f, _) = self.ft_sensor();
-        let sensor = self.body(names::FT_SENSOR);
-        let world = to_f64(*sensor.rotation() * to_glam(f));
-        world[2] + self.link_mass(names::FOOT) * self.config.gravity * self.config.tilt.cos()
+        let (_, rotation) = self.link_world(self.named.ft_sensor);
+        let world = to_f64(rotation * to_glam(f));
+        world[2] + self.named.foot.mass * self.config.gravity * self.config.tilt.cos()
     }
 
     /// The foot base centre in the world frame [m].
     pub fn foot_base_world(&self) -> [f64; 3] {
-        let foot = self.body(names::FOOT);
+        let foot = &self.world.bodies[self.named.foot.body];
         to_f64(foot.position().transform_point(to_glam(self.foot_base)))
+    }
+
+    /// The carriage link's origin in the world frame [m] (its mocap marker).
+    pub fn carriage_origin(&self) -> [f64; 3] {
+        self.link_world(self.named.carriage).0
     }
 
     /// Switches the carriage mode (e.g. braked while the foot settles, then driven).
@@ -594,8 +783,8 @@ impl Testbed {
     /// Foot velocity along the rails relative to the carriage [m/s] (minus the stroke speed Vt).
     pub fn foot_stroke_velocity(&self) -> f64 {
         let p = self.foot_base_world();
-        let v = to_f64(self.body(names::FOOT).velocity_at_point(to_glam(p)));
-        v[0] - to_f64(self.body(names::CARRIAGE).linvel())[0]
+        let v = to_f64(self.world.bodies[self.named.foot.body].velocity_at_point(to_glam(p)));
+        v[0] - to_f64(self.world.bodies[self.named.carriage.body].linvel())[0]
     }
 
     fn apply_carriage_mode(&mut self) {
@@ -605,7 +794,7 @@ impl Testbed {
             CarriageMode::Driven { speed, max_force } => (speed, max_force),
             CarriageMode::Braked { force } => (0.0, force + bearing),
         };
-        let Some(data) = self.joint_data_mut(names::RAIL) else {
+        let Some(data) = self.joint_data_mut(self.named.rail) else {
             return;
         };
         data.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
@@ -615,11 +804,11 @@ impl Testbed {
 
     fn apply_spring(&mut self) {
         let s = self.config.spring;
-        let c = s.damping + self.joints[names::LEG_SPRING].damping;
+        let c = s.damping + self.joints[self.named.spring].1.damping;
         let base = self.spring_base;
         // A force-based position motor is an exact linear spring-damper: F = k (x_ref − x) − c ẋ.
         // The preload is a constant force at the same joint, added in `step`.
-        if let Some(data) = self.joint_data_mut(names::LEG_SPRING) {
+        if let Some(data) = self.joint_data_mut(self.named.spring) {
             data.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
             data.set_motor_position(JointAxis::LinX, base as Real, s.stiffness as Real, c as Real);
             data.set_motor_max_force(JointAxis::LinX, Real::MAX);
@@ -657,7 +846,7 @@ impl Testbed {
             let mut rate = self.config.spring.servo_gain * err;
             if self.config.hip.is_some() {
                 let (angle, hip_rate) = self.hip_target();
-                let (h, f) = (self.body_position(names::HIP_LINK), self.foot_base_world());
+                let (h, f) = (self.link_world(self.named.hip_link).0, self.foot_base_world());
                 let length = ((h[0] - f[0]).powi(2) + (h[2] - f[2]).powi(2)).sqrt();
                 rate += length * angle.tan() * hip_rate;
             }
@@ -674,22 +863,27 @@ impl Testbed {
             .map_or((DEFAULT_HIP_STIFFNESS, DEFAULT_HIP_DAMPING), |h| {
                 (h.stiffness, h.damping)
             });
-        if let Some(data) = self.joint_data_mut(names::HIP) {
+        if let Some(data) = self.joint_data_mut(self.named.hip) {
             data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
             data.set_motor(JointAxis::AngX, angle as Real, rate as Real, k as Real, c as Real);
         }
 
-        // User forces persist in rapier until reset: clear them all once, then accumulate.
-        for (_, b) in self.world.bodies.iter_mut() {
+        // User forces persist in rapier until reset: clear them on the bodies that take them
+        // (the same every step; touching a body marks it changed for rapier), then accumulate.
+        for k in 0..self.forced.len() {
+            let b = &mut self.world.bodies[self.forced[k]];
             b.reset_forces(false);
             b.reset_torques(false);
         }
         // Explicit forces: joint damping (URDF <dynamics damping>) on every prismatic joint but
         // the spring (whose damping is in its motor), and the spring preload; equal and opposite
         // on the two bodies of the joint.
-        let mut joint_forces = Vec::new();
-        for (name, info) in &self.joints {
-            let (extra, preload) = if name == names::LEG_SPRING {
+        for k in 0..self.joints.len() {
+            let info = &self.joints[k].1;
+            if info.handle.is_none() {
+                continue; // welded
+            }
+            let (extra, preload) = if k == self.named.spring {
                 (0.0, self.config.spring.preload)
             } else {
                 (info.damping, 0.0)
@@ -697,22 +891,24 @@ impl Testbed {
             if extra == 0.0 && preload == 0.0 {
                 continue;
             }
-            let f = -extra * self.joint_velocity(name) + preload;
+            let f = -extra * self.joint_velocity_of(info) + preload;
             let a = to_f64(self.world.bodies[info.parent].rotation() * to_glam(info.axis).normalize());
-            joint_forces.push((info.child, [f * a[0], f * a[1], f * a[2]]));
-            joint_forces.push((info.parent, [-f * a[0], -f * a[1], -f * a[2]]));
-        }
-        for (h, f) in joint_forces {
-            self.world.bodies[h].add_force(to_glam(f), true);
+            let (child, parent) = (info.child, info.parent);
+            for (body, sign) in [(child, 1.0), (parent, -1.0)] {
+                // (not the fixed frame: a mutable touch would mark it changed, for nothing)
+                if self.world.bodies[body].is_dynamic() {
+                    let force = to_glam([sign * f * a[0], sign * f * a[1], sign * f * a[2]]);
+                    self.world.bodies[body].add_force(force, false);
+                }
+            }
         }
 
         // The soil wrench on the foot, at the foot's base.
         let wrench = self.soil_wrench();
-        let foot = self.bodies[names::FOOT];
-        self.world.bodies[foot].add_force_at_point(to_glam(wrench.force), to_glam(wrench.point), true);
+        let foot = self.named.foot.body;
+        self.world.bodies[foot].add_force_at_point(to_glam(wrench.force), to_glam(wrench.point), false);
         self.last_wrench = wrench;
-        let foot_body = self.body(names::FOOT);
-        let com_velocity = to_f64(foot_body.velocity_at_point(foot_body.center_of_mass()));
+        let (_, com_velocity) = self.foot_com_motion();
 
         self.world.step();
         self.update_ft_sensor(&wrench, com_velocity);
@@ -722,12 +918,12 @@ impl Testbed {
     }
 
     fn soil_wrench(&mut self) -> SoilWrench {
-        if self.config.contact.is_none() {
+        let (Some(model), Some(laws)) = (&self.config.contact, &self.laws) else {
             return SoilWrench::default();
-        }
+        };
         let p = self.foot_base_world();
-        let foot = self.body(names::FOOT);
-        let carriage = self.body(names::CARRIAGE);
+        let foot = &self.world.bodies[self.named.foot.body];
+        let carriage = &self.world.bodies[self.named.carriage.body];
         let v = to_f64(foot.velocity_at_point(to_glam(p)));
         let vc = to_f64(carriage.linvel());
         let input = ContactInput {
@@ -738,9 +934,7 @@ impl Testbed {
             stroke_velocity: v[0] - vc[0],
             dt: self.config.dt,
         };
-        // Disjoint fields: the constant model by reference, the soil state mutably.
-        let model = self.config.contact.as_ref().expect("checked above");
-        let contact = soil_contact::step(model, &mut self.soil_state, &input);
+        let contact = soil_contact::step(model, laws, &mut self.soil_state, &input);
         SoilWrench {
             contact,
             force: [contact.horizontal, 0.0, contact.normal],

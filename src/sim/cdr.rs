@@ -26,13 +26,16 @@ impl Cdr {
         Cdr { buf }
     }
 
+    #[inline]
     fn align(&mut self, n: usize) {
+        // n is 1, 2, 4 or 8: the padding to the next multiple is −offset mod n.
         let offset = self.buf.len() - 4;
-        let pad = (n - offset % n) % n;
+        let pad = offset.wrapping_neg() & (n - 1);
         self.buf.resize(self.buf.len() + pad, 0);
     }
 
     /// int32.
+    #[inline]
     pub fn i32(&mut self, v: i32) -> &mut Self {
         self.align(4);
         self.buf.extend_from_slice(&v.to_le_bytes());
@@ -40,6 +43,7 @@ impl Cdr {
     }
 
     /// uint32.
+    #[inline]
     pub fn u32(&mut self, v: u32) -> &mut Self {
         self.align(4);
         self.buf.extend_from_slice(&v.to_le_bytes());
@@ -47,6 +51,7 @@ impl Cdr {
     }
 
     /// float64.
+    #[inline]
     pub fn f64(&mut self, v: f64) -> &mut Self {
         self.align(8);
         self.buf.extend_from_slice(&v.to_le_bytes());
@@ -54,12 +59,14 @@ impl Cdr {
     }
 
     /// bool (one byte).
+    #[inline]
     pub fn bool(&mut self, v: bool) -> &mut Self {
         self.buf.push(v as u8);
         self
     }
 
     /// string.
+    #[inline]
     pub fn string(&mut self, s: &str) -> &mut Self {
         self.u32(s.len() as u32 + 1);
         self.buf.extend_from_slice(s.as_bytes());
@@ -68,16 +75,19 @@ impl Cdr {
     }
 
     /// A sequence's element count.
+    #[inline]
     pub fn sequence(&mut self, len: usize) -> &mut Self {
         self.u32(len as u32)
     }
 
     /// geometry_msgs/Vector3 (or Point): three float64.
+    #[inline]
     pub fn vec3(&mut self, v: [f64; 3]) -> &mut Self {
         self.f64(v[0]).f64(v[1]).f64(v[2])
     }
 
     /// std_msgs/Header: builtin_interfaces/Time stamp (int32 sec, uint32 nanosec), string frame_id.
+    #[inline]
     pub fn header(&mut self, t: f64, frame_id: &str) -> &mut Self {
         let ns = (t * 1e9).round() as u64;
         self.i32((ns / 1_000_000_000) as i32)
@@ -91,11 +101,13 @@ impl Cdr {
     }
 
     /// The payload so far.
+    #[inline]
     pub fn bytes(&self) -> &[u8] {
         &self.buf
     }
 
     /// Starts a new payload in the same buffer (the step loop builds every message in one).
+    #[inline]
     pub fn clear(&mut self) -> &mut Self {
         self.buf.truncate(4);
         self

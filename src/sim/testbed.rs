@@ -269,6 +269,11 @@ impl Testbed {
         // the speed).
         world.integration_parameters.num_solver_iterations = 1;
         world.integration_parameters.num_internal_pgs_iterations = config.solver_iterations.max(1);
+        // No colliders, so nothing for CCD to do (0 also skips its per-body bookkeeping); and no
+        // stabilization pass: reduced coordinates have no joint drift to correct, and the
+        // limits' velocity constraints still act in the PGS iterations.
+        world.integration_parameters.max_ccd_substeps = 0;
+        world.integration_parameters.num_internal_stabilization_iterations = 0;
 
         for link in &robot.links {
             let i = &link.inertial;

@@ -194,8 +194,8 @@ fn a_run_writes_a_readable_mcap_with_every_topic_and_byte_identical_repeats() {
     }
     let stats = summary.stats.as_ref().unwrap();
     let count = |t: &str| stats.channel_message_counts[&topics[t]];
-    // 3 s at 1 kHz; F/T and potentiometer at 1 kHz, mocap at 200 Hz.
-    assert_eq!(count("/tf"), 3000);
+    // 3 s at 1 kHz; F/T and potentiometer at 1 kHz, mocap and /tf at 200 Hz.
+    assert_eq!(count("/tf"), 600);
     assert_eq!(count("/testbed/soil/contact"), 3000);
     assert_eq!(count("/testbed/ft_sensor"), 3000);
     assert_eq!(count("/testbed/mocap/markers"), 600);
@@ -227,7 +227,8 @@ fn a_run_writes_a_readable_mcap_with_every_topic_and_byte_identical_repeats() {
         n += 1;
     }
     assert_eq!(n as u64, stats.message_count);
-    assert!(last["/tf"] <= 3_000_000_000 && last["/tf"] >= 2_999_000_000);
+    // /tf every 5th step from the first: the last at step 2996, t = 2.996 s.
+    assert_eq!(last["/tf"], 2_996_000_000);
 
     // Never overwrite without --force.
     let o = cli(&[

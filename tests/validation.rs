@@ -197,6 +197,11 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
             base.replace("window_end_deg = 4.0", "window_end_deg = 40.0"),
             "stroke.window_end_deg",
         ),
+        // Each F/T reading needs the /tf of its own step: the suite sets the rate itself.
+        (
+            base.replace("[sensors]", "[sensors]\ntf_rate_hz = 200.0"),
+            "sensors.tf_rate_hz",
+        ),
     ];
     for (k, (text, needle)) in cases.iter().enumerate() {
         assert_ne!(text, &base, "case {k} did not change the suite");

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Real-time factor of testbed-sim's braked_slope scenario (no recording) against a MuJoCo model
-# of the same testbed (testbed.xml, stepped by testbed.c), run alternately on the same machine
-# so that the ratio does not depend on how fast the machine is at the moment.
+# Real-time factor of testbed-sim's braked_slope scenario against a MuJoCo model of the same
+# testbed (testbed.xml, stepped by testbed.c), run alternately on the same machine so that the
+# ratio does not depend on how fast the machine is at the moment. testbed-sim is timed twice:
+# its step loop without recording (as it reports it), and the whole process writing the MCAP
+# (start-up and file included). MuJoCo's figure is its step loop alone.
 #
 # Needs Python 3 with venv and pip (the `mujoco` wheel from PyPI ships libmujoco and its
 # headers) and gcc. Run from the repository root: bash benches/mujoco/compare.sh [ROUNDS]
@@ -24,14 +26,26 @@ cargo build --release --quiet
 sim="$target/release/testbed-sim"
 
 ours=()
+recorded=()
 theirs=()
+mcap="$(mktemp --suffix=.mcap)"
+trap 'rm -f "$mcap"' EXIT
 for _ in $(seq "$rounds"); do
   ours+=("$("$sim" run scenarios/braked_slope.toml --no-record | sed -n 's/.*real-time factor \([0-9.]*\).*/\1/p')")
+  t0="$(date +%s%N)"
+  "$sim" run scenarios/braked_slope.toml --out "$mcap" --force --quiet >/dev/null
+  t1="$(date +%s%N)"
+  recorded+=("$(awk -v ns="$((t1 - t0))" 'BEGIN {printf "%.1f", 3.0 / (ns * 1e-9)}')")
   theirs+=("$("$exe" "$here/testbed.xml" 1 | sed -n 's/.*real-time factor \([0-9.]*\);.*/\1/p')")
 done
 median() { printf '%s\n' "$@" | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
 a="$(median "${ours[@]}")"
+r="$(median "${recorded[@]}")"
 b="$(median "${theirs[@]}")"
-echo "testbed-sim (rapier) real-time factors: ${ours[*]}"
-echo "MuJoCo real-time factors:               ${theirs[*]}"
-awk -v a="$a" -v b="$b" 'BEGIN {printf "median: testbed-sim %.1fx, MuJoCo %.1fx; ratio %.2f\n", a, b, a / b}'
+echo "testbed-sim, no recording, step loop:    ${ours[*]}"
+echo "testbed-sim, MCAP, whole process:        ${recorded[*]}"
+echo "MuJoCo, step loop:                       ${theirs[*]}"
+awk -v a="$a" -v r="$r" -v b="$b" 'BEGIN {
+  printf "median real-time factors: testbed-sim %.1fx (MCAP, whole process %.1fx), MuJoCo %.1fx\n", a, r, b
+  printf "ratio to MuJoCo: %.2f (MCAP, whole process %.2f)\n", a / b, r / b
+}'

@@ -113,10 +113,11 @@ pub fn run(
     let sc = &resolved.scenario;
     let s = &sc.sensors;
     let dt = sc.dt_s;
-    let (ft_rate, pot_rate, mocap_rate) = (
+    let (ft_rate, pot_rate, mocap_rate, tf_rate) = (
         Rate::new(s.ft_rate_hz, dt),
         Rate::new(s.pot_rate_hz, dt),
         Rate::new(s.mocap_rate_hz, dt),
+        Rate::new(s.tf_rate_hz, dt),
     );
     let (mut ft_noise, mut pot_noise, mut mocap_noise) =
         (Noise::new(seed, 1), Noise::new(seed, 2), Noise::new(seed, 3));
@@ -302,18 +303,20 @@ pub fn run(
             .f64(c.active_fa)
             .f64(c.friction_ff);
         recorder.record("/testbed/soil/contact", t, m.bytes())?;
-        m.clear();
-        m.sequence(link_count);
-        for (n, (p, q)) in tb.link_poses() {
-            m.header(t, SOIL_BIN_FRAME)
-                .string(n)
-                .vec3(p)
-                .f64(q[0])
-                .f64(q[1])
-                .f64(q[2])
-                .f64(q[3]);
+        if tf_rate.due(k) {
+            m.clear();
+            m.sequence(link_count);
+            for (n, (p, q)) in tb.link_poses() {
+                m.header(t, SOIL_BIN_FRAME)
+                    .string(n)
+                    .vec3(p)
+                    .f64(q[0])
+                    .f64(q[1])
+                    .f64(q[2])
+                    .f64(q[3]);
+            }
+            recorder.record("/tf", t, m.bytes())?;
         }
-        recorder.record("/tf", t, m.bytes())?;
         if k % 100 == 99 {
             progress(100);
         }

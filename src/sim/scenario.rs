@@ -248,6 +248,11 @@ pub struct SensorSection {
     /// Motion-capture noise per axis [mm].
     #[serde(default)]
     pub mocap_noise_mm: f64,
+    /// Rate of the ground-truth link poses on `/tf` [Hz]. The default is the motion capture's
+    /// 200 Hz, which is plenty to watch a stroke. 1000 at dt = 1 ms gives every step, at about
+    /// twice the file size and recording cost: `/tf` is the largest message, six transforms.
+    #[serde(default = "default_mocap_rate")]
+    pub tf_rate_hz: f64,
     /// Carriage encoder resolution [mm].
     #[serde(default = "default_encoder")]
     pub encoder_resolution_mm: f64,
@@ -272,6 +277,7 @@ impl Default for SensorSection {
             pot_noise_mm: 0.0,
             mocap_rate_hz: default_mocap_rate(),
             mocap_noise_mm: 0.0,
+            tf_rate_hz: default_mocap_rate(),
             encoder_resolution_mm: default_encoder(),
         }
     }
@@ -469,6 +475,7 @@ impl Scenario {
             ("sensors.ft_rate_hz", s.ft_rate_hz),
             ("sensors.pot_rate_hz", s.pot_rate_hz),
             ("sensors.mocap_rate_hz", s.mocap_rate_hz),
+            ("sensors.tf_rate_hz", s.tf_rate_hz),
         ] {
             check_range(name, v, 0.0, true, 1.0 / self.dt_s, false)?;
         }

@@ -57,12 +57,16 @@ impl Capture {
                     let q = [r.f64()?, r.f64()?, r.f64()?, r.f64()?];
                     if child == "ft_sensor" {
                         self.sensor_rotation = Some(q);
+                        // Only a reading of this very step: rotating an older one with a
+                        // later pose would be silently wrong (the suite records /tf at the
+                        // F/T rate, so none is left over).
                         for (tf, f) in self.pending.drain(..) {
-                            debug_assert!((tf - t).abs() < 1e-9);
-                            self.wrench.push(WrenchSample {
-                                t: tf,
-                                force: rotate(q, f),
-                            });
+                            if (tf - t).abs() < 1e-9 {
+                                self.wrench.push(WrenchSample {
+                                    t: tf,
+                                    force: rotate(q, f),
+                                });
+                            }
                         }
                     }
                 }

@@ -225,6 +225,15 @@ impl Suite {
         for (k, r) in self.free.iter().chain(&self.braked).enumerate() {
             check_positive(&format!("run[{k}] '{}'.duration_s", r.name), r.duration_s)?;
         }
+        if let Some(v) = self.sensors.as_ref().and_then(|s| s.get("tf_rate_hz")) {
+            return Err(ParamError::new(
+                "sensors.tf_rate_hz",
+                v.as_float()
+                    .or(v.as_integer().map(|i| i as f64))
+                    .unwrap_or(f64::NAN),
+                "not set in a suite: /tf runs at the F/T rate, each reading needs its step's pose",
+            ));
+        }
         for r in &self.braked {
             if r.brake_force_n.is_none() {
                 return Err(ParamError::new(
@@ -348,10 +357,19 @@ impl Suite {
     }
 
     fn push_sensors(&self, t: &mut String) {
+        t.push_str("\n[sensors]\n");
         if let Some(s) = &self.sensors {
-            t.push_str("\n[sensors]\n");
             t.push_str(&table_body(s));
         }
+        // Each F/T reading is turned into the bin frame with the sensor's /tf pose of its own
+        // step, so /tf runs at the F/T rate (`validate` refuses a tf_rate_hz of the suite's).
+        let ft_rate = self
+            .sensors
+            .as_ref()
+            .and_then(|s| s.get("ft_rate_hz"))
+            .and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
+            .unwrap_or(1000.0);
+        let _ = writeln!(t, "tf_rate_hz = {ft_rate:?}");
     }
 }
 

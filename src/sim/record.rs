@@ -174,6 +174,10 @@ impl McapRecorder {
         let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            // Level 1, not zstd's default 3: 11 % less work for the writer thread on
+            // braked_slope (callgrind), and no bigger a file (the noisy sensor channels
+            // dominate it: 793 kB against 802 kB).
+            .compression_level(1)
             .compression_threads(0)
             .profile("ros2")
             .library(concat!("testbed-sim ", env!("CARGO_PKG_VERSION")))

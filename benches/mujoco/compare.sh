@@ -16,7 +16,7 @@ target="${CARGO_TARGET_DIR:-target}"
 
 if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
-  "$venv/bin/pip" install --quiet "mujoco>=3.2"
+  "$venv/bin/pip" install --quiet "mujoco==4.0.1"
 fi
 mj="$("$venv/bin/python" -c 'import mujoco, os; print(os.path.dirname(mujoco.__file__))')"
 lib="$(ls "$mj"/libmujoco.so.* | head -n 1)"

@@ -160,8 +160,9 @@ fn solve3(mut m: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
         b.swap(c, p);
         for r in c + 1..3 {
             let f = m[r][c] / m[c][c];
-            for k in c..3 {
-                m[r][k] -= f * m[c][k];
+            let pivot_row = m[c];
+            for (e, p) in m[r].iter_mut().zip(pivot_row).skip(c) {
+                *e -= f * p;
             }
             b[r] -= f * b[c];
         }

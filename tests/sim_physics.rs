@@ -326,3 +326,58 @@ fn non_finite_state_names_the_body() {
     // The foot is welded (fixed joints) onto the lower leg's body: the message names them all.
     assert_eq!(tb.non_finite_body().as_deref(), Some("foot+ft_sensor+lower_leg"));
 }
+
+// The F/T sensor and the foot hang from the lower leg by fixed joints, so the testbed welds
+// them onto the lower leg's body: that body must carry the sum of their mass properties (URDF
+// inertials, in the lower leg's frame: lower_leg 0.03 kg at z −0.05 m, Ixx = Iyy 2.5e-5;
+// ft_sensor 0.01 kg at −0.104, 3e-7; foot 0.005 kg at −0.1095, 1e-7; Izz 4e-7, 4e-7, 1e-7):
+// the total mass, the mass-weighted centre, and about it, by the parallel-axis theorem,
+// Ixx = Iyy = Σ (Iᵢ + mᵢ dᵢ²) and Izz = Σ Izzᵢ (all centres on the leg axis). Each link
+// keeps its own frame: the foot's origin 0.108 m below the lower leg's.
+#[test]
+fn welded_links_carry_the_sum_of_their_mass_properties() {
+    let mut tb = Testbed::from_urdf_str("testbed.urdf", URDF, config(CarriageMode::Free, 0.0)).unwrap();
+    // rapier folds the added mass properties into the body at its first step.
+    tb.step();
+    let h = tb.link_body("lower_leg").unwrap();
+    assert_eq!(tb.link_body(names::FT_SENSOR), Some(h));
+    assert_eq!(tb.link_body(names::FOOT), Some(h));
+    assert_ne!(tb.link_body(names::HIP_LINK), Some(h));
+
+    let parts = [
+        (0.03, -0.05, 2.5e-5, 4e-7),
+        (0.01, -0.104, 3e-7, 4e-7),
+        (0.005, -0.1095, 1e-7, 1e-7),
+    ];
+    let m: f64 = parts.iter().map(|p| p.0).sum();
+    let zc = parts.iter().map(|p| p.0 * p.1).sum::<f64>() / m;
+    let ixx: f64 = parts.iter().map(|p| p.2 + p.0 * (p.1 - zc).powi(2)).sum();
+    let izz: f64 = parts.iter().map(|p| p.3).sum();
+    assert!((m - LOWER_LEG_MASS).abs() < 1e-12);
+
+    let props = &tb.world.bodies[h].mass_properties().local_mprops;
+    let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+    // rapier stores f32: 1e-5 relative.
+    assert!(rel(props.mass() as f64, m) < 1e-5, "mass {}", props.mass());
+    assert!(
+        (props.local_com.z as f64 - zc).abs() < 1e-7,
+        "com {}",
+        props.local_com
+    );
+    assert!(props.local_com.x.abs() < 1e-9 && props.local_com.y.abs() < 1e-9);
+    let mut inertia = [
+        props.principal_inertia().x as f64,
+        props.principal_inertia().y as f64,
+        props.principal_inertia().z as f64,
+    ];
+    inertia.sort_by(f64::total_cmp);
+    assert!(rel(inertia[0], izz) < 1e-4, "Izz {inertia:?} vs {izz}");
+    assert!(
+        rel(inertia[1], ixx) < 1e-4 && rel(inertia[2], ixx) < 1e-4,
+        "Ixx {inertia:?} vs {ixx}"
+    );
+
+    let (leg, foot) = (tb.body_position("lower_leg"), tb.body_position(names::FOOT));
+    assert!((leg[2] - foot[2] - 0.108).abs() < 1e-6 && (leg[0] - foot[0]).abs() < 1e-6);
+    assert_eq!(tb.link_mass(names::FOOT), FOOT_MASS);
+}

@@ -22,8 +22,12 @@ mj="$("$venv/bin/python" -c 'import mujoco, os; print(os.path.dirname(mujoco.__f
 lib="$(ls "$mj"/libmujoco.so.* | head -n 1)"
 exe="$target/testbed_mujoco"
 gcc -O2 -o "$exe" "$here/testbed.c" -I"$mj/include" "$lib" -Wl,-rpath,"$mj" -lm
-cargo build --release --quiet
-sim="$target/release/testbed-sim"
+# TESTBED_SIM names an already built binary (CI passes the one it tested); otherwise build it.
+sim="${TESTBED_SIM:-}"
+if [ -z "$sim" ]; then
+  cargo build --release --quiet
+  sim="$target/release/testbed-sim"
+fi
 
 ours=()
 recorded=()

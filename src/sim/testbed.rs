@@ -238,6 +238,130 @@ fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
+/// Refuses what the testbed does not model: rotated inertial or joint frames, products of
+/// inertia, non-positive masses, joint types other than prismatic, revolute and fixed.
+fn check_supported(source: &str, robot: &urdf_rs::Robot) -> anyhow::Result<()> {
+    for link in &robot.links {
+        let i = &link.inertial;
+        if vec3(&i.origin.rpy) != [0.0; 3]
+            || i.inertia.ixy != 0.0
+            || i.inertia.ixz != 0.0
+            || i.inertia.iyz != 0.0
+        {
+            bail!(
+                "{source}: link '{}': only axis-aligned diagonal inertia is supported",
+                link.name
+            );
+        }
+        if !i.mass.value.is_finite() || i.mass.value <= 0.0 {
+            bail!(
+                "{source}: link '{}': mass = {} must be > 0",
+                link.name,
+                i.mass.value
+            );
+        }
+    }
+    for j in &robot.joints {
+        if vec3(&j.origin.rpy) != [0.0; 3] {
+            bail!(
+                "{source}: joint '{}': rotated joint origins are not supported yet",
+                j.name
+            );
+        }
+        if !matches!(
+            j.joint_type,
+            urdf_rs::JointType::Prismatic | urdf_rs::JointType::Revolute | urdf_rs::JointType::Fixed
+        ) {
+            bail!(
+                "{source}: joint '{}' has type {:?}: the testbed uses prismatic, revolute and fixed",
+                j.name,
+                j.joint_type
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Where a link sits at zero joint positions, and which body carries it.
+#[derive(Debug, Clone, Copy)]
+struct Placement<'a> {
+    /// The link origin in the world [m].
+    position: [f64; 3],
+    /// The link whose body carries this one: itself, or the nearest ancestor it is welded to
+    /// by fixed joints.
+    carrier: &'a str,
+    /// The link origin in the carrier's frame [m].
+    offset: [f64; 3],
+}
+
+/// Walks the joint tree from the root (which must be the frame): every link's placement, and
+/// the joints parent before child. `origin_of` gives a joint's origin in its parent's frame.
+fn place_links<'a>(
+    source: &str,
+    robot: &'a urdf_rs::Robot,
+    origin_of: &dyn Fn(&urdf_rs::Joint) -> [f64; 3],
+) -> anyhow::Result<(&'a str, HashMap<&'a str, Placement<'a>>, Vec<&'a urdf_rs::Joint>)> {
+    let child_of: HashMap<&str, &urdf_rs::Joint> =
+        robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
+    let root = robot
+        .links
+        .iter()
+        .find(|l| !child_of.contains_key(l.name.as_str()))
+        .context("the URDF has no root link")?;
+    if root.name != names::FRAME {
+        bail!(
+            "{source}: the root link is '{}': the testbed expects '{}'",
+            root.name,
+            names::FRAME
+        );
+    }
+    let root = root.name.as_str();
+    let mut placed = HashMap::new();
+    placed.insert(
+        root,
+        Placement {
+            position: [0.0; 3],
+            carrier: root,
+            offset: [0.0; 3],
+        },
+    );
+    let mut order = Vec::new();
+    let mut pending: Vec<&urdf_rs::Joint> = robot.joints.iter().collect();
+    while !pending.is_empty() {
+        let before = pending.len();
+        pending.retain(|j| {
+            let Some(&parent) = placed.get(j.parent.link.as_str()) else {
+                return true;
+            };
+            let o = origin_of(j);
+            let position = add(parent.position, o);
+            let child = j.child.link.as_str();
+            let placement = match j.joint_type {
+                urdf_rs::JointType::Fixed => Placement {
+                    position,
+                    carrier: parent.carrier,
+                    offset: add(parent.offset, o),
+                },
+                _ => Placement {
+                    position,
+                    carrier: child,
+                    offset: [0.0; 3],
+                },
+            };
+            placed.insert(child, placement);
+            order.push(*j);
+            false
+        });
+        if pending.len() == before {
+            bail!(
+                "{source}: joints {:?} do not connect to the root",
+                pending.iter().map(|j| &j.name).collect::<Vec<_>>()
+            );
+        }
+    }
+    Ok((root, placed, order))
+}
+
 impl Testbed {
     /// Builds the world from URDF text (named `source` in errors).
     pub fn from_urdf_str(source: &str, urdf: &str, config: TestbedConfig) -> anyhow::Result<Testbed> {
@@ -275,44 +399,7 @@ impl Testbed {
         world.integration_parameters.max_ccd_substeps = 0;
         world.integration_parameters.num_internal_stabilization_iterations = 0;
 
-        for link in &robot.links {
-            let i = &link.inertial;
-            if vec3(&i.origin.rpy) != [0.0; 3]
-                || i.inertia.ixy != 0.0
-                || i.inertia.ixz != 0.0
-                || i.inertia.iyz != 0.0
-            {
-                bail!(
-                    "{source}: link '{}': only axis-aligned diagonal inertia is supported",
-                    link.name
-                );
-            }
-            if !i.mass.value.is_finite() || i.mass.value <= 0.0 {
-                bail!(
-                    "{source}: link '{}': mass = {} must be > 0",
-                    link.name,
-                    i.mass.value
-                );
-            }
-        }
-        for j in &robot.joints {
-            if vec3(&j.origin.rpy) != [0.0; 3] {
-                bail!(
-                    "{source}: joint '{}': rotated joint origins are not supported yet",
-                    j.name
-                );
-            }
-            if !matches!(
-                j.joint_type,
-                urdf_rs::JointType::Prismatic | urdf_rs::JointType::Revolute | urdf_rs::JointType::Fixed
-            ) {
-                bail!(
-                    "{source}: joint '{}' has type {:?}: the testbed uses prismatic, revolute and fixed",
-                    j.name,
-                    j.joint_type
-                );
-            }
-        }
+        check_supported(source, robot)?;
         let origin_of = |j: &urdf_rs::Joint| {
             let mut o = vec3(&j.origin.xyz);
             if j.name == names::RAIL {
@@ -321,57 +408,13 @@ impl Testbed {
             o
         };
 
-        // Walk the joint tree from the root (joint angles zero): each link's world position at
-        // q = 0, and the link whose body carries it (itself, or the nearest ancestor it is
-        // welded to by fixed joints) with its offset on that body.
-        let child_of: HashMap<&str, &urdf_rs::Joint> =
-            robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
-        let root = robot
-            .links
-            .iter()
-            .find(|l| !child_of.contains_key(l.name.as_str()))
-            .context("the URDF has no root link")?;
-        if root.name != names::FRAME {
-            bail!(
-                "{source}: the root link is '{}': the testbed expects '{}'",
-                root.name,
-                names::FRAME
-            );
-        }
-        // link → (world position at q = 0, carrying link, offset on the carrier)
-        let mut placed: HashMap<&str, ([f64; 3], &str, [f64; 3])> = HashMap::new();
-        placed.insert(root.name.as_str(), ([0.0; 3], root.name.as_str(), [0.0; 3]));
-        let mut order: Vec<&urdf_rs::Joint> = Vec::new();
-        let mut pending: Vec<&urdf_rs::Joint> = robot.joints.iter().collect();
-        while !pending.is_empty() {
-            let before = pending.len();
-            pending.retain(|j| {
-                let Some(&(p, carrier, offset)) = placed.get(j.parent.link.as_str()) else {
-                    return true;
-                };
-                let o = origin_of(j);
-                let position = add(p, o);
-                let entry = match j.joint_type {
-                    urdf_rs::JointType::Fixed => (position, carrier, add(offset, o)),
-                    _ => (position, j.child.link.as_str(), [0.0; 3]),
-                };
-                placed.insert(j.child.link.as_str(), entry);
-                order.push(j);
-                false
-            });
-            if pending.len() == before {
-                bail!(
-                    "{source}: joints {:?} do not connect to the root",
-                    pending.iter().map(|j| &j.name).collect::<Vec<_>>()
-                );
-            }
-        }
+        let (root, placed, order) = place_links(source, robot, &origin_of)?;
 
         // One body per carrying link, with the summed mass properties of the links it carries
         // (the URDF inertials: diagonal tensors about each link's centre of mass).
         let mut carried: HashMap<&str, MassProperties> = HashMap::new();
         for link in &robot.links {
-            let (_, carrier, offset) = placed[link.name.as_str()];
+            let Placement { carrier, offset, .. } = placed[link.name.as_str()];
             let i = &link.inertial;
             let props = MassProperties::new(
                 to_glam(add(offset, vec3(&i.origin.xyz))),
@@ -389,13 +432,13 @@ impl Testbed {
             let Some(props) = carried.get(name) else {
                 continue;
             };
-            let builder = if name == root.name {
+            let builder = if name == root {
                 RigidBodyBuilder::fixed()
             } else {
                 RigidBodyBuilder::dynamic()
             };
             let body = builder
-                .translation(to_glam(placed[name].0))
+                .translation(to_glam(placed[name].position))
                 .additional_mass_properties(*props)
                 .can_sleep(false)
                 .build();
@@ -405,7 +448,7 @@ impl Testbed {
             .links
             .iter()
             .map(|link| {
-                let (_, carrier, offset) = placed[link.name.as_str()];
+                let Placement { carrier, offset, .. } = placed[link.name.as_str()];
                 let link_info = Link {
                     body: body_of[carrier],
                     offset,

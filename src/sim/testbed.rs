@@ -576,19 +576,16 @@ impl Testbed {
             None => [0.0; 3],
         };
 
-        let mut forced = vec![named.foot.body];
-        for (_, j) in &joints {
-            if j.handle.is_some() {
-                forced.extend([j.parent, j.child]);
+        let mut forced: Vec<RigidBodyHandle> = Vec::new();
+        let movable = joints.iter().filter(|(_, j)| j.handle.is_some());
+        for h in movable
+            .flat_map(|(_, j)| [j.parent, j.child])
+            .chain([named.foot.body])
+        {
+            if world.bodies[h].is_dynamic() && !forced.contains(&h) {
+                forced.push(h);
             }
         }
-        let mut seen = Vec::new();
-        forced.retain(|&h| {
-            world.bodies[h].is_dynamic() && !seen.contains(&h) && {
-                seen.push(h);
-                true
-            }
-        });
         let mut tb = Testbed {
             forced,
             world,

@@ -8,6 +8,7 @@
 use rayon::prelude::*;
 
 use crate::terramech::error::{check_non_negative, check_range};
+use crate::terramech::vehicle::stance_load;
 use crate::terramech::{
     Conditions, LegModel, LegState, ModelOptions, ParamError, Soil, Vehicle, bekker, lyasko,
 };
@@ -35,15 +36,7 @@ pub fn drawbar_pull_grid(
     for &z in sinkages {
         check_non_negative("sinkage_m", z)?;
     }
-    let stance = cond.gait.legs_in_stance(vehicle.legs);
-    if stance == 0 {
-        return Err(ParamError::new(
-            "legs",
-            vehicle.legs as f64,
-            format!("enough legs for the {} gait", cond.gait),
-        ));
-    }
-    let load = vehicle.mass * cond.gravity * cond.slope.cos() / stance as f64;
+    let (stance, load) = stance_load(vehicle, cond)?;
     // The state's own checks (gravity, load, stepping angle, surcharge), once.
     LegState {
         gravity: cond.gravity,

@@ -104,6 +104,21 @@ pub struct Prediction {
     pub required_thrust: f64,
 }
 
+/// The legs in stance for the gait and each one's load [N]: the weight's component normal to
+/// the slope, W cos θ, shared among them (equal sharing, the paper's assumption). Errors when
+/// the gait leaves no leg in stance.
+pub(crate) fn stance_load(vehicle: &Vehicle, cond: &Conditions) -> Result<(u32, f64), ParamError> {
+    let legs = cond.gait.legs_in_stance(vehicle.legs);
+    if legs == 0 {
+        return Err(ParamError::new(
+            "legs",
+            vehicle.legs as f64,
+            format!("enough legs for the {} gait", cond.gait),
+        ));
+    }
+    Ok((legs, vehicle.mass * cond.gravity * cond.slope.cos() / legs as f64))
+}
+
 /// Predicts the forces, sinkage and drawbar pull. Validates every input first.
 pub fn predict(
     vehicle: &Vehicle,
@@ -117,17 +132,8 @@ pub fn predict(
     if let Some(z) = cond.sinkage {
         check_range("sinkage_m", z, 0.0, false, f64::INFINITY, true)?;
     }
-    let legs_in_stance = cond.gait.legs_in_stance(vehicle.legs);
-    if legs_in_stance == 0 {
-        return Err(ParamError::new(
-            "legs",
-            vehicle.legs as f64,
-            format!("enough legs for the {} gait", cond.gait),
-        ));
-    }
-
+    let (legs_in_stance, leg_load) = stance_load(vehicle, cond)?;
     let weight = vehicle.mass * cond.gravity;
-    let leg_load = weight * cond.slope.cos() / legs_in_stance as f64;
     let foot = &vehicle.leg.foot;
     let static_sinkage = bekker::static_sinkage(
         leg_load,

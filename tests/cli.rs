@@ -1,14 +1,10 @@
 //! The `testbed-sim` command line, run as a user would: outputs, and every bad input is a
 //! one-line error naming the field, the value and what is allowed, with exit code 2.
 
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
+mod common;
+use common::cli;
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
@@ -52,7 +48,7 @@ fn predict_json(extra: &[&str]) -> serde_json::Value {
     let mut args: Vec<&str> = TABLE1.to_vec();
     args.push("json");
     args.extend_from_slice(extra);
-    let o = run(&args);
+    let o = cli(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     serde_json::from_slice(&o.stdout).expect("valid JSON")
 }
@@ -161,7 +157,7 @@ fn predict_json_has_the_documented_fields_and_is_recomputable() {
 
 #[test]
 fn omitted_sinkage_means_the_predicted_slip_sinkage() {
-    let o = run(&[
+    let o = cli(&[
         "predict",
         "--vehicle",
         "safer-1",
@@ -189,7 +185,7 @@ fn omitted_sinkage_means_the_predicted_slip_sinkage() {
 fn table_and_csv_formats() {
     let mut args: Vec<&str> = TABLE1.to_vec();
     args.push("table");
-    let o = run(&args);
+    let o = cli(&args);
     assert!(o.status.success());
     let text = String::from_utf8(o.stdout).unwrap();
     for needle in ["Ho", "Fd", "Fa", "Ff", "drawbar pull", "soil force per leg"] {
@@ -197,7 +193,7 @@ fn table_and_csv_formats() {
     }
     let mut args: Vec<&str> = TABLE1.to_vec();
     args.push("csv");
-    let o = run(&args);
+    let o = cli(&args);
     let csv = String::from_utf8(o.stdout).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 2);
@@ -235,16 +231,16 @@ fn split_csv(line: &str) -> Vec<String> {
 
 #[test]
 fn listings() {
-    let o = run(&["soils", "--format", "json"]);
+    let o = cli(&["soils", "--format", "json"]);
     assert!(o.status.success());
     let soils: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(soils.as_array().unwrap().len() >= 25);
-    let o = run(&["vehicles", "--format", "json"]);
+    let o = cli(&["vehicles", "--format", "json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v.as_array().unwrap().len() >= 10);
-    let o = run(&["soils"]);
+    let o = cli(&["soils"]);
     assert!(String::from_utf8(o.stdout).unwrap().contains("viking-vl2"));
-    let o = run(&["soils", "--class", "lunar-regolith", "--format", "csv"]);
+    let o = cli(&["soils", "--class", "lunar-regolith", "--format", "csv"]);
     assert!(
         String::from_utf8(o.stdout)
             .unwrap()
@@ -253,14 +249,14 @@ fn listings() {
             .all(|l| l.contains("lunar-regolith"))
     );
     assert_bad_input(
-        &run(&["soils", "--class", "venus-mud"]),
+        &cli(&["soils", "--class", "venus-mud"]),
         &["class", "venus-mud", "allowed", "mars-drift"],
     );
 }
 
 #[test]
 fn unknown_ids_list_close_matches() {
-    let o = run(&[
+    let o = cli(&[
         "predict",
         "--vehicle",
         "safer-1",
@@ -270,7 +266,7 @@ fn unknown_ids_list_close_matches() {
         "1",
     ]);
     assert_bad_input(&o, &["unknown soil 'viking-v1'", "viking-vl1"]);
-    let o = run(&[
+    let o = cli(&[
         "predict",
         "--vehicle",
         "safer1",
@@ -310,7 +306,7 @@ fn out_of_range_arguments_are_one_line_errors() {
     for (extra, needles) in cases {
         let mut args = base.to_vec();
         args.extend_from_slice(extra);
-        let o = run(&args);
+        let o = cli(&args);
         assert_bad_input(&o, needles);
         assert_eq!(stderr(&o).trim().lines().count(), 1, "one line: {}", stderr(&o));
     }
@@ -368,7 +364,7 @@ fn broken_user_soil_files_name_the_file_line_and_field() {
     ];
     for (k, (line_text, line, needles)) in cases.iter().enumerate() {
         let path = soil_file(&dir, &format!("s{k}.toml"), line_text);
-        let o = run(&[
+        let o = cli(&[
             "predict",
             "--vehicle",
             "safer-1",
@@ -387,7 +383,7 @@ fn broken_user_soil_files_name_the_file_line_and_field() {
     }
     // A valid user file works and its soil is used.
     let good = soil_file(&dir, "good.toml", "cohesion_pa = 100.0");
-    let o = run(&[
+    let o = cli(&[
         "predict",
         "--vehicle",
         "safer-1",
@@ -412,7 +408,7 @@ fn broken_user_soil_files_name_the_file_line_and_field() {
             .contains("default")
     );
     // A missing file is a clear error too.
-    let o = run(&["soils", "--soils", "/nonexistent/soils.toml"]);
+    let o = cli(&["soils", "--soils", "/nonexistent/soils.toml"]);
     assert_bad_input(&o, &["/nonexistent/soils.toml", "cannot read"]);
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -427,7 +423,7 @@ fn broken_user_vehicle_file_names_the_line() {
         "[[vehicle]]\nid = \"bot\"\nname = \"Bot\"\nmass_kg = -2.0\nlegs = 6\nfoot = { shape = \"circle\", radius_m = 0.01 }\nleg_width_m = 0.005\nstepping_angle_deg = 90.0\ngaits = [\"wave\"]\nconfidence = \"assumption\"\nsource = \"test\"\n",
     )
     .unwrap();
-    let o = run(&["vehicles", "--vehicles", path.to_str().unwrap()]);
+    let o = cli(&["vehicles", "--vehicles", path.to_str().unwrap()]);
     assert_bad_input(&o, &[&format!("{}:4:", path.display()), "bot", "mass_kg = -2"]);
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -442,7 +438,7 @@ fn temp_dir(tag: &str) -> std::path::PathBuf {
 #[test]
 fn sweep_writes_tables_and_plots_that_match_predict() {
     let dir = temp_dir("sweep");
-    let o = run(&[
+    let o = cli(&[
         "sweep",
         "--vehicle",
         "safer-1",
@@ -539,9 +535,9 @@ fn sweep_bad_input() {
         let mut args = base.to_vec();
         args.push(d);
         args.extend_from_slice(extra);
-        assert_bad_input(&run(&args), needles);
+        assert_bad_input(&cli(&args), needles);
     }
-    let o = run(&[
+    let o = cli(&[
         "sweep",
         "--vehicle",
         "safer-1",
@@ -553,7 +549,7 @@ fn sweep_bad_input() {
         d,
     ]);
     assert_bad_input(&o, &["soil-class = 'venus-mud'", "has no soils", "mars-drift"]);
-    let o = run(&[
+    let o = cli(&[
         "sweep",
         "--vehicle",
         "safer-1",
@@ -572,7 +568,7 @@ fn sweep_bad_input() {
 #[test]
 fn figures_writes_every_figure_and_table1() {
     let dir = temp_dir("figures");
-    let o = run(&["figures", "--out", dir.to_str().unwrap()]);
+    let o = cli(&["figures", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     for fig in ["fig3", "fig5", "fig6", "fig7", "fig9"] {
         for ext in ["png", "svg", "csv", "json"] {
@@ -600,7 +596,7 @@ fn figures_writes_every_figure_and_table1() {
 // `assess`: exit 0 for GO, 3 for NO-GO, 2 for bad input; JSON carries the verdict and numbers.
 #[test]
 fn assess_exit_codes_and_json() {
-    let go = run(&[
+    let go = cli(&[
         "assess",
         "--vehicle",
         "safer-1",
@@ -611,7 +607,7 @@ fn assess_exit_codes_and_json() {
     ]);
     assert_eq!(go.status.code(), Some(0), "{}", stderr(&go));
     assert!(String::from_utf8_lossy(&go.stdout).starts_with("GO"));
-    let nogo = run(&[
+    let nogo = cli(&[
         "assess",
         "--vehicle",
         "safer-1",
@@ -647,9 +643,9 @@ fn assess_exit_codes_and_json() {
         "--format",
         "json",
     ];
-    assert_eq!(run(&args).stdout, run(&args).stdout);
+    assert_eq!(cli(&args).stdout, cli(&args).stdout);
     // A sinkage cap can turn GO into NO-GO.
-    let capped = run(&[
+    let capped = cli(&[
         "assess",
         "--vehicle",
         "safer-1",
@@ -687,7 +683,7 @@ fn assess_exit_codes_and_json() {
     ] {
         let mut args = vec!["assess", "--vehicle", "safer-1"];
         args.extend_from_slice(extra);
-        assert_bad_input(&run(&args), needles);
+        assert_bad_input(&cli(&args), needles);
     }
 }
 
@@ -698,7 +694,7 @@ fn grid_rows_equal_predict() {
     use testbed_sim::data::{SoilDb, VehicleDb};
     use testbed_sim::terramech::{Conditions, Gait, ModelOptions, gravity, predict};
     let out = std::env::temp_dir().join(format!("testbed-sim-grid-{}.csv", std::process::id()));
-    let o = run(&[
+    let o = cli(&[
         "grid",
         "--soil",
         "viking-vl1,viking-vl2",
@@ -740,7 +736,7 @@ fn grid_rows_equal_predict() {
         );
     }
     std::fs::remove_file(&out).ok();
-    let o = run(&["grid", "--soil", "viking-vl1", "--slip-steps", "1"]);
+    let o = cli(&["grid", "--soil", "viking-vl1", "--slip-steps", "1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--slip-steps = 1"));
 }

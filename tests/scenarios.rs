@@ -3,17 +3,13 @@
 //! metadata record; the same seed gives byte-identical recordings.
 
 use std::collections::BTreeMap;
-use std::process::{Command, Output};
+use std::process::Command;
+
+mod common;
+use common::cli;
 
 use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::sim::scenario::Scenario;
-
-fn cli(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
 
 fn scenario_files() -> Vec<std::path::PathBuf> {
     let mut v = Vec::new();

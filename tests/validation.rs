@@ -8,17 +8,12 @@
 //! - Bad suites are exit-2 errors naming the field.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+
+mod common;
+use common::cli;
 
 use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::terramech::{LegState, ModelOptions, bekker, evaluate_leg, gravity, lyasko};
-
-fn cli(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("testbed-sim-validation-{}-{name}", std::process::id()));

@@ -303,9 +303,9 @@ fn masses(urdf: &str) -> anyhow::Result<Masses> {
 }
 
 /// One run of the suite to do.
-enum Job {
+enum Job<'a> {
     Stroke { soil: String, foot: usize, slip: f64 },
-    Dynamics { run: usize, braked: bool },
+    Dynamics { run: &'a DynamicsRun, braked: bool },
 }
 
 /// Runs the whole suite; `done()` is called after each run (from any thread).
@@ -332,8 +332,8 @@ pub fn run_suite(
             }
         }
     }
-    jobs.extend((0..suite.free.len()).map(|run| Job::Dynamics { run, braked: false }));
-    jobs.extend((0..suite.braked.len()).map(|run| Job::Dynamics { run, braked: true }));
+    jobs.extend(suite.free.iter().map(|run| Job::Dynamics { run, braked: false }));
+    jobs.extend(suite.braked.iter().map(|run| Job::Dynamics { run, braked: true }));
     let scenarios: Vec<(String, String)> = jobs
         .iter()
         .map(|j| match j {
@@ -344,17 +344,10 @@ pub fn run_suite(
                     suite.stroke_scenario(soil, f, *slip),
                 )
             }
-            Job::Dynamics { run, braked } => {
-                let r = if *braked {
-                    &suite.braked[*run]
-                } else {
-                    &suite.free[*run]
-                };
-                (
-                    format!("{}.toml", r.name),
-                    suite.dynamics_scenario(r, *braked, &suite.soils[0], &suite.feet[0]),
-                )
-            }
+            Job::Dynamics { run, braked } => (
+                format!("{}.toml", run.name),
+                suite.dynamics_scenario(run, *braked, &suite.soils[0], &suite.feet[0]),
+            ),
         })
         .collect();
     // Resolve everything before running anything: bad input fails fast, naming the file.
@@ -389,12 +382,7 @@ pub fn run_suite(
                     measure_stroke(suite, r, urdf, m, *slip, soils).map(Outcome::Stroke)
                 }
                 Job::Dynamics { run, braked } => {
-                    let d = if *braked {
-                        &suite.braked[*run]
-                    } else {
-                        &suite.free[*run]
-                    };
-                    measure_dynamics(suite, d, *braked, r, urdf, m).map(Outcome::Dynamics)
+                    measure_dynamics(suite, run, *braked, r, urdf, m).map(Outcome::Dynamics)
                 }
             };
             done();

@@ -381,3 +381,65 @@ fn welded_links_carry_the_sum_of_their_mass_properties() {
     assert!((leg[2] - foot[2] - 0.108).abs() < 1e-6 && (leg[0] - foot[0]).abs() < 1e-6);
     assert_eq!(tb.link_mass(names::FOOT), FOOT_MASS);
 }
+
+// Rapier builds a joint limit's constraint row every step, but the row can only push when the
+// joint is already past the limit at the start of the step, and the limit only caps a motor's
+// target speed within one step of it. So the testbed switches each limit on only near its ends
+// of travel (`Testbed::arm_limits`), and the motion must be the same to the bit as with every
+// limit always on, as rapier has them: here on a run that drives the rail and the hip into
+// their URDF limits (rail ±0.5 m, hip ±0.8 rad) and on a loaded foot in the soil.
+#[test]
+fn limits_switched_on_only_near_their_ends_change_no_bit_of_the_motion() {
+    let mut slide = config(CarriageMode::Free, 30.0);
+    slide.hip = Some(HipProfile {
+        start: 0.5,
+        rate: 2.0,
+        end: 1.2,
+        hold: 0.0,
+        stiffness: 50.0,
+        damping: 1.0,
+    });
+    let (soil, _) = soil_config(0.63);
+    for (case, cfg, seconds) in [("into the limits", slide, 1.0), ("soil", soil, 0.5)] {
+        let mut switched = Testbed::from_urdf_str("testbed.urdf", URDF, cfg.clone()).unwrap();
+        let mut always = Testbed::from_urdf_str("testbed.urdf", URDF, cfg).unwrap();
+        always.keep_limits_always_on();
+        let n = (seconds / switched.config().dt).round() as usize;
+        let (mut rail_min, mut hip_max) = (f64::MAX, f64::MIN);
+        for step in 0..n {
+            switched.step();
+            always.step();
+            let (a, b): (Vec<_>, Vec<_>) = (switched.link_poses().collect(), always.link_poses().collect());
+            assert_eq!(a, b, "{case}: the poses differ at step {step}");
+            assert_eq!(
+                switched.last_wrench.force, always.last_wrench.force,
+                "{case}: step {step}"
+            );
+            rail_min = rail_min.min(switched.joint_position(names::RAIL));
+            hip_max = hip_max.max(switched.joint_position(names::HIP));
+        }
+        if case == "into the limits" {
+            // Both limits were reached, and held (to the limits' softness).
+            assert!((rail_min + 0.5).abs() < 0.01, "rail reached {rail_min} m");
+            assert!((hip_max - 0.8).abs() < 0.02, "hip reached {hip_max} rad");
+        }
+    }
+}
+
+// The URDF's <dynamics damping> is each joint's viscous damping in the multibody (the leg
+// spring's is in its motor), in place of rapier's default of 0.1 on every angular degree of
+// freedom (rapier 0.36, MultibodyJoint::default_damping), which the URDF does not have:
+// rail 0, hip 0.01 N·m·s/rad, spring 0 (its 0.5 N·s/m is in the motor).
+#[test]
+fn joint_damping_is_the_urdfs_not_rapiers_default() {
+    let mut tb = Testbed::from_urdf_str("testbed.urdf", URDF, config(CarriageMode::Free, 0.0)).unwrap();
+    // rapier gives the multibody a free 6-DoF root until its first step finds the root fixed.
+    tb.step();
+    let damping: Vec<Vec<f32>> = tb
+        .world
+        .multibody_joints
+        .multibodies()
+        .map(|mb| mb.damping().iter().copied().collect())
+        .collect();
+    assert_eq!(damping, vec![vec![0.0, 0.01, 0.0]]);
+}

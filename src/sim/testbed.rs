@@ -4,7 +4,9 @@
 //! properties; the joints, with the URDF's axes and limits, form one rapier multibody rooted
 //! at the fixed frame (reduced coordinates: the chain cannot drift apart). URDF
 //! `<dynamics friction>` is a Coulomb friction force (a velocity motor held at zero speed whose
-//! force saturates at the friction), `<dynamics damping>` a viscous force applied each step.
+//! force saturates at the friction), `<dynamics damping>` the multibody's viscous damping of
+//! that degree of freedom (integrated implicitly by rapier, which otherwise puts 0.1 on every
+//! angular one); the leg spring's damping is in its motor.
 //! There are no colliders: the only contact is the soil, applied as a wrench on the foot.
 //!
 //! Frames: the world is the soil bin, Z normal to the soil surface (z = 0), X along the rails,
@@ -147,6 +149,11 @@ pub struct SoilWrench {
 /// F / gain (2 µm/s under 2 N). Rapier solves the motor implicitly, so a high gain is stable.
 const COULOMB_GAIN: Real = 1e6;
 
+/// How near an end of travel a joint limit is switched on, as a fraction of the travel (see
+/// `Testbed::arm_limits`; any value ≥ 0 gives the same results, this one leaves room for
+/// rounding).
+const LIMIT_MARGIN: f64 = 0.05;
+
 /// Hip servo gains used when no sweep is given (the hip is held at 0).
 pub const DEFAULT_HIP_STIFFNESS: f64 = 2000.0;
 /// See [`DEFAULT_HIP_STIFFNESS`].
@@ -180,6 +187,8 @@ struct JointInfo {
     /// The joint frame's origin in the parent body's frame [m].
     anchor: [f64; 3],
     damping: f64,
+    /// The URDF's lower and upper limits [m or rad]; `None` for a fixed joint.
+    limits: Option<[f64; 2]>,
 }
 
 /// The links and joints the step loop reads every step, looked up once.
@@ -202,7 +211,7 @@ pub struct Testbed {
     /// Every URDF joint by name.
     joints: Vec<(String, JointInfo)>,
     named: Named,
-    /// The bodies `step` applies forces to: the damped and preloaded joints' and the foot's.
+    /// The bodies `step` applies forces to: the spring joint's (its preload) and the foot's.
     forced: Vec<RigidBodyHandle>,
     config: TestbedConfig,
     /// The analytic laws prepared for this soil and foot (the horizontal soil force).
@@ -223,6 +232,9 @@ pub struct Testbed {
     bearing_friction: f64,
     /// The F/T sensor's last reading (force, torque) in its frame.
     ft_reading: ([f64; 3], [f64; 3]),
+    /// Keep every joint limit switched on (see `arm_limits`); for the test that the switching
+    /// changes nothing.
+    always_limit: bool,
 }
 
 fn vec3(v: &urdf_rs::Vec3) -> [f64; 3] {
@@ -522,8 +534,26 @@ impl Testbed {
                     axis,
                     anchor,
                     damping,
+                    limits: handle.map(|_| [j.limit.lower, j.limit.upper]),
                 },
             ));
+        }
+        // URDF joint damping as the multibody's per-DoF damping: a generalized force −c q̇ that
+        // rapier integrates implicitly. This also replaces rapier's own default of 0.1 on
+        // every angular DoF, which the URDF does not have. The spring's damping is in its
+        // motor (`apply_spring`), so its DoF gets none here.
+        for (name, info) in &joints {
+            let Some((mb, id)) = info.handle.and_then(|h| world.multibody_joints.get_mut(h)) else {
+                continue;
+            };
+            let dof = mb.link(id).map(|l| l.assembly_id());
+            if let Some(dof) = dof {
+                mb.damping_mut()[dof] = if name == names::LEG_SPRING {
+                    0.0
+                } else {
+                    info.damping as Real
+                };
+            }
         }
         let joint = |name: &str| -> anyhow::Result<usize> {
             joints
@@ -577,11 +607,8 @@ impl Testbed {
         };
 
         let mut forced: Vec<RigidBodyHandle> = Vec::new();
-        let movable = joints.iter().filter(|(_, j)| j.handle.is_some());
-        for h in movable
-            .flat_map(|(_, j)| [j.parent, j.child])
-            .chain([named.foot.body])
-        {
+        let spring = &joints[named.spring].1;
+        for h in [spring.parent, spring.child, named.foot.body] {
             if world.bodies[h].is_dynamic() && !forced.contains(&h) {
                 forced.push(h);
             }
@@ -600,6 +627,7 @@ impl Testbed {
             time: 0.0,
             steps: 0,
             last_wrench: SoilWrench::default(),
+            always_limit: false,
             bearing_friction: robot
                 .joints
                 .iter()
@@ -720,6 +748,13 @@ impl Testbed {
         let t: [f64; 3] = std::array::from_fn(|k| t1[k] + t2[k]);
         let to_sensor = self.world.bodies[self.named.ft_sensor.body].rotation().inverse();
         self.ft_reading = (to_f64(to_sensor * to_glam(f)), to_f64(to_sensor * to_glam(t)));
+    }
+
+    /// Keeps every joint limit's constraint in the solver, as rapier has it by default,
+    /// instead of only near the ends of travel. The results are the same to the bit; this is
+    /// here so that a test can show it.
+    pub fn keep_limits_always_on(&mut self) {
+        self.always_limit = true;
     }
 
     /// A joint's parameters (motors, limits) in the multibody, to change them.
@@ -920,23 +955,12 @@ impl Testbed {
             b.reset_forces(false);
             b.reset_torques(false);
         }
-        // Explicit forces: joint damping (URDF <dynamics damping>) on every prismatic joint but
-        // the spring (whose damping is in its motor), and the spring preload; equal and opposite
-        // on the two bodies of the joint.
-        for k in 0..self.joints.len() {
-            let info = &self.joints[k].1;
-            if info.handle.is_none() {
-                continue; // welded
-            }
-            let (extra, preload) = if k == self.named.spring {
-                (0.0, self.config.spring.preload)
-            } else {
-                (info.damping, 0.0)
-            };
-            if extra == 0.0 && preload == 0.0 {
-                continue;
-            }
-            let f = -extra * self.joint_velocity_of(info) + preload;
+        // The spring preload: a constant force along the leg, equal and opposite on the two
+        // bodies of the spring joint. (Joint damping is the multibody's, set at build.)
+        let preload = self.config.spring.preload;
+        if preload != 0.0 {
+            let info = &self.joints[self.named.spring].1;
+            let f = preload;
             let a = to_f64(self.world.bodies[info.parent].rotation() * to_glam(info.axis).normalize());
             let (child, parent) = (info.child, info.parent);
             for (body, sign) in [(child, 1.0), (parent, -1.0)] {
@@ -955,11 +979,51 @@ impl Testbed {
         self.last_wrench = wrench;
         let (_, com_velocity) = self.foot_com_motion();
 
+        self.arm_limits();
         self.world.step();
         self.update_ft_sensor(&wrench, com_velocity);
         self.time += dt;
         self.steps += 1;
         wrench
+    }
+
+    /// Switches each joint limit on only near an end of travel.
+    ///
+    /// Rapier builds a limit's constraint row every step: an LU solve against the multibody's
+    /// mass matrix, and the row in every PGS iteration. But the row can only push when the
+    /// joint is already past the limit at the start of the step (its impulse is bounded to
+    /// [0, 0] otherwise), and the limit only caps the joint motor's target speed at the speed
+    /// that reaches it within the step. Farther than a step at that speed plus
+    /// `LIMIT_MARGIN` of the travel from both ends, the row is a no-op: leaving it out changes
+    /// no result by a bit (a test compares runs with the limits always on), and on
+    /// braked_slope it saves three of the step's six rows.
+    fn arm_limits(&mut self) {
+        let dt = self.config.dt;
+        for k in 0..self.joints.len() {
+            let info = &self.joints[k].1;
+            let (Some(handle), Some([lo, hi])) = (info.handle, info.limits) else {
+                continue;
+            };
+            let (axis, mask) = match info.revolute {
+                true => (JointAxis::AngX, JointAxesMask::ANG_X),
+                false => (JointAxis::LinX, JointAxesMask::LIN_X),
+            };
+            let Some(joint) = self
+                .world
+                .multibody_joints
+                .get_mut(handle)
+                .and_then(|(mb, link)| mb.link_mut(link))
+                .map(|l| &mut l.joint)
+            else {
+                continue;
+            };
+            // The coordinate rapier itself tests against the limit.
+            let q = joint.coords()[axis as usize] as f64;
+            let reach = joint.data.motors[axis as usize].target_vel.abs() as f64 * dt;
+            let margin = LIMIT_MARGIN * (hi - lo) + reach;
+            let near = self.always_limit || q < lo + margin || q > hi - margin;
+            joint.data.limit_axes.set(mask, near);
+        }
     }
 
     fn soil_wrench(&mut self) -> SoilWrench {

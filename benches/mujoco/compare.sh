@@ -5,6 +5,10 @@
 # its step loop without recording (as it reports it), and the whole process writing the MCAP
 # (start-up and file included). MuJoCo's figure is its step loop alone.
 #
+# It also times the mechanism alone in both engines, the floor under each one's step: rapier's
+# multibody of the testbed with nothing else (examples/rapier_chain.rs, 4 PGS iterations), and
+# MuJoCo's model stripped the same way (testbed_mujoco ... bare).
+#
 # Needs Python 3 with venv and pip (the `mujoco` wheel from PyPI ships libmujoco and its
 # headers) and gcc. Run from the repository root: bash benches/mujoco/compare.sh [ROUNDS]
 set -euo pipefail
@@ -28,10 +32,14 @@ if [ -z "$sim" ]; then
   cargo build --release --quiet
   sim="$target/release/testbed-sim"
 fi
+chain="$target/release/examples/rapier_chain"
+cargo build --release --quiet --example rapier_chain
 
 ours=()
 recorded=()
 theirs=()
+chain_ours=()
+chain_theirs=()
 mcap="$(mktemp --suffix=.mcap)"
 trap 'rm -f "$mcap"' EXIT
 for _ in $(seq "$rounds"); do
@@ -41,15 +49,22 @@ for _ in $(seq "$rounds"); do
   t1="$(date +%s%N)"
   recorded+=("$(awk -v ns="$((t1 - t0))" 'BEGIN {printf "%.1f", 3.0 / (ns * 1e-9)}')")
   theirs+=("$("$exe" "$here/testbed.xml" 1 | sed -n 's/.*real-time factor \([0-9.]*\);.*/\1/p')")
+  chain_ours+=("$("$chain" 1 | sed -n 's/.*4 PGS.*real-time factor \([0-9.]*\);.*/\1/p')")
+  chain_theirs+=("$("$exe" "$here/testbed.xml" 1 bare | sed -n 's/.*real-time factor \([0-9.]*\);.*/\1/p')")
 done
 median() { printf '%s\n' "$@" | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
 a="$(median "${ours[@]}")"
 r="$(median "${recorded[@]}")"
 b="$(median "${theirs[@]}")"
+ca="$(median "${chain_ours[@]}")"
+cb="$(median "${chain_theirs[@]}")"
 echo "testbed-sim, no recording, step loop:    ${ours[*]}"
 echo "testbed-sim, MCAP, whole process:        ${recorded[*]}"
 echo "MuJoCo, step loop:                       ${theirs[*]}"
-awk -v a="$a" -v r="$r" -v b="$b" 'BEGIN {
+echo "mechanism alone, rapier:                 ${chain_ours[*]}"
+echo "mechanism alone, MuJoCo:                 ${chain_theirs[*]}"
+awk -v a="$a" -v r="$r" -v b="$b" -v ca="$ca" -v cb="$cb" 'BEGIN {
   printf "median real-time factors: testbed-sim %.1fx (MCAP, whole process %.1fx), MuJoCo %.1fx\n", a, r, b
   printf "ratio to MuJoCo: %.2f (MCAP, whole process %.2f)\n", a / b, r / b
+  printf "mechanism alone: rapier %.1fx, MuJoCo %.1fx, ratio %.2f; rapier alone against the full MuJoCo model %.2f\n", ca, cb, ca / cb, ca / b
 }'

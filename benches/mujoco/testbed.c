@@ -16,12 +16,15 @@
 // kg/m³, k_c 1400, k_φ 8.2e5, n 1, K 0.018 m on 0.01 m², analogue values as recorded there),
 // SAFER-1's 10 × 12.5 mm foot at 0.63 N, Mars gravity, bin tilted 10°, brake 0.3 N.
 //
-// Usage: testbed_mujoco MODEL.xml [REPEATS]. Prints one line per repeat: the loop's wall time,
-// its real-time factor, and the outcome (max sinkage, carriage travel) as a sanity check.
+// Usage: testbed_mujoco MODEL.xml [REPEATS] [bare]. Prints one line per repeat: the loop's wall
+// time, its real-time factor, and the outcome (max sinkage, carriage travel) as a sanity check.
+// With `bare`, the mechanism alone: no limits, friction, spring, damping, actuator or soil, the
+// same gravity, and nothing but mj_step per step, like `examples/rapier_chain.rs` in rapier.
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include <mujoco/mujoco.h>
@@ -77,6 +80,33 @@ int main(int argc, char** argv) {
   // Rail height: the foot base `clearance` above the soil with the hip at its start angle.
   m->body_pos[3 * carriage + 2] = 0.02 + (0.2 + 0.1 + 0.008 + 0.003) * cos(hip_start) + clearance;
   long steps = lround(duration / dt);
+
+  if (argc > 3 && strcmp(argv[3], "bare") == 0) {
+    for (int i = 0; i < m->njnt; i++) {
+      m->jnt_limited[i] = 0;
+      m->jnt_stiffness[i] = 0;
+    }
+    for (int i = 0; i < m->nv; i++) {
+      m->dof_frictionloss[i] = 0;
+      m->dof_damping[i] = 0;
+    }
+    for (int i = 0; i < m->nu; i++) {
+      m->actuator_gainprm[i * mjNGAIN] = 0;
+      m->actuator_biasprm[i * mjNBIAS + 1] = 0;
+      m->actuator_biasprm[i * mjNBIAS + 2] = 0;
+    }
+    for (int r = 0; r < repeats; r++) {
+      mj_resetData(m, d);
+      double t0 = now();
+      for (long k = 0; k < steps; k++) mj_step(m, d);
+      double wall = now() - t0;
+      printf("mujoco %s bare chain: %ld steps in %.2f ms, real-time factor %.1f; foot at z = %.3f m\n",
+             mj_versionString(), steps, wall * 1e3, duration / wall, d->site_xpos[3 * site + 2]);
+    }
+    mj_deleteData(d);
+    mj_deleteModel(m);
+    return 0;
+  }
 
   for (int r = 0; r < repeats; r++) {
     mj_resetData(m, d);

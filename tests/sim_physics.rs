@@ -5,7 +5,7 @@
 use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::sim::soil_contact::{ContactModel, static_sinkage};
 use testbed_sim::sim::testbed::{
-    CarriageMode, HipProfile, LegSpring, ServoFeedback, Testbed, TestbedConfig, names,
+    CarriageMode, DEFAULT_HIP_DAMPING, HipProfile, LegSpring, ServoFeedback, Testbed, TestbedConfig, names,
 };
 use testbed_sim::terramech::{LegState, ModelOptions, evaluate_leg, gravity};
 
@@ -426,10 +426,11 @@ fn limits_switched_on_only_near_their_ends_change_no_bit_of_the_motion() {
     }
 }
 
-// The URDF's <dynamics damping> is each joint's viscous damping in the multibody (the leg
-// spring's is in its motor), in place of rapier's default of 0.1 on every angular degree of
-// freedom (rapier 0.36, MultibodyJoint::default_damping), which the URDF does not have:
-// rail 0, hip 0.01 N·m·s/rad, spring 0 (its 0.5 N·s/m is in the motor).
+// The URDF's <dynamics damping> is each joint's viscous damping in the multibody, in place of
+// rapier's default of 0.1 on every angular degree of freedom (rapier 0.36,
+// MultibodyJoint::default_damping), which the URDF does not have: rail 0; on the hip the
+// URDF's 0.01 N·m·s/rad plus the hip servo's (the default 20 N·m·s/rad: `config` has no
+// sweep); on the leg spring the URDF's 0.5 N·s/m plus the spring's own 2 N·s/m.
 #[test]
 fn joint_damping_is_the_urdfs_not_rapiers_default() {
     let mut tb = Testbed::from_urdf_str("testbed.urdf", URDF, config(CarriageMode::Free, 0.0)).unwrap();
@@ -441,5 +442,5 @@ fn joint_damping_is_the_urdfs_not_rapiers_default() {
         .multibodies()
         .map(|mb| mb.damping().iter().copied().collect())
         .collect();
-    assert_eq!(damping, vec![vec![0.0, 0.01, 0.0]]);
+    assert_eq!(damping, vec![vec![0.0, (0.01 + DEFAULT_HIP_DAMPING) as f32, 2.5]]);
 }

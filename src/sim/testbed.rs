@@ -6,7 +6,7 @@
 //! `<dynamics friction>` is a Coulomb friction force (a velocity motor held at zero speed whose
 //! force saturates at the friction), `<dynamics damping>` the multibody's viscous damping of
 //! that degree of freedom (integrated implicitly by rapier, which otherwise puts 0.1 on every
-//! angular one); the leg spring's damping is in its motor.
+//! angular one). The leg spring is rapier's passive joint spring on its degree of freedom.
 //! There are no colliders: the only contact is the soil, applied as a wrench on the foot.
 //!
 //! Frames: the world is the soil bin, Z normal to the soil surface (z = 0), X along the rails,
@@ -237,6 +237,16 @@ pub struct Testbed {
     always_limit: bool,
 }
 
+/// The hip servo's stiffness [N·m/rad] and damping [N·m·s/rad]: the sweep's, or the
+/// defaults that hold the hip at 0.
+fn hip_gains(config: &TestbedConfig) -> (f64, f64) {
+    config
+        .hip
+        .map_or((DEFAULT_HIP_STIFFNESS, DEFAULT_HIP_DAMPING), |h| {
+            (h.stiffness, h.damping)
+        })
+}
+
 fn vec3(v: &urdf_rs::Vec3) -> [f64; 3] {
     [v.0[0], v.0[1], v.0[2]]
 }
@@ -394,12 +404,21 @@ impl Testbed {
             }
             None => None,
         };
+        // The hip servo and the leg spring are passive joint springs (see `step`): a stiffness
+        // of 0 would leave the servo's c ωt term and the spring's preload with nowhere to go.
+        let (hip_k, _) = hip_gains(&config);
+        if !(hip_k > 0.0 && config.spring.stiffness > 0.0) {
+            bail!(
+                "hip stiffness = {hip_k} N·m/rad, leg spring stiffness = {} N/m: both must be > 0",
+                config.spring.stiffness
+            );
+        }
         let mut world = PhysicsWorld::new();
         let (s, c) = (config.tilt.sin(), config.tilt.cos());
         world.gravity = to_glam([-config.gravity * s, 0.0, -config.gravity * c]);
         world.integration_parameters.dt = config.dt as Real;
-        // One substep per step, and `solver_iterations` PGS iterations inside it: the brake,
-        // drive, hip and spring motors act on one multibody and converge together (at 4, a
+        // One substep per step, and `solver_iterations` PGS iterations inside it: the brake
+        // and drive motor and any limit in reach act on one multibody and converge together (at 4, a
         // braked carriage under 2 N creeps at the motor's F / gain = 2 µm/s; with one PGS
         // iteration per substep it crept at 54 µm/s even with 4 substeps, at a quarter of
         // the speed).
@@ -540,19 +559,20 @@ impl Testbed {
         }
         // URDF joint damping as the multibody's per-DoF damping: a generalized force −c q̇ that
         // rapier integrates implicitly. This also replaces rapier's own default of 0.1 on
-        // every angular DoF, which the URDF does not have. The spring's damping is in its
-        // motor (`apply_spring`), so its DoF gets none here.
+        // every angular DoF, which the URDF does not have. The leg spring's and the hip's DoFs
+        // also carry the spring's and the hip servo's own damping (see `step`).
         for (name, info) in &joints {
             let Some((mb, id)) = info.handle.and_then(|h| world.multibody_joints.get_mut(h)) else {
                 continue;
             };
             let dof = mb.link(id).map(|l| l.assembly_id());
             if let Some(dof) = dof {
-                mb.damping_mut()[dof] = if name == names::LEG_SPRING {
-                    0.0
-                } else {
-                    info.damping as Real
+                let servo = match name.as_str() {
+                    names::LEG_SPRING => config.spring.damping,
+                    names::HIP => hip_gains(&config).1,
+                    _ => 0.0,
                 };
+                mb.damping_mut()[dof] = (info.damping + servo) as Real;
             }
         }
         let joint = |name: &str| -> anyhow::Result<usize> {
@@ -882,17 +902,34 @@ impl Testbed {
         data.set_motor_max_force(JointAxis::LinX, force as Real);
     }
 
+    /// Moves the leg spring's rest position to the servo's base.
+    ///
+    /// The spring is rapier's passive joint spring, F = −k (x − x_ref), integrated implicitly
+    /// in the multibody's dynamics (k dt² on its mass matrix), and its damping c is the
+    /// multibody's damping of that DoF (set at build). Neither is a constraint: a force-based
+    /// position motor gave the same spring-damper as a row that the PGS iterations solve
+    /// together with the brake and the hip servo. The preload is a constant force at the same
+    /// joint, added in `step`.
     fn apply_spring(&mut self) {
-        let s = self.config.spring;
-        let c = s.damping + self.joints[self.named.spring].1.damping;
-        let base = self.spring_base;
-        // A force-based position motor is an exact linear spring-damper: F = k (x_ref − x) − c ẋ.
-        // The preload is a constant force at the same joint, added in `step`.
-        if let Some(data) = self.joint_data_mut(self.named.spring) {
-            data.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
-            data.set_motor_position(JointAxis::LinX, base as Real, s.stiffness as Real, c as Real);
-            data.set_motor_max_force(JointAxis::LinX, Real::MAX);
+        let (k, base) = (self.config.spring.stiffness, self.spring_base);
+        self.set_joint_spring(self.named.spring, JointAxis::LinX, k, base);
+    }
+
+    /// Sets rapier's passive spring on a joint's degree of freedom: stiffness [N/m or
+    /// N·m/rad] and rest position [m or rad].
+    fn set_joint_spring(&mut self, joint: usize, axis: JointAxis, stiffness: f64, rest: f64) {
+        let handle = self.joints[joint].1.handle;
+        if let Some(l) = handle
+            .and_then(|h| self.world.multibody_joints.get_mut(h))
+            .and_then(|(mb, link)| mb.link_mut(link))
+        {
+            l.joint.set_spring(axis as usize, stiffness as Real, rest as Real);
         }
+    }
+
+    /// The hip servo's stiffness [N·m/rad] and damping [N·m·s/rad].
+    fn hip_gains(&self) -> (f64, f64) {
+        hip_gains(&self.config)
     }
 
     /// The hip servo's target now: angle [rad] and rate [rad/s] along the sweep.
@@ -933,20 +970,16 @@ impl Testbed {
             self.spring_base += rate * dt;
             self.apply_spring();
         }
-        // Hip actuator: a stiff position servo along the sweep (force-based: the gains are
-        // absolute, N·m/rad, not scaled by the leg's small inertia). With no sweep the hip is
-        // held at 0 with the default gains.
+        // Hip actuator: a stiff position servo along the sweep, τ = k (θt − θ) + c (ωt − ω)
+        // (absolute gains, N·m/rad, not scaled by the leg's small inertia). With no sweep the
+        // hip is held at 0 with the default gains. It is rapier's passive joint spring with
+        // the servo's c as the DoF's damping (set at build), both integrated implicitly and
+        // neither a constraint; the c ωt term moves the spring's rest angle by (c / k) ωt,
+        // since k (θt − θ) + c ωt = k (θt + c ωt / k − θ).
         let (angle, rate) = self.hip_target();
-        let (k, c) = self
-            .config
-            .hip
-            .map_or((DEFAULT_HIP_STIFFNESS, DEFAULT_HIP_DAMPING), |h| {
-                (h.stiffness, h.damping)
-            });
-        if let Some(data) = self.joint_data_mut(self.named.hip) {
-            data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
-            data.set_motor(JointAxis::AngX, angle as Real, rate as Real, k as Real, c as Real);
-        }
+        let (k, c) = self.hip_gains();
+        let rest = angle + c / k * rate;
+        self.set_joint_spring(self.named.hip, JointAxis::AngX, k, rest);
 
         // User forces persist in rapier until reset: clear them on the bodies that take them
         // (the same every step; touching a body marks it changed for rapier), then accumulate.

@@ -327,6 +327,35 @@ fn non_finite_state_names_the_body() {
     assert_eq!(tb.non_finite_body().as_deref(), Some("foot+ft_sensor+lower_leg"));
 }
 
+// The hip servo and the leg spring are passive joint springs: a stiffness that is not > 0 is
+// refused when the testbed is built, naming both values, instead of running with no spring.
+#[test]
+fn a_spring_or_servo_without_stiffness_is_refused() {
+    let mut cfg = config(CarriageMode::Free, 0.0);
+    cfg.spring.stiffness = 0.0;
+    let err = Testbed::from_urdf_str("testbed.urdf", URDF, cfg)
+        .err()
+        .expect("refused");
+    let msg = err.to_string();
+    assert!(
+        msg.contains("leg spring stiffness = 0 N/m") && msg.contains("must be > 0"),
+        "{msg}"
+    );
+    let mut cfg = config(CarriageMode::Free, 0.0);
+    cfg.hip = Some(HipProfile {
+        start: 0.0,
+        rate: 0.1,
+        end: 0.1,
+        hold: 0.0,
+        stiffness: f64::NAN,
+        damping: 1.0,
+    });
+    let err = Testbed::from_urdf_str("testbed.urdf", URDF, cfg)
+        .err()
+        .expect("refused");
+    assert!(err.to_string().contains("hip stiffness = NaN N·m/rad"), "{err}");
+}
+
 // The F/T sensor and the foot hang from the lower leg by fixed joints, so the testbed welds
 // them onto the lower leg's body: that body must carry the sum of their mass properties (URDF
 // inertials, in the lower leg's frame: lower_leg 0.03 kg at z −0.05 m, Ixx = Iyy 2.5e-5;

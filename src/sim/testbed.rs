@@ -1028,8 +1028,8 @@ impl Testbed {
     /// [0, 0] otherwise), and the limit only caps the joint motor's target speed at the speed
     /// that reaches it within the step. Farther than a step at that speed plus
     /// `LIMIT_MARGIN` of the travel from both ends, the row is a no-op: leaving it out changes
-    /// no result by a bit (a test compares runs with the limits always on), and on
-    /// braked_slope it saves three of the step's six rows.
+    /// no result by a bit (a test compares runs with the limits always on). On braked_slope
+    /// no joint comes near a limit, and the rail's motor is the step's only row.
     fn arm_limits(&mut self) {
         let dt = self.config.dt;
         for k in 0..self.joints.len() {

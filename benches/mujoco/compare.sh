@@ -44,10 +44,11 @@ mcap="$(mktemp --suffix=.mcap)"
 trap 'rm -f "$mcap"' EXIT
 for _ in $(seq "$rounds"); do
   ours+=("$("$sim" run scenarios/braked_slope.toml --no-record | sed -n 's/.*real-time factor \([0-9.]*\).*/\1/p')")
-  t0="$(date +%s%N)"
+  # Bash's own clock: timing with $(date) forked two processes and added about 4 ms.
+  t0="$EPOCHREALTIME"
   "$sim" run scenarios/braked_slope.toml --out "$mcap" --force --quiet >/dev/null
-  t1="$(date +%s%N)"
-  recorded+=("$(awk -v ns="$((t1 - t0))" 'BEGIN {printf "%.1f", 3.0 / (ns * 1e-9)}')")
+  t1="$EPOCHREALTIME"
+  recorded+=("$(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.1f", 3.0 / (b - a)}')")
   theirs+=("$("$exe" "$here/testbed.xml" 1 | sed -n 's/.*real-time factor \([0-9.]*\);.*/\1/p')")
   chain_ours+=("$("$chain" 1 | sed -n 's/.*4 PGS.*real-time factor \([0-9.]*\);.*/\1/p')")
   chain_theirs+=("$("$exe" "$here/testbed.xml" 1 bare | sed -n 's/.*real-time factor \([0-9.]*\);.*/\1/p')")

@@ -1,5 +1,7 @@
 //! The testbed's step loop: `scenarios/braked_slope.toml` (3 s simulated at dt = 1 ms), with
-//! no recording and with the MCAP recording. Real-time factor = 3 s / the reported time.
+//! no recording and with the MCAP recording, and beside it the floor: the testbed's mechanism
+//! alone in rapier (`examples/rapier_chain.rs`), 3 s at dt = 1 ms. Real-time factor = 3 s /
+//! the reported time.
 //!
 //! Run: `cargo bench --bench step_loop`.
 
@@ -12,6 +14,11 @@ use testbed_sim::sim::run::{metadata, run};
 use testbed_sim::sim::scenario::Scenario;
 
 const URDF: &str = include_str!("../urdf/testbed.urdf");
+
+// The example's `main` is not used here.
+#[allow(dead_code)]
+#[path = "../examples/rapier_chain.rs"]
+mod rapier_chain;
 
 fn step_loop(c: &mut Criterion) {
     let text = std::fs::read_to_string("scenarios/braked_slope.toml").unwrap();
@@ -48,6 +55,16 @@ fn step_loop(c: &mut Criterion) {
         b.iter(|| {
             let mut rec = McapRecorder::create(&path, &info).unwrap();
             run(&resolved, URDF, 1, &mut rec, &|_| {}, &|| false).unwrap()
+        })
+    });
+    group.bench_function("mechanism_alone_in_rapier", |b| {
+        let steps = (rapier_chain::DURATION_S / rapier_chain::DT_S).round() as usize;
+        b.iter(|| {
+            let mut world = rapier_chain::chain(4);
+            for _ in 0..steps {
+                world.step();
+            }
+            world
         })
     });
     group.finish();

@@ -15,13 +15,13 @@ use std::time::Instant;
 use rapier3d::prelude::*;
 
 /// Simulated time and step of braked_slope.toml.
-const DURATION_S: f64 = 3.0;
-const DT_S: f64 = 1e-3;
+pub const DURATION_S: f64 = 3.0;
+pub const DT_S: f64 = 1e-3;
 
 /// The chain, with the URDF's masses [kg], diagonal inertias [kg·m²] and joint origins [m];
 /// the lower leg carries the fixed-jointed F/T sensor and foot as the testbed welds them
 /// (their 15 g added at the leg's centre: the cost per step does not depend on it).
-fn chain(pgs_iterations: usize) -> PhysicsWorld {
+pub fn chain(pgs_iterations: usize) -> PhysicsWorld {
     let mut world = PhysicsWorld::new();
     // braked_slope's gravity: Mars, the bin tilted 10° (the carriage slides down the rail).
     let (g, tilt): (Real, Real) = (3.7207, 10.0f32.to_radians());

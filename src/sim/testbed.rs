@@ -1,12 +1,14 @@
 //! The rapier world of the single-leg testbed, built from `urdf/testbed.urdf`.
 //!
-//! Every URDF link is a dynamic rigid body (the root is fixed) with the URDF's inertial
-//! properties; the joints, with the URDF's axes and limits, form one rapier multibody rooted
-//! at the fixed frame (reduced coordinates: the chain cannot drift apart). URDF
-//! `<dynamics friction>` is a Coulomb friction force (a velocity motor held at zero speed whose
-//! force saturates at the friction), `<dynamics damping>` the multibody's viscous damping of
-//! that degree of freedom (integrated implicitly by rapier, which otherwise puts 0.1 on every
-//! angular one). The leg spring is rapier's passive joint spring on its degree of freedom.
+//! Every URDF link with a movable joint above it is a dynamic rigid body (the root is fixed)
+//! with the URDF's inertial properties; links hung by fixed joints are welded onto their
+//! parent's body, their inertials added to it, and keep their own frames. The movable joints,
+//! with the URDF's axes and limits, form one rapier multibody rooted at the fixed frame
+//! (reduced coordinates: the chain cannot drift apart). URDF `<dynamics friction>` is a
+//! Coulomb friction force (a velocity motor held at zero speed whose force saturates at the
+//! friction), `<dynamics damping>` the multibody's viscous damping of that degree of freedom
+//! (integrated implicitly by rapier, which otherwise puts 0.1 on every angular one). The leg
+//! spring and the hip servo are rapier's passive joint springs on their degrees of freedom.
 //! There are no colliders: the only contact is the soil, applied as a wrench on the foot.
 //!
 //! Frames: the world is the soil bin, Z normal to the soil surface (z = 0), X along the rails,

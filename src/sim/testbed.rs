@@ -779,11 +779,17 @@ impl Testbed {
         self.always_limit = true;
     }
 
-    /// A joint's parameters (motors, limits) in the multibody, to change them.
-    fn joint_data_mut(&mut self, joint: usize) -> Option<&mut GenericJoint> {
+    /// A joint in the multibody (its coordinates, spring and parameters), to change it;
+    /// `None` for a welded (fixed) joint.
+    fn multibody_joint_mut(&mut self, joint: usize) -> Option<&mut MultibodyJoint> {
         let handle = self.joints[joint].1.handle?;
         let (mb, link) = self.world.multibody_joints.get_mut(handle)?;
-        Some(&mut mb.link_mut(link)?.joint.data)
+        Some(&mut mb.link_mut(link)?.joint)
+    }
+
+    /// A joint's parameters (motors, limits) in the multibody, to change them.
+    fn joint_data_mut(&mut self, joint: usize) -> Option<&mut GenericJoint> {
+        self.multibody_joint_mut(joint).map(|j| &mut j.data)
     }
 
     /// A link's origin [m] and rotation in the world frame.
@@ -920,18 +926,9 @@ impl Testbed {
     /// Sets rapier's passive spring on a joint's degree of freedom: stiffness [N/m or
     /// N·m/rad] and rest position [m or rad].
     fn set_joint_spring(&mut self, joint: usize, axis: JointAxis, stiffness: f64, rest: f64) {
-        let handle = self.joints[joint].1.handle;
-        if let Some(l) = handle
-            .and_then(|h| self.world.multibody_joints.get_mut(h))
-            .and_then(|(mb, link)| mb.link_mut(link))
-        {
-            l.joint.set_spring(axis as usize, stiffness as Real, rest as Real);
+        if let Some(j) = self.multibody_joint_mut(joint) {
+            j.set_spring(axis as usize, stiffness as Real, rest as Real);
         }
-    }
-
-    /// The hip servo's stiffness [N·m/rad] and damping [N·m·s/rad].
-    fn hip_gains(&self) -> (f64, f64) {
-        hip_gains(&self.config)
     }
 
     /// The hip servo's target now: angle [rad] and rate [rad/s] along the sweep.
@@ -979,7 +976,7 @@ impl Testbed {
         // neither a constraint; the c ωt term moves the spring's rest angle by (c / k) ωt,
         // since k (θt − θ) + c ωt = k (θt + c ωt / k − θ).
         let (angle, rate) = self.hip_target();
-        let (k, c) = self.hip_gains();
+        let (k, c) = hip_gains(&self.config);
         let rest = angle + c / k * rate;
         self.set_joint_spring(self.named.hip, JointAxis::AngX, k, rest);
 
@@ -995,13 +992,13 @@ impl Testbed {
         let preload = self.config.spring.preload;
         if preload != 0.0 {
             let info = &self.joints[self.named.spring].1;
-            let f = preload;
             let a = to_f64(self.world.bodies[info.parent].rotation() * to_glam(info.axis).normalize());
             let (child, parent) = (info.child, info.parent);
             for (body, sign) in [(child, 1.0), (parent, -1.0)] {
                 // (not the fixed frame: a mutable touch would mark it changed, for nothing)
                 if self.world.bodies[body].is_dynamic() {
-                    let force = to_glam([sign * f * a[0], sign * f * a[1], sign * f * a[2]]);
+                    let f = sign * preload;
+                    let force = to_glam([f * a[0], f * a[1], f * a[2]]);
                     self.world.bodies[body].add_force(force, false);
                 }
             }
@@ -1033,30 +1030,24 @@ impl Testbed {
     /// no result by a bit (a test compares runs with the limits always on). On braked_slope
     /// no joint comes near a limit, and the rail's motor is the step's only row.
     fn arm_limits(&mut self) {
-        let dt = self.config.dt;
+        let (dt, always) = (self.config.dt, self.always_limit);
         for k in 0..self.joints.len() {
             let info = &self.joints[k].1;
-            let (Some(handle), Some([lo, hi])) = (info.handle, info.limits) else {
+            let Some([lo, hi]) = info.limits else {
                 continue;
             };
             let (axis, mask) = match info.revolute {
                 true => (JointAxis::AngX, JointAxesMask::ANG_X),
                 false => (JointAxis::LinX, JointAxesMask::LIN_X),
             };
-            let Some(joint) = self
-                .world
-                .multibody_joints
-                .get_mut(handle)
-                .and_then(|(mb, link)| mb.link_mut(link))
-                .map(|l| &mut l.joint)
-            else {
+            let Some(joint) = self.multibody_joint_mut(k) else {
                 continue;
             };
             // The coordinate rapier itself tests against the limit.
             let q = joint.coords()[axis as usize] as f64;
             let reach = joint.data.motors[axis as usize].target_vel.abs() as f64 * dt;
             let margin = LIMIT_MARGIN * (hi - lo) + reach;
-            let near = self.always_limit || q < lo + margin || q > hi - margin;
+            let near = always || q < lo + margin || q > hi - margin;
             joint.data.limit_axes.set(mask, near);
         }
     }

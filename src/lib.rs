@@ -5,6 +5,8 @@
 //!   name the file, line and field. Degrees and millimetres are converted here, at the edge.
 //! - [`analysis`]: sweeps, soil-population bounds, Monte-Carlo percentiles, go/no-go.
 //! - [`plot`]: PNG and SVG line charts (plotters).
+//! - [`rng`]: the seeded random streams that the Monte-Carlo analysis and the simulated
+//!   sensors' noise both draw from (below both, so neither depends on the other).
 //! - [`sim`]: the simulated single-leg testbed (rapier3d), scenarios, sensors, MCAP.
 //! - [`validation`]: the simulated testbed checked against the analytic model (CI gate).
 //! - [`viewer`]: recordings as rich Rerun recordings.
@@ -15,6 +17,7 @@ pub mod analysis;
 pub mod cli;
 pub mod data;
 pub mod plot;
+pub mod rng;
 pub mod sim;
 pub mod terramech;
 pub mod validation;

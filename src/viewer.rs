@@ -1,6 +1,6 @@
 //! `testbed-sim view`: a testbed recording (MCAP) as a rich Rerun recording (.rrd).
 //!
-//! The MCAP is read with the mcap crate and its CDR decoded by [`crate::sim::cdr::CdrReader`];
+//! The MCAP is read with the mcap crate and its messages decoded by [`crate::sim::msgs`];
 //! what Rerun gets, on the `sim_time` timeline:
 //! - `world`: the soil bin frame (tilted by the bin's tilt about Y), the bin as a box;
 //! - `world/links/<link>`: each URDF link's pose from `/tf`, with its visual primitives from the
@@ -14,8 +14,9 @@ use std::path::Path;
 
 use anyhow::{Context, bail};
 
-use crate::sim::cdr::CdrReader;
 use crate::sim::math::rotate;
+use crate::sim::msgs::{self, topic};
+use crate::sim::testbed::{foot_base_offset, names};
 
 /// Arrow length per newton of force [m/N].
 const ARROW_SCALE: f64 = 0.05;
@@ -35,49 +36,96 @@ fn f(v: [f64; 3]) -> [f32; 3] {
     [v[0] as f32, v[1] as f32, v[2] as f32]
 }
 
-/// Converts `mcap` into a Rerun recording at `rrd`.
-pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSummary> {
-    let bytes = std::fs::read(mcap_path).with_context(|| format!("reading {}", mcap_path.display()))?;
-    let summary = mcap::Summary::read(&bytes)
-        .with_context(|| format!("{} is not a readable MCAP file", mcap_path.display()))?
-        .with_context(|| format!("{} has no summary section", mcap_path.display()))?;
-    if !summary
-        .channels
-        .values()
-        .any(|c| c.topic == "/testbed/soil/contact")
-    {
-        bail!(
-            "{} is not a testbed-sim recording (no /testbed/soil/contact channel)",
-            mcap_path.display()
-        );
+/// What a testbed recording carries besides its messages.
+struct RecordingFile {
+    /// The URDF attached to it, if any.
+    urdf: Option<String>,
+    /// Metadata name → key/value pairs.
+    meta: BTreeMap<String, BTreeMap<String, String>>,
+}
+
+impl RecordingFile {
+    fn read(bytes: &[u8], path: &Path) -> anyhow::Result<RecordingFile> {
+        let summary = mcap::Summary::read(bytes)
+            .with_context(|| format!("{} is not a readable MCAP file", path.display()))?
+            .with_context(|| format!("{} has no summary section", path.display()))?;
+        if !summary.channels.values().any(|c| c.topic == topic::SOIL_CONTACT) {
+            bail!(
+                "{} is not a testbed-sim recording (no {} channel)",
+                path.display(),
+                topic::SOIL_CONTACT
+            );
+        }
+        let mut urdf = None;
+        for a in summary
+            .attachment_indexes
+            .iter()
+            .filter(|a| a.name == "testbed.urdf")
+        {
+            let att = mcap::read::attachment(bytes, a)?;
+            urdf = Some(String::from_utf8_lossy(&att.data).into_owned());
+        }
+        let mut meta = BTreeMap::new();
+        for m in &summary.metadata_indexes {
+            let md = mcap::read::metadata(bytes, m)?;
+            meta.insert(md.name, md.metadata);
+        }
+        Ok(RecordingFile { urdf, meta })
     }
 
-    // The URDF and the metadata travel in the file.
-    let mut urdf_text = None;
-    for a in &summary.attachment_indexes {
-        if a.name == "testbed.urdf" {
-            let att = mcap::read::attachment(&bytes, a)?;
-            urdf_text = Some(String::from_utf8_lossy(&att.data).into_owned());
-        }
-    }
-    let mut meta: BTreeMap<String, BTreeMap<String, String>> = BTreeMap::new();
-    for m in &summary.metadata_indexes {
-        let md = mcap::read::metadata(&bytes, m)?;
-        meta.insert(md.name, md.metadata);
-    }
-    let num = |sec: &str, key: &str, default: f64| {
-        meta.get(sec)
+    /// A numeric metadata value, or `default`.
+    fn num(&self, section: &str, key: &str, default: f64) -> f64 {
+        self.meta
+            .get(section)
             .and_then(|m| m.get(key))
             .and_then(|v| v.parse::<f64>().ok())
             .unwrap_or(default)
-    };
+    }
+}
 
+/// Converts `mcap` into a Rerun recording at `rrd`.
+pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSummary> {
+    let bytes = std::fs::read(mcap_path).with_context(|| format!("reading {}", mcap_path.display()))?;
+    let file = RecordingFile::read(&bytes, mcap_path)?;
     let rec = rerun::RecordingStreamBuilder::new("testbed_sim")
         .save(rrd_path)
         .with_context(|| format!("creating {}", rrd_path.display()))?;
+    let robot = match &file.urdf {
+        Some(text) => Some(urdf_rs::read_from_string(text).context("the attached URDF")?),
+        None => None,
+    };
+    log_static_scene(&rec, &file, robot.as_ref())?;
+    let mut scene = Scene {
+        foot_base: robot.as_ref().map_or([0.0; 3], foot_base_offset),
+        last_scene: f64::NEG_INFINITY,
+        foot_world: [0.0; 3],
+        trench: BTreeMap::new(),
+    };
+    let (mut messages, mut t_end) = (0u64, 0.0f64);
+    for m in mcap::MessageStream::new(&bytes)? {
+        let m = m?;
+        messages += 1;
+        let t = m.log_time as f64 * 1e-9;
+        t_end = t_end.max(t);
+        rec.set_duration_secs("sim_time", t);
+        scene
+            .message(&rec, m.channel.topic.as_str(), t, &m.data)
+            .with_context(|| format!("a {} message at t = {t:.4} s", m.channel.topic))?;
+    }
+    rec.flush_blocking()?;
+    Ok(ViewSummary {
+        messages,
+        duration_s: t_end,
+    })
+}
 
-    // Static scene: the tilted bin frame, the bin, the link geometry.
-    let tilt = num("run", "tilt_deg", 0.0).to_radians() as f32;
+/// The tilted bin frame, the bin, and each URDF link's visual primitives.
+fn log_static_scene(
+    rec: &rerun::RecordingStream,
+    file: &RecordingFile,
+    robot: Option<&urdf_rs::Robot>,
+) -> anyhow::Result<()> {
+    let tilt = file.num("run", "tilt_deg", 0.0).to_radians() as f32;
     rec.log_static(
         "world",
         &rerun::Transform3D::from_rotation(rerun::RotationAxisAngle::new(
@@ -86,9 +134,9 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
         )),
     )?;
     let (bl, bw, bd) = (
-        num("run", "bin_length_m", 1.0),
-        num("run", "bin_width_m", 0.3),
-        num("run", "bin_depth_m", 0.15),
+        file.num("run", "bin_length_m", 1.0),
+        file.num("run", "bin_width_m", 0.3),
+        file.num("run", "bin_depth_m", 0.15),
     );
     rec.log_static(
         "world/bin",
@@ -98,184 +146,166 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
         )
         .with_colors([rerun::Color::from_unmultiplied_rgba(194, 154, 108, 90)]),
     )?;
-    let mut foot_base = [0.0f64; 3];
-    if let Some(text) = &urdf_text {
-        let robot = urdf_rs::read_from_string(text).context("the attached URDF")?;
-        for link in &robot.links {
-            for (k, v) in link.visual.iter().enumerate() {
-                let o = v.origin.xyz.0;
-                let path = format!("world/links/{}/visual{k}", link.name);
-                match &v.geometry {
-                    urdf_rs::Geometry::Box { size } => rec.log_static(
-                        path,
-                        &rerun::Boxes3D::from_centers_and_half_sizes(
-                            [f(o)],
-                            [[
-                                (size.0[0] / 2.0) as f32,
-                                (size.0[1] / 2.0) as f32,
-                                (size.0[2] / 2.0) as f32,
-                            ]],
-                        ),
-                    )?,
-                    urdf_rs::Geometry::Cylinder { radius, length } => rec.log_static(
-                        path,
-                        &rerun::Cylinders3D::from_lengths_and_radii([*length as f32], [*radius as f32])
-                            .with_centers([f(o)]),
-                    )?,
-                    _ => {}
-                }
-                if link.name == "foot"
-                    && k == 0
-                    && let urdf_rs::Geometry::Box { size } = &v.geometry
-                {
-                    foot_base = [o[0], o[1], o[2] - size.0[2] / 2.0];
-                }
+    for link in robot.iter().flat_map(|r| &r.links) {
+        for (k, v) in link.visual.iter().enumerate() {
+            let o = v.origin.xyz.0;
+            let path = format!("world/links/{}/visual{k}", link.name);
+            match &v.geometry {
+                urdf_rs::Geometry::Box { size } => rec.log_static(
+                    path,
+                    &rerun::Boxes3D::from_centers_and_half_sizes([f(o)], [f(size.0.map(|x| x / 2.0))]),
+                )?,
+                urdf_rs::Geometry::Cylinder { radius, length } => rec.log_static(
+                    path,
+                    &rerun::Cylinders3D::from_lengths_and_radii([*length as f32], [*radius as f32])
+                        .with_centers([f(o)]),
+                )?,
+                _ => {}
             }
+        }
+    }
+    Ok(())
+}
+
+/// The time-varying part of the scene, one function per topic.
+struct Scene {
+    /// The foot base in the foot link's frame [m].
+    foot_base: [f64; 3],
+    /// When the 3-D scene was last updated [s].
+    last_scene: f64,
+    /// The foot base in the bin frame, from the latest /tf [m].
+    foot_world: [f64; 3],
+    /// Plastic sinkage left along the rails, per millimetre [m].
+    trench: BTreeMap<i64, f64>,
+}
+
+impl Scene {
+    fn message(
+        &mut self,
+        rec: &rerun::RecordingStream,
+        topic: &str,
+        t: f64,
+        data: &[u8],
+    ) -> anyhow::Result<()> {
+        match topic {
+            topic::TF => self.tf(rec, t, msgs::decode(data)?),
+            topic::SOIL_CONTACT => self.soil_contact(rec, t, msgs::decode(data)?),
+            topic::FT_SENSOR => ft_sensor(rec, msgs::decode(data)?),
+            topic::POTENTIOMETER => {
+                let m: msgs::Potentiometer = msgs::decode(data)?;
+                Ok(rec.log("plots/leg_load_n", &rerun::Scalars::single(m.load_n))?)
+            }
+            topic::CARRIAGE => {
+                let m: msgs::Carriage = msgs::decode(data)?;
+                Ok(rec.log(
+                    "plots/carriage_speed_m_s",
+                    &rerun::Scalars::single(m.velocity_m_s),
+                )?)
+            }
+            topic::MOCAP => mocap(rec, msgs::decode(data)?),
+            _ => Ok(()),
         }
     }
 
-    // The time-varying part.
-    let mut messages = 0u64;
-    let mut last_scene = f64::NEG_INFINITY;
-    let mut foot_world = [0.0f64; 3];
-    let mut trench: BTreeMap<i64, f64> = BTreeMap::new();
-    let mut t_end = 0.0f64;
-    for m in mcap::MessageStream::new(&bytes)? {
-        let m = m?;
-        messages += 1;
-        let mut r = CdrReader::new(&m.data)?;
-        let topic = m.channel.topic.as_str();
-        let t = m.log_time as f64 * 1e-9;
-        t_end = t_end.max(t);
-        rec.set_duration_secs("sim_time", t);
-        match topic {
-            "/tf" => {
-                let n = r.u32()?;
-                let scene = t - last_scene >= SCENE_PERIOD - 1e-9;
-                for _ in 0..n {
-                    r.header()?;
-                    let child = r.string()?;
-                    let p = r.vec3()?;
-                    let q = [r.f64()? as f32, r.f64()? as f32, r.f64()? as f32, r.f64()? as f32];
-                    if child == "foot" {
-                        // The foot base in the bin frame: the foot origin plus the rotated base offset.
-                        let qv = rotate(q.map(f64::from), foot_base);
-                        foot_world = [p[0] + qv[0], p[1] + qv[1], p[2] + qv[2]];
-                    }
-                    if scene {
-                        rec.log(
-                            format!("world/links/{child}"),
-                            &rerun::Transform3D::from_translation_rotation(
-                                f(p),
-                                rerun::Quaternion::from_xyzw(q),
-                            ),
-                        )?;
-                    }
-                }
-                if scene {
-                    last_scene = t;
-                }
+    /// Link poses, every [`SCENE_PERIOD`]; the foot base for the force arrows.
+    fn tf(&mut self, rec: &rerun::RecordingStream, t: f64, m: msgs::TfMessage) -> anyhow::Result<()> {
+        let scene = t - self.last_scene >= SCENE_PERIOD - 1e-9;
+        for tf in &m.transforms {
+            let (p, q) = (tf.transform.translation, tf.transform.rotation);
+            if tf.child_frame_id == names::FOOT {
+                let qv = rotate(q, self.foot_base);
+                self.foot_world = [p[0] + qv[0], p[1] + qv[1], p[2] + qv[2]];
             }
-            "/testbed/soil/contact" => {
-                r.header()?;
-                let (sinkage, plastic, slip, _shear) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
-                let (normal, horizontal, ho, fd, fa, ff) =
-                    (r.f64()?, r.f64()?, r.f64()?, r.f64()?, r.f64()?, r.f64()?);
-                for (name, v) in [
-                    ("ho", ho),
-                    ("fd", fd),
-                    ("fa", fa),
-                    ("ff", ff),
-                    ("horizontal", horizontal),
-                    ("normal", normal),
-                ] {
-                    rec.log(format!("plots/soil_force_n/{name}"), &rerun::Scalars::single(v))?;
-                }
-                rec.log("plots/slip", &rerun::Scalars::single(slip))?;
-                rec.log("plots/sinkage_mm", &rerun::Scalars::single(sinkage * 1e3))?;
-                if plastic > 0.0 {
-                    let cell = (foot_world[0] * 1e3).round() as i64;
-                    let e = trench.entry(cell).or_insert(0.0);
-                    *e = e.max(plastic);
-                }
-                if t - last_scene < 1e-9 {
-                    let o = f(foot_world);
-                    let s = ARROW_SCALE;
-                    let dir = horizontal.signum();
-                    let arrows = [
-                        [(horizontal * s) as f32, 0.0, (normal * s) as f32],
-                        [(dir * ho * s) as f32, 0.0, 0.0],
-                        [(dir * fd * s) as f32, 0.0, 0.0],
-                        [(dir * fa * s) as f32, 0.0, 0.0],
-                        [(dir * ff * s) as f32, 0.0, 0.0],
-                    ];
-                    let origins = [
-                        o,
-                        [o[0], o[1], o[2] - 0.004],
-                        [o[0], o[1], o[2] - 0.008],
-                        [o[0], o[1], o[2] - 0.012],
-                        [o[0], o[1], o[2] - 0.016],
-                    ];
-                    rec.log(
-                        "world/foot_forces",
-                        &rerun::Arrows3D::from_vectors(arrows)
-                            .with_origins(origins)
-                            .with_labels(["soil force", "Ho", "Fd", "Fa", "Ff"]),
-                    )?;
-                    let profile: Vec<[f32; 3]> = trench
-                        .iter()
-                        .map(|(c, d)| [*c as f32 * 1e-3, 0.0, -(*d as f32)])
-                        .collect();
-                    if profile.len() >= 2 {
-                        rec.log("world/trench", &rerun::LineStrips3D::new([profile]))?;
-                    }
-                }
+            if scene {
+                let q = q.map(|x| x as f32);
+                rec.log(
+                    format!("world/links/{}", tf.child_frame_id),
+                    &rerun::Transform3D::from_translation_rotation(f(p), rerun::Quaternion::from_xyzw(q)),
+                )?;
             }
-            "/testbed/ft_sensor" => {
-                r.header()?;
-                let (force, torque) = (r.vec3()?, r.vec3()?);
-                for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-                    rec.log(
-                        format!("plots/ft_force_n/{axis}"),
-                        &rerun::Scalars::single(force[k]),
-                    )?;
-                    rec.log(
-                        format!("plots/ft_torque_n_m/{axis}"),
-                        &rerun::Scalars::single(torque[k]),
-                    )?;
-                }
-            }
-            "/testbed/leg/potentiometer" => {
-                r.header()?;
-                let (_c, load) = (r.f64()?, r.f64()?);
-                rec.log("plots/leg_load_n", &rerun::Scalars::single(load))?;
-            }
-            "/testbed/carriage" => {
-                r.header()?;
-                let _mode = r.string()?;
-                let (_x, v) = (r.f64()?, r.f64()?);
-                rec.log("plots/carriage_speed_m_s", &rerun::Scalars::single(v))?;
-            }
-            "/testbed/mocap/markers" => {
-                r.header()?;
-                let n = r.u32()?;
-                let mut pts = Vec::new();
-                for _ in 0..n {
-                    let _name = r.string()?;
-                    let occluded = r.bool()?;
-                    let p = r.vec3()?;
-                    if !occluded {
-                        pts.push(f(p));
-                    }
-                }
-                rec.log("world/mocap", &rerun::Points3D::new(pts).with_radii([0.004f32]))?;
-            }
-            _ => {}
         }
+        if scene {
+            self.last_scene = t;
+        }
+        Ok(())
     }
-    rec.flush_blocking()?;
-    Ok(ViewSummary {
-        messages,
-        duration_s: t_end,
-    })
+
+    /// Force plots; the force arrows and the trench with the scene.
+    fn soil_contact(
+        &mut self,
+        rec: &rerun::RecordingStream,
+        t: f64,
+        c: msgs::SoilContact,
+    ) -> anyhow::Result<()> {
+        for (name, v) in [
+            ("ho", c.shear_ho_n),
+            ("fd", c.draught_fd_n),
+            ("fa", c.active_fa_n),
+            ("ff", c.friction_ff_n),
+            ("horizontal", c.horizontal_n),
+            ("normal", c.normal_n),
+        ] {
+            rec.log(format!("plots/soil_force_n/{name}"), &rerun::Scalars::single(v))?;
+        }
+        rec.log("plots/slip", &rerun::Scalars::single(c.slip))?;
+        rec.log("plots/sinkage_mm", &rerun::Scalars::single(c.sinkage_m * 1e3))?;
+        if c.plastic_sinkage_m > 0.0 {
+            let cell = (self.foot_world[0] * 1e3).round() as i64;
+            let e = self.trench.entry(cell).or_insert(0.0);
+            *e = e.max(c.plastic_sinkage_m);
+        }
+        if t - self.last_scene >= 1e-9 {
+            return Ok(());
+        }
+        let (o, s, dir) = (f(self.foot_world), ARROW_SCALE, c.horizontal_n.signum());
+        let along = |v: f64| [(dir * v * s) as f32, 0.0, 0.0];
+        let arrows = [
+            [(c.horizontal_n * s) as f32, 0.0, (c.normal_n * s) as f32],
+            along(c.shear_ho_n),
+            along(c.draught_fd_n),
+            along(c.active_fa_n),
+            along(c.friction_ff_n),
+        ];
+        // The components stacked 4 mm apart below the total, so that they do not overlap.
+        let origins: [[f32; 3]; 5] = std::array::from_fn(|k| [o[0], o[1], o[2] - 0.004 * k as f32]);
+        rec.log(
+            "world/foot_forces",
+            &rerun::Arrows3D::from_vectors(arrows)
+                .with_origins(origins)
+                .with_labels(["soil force", "Ho", "Fd", "Fa", "Ff"]),
+        )?;
+        let profile: Vec<[f32; 3]> = self
+            .trench
+            .iter()
+            .map(|(c, d)| [*c as f32 * 1e-3, 0.0, -(*d as f32)])
+            .collect();
+        if profile.len() >= 2 {
+            rec.log("world/trench", &rerun::LineStrips3D::new([profile]))?;
+        }
+        Ok(())
+    }
+}
+
+fn ft_sensor(rec: &rerun::RecordingStream, m: msgs::WrenchStamped) -> anyhow::Result<()> {
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+        rec.log(
+            format!("plots/ft_force_n/{axis}"),
+            &rerun::Scalars::single(m.wrench.force[k]),
+        )?;
+        rec.log(
+            format!("plots/ft_torque_n_m/{axis}"),
+            &rerun::Scalars::single(m.wrench.torque[k]),
+        )?;
+    }
+    Ok(())
+}
+
+fn mocap(rec: &rerun::RecordingStream, m: msgs::MocapMarkers) -> anyhow::Result<()> {
+    let pts: Vec<[f32; 3]> = m
+        .markers
+        .iter()
+        .filter(|k| !k.occluded)
+        .map(|k| f(k.position_m))
+        .collect();
+    Ok(rec.log("world/mocap", &rerun::Points3D::new(pts).with_radii([0.004f32]))?)
 }

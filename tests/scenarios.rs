@@ -113,13 +113,18 @@ fn bad_scenarios_are_clear_errors_before_the_run() {
             "mode",
             "mode = \"braked\"",
             "mode = \"parked\"",
-            &["carriage.mode = 'parked'", "free, driven, braked"],
+            &[
+                "mode.toml:",
+                "field mode",
+                "unknown variant `parked`",
+                "`free`, `driven`, `braked`",
+            ],
         ),
         (
             "settle",
             "mode = \"braked\"",
             "mode = \"braked\"\nsettle = \"floating\"",
-            &["carriage.settle = 'floating'", "braked, free"],
+            &["settle.toml:", "unknown variant `floating`", "`braked` or `free`"],
         ),
     ];
     for (tag, from, to, needles) in cases {

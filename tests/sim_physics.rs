@@ -5,7 +5,8 @@
 use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::sim::soil_contact::{ContactModel, static_sinkage};
 use testbed_sim::sim::testbed::{
-    CarriageMode, DEFAULT_HIP_DAMPING, HipProfile, LegSpring, ServoFeedback, Testbed, TestbedConfig, names,
+    CarriageMode, DEFAULT_HIP_DAMPING, HipProfile, LegSpring, ServoFeedback, Testbed, TestbedConfig,
+    TestbedModel, names,
 };
 use testbed_sim::terramech::{LegState, ModelOptions, evaluate_leg, gravity};
 
@@ -22,23 +23,11 @@ const BEARING_FRICTION: f64 = 0.05;
 const FOOT_BELOW_RAIL: f64 = 0.02 + 0.2 + 0.1 + 0.008 + 0.003;
 
 fn config(carriage: CarriageMode, tilt_deg: f64) -> TestbedConfig {
+    // The default: leg lifted well clear of the soil, Earth gravity, no soil.
     TestbedConfig {
-        carriage_height: 0.6, // leg lifted well clear of the soil
         tilt: tilt_deg.to_radians(),
-        gravity: gravity::EARTH,
         carriage,
-        spring: LegSpring {
-            stiffness: 500.0,
-            damping: 2.0,
-            preload: 0.0,
-            load_setpoint: None,
-            servo_gain: 0.0,
-            servo_feedback: ServoFeedback::Potentiometer,
-        },
-        hip: None,
-        contact: None,
-        dt: 1e-3,
-        solver_iterations: 4,
+        ..TestbedConfig::default()
     }
 }
 
@@ -321,7 +310,7 @@ fn non_finite_state_names_the_body() {
     let mut tb = Testbed::from_urdf_str("testbed.urdf", URDF, config(CarriageMode::Free, 0.0)).unwrap();
     run(&mut tb, 0.01);
     assert_eq!(tb.non_finite_body(), None);
-    let foot = tb.link_body(names::FOOT).unwrap();
+    let foot = tb.model().link_body(tb.model().link_id(names::FOOT).unwrap());
     tb.world.bodies[foot].set_linvel(rapier3d::math::Vector::new(f32::NAN, 0.0, 0.0), true);
     // The foot is welded (fixed joints) onto the lower leg's body: the message names them all.
     assert_eq!(tb.non_finite_body().as_deref(), Some("foot+ft_sensor+lower_leg"));
@@ -368,10 +357,13 @@ fn welded_links_carry_the_sum_of_their_mass_properties() {
     let mut tb = Testbed::from_urdf_str("testbed.urdf", URDF, config(CarriageMode::Free, 0.0)).unwrap();
     // rapier folds the added mass properties into the body at its first step.
     tb.step();
-    let h = tb.link_body("lower_leg").unwrap();
-    assert_eq!(tb.link_body(names::FT_SENSOR), Some(h));
-    assert_eq!(tb.link_body(names::FOOT), Some(h));
-    assert_ne!(tb.link_body(names::HIP_LINK), Some(h));
+    let model = tb.model().clone();
+    let id = |name| model.link_id(name).unwrap();
+    let h = model.link_body(id(names::LOWER_LEG));
+    assert_eq!(model.link_body(id(names::FT_SENSOR)), h);
+    assert_eq!(model.link_body(id(names::FOOT)), h);
+    assert_ne!(model.link_body(id(names::HIP_LINK)), h);
+    assert_eq!(model.link_id("no_such_link"), None);
 
     let parts = [
         (0.03, -0.05, 2.5e-5, 4e-7),
@@ -406,9 +398,12 @@ fn welded_links_carry_the_sum_of_their_mass_properties() {
         "Ixx {inertia:?} vs {ixx}"
     );
 
-    let (leg, foot) = (tb.body_position("lower_leg"), tb.body_position(names::FOOT));
+    let (leg, foot) = (
+        tb.link_position(id(names::LOWER_LEG)),
+        tb.link_position(id(names::FOOT)),
+    );
     assert!((leg[2] - foot[2] - 0.108).abs() < 1e-6 && (leg[0] - foot[0]).abs() < 1e-6);
-    assert_eq!(tb.link_mass(names::FOOT), FOOT_MASS);
+    assert_eq!(model.link_mass(id(names::FOOT)), FOOT_MASS);
 }
 
 // Rapier builds a joint limit's constraint row every step, but the row can only push when the
@@ -431,8 +426,16 @@ fn limits_switched_on_only_near_their_ends_change_no_bit_of_the_motion() {
     let (soil, _) = soil_config(0.63);
     for (case, cfg, seconds) in [("into the limits", slide, 1.0), ("soil", soil, 0.5)] {
         let mut switched = Testbed::from_urdf_str("testbed.urdf", URDF, cfg.clone()).unwrap();
-        let mut always = Testbed::from_urdf_str("testbed.urdf", URDF, cfg).unwrap();
-        always.keep_limits_always_on();
+        let always_on = TestbedConfig {
+            limits_always_on: true,
+            ..cfg
+        };
+        let mut always = Testbed::from_urdf_str("testbed.urdf", URDF, always_on).unwrap();
+        let model = switched.model().clone();
+        let (rail, hip) = (
+            model.joint_id(names::RAIL).unwrap(),
+            model.joint_id(names::HIP).unwrap(),
+        );
         let n = (seconds / switched.config().dt).round() as usize;
         let (mut rail_min, mut hip_max) = (f64::MAX, f64::MIN);
         for step in 0..n {
@@ -444,8 +447,8 @@ fn limits_switched_on_only_near_their_ends_change_no_bit_of_the_motion() {
                 switched.last_wrench.force, always.last_wrench.force,
                 "{case}: step {step}"
             );
-            rail_min = rail_min.min(switched.joint_position(names::RAIL));
-            hip_max = hip_max.max(switched.joint_position(names::HIP));
+            rail_min = rail_min.min(switched.joint_position(rail));
+            hip_max = hip_max.max(switched.joint_position(hip));
         }
         if case == "into the limits" {
             // Both limits were reached, and held (to the limits' softness).
@@ -472,4 +475,57 @@ fn joint_damping_is_the_urdfs_not_rapiers_default() {
         .map(|mb| mb.damping().iter().copied().collect())
         .collect();
     assert_eq!(damping, vec![vec![0.0, (0.01 + DEFAULT_HIP_DAMPING) as f32, 2.5]]);
+}
+
+// A run's state is a checkpoint: a clone taken at step k (mid-stroke, foot loaded in the soil,
+// carriage driven) continues bit-identically to the original, every link pose and soil force
+// of the next 500 steps; and a second run from the same model (no URDF parse) repeats the
+// first from t = 0.
+#[test]
+fn a_cloned_state_continues_bit_identically() {
+    let (mut cfg, _) = soil_config(0.63);
+    cfg.hip = Some(HipProfile {
+        start: (-6f64).to_radians(),
+        rate: 0.2,
+        end: 6f64.to_radians(),
+        hold: 0.3,
+        stiffness: 2000.0,
+        damping: 20.0,
+    });
+    let model = std::sync::Arc::new(TestbedModel::from_urdf_str("testbed.urdf", URDF, cfg).unwrap());
+    let mut a = Testbed::new(model.clone());
+    run(&mut a, 0.3);
+    a.set_carriage(CarriageMode::Driven {
+        speed: 0.02,
+        max_force: 50.0,
+    });
+    run(&mut a, 0.2);
+    let mut b = a.clone();
+    let mut fresh = Testbed::new(model);
+    run(&mut fresh, 0.3);
+    fresh.set_carriage(CarriageMode::Driven {
+        speed: 0.02,
+        max_force: 50.0,
+    });
+    run(&mut fresh, 0.2);
+    for step in 0..500 {
+        let (wa, wb, wf) = (a.step(), b.step(), fresh.step());
+        assert_eq!(wa, wb, "clone: soil wrench differs at step {step}");
+        assert_eq!(wa, wf, "second run: soil wrench differs at step {step}");
+        let (pa, pb): (Vec<_>, Vec<_>) = (a.link_poses().collect(), b.link_poses().collect());
+        assert_eq!(pa, pb, "clone: poses differ at step {step}");
+        assert_eq!(a.soil_state, b.soil_state);
+    }
+    assert!(
+        a.last_wrench.contact.normal > 0.1,
+        "the foot was loaded in the soil"
+    );
+}
+
+// The model is built once and shared across threads (validation and campaigns run many
+// states of one model in parallel).
+#[test]
+fn the_model_can_be_shared_across_threads() {
+    fn shared<T: Send + Sync>() {}
+    shared::<TestbedModel>();
 }

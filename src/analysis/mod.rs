@@ -7,5 +7,4 @@
 pub mod assess;
 pub mod grid;
 pub mod population;
-pub mod rng;
 pub mod sweep;

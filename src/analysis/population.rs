@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 
 use rayon::prelude::*;
 
-use super::rng::SplitMix64;
+use crate::rng::SplitMix64;
 use crate::terramech::Soil;
 
 /// A member of a soil population: its parameters and published ranges (file units).

@@ -80,21 +80,6 @@ impl Cdr {
         self.u32(len as u32)
     }
 
-    /// geometry_msgs/Vector3 (or Point): three float64.
-    #[inline]
-    pub fn vec3(&mut self, v: [f64; 3]) -> &mut Self {
-        self.f64(v[0]).f64(v[1]).f64(v[2])
-    }
-
-    /// std_msgs/Header: builtin_interfaces/Time stamp (int32 sec, uint32 nanosec), string frame_id.
-    #[inline]
-    pub fn header(&mut self, t: f64, frame_id: &str) -> &mut Self {
-        let ns = (t * 1e9).round() as u64;
-        self.i32((ns / 1_000_000_000) as i32)
-            .u32((ns % 1_000_000_000) as u32)
-            .string(frame_id)
-    }
-
     /// The finished payload.
     pub fn into_bytes(self) -> Vec<u8> {
         self.buf
@@ -174,22 +159,72 @@ impl<'a> CdrReader<'a> {
         Ok(self.take(1, 1)?[0] != 0)
     }
 
-    /// string.
-    pub fn string(&mut self) -> Result<String, CdrError> {
+    /// string, borrowed from the payload (without its terminating NUL).
+    pub fn str(&mut self) -> Result<&'a str, CdrError> {
         let n = self.u32()? as usize;
         let b = self.take(n, 1)?;
-        Ok(String::from_utf8_lossy(&b[..n.saturating_sub(1)]).into_owned())
+        std::str::from_utf8(&b[..n.saturating_sub(1)])
+            .map_err(|_| CdrError(format!("a string at byte {} is not UTF-8", self.pos - n)))
     }
 
-    /// Three float64.
-    pub fn vec3(&mut self) -> Result<[f64; 3], CdrError> {
-        Ok([self.f64()?, self.f64()?, self.f64()?])
+    /// Bytes left after the current position.
+    pub fn remaining(&self) -> usize {
+        self.data.len() - self.pos
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // XCDR1 (OMG DDS-XTypes 1.3, 7.4.3): each primitive is aligned to its size counted after
+    // the 4-byte encapsulation header; a string is a u32 length with the NUL, then the bytes.
+    #[test]
+    fn layout_matches_xcdr1() {
+        let mut w = Cdr::new();
+        w.bool(true).f64(1.5).string("ab").u32(7);
+        let b = w.bytes();
+        assert_eq!(&b[..4], &[0, 1, 0, 0]);
+        assert_eq!(b[4], 1);
+        assert_eq!(&b[5..12], &[0; 7], "f64 aligned to 8 after the header");
+        assert_eq!(&b[12..20], &1.5f64.to_le_bytes());
+        assert_eq!(&b[20..24], &3u32.to_le_bytes());
+        assert_eq!(&b[24..27], b"ab\0");
+        assert_eq!(&b[27..28], &[0], "u32 aligned to 4");
+        assert_eq!(&b[28..32], &7u32.to_le_bytes());
+        let mut r = CdrReader::new(b).unwrap();
+        assert!(r.bool().unwrap());
+        assert_eq!(r.f64().unwrap(), 1.5);
+        assert_eq!(r.str().unwrap(), "ab");
+        assert_eq!(r.u32().unwrap(), 7);
+        assert_eq!(r.remaining(), 0);
+        assert!(r.u32().is_err(), "reading past the end is an error");
     }
 
-    /// std_msgs/Header: (time [s], frame_id).
-    pub fn header(&mut self) -> Result<(f64, String), CdrError> {
-        let sec = self.i32()? as f64;
-        let ns = self.u32()? as f64;
-        Ok((sec + ns * 1e-9, self.string()?))
+    // Big-endian or foreign payloads, and strings that are not UTF-8, are refused.
+    #[test]
+    fn bad_payloads_are_errors() {
+        assert!(CdrReader::new(&[0, 0, 0, 0]).is_err());
+        assert!(CdrReader::new(&[0, 1]).is_err());
+        let mut w = Cdr::new();
+        w.u32(3);
+        let mut b = w.into_bytes();
+        b.extend_from_slice(&[0xff, 0xfe, 0]);
+        assert!(CdrReader::new(&b).unwrap().str().is_err());
+        // A length that runs past the payload.
+        let mut w = Cdr::new();
+        w.u32(1000);
+        assert!(CdrReader::new(w.bytes()).unwrap().str().is_err());
+    }
+
+    // `clear` keeps the header: a reused buffer encodes the same bytes as a fresh one.
+    #[test]
+    fn cleared_buffer_is_a_fresh_payload() {
+        let mut w = Cdr::new();
+        w.f64(2.0).string("x");
+        w.clear().i32(-3);
+        let mut fresh = Cdr::new();
+        fresh.i32(-3);
+        assert_eq!(w.bytes(), fresh.bytes());
     }
 }

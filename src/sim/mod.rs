@@ -11,6 +11,7 @@
 
 pub mod cdr;
 pub(crate) mod math;
+pub mod msgs;
 pub mod record;
 pub mod run;
 pub mod scenario;

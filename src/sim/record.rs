@@ -1,10 +1,8 @@
 //! Recordings: what a run writes each step, through a [`Recorder`] the caller chooses.
 //!
 //! [`McapRecorder`] writes one zstd-chunked MCAP file (profile `ros2`) with summary and
-//! indexes, log times in simulated time. Every channel is ROS 2 CDR with a `ros2msg` schema:
-//! well-known types where one fits (`tf2_msgs/msg/TFMessage` for `/tf`,
-//! `geometry_msgs/msg/WrenchStamped` for the F/T sensor) and `testbed_msgs/msg/*` types, whose
-//! definitions travel in the schema, for the rest. The Python `mcap-ros2-support` decoder,
+//! indexes, log times in simulated time. Every channel is ROS 2 CDR with a `ros2msg` schema
+//! (the messages and their schemas are in [`super::msgs`]). The Python `mcap-ros2-support` decoder,
 //! Foxglove and Rerun's MCAP importer read them without project code. The scenario and URDF are
 //! attachments; the soil, foot and run parameters are metadata.
 
@@ -41,92 +39,6 @@ impl Recorder for NullRecorder {
     fn finish(&mut self) -> anyhow::Result<()> {
         Ok(())
     }
-}
-
-/// The topics and their ROS 2 message types.
-pub const TOPICS: [(&str, &str); 6] = [
-    ("/tf", "tf2_msgs/msg/TFMessage"),
-    ("/testbed/ft_sensor", "geometry_msgs/msg/WrenchStamped"),
-    ("/testbed/leg/potentiometer", "testbed_msgs/msg/Potentiometer"),
-    ("/testbed/carriage", "testbed_msgs/msg/Carriage"),
-    ("/testbed/mocap/markers", "testbed_msgs/msg/MocapMarkers"),
-    ("/testbed/soil/contact", "testbed_msgs/msg/SoilContact"),
-];
-
-/// `.msg` definitions by type, each with the types it uses.
-fn definition(ty: &str) -> (&'static str, &'static [&'static str]) {
-    match ty {
-        "tf2_msgs/msg/TFMessage" => (
-            "geometry_msgs/TransformStamped[] transforms\n",
-            &[
-                "geometry_msgs/TransformStamped",
-                "std_msgs/Header",
-                "builtin_interfaces/Time",
-                "geometry_msgs/Transform",
-                "geometry_msgs/Vector3",
-                "geometry_msgs/Quaternion",
-            ],
-        ),
-        "geometry_msgs/msg/WrenchStamped" => (
-            "std_msgs/Header header\nWrench wrench\n",
-            &[
-                "std_msgs/Header",
-                "builtin_interfaces/Time",
-                "geometry_msgs/Wrench",
-                "geometry_msgs/Vector3",
-            ],
-        ),
-        "testbed_msgs/msg/Potentiometer" => (
-            "# Leg potentiometer: spring compression and the load it stands for (preload + k x compression).\nstd_msgs/Header header\nfloat64 compression_m\nfloat64 load_n\nfloat64 setpoint_n\n",
-            &["std_msgs/Header", "builtin_interfaces/Time"],
-        ),
-        "testbed_msgs/msg/Carriage" => (
-            "# Carriage on the linear bearings: mode (free, driven, braked), true state and encoder.\nstd_msgs/Header header\nstring mode\nfloat64 position_m\nfloat64 velocity_m_s\nfloat64 encoder_position_m\n",
-            &["std_msgs/Header", "builtin_interfaces/Time"],
-        ),
-        "testbed_msgs/msg/MocapMarkers" => (
-            "# Motion-capture markers in the soil-bin frame; an occluded marker (below the soil) has no position.\nstd_msgs/Header header\ntestbed_msgs/MocapMarker[] markers\n",
-            &[
-                "testbed_msgs/MocapMarker",
-                "std_msgs/Header",
-                "builtin_interfaces/Time",
-                "geometry_msgs/Vector3",
-            ],
-        ),
-        _ => (
-            "# Ground-truth foot-soil state and the soil forces on the foot (horizontal components, N).\nstd_msgs/Header header\nfloat64 sinkage_m\nfloat64 plastic_sinkage_m\nfloat64 slip\nfloat64 shear_displacement_m\nfloat64 normal_n\nfloat64 horizontal_n\nfloat64 shear_ho_n\nfloat64 draught_fd_n\nfloat64 active_fa_n\nfloat64 friction_ff_n\n",
-            &["std_msgs/Header", "builtin_interfaces/Time"],
-        ),
-    }
-}
-
-fn dependency(name: &str) -> &'static str {
-    match name {
-        "geometry_msgs/TransformStamped" => {
-            "std_msgs/Header header\nstring child_frame_id\nTransform transform\n"
-        }
-        "std_msgs/Header" => "builtin_interfaces/Time stamp\nstring frame_id\n",
-        "builtin_interfaces/Time" => "int32 sec\nuint32 nanosec\n",
-        "geometry_msgs/Transform" => "Vector3 translation\nQuaternion rotation\n",
-        "geometry_msgs/Vector3" => "float64 x\nfloat64 y\nfloat64 z\n",
-        "geometry_msgs/Quaternion" => "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n",
-        "geometry_msgs/Wrench" => "Vector3 force\nVector3 torque\n",
-        "testbed_msgs/MocapMarker" => "string name\nbool occluded\ngeometry_msgs/Vector3 position_m\n",
-        _ => "",
-    }
-}
-
-/// The `ros2msg` schema text of `ty`: its definition, then each dependency after a line of
-/// 80 `=` and `MSG: pkg/Type` (the layout `ros2 bag` and the Python decoders use).
-pub fn schema_text(ty: &str) -> String {
-    let (main, deps) = definition(ty);
-    let mut s = main.to_string();
-    for d in deps {
-        s.push_str(&"=".repeat(80));
-        s.push_str(&format!("\nMSG: {d}\n"));
-        s.push_str(dependency(d));
-    }
-    s
 }
 
 /// An MCAP file being written.
@@ -184,8 +96,8 @@ impl McapRecorder {
             .create(BufWriter::new(file))
             .with_context(|| format!("starting MCAP {}", path.display()))?;
         let mut channels = BTreeMap::new();
-        for (topic, ty) in TOPICS {
-            let schema_id = w.add_schema(ty, "ros2msg", schema_text(ty).as_bytes())?;
+        for (topic, ty, schema) in super::msgs::topics() {
+            let schema_id = w.add_schema(ty, "ros2msg", schema.as_bytes())?;
             channels.insert(topic, w.add_channel(schema_id, topic, "cdr", &BTreeMap::new())?);
         }
         for (name, (file_name, text)) in [("scenario", &info.scenario), ("urdf", &info.urdf)] {

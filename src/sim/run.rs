@@ -2,23 +2,18 @@
 //! sensors at their rates, record, and summarise.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
 use serde::Serialize;
 
 use super::cdr::Cdr;
+use super::msgs::{self, Header, Message, SOIL_BIN_FRAME};
 use super::record::Recorder;
-use super::scenario::ResolvedScenario;
-use super::sensors::{Marker, Noise, Rate, encoder};
-use super::testbed::{CarriageMode, Testbed, names};
-
-/// The world frame's name in the recording.
-pub const SOIL_BIN_FRAME: &str = "soil_bin";
-
-/// Height of the foot's motion-capture marker above the foot base [m] (on the lower leg, so
-/// that it stays visible at sinkages below this).
-pub const FOOT_MARKER_HEIGHT: f64 = 0.03;
+use super::scenario::{ResolvedScenario, SoilSection};
+use super::sensors::{FOOT_MARKER_HEIGHT, Readings, Sensors};
+use super::testbed::{CarriageMode, HipProfile, SoilWrench, Testbed, TestbedModel, names};
 
 /// What a run did, for the summary line and the tests.
 #[derive(Debug, Clone, Serialize)]
@@ -71,7 +66,7 @@ impl std::error::Error for Interrupted {}
 
 /// Runs the scenario, recording through `recorder`; `progress(n)` is called every n steps and
 /// `stop()` every step: when it returns true the recording is finished and the run returns
-/// [`Interrupted`].
+/// [`Interrupted`]. The recording is finished on every way out, error or not.
 pub fn run(
     resolved: &ResolvedScenario,
     urdf: &str,
@@ -80,278 +75,324 @@ pub fn run(
     progress: &dyn Fn(u64),
     stop: &dyn Fn() -> bool,
 ) -> anyhow::Result<RunSummary> {
-    // Carriage height from the URDF: the foot's drop below the rail joint at zero joint angles.
-    let mut probe_cfg = resolved.config.clone();
-    probe_cfg.carriage_height = 1.0;
-    let source = "urdf/testbed.urdf";
-    let robot = urdf_rs::read_from_string(urdf).with_context(|| format!("reading URDF {source}"))?;
-    let probe = Testbed::from_robot(source, &robot, probe_cfg)?;
-    let drop = 1.0 - probe.foot_base_world()[2];
-    let mut cfg = resolved.config.clone();
-    let hip = cfg.hip.expect("scenarios always have a hip sweep");
-    // The probe stands with the hip at its start angle, so the clearance is the foot's there.
-    cfg.carriage_height = drop + resolved.clearance;
-    let mut tb = Testbed::from_robot(source, &robot, cfg)?;
-    // The load servo keeps the foot at its height h below the hip (a flat stroke), so the
-    // foot moves along the rails at Vt(θ) = h θ̇ / cos² θ; h is taken at release from the leg
-    // as it stands (extended by the servo, sunk into the soil), as an operator would measure
-    // it. A carriage driven by slip follows V = (1 − i) Vt(θ) through the whole stroke, so
-    // the slip is i at every hip angle; the summary reports Vt at the vertical, h θ̇.
-    let hip_to_foot = |tb: &Testbed| tb.body_position(names::HIP_LINK)[2] - tb.foot_base_world()[2];
-    let mut height = hip_to_foot(&tb);
-    let slip_speed = |height: f64, (a, rate): (f64, f64)| -> Option<CarriageMode> {
-        match (resolved.mode, resolved.slip) {
-            (CarriageMode::Driven { max_force, .. }, Some(i)) => Some(CarriageMode::Driven {
-                speed: (1.0 - i) * height * rate / a.cos().powi(2),
-                max_force,
-            }),
-            _ => None,
-        }
-    };
-    let mut carriage_speed = None;
-
+    let mut tb = build(resolved, urdf)?;
     let sc = &resolved.scenario;
-    let s = &sc.sensors;
-    let dt = sc.dt_s;
-    let (ft_rate, pot_rate, mocap_rate, tf_rate) = (
-        Rate::new(s.ft_rate_hz, dt),
-        Rate::new(s.pot_rate_hz, dt),
-        Rate::new(s.mocap_rate_hz, dt),
-        Rate::new(s.tf_rate_hz, dt),
-    );
-    let (mut ft_noise, mut pot_noise, mut mocap_noise) =
-        (Noise::new(seed, 1), Noise::new(seed, 2), Noise::new(seed, 3));
-    let link_count = tb.link_names().count();
-    let sweep_end = hip.hold + (hip.end - hip.start) / hip.rate;
-    let steps = (sc.duration_s / dt).round() as u64;
-    let x0 = tb.carriage_position();
-    let x_foot0 = tb.foot_base_world()[0];
-
-    let mut released = false;
-    let (mut slip_sum, mut slip_n, mut max_sinkage, mut peak_h) = (0.0, 0u64, 0.0f64, 0.0f64);
-    // Stroke measurement from the sensors: encoder and mocap at the start and end of the sweep.
-    let mut stroke_start: Option<(f64, f64, f64)> = None; // (t, encoder x, foot marker x − carriage marker x)
-    let mut stroke_end: Option<(f64, f64, f64, f64)> = None; // (+ foot-marker sinkage)
+    let hip = resolved.hip;
+    let mut control = CarriageControl::new(resolved, &tb);
+    let mut sensors = Sensors::new(&resolved.sensors, sc.dt_s, seed);
+    let mut stats = StrokeStats::new(&hip, &tb);
+    let steps = (sc.duration_s / sc.dt_s).round() as u64;
     // Building messages costs more than the physics; skip it when nothing is kept.
     let recording = recorder.enabled();
-    // One buffer for every message (each is recorded before the next is built).
-    let mut m = Cdr::new();
+    let mut publish = Publisher::default();
     let start = Instant::now();
-    for k in 0..steps {
-        if !released && tb.time >= sc.carriage.release_s {
-            height = hip_to_foot(&tb);
-            tb.set_carriage(resolved.mode);
-            carriage_speed = match (resolved.mode, resolved.slip) {
-                (CarriageMode::Driven { .. }, Some(i)) => Some((1.0 - i) * height * hip.rate),
-                (CarriageMode::Driven { speed, .. }, None) => Some(speed),
-                _ => None,
-            };
-            released = true;
-        }
-        if released && let Some(mode) = slip_speed(height, tb.hip_target()) {
-            tb.set_carriage(mode);
-        }
-        if stop() {
-            recorder.finish()?;
-            return Err(Interrupted { t: tb.time }.into());
-        }
-        let w = tb.step();
-        let t = tb.time;
-        if let Some(bad) = tb.non_finite_body() {
-            recorder.finish()?;
-            bail!(
-                "the simulation went non-finite at t = {t:.4} s in body '{bad}'; the recording up to then is kept"
-            );
-        }
-
-        // The soil bin: the foot must stay over it and above its floor.
-        let p = tb.foot_base_world();
-        let bin = &sc.soil;
-        if (p[0] - x_foot0).abs() > 0.5 * bin.bin_length_m
-            || p[1].abs() > 0.5 * bin.bin_width_m
-            || -p[2] >= bin.bin_depth_m
-        {
-            recorder.finish()?;
-            bail!(
-                "the foot left the soil bin at t = {t:.4} s (x {:+.3} m from the start, y {:+.3} m, sinkage {:.3} m; \
-                 bin {} × {} × {} m); the recording up to then is kept",
-                p[0] - x_foot0,
-                p[1],
-                -p[2],
-                bin.bin_length_m,
-                bin.bin_width_m,
-                bin.bin_depth_m
-            );
-        }
-
-        // Ground truth for the summary.
-        let sweeping = t > hip.hold && t <= sweep_end;
-        if w.contact.normal > 0.0 && sweeping {
-            slip_sum += w.contact.slip;
-            slip_n += 1;
-        }
-        max_sinkage = max_sinkage.max(w.contact.sinkage);
-        peak_h = peak_h.max(w.force[0].abs());
-
-        // Sensors.
-        let enc = encoder(tb.carriage_position(), s.encoder_resolution_mm * 1e-3);
-        let carriage_marker = tb.carriage_origin();
-        let foot_base = tb.foot_base_world();
-        let foot_marker = [foot_base[0], foot_base[1], foot_base[2] + FOOT_MARKER_HEIGHT];
-        let mut markers = [
-            Marker {
-                name: "carriage",
-                position: Some(carriage_marker),
-            },
-            Marker {
-                name: "foot",
-                position: Some(foot_marker),
-            },
-        ];
-        if mocap_rate.due(k) {
-            let sigma = s.mocap_noise_mm * 1e-3;
-            for m in &mut markers {
-                m.position = m.position.map(|p| {
-                    [
-                        mocap_noise.add(p[0], sigma),
-                        mocap_noise.add(p[1], sigma),
-                        mocap_noise.add(p[2], sigma),
-                    ]
-                });
-                // A marker below the soil surface is occluded.
-                if m.position.is_some_and(|p| p[2] < 0.0) {
-                    m.position = None;
-                }
+    let result = (|| -> anyhow::Result<()> {
+        for k in 0..steps {
+            control.apply(&mut tb);
+            if stop() {
+                return Err(Interrupted { t: tb.time }.into());
             }
-            if let (Some(c), Some(f)) = (markers[0].position, markers[1].position) {
-                let rel = f[0] - c[0];
-                if sweeping && stroke_start.is_none() {
-                    stroke_start = Some((t, enc, rel));
-                }
-                if sweeping {
-                    stroke_end = Some((t, enc, rel, FOOT_MARKER_HEIGHT - f[2]));
-                }
-            }
+            let w = tb.step();
+            check_in_bin(&tb, &sc.soil, stats.x_foot0)?;
+            let r = sensors.sample(&tb, k, recording);
+            stats.add(&tb, &w, &r);
             if recording {
-                m.clear();
-                m.header(t, SOIL_BIN_FRAME).sequence(markers.len());
-                for marker in &markers {
-                    m.string(marker.name)
-                        .bool(marker.position.is_none())
-                        .vec3(marker.position.unwrap_or([f64::NAN; 3]));
-                }
-                recorder.record("/testbed/mocap/markers", t, m.bytes())?;
+                publish.step(recorder, &tb, &w, &r)?;
             }
-        }
-        if !recording {
             if k % 100 == 99 {
                 progress(100);
             }
-            continue;
         }
-        if ft_rate.due(k) {
-            let (f, tq) = tb.ft_sensor();
-            let (sf, st) = (s.ft_force_noise_n, s.ft_torque_noise_n_m);
-            let b = s.ft_force_bias_n;
-            let force = [
-                ft_noise.add(f[0] + b[0], sf),
-                ft_noise.add(f[1] + b[1], sf),
-                ft_noise.add(f[2] + b[2], sf),
-            ];
-            let torque = [
-                ft_noise.add(tq[0], st),
-                ft_noise.add(tq[1], st),
-                ft_noise.add(tq[2], st),
-            ];
-            m.clear();
-            m.header(t, "ft_sensor").vec3(force).vec3(torque);
-            recorder.record("/testbed/ft_sensor", t, m.bytes())?;
-        }
-        if pot_rate.due(k) {
-            let c = pot_noise.add(tb.leg_compression(), s.pot_noise_mm * 1e-3);
-            let spring = tb.config().spring;
-            m.clear();
-            m.header(t, "lower_leg")
-                .f64(c)
-                .f64(spring.preload + spring.stiffness * c)
-                .f64(spring.load_setpoint.unwrap_or(f64::NAN));
-            recorder.record("/testbed/leg/potentiometer", t, m.bytes())?;
-        }
-        let mode_name = match tb.config().carriage {
-            CarriageMode::Free => "free",
-            CarriageMode::Driven { .. } => "driven",
-            CarriageMode::Braked { .. } => "braked",
-        };
-        m.clear();
-        m.header(t, SOIL_BIN_FRAME)
-            .string(mode_name)
-            .f64(tb.carriage_position())
-            .f64(tb.carriage_velocity())
-            .f64(enc);
-        recorder.record("/testbed/carriage", t, m.bytes())?;
-        let c = w.contact;
-        m.clear();
-        m.header(t, "foot")
-            .f64(c.sinkage)
-            .f64(c.plastic_sinkage)
-            .f64(c.slip)
-            .f64(tb.soil_state.shear_displacement)
-            .f64(c.normal)
-            .f64(c.horizontal)
-            .f64(c.shear_ho)
-            .f64(c.draught_fd)
-            .f64(c.active_fa)
-            .f64(c.friction_ff);
-        recorder.record("/testbed/soil/contact", t, m.bytes())?;
-        if tf_rate.due(k) {
-            m.clear();
-            m.sequence(link_count);
-            for (n, (p, q)) in tb.link_poses() {
-                m.header(t, SOIL_BIN_FRAME)
-                    .string(n)
-                    .vec3(p)
-                    .f64(q[0])
-                    .f64(q[1])
-                    .f64(q[2])
-                    .f64(q[3]);
-            }
-            recorder.record("/tf", t, m.bytes())?;
-        }
-        if k % 100 == 99 {
-            progress(100);
+        Ok(())
+    })();
+    let wall = start.elapsed().as_secs_f64();
+    let finished = recorder.finish();
+    result?;
+    finished?;
+    Ok(stats.summary(&tb, &control, hip.rate, wall))
+}
+
+/// The testbed of a scenario, its carriage at the height that gives the foot its clearance.
+fn build(resolved: &ResolvedScenario, urdf: &str) -> anyhow::Result<Testbed> {
+    // Carriage height from the URDF: the foot's drop below the rail joint at zero joint angles.
+    let source = "urdf/testbed.urdf";
+    let robot = urdf_rs::read_from_string(urdf).with_context(|| format!("reading URDF {source}"))?;
+    let probe = Testbed::new(Arc::new(TestbedModel::from_robot(
+        source,
+        &robot,
+        resolved.testbed_config(1.0),
+    )?));
+    let drop = 1.0 - probe.foot_base_world()[2];
+    // The probe stands with the hip at its start angle, so the clearance is the foot's there.
+    let cfg = resolved.testbed_config(drop + resolved.clearance);
+    Ok(Testbed::new(Arc::new(TestbedModel::from_robot(
+        source, &robot, cfg,
+    )?)))
+}
+
+/// The carriage's control input: braked (or free) while the foot settles, then the scenario's
+/// mode; a carriage driven by slip follows the stroke's speed.
+///
+/// The load servo keeps the foot at its height h below the hip (a flat stroke), so the foot
+/// moves along the rails at Vt(θ) = h θ̇ / cos² θ; h is taken at release from the leg as it
+/// stands (extended by the servo, sunk into the soil), as an operator would measure it. A
+/// carriage driven by slip follows V = (1 − i) Vt(θ) through the whole stroke, so the slip is
+/// i at every hip angle; the summary reports Vt at the vertical, h θ̇.
+struct CarriageControl {
+    mode: CarriageMode,
+    slip: Option<f64>,
+    release_s: f64,
+    hip_rate: f64,
+    /// The hip's height above the foot base [m], measured at release.
+    height: f64,
+    released: bool,
+    /// The carriage speed the summary reports [m/s], once released.
+    speed: Option<f64>,
+}
+
+impl CarriageControl {
+    fn new(resolved: &ResolvedScenario, tb: &Testbed) -> CarriageControl {
+        CarriageControl {
+            mode: resolved.mode,
+            slip: resolved.slip,
+            release_s: resolved.scenario.carriage.release_s,
+            hip_rate: resolved.hip.rate,
+            height: hip_to_foot(tb),
+            released: false,
+            speed: None,
         }
     }
-    let wall = start.elapsed().as_secs_f64();
-    recorder.finish()?;
 
-    let (stroke_slip, stroke_sinkage) = match (stroke_start, stroke_end) {
-        (Some((t0, e0, r0)), Some((t1, e1, r1, z))) if t1 > t0 => {
-            let v = (e1 - e0) / (t1 - t0);
-            let vt = -(r1 - r0) / (t1 - t0);
-            (Some(1.0 - v / vt), Some(z))
+    /// Sets the carriage's mode for the coming step.
+    fn apply(&mut self, tb: &mut Testbed) {
+        if !self.released && tb.time >= self.release_s {
+            self.height = hip_to_foot(tb);
+            tb.set_carriage(self.mode);
+            self.speed = match (self.mode, self.slip) {
+                (CarriageMode::Driven { .. }, Some(i)) => Some((1.0 - i) * self.height * self.hip_rate),
+                (CarriageMode::Driven { speed, .. }, None) => Some(speed),
+                _ => None,
+            };
+            self.released = true;
         }
-        _ => (None, None),
-    };
-    Ok(RunSummary {
-        simulated_s: tb.time,
-        steps: tb.steps,
-        wall_s: wall,
-        real_time_factor: tb.time / wall.max(1e-9),
-        mean_slip: if slip_n > 0 { slip_sum / slip_n as f64 } else { 0.0 },
-        stroke_slip,
-        max_sinkage_m: max_sinkage,
-        stroke_sinkage_m: stroke_sinkage,
-        peak_horizontal_n: peak_h,
-        carriage_travel_m: tb.carriage_position() - x0,
-        carriage_speed_m_s: carriage_speed,
-        stroke_speed_m_s: height * hip.rate,
-    })
+        if let (true, CarriageMode::Driven { max_force, .. }, Some(i)) = (self.released, self.mode, self.slip)
+        {
+            let (a, rate) = tb.hip_target();
+            let speed = (1.0 - i) * self.height * rate / a.cos().powi(2);
+            tb.set_carriage(CarriageMode::Driven { speed, max_force });
+        }
+    }
+}
+
+/// The hip's height above the foot base [m].
+fn hip_to_foot(tb: &Testbed) -> f64 {
+    tb.hip_position()[2] - tb.foot_base_world()[2]
+}
+
+/// An error if the simulation went non-finite or the foot left the soil bin (its sides, or
+/// down to its floor); `x_foot0` is where the foot started along the rails [m].
+fn check_in_bin(tb: &Testbed, bin: &SoilSection, x_foot0: f64) -> anyhow::Result<()> {
+    let t = tb.time;
+    if let Some(bad) = tb.non_finite_body() {
+        bail!(
+            "the simulation went non-finite at t = {t:.4} s in body '{bad}'; the recording up to then is kept"
+        );
+    }
+    let p = tb.foot_base_world();
+    let x = p[0] - x_foot0;
+    if x.abs() > 0.5 * bin.bin_length_m || p[1].abs() > 0.5 * bin.bin_width_m || -p[2] >= bin.bin_depth_m {
+        bail!(
+            "the foot left the soil bin at t = {t:.4} s (x {x:+.3} m from the start, y {:+.3} m, sinkage {:.3} m; \
+             bin {} × {} × {} m); the recording up to then is kept",
+            p[1],
+            -p[2],
+            bin.bin_length_m,
+            bin.bin_width_m,
+            bin.bin_depth_m
+        );
+    }
+    Ok(())
+}
+
+/// The run's statistics: ground truth while the hip sweeps, and the stroke measured from the
+/// sensors (encoder and motion capture at the start and end of the sweep).
+struct StrokeStats {
+    /// The sweep's start and end times [s].
+    sweep: (f64, f64),
+    x0: f64,
+    x_foot0: f64,
+    slip_sum: f64,
+    slip_n: u64,
+    max_sinkage: f64,
+    peak_horizontal: f64,
+    /// (t, encoder x, foot marker x − carriage marker x) at the sweep's first visible frame.
+    start: Option<(f64, f64, f64)>,
+    /// The same at its last, with the foot marker's sinkage.
+    end: Option<(f64, f64, f64, f64)>,
+}
+
+impl StrokeStats {
+    fn new(hip: &HipProfile, tb: &Testbed) -> StrokeStats {
+        StrokeStats {
+            sweep: (hip.hold, hip.hold + (hip.end - hip.start) / hip.rate),
+            x0: tb.carriage_position(),
+            x_foot0: tb.foot_base_world()[0],
+            slip_sum: 0.0,
+            slip_n: 0,
+            max_sinkage: 0.0,
+            peak_horizontal: 0.0,
+            start: None,
+            end: None,
+        }
+    }
+
+    fn add(&mut self, tb: &Testbed, w: &SoilWrench, r: &Readings) {
+        let t = tb.time;
+        let sweeping = t > self.sweep.0 && t <= self.sweep.1;
+        if w.contact.normal > 0.0 && sweeping {
+            self.slip_sum += w.contact.slip;
+            self.slip_n += 1;
+        }
+        self.max_sinkage = self.max_sinkage.max(w.contact.sinkage);
+        self.peak_horizontal = self.peak_horizontal.max(w.force[0].abs());
+        if let (true, Some([c, f])) = (sweeping, r.mocap)
+            && let (Some(c), Some(f)) = (c.position, f.position)
+        {
+            let rel = f[0] - c[0];
+            self.start.get_or_insert((t, r.encoder, rel));
+            self.end = Some((t, r.encoder, rel, FOOT_MARKER_HEIGHT - f[2]));
+        }
+    }
+
+    fn summary(&self, tb: &Testbed, control: &CarriageControl, hip_rate: f64, wall: f64) -> RunSummary {
+        let (stroke_slip, stroke_sinkage) = match (self.start, self.end) {
+            (Some((t0, e0, r0)), Some((t1, e1, r1, z))) if t1 > t0 => {
+                let v = (e1 - e0) / (t1 - t0);
+                let vt = -(r1 - r0) / (t1 - t0);
+                (Some(1.0 - v / vt), Some(z))
+            }
+            _ => (None, None),
+        };
+        RunSummary {
+            simulated_s: tb.time,
+            steps: tb.steps,
+            wall_s: wall,
+            real_time_factor: tb.time / wall.max(1e-9),
+            mean_slip: if self.slip_n > 0 {
+                self.slip_sum / self.slip_n as f64
+            } else {
+                0.0
+            },
+            stroke_slip,
+            max_sinkage_m: self.max_sinkage,
+            stroke_sinkage_m: stroke_sinkage,
+            peak_horizontal_n: self.peak_horizontal,
+            carriage_travel_m: tb.carriage_position() - self.x0,
+            carriage_speed_m_s: control.speed,
+            stroke_speed_m_s: control.height * hip_rate,
+        }
+    }
+}
+
+/// Builds each step's messages from the readings and hands them to the recorder, in one
+/// reused buffer (each is recorded before the next is built).
+#[derive(Default)]
+struct Publisher {
+    buf: Cdr,
+}
+
+impl Publisher {
+    fn send<'a, M: Message<'a>>(&mut self, rec: &mut dyn Recorder, t: f64, msg: &M) -> anyhow::Result<()> {
+        rec.record(M::TOPIC, t, msgs::encode(msg, &mut self.buf))
+    }
+
+    fn step(
+        &mut self,
+        rec: &mut dyn Recorder,
+        tb: &Testbed,
+        w: &SoilWrench,
+        r: &Readings,
+    ) -> anyhow::Result<()> {
+        let t = tb.time;
+        let header = |frame| Header::new(t, frame);
+        if let Some(markers) = &r.mocap {
+            let markers = markers.iter().map(|m| msgs::MocapMarker {
+                name: m.name,
+                occluded: m.position.is_none(),
+                position_m: m.position.unwrap_or([f64::NAN; 3]),
+            });
+            let msg = msgs::MocapMarkers {
+                header: header(SOIL_BIN_FRAME),
+                markers: markers.collect(),
+            };
+            self.send(rec, t, &msg)?;
+        }
+        if let Some((force, torque)) = r.ft {
+            let wrench = msgs::Wrench { force, torque };
+            let msg = msgs::WrenchStamped {
+                header: header(names::FT_SENSOR),
+                wrench,
+            };
+            self.send(rec, t, &msg)?;
+        }
+        if let Some(c) = r.pot_compression {
+            let spring = tb.config().spring;
+            let msg = msgs::Potentiometer {
+                header: header(names::LOWER_LEG),
+                compression_m: c,
+                load_n: spring.preload + spring.stiffness * c,
+                setpoint_n: spring.load_setpoint.unwrap_or(f64::NAN),
+            };
+            self.send(rec, t, &msg)?;
+        }
+        let msg = msgs::Carriage {
+            header: header(SOIL_BIN_FRAME),
+            mode: tb.carriage_mode().name(),
+            position_m: tb.carriage_position(),
+            velocity_m_s: tb.carriage_velocity(),
+            encoder_position_m: r.encoder,
+        };
+        self.send(rec, t, &msg)?;
+        self.send(rec, t, &soil_contact_msg(header(names::FOOT), tb, w))?;
+        if r.tf_due {
+            let transforms = tb.link_poses().map(|(n, (p, q))| msgs::TransformStamped {
+                header: header(SOIL_BIN_FRAME),
+                child_frame_id: n,
+                transform: msgs::Transform {
+                    translation: p,
+                    rotation: q,
+                },
+            });
+            let msg = msgs::TfMessage {
+                transforms: transforms.collect(),
+            };
+            self.send(rec, t, &msg)?;
+        }
+        Ok(())
+    }
+}
+
+fn soil_contact_msg<'a>(header: Header<'a>, tb: &Testbed, w: &SoilWrench) -> msgs::SoilContact<'a> {
+    let c = &w.contact;
+    msgs::SoilContact {
+        header,
+        sinkage_m: c.sinkage,
+        plastic_sinkage_m: c.plastic_sinkage,
+        slip: c.slip,
+        shear_displacement_m: tb.soil_state.shear_displacement,
+        normal_n: c.normal,
+        horizontal_n: c.horizontal,
+        shear_ho_n: c.shear_ho,
+        draught_fd_n: c.draught_fd,
+        active_fa_n: c.active_fa,
+        friction_ff_n: c.friction_ff,
+    }
 }
 
 /// Metadata for the recording: the soil, foot and run parameters.
 pub fn metadata(resolved: &ResolvedScenario, seed: u64) -> BTreeMap<String, BTreeMap<String, String>> {
     let mut m = BTreeMap::new();
-    let c = resolved.config.contact.as_ref().expect("scenarios have soil");
+    let c = &resolved.contact;
     let soil = &c.soil;
     let pairs = |v: &[(&str, String)]| {
         v.iter()

@@ -3,8 +3,9 @@
 //! checked, naming the field, before the run starts. This is the edge where degrees and
 //! millimetres become SI.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
+use super::sensors::SensorSpec;
 use super::soil_contact::ContactModel;
 use super::testbed::{CarriageMode, HipProfile, LegSpring, ServoFeedback, TestbedConfig};
 use crate::data::{DataError, SoilDb, VehicleDb};
@@ -13,7 +14,7 @@ use crate::terramech::leg::MIN_STEPPING_ANGLE_DEG;
 use crate::terramech::{FootShape, LegGeometry, ModelOptions};
 
 /// A scenario as written in the file.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// Short name; the default recording is `out/<name>.mcap`.
@@ -59,7 +60,7 @@ fn default_seed() -> u64 {
 }
 
 /// `[soil]`: the bin.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SoilSection {
     /// Soil id in the database.
@@ -108,13 +109,13 @@ fn default_mobilisation() -> f64 {
 }
 
 /// `[foot]`: the vehicle whose foot and shank to use, or explicit dimensions.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FootSection {
     /// Vehicle id whose foot, shank and stepping angle to use.
     pub vehicle: Option<String>,
     /// `rectangle` or `circle` (instead of `vehicle`).
-    pub shape: Option<String>,
+    pub shape: Option<FootShapeName>,
     /// Rectangle length along travel [mm].
     pub length_mm: Option<f64>,
     /// Rectangle width across travel [mm].
@@ -127,12 +128,54 @@ pub struct FootSection {
     pub stepping_angle_deg: Option<f64>,
 }
 
+/// A foot's shape in a scenario file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FootShapeName {
+    /// `length_mm` × `width_mm`.
+    Rectangle,
+    /// `radius_mm`.
+    Circle,
+}
+
+/// `[carriage] mode`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModeName {
+    /// Bearing friction only.
+    Free,
+    /// At `speed_m_s`, or at `slip`.
+    Driven,
+    /// At `brake_force_n`.
+    Braked,
+}
+
+/// `[carriage] settle`: the carriage while the foot settles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Settle {
+    /// Held by [`SETTLE_BRAKE_FORCE_N`].
+    #[default]
+    Braked,
+    /// Bearing friction only.
+    Free,
+}
+
+/// The brake that holds the carriage while the foot settles [N]: far above any force the
+/// foot's soil can put on the rig (the default suite's largest is under 3 N), so the carriage
+/// stays put to the brake's creep of F / gain (see `testbed`).
+pub const SETTLE_BRAKE_FORCE_N: f64 = 1e3;
+
+/// Cell size of the soil's memory along the rails [m]: 1 mm, a tenth of the smallest foot in
+/// the databases (SAFER-1's 10 mm), so a footprint's edge is resolved to 10 %.
+pub const TRENCH_CELL_M: f64 = 1e-3;
+
 /// `[carriage]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CarriageSection {
     /// `free`, `driven` or `braked`.
-    pub mode: String,
+    pub mode: ModeName,
     /// Foot clearance above the soil at the start [mm] (sets the carriage height), ≥ 0.
     #[serde(default = "default_clearance")]
     pub clearance_mm: f64,
@@ -151,11 +194,8 @@ pub struct CarriageSection {
     /// The carriage while the foot settles (before `release_s`): `braked` (default) or `free`.
     /// A leg tilted at the hip's start angle extends diagonally as it settles; a free
     /// carriage lets the rails take that motion instead of shearing the soil with it.
-    #[serde(default = "default_settle")]
-    pub settle: String,
-}
-fn default_settle() -> String {
-    "braked".into()
+    #[serde(default)]
+    pub settle: Settle,
 }
 fn default_clearance() -> f64 {
     2.0
@@ -165,7 +205,7 @@ fn default_drive_limit() -> f64 {
 }
 
 /// `[leg]`: the sprung telescopic leg.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LegSection {
     /// Spring constant [N/m], > 0.
@@ -183,18 +223,15 @@ pub struct LegSection {
     pub servo_gain_m_n_s: f64,
     /// What the servo holds at `load_n`: `potentiometer` (the spring's axial load, default)
     /// or `vertical_load` (the soil's normal load, from the F/T sensor).
-    #[serde(default = "default_servo_feedback")]
-    pub servo_feedback: String,
-}
-fn default_servo_feedback() -> String {
-    "potentiometer".into()
+    #[serde(default)]
+    pub servo_feedback: ServoFeedback,
 }
 fn default_servo_gain() -> f64 {
     0.02
 }
 
 /// `[hip]`: the sweep.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct HipSection {
     /// Start angle [deg] (negative: foot ahead of the hip).
@@ -221,7 +258,7 @@ fn default_hip_c() -> f64 {
 }
 
 /// `[sensors]`: rates, noise (1σ) and bias. Zero noise gives the exact readings.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSection {
     /// F/T sensor rate [Hz].
@@ -283,24 +320,54 @@ impl Default for SensorSection {
     }
 }
 
-/// A scenario resolved against the databases: the testbed configuration plus what the run
+/// A scenario resolved against the databases and checked, in SI: what the testbed, the run
 /// loop and the sensors need.
 #[derive(Debug, Clone)]
 pub struct ResolvedScenario {
     /// The file's content.
     pub scenario: Scenario,
-    /// The testbed configuration (the carriage height is set from the URDF by the caller).
-    pub config: TestbedConfig,
-    /// Foot clearance above the soil at the start [m].
-    pub clearance: f64,
-    /// The carriage mode after `release_s` (the carriage is braked before it).
+    /// The soil coupling: soil, foot and shank, gravity, contact constants.
+    pub contact: ContactModel,
+    /// Bin tilt θ [rad].
+    pub tilt: f64,
+    /// Gravity [m/s²].
+    pub gravity: f64,
+    /// The leg spring and its servo.
+    pub spring: LegSpring,
+    /// The hip sweep.
+    pub hip: HipProfile,
+    /// The carriage while the foot settles (before `release_s`).
+    pub settle: CarriageMode,
+    /// The carriage mode after `release_s`.
     pub mode: CarriageMode,
     /// Driven by slip: the requested slip (the speed is set once Vt is known).
     pub slip: Option<f64>,
-    /// Soil id and vehicle id (if any), for the recording's metadata.
+    /// Foot clearance above the soil at the start [m].
+    pub clearance: f64,
+    /// The sensors.
+    pub sensors: SensorSpec,
+    /// Soil id, for the recording's metadata.
     pub soil_id: String,
     /// Vehicle id whose foot is used, if any.
     pub vehicle_id: Option<String>,
+}
+
+impl ResolvedScenario {
+    /// The testbed's configuration with the rail joint `carriage_height` [m] above the soil.
+    pub fn testbed_config(&self, carriage_height: f64) -> TestbedConfig {
+        TestbedConfig {
+            carriage_height,
+            tilt: self.tilt,
+            gravity: self.gravity,
+            carriage: self.settle,
+            spring: self.spring,
+            hip: Some(self.hip),
+            contact: Some(self.contact.clone()),
+            dt: self.scenario.dt_s,
+            solver_iterations: self.scenario.solver_iterations,
+            limits_always_on: false,
+        }
+    }
 }
 
 fn bad(field: &str, value: f64, allowed: &str) -> ParamError {
@@ -318,15 +385,52 @@ impl Scenario {
         check_positive("duration_s", self.duration_s)?;
         check_range("dt_s", self.dt_s, 0.0, true, 0.01, false)?;
         if !(1..=32).contains(&self.solver_iterations) {
-            return Err(bad(
-                "solver_iterations",
-                self.solver_iterations as f64,
-                "an integer in [1, 32]",
-            )
-            .into());
+            let n = self.solver_iterations as f64;
+            return Err(bad("solver_iterations", n, "an integer in [1, 32]").into());
         }
         let srec = soils.get(&self.soil.id)?;
-        let g = match &self.soil.gravity {
+        let gravity = self.soil.gravity(srec)?;
+        let (leg, alpha_deg, vehicle_id) = self.foot.resolve(vehicles)?;
+        let (mode, slip, settle) = self.carriage.resolve()?;
+        let contact = ContactModel {
+            soil: srec.soil.clone(),
+            leg,
+            gravity,
+            stepping_angle: alpha_deg.to_radians(),
+            options: ModelOptions::default(),
+            elastic_modulus: self.soil.elastic_modulus_pa_m,
+            damping: self.soil.damping_pa_s_m,
+            mobilisation_length: self.soil.mobilisation_length_mm * 1e-3,
+            trench_cell: TRENCH_CELL_M,
+        };
+        let (spring, hip, sensors) = (
+            self.leg.resolve()?,
+            self.hip.resolve()?,
+            self.sensors.resolve(self.dt_s)?,
+        );
+        contact.validate()?;
+        Ok(ResolvedScenario {
+            contact,
+            tilt: self.soil.tilt_deg.to_radians(),
+            gravity,
+            spring,
+            hip,
+            settle,
+            mode,
+            slip,
+            clearance: self.carriage.clearance_mm * 1e-3,
+            sensors,
+            soil_id: srec.id.clone(),
+            vehicle_id,
+            scenario: self,
+        })
+    }
+}
+
+impl SoilSection {
+    /// The gravity [m/s²] (given, or the soil's body's), with the bin's values checked.
+    fn gravity(&self, srec: &crate::data::SoilRecord) -> anyhow::Result<f64> {
+        let g = match &self.gravity {
             None => crate::data::body_gravity(&srec.body).ok_or_else(|| {
                 anyhow::anyhow!("soil.gravity: soil '{}' has no gravity preset; give one", srec.id)
             })?,
@@ -338,157 +442,181 @@ impl Scenario {
             }
         };
         check_range("soil.gravity", g, 0.0, true, 1000.0, false)?;
-        check_range("soil.tilt_deg", self.soil.tilt_deg, -45.0, true, 45.0, true)?;
-        check_positive("soil.bin_length_m", self.soil.bin_length_m)?;
-        check_positive("soil.bin_width_m", self.soil.bin_width_m)?;
-        check_positive("soil.bin_depth_m", self.soil.bin_depth_m)?;
-        check_positive("soil.elastic_modulus_pa_m", self.soil.elastic_modulus_pa_m)?;
-        check_non_negative("soil.damping_pa_s_m", self.soil.damping_pa_s_m)?;
-        check_positive("soil.mobilisation_length_mm", self.soil.mobilisation_length_mm)?;
+        check_range("soil.tilt_deg", self.tilt_deg, -45.0, true, 45.0, true)?;
+        check_positive("soil.bin_length_m", self.bin_length_m)?;
+        check_positive("soil.bin_width_m", self.bin_width_m)?;
+        check_positive("soil.bin_depth_m", self.bin_depth_m)?;
+        check_positive("soil.elastic_modulus_pa_m", self.elastic_modulus_pa_m)?;
+        check_non_negative("soil.damping_pa_s_m", self.damping_pa_s_m)?;
+        check_positive("soil.mobilisation_length_mm", self.mobilisation_length_mm)?;
+        Ok(g)
+    }
+}
 
-        // The foot: a vehicle's, or explicit.
-        let f = &self.foot;
-        let (leg, alpha_deg, vehicle_id) = match (&f.vehicle, &f.shape) {
+impl FootSection {
+    /// The foot and shank, the stepping angle [deg] and the vehicle they come from, if any.
+    pub fn resolve(&self, vehicles: &VehicleDb) -> anyhow::Result<(LegGeometry, f64, Option<String>)> {
+        let (leg, alpha_deg, vehicle_id) = match (&self.vehicle, self.shape) {
             (Some(v), None) => {
                 let vrec = vehicles.get(v)?;
-                let a = f
+                let a = self
                     .stepping_angle_deg
                     .unwrap_or(vrec.vehicle.stepping_angle.to_degrees());
                 (vrec.vehicle.leg, a, Some(vrec.id.clone()))
             }
-            (None, Some(shape)) => {
-                let mm = |v: Option<f64>, name: &str| -> anyhow::Result<f64> {
-                    let x = v.ok_or_else(|| anyhow::anyhow!("foot.{name} is missing for shape '{shape}'"))?;
-                    check_positive(&format!("foot.{name}"), x)?;
-                    Ok(x * 1e-3)
-                };
-                let foot = match shape.as_str() {
-                    "rectangle" => FootShape::Rectangle {
-                        length: mm(f.length_mm, "length_mm")?,
-                        width: mm(f.width_mm, "width_mm")?,
-                    },
-                    "circle" => FootShape::Circle {
-                        radius: mm(f.radius_mm, "radius_mm")?,
-                    },
-                    other => anyhow::bail!("foot.shape = '{other}': allowed rectangle, circle"),
-                };
-                let leg = LegGeometry {
-                    foot,
-                    leg_width: mm(f.leg_width_mm, "leg_width_mm")?,
-                };
-                (leg, f.stepping_angle_deg.unwrap_or(90.0), None)
-            }
+            (None, Some(shape)) => (
+                self.geometry(shape)?,
+                self.stepping_angle_deg.unwrap_or(90.0),
+                None,
+            ),
             _ => anyhow::bail!(
                 "foot: give either vehicle = \"ID\" or shape = \"rectangle\" | \"circle\" with its sizes"
             ),
         };
-        check_range(
-            "foot.stepping_angle_deg",
-            alpha_deg,
-            MIN_STEPPING_ANGLE_DEG,
-            false,
-            90.0,
-            false,
-        )?;
+        let (lo, hi) = (MIN_STEPPING_ANGLE_DEG, 90.0);
+        check_range("foot.stepping_angle_deg", alpha_deg, lo, false, hi, false)?;
+        Ok((leg, alpha_deg, vehicle_id))
+    }
 
-        // Carriage.
-        let c = &self.carriage;
-        check_non_negative("carriage.clearance_mm", c.clearance_mm)?;
-        check_non_negative("carriage.release_s", c.release_s)?;
-        let (mode, slip) = match c.mode.as_str() {
-            "free" => (CarriageMode::Free, None),
-            "braked" => {
-                let f = c
+    /// The explicit sizes of a `shape` foot, in SI.
+    fn geometry(&self, shape: FootShapeName) -> anyhow::Result<LegGeometry> {
+        let mm = |v: Option<f64>, name: &str| -> anyhow::Result<f64> {
+            let x =
+                v.ok_or_else(|| anyhow::anyhow!("foot.{name} is missing for shape '{}'", shape.name()))?;
+            check_positive(&format!("foot.{name}"), x)?;
+            Ok(x * 1e-3)
+        };
+        let foot = match shape {
+            FootShapeName::Rectangle => FootShape::Rectangle {
+                length: mm(self.length_mm, "length_mm")?,
+                width: mm(self.width_mm, "width_mm")?,
+            },
+            FootShapeName::Circle => FootShape::Circle {
+                radius: mm(self.radius_mm, "radius_mm")?,
+            },
+        };
+        Ok(LegGeometry {
+            foot,
+            leg_width: mm(self.leg_width_mm, "leg_width_mm")?,
+        })
+    }
+}
+
+impl FootShapeName {
+    /// As written in the file.
+    pub fn name(self) -> &'static str {
+        match self {
+            FootShapeName::Rectangle => "rectangle",
+            FootShapeName::Circle => "circle",
+        }
+    }
+}
+
+impl CarriageSection {
+    /// The mode after release, the slip a driven carriage follows (if driven by slip), and the
+    /// mode while the foot settles.
+    fn resolve(&self) -> anyhow::Result<(CarriageMode, Option<f64>, CarriageMode)> {
+        check_non_negative("carriage.clearance_mm", self.clearance_mm)?;
+        check_non_negative("carriage.release_s", self.release_s)?;
+        let (mode, slip) = match self.mode {
+            ModeName::Free => (CarriageMode::Free, None),
+            ModeName::Braked => {
+                let f = self
                     .brake_force_n
                     .ok_or_else(|| anyhow::anyhow!("carriage.brake_force_n is needed for mode 'braked'"))?;
                 check_non_negative("carriage.brake_force_n", f)?;
                 (CarriageMode::Braked { force: f }, None)
             }
-            "driven" => {
-                check_positive("carriage.drive_force_limit_n", c.drive_force_limit_n)?;
-                match (c.speed_m_s, c.slip) {
+            ModeName::Driven => {
+                let max_force = self.drive_force_limit_n;
+                check_positive("carriage.drive_force_limit_n", max_force)?;
+                let speed = match (self.speed_m_s, self.slip) {
                     (Some(v), None) => {
-                        check_range("carriage.speed_m_s", v, -10.0, false, 10.0, false)?;
-                        (
-                            CarriageMode::Driven {
-                                speed: v,
-                                max_force: c.drive_force_limit_n,
-                            },
-                            None,
-                        )
+                        check_range("carriage.speed_m_s", v, -10.0, false, 10.0, false).map(|_| v)?
                     }
                     (None, Some(i)) => {
-                        check_range("carriage.slip", i, 0.0, false, 1.0, false)?;
-                        (
-                            CarriageMode::Driven {
-                                speed: 0.0,
-                                max_force: c.drive_force_limit_n,
-                            },
-                            Some(i),
-                        )
+                        check_range("carriage.slip", i, 0.0, false, 1.0, false).map(|_| 0.0)?
                     }
                     _ => anyhow::bail!("carriage: mode 'driven' needs speed_m_s or slip (one of them)"),
-                }
+                };
+                (CarriageMode::Driven { speed, max_force }, self.slip)
             }
-            other => anyhow::bail!("carriage.mode = '{other}': allowed free, driven, braked"),
         };
-
-        let settle_mode = match c.settle.as_str() {
-            "braked" => CarriageMode::Braked { force: 1e3 },
-            "free" => CarriageMode::Free,
-            other => anyhow::bail!("carriage.settle = '{other}': allowed braked, free"),
+        let settle = match self.settle {
+            Settle::Braked => CarriageMode::Braked {
+                force: SETTLE_BRAKE_FORCE_N,
+            },
+            Settle::Free => CarriageMode::Free,
         };
+        Ok((mode, slip, settle))
+    }
+}
 
-        let l = &self.leg;
-        check_positive("leg.spring_n_m", l.spring_n_m)?;
-        check_non_negative("leg.damping_n_s_m", l.damping_n_s_m)?;
-        check_non_negative("leg.preload_n", l.preload_n)?;
-        check_positive("leg.load_n", l.load_n)?;
-        check_positive("leg.servo_gain_m_n_s", l.servo_gain_m_n_s)?;
-        let servo_feedback = match l.servo_feedback.as_str() {
-            "potentiometer" => ServoFeedback::Potentiometer,
-            "vertical_load" => ServoFeedback::VerticalLoad,
-            other => anyhow::bail!("leg.servo_feedback = '{other}': allowed potentiometer, vertical_load"),
-        };
+impl LegSection {
+    fn resolve(&self) -> anyhow::Result<LegSpring> {
+        check_positive("leg.spring_n_m", self.spring_n_m)?;
+        check_non_negative("leg.damping_n_s_m", self.damping_n_s_m)?;
+        check_non_negative("leg.preload_n", self.preload_n)?;
+        check_positive("leg.load_n", self.load_n)?;
+        check_positive("leg.servo_gain_m_n_s", self.servo_gain_m_n_s)?;
+        Ok(LegSpring {
+            stiffness: self.spring_n_m,
+            damping: self.damping_n_s_m,
+            preload: self.preload_n,
+            load_setpoint: Some(self.load_n),
+            servo_gain: self.servo_gain_m_n_s,
+            servo_feedback: self.servo_feedback,
+        })
+    }
+}
 
-        let h = &self.hip;
-        check_range("hip.start_deg", h.start_deg, -45.0, false, 45.0, false)?;
-        check_range("hip.end_deg", h.end_deg, -45.0, false, 45.0, false)?;
-        check_positive("hip.rate_deg_s", h.rate_deg_s)?;
-        check_non_negative("hip.hold_s", h.hold_s)?;
-        check_positive("hip.stiffness_n_m_rad", h.stiffness_n_m_rad)?;
-        check_non_negative("hip.damping_n_m_s_rad", h.damping_n_m_s_rad)?;
-        if h.end_deg <= h.start_deg {
-            return Err(bad(
-                "hip.end_deg",
-                h.end_deg,
-                &format!(
-                    "> hip.start_deg = {} (the sweep runs the foot backward)",
-                    h.start_deg
-                ),
-            )
-            .into());
+impl HipSection {
+    fn resolve(&self) -> anyhow::Result<HipProfile> {
+        check_range("hip.start_deg", self.start_deg, -45.0, false, 45.0, false)?;
+        check_range("hip.end_deg", self.end_deg, -45.0, false, 45.0, false)?;
+        check_positive("hip.rate_deg_s", self.rate_deg_s)?;
+        check_non_negative("hip.hold_s", self.hold_s)?;
+        check_positive("hip.stiffness_n_m_rad", self.stiffness_n_m_rad)?;
+        check_non_negative("hip.damping_n_m_s_rad", self.damping_n_m_s_rad)?;
+        if self.end_deg <= self.start_deg {
+            let allowed = format!(
+                "> hip.start_deg = {} (the sweep runs the foot backward)",
+                self.start_deg
+            );
+            return Err(bad("hip.end_deg", self.end_deg, &allowed).into());
         }
+        Ok(HipProfile {
+            start: self.start_deg.to_radians(),
+            rate: self.rate_deg_s.to_radians(),
+            end: self.end_deg.to_radians(),
+            hold: self.hold_s,
+            stiffness: self.stiffness_n_m_rad,
+            damping: self.damping_n_m_s_rad,
+        })
+    }
+}
 
-        let s = &self.sensors;
+impl SensorSection {
+    /// The sensors in SI, checked; no rate may exceed the step rate 1 / `dt` [Hz].
+    fn resolve(&self, dt: f64) -> anyhow::Result<SensorSpec> {
         for (name, v) in [
-            ("sensors.ft_rate_hz", s.ft_rate_hz),
-            ("sensors.pot_rate_hz", s.pot_rate_hz),
-            ("sensors.mocap_rate_hz", s.mocap_rate_hz),
-            ("sensors.tf_rate_hz", s.tf_rate_hz),
+            ("sensors.ft_rate_hz", self.ft_rate_hz),
+            ("sensors.pot_rate_hz", self.pot_rate_hz),
+            ("sensors.mocap_rate_hz", self.mocap_rate_hz),
+            ("sensors.tf_rate_hz", self.tf_rate_hz),
         ] {
-            check_range(name, v, 0.0, true, 1.0 / self.dt_s, false)?;
+            check_range(name, v, 0.0, true, 1.0 / dt, false)?;
         }
         for (name, v) in [
-            ("sensors.ft_force_noise_n", s.ft_force_noise_n),
-            ("sensors.ft_torque_noise_n_m", s.ft_torque_noise_n_m),
-            ("sensors.pot_noise_mm", s.pot_noise_mm),
-            ("sensors.mocap_noise_mm", s.mocap_noise_mm),
+            ("sensors.ft_force_noise_n", self.ft_force_noise_n),
+            ("sensors.ft_torque_noise_n_m", self.ft_torque_noise_n_m),
+            ("sensors.pot_noise_mm", self.pot_noise_mm),
+            ("sensors.mocap_noise_mm", self.mocap_noise_mm),
         ] {
             check_non_negative(name, v)?;
         }
-        check_positive("sensors.encoder_resolution_mm", s.encoder_resolution_mm)?;
-        for (k, b) in s.ft_force_bias_n.iter().enumerate() {
+        check_positive("sensors.encoder_resolution_mm", self.encoder_resolution_mm)?;
+        for (k, b) in self.ft_force_bias_n.iter().enumerate() {
             check_range(
                 &format!("sensors.ft_force_bias_n[{k}]"),
                 *b,
@@ -498,52 +626,17 @@ impl Scenario {
                 false,
             )?;
         }
-
-        let contact = ContactModel {
-            soil: srec.soil.clone(),
-            leg,
-            gravity: g,
-            stepping_angle: alpha_deg.to_radians(),
-            options: ModelOptions::default(),
-            elastic_modulus: self.soil.elastic_modulus_pa_m,
-            damping: self.soil.damping_pa_s_m,
-            mobilisation_length: self.soil.mobilisation_length_mm * 1e-3,
-            trench_cell: 1e-3,
-        };
-        contact.validate()?;
-        let config = TestbedConfig {
-            carriage_height: 0.0,
-            tilt: self.soil.tilt_deg.to_radians(),
-            gravity: g,
-            carriage: settle_mode,
-            spring: LegSpring {
-                stiffness: l.spring_n_m,
-                damping: l.damping_n_s_m,
-                preload: l.preload_n,
-                load_setpoint: Some(l.load_n),
-                servo_gain: l.servo_gain_m_n_s,
-                servo_feedback,
-            },
-            hip: Some(HipProfile {
-                start: h.start_deg.to_radians(),
-                rate: h.rate_deg_s.to_radians(),
-                end: h.end_deg.to_radians(),
-                hold: h.hold_s,
-                stiffness: h.stiffness_n_m_rad,
-                damping: h.damping_n_m_s_rad,
-            }),
-            contact: Some(contact),
-            dt: self.dt_s,
-            solver_iterations: self.solver_iterations,
-        };
-        Ok(ResolvedScenario {
-            clearance: self.carriage.clearance_mm * 1e-3,
-            mode,
-            slip,
-            soil_id: srec.id.clone(),
-            vehicle_id,
-            config,
-            scenario: self,
+        Ok(SensorSpec {
+            ft_rate_hz: self.ft_rate_hz,
+            ft_force_noise: self.ft_force_noise_n,
+            ft_torque_noise: self.ft_torque_noise_n_m,
+            ft_force_bias: self.ft_force_bias_n,
+            pot_rate_hz: self.pot_rate_hz,
+            pot_noise: self.pot_noise_mm * 1e-3,
+            mocap_rate_hz: self.mocap_rate_hz,
+            mocap_noise: self.mocap_noise_mm * 1e-3,
+            tf_rate_hz: self.tf_rate_hz,
+            encoder_resolution: self.encoder_resolution_mm * 1e-3,
         })
     }
 }

@@ -1,9 +1,16 @@
 //! The testbed's sensors: F/T sensor, leg potentiometer, motion capture, carriage encoder.
 //!
-//! Each reads the simulation's true state and adds Gaussian noise (and, for the F/T sensor, a
-//! bias) from its own seeded stream, so the same scenario and seed give the same readings.
+//! Each reads the simulation's true state at its own rate and adds Gaussian noise (and, for the
+//! F/T sensor, a bias) from its own seeded stream, so the same scenario and seed give the same
+//! readings, and switching one sensor off or on leaves the others' noise unchanged.
 
-use crate::analysis::rng::SplitMix64;
+use super::msgs::markers;
+use super::testbed::Testbed;
+use crate::rng::SplitMix64;
+
+/// Height of the foot's motion-capture marker above the foot base [m] (on the lower leg, so
+/// that it stays visible at sinkages below this).
+pub const FOOT_MARKER_HEIGHT: f64 = 0.03;
 
 /// Gaussian noise source (Box–Muller on SplitMix64).
 #[derive(Debug, Clone)]
@@ -42,6 +49,15 @@ impl Noise {
             value + sigma * self.standard()
         }
     }
+
+    /// Each component of `v` plus independent noise of `sigma`.
+    fn add3(&mut self, v: [f64; 3], sigma: f64) -> [f64; 3] {
+        [
+            self.add(v[0], sigma),
+            self.add(v[1], sigma),
+            self.add(v[2], sigma),
+        ]
+    }
 }
 
 /// A sensor's sampling: every `period` steps.
@@ -68,7 +84,7 @@ impl Rate {
 /// A motion-capture marker reading: position, or occluded (below the soil surface).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Marker {
-    /// Marker name.
+    /// Marker name ([`markers`]).
     pub name: &'static str,
     /// Measured position [m], `None` when occluded.
     pub position: Option<[f64; 3]>,
@@ -77,4 +93,162 @@ pub struct Marker {
 /// Quantises `x` to the encoder's `resolution` [m].
 pub fn encoder(x: f64, resolution: f64) -> f64 {
     (x / resolution).round() * resolution
+}
+
+/// The sensors of a run, in SI: rates [Hz], noise (1σ) and bias.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorSpec {
+    /// F/T sensor rate [Hz].
+    pub ft_rate_hz: f64,
+    /// F/T force noise [N].
+    pub ft_force_noise: f64,
+    /// F/T torque noise [N·m].
+    pub ft_torque_noise: f64,
+    /// F/T force bias in the sensor frame [N].
+    pub ft_force_bias: [f64; 3],
+    /// Potentiometer rate [Hz].
+    pub pot_rate_hz: f64,
+    /// Potentiometer noise, as length [m].
+    pub pot_noise: f64,
+    /// Motion-capture frame rate [Hz].
+    pub mocap_rate_hz: f64,
+    /// Motion-capture noise per axis [m].
+    pub mocap_noise: f64,
+    /// Rate of the ground-truth link poses on `/tf` [Hz].
+    pub tf_rate_hz: f64,
+    /// Carriage encoder resolution [m].
+    pub encoder_resolution: f64,
+}
+
+/// What the sensors read at one step; a sensor that is not due this step reads `None`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Readings {
+    /// The encoder's carriage position [m] (every step).
+    pub encoder: f64,
+    /// The carriage and foot markers (in that order), with noise; occluded below the surface.
+    pub mocap: Option<[Marker; 2]>,
+    /// Force [N] and torque [N·m] on the F/T sensor in its frame, with noise and bias.
+    pub ft: Option<([f64; 3], [f64; 3])>,
+    /// Spring compression from the potentiometer [m], with noise.
+    pub pot_compression: Option<f64>,
+    /// Whether the ground-truth poses are due.
+    pub tf_due: bool,
+}
+
+/// The sampling state of a run's sensors: their rates and noise streams.
+#[derive(Debug, Clone)]
+pub struct Sensors {
+    spec: SensorSpec,
+    ft: Rate,
+    pot: Rate,
+    mocap: Rate,
+    tf: Rate,
+    ft_noise: Noise,
+    pot_noise: Noise,
+    mocap_noise: Noise,
+}
+
+impl Sensors {
+    /// The sensors of `spec` at time step `dt` [s], their noise from `seed`.
+    pub fn new(spec: &SensorSpec, dt: f64, seed: u64) -> Sensors {
+        Sensors {
+            ft: Rate::new(spec.ft_rate_hz, dt),
+            pot: Rate::new(spec.pot_rate_hz, dt),
+            mocap: Rate::new(spec.mocap_rate_hz, dt),
+            tf: Rate::new(spec.tf_rate_hz, dt),
+            ft_noise: Noise::new(seed, 1),
+            pot_noise: Noise::new(seed, 2),
+            mocap_noise: Noise::new(seed, 3),
+            spec: spec.clone(),
+        }
+    }
+
+    /// Reads the testbed after step `k`. With `all` false only the encoder and the motion
+    /// capture are read (what the run's summary needs when nothing is recorded); the F/T and
+    /// potentiometer streams are then not drawn from.
+    pub fn sample(&mut self, tb: &Testbed, k: u64, all: bool) -> Readings {
+        let encoder = encoder(tb.carriage_position(), self.spec.encoder_resolution);
+        let mocap = self.mocap.due(k).then(|| self.markers(tb));
+        let s = &self.spec;
+        let ft = (all && self.ft.due(k)).then(|| {
+            let (f, t) = tb.ft_sensor();
+            let b = s.ft_force_bias;
+            let biased = [f[0] + b[0], f[1] + b[1], f[2] + b[2]];
+            let force = self.ft_noise.add3(biased, s.ft_force_noise);
+            (force, self.ft_noise.add3(t, s.ft_torque_noise))
+        });
+        let pot_compression =
+            (all && self.pot.due(k)).then(|| self.pot_noise.add(tb.leg_compression(), s.pot_noise));
+        Readings {
+            encoder,
+            mocap,
+            ft,
+            pot_compression,
+            tf_due: all && self.tf.due(k),
+        }
+    }
+
+    /// The markers with noise, occluded below the soil surface.
+    fn markers(&mut self, tb: &Testbed) -> [Marker; 2] {
+        let foot_base = tb.foot_base_world();
+        let foot = [foot_base[0], foot_base[1], foot_base[2] + FOOT_MARKER_HEIGHT];
+        [(markers::CARRIAGE, tb.carriage_origin()), (markers::FOOT, foot)].map(|(name, p)| {
+            let p = self.mocap_noise.add3(p, self.spec.mocap_noise);
+            Marker {
+                name,
+                position: (!(p[2] < 0.0)).then_some(p),
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // The Box–Muller samples have the standard normal's mean 0, variance 1 and a symmetric
+    // tail: P(|x| > 1.96) = 5 % (100 000 samples: the standard errors are 0.003, 0.0045 and
+    // 0.0007).
+    #[test]
+    fn noise_is_standard_normal() {
+        let mut n = Noise::new(7, 1);
+        let xs: Vec<f64> = (0..100_000).map(|_| n.standard()).collect();
+        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
+        let tail = xs.iter().filter(|x| x.abs() > 1.96).count() as f64 / xs.len() as f64;
+        assert!(mean.abs() < 0.015, "mean {mean}");
+        assert!((var - 1.0).abs() < 0.02, "variance {var}");
+        assert!((tail - 0.05).abs() < 0.0035, "tail {tail}");
+    }
+
+    // Zero noise is exact; the same seed and stream repeat, another stream does not.
+    #[test]
+    fn noise_streams_are_seeded() {
+        let mut a = Noise::new(3, 1);
+        assert_eq!(a.add(0.25, 0.0), 0.25);
+        let (mut b, mut c, mut d) = (Noise::new(3, 1), Noise::new(3, 1), Noise::new(3, 2));
+        let (x, y, z) = (b.add(0.0, 1.0), c.add(0.0, 1.0), d.add(0.0, 1.0));
+        assert_eq!(x, y);
+        assert_ne!(x, z);
+    }
+
+    // 1 kHz at 1 ms is every step, 200 Hz every fifth, and a rate above 1/dt every step.
+    #[test]
+    fn rates_pick_their_steps() {
+        let every = Rate::new(1000.0, 1e-3);
+        let fifth = Rate::new(200.0, 1e-3);
+        assert_eq!((every.period, fifth.period), (1, 5));
+        let due: Vec<u64> = (0..12).filter(|&k| fifth.due(k)).collect();
+        assert_eq!(due, vec![0, 5, 10]);
+        assert_eq!(Rate::new(5000.0, 1e-3).period, 1);
+    }
+
+    // The encoder rounds to its resolution, symmetrically about zero.
+    #[test]
+    fn encoder_quantises() {
+        let r = 1e-5;
+        assert!((encoder(0.123_456_7, r) - 0.12346).abs() < 1e-12);
+        assert!((encoder(-0.123_456_7, r) + 0.12346).abs() < 1e-12);
+        assert_eq!(encoder(0.4e-5, r), 0.0);
+    }
 }

@@ -3,9 +3,10 @@
 
 use anyhow::Context;
 
-use crate::sim::cdr::CdrReader;
 use crate::sim::math::rotate;
+use crate::sim::msgs::{self, markers, topic};
 use crate::sim::record::Recorder;
+use crate::sim::testbed::names;
 
 /// One F/T reading rotated into the bin frame with the sensor link's pose of the same step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,59 +41,48 @@ pub struct CaptureRecorder {
 
 impl Capture {
     fn decode(&mut self, topic: &str, payload: &[u8]) -> anyhow::Result<()> {
-        let mut r = CdrReader::new(payload)?;
         match topic {
-            "/testbed/ft_sensor" => {
-                let (t, _) = r.header()?;
-                let f = r.vec3()?;
+            topic::FT_SENSOR => {
+                let m: msgs::WrenchStamped = msgs::decode(payload)?;
                 // The run records the sensor before /tf in a step: rotate once the pose comes.
-                self.pending.push((t, f));
+                self.pending.push((m.header.stamp.secs(), m.wrench.force));
             }
-            "/tf" => {
-                let n = r.u32()?;
-                for _ in 0..n {
-                    let (t, _) = r.header()?;
-                    let child = r.string()?;
-                    let _p = r.vec3()?;
-                    let q = [r.f64()?, r.f64()?, r.f64()?, r.f64()?];
-                    if child == "ft_sensor" {
-                        self.sensor_rotation = Some(q);
-                        // Only a reading of this very step: rotating an older one with a
-                        // later pose would be silently wrong (the suite records /tf at the
-                        // F/T rate, so none is left over).
-                        for (tf, f) in self.pending.drain(..) {
-                            if (tf - t).abs() < 1e-9 {
-                                self.wrench.push(WrenchSample {
-                                    t: tf,
-                                    force: rotate(q, f),
-                                });
-                            }
+            topic::TF => {
+                let m: msgs::TfMessage = msgs::decode(payload)?;
+                for tf in m
+                    .transforms
+                    .iter()
+                    .filter(|tf| tf.child_frame_id == names::FT_SENSOR)
+                {
+                    let (t, q) = (tf.header.stamp.secs(), tf.transform.rotation);
+                    self.sensor_rotation = Some(q);
+                    // Only a reading of this very step: rotating an older one with a later
+                    // pose would be silently wrong (the suite records /tf at the F/T rate, so
+                    // none is left over).
+                    for (tf, f) in self.pending.drain(..) {
+                        if (tf - t).abs() < 1e-9 {
+                            self.wrench.push(WrenchSample {
+                                t: tf,
+                                force: rotate(q, f),
+                            });
                         }
                     }
                 }
             }
-            "/testbed/carriage" => {
-                let (t, _) = r.header()?;
-                let _mode = r.string()?;
-                let (_x, _v, enc) = (r.f64()?, r.f64()?, r.f64()?);
-                self.encoder.push((t, enc));
+            topic::CARRIAGE => {
+                let m: msgs::Carriage = msgs::decode(payload)?;
+                self.encoder.push((m.header.stamp.secs(), m.encoder_position_m));
             }
-            "/testbed/mocap/markers" => {
-                let (t, _) = r.header()?;
-                let n = r.u32()?;
-                let (mut carriage, mut foot) = (None, None);
-                for _ in 0..n {
-                    let name = r.string()?;
-                    let occluded = r.bool()?;
-                    let p = r.vec3()?;
-                    match (name.as_str(), occluded) {
-                        ("carriage", false) => carriage = Some(p),
-                        ("foot", false) => foot = Some(p),
-                        _ => {}
-                    }
-                }
-                if let (Some(c), Some(f)) = (carriage, foot) {
-                    self.markers.push((t, f[0] - c[0], f[2]));
+            topic::MOCAP => {
+                let m: msgs::MocapMarkers = msgs::decode(payload)?;
+                let seen = |name| {
+                    m.markers
+                        .iter()
+                        .find(|k| k.name == name && !k.occluded)
+                        .map(|k| k.position_m)
+                };
+                if let (Some(c), Some(f)) = (seen(markers::CARRIAGE), seen(markers::FOOT)) {
+                    self.markers.push((m.header.stamp.secs(), f[0] - c[0], f[2]));
                 }
             }
             _ => {}

@@ -26,8 +26,9 @@ use serde::Serialize;
 pub use suite::{DynamicsRun, Suite, SuiteFoot, Tolerances};
 
 use crate::data::{SoilDb, VehicleDb};
-use crate::sim::run::{FOOT_MARKER_HEIGHT, run};
+use crate::sim::run::run;
 use crate::sim::scenario::{ResolvedScenario, Scenario};
+use crate::sim::sensors::FOOT_MARKER_HEIGHT;
 use crate::sim::testbed::{CarriageMode, ServoFeedback};
 use crate::terramech::{LegState, Soil, bekker, evaluate_leg, lyasko};
 use capture::{CaptureRecorder, acceleration, slope};
@@ -357,9 +358,10 @@ pub fn run_suite(
             let mut r = Scenario::parse(name, text)?
                 .resolve(soils, vehicles)
                 .with_context(|| format!("generated scenario {name}"))?;
-            if let (Some(p), Some(c)) = (perturbation, r.config.contact.as_mut()) {
-                p.apply(&mut c.soil);
-                c.soil
+            if let Some(p) = perturbation {
+                p.apply(&mut r.contact.soil);
+                r.contact
+                    .soil
                     .validate()
                     .with_context(|| format!("the perturbed soil of {name}"))?;
             }
@@ -465,7 +467,7 @@ fn measure_stroke(
         suite.time_at_hip(suite.stroke.window_start_deg),
         suite.time_at_hip(suite.stroke.window_end_deg),
     );
-    let g = r.config.gravity;
+    let g = r.gravity;
     let (fx, n_ft) = window_mean(&c.wrench, |w| w.t, |w| w.force[0], t0, t1);
     let (fz, _) = window_mean(&c.wrench, |w| w.t, |w| w.force[2], t0, t1);
     let (marker_z, n_mocap) = window_mean(&c.markers, |p| p.0, |p| p.2, t0, t1);
@@ -481,7 +483,7 @@ fn measure_stroke(
     let slip = 1.0 - v / vt;
     let normal = fz + m.foot * g;
     let sinkage = FOOT_MARKER_HEIGHT - marker_z;
-    let model = r.config.contact.as_ref().expect("strokes have soil");
+    let model = &r.contact;
     // The model's soil is the record's, whatever perturbation the simulated soil carries.
     let soil = &soils.get(&r.soil_id)?.soil;
     let state = LegState {
@@ -530,7 +532,7 @@ fn measure_dynamics(
     let mut rec = CaptureRecorder::default();
     run(r, urdf, suite.seed, &mut rec, &|_| {}, &|| false)?;
     let enc = &rec.capture.encoder;
-    let (g, theta) = (r.config.gravity, r.config.tilt);
+    let (g, theta) = (r.gravity, r.tilt);
     let pull = m.moving * g * theta.sin(); // downhill along −x for θ > 0
     let resist = m.bearing_friction
         + match r.mode {
@@ -596,14 +598,14 @@ fn curves_of(
     points: &[&StrokePoint],
 ) -> anyhow::Result<Vec<Curve>> {
     let tol = suite.tolerances;
-    let model = r.config.contact.as_ref().expect("strokes have soil");
+    let model = &r.contact;
     let soil = &soils.get(soil_id)?.soil;
     let f = &model.leg.foot;
     // The nominal load on the soil: the servo's set-point, plus the weight below the spring
     // when the servo holds the spring's axial load.
-    let g = r.config.gravity;
-    let set = r.config.spring.load_setpoint.unwrap_or(0.0);
-    let load = match r.config.spring.servo_feedback {
+    let g = r.gravity;
+    let set = r.spring.load_setpoint.unwrap_or(0.0);
+    let load = match r.spring.servo_feedback {
         ServoFeedback::VerticalLoad => set,
         ServoFeedback::Potentiometer => set + m.lower_leg * g,
     };

@@ -1,4 +1,4 @@
-//! A small deterministic random source for Monte-Carlo sampling.
+//! A small deterministic random source: Monte-Carlo sampling and sensor noise.
 //!
 //! SplitMix64 (Steele, Lea & Flood 2014, "Fast splittable pseudorandom number generators",
 //! OOPSLA). Chosen over a crate so that a seed gives the same samples in every build and

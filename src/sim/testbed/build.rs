@@ -1,0 +1,476 @@
+//! URDF → [`TestbedModel`]: the checks, the tree walk that places and welds links, the bodies
+//! with their summed inertials, the multibody joints with their limits, friction and damping.
+
+use std::collections::HashMap;
+
+use anyhow::{Context, bail};
+use rapier3d::prelude::*;
+
+use super::{
+    COULOMB_GAIN, JointId, JointInfo, Link, LinkId, Named, TestbedConfig, TestbedModel, apply_carriage_mode,
+    hip_gains, names, set_joint_spring,
+};
+use crate::sim::math::to_glam;
+use crate::sim::soil_contact::ContactState;
+
+fn vec3(v: &urdf_rs::Vec3) -> [f64; 3] {
+    [v.0[0], v.0[1], v.0[2]]
+}
+
+pub(super) fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+/// The foot's base in the foot link's frame [m]: the lowest point of its first visual box,
+/// cylinder or sphere (the link origin if it has none). The soil acts there; `view` draws the
+/// force arrows from there.
+pub fn foot_base_offset(robot: &urdf_rs::Robot) -> [f64; 3] {
+    let visual = robot
+        .links
+        .iter()
+        .find(|l| l.name == names::FOOT)
+        .and_then(|l| l.visual.first());
+    let Some(v) = visual else {
+        return [0.0; 3];
+    };
+    let o = vec3(&v.origin.xyz);
+    let half_height = match &v.geometry {
+        urdf_rs::Geometry::Box { size } => 0.5 * size.0[2],
+        urdf_rs::Geometry::Cylinder { length, .. } => 0.5 * length,
+        urdf_rs::Geometry::Sphere { radius } => *radius,
+        _ => 0.0,
+    };
+    [o[0], o[1], o[2] - half_height]
+}
+
+/// Refuses what the testbed does not model: rotated inertial or joint frames, products of
+/// inertia, non-positive masses, joint types other than prismatic, revolute and fixed.
+fn check_supported(source: &str, robot: &urdf_rs::Robot) -> anyhow::Result<()> {
+    for link in &robot.links {
+        let i = &link.inertial;
+        if vec3(&i.origin.rpy) != [0.0; 3]
+            || i.inertia.ixy != 0.0
+            || i.inertia.ixz != 0.0
+            || i.inertia.iyz != 0.0
+        {
+            bail!(
+                "{source}: link '{}': only axis-aligned diagonal inertia is supported",
+                link.name
+            );
+        }
+        if !i.mass.value.is_finite() || i.mass.value <= 0.0 {
+            bail!(
+                "{source}: link '{}': mass = {} must be > 0",
+                link.name,
+                i.mass.value
+            );
+        }
+    }
+    for j in &robot.joints {
+        if vec3(&j.origin.rpy) != [0.0; 3] {
+            bail!(
+                "{source}: joint '{}': rotated joint origins are not supported yet",
+                j.name
+            );
+        }
+        if !matches!(
+            j.joint_type,
+            urdf_rs::JointType::Prismatic | urdf_rs::JointType::Revolute | urdf_rs::JointType::Fixed
+        ) {
+            bail!(
+                "{source}: joint '{}' has type {:?}: the testbed uses prismatic, revolute and fixed",
+                j.name,
+                j.joint_type
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a configuration the testbed cannot run: soil constants out of range, a soil and
+/// leg without a failure wedge, or a spring or servo without stiffness.
+fn check_config(config: &TestbedConfig) -> anyhow::Result<()> {
+    if let Some(c) = &config.contact {
+        c.validate()?;
+    }
+    // The hip servo and the leg spring are passive joint springs (see `Testbed::step`): a
+    // stiffness of 0 would leave the servo's c ωt term and the spring's preload with nowhere
+    // to go.
+    let (hip_k, _) = hip_gains(config);
+    if !(hip_k > 0.0 && config.spring.stiffness > 0.0) {
+        bail!(
+            "hip stiffness = {hip_k} N·m/rad, leg spring stiffness = {} N/m: both must be > 0",
+            config.spring.stiffness
+        );
+    }
+    Ok(())
+}
+
+/// An empty rapier world for the testbed: gravity of the tilted bin, the time step, the solver.
+fn new_world(config: &TestbedConfig) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    let (s, c) = (config.tilt.sin(), config.tilt.cos());
+    world.gravity = to_glam([-config.gravity * s, 0.0, -config.gravity * c]);
+    let p = &mut world.integration_parameters;
+    p.dt = config.dt as Real;
+    // One substep per step, and `solver_iterations` PGS iterations inside it: the brake and
+    // drive motor and any limit in reach act on one multibody and converge together (at 4, a
+    // braked carriage under 2 N creeps at the motor's F / gain = 2 µm/s; with one PGS
+    // iteration per substep it crept at 54 µm/s even with 4 substeps, at a quarter of the
+    // speed).
+    p.num_solver_iterations = 1;
+    p.num_internal_pgs_iterations = config.solver_iterations.max(1);
+    // No colliders, so nothing for CCD to do (0 also skips its per-body bookkeeping); and no
+    // stabilization pass: reduced coordinates have no joint drift to correct, and the limits'
+    // velocity constraints still act in the PGS iterations.
+    p.max_ccd_substeps = 0;
+    p.num_internal_stabilization_iterations = 0;
+    world
+}
+
+/// Where a link sits at zero joint positions, and which body carries it.
+#[derive(Debug, Clone, Copy)]
+struct Placement<'a> {
+    /// The link origin in the world [m].
+    position: [f64; 3],
+    /// The link whose body carries this one: itself, or the nearest ancestor it is welded to
+    /// by fixed joints.
+    carrier: &'a str,
+    /// The link origin in the carrier's frame [m].
+    offset: [f64; 3],
+}
+
+/// The links placed at zero joint positions, and the joints parent before child.
+struct Tree<'a> {
+    root: &'a str,
+    placed: HashMap<&'a str, Placement<'a>>,
+    order: Vec<&'a urdf_rs::Joint>,
+}
+
+/// Walks the joint tree from the root (which must be the frame): every link's placement, and
+/// the joints parent before child. `origin_of` gives a joint's origin in its parent's frame.
+fn place_links<'a>(
+    source: &str,
+    robot: &'a urdf_rs::Robot,
+    origin_of: &dyn Fn(&urdf_rs::Joint) -> [f64; 3],
+) -> anyhow::Result<Tree<'a>> {
+    let child_of: HashMap<&str, &urdf_rs::Joint> =
+        robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
+    let root = robot
+        .links
+        .iter()
+        .find(|l| !child_of.contains_key(l.name.as_str()))
+        .context("the URDF has no root link")?;
+    if root.name != names::FRAME {
+        bail!(
+            "{source}: the root link is '{}': the testbed expects '{}'",
+            root.name,
+            names::FRAME
+        );
+    }
+    let root = root.name.as_str();
+    let at_root = Placement {
+        position: [0.0; 3],
+        carrier: root,
+        offset: [0.0; 3],
+    };
+    let mut placed = HashMap::from([(root, at_root)]);
+    let mut order = Vec::new();
+    let mut pending: Vec<&urdf_rs::Joint> = robot.joints.iter().collect();
+    while !pending.is_empty() {
+        let before = pending.len();
+        pending.retain(|j| {
+            let Some(&parent) = placed.get(j.parent.link.as_str()) else {
+                return true;
+            };
+            let o = origin_of(j);
+            let (position, child) = (add(parent.position, o), j.child.link.as_str());
+            let placement = match j.joint_type {
+                urdf_rs::JointType::Fixed => Placement {
+                    position,
+                    carrier: parent.carrier,
+                    offset: add(parent.offset, o),
+                },
+                _ => Placement {
+                    position,
+                    carrier: child,
+                    offset: [0.0; 3],
+                },
+            };
+            placed.insert(child, placement);
+            order.push(*j);
+            false
+        });
+        if pending.len() == before {
+            bail!(
+                "{source}: joints {:?} do not connect to the root",
+                pending.iter().map(|j| &j.name).collect::<Vec<_>>()
+            );
+        }
+    }
+    Ok(Tree { root, placed, order })
+}
+
+/// One body per carrying link, with the summed mass properties of the links it carries (the
+/// URDF inertials: diagonal tensors about each link's centre of mass); every link, sorted by
+/// name, with the body that carries it.
+fn insert_bodies(world: &mut PhysicsWorld, robot: &urdf_rs::Robot, tree: &Tree) -> Vec<(String, Link)> {
+    let mut carried: HashMap<&str, MassProperties> = HashMap::new();
+    for link in &robot.links {
+        let Placement { carrier, offset, .. } = tree.placed[link.name.as_str()];
+        let i = &link.inertial;
+        let props = MassProperties::new(
+            to_glam(add(offset, vec3(&i.origin.xyz))),
+            i.mass.value as Real,
+            to_glam([i.inertia.ixx, i.inertia.iyy, i.inertia.izz]),
+        );
+        carried
+            .entry(carrier)
+            .and_modify(|m| *m += props)
+            .or_insert(props);
+    }
+    let mut body_of: HashMap<&str, RigidBodyHandle> = HashMap::new();
+    for link in &robot.links {
+        let name = link.name.as_str();
+        let Some(props) = carried.get(name) else {
+            continue;
+        };
+        let builder = if name == tree.root {
+            RigidBodyBuilder::fixed()
+        } else {
+            RigidBodyBuilder::dynamic()
+        };
+        let body = builder
+            .translation(to_glam(tree.placed[name].position))
+            .additional_mass_properties(*props)
+            .can_sleep(false)
+            .build();
+        body_of.insert(name, world.bodies.insert(body));
+    }
+    let mut links: Vec<(String, Link)> = robot
+        .links
+        .iter()
+        .map(|link| {
+            let Placement { carrier, offset, .. } = tree.placed[link.name.as_str()];
+            let l = Link {
+                body: body_of[carrier],
+                offset,
+                mass: link.inertial.mass.value,
+                com: add(offset, vec3(&link.inertial.origin.xyz)),
+            };
+            (link.name.clone(), l)
+        })
+        .collect();
+    links.sort_by(|a, b| a.0.cmp(&b.0));
+    links
+}
+
+/// A URDF joint as rapier joint data: prismatic (with its Coulomb friction as a saturated
+/// velocity motor) or revolute, with the URDF's axis and limits; `None` for a fixed joint.
+fn joint_data(j: &urdf_rs::Joint, anchor: [f64; 3]) -> Option<GenericJoint> {
+    let axis = to_glam(vec3(&j.axis.xyz)).normalize();
+    let limits = [j.limit.lower as Real, j.limit.upper as Real];
+    let friction = j.dynamics.as_ref().map_or(0.0, |d| d.friction);
+    match j.joint_type {
+        urdf_rs::JointType::Prismatic => {
+            let mut b = PrismaticJointBuilder::new(axis)
+                .local_anchor1(to_glam(anchor))
+                .local_anchor2(Vector::ZERO)
+                .limits(limits)
+                .motor_model(MotorModel::ForceBased);
+            if friction > 0.0 {
+                b = b
+                    .motor_velocity(0.0, COULOMB_GAIN)
+                    .motor_max_force(friction as Real);
+            }
+            Some(b.build().into())
+        }
+        urdf_rs::JointType::Revolute => Some(
+            RevoluteJointBuilder::new(axis)
+                .local_anchor1(to_glam(anchor))
+                .local_anchor2(Vector::ZERO)
+                .limits(limits)
+                .build()
+                .into(),
+        ),
+        _ => None, // fixed: welded in `insert_bodies`
+    }
+}
+
+/// The joints, parent before child. Movable ones form one multibody rooted at the fixed frame:
+/// reduced coordinates (Featherstone), so each joint is exact by construction and costs no
+/// constraint iterations; only motors and limits are solved. (Impulse joints with 4 iterations
+/// ran the braked-slope scenario at 13× real time.)
+fn insert_joints(
+    source: &str,
+    world: &mut PhysicsWorld,
+    tree: &Tree,
+    links: &[(String, Link)],
+    origin_of: &dyn Fn(&urdf_rs::Joint) -> [f64; 3],
+) -> anyhow::Result<Vec<(String, JointInfo)>> {
+    let link = |name: &str| -> anyhow::Result<Link> {
+        super::find(links, name)
+            .map(|k| links[k].1)
+            .with_context(|| format!("{source}: the testbed needs a link named '{name}'"))
+    };
+    let mut joints = Vec::new();
+    for j in &tree.order {
+        let (parent, child) = (link(&j.parent.link)?, link(&j.child.link)?);
+        let anchor = add(parent.offset, origin_of(j));
+        let handle = match joint_data(j, anchor) {
+            Some(data) => Some(
+                world
+                    .multibody_joints
+                    .insert(parent.body, child.body, data, true)
+                    .with_context(|| format!("{source}: joint '{}' closes a loop", j.name))?,
+            ),
+            None => None,
+        };
+        let info = JointInfo {
+            handle,
+            revolute: matches!(j.joint_type, urdf_rs::JointType::Revolute),
+            parent: parent.body,
+            child: child.body,
+            axis: vec3(&j.axis.xyz),
+            anchor,
+            damping: j.dynamics.as_ref().map_or(0.0, |d| d.damping),
+            limits: handle.map(|_| [j.limit.lower, j.limit.upper]),
+        };
+        joints.push((j.name.clone(), info));
+    }
+    Ok(joints)
+}
+
+/// URDF joint damping as the multibody's per-DoF damping: a generalized force −c q̇ that rapier
+/// integrates implicitly. This also replaces rapier's own default of 0.1 on every angular DoF,
+/// which the URDF does not have. The leg spring's and the hip's DoFs also carry the spring's
+/// and the hip servo's own damping (see `Testbed::step`).
+fn set_damping(world: &mut PhysicsWorld, joints: &[(String, JointInfo)], config: &TestbedConfig) {
+    for (name, info) in joints {
+        let Some((mb, id)) = info.handle.and_then(|h| world.multibody_joints.get_mut(h)) else {
+            continue;
+        };
+        let Some(dof) = mb.link(id).map(|l| l.assembly_id()) else {
+            continue;
+        };
+        let servo = match name.as_str() {
+            names::LEG_SPRING => config.spring.damping,
+            names::HIP => hip_gains(config).1,
+            _ => 0.0,
+        };
+        mb.damping_mut()[dof] = (info.damping + servo) as Real;
+    }
+}
+
+/// The links and joints the step loop uses, looked up once.
+fn named(source: &str, links: &[(String, Link)], joints: &[(String, JointInfo)]) -> anyhow::Result<Named> {
+    let link = |name: &str| {
+        super::find(links, name)
+            .map(LinkId)
+            .with_context(|| format!("{source}: the testbed needs a link named '{name}'"))
+    };
+    let joint = |name: &str| {
+        joints
+            .iter()
+            .position(|(n, _)| n == name)
+            .map(JointId)
+            .with_context(|| format!("{source}: the testbed needs a joint named '{name}'"))
+    };
+    joint(names::FOOT_MOUNT)?;
+    Ok(Named {
+        carriage: link(names::CARRIAGE)?,
+        hip_link: link(names::HIP_LINK)?,
+        ft_sensor: link(names::FT_SENSOR)?,
+        foot: link(names::FOOT)?,
+        rail: joint(names::RAIL)?,
+        hip: joint(names::HIP)?,
+        spring: joint(names::LEG_SPRING)?,
+    })
+}
+
+/// Stands the hip at its sweep's start angle (the foot's clearance in `run` is for this
+/// pose). A multibody places its links from its joint coordinates (zero when inserted): set
+/// the hip's and run the forward kinematics once.
+fn stand_hip(world: &mut PhysicsWorld, hip: &JointInfo, angle: f64) {
+    if angle == 0.0 {
+        return;
+    }
+    if let Some(handle) = hip.handle
+        && let Some((mb, link)) = world.multibody_joints.get_mut(handle)
+    {
+        if let Some(l) = mb.link_mut(link) {
+            l.joint.apply_displacement(&[angle as Real]);
+        }
+        mb.forward_kinematics(&world.bodies, false);
+        mb.update_rigid_bodies(&mut world.bodies, true);
+    }
+}
+
+impl TestbedModel {
+    /// Builds the model from a parsed URDF (named `source` in errors) and the configuration.
+    pub fn from_robot(
+        source: &str,
+        robot: &urdf_rs::Robot,
+        config: TestbedConfig,
+    ) -> anyhow::Result<TestbedModel> {
+        check_config(&config)?;
+        let laws = config.contact.as_ref().map(|c| c.laws()).transpose()?;
+        check_supported(source, robot)?;
+        let mut world = new_world(&config);
+        let origin_of = |j: &urdf_rs::Joint| {
+            let mut o = vec3(&j.origin.xyz);
+            if j.name == names::RAIL {
+                o[2] = config.carriage_height;
+            }
+            o
+        };
+        let tree = place_links(source, robot, &origin_of)?;
+        let links = insert_bodies(&mut world, robot, &tree);
+        let joints = insert_joints(source, &mut world, &tree, &links, &origin_of)?;
+        set_damping(&mut world, &joints, &config);
+        let named = named(source, &links, &joints)?;
+        stand_hip(
+            &mut world,
+            &joints[named.hip.0].1,
+            config.hip.map_or(0.0, |h| h.start),
+        );
+
+        // The bodies `step` applies forces to: the spring joint's (its preload) and the foot's.
+        let mut forced: Vec<RigidBodyHandle> = Vec::new();
+        let spring = &joints[named.spring.0].1;
+        for h in [spring.parent, spring.child, links[named.foot.0].1.body] {
+            if world.bodies[h].is_dynamic() && !forced.contains(&h) {
+                forced.push(h);
+            }
+        }
+        let bearing_friction = robot
+            .joints
+            .iter()
+            .find(|j| j.name == names::RAIL)
+            .and_then(|j| j.dynamics.as_ref())
+            .map_or(0.0, |d| d.friction);
+        let mut soil = ContactState::default();
+        if let Some(c) = &config.contact {
+            soil.trench.cell = c.trench_cell;
+        }
+        apply_carriage_mode(
+            &mut world,
+            &joints[named.rail.0].1,
+            config.carriage,
+            bearing_friction,
+        );
+        set_joint_spring(&mut world, spring, JointAxis::LinX, config.spring.stiffness, 0.0);
+        Ok(TestbedModel {
+            foot_base: add(links[named.foot.0].1.offset, foot_base_offset(robot)),
+            forced,
+            links,
+            joints,
+            named,
+            config,
+            laws,
+            bearing_friction,
+            initial: world,
+            initial_soil: soil,
+        })
+    }
+}

@@ -192,6 +192,16 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
             base.replace("window_end_deg = 4.0", "window_end_deg = 40.0"),
             "stroke.window_end_deg",
         ),
+        // A foot's keys are a scenario's [foot] keys plus name and load_n; the stroke sets the
+        // stepping angle for every foot.
+        (
+            base.replace("load_n = 0.63", "load_n = 0.63\ncolour = \"red\""),
+            "foot[0].colour",
+        ),
+        (
+            base.replace("load_n = 0.63", "load_n = 0.63\nstepping_angle_deg = 80.0"),
+            "foot[0].stepping_angle_deg",
+        ),
         // Each F/T reading needs the /tf of its own step: the suite sets the rate itself.
         (
             base.replace("[sensors]", "[sensors]\ntf_rate_hz = 200.0"),

@@ -183,13 +183,44 @@ impl Curve {
     }
 }
 
+/// What a free or braked run checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DynamicsKind {
+    /// A free carriage accelerating downhill.
+    Free,
+    /// A free carriage that bearing friction holds.
+    FreeHold,
+    /// A braked carriage that the brake holds.
+    BrakedHold,
+    /// A braked carriage slipping downhill.
+    BrakedSlip,
+}
+
+impl DynamicsKind {
+    /// As in the report: `free`, `free-hold`, `braked-hold` or `braked-slip`.
+    pub fn name(self) -> &'static str {
+        match self {
+            DynamicsKind::Free => "free",
+            DynamicsKind::FreeHold => "free-hold",
+            DynamicsKind::BrakedHold => "braked-hold",
+            DynamicsKind::BrakedSlip => "braked-slip",
+        }
+    }
+
+    /// A held carriage, whose check is its travel rather than its acceleration.
+    pub fn is_hold(self) -> bool {
+        matches!(self, DynamicsKind::FreeHold | DynamicsKind::BrakedHold)
+    }
+}
+
 /// A free or braked run against closed-form dynamics.
 #[derive(Debug, Clone, Serialize)]
 pub struct DynamicsCheck {
     /// Run name.
     pub name: String,
-    /// `free`, `free-hold`, `braked-hold` or `braked-slip`.
-    pub kind: String,
+    /// What it checks.
+    pub kind: DynamicsKind,
     /// What is compared, with its unit.
     pub quantity: String,
     /// Measured from the encoder.
@@ -244,7 +275,7 @@ impl SuiteResult {
             self.dynamics
                 .iter()
                 .filter(|d| !d.pass)
-                .map(|d| format!("{} ({})", d.name, d.kind)),
+                .map(|d| format!("{} ({})", d.name, d.kind.name())),
         );
         f
     }
@@ -303,10 +334,88 @@ fn masses(urdf: &str) -> anyhow::Result<Masses> {
     })
 }
 
-/// One run of the suite to do.
-enum Job<'a> {
+/// What one run of the suite measures.
+enum JobKind<'a> {
     Stroke { soil: String, foot: usize, slip: f64 },
     Dynamics { run: &'a DynamicsRun, braked: bool },
+}
+
+/// One run of the suite: what it measures, its generated scenario file and that scenario
+/// resolved (with the perturbation applied to the simulated soil).
+struct Job<'a> {
+    kind: JobKind<'a>,
+    file: String,
+    text: String,
+    resolved: ResolvedScenario,
+}
+
+/// What a run measured: a stroke with its soil and foot names, or a dynamics check.
+enum Outcome {
+    Stroke(String, String, StrokePoint),
+    Dynamics(DynamicsCheck),
+}
+
+/// Every run of the suite, each scenario generated and resolved before anything runs: bad
+/// input fails fast, naming the file.
+fn jobs<'a>(
+    suite: &'a Suite,
+    soils: &SoilDb,
+    vehicles: &VehicleDb,
+    perturbation: Option<Perturbation>,
+) -> anyhow::Result<Vec<Job<'a>>> {
+    let mut kinds = Vec::new();
+    for soil in &suite.soils {
+        soils.get(soil).with_context(|| "in the suite's soils")?;
+        for foot in 0..suite.feet.len() {
+            for &slip in &suite.slips {
+                let soil = soil.clone();
+                kinds.push(JobKind::Stroke { soil, foot, slip });
+            }
+        }
+    }
+    kinds.extend(
+        suite
+            .free
+            .iter()
+            .map(|run| JobKind::Dynamics { run, braked: false }),
+    );
+    kinds.extend(
+        suite
+            .braked
+            .iter()
+            .map(|run| JobKind::Dynamics { run, braked: true }),
+    );
+    kinds
+        .into_iter()
+        .map(|kind| {
+            let (file, text) = match &kind {
+                JobKind::Stroke { soil, foot, slip } => {
+                    let f = &suite.feet[*foot];
+                    let file = format!("{soil}_{}_slip{:.2}.toml", f.name, slip);
+                    (file, suite.stroke_scenario(soil, f, *slip)?)
+                }
+                JobKind::Dynamics { run, braked } => (
+                    format!("{}.toml", run.name),
+                    suite.dynamics_scenario(run, *braked, &suite.soils[0], &suite.feet[0])?,
+                ),
+            };
+            let mut resolved = Scenario::parse(&file, &text)?
+                .resolve(soils, vehicles)
+                .with_context(|| format!("generated scenario {file}"))?;
+            if let Some(p) = perturbation {
+                p.apply(&mut resolved.contact.soil);
+                let soil = &resolved.contact.soil;
+                soil.validate()
+                    .with_context(|| format!("the perturbed soil of {file}"))?;
+            }
+            Ok(Job {
+                kind,
+                file,
+                text,
+                resolved,
+            })
+        })
+        .collect()
 }
 
 /// Runs the whole suite; `done()` is called after each run (from any thread).
@@ -320,87 +429,28 @@ pub fn run_suite(
 ) -> anyhow::Result<SuiteResult> {
     suite.validate()?;
     let m = masses(urdf)?;
-    let mut jobs = Vec::new();
-    for soil in &suite.soils {
-        soils.get(soil).with_context(|| "in the suite's soils")?;
-        for foot in 0..suite.feet.len() {
-            for &slip in &suite.slips {
-                jobs.push(Job::Stroke {
-                    soil: soil.clone(),
-                    foot,
-                    slip,
-                });
-            }
-        }
-    }
-    jobs.extend(suite.free.iter().map(|run| Job::Dynamics { run, braked: false }));
-    jobs.extend(suite.braked.iter().map(|run| Job::Dynamics { run, braked: true }));
-    let scenarios: Vec<(String, String)> = jobs
-        .iter()
-        .map(|j| match j {
-            Job::Stroke { soil, foot, slip } => {
-                let f = &suite.feet[*foot];
-                (
-                    format!("{soil}_{}_slip{:.2}.toml", f.name, slip),
-                    suite.stroke_scenario(soil, f, *slip),
-                )
-            }
-            Job::Dynamics { run, braked } => (
-                format!("{}.toml", run.name),
-                suite.dynamics_scenario(run, *braked, &suite.soils[0], &suite.feet[0]),
-            ),
-        })
-        .collect();
-    // Resolve everything before running anything: bad input fails fast, naming the file.
-    let resolved: Vec<ResolvedScenario> = scenarios
-        .iter()
-        .map(|(name, text)| {
-            let mut r = Scenario::parse(name, text)?
-                .resolve(soils, vehicles)
-                .with_context(|| format!("generated scenario {name}"))?;
-            if let Some(p) = perturbation {
-                p.apply(&mut r.contact.soil);
-                r.contact
-                    .soil
-                    .validate()
-                    .with_context(|| format!("the perturbed soil of {name}"))?;
-            }
-            Ok(r)
-        })
-        .collect::<anyhow::Result<_>>()?;
-
+    let jobs = jobs(suite, soils, vehicles, perturbation)?;
     let start = Instant::now();
-    enum Outcome {
-        Stroke(StrokePoint),
-        Dynamics(DynamicsCheck),
-    }
     let outcomes: Vec<Outcome> = jobs
         .par_iter()
-        .zip(resolved.par_iter())
-        .zip(scenarios.par_iter())
-        .map(|((job, r), (name, _))| {
-            let out = match job {
-                Job::Stroke { slip, .. } => {
-                    measure_stroke(suite, r, urdf, m, *slip, soils).map(Outcome::Stroke)
-                }
-                Job::Dynamics { run, braked } => {
+        .map(|job| {
+            let r = &job.resolved;
+            let out = match &job.kind {
+                JobKind::Stroke { soil, foot, slip } => measure_stroke(suite, r, urdf, m, *slip, soils)
+                    .map(|p| Outcome::Stroke(soil.clone(), suite.feet[*foot].name.clone(), p)),
+                JobKind::Dynamics { run, braked } => {
                     measure_dynamics(suite, run, *braked, r, urdf, m).map(Outcome::Dynamics)
                 }
             };
             done();
-            out.with_context(|| format!("running {name}"))
+            out.with_context(|| format!("running {}", job.file))
         })
         .collect::<anyhow::Result<_>>()?;
-
-    let mut strokes = Vec::new();
-    let mut dynamics = Vec::new();
-    for (job, o) in jobs.iter().zip(outcomes) {
-        match (job, o) {
-            (Job::Stroke { soil, foot, .. }, Outcome::Stroke(p)) => {
-                strokes.push((soil.clone(), suite.feet[*foot].name.clone(), p))
-            }
-            (_, Outcome::Dynamics(d)) => dynamics.push(d),
-            _ => unreachable!("each job gives its own kind of outcome"),
+    let (mut strokes, mut dynamics) = (Vec::new(), Vec::new());
+    for o in outcomes {
+        match o {
+            Outcome::Stroke(soil, foot, p) => strokes.push((soil, foot, p)),
+            Outcome::Dynamics(d) => dynamics.push(d),
         }
     }
     let mut curves = Vec::new();
@@ -411,15 +461,11 @@ pub fn run_suite(
                 .filter(|(s, f, _)| s == soil && *f == foot.name)
                 .map(|(_, _, p)| p)
                 .collect();
-            let r = resolved
-                .iter()
-                .zip(&jobs)
-                .find_map(|(r, j)| match j {
-                    Job::Stroke { soil: s, foot, .. } if s == soil && *foot == k => Some(r),
-                    _ => None,
-                })
-                .expect("every curve has runs");
-            curves.extend(curves_of(suite, soils, soil, &foot.name, r, m, &pts)?);
+            let first = jobs.iter().find(
+                |j| matches!(&j.kind, JobKind::Stroke { soil: s, foot, .. } if s == soil && *foot == k),
+            );
+            let job = first.context("a curve without strokes")?;
+            curves.extend(curves_of(suite, soils, soil, &foot.name, &job.resolved, m, &pts)?);
         }
     }
     let pass = curves.iter().all(|c| c.pass) && dynamics.iter().all(|d| d.pass);
@@ -430,7 +476,7 @@ pub fn run_suite(
         strokes,
         curves,
         dynamics,
-        scenarios,
+        scenarios: jobs.into_iter().map(|j| (j.file, j.text)).collect(),
         wall_s: start.elapsed().as_secs_f64(),
         pass,
     })
@@ -540,13 +586,16 @@ fn measure_dynamics(
             _ => 0.0,
         };
     let tol = &suite.tolerances;
-    let kind = if braked { "braked" } else { "free" };
     if resist >= pull.abs() {
         // Held (by the brake, or by bearing friction on a shallow tilt): compare travel.
         let travel = enc.iter().map(|p| p.1.abs()).fold(0.0, f64::max) * 1e3;
         return Ok(DynamicsCheck {
             name: d.name.clone(),
-            kind: format!("{kind}-hold"),
+            kind: if braked {
+                DynamicsKind::BrakedHold
+            } else {
+                DynamicsKind::FreeHold
+            },
             quantity: "largest carriage travel [mm]".into(),
             measured: travel,
             expected: 0.0,
@@ -565,7 +614,11 @@ fn measure_dynamics(
     let error = measured / expected - 1.0;
     Ok(DynamicsCheck {
         name: d.name.clone(),
-        kind: if braked { "braked-slip" } else { "free" }.into(),
+        kind: if braked {
+            DynamicsKind::BrakedSlip
+        } else {
+            DynamicsKind::Free
+        },
         quantity: "carriage acceleration [m/s²]".into(),
         measured,
         expected,
@@ -598,44 +651,13 @@ fn curves_of(
     points: &[&StrokePoint],
 ) -> anyhow::Result<Vec<Curve>> {
     let tol = suite.tolerances;
-    let model = &r.contact;
     let soil = &soils.get(soil_id)?.soil;
-    let f = &model.leg.foot;
-    // The nominal load on the soil: the servo's set-point, plus the weight below the spring
-    // when the servo holds the spring's axial load.
-    let g = r.gravity;
-    let set = r.spring.load_setpoint.unwrap_or(0.0);
-    let load = match r.spring.servo_feedback {
-        ServoFeedback::VerticalLoad => set,
-        ServoFeedback::Potentiometer => set + m.lower_leg * g,
-    };
-    let z0 = bekker::static_sinkage(load, f.area(), f.bekker_b(), soil.k_c, soil.k_phi, soil.n);
-    let slips: Vec<f64> = (1..=98).map(|k| k as f64 * 0.01).collect();
-    let mut force_line = Vec::new();
-    let mut sink_line = Vec::new();
-    for &i in &slips {
-        let z = lyasko::slip_sinkage(z0, i);
-        let state = LegState {
-            gravity: g,
-            load,
-            slip: i,
-            sinkage: z,
-            stepping_angle: model.stepping_angle,
-            surcharge: 0.0,
-        };
-        force_line.push((
-            i,
-            evaluate_leg(soil, &model.leg, &state, &model.options)?
-                .forces
-                .total(),
-        ));
-        sink_line.push((i, z));
-    }
-    let mk = |kind,
-              measured: &dyn Fn(&StrokePoint) -> f64,
-              predicted: &dyn Fn(&StrokePoint) -> f64,
-              line,
-              t: [f64; 2]| {
+    let (force_line, sink_line) = model_lines(soil, r, m)?;
+    let curve = |kind,
+                 measured: fn(&StrokePoint) -> f64,
+                 predicted: fn(&StrokePoint) -> f64,
+                 model_line,
+                 t: [f64; 2]| {
         let pts: Vec<CurvePoint> = points
             .iter()
             .map(|p| {
@@ -654,7 +676,7 @@ fn curves_of(
             soil: soil_id.to_string(),
             foot: foot.to_string(),
             points: pts,
-            model_line: line,
+            model_line,
             rms_error: rms,
             worst_error: worst,
             tolerance: t,
@@ -662,19 +684,54 @@ fn curves_of(
         }
     };
     Ok(vec![
-        mk(
+        curve(
             CurveKind::ForceSlip,
-            &|p| p.force_n,
-            &|p| p.predicted_force_n,
+            |p| p.force_n,
+            |p| p.predicted_force_n,
             force_line,
             [tol.force_rms, tol.force_worst],
         ),
-        mk(
+        curve(
             CurveKind::SlipSinkage,
-            &|p| p.sinkage_m,
-            &|p| p.predicted_sinkage_m,
+            |p| p.sinkage_m,
+            |p| p.predicted_sinkage_m,
             sink_line,
             [tol.sinkage_rms, tol.sinkage_worst],
         ),
     ])
+}
+
+/// The model's force/slip and slip/sinkage lines at the nominal load, slip 0.01 to 0.98.
+type Line = Vec<(f64, f64)>;
+
+/// LPTPT's force and Lyasko's sinkage against slip at the stroke's nominal load: the servo's
+/// set-point, plus the weight below the spring when the servo holds the spring's axial load.
+fn model_lines(soil: &Soil, r: &ResolvedScenario, m: Masses) -> anyhow::Result<(Line, Line)> {
+    let model = &r.contact;
+    let f = &model.leg.foot;
+    let g = r.gravity;
+    let set = r.spring.load_setpoint.unwrap_or(0.0);
+    let load = match r.spring.servo_feedback {
+        ServoFeedback::VerticalLoad => set,
+        ServoFeedback::Potentiometer => set + m.lower_leg * g,
+    };
+    let z0 = bekker::static_sinkage(load, f.area(), f.bekker_b(), soil.k_c, soil.k_phi, soil.n);
+    let (mut force_line, mut sink_line) = (Vec::new(), Vec::new());
+    for i in (1..=98).map(|k| k as f64 * 0.01) {
+        let z = lyasko::slip_sinkage(z0, i);
+        let state = LegState {
+            gravity: g,
+            load,
+            slip: i,
+            sinkage: z,
+            stepping_angle: model.stepping_angle,
+            surcharge: 0.0,
+        };
+        let force = evaluate_leg(soil, &model.leg, &state, &model.options)?
+            .forces
+            .total();
+        force_line.push((i, force));
+        sink_line.push((i, z));
+    }
+    Ok((force_line, sink_line))
 }

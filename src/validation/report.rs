@@ -49,7 +49,7 @@ pub fn markdown(r: &SuiteResult) -> String {
         s.push_str("\n| run | check | measured | closed form | error | tolerance | verdict |\n");
         s.push_str("|---|---|---|---|---|---|---|\n");
         for d in &r.dynamics {
-            let (err, tol) = if d.kind.ends_with("-hold") {
+            let (err, tol) = if d.kind.is_hold() {
                 (format!("{:.4} mm", d.error), format!("{} mm", d.tolerance))
             } else {
                 (
@@ -61,7 +61,7 @@ pub fn markdown(r: &SuiteResult) -> String {
                 s,
                 "| {} | {}: {} | {:.5} | {:.5} | {err} | {tol} | {} |",
                 d.name,
-                d.kind,
+                d.kind.name(),
                 d.quantity,
                 d.measured,
                 d.expected,

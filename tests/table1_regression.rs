@@ -6,25 +6,17 @@
 //! Tolerance: ±15 % on Ho, Fd, Ff, soil force per leg and DP; ±0.05 N on Fa, which must be
 //! negative. The paper prints two decimals.
 
+use testbed_sim::data::table1::{TABLE1, TABLE1_VEHICLE, table1_conditions};
 use testbed_sim::data::{SoilDb, VehicleDb};
-use testbed_sim::terramech::{Conditions, Gait, ModelOptions, Prediction, gravity, predict};
+use testbed_sim::terramech::{Gait, ModelOptions, Prediction, predict};
 
 fn run(soil: &str, gait: Gait) -> Prediction {
     let soils = SoilDb::builtin();
     let vehicles = VehicleDb::builtin();
-    let cond = Conditions {
-        gravity: gravity::MARS,
-        gait,
-        slip: 1.0,
-        sinkage: Some(0.010),
-        stepping_angle: 90f64.to_radians(),
-        slope: 0.0,
-        surcharge: 0.0,
-    };
     predict(
-        &vehicles.get("safer-1").unwrap().vehicle,
+        &vehicles.get(TABLE1_VEHICLE).unwrap().vehicle,
         &soils.get(soil).unwrap().soil,
-        &cond,
+        &table1_conditions(gait),
         &ModelOptions::default(),
     )
     .unwrap()
@@ -35,14 +27,9 @@ const FA_ABS: f64 = 0.05;
 
 #[test]
 fn table1_within_tolerance() {
-    // (soil, gait, Ho, Fd, Fa, Ff, soil force per leg, DP) — Table 1 of the paper.
-    let table = [
-        ("viking-vl1", Gait::Wave, 0.31, 0.81, -0.03, 0.32, 1.41, 7.05),
-        ("viking-vl1", Gait::Tripod, 0.41, 0.81, -0.03, 0.32, 1.51, 4.53),
-        ("viking-vl2", Gait::Wave, 0.44, 0.76, -0.01, 0.22, 1.41, 7.05),
-        ("viking-vl2", Gait::Tripod, 0.67, 0.76, -0.01, 0.22, 1.64, 4.92),
-    ];
-    for (soil, gait, ho, fd, fa, ff, total, dp) in table {
+    for c in TABLE1 {
+        let (soil, gait, fa) = (c.soil, c.gait, c.active_fa);
+        let [ho, fd, _, ff, total, dp] = c.values();
         let p = run(soil, gait);
         let f = p.leg.forces;
         for (name, got, want) in [

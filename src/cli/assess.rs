@@ -6,11 +6,10 @@ use anyhow::bail;
 use serde::Serialize;
 
 use super::sweep::parse_gaits;
-use super::{DbArgs, Format, Output, resolve_gravity, select_soils};
+use super::{DbArgs, Format, ModelArgs, Output, SoilSelection, resolve_gravity};
 use crate::analysis::assess::{AssessSpec, MAX_SLOPE_DEG, Statistic};
 use crate::analysis::population::{Member, sample_soils};
 use crate::terramech::error::check_range;
-use crate::terramech::{DraughtModel, ModelOptions};
 
 /// Arguments of `assess`.
 #[derive(Debug, Clone, clap::Args)]
@@ -19,12 +18,9 @@ pub struct AssessArgs {
     /// Vehicle id.
     #[arg(long)]
     vehicle: String,
-    /// One soil (or several, comma-separated: the lower bound over them).
-    #[arg(long, value_delimiter = ',')]
-    soil: Vec<String>,
-    /// A soil class: the lower bound over its members (or a percentile with --percentile).
-    #[arg(long)]
-    soil_class: Option<String>,
+    /// The soils: the lower bound over them (or a percentile of a class with --percentile).
+    #[command(flatten)]
+    soils: SoilSelection,
     /// Slope to climb [deg], in [0, 90).
     #[arg(long, value_name = "DEG")]
     slope_deg: f64,
@@ -55,9 +51,8 @@ pub struct AssessArgs {
     /// Stepping angle [deg]; default: the vehicle's.
     #[arg(long, value_name = "DEG")]
     stepping_angle_deg: Option<f64>,
-    /// Use the McKyes–Ali 3-D draught factors.
-    #[arg(long)]
-    draught_3d: bool,
+    #[command(flatten)]
+    model: ModelArgs,
     /// Output format (table or json).
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
@@ -99,7 +94,7 @@ pub(super) fn run(a: &AssessArgs) -> anyhow::Result<Output> {
     let soils_db = a.db.soils()?;
     let vehicles = a.db.vehicles()?;
     let vrec = vehicles.get(&a.vehicle)?;
-    let records = select_soils(&soils_db, &a.soil, a.soil_class.as_deref())?;
+    let records = a.soils.select(&soils_db)?;
     let gaits = parse_gaits(&a.gait, &vrec.id, &vrec.vehicle.gaits)?;
     let (g, gravity_source) = resolve_gravity(a.gravity.as_deref(), &records)?;
     check_range("slope_deg", a.slope_deg, 0.0, false, 90.0, true)?;
@@ -153,14 +148,7 @@ pub(super) fn run(a: &AssessArgs) -> anyhow::Result<Output> {
         max_sinkage: a.max_sinkage_mm.map(|mm| mm * 1e-3),
         gravity: g,
         stepping_angle: alpha.to_radians(),
-        options: ModelOptions {
-            draught: if a.draught_3d {
-                DraughtModel::SideCrescent3d
-            } else {
-                DraughtModel::Planar2d
-            },
-            active_tension: true,
-        },
+        options: a.model.options(),
     };
     let verdicts = spec.run()?;
     let go = verdicts.iter().any(|v| v.go);

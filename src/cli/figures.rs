@@ -21,8 +21,10 @@ use super::DbArgs;
 use super::sweep::{Row, write_tables};
 use crate::analysis::population::bounds;
 use crate::analysis::sweep::{Axis, SweepPoint, SweepSpec, linspace};
+use crate::data::table1::{TABLE1, TABLE1_ROWS, TABLE1_VEHICLE, table1_conditions};
+use crate::data::{SoilDb, SoilRecord, VehicleRecord};
 use crate::plot::{Band, Chart, Series, Style, write_chart};
-use crate::terramech::{Conditions, Gait, ModelOptions, Soil, Vehicle, gravity, predict};
+use crate::terramech::{Conditions, Gait, ModelOptions, Vehicle, gravity, predict};
 
 /// Arguments of `figures`.
 #[derive(Debug, Clone, clap::Args)]
@@ -90,102 +92,120 @@ struct Table1Row {
     deviation_pct: f64,
 }
 
+/// The output directory and the files written to it.
+struct Out {
+    dir: PathBuf,
+    written: Vec<PathBuf>,
+}
+
+impl Out {
+    /// `name`.csv and `name`.json from `rows` with `meta`, and `name`.png/.svg of `chart`.
+    fn figure<T: Serialize>(
+        &mut self,
+        name: &str,
+        meta: serde_json::Value,
+        rows: &[T],
+        chart: Chart,
+    ) -> anyhow::Result<()> {
+        let stem = self.dir.join(name);
+        self.written.extend(write_tables(&stem, &meta, rows)?);
+        self.written.extend(write_chart(&chart, &stem)?);
+        Ok(())
+    }
+}
+
+/// A sweep of one vehicle on one soil along `axis`.
+fn one_series<'a>(
+    vehicle: &'a Vehicle,
+    soil: &'a SoilRecord,
+    axis: Axis,
+    values: Vec<f64>,
+    base: Conditions,
+) -> SweepSpec<'a> {
+    SweepSpec {
+        vehicle,
+        soils: vec![(soil.id.as_str(), &soil.soil)],
+        gaits: vec![base.gait],
+        axis,
+        values,
+        base,
+        options: ModelOptions::default(),
+    }
+}
+
 pub(super) fn run(a: &FiguresArgs) -> anyhow::Result<String> {
     let soils = a.db.soils()?;
     let vehicles = a.db.vehicles()?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let options = ModelOptions::default();
-    let mut written = Vec::new();
-    let none = |_: u64| {};
-
+    let mut out = Out {
+        dir: a.out.clone(),
+        written: Vec::new(),
+    };
     let hex = vehicles.get("lptpt-hexapod-20kg")?;
     let lunar = soils.get("lunar-lrv-soil")?;
-    let lunar_ids = [lunar.id.as_str()];
-    fn one_series<'a>(
-        vehicle: &'a Vehicle,
-        soil: (&'a str, &'a Soil),
-        axis: Axis,
-        values: Vec<f64>,
-        base: Conditions,
-    ) -> SweepSpec<'a> {
-        SweepSpec {
-            vehicle,
-            soils: vec![soil],
-            gaits: vec![base.gait],
-            axis,
-            values,
-            base,
-            options: ModelOptions::default(),
-        }
+    fig3_fig5(&mut out, hex, lunar)?;
+    fig6(&mut out, hex, lunar)?;
+    fig7(&mut out, hex, &soils.class("lunar-regolith"))?;
+    let safer = vehicles.get(TABLE1_VEHICLE)?;
+    fig9(&mut out, safer, soils.get("viking-vl1")?)?;
+    table1(&mut out, safer, &soils)?;
+    let mut text = format!("{} files written:\n", out.written.len());
+    for f in out.written {
+        let _ = writeln!(text, "  {}", f.display());
     }
-    let lunar_soil = (lunar.id.as_str(), &lunar.soil);
+    Ok(text)
+}
 
-    // Fig. 3: forces vs sinkage, 20 kg hexapod, lunar granular soil.
+/// Figs. 3 and 5: the 20 kg hexapod on lunar granular soil, forces vs sinkage (slip 1) and vs
+/// slip (at the predicted slip sinkage).
+fn fig3_fig5(out: &mut Out, hex: &VehicleRecord, lunar: &SoilRecord) -> anyhow::Result<()> {
+    let ids = [lunar.id.as_str()];
+    let moon = |slip| conditions(gravity::MOON, Gait::Tripod, slip, None);
     let spec = one_series(
         &hex.vehicle,
-        lunar_soil,
+        lunar,
         Axis::Sinkage,
         linspace(0.0, 0.03, 61),
-        conditions(gravity::MOON, Gait::Tripod, 1.0, None),
+        moon(1.0),
     );
-    let pts = spec.run(&none)?;
-    let stem = a.out.join("fig3");
-    written.extend(write_tables(
-        &stem,
-        &serde_json::json!({"figure": "Fig. 3"}),
-        &rows(&hex.id, &lunar_ids, Axis::Sinkage, 1e-3, &pts),
-    )?);
-    written.extend(write_chart(
-        &Chart {
-            title: "Fig. 3 — 20 kg hexapod, lunar-lrv-soil, Moon, tripod, slip 1".into(),
-            x_label: "sinkage z [mm]".into(),
-            y_label: "horizontal force per leg [N]".into(),
-            series: components(&pts, 1e-3, true),
-            ..Chart::default()
-        },
-        &stem,
-    )?);
+    let pts = spec.run(&|_| {})?;
+    let chart = Chart {
+        title: "Fig. 3 — 20 kg hexapod, lunar-lrv-soil, Moon, tripod, slip 1".into(),
+        x_label: "sinkage z [mm]".into(),
+        y_label: "horizontal force per leg [N]".into(),
+        series: components(&pts, 1e-3, true),
+        ..Chart::default()
+    };
+    let table = rows(&hex.id, &ids, Axis::Sinkage, 1e-3, &pts);
+    out.figure("fig3", serde_json::json!({"figure": "Fig. 3"}), &table, chart)?;
 
-    // Fig. 5: forces vs slip at the predicted slip sinkage.
     let spec = one_series(
         &hex.vehicle,
-        lunar_soil,
+        lunar,
         Axis::Slip,
         linspace(0.0, 1.0, 101),
-        conditions(gravity::MOON, Gait::Tripod, 0.0, None),
+        moon(0.0),
     );
-    let pts = spec.run(&none)?;
-    let stem = a.out.join("fig5");
-    written.extend(write_tables(
-        &stem,
-        &serde_json::json!({"figure": "Fig. 5"}),
-        &rows(&hex.id, &lunar_ids, Axis::Slip, 1.0, &pts),
-    )?);
-    written.extend(write_chart(
-        &Chart {
-            title: "Fig. 5 — force / slip, 20 kg hexapod, lunar-lrv-soil, Moon, tripod".into(),
-            x_label: "slip ratio i [-] (sinkage: Bekker + Lyasko)".into(),
-            y_label: "horizontal force per leg [N]".into(),
-            series: components(&pts, 1.0, true),
-            ..Chart::default()
-        },
-        &stem,
-    )?);
+    let pts = spec.run(&|_| {})?;
+    let chart = Chart {
+        title: "Fig. 5 — force / slip, 20 kg hexapod, lunar-lrv-soil, Moon, tripod".into(),
+        x_label: "slip ratio i [-] (sinkage: Bekker + Lyasko)".into(),
+        y_label: "horizontal force per leg [N]".into(),
+        series: components(&pts, 1.0, true),
+        ..Chart::default()
+    };
+    let table = rows(&hex.id, &ids, Axis::Slip, 1.0, &pts);
+    out.figure("fig5", serde_json::json!({"figure": "Fig. 5"}), &table, chart)
+}
 
-    // Fig. 6: force per leg vs slip for several masses (dimensions ∝ mass^(1/3)).
-    let mut series = Vec::new();
-    let mut all_rows = Vec::new();
+/// Fig. 6: force per leg vs slip for several masses (dimensions ∝ mass^(1/3)).
+fn fig6(out: &mut Out, hex: &VehicleRecord, lunar: &SoilRecord) -> anyhow::Result<()> {
+    let (mut series, mut all_rows) = (Vec::new(), Vec::new());
     let masses = [5.0, 10.0, 20.0, 40.0, 80.0];
     let scaled: Vec<Vehicle> = masses.iter().map(|&m| hex.vehicle.scaled_to_mass(m)).collect();
     for v in &scaled {
-        let spec = one_series(
-            v,
-            lunar_soil,
-            Axis::Slip,
-            linspace(0.0, 1.0, 51),
-            conditions(gravity::MOON, Gait::Tripod, 0.0, None),
-        );
-        let pts = spec.run(&none)?;
+        let base = conditions(gravity::MOON, Gait::Tripod, 0.0, None);
+        let pts = one_series(v, lunar, Axis::Slip, linspace(0.0, 1.0, 51), base).run(&|_| {})?;
         series.push(Series {
             label: format!("{:.0} kg", v.mass),
             points: pts
@@ -194,28 +214,21 @@ pub(super) fn run(a: &FiguresArgs) -> anyhow::Result<String> {
                 .collect(),
             style: Style::Line,
         });
-        all_rows.extend(rows(&hex.id, &lunar_ids, Axis::Slip, 1.0, &pts));
+        all_rows.extend(rows(&hex.id, &[lunar.id.as_str()], Axis::Slip, 1.0, &pts));
     }
-    let stem = a.out.join("fig6");
-    written.extend(write_tables(
-        &stem,
-        &serde_json::json!({"figure": "Fig. 6", "masses_kg": masses}),
-        &all_rows,
-    )?);
-    written.extend(write_chart(
-        &Chart {
-            title: "Fig. 6 — mass effect: lptpt-hexapod-20kg scaled by (m/20 kg)^(1/3), lunar-lrv-soil"
-                .into(),
-            x_label: "slip ratio i [-]".into(),
-            y_label: "total soil force per leg [N]".into(),
-            series,
-            ..Chart::default()
-        },
-        &stem,
-    )?);
+    let chart = Chart {
+        title: "Fig. 6 — mass effect: lptpt-hexapod-20kg scaled by (m/20 kg)^(1/3), lunar-lrv-soil".into(),
+        x_label: "slip ratio i [-]".into(),
+        y_label: "total soil force per leg [N]".into(),
+        series,
+        ..Chart::default()
+    };
+    let meta = serde_json::json!({"figure": "Fig. 6", "masses_kg": masses});
+    out.figure("fig6", meta, &all_rows, chart)
+}
 
-    // Fig. 7: bounds over every soil of the lunar-regolith class.
-    let class = soils.class("lunar-regolith");
+/// Fig. 7: the bounds of the force per leg over every soil of the lunar-regolith class.
+fn fig7(out: &mut Out, hex: &VehicleRecord, class: &[&SoilRecord]) -> anyhow::Result<()> {
     let class_ids: Vec<&str> = class.iter().map(|r| r.id.as_str()).collect();
     let slips = linspace(0.0, 1.0, 51);
     let spec = SweepSpec {
@@ -225,13 +238,14 @@ pub(super) fn run(a: &FiguresArgs) -> anyhow::Result<String> {
         axis: Axis::Slip,
         values: slips.clone(),
         base: conditions(gravity::MOON, Gait::Tripod, 0.0, None),
-        options,
+        options: ModelOptions::default(),
     };
-    let pts = spec.run(&none)?;
+    let pts = spec.run(&|_| {})?;
+    let member = |s: usize| &pts[s * slips.len()..(s + 1) * slips.len()];
     let mut band = Vec::new();
     for (k, &x) in slips.iter().enumerate() {
         let vals: Vec<f64> = (0..class.len())
-            .map(|s| pts[s * slips.len() + k].prediction.leg.forces.total())
+            .map(|s| member(s)[k].prediction.leg.forces.total())
             .collect();
         let b = bounds(&class_ids, &vals).context("bounds of an empty class")?;
         band.push((x, b.lower, b.upper));
@@ -239,86 +253,65 @@ pub(super) fn run(a: &FiguresArgs) -> anyhow::Result<String> {
     let members: Vec<Series> = (0..class.len())
         .map(|s| Series {
             label: class_ids[s].to_string(),
-            points: pts[s * slips.len()..(s + 1) * slips.len()]
+            points: member(s)
                 .iter()
                 .map(|p| (p.x, p.prediction.leg.forces.total()))
                 .collect(),
             style: Style::Line,
         })
         .collect();
-    let stem = a.out.join("fig7");
-    written.extend(write_tables(
-        &stem,
-        &serde_json::json!({"figure": "Fig. 7", "class": "lunar-regolith"}),
-        &rows(&hex.id, &class_ids, Axis::Slip, 1.0, &pts),
-    )?);
-    written.extend(write_chart(
-        &Chart {
-            title: "Fig. 7 — bounds over the lunar-regolith class, 20 kg hexapod, tripod".into(),
-            x_label: "slip ratio i [-]".into(),
-            y_label: "total soil force per leg [N]".into(),
-            series: members,
-            band: Some(Band {
-                label: "lower–upper bound of the class".into(),
-                points: band,
-            }),
-            ..Chart::default()
-        },
-        &stem,
-    )?);
-
-    // Fig. 9: SAFER-1, wave gait, VL1, forces vs sinkage; Fa omitted as in the paper.
-    let safer = vehicles.get("safer-1")?;
-    let vl1 = soils.get("viking-vl1")?;
-    let spec = SweepSpec {
-        vehicle: &safer.vehicle,
-        soils: vec![(vl1.id.as_str(), &vl1.soil)],
-        gaits: vec![Gait::Wave],
-        axis: Axis::Sinkage,
-        values: linspace(0.0, 0.02, 81),
-        base: conditions(gravity::MARS, Gait::Wave, 1.0, None),
-        options,
+    let chart = Chart {
+        title: "Fig. 7 — bounds over the lunar-regolith class, 20 kg hexapod, tripod".into(),
+        x_label: "slip ratio i [-]".into(),
+        y_label: "total soil force per leg [N]".into(),
+        series: members,
+        band: Some(Band {
+            label: "lower–upper bound of the class".into(),
+            points: band,
+        }),
+        ..Chart::default()
     };
-    let pts = spec.run(&none)?;
-    let z0 = pts[0].prediction.static_sinkage;
-    let stem = a.out.join("fig9");
-    written.extend(write_tables(
-        &stem,
-        &serde_json::json!({"figure": "Fig. 9", "static_sinkage_m": z0}),
-        &rows(&safer.id, &[vl1.id.as_str()], Axis::Sinkage, 1e-3, &pts),
-    )?);
-    written.extend(write_chart(
-        &Chart {
-            title: "Fig. 9 — SAFER-1, wave gait, viking-vl1, Mars, slip 1 (Fa omitted, as in the paper)"
-                .into(),
-            x_label: "sinkage z [mm]".into(),
-            y_label: "horizontal force per leg [N]".into(),
-            series: components(&pts, 1e-3, false),
-            markers: vec![(z0 * 1e3, format!("static sinkage {:.2} mm (Bekker)", z0 * 1e3))],
-            ..Chart::default()
-        },
-        &stem,
-    )?);
+    let meta = serde_json::json!({"figure": "Fig. 7", "class": "lunar-regolith"});
+    out.figure(
+        "fig7",
+        meta,
+        &rows(&hex.id, &class_ids, Axis::Slip, 1.0, &pts),
+        chart,
+    )
+}
 
-    // Table 1 as markdown and CSV, model beside paper.
-    let paper = [
-        ("viking-vl1", Gait::Wave, [0.31, 0.81, -0.03, 0.32, 1.41, 7.05]),
-        ("viking-vl1", Gait::Tripod, [0.41, 0.81, -0.03, 0.32, 1.51, 4.53]),
-        ("viking-vl2", Gait::Wave, [0.44, 0.76, -0.01, 0.22, 1.41, 7.05]),
-        ("viking-vl2", Gait::Tripod, [0.67, 0.76, -0.01, 0.22, 1.64, 4.92]),
-    ];
-    let names = ["Ho", "Fd", "Fa", "Ff", "Soil force on leg", "Vehicle DP"];
+/// Fig. 9: SAFER-1, wave gait, VL1, forces vs sinkage with the static sinkage marked; Fa
+/// omitted as in the paper.
+fn fig9(out: &mut Out, safer: &VehicleRecord, vl1: &SoilRecord) -> anyhow::Result<()> {
+    let base = conditions(gravity::MARS, Gait::Wave, 1.0, None);
+    let pts = one_series(&safer.vehicle, vl1, Axis::Sinkage, linspace(0.0, 0.02, 81), base).run(&|_| {})?;
+    let z0 = pts[0].prediction.static_sinkage;
+    let chart = Chart {
+        title: "Fig. 9 — SAFER-1, wave gait, viking-vl1, Mars, slip 1 (Fa omitted, as in the paper)".into(),
+        x_label: "sinkage z [mm]".into(),
+        y_label: "horizontal force per leg [N]".into(),
+        series: components(&pts, 1e-3, false),
+        markers: vec![(z0 * 1e3, format!("static sinkage {:.2} mm (Bekker)", z0 * 1e3))],
+        ..Chart::default()
+    };
+    let meta = serde_json::json!({"figure": "Fig. 9", "static_sinkage_m": z0});
+    let table = rows(&safer.id, &[vl1.id.as_str()], Axis::Sinkage, 1e-3, &pts);
+    out.figure("fig9", meta, &table, chart)
+}
+
+/// Table 1 as markdown and CSV/JSON, the model beside the paper ([`TABLE1`]).
+fn table1(out: &mut Out, safer: &VehicleRecord, soils: &SoilDb) -> anyhow::Result<()> {
     let mut md = String::from(
         "# Table 1 — SAFER-1 forces, Mars gravity, α = 90°, 10 mm sinkage, slip 1\n\nModel (paper) in N; regenerated by `testbed-sim figures`.\n\n| Force | VL1 wave | VL1 tripod | VL2 wave | VL2 tripod |\n|---|---|---|---|---|\n",
     );
-    let mut model = Vec::new();
-    let mut trows = Vec::new();
-    for (soil, gait, vals) in &paper {
+    let (mut model, mut trows) = (Vec::new(), Vec::new());
+    for c in &TABLE1 {
+        let soil = &soils.get(c.soil)?.soil;
         let p = predict(
             &safer.vehicle,
-            &soils.get(soil)?.soil,
-            &conditions(gravity::MARS, *gait, 1.0, Some(0.01)),
-            &options,
+            soil,
+            &table1_conditions(c.gait),
+            &ModelOptions::default(),
         )?;
         let f = p.leg.forces;
         let m = [
@@ -329,37 +322,32 @@ pub(super) fn run(a: &FiguresArgs) -> anyhow::Result<String> {
             f.total(),
             p.drawbar_pull,
         ];
-        for (k, name) in names.iter().enumerate() {
+        for ((name, model_n), paper_n) in TABLE1_ROWS.iter().zip(m).zip(c.values()) {
             trows.push(Table1Row {
-                soil: soil.to_string(),
-                gait: gait.name().into(),
+                soil: c.soil.to_string(),
+                gait: c.gait.name().into(),
                 force: name.to_string(),
-                model_n: m[k],
-                paper_n: vals[k],
-                deviation_pct: (m[k] / vals[k] - 1.0) * 100.0,
+                model_n,
+                paper_n,
+                deviation_pct: (model_n / paper_n - 1.0) * 100.0,
             });
         }
         model.push(m);
     }
-    for (k, name) in names.iter().enumerate() {
+    for (k, name) in TABLE1_ROWS.iter().enumerate() {
         let cells: Vec<String> = (0..4)
-            .map(|c| format!("{:.2} ({:.2})", model[c][k], paper[c].2[k]))
+            .map(|c| format!("{:.2} ({:.2})", model[c][k], TABLE1[c].values()[k]))
             .collect();
         let _ = writeln!(md, "| {name} | {} |", cells.join(" | "));
     }
-    let md_path = a.out.join("table1.md");
+    let md_path = out.dir.join("table1.md");
     std::fs::write(&md_path, md).with_context(|| format!("writing {}", md_path.display()))?;
-    written.push(md_path);
-    let stem = a.out.join("table1");
-    written.extend(write_tables(
+    out.written.push(md_path);
+    let stem = out.dir.join("table1");
+    out.written.extend(write_tables(
         &stem,
         &serde_json::json!({"table": "Table 1"}),
         &trows,
     )?);
-
-    let mut out = format!("{} files written:\n", written.len());
-    for f in written {
-        let _ = writeln!(out, "  {}", f.display());
-    }
-    Ok(out)
+    Ok(())
 }

@@ -7,21 +7,17 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use super::{DbArgs, resolve_gravity, select_soils};
+use super::{DbArgs, ModelArgs, SoilSelection, resolve_gravity};
 use crate::analysis::grid::design_grids;
 use crate::analysis::sweep::linspace;
 use crate::terramech::error::check_range;
-use crate::terramech::{Conditions, Gait, ModelOptions, Soil, Vehicle};
+use crate::terramech::{Conditions, Gait, Soil, Vehicle};
 
 /// Arguments of `grid`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct GridArgs {
-    /// Soil ids (comma-separated or repeated).
-    #[arg(long, value_delimiter = ',')]
-    soil: Vec<String>,
-    /// All the soils of a class instead.
-    #[arg(long)]
-    soil_class: Option<String>,
+    #[command(flatten)]
+    soils: SoilSelection,
     /// Vehicle ids (comma-separated); default: every vehicle in the database.
     #[arg(long, value_delimiter = ',')]
     vehicle: Vec<String>,
@@ -43,6 +39,8 @@ pub struct GridArgs {
     /// Slope [deg], in [0, 90).
     #[arg(long, value_name = "DEG", default_value_t = 0.0)]
     slope_deg: f64,
+    #[command(flatten)]
+    model: ModelArgs,
     /// CSV output file.
     #[arg(long, default_value = "out/grid.csv")]
     out: PathBuf,
@@ -53,7 +51,7 @@ pub struct GridArgs {
 /// Runs `grid`.
 pub fn run(a: &GridArgs) -> anyhow::Result<String> {
     let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
-    let soil_recs = select_soils(&soils, &a.soil, a.soil_class.as_deref())?;
+    let soil_recs = a.soils.select(&soils)?;
     let vehicle_recs: Vec<_> = if a.vehicle.is_empty() {
         vehicles.records.iter().collect()
     } else {
@@ -99,7 +97,7 @@ pub fn run(a: &GridArgs) -> anyhow::Result<String> {
         &cond,
         &slips,
         &sinkages,
-        &ModelOptions::default(),
+        &a.model.options(),
     )?;
     let compute = start.elapsed().as_secs_f64();
     let points: usize = grids.iter().map(Vec::len).sum();

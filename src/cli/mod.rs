@@ -104,6 +104,60 @@ impl DbArgs {
     }
 }
 
+/// `--draught` and `--no-active-tension`: the model's choices, spelled the same in every command.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ModelArgs {
+    /// N-factors of the draught force.
+    #[arg(long, value_enum, default_value_t = DraughtArg::Mckyes2d)]
+    draught: DraughtArg,
+    /// Drop the tension zone of the Rankine active pressure (Fa >= 0 then).
+    #[arg(long)]
+    no_active_tension: bool,
+}
+
+/// `--draught` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DraughtArg {
+    /// McKyes 2-D planar wedge (default).
+    #[value(name = "mckyes-2d")]
+    Mckyes2d,
+    /// McKyes–Ali 3-D wedge with side crescents (narrow legs).
+    #[value(name = "mckyes-ali-3d")]
+    MckyesAli3d,
+}
+
+impl ModelArgs {
+    /// The model's options.
+    pub(crate) fn options(&self) -> crate::terramech::ModelOptions {
+        use crate::terramech::DraughtModel;
+        crate::terramech::ModelOptions {
+            draught: match self.draught {
+                DraughtArg::Mckyes2d => DraughtModel::Planar2d,
+                DraughtArg::MckyesAli3d => DraughtModel::SideCrescent3d,
+            },
+            active_tension: !self.no_active_tension,
+        }
+    }
+}
+
+/// `--soil` / `--soil-class`: several soils by id, or every member of a class.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SoilSelection {
+    /// Soil ids (comma-separated or repeated); see `testbed-sim soils`.
+    #[arg(long, value_delimiter = ',')]
+    soil: Vec<String>,
+    /// All the soils of a class instead (see `testbed-sim soils`).
+    #[arg(long)]
+    soil_class: Option<String>,
+}
+
+impl SoilSelection {
+    /// The selected records of `db`.
+    pub(crate) fn select<'a>(&self, db: &'a SoilDb) -> anyhow::Result<Vec<&'a crate::data::SoilRecord>> {
+        select_soils(db, &self.soil, self.soil_class.as_deref())
+    }
+}
+
 /// Entry point used by `main`: parses the arguments, runs, maps errors to exit code 2.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -143,7 +197,7 @@ fn emit(text: &str) -> anyhow::Result<()> {
 }
 
 /// The soils named by `--soil` (comma-separated or repeated) or by `--soil-class`.
-pub(crate) fn select_soils<'a>(
+fn select_soils<'a>(
     db: &'a SoilDb,
     ids: &[String],
     class: Option<&str>,
@@ -207,13 +261,6 @@ pub(crate) fn stepping_angle_deg(
     vehicle: &crate::terramech::Vehicle,
 ) -> anyhow::Result<f64> {
     let alpha = arg.unwrap_or(vehicle.stepping_angle.to_degrees());
-    crate::terramech::error::check_range(
-        "stepping_angle_deg",
-        alpha,
-        crate::terramech::leg::MIN_STEPPING_ANGLE_DEG,
-        false,
-        90.0,
-        false,
-    )?;
+    crate::terramech::leg::check_stepping_angle_deg("stepping_angle_deg", alpha)?;
     Ok(alpha)
 }

@@ -3,9 +3,9 @@
 use anyhow::{Context, bail};
 
 use super::report::PredictReport;
-use super::{DbArgs, Format};
+use super::{DbArgs, Format, ModelArgs};
 use crate::terramech::error::check_range;
-use crate::terramech::{Conditions, DraughtModel, Gait, ModelOptions, predict};
+use crate::terramech::{Conditions, Gait, predict};
 
 /// Arguments of `predict`. Non-SI units (deg, mm) exist only here.
 #[derive(Debug, Clone, clap::Args)]
@@ -38,28 +38,13 @@ pub struct PredictArgs {
     /// Surcharge on the soil surface [Pa].
     #[arg(long, value_name = "PA", default_value_t = 0.0)]
     surcharge_pa: f64,
-    /// N-factors of the draught force.
-    #[arg(long, value_enum, default_value_t = DraughtArg::Mckyes2d)]
-    draught: DraughtArg,
-    /// Drop the tension zone of the Rankine active pressure (Fa >= 0 then).
-    #[arg(long)]
-    no_active_tension: bool,
+    #[command(flatten)]
+    model: ModelArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
     #[command(flatten)]
     db: DbArgs,
-}
-
-/// `--draught` values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum DraughtArg {
-    /// McKyes 2-D planar wedge (default).
-    #[value(name = "mckyes-2d")]
-    Mckyes2d,
-    /// McKyes–Ali 3-D wedge with side crescents (narrow legs).
-    #[value(name = "mckyes-ali-3d")]
-    MckyesAli3d,
 }
 
 /// Parses `earth | mars | moon | <m/s²>` (see [`crate::data::parse_gravity`]).
@@ -119,13 +104,7 @@ pub(super) fn run(a: &PredictArgs) -> anyhow::Result<String> {
         slope: a.slope_deg.to_radians(),
         surcharge: a.surcharge_pa,
     };
-    let options = ModelOptions {
-        draught: match a.draught {
-            DraughtArg::Mckyes2d => DraughtModel::Planar2d,
-            DraughtArg::MckyesAli3d => DraughtModel::SideCrescent3d,
-        },
-        active_tension: !a.no_active_tension,
-    };
+    let options = a.model.options();
     let p = predict(&vrec.vehicle, &srec.soil, &cond, &options)
         .with_context(|| format!("vehicle '{}' on soil '{}'", vrec.id, srec.id))?;
     let report = PredictReport::new(vrec, srec, &cond, &options, &p, &gravity_source);

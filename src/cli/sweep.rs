@@ -7,12 +7,12 @@ use anyhow::{Context, bail};
 use serde::Serialize;
 
 use super::report::csv_table;
-use super::{DbArgs, progress_bar, resolve_gravity, select_soils};
+use super::{DbArgs, ModelArgs, SoilSelection, progress_bar, resolve_gravity};
 use crate::analysis::sweep::{Axis, SweepPoint, SweepSpec, linspace};
 use crate::plot::{Chart, Series, Style, write_chart};
 use crate::terramech::error::check_range;
 use crate::terramech::leg::MIN_STEPPING_ANGLE_DEG;
-use crate::terramech::{Conditions, DraughtModel, Gait, ModelOptions};
+use crate::terramech::{Conditions, Gait};
 
 /// Arguments of `sweep`. Axis values are in the axis's edge unit: slip [-], sinkage [mm],
 /// mass [kg], stepping angle [deg].
@@ -22,12 +22,9 @@ pub struct SweepArgs {
     /// Vehicle id.
     #[arg(long)]
     vehicle: String,
-    /// Soil ids (comma-separated or repeated); each is a series.
-    #[arg(long, value_delimiter = ',')]
-    soil: Vec<String>,
-    /// All the soils of a class instead (see `testbed-sim soils`).
-    #[arg(long)]
-    soil_class: Option<String>,
+    /// The soils: each is a series.
+    #[command(flatten)]
+    soils: SoilSelection,
     /// What varies: slip, sinkage, mass, stepping-angle or soil.
     #[arg(long)]
     axis: String,
@@ -58,12 +55,8 @@ pub struct SweepArgs {
     /// Slope [deg], in [0, 90).
     #[arg(long, value_name = "DEG", default_value_t = 0.0)]
     slope_deg: f64,
-    /// Use the McKyes–Ali 3-D draught factors.
-    #[arg(long)]
-    draught_3d: bool,
-    /// Drop the tension zone of the active pressure.
-    #[arg(long)]
-    no_active_tension: bool,
+    #[command(flatten)]
+    model: ModelArgs,
     /// Output directory.
     #[arg(long, default_value = "out/sweeps")]
     out: PathBuf,
@@ -260,7 +253,7 @@ pub(super) fn run(a: &SweepArgs) -> anyhow::Result<String> {
     let vehicles = a.db.vehicles()?;
     let vrec = vehicles.get(&a.vehicle)?;
     let axis = parse_axis(&a.axis)?;
-    let soils = select_soils(&soils_db, &a.soil, a.soil_class.as_deref())?;
+    let soils = a.soils.select(&soils_db)?;
     let gaits = parse_gaits(&a.gait, &vrec.id, &vrec.vehicle.gaits)?;
     let (g, gravity_source) = resolve_gravity(a.gravity.as_deref(), &soils)?;
 
@@ -324,14 +317,7 @@ pub(super) fn run(a: &SweepArgs) -> anyhow::Result<String> {
             slope: a.slope_deg.to_radians(),
             surcharge: 0.0,
         },
-        options: ModelOptions {
-            draught: if a.draught_3d {
-                DraughtModel::SideCrescent3d
-            } else {
-                DraughtModel::Planar2d
-            },
-            active_tension: !a.no_active_tension,
-        },
+        options: a.model.options(),
     };
     let bar = progress_bar(spec.len() as u64, a.quiet || spec.len() < 20_000);
     bar.set_message("sweep");

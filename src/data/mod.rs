@@ -10,6 +10,7 @@
 mod error;
 mod lookup;
 mod soils;
+pub mod table1;
 mod vehicles;
 
 pub use error::DataError;

@@ -10,7 +10,7 @@ use super::soil_contact::ContactModel;
 use super::testbed::{CarriageMode, HipProfile, LegSpring, ServoFeedback, TestbedConfig};
 use crate::data::{DataError, SoilDb, VehicleDb};
 use crate::terramech::error::{ParamError, check_non_negative, check_positive, check_range};
-use crate::terramech::leg::MIN_STEPPING_ANGLE_DEG;
+use crate::terramech::leg::check_stepping_angle_deg;
 use crate::terramech::{FootShape, LegGeometry, ModelOptions};
 
 /// A scenario as written in the file.
@@ -473,8 +473,7 @@ impl FootSection {
                 "foot: give either vehicle = \"ID\" or shape = \"rectangle\" | \"circle\" with its sizes"
             ),
         };
-        let (lo, hi) = (MIN_STEPPING_ANGLE_DEG, 90.0);
-        check_range("foot.stepping_angle_deg", alpha_deg, lo, false, hi, false)?;
+        check_stepping_angle_deg("foot.stepping_angle_deg", alpha_deg)?;
         Ok((leg, alpha_deg, vehicle_id))
     }
 

@@ -39,6 +39,11 @@ impl Default for ModelOptions {
 /// positive); legs in walking stance are far steeper, and the paper works at α ≈ 90°.
 pub const MIN_STEPPING_ANGLE_DEG: f64 = 20.0;
 
+/// Checks a stepping angle in degrees against the model's range [20, 90] (`field` names it).
+pub fn check_stepping_angle_deg(field: &str, deg: f64) -> Result<(), ParamError> {
+    check_range(field, deg, MIN_STEPPING_ANGLE_DEG, false, 90.0, false)
+}
+
 /// The state of one stance leg.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegState {
@@ -63,14 +68,7 @@ impl LegState {
         check_non_negative("leg_load_n", self.load)?;
         check_range("slip", self.slip, 0.0, false, 1.0, false)?;
         check_non_negative("sinkage_m", self.sinkage)?;
-        check_range(
-            "stepping_angle_deg",
-            self.stepping_angle.to_degrees(),
-            MIN_STEPPING_ANGLE_DEG,
-            false,
-            90.0,
-            false,
-        )?;
+        check_stepping_angle_deg("stepping_angle_deg", self.stepping_angle.to_degrees())?;
         check_non_negative("surcharge_pa", self.surcharge)
     }
 }

@@ -41,14 +41,7 @@ impl Vehicle {
             return Err(ParamError::new("legs", self.legs as f64, "an integer ≥ 2"));
         }
         self.leg.validate()?;
-        check_range(
-            "stepping_angle_deg",
-            self.stepping_angle.to_degrees(),
-            super::leg::MIN_STEPPING_ANGLE_DEG,
-            false,
-            90.0,
-            false,
-        )
+        super::leg::check_stepping_angle_deg("stepping_angle_deg", self.stepping_angle.to_degrees())
     }
 
     /// The same design at mass `mass` [kg]: every length scaled by the cube root of the mass ratio.

@@ -7,8 +7,10 @@ use serde::Serialize;
 
 use super::sweep::parse_gaits;
 use super::{DbArgs, Format, ModelArgs, Output, SoilSelection, resolve_gravity};
-use crate::analysis::assess::{AssessSpec, MAX_SLOPE_DEG, Statistic};
+use crate::analysis::assess::{AssessSpec, GaitVerdict, MAX_SLOPE_DEG, Statistic};
 use crate::analysis::population::{Member, sample_soils};
+use crate::data::SoilRecord;
+use crate::terramech::Soil;
 use crate::terramech::error::check_range;
 
 /// Arguments of `assess`.
@@ -104,39 +106,7 @@ pub(super) fn run(a: &AssessArgs) -> anyhow::Result<Output> {
         check_range("max_sinkage_mm", z, 0.0, true, f64::INFINITY, true)?;
     }
     let alpha = super::stepping_angle_deg(a.stepping_angle_deg, &vrec.vehicle)?;
-
-    let (soils, statistic, statistic_name) = match a.percentile {
-        None => (
-            records
-                .iter()
-                .map(|r| (r.id.clone(), r.soil.clone()))
-                .collect::<Vec<_>>(),
-            Statistic::LowerBound,
-            format!("lower bound over {} soil(s)", records.len()),
-        ),
-        Some(p) => {
-            check_range("percentile", p, 0.0, false, 100.0, false)?;
-            if a.samples < 10 {
-                bail!("samples = {} is too few: allowed an integer ≥ 10", a.samples);
-            }
-            let members: Vec<Member> = records.iter().map(|r| Member::from(*r)).collect();
-            let samples = sample_soils(&members, a.samples, a.seed);
-            (
-                samples
-                    .into_iter()
-                    .enumerate()
-                    .map(|(k, s)| (format!("sample {k}"), s))
-                    .collect(),
-                Statistic::Percentile(p),
-                format!(
-                    "{p}th percentile of {} Monte-Carlo samples (seed {}) over {} soil(s)",
-                    a.samples,
-                    a.seed,
-                    records.len()
-                ),
-            )
-        }
-    };
+    let (soils, statistic, statistic_name) = population(a, &records)?;
     let spec = AssessSpec {
         vehicle: &vrec.vehicle,
         soils,
@@ -153,7 +123,6 @@ pub(super) fn run(a: &AssessArgs) -> anyhow::Result<Output> {
     let verdicts = spec.run()?;
     let go = verdicts.iter().any(|v| v.go);
     let verdict = if go { "GO" } else { "NO-GO" };
-
     let text = match a.format {
         Format::Json | Format::Csv => {
             let doc = AssessJson {
@@ -170,19 +139,7 @@ pub(super) fn run(a: &AssessArgs) -> anyhow::Result<Output> {
                 gravity_source,
                 stepping_angle_deg: alpha,
                 vehicle_weight_n: vrec.vehicle.mass * g,
-                gaits: verdicts
-                    .iter()
-                    .map(|v| GaitJson {
-                        gait: v.gait.name(),
-                        go: v.go,
-                        available_thrust_n: v.available,
-                        required_thrust_n: v.required,
-                        limiting_soil: v.limiting_soil.clone(),
-                        max_sinkage_m: v.max_sinkage,
-                        max_slope_deg: v.max_slope.to_degrees(),
-                        reason: v.reason.clone(),
-                    })
-                    .collect(),
+                gaits: verdicts.iter().map(GaitJson::from).collect(),
             };
             serde_json::to_string_pretty(&doc)? + "\n"
         }
@@ -191,31 +148,9 @@ pub(super) fn run(a: &AssessArgs) -> anyhow::Result<Output> {
                 "{verdict}: {} on a {:.1}° slope ({}), margin {}, slip ≤ {}\n",
                 vrec.id, a.slope_deg, statistic_name, a.margin, a.max_slip
             );
-            let _ = writeln!(
-                t,
-                "  gravity {g} m/s² ({gravity_source}), weight {:.3} N",
-                vrec.vehicle.mass * g
-            );
-            for v in &verdicts {
-                let limit = v
-                    .limiting_soil
-                    .as_ref()
-                    .map(|s| format!(", limiting soil {s}"))
-                    .unwrap_or_default();
-                let steep = if v.max_slope.to_degrees() >= MAX_SLOPE_DEG - 1e-9 {
-                    format!("≥ {MAX_SLOPE_DEG}°")
-                } else {
-                    format!("{:.2}°", v.max_slope.to_degrees())
-                };
-                let _ = writeln!(
-                    t,
-                    "  {:<7} {:<6} {}{limit}; sinkage {:.1} mm; steepest slope with this margin {steep}",
-                    v.gait.name(),
-                    if v.go { "GO" } else { "NO-GO" },
-                    v.reason,
-                    v.max_sinkage * 1e3
-                );
-            }
+            let weight = vrec.vehicle.mass * g;
+            let _ = writeln!(t, "  gravity {g} m/s² ({gravity_source}), weight {weight:.3} N");
+            t.extend(verdicts.iter().map(table_line));
             t
         }
     };
@@ -223,4 +158,71 @@ pub(super) fn run(a: &AssessArgs) -> anyhow::Result<Output> {
         text,
         code: if go { 0 } else { 3 },
     })
+}
+
+/// The soils the verdict is taken over, the statistic and its description: the records
+/// themselves (their lower bound), or Monte-Carlo samples of them (a percentile).
+fn population(
+    a: &AssessArgs,
+    records: &[&SoilRecord],
+) -> anyhow::Result<(Vec<(String, Soil)>, Statistic, String)> {
+    let Some(p) = a.percentile else {
+        let soils = records.iter().map(|r| (r.id.clone(), r.soil.clone())).collect();
+        let name = format!("lower bound over {} soil(s)", records.len());
+        return Ok((soils, Statistic::LowerBound, name));
+    };
+    check_range("percentile", p, 0.0, false, 100.0, false)?;
+    if a.samples < 10 {
+        bail!("samples = {} is too few: allowed an integer ≥ 10", a.samples);
+    }
+    let members: Vec<Member> = records.iter().map(|r| Member::from(*r)).collect();
+    let samples = sample_soils(&members, a.samples, a.seed);
+    let soils = samples
+        .into_iter()
+        .enumerate()
+        .map(|(k, s)| (format!("sample {k}"), s))
+        .collect();
+    let name = format!(
+        "{p}th percentile of {} Monte-Carlo samples (seed {}) over {} soil(s)",
+        a.samples,
+        a.seed,
+        records.len()
+    );
+    Ok((soils, Statistic::Percentile(p), name))
+}
+
+impl From<&GaitVerdict> for GaitJson {
+    fn from(v: &GaitVerdict) -> GaitJson {
+        GaitJson {
+            gait: v.gait.name(),
+            go: v.go,
+            available_thrust_n: v.available,
+            required_thrust_n: v.required,
+            limiting_soil: v.limiting_soil.clone(),
+            max_sinkage_m: v.max_sinkage,
+            max_slope_deg: v.max_slope.to_degrees(),
+            reason: v.reason.clone(),
+        }
+    }
+}
+
+/// One gait's line of the table.
+fn table_line(v: &GaitVerdict) -> String {
+    let limit = v
+        .limiting_soil
+        .as_ref()
+        .map(|s| format!(", limiting soil {s}"))
+        .unwrap_or_default();
+    let steep = if v.max_slope.to_degrees() >= MAX_SLOPE_DEG - 1e-9 {
+        format!("≥ {MAX_SLOPE_DEG}°")
+    } else {
+        format!("{:.2}°", v.max_slope.to_degrees())
+    };
+    format!(
+        "  {:<7} {:<6} {}{limit}; sinkage {:.1} mm; steepest slope with this margin {steep}\n",
+        v.gait.name(),
+        if v.go { "GO" } else { "NO-GO" },
+        v.reason,
+        v.max_sinkage * 1e3
+    )
 }

@@ -10,6 +10,7 @@ use anyhow::Context;
 use super::{DbArgs, ModelArgs, SoilSelection, resolve_gravity};
 use crate::analysis::grid::design_grids;
 use crate::analysis::sweep::linspace;
+use crate::data::{SoilRecord, VehicleRecord};
 use crate::terramech::error::check_range;
 use crate::terramech::{Conditions, Gait, Soil, Vehicle};
 
@@ -102,43 +103,7 @@ pub fn run(a: &GridArgs) -> anyhow::Result<String> {
     let compute = start.elapsed().as_secs_f64();
     let points: usize = grids.iter().map(Vec::len).sum();
 
-    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    let file = std::fs::File::create(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let mut w = std::io::BufWriter::new(file);
-    writeln!(w, "soil,vehicle,gait,slip,sinkage_mm,drawbar_pull_n")?;
-    let mut k = 0;
-    let mut best = (f64::NEG_INFINITY, String::new());
-    for s in &soil_recs {
-        for v in &vehicle_recs {
-            let grid = &grids[k];
-            k += 1;
-            for (a_i, &i) in slips.iter().enumerate() {
-                if sinkages.is_empty() {
-                    writeln!(w, "{},{},{gait},{i},,{}", s.id, v.id, grid[a_i])?;
-                } else {
-                    for (b, &z) in sinkages.iter().enumerate() {
-                        writeln!(
-                            w,
-                            "{},{},{gait},{i},{},{}",
-                            s.id,
-                            v.id,
-                            z * 1e3,
-                            grid[a_i * sinkages.len() + b]
-                        )?;
-                    }
-                }
-            }
-            if let Some(m) = grid.iter().copied().reduce(f64::max)
-                && m > best.0
-            {
-                best = (m, format!("{} on {}", v.id, s.id));
-            }
-        }
-    }
-    w.flush()
-        .with_context(|| format!("writing {}", a.out.display()))?;
+    let best = write_csv(&a.out, &soil_recs, &vehicle_recs, gait, &slips, &sinkages, &grids)?;
     Ok(format!(
         "grid: {} soils × {} vehicles × {} slips × {} = {points} points, gait {gait}, gravity {g_label}\n\
          computed in {:.3} s ({:.1} M points/s); largest drawbar pull {:.3} N ({})\nwrote {}\n",
@@ -156,4 +121,43 @@ pub fn run(a: &GridArgs) -> anyhow::Result<String> {
         best.1,
         a.out.display()
     ))
+}
+
+/// Writes one CSV row per grid point to `out`; returns the largest drawbar pull [N] and the
+/// design and soil it belongs to.
+fn write_csv(
+    out: &std::path::Path,
+    soils: &[&SoilRecord],
+    vehicles: &[&VehicleRecord],
+    gait: Gait,
+    slips: &[f64],
+    sinkages: &[f64],
+    grids: &[Vec<f64>],
+) -> anyhow::Result<(f64, String)> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let file = std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    writeln!(w, "soil,vehicle,gait,slip,sinkage_mm,drawbar_pull_n")?;
+    let mut best = (f64::NEG_INFINITY, String::new());
+    let designs = soils.iter().flat_map(|s| vehicles.iter().map(move |v| (s, v)));
+    for ((s, v), grid) in designs.zip(grids) {
+        for (a_i, &i) in slips.iter().enumerate() {
+            if sinkages.is_empty() {
+                writeln!(w, "{},{},{gait},{i},,{}", s.id, v.id, grid[a_i])?;
+            }
+            for (b, &z) in sinkages.iter().enumerate() {
+                let dp = grid[a_i * sinkages.len() + b];
+                writeln!(w, "{},{},{gait},{i},{},{dp}", s.id, v.id, z * 1e3)?;
+            }
+        }
+        if let Some(m) = grid.iter().copied().reduce(f64::max)
+            && m > best.0
+        {
+            best = (m, format!("{} on {}", v.id, s.id));
+        }
+    }
+    w.flush().with_context(|| format!("writing {}", out.display()))?;
+    Ok(best)
 }

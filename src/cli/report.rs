@@ -112,6 +112,62 @@ struct FrictionReport {
     k0: f64,
 }
 
+impl FootReport {
+    fn of(foot: &FootShape) -> FootReport {
+        FootReport {
+            shape: foot.name().to_string(),
+            length_m: foot.length(),
+            width_m: foot.width(),
+            area_m2: foot.area(),
+            bekker_b_m: foot.bekker_b(),
+        }
+    }
+}
+
+impl SoilParamsReport {
+    /// The record's parameters at gravity `g` [m/s²], with K scaled to the foot [m].
+    fn new(s: &SoilRecord, g: f64, shear_modulus: f64) -> SoilParamsReport {
+        let soil = &s.soil;
+        SoilParamsReport {
+            cohesion_pa: soil.cohesion,
+            friction_angle_deg: soil.friction_angle.to_degrees(),
+            bulk_density_kg_m3: soil.bulk_density,
+            unit_weight_n_m3: soil.unit_weight(g),
+            kc: soil.k_c,
+            kphi: soil.k_phi,
+            n: soil.n,
+            shear_modulus_m: shear_modulus,
+            shear_modulus_ref_m: soil.shear_modulus_ref,
+            k_ref_plate_area_m2: soil.shear_ref_area,
+            soil_tool_friction_deg: soil.soil_tool_friction.to_degrees(),
+            adhesion_pa: soil.adhesion,
+            confidence: s.confidence.clone(),
+            source: s.source.clone(),
+        }
+    }
+}
+
+impl DraughtReport {
+    fn new(options: &ModelOptions, foot: &FootShape, p: &Prediction) -> DraughtReport {
+        let d = &p.leg.draught;
+        DraughtReport {
+            model: options.draught.name().to_string(),
+            width_m: foot.width(),
+            depth_m: p.sinkage,
+            failure_angle_deg: d.failure_angle.to_degrees(),
+            n_gamma: d.factors.n_gamma,
+            n_c: d.factors.n_c,
+            n_q: d.factors.n_q,
+            n_ca: d.factors.n_ca,
+            resultant_n: d.resultant,
+            rupture_distance_m: d.rupture_distance,
+            warning: d
+                .is_degenerate(p.sinkage)
+                .then(|| degenerate_wedge_warning(d.rupture_distance, p.sinkage)),
+        }
+    }
+}
+
 impl PredictReport {
     /// Assembles the report from the inputs and the prediction.
     pub fn new(
@@ -123,7 +179,6 @@ impl PredictReport {
         gravity_source: &str,
     ) -> PredictReport {
         let foot = &v.vehicle.leg.foot;
-        let soil = &s.soil;
         let mut analogues = BTreeMap::new();
         for (k, why) in &s.analogue {
             analogues.insert(format!("soil.{k}"), why.clone());
@@ -131,7 +186,6 @@ impl PredictReport {
         for (k, why) in &v.analogue {
             analogues.insert(format!("vehicle.{k}"), why.clone());
         }
-        let d = &p.leg.draught;
         PredictReport {
             tool: format!("testbed-sim {}", env!("CARGO_PKG_VERSION")),
             vehicle: v.id.clone(),
@@ -153,30 +207,9 @@ impl PredictReport {
             stepping_angle_deg: cond.stepping_angle.to_degrees(),
             slope_deg: cond.slope.to_degrees(),
             surcharge_pa: cond.surcharge,
-            foot: FootReport {
-                shape: foot.name().to_string(),
-                length_m: foot.length(),
-                width_m: foot.width(),
-                area_m2: foot.area(),
-                bekker_b_m: foot.bekker_b(),
-            },
+            foot: FootReport::of(foot),
             leg_width_m: v.vehicle.leg.leg_width,
-            soil_params: SoilParamsReport {
-                cohesion_pa: soil.cohesion,
-                friction_angle_deg: soil.friction_angle.to_degrees(),
-                bulk_density_kg_m3: soil.bulk_density,
-                unit_weight_n_m3: soil.unit_weight(cond.gravity),
-                kc: soil.k_c,
-                kphi: soil.k_phi,
-                n: soil.n,
-                shear_modulus_m: p.leg.shear_modulus,
-                shear_modulus_ref_m: soil.shear_modulus_ref,
-                k_ref_plate_area_m2: soil.shear_ref_area,
-                soil_tool_friction_deg: soil.soil_tool_friction.to_degrees(),
-                adhesion_pa: soil.adhesion,
-                confidence: s.confidence.clone(),
-                source: s.source.clone(),
-            },
+            soil_params: SoilParamsReport::new(s, cond.gravity, p.leg.shear_modulus),
             forces_n: ForcesReport {
                 shear_ho: p.leg.forces.shear_ho,
                 draught_fd: p.leg.forces.draught_fd,
@@ -189,21 +222,7 @@ impl PredictReport {
             thrust_margin_n: p.drawbar_pull - p.required_thrust,
             static_sinkage_m: p.static_sinkage,
             slip_sinkage_m: p.slip_sinkage,
-            draught: DraughtReport {
-                model: options.draught.name().to_string(),
-                width_m: foot.width(),
-                depth_m: p.sinkage,
-                failure_angle_deg: d.failure_angle.to_degrees(),
-                n_gamma: d.factors.n_gamma,
-                n_c: d.factors.n_c,
-                n_q: d.factors.n_q,
-                n_ca: d.factors.n_ca,
-                resultant_n: d.resultant,
-                rupture_distance_m: d.rupture_distance,
-                warning: d
-                    .is_degenerate(p.sinkage)
-                    .then(|| degenerate_wedge_warning(d.rupture_distance, p.sinkage)),
-            },
+            draught: DraughtReport::new(options, foot, p),
             active: ActiveReport {
                 model: "rankine".into(),
                 width_m: v.vehicle.leg.leg_width,
@@ -229,10 +248,24 @@ impl PredictReport {
 
     /// Aligned text for a terminal.
     pub fn to_table(&self) -> String {
+        let mut t = self.table_conditions();
+        t.push_str(&self.table_sinkage());
+        t.push_str(&self.table_forces());
+        if !self.analogues.is_empty() {
+            let keys: Vec<&str> = self.analogues.keys().map(|k| k.as_str()).collect();
+            let _ = writeln!(t);
+            let _ = writeln!(
+                t,
+                "  values taken from analogues or assumptions (see --format json): {}",
+                keys.join(", ")
+            );
+        }
+        t
+    }
+
+    /// The table's head: vehicle, soil, gravity, gait, slip, angles, foot.
+    fn table_conditions(&self) -> String {
         let mut t = String::new();
-        let f = &self.forces_n;
-        let sp = &self.soil_params;
-        let d = &self.draught;
         let _ = writeln!(t, "LPTPT prediction: {} on {}", self.vehicle, self.soil);
         let _ = writeln!(
             t,
@@ -259,6 +292,12 @@ impl PredictReport {
             self.leg_width_m * 1e3
         );
         let _ = writeln!(t);
+        t
+    }
+
+    /// Load, sinkages, K and the draught's wedge.
+    fn table_sinkage(&self) -> String {
+        let (mut t, sp, d) = (String::new(), &self.soil_params, &self.draught);
         let _ = writeln!(t, "  leg load              {:>9.4} N", self.leg_load_n);
         let _ = writeln!(
             t,
@@ -292,6 +331,12 @@ impl PredictReport {
             let _ = writeln!(t, "  WARNING: {w}");
         }
         let _ = writeln!(t);
+        t
+    }
+
+    /// The four forces, their sum, the drawbar pull and the slope's demand.
+    fn table_forces(&self) -> String {
+        let (mut t, f) = (String::new(), &self.forces_n);
         let _ = writeln!(t, "  force per leg (horizontal)        N");
         let _ = writeln!(t, "  Ho  soil shear thrust     {:>9.4}", f.shear_ho);
         let _ = writeln!(t, "  Fd  draught               {:>9.4}", f.draught_fd);
@@ -318,17 +363,6 @@ impl PredictReport {
                 t,
                 "  slope demand m g sin θ    {:>9.3} N   margin {:+.3} N",
                 self.required_thrust_n, self.thrust_margin_n
-            );
-        }
-        if !self.analogues.is_empty() {
-            let _ = writeln!(t);
-            let _ = writeln!(
-                t,
-                "  values taken from analogues or assumptions (see --format json): {}",
-                {
-                    let keys: Vec<&str> = self.analogues.keys().map(|k| k.as_str()).collect();
-                    keys.join(", ")
-                }
             );
         }
         t

@@ -1,14 +1,14 @@
 //! `testbed-sim run SCENARIO.toml`: one simulated testbed run, recorded to MCAP.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
 use super::{DbArgs, progress_bar};
 use crate::sim::record::{McapRecorder, NullRecorder, Recorder, RecordingInfo};
-use crate::sim::run::{metadata, run as run_scenario};
-use crate::sim::scenario::Scenario;
+use crate::sim::run::{RunSummary, metadata, run as run_scenario};
+use crate::sim::scenario::{ResolvedScenario, Scenario};
 
 /// The testbed URDF, compiled in (the recording attaches it).
 pub const TESTBED_URDF: &str = include_str!("../../urdf/testbed.urdf");
@@ -49,35 +49,14 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
         .resolve(&a.db.soils()?, &a.db.vehicles()?)
         .with_context(|| format!("scenario {file}"))?;
     let seed = a.seed.unwrap_or(resolved.scenario.seed);
-
     let out = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(format!("{}.mcap", resolved.scenario.name)));
-    let mut recorder: Box<dyn Recorder> = if a.no_record {
-        Box::new(NullRecorder)
-    } else {
-        if out.exists() && !a.force {
-            bail!(
-                "{} exists: pass --force to overwrite it, or --out to write elsewhere",
-                out.display()
-            );
-        }
-        if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        }
-        let info = RecordingInfo {
-            scenario: (
-                a.scenario
-                    .file_name()
-                    .map_or(file.clone(), |n| n.to_string_lossy().into_owned()),
-                text.clone(),
-            ),
-            urdf: ("testbed.urdf".into(), TESTBED_URDF.into()),
-            metadata: metadata(&resolved, seed),
-        };
-        Box::new(McapRecorder::create(&out, &info)?)
-    };
+    if a.rrd.is_some() && a.no_record {
+        bail!("--rrd needs the MCAP recording: drop --no-record");
+    }
+    let mut recorder = recorder(a, &out, &resolved, &text, seed)?;
 
     let steps = (resolved.scenario.duration_s / resolved.scenario.dt_s).round() as u64;
     let bar = progress_bar(steps, a.quiet);
@@ -91,33 +70,68 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
         let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
     }
     let stop = || interrupted.load(std::sync::atomic::Ordering::SeqCst);
-    let result = run_scenario(
-        &resolved,
-        TESTBED_URDF,
-        seed,
-        recorder.as_mut(),
-        &|n| bar.inc(n),
-        &stop,
-    );
+    let progress = |n| bar.inc(n);
+    let result = run_scenario(&resolved, TESTBED_URDF, seed, recorder.as_mut(), &progress, &stop);
     bar.finish_and_clear();
     recorder.finish()?;
     let s = result?;
     let rrd_line = match &a.rrd {
-        Some(_) if a.no_record => bail!("--rrd needs the MCAP recording: drop --no-record"),
         Some(rrd) => {
             let v = crate::viewer::mcap_to_rrd(&out, rrd)?;
             format!("  Rerun recording {} ({} messages)\n", rrd.display(), v.messages)
         }
         None => String::new(),
     };
-
-    let mut t = String::new();
     let recording = if a.no_record {
         "not recorded".to_string()
     } else {
         format!("recording {}", out.display())
     };
-    let _ = writeln!(t, "{}: {recording}", resolved.scenario.name);
+    Ok(format!(
+        "{}: {recording}\n{}{rrd_line}",
+        resolved.scenario.name,
+        summary_text(&s)
+    ))
+}
+
+/// The recorder of a run: nothing with `--no-record`, else a new MCAP file at `out` (an
+/// existing one only with `--force`), with the scenario and URDF attached.
+fn recorder(
+    a: &RunArgs,
+    out: &Path,
+    resolved: &ResolvedScenario,
+    text: &str,
+    seed: u64,
+) -> anyhow::Result<Box<dyn Recorder>> {
+    if a.no_record {
+        return Ok(Box::new(NullRecorder));
+    }
+    if out.exists() && !a.force {
+        bail!(
+            "{} exists: pass --force to overwrite it, or --out to write elsewhere",
+            out.display()
+        );
+    }
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let scenario_name = a
+        .scenario
+        .file_name()
+        .map_or(a.scenario.display().to_string(), |n| {
+            n.to_string_lossy().into_owned()
+        });
+    let info = RecordingInfo {
+        scenario: (scenario_name, text.to_string()),
+        urdf: ("testbed.urdf".into(), TESTBED_URDF.into()),
+        metadata: metadata(resolved, seed),
+    };
+    Ok(Box::new(McapRecorder::create(out, &info)?))
+}
+
+/// The run's summary lines: time, slip, sinkage, force, travel.
+fn summary_text(s: &RunSummary) -> String {
+    let mut t = String::new();
     let _ = writeln!(
         t,
         "  simulated {:.3} s in {} steps, real-time factor {:.1}×",
@@ -143,6 +157,5 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
         s.peak_horizontal_n,
         s.carriage_travel_m * 1e3
     );
-    t.push_str(&rrd_line);
-    Ok(t)
+    t
 }

@@ -248,6 +248,78 @@ fn chart(title: String, axis: Axis, points: &[SweepPoint], soil_ids: &[&str], to
     }
 }
 
+/// The sweep's tables (CSV, JSON) and, unless `--no-plot`, its chart, under `--out`.
+fn write_outputs(
+    a: &SweepArgs,
+    vehicle: &str,
+    spec: &SweepSpec,
+    points: &[SweepPoint],
+    (g, gravity_source): (f64, &str),
+    to_si: f64,
+) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let axis = spec.axis;
+    let name = a
+        .name
+        .clone()
+        .unwrap_or_else(|| format!("sweep-{vehicle}-{}", axis.name()));
+    let stem = a.out.join(&name);
+    let soil_ids: Vec<&str> = spec.soils.iter().map(|(id, _)| *id).collect();
+    let rows: Vec<Row> = points
+        .iter()
+        .map(|p| {
+            let x = if axis == Axis::Soil { p.x } else { p.x / to_si };
+            Row::new(vehicle, soil_ids[p.soil], axis, x, p)
+        })
+        .collect();
+    let meta = serde_json::json!({
+        "tool": format!("testbed-sim {}", env!("CARGO_PKG_VERSION")),
+        "vehicle": vehicle, "axis": axis.name(), "gravity_m_s2": g, "gravity_source": gravity_source,
+        "soils": soil_ids, "draught_model": spec.options.draught.name(), "active_tension": spec.options.active_tension,
+        "mass_scaling": if axis == Axis::Mass { "lengths × (m/m0)^(1/3)" } else { "none" },
+    });
+    let mut files = write_tables(&stem, &meta, &rows)?;
+    if !a.no_plot {
+        let title = format!("{vehicle} — {} sweep ({g} m/s²)", axis.name());
+        files.extend(write_chart(&chart(title, axis, points, &soil_ids, to_si), &stem)?);
+    }
+    Ok(files)
+}
+
+/// The axis range in edge units, `--from`/`--to` or the defaults that cover the useful domain,
+/// checked against the axis's domain.
+fn axis_range(a: &SweepArgs, axis: Axis, vehicle_mass: f64) -> anyhow::Result<(f64, f64)> {
+    let (default_from, default_to) = match axis {
+        Axis::Slip => (0.0, 1.0),
+        Axis::Sinkage => (0.0, 30.0),
+        Axis::Mass => (0.25 * vehicle_mass, 4.0 * vehicle_mass),
+        Axis::SteppingAngle => (MIN_STEPPING_ANGLE_DEG, 90.0),
+        Axis::Soil => (0.0, 0.0),
+    };
+    let (from, to) = (a.from.unwrap_or(default_from), a.to.unwrap_or(default_to));
+    if axis == Axis::Soil {
+        return Ok((from, to));
+    }
+    if a.steps < 2 {
+        bail!("steps = {} is too few: allowed an integer ≥ 2", a.steps);
+    }
+    let (field_lo, field_hi, lo, hi, lo_open) = match axis {
+        Axis::Slip => ("from", "to", 0.0, 1.0, false),
+        Axis::Sinkage => ("from (sinkage mm)", "to (sinkage mm)", 0.0, f64::INFINITY, false),
+        Axis::Mass => ("from (mass kg)", "to (mass kg)", 0.0, f64::INFINITY, true),
+        _ => (
+            "from (stepping angle deg)",
+            "to (stepping angle deg)",
+            MIN_STEPPING_ANGLE_DEG,
+            90.0,
+            false,
+        ),
+    };
+    check_range(field_lo, from, lo, lo_open, hi, hi.is_infinite())?;
+    check_range(field_hi, to, lo, lo_open, hi, hi.is_infinite())?;
+    Ok((from, to))
+}
+
 pub(super) fn run(a: &SweepArgs) -> anyhow::Result<String> {
     let soils_db = a.db.soils()?;
     let vehicles = a.db.vehicles()?;
@@ -257,34 +329,7 @@ pub(super) fn run(a: &SweepArgs) -> anyhow::Result<String> {
     let gaits = parse_gaits(&a.gait, &vrec.id, &vrec.vehicle.gaits)?;
     let (g, gravity_source) = resolve_gravity(a.gravity.as_deref(), &soils)?;
 
-    // Axis range in edge units, with defaults that cover the useful domain.
-    let (default_from, default_to) = match axis {
-        Axis::Slip => (0.0, 1.0),
-        Axis::Sinkage => (0.0, 30.0),
-        Axis::Mass => (0.25 * vrec.vehicle.mass, 4.0 * vrec.vehicle.mass),
-        Axis::SteppingAngle => (MIN_STEPPING_ANGLE_DEG, 90.0),
-        Axis::Soil => (0.0, 0.0),
-    };
-    let (from, to) = (a.from.unwrap_or(default_from), a.to.unwrap_or(default_to));
-    if axis != Axis::Soil {
-        if a.steps < 2 {
-            bail!("steps = {} is too few: allowed an integer ≥ 2", a.steps);
-        }
-        let (field_lo, field_hi, lo, hi, lo_open) = match axis {
-            Axis::Slip => ("from", "to", 0.0, 1.0, false),
-            Axis::Sinkage => ("from (sinkage mm)", "to (sinkage mm)", 0.0, f64::INFINITY, false),
-            Axis::Mass => ("from (mass kg)", "to (mass kg)", 0.0, f64::INFINITY, true),
-            _ => (
-                "from (stepping angle deg)",
-                "to (stepping angle deg)",
-                MIN_STEPPING_ANGLE_DEG,
-                90.0,
-                false,
-            ),
-        };
-        check_range(field_lo, from, lo, lo_open, hi, hi.is_infinite())?;
-        check_range(field_hi, to, lo, lo_open, hi, hi.is_infinite())?;
-    }
+    let (from, to) = axis_range(a, axis, vrec.vehicle.mass)?;
     let slip = match (axis, a.slip) {
         (Axis::Slip, _) => 0.0,
         (_, Some(s)) => s,
@@ -298,7 +343,6 @@ pub(super) fn run(a: &SweepArgs) -> anyhow::Result<String> {
     let alpha = super::stepping_angle_deg(a.stepping_angle_deg, &vrec.vehicle)?;
 
     let (_, to_si) = axis_units(axis);
-    let soil_ids: Vec<&str> = soils.iter().map(|r| r.id.as_str()).collect();
     let spec = SweepSpec {
         vehicle: &vrec.vehicle,
         soils: soils.iter().map(|r| (r.id.as_str(), &r.soil)).collect(),
@@ -324,38 +368,7 @@ pub(super) fn run(a: &SweepArgs) -> anyhow::Result<String> {
     let points = spec.run(&|n| bar.inc(n)).map_err(|e| anyhow::anyhow!("{e}"))?;
     bar.finish_and_clear();
 
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let name = a
-        .name
-        .clone()
-        .unwrap_or_else(|| format!("sweep-{}-{}", vrec.id, axis.name()));
-    let stem = a.out.join(&name);
-    let rows: Vec<Row> = points
-        .iter()
-        .map(|p| {
-            Row::new(
-                &vrec.id,
-                soil_ids[p.soil],
-                axis,
-                if axis == Axis::Soil { p.x } else { p.x / to_si },
-                p,
-            )
-        })
-        .collect();
-    let meta = serde_json::json!({
-        "tool": format!("testbed-sim {}", env!("CARGO_PKG_VERSION")),
-        "vehicle": vrec.id, "axis": axis.name(), "gravity_m_s2": g, "gravity_source": gravity_source,
-        "soils": soil_ids, "draught_model": spec.options.draught.name(), "active_tension": spec.options.active_tension,
-        "mass_scaling": if axis == Axis::Mass { "lengths × (m/m0)^(1/3)" } else { "none" },
-    });
-    let mut files = write_tables(&stem, &meta, &rows)?;
-    if !a.no_plot {
-        let title = format!("{} — {} sweep ({} m/s²)", vrec.id, axis.name(), g);
-        files.extend(write_chart(
-            &chart(title, axis, &points, &soil_ids, to_si),
-            &stem,
-        )?);
-    }
+    let files = write_outputs(a, &vrec.id, &spec, &points, (g, &gravity_source), to_si)?;
     let mut out = format!(
         "{} points ({} soils × {} gaits), written:\n",
         points.len(),

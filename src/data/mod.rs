@@ -23,6 +23,81 @@ pub const BUILTIN_SOILS: &str = include_str!("../../assets/soils.toml");
 /// The built-in vehicle database text (`assets/vehicles.toml`).
 pub const BUILTIN_VEHICLES: &str = include_str!("../../assets/vehicles.toml");
 
+/// A database file's name and text: errors that point at its lines, and the checks every
+/// record shares. The soil and vehicle loaders are built on it.
+pub(crate) struct FileText<'a> {
+    /// The file, as errors name it.
+    pub file: &'a str,
+    /// Its text.
+    pub text: &'a str,
+}
+
+impl<'a> FileText<'a> {
+    /// Reads `path` (a `kind` file, e.g. "soil"); the text is returned for `FileText`.
+    pub fn read(path: &std::path::Path, kind: &str) -> Result<(String, String), DataError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| DataError {
+            file: file.clone(),
+            line: None,
+            message: format!("cannot read {kind} file: {e}"),
+        })?;
+        Ok((file, text))
+    }
+
+    /// Deserialises the whole file; a TOML error names its line and key.
+    pub fn parse<T: serde::de::DeserializeOwned>(&self) -> Result<T, DataError> {
+        toml::from_str(self.text).map_err(|e| DataError::from_toml(self.file, self.text, &e))
+    }
+
+    /// An error at the line where `span` starts.
+    pub fn err(&self, span: std::ops::Range<usize>, message: String) -> DataError {
+        DataError {
+            file: self.file.to_string(),
+            line: Some(line_of(self.text, span.start)),
+            message,
+        }
+    }
+
+    /// An error about the whole file.
+    pub fn whole(&self, message: String) -> DataError {
+        DataError {
+            file: self.file.to_string(),
+            line: None,
+            message,
+        }
+    }
+
+    /// The checks every `kind` record shares: an id that is not empty and not among `seen`,
+    /// and a known confidence tag. Returns the id.
+    pub fn check_record<'s>(
+        &self,
+        kind: &str,
+        id: &toml::Spanned<String>,
+        confidence: &toml::Spanned<String>,
+        mut seen: impl Iterator<Item = &'s str>,
+    ) -> Result<String, DataError> {
+        let name = id.get_ref();
+        if name.is_empty() {
+            return Err(self.err(id.span(), format!("{kind} id must not be empty")));
+        }
+        if seen.any(|s| s == name) {
+            return Err(self.err(id.span(), format!("duplicate {kind} id '{name}'")));
+        }
+        if !CONFIDENCE_TAGS.contains(&confidence.get_ref().as_str()) {
+            let message = format!(
+                "{kind} '{name}' field confidence = '{}': allowed {}",
+                confidence.get_ref(),
+                CONFIDENCE_TAGS.join(", ")
+            );
+            return Err(self.err(confidence.span(), message));
+        }
+        Ok(name.clone())
+    }
+}
+
+/// Confidence tags of a record: how far its values were checked against their source.
+pub const CONFIDENCE_TAGS: [&str; 4] = ["verified", "secondary", "unverified", "assumption"];
+
 /// 1-based line number of byte `offset` in `text`.
 pub(crate) fn line_of(text: &str, offset: usize) -> usize {
     text.as_bytes()[..offset.min(text.len())]

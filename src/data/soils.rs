@@ -9,12 +9,10 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 use toml::Spanned;
 
+use super::FileText;
 use super::error::DataError;
 use super::lookup::{LookupError, close_matches};
 use crate::terramech::Soil;
-
-/// Confidence tags, from `../shared/reference/soils.csv`, plus `assumption`.
-pub const CONFIDENCE_TAGS: [&str; 4] = ["verified", "secondary", "unverified", "assumption"];
 
 /// Default soil–tool friction, as a fraction of φ, where a record gives none (Potyondy 1961:
 /// δ/φ ≈ 0.5–0.8 for steel on sand; reference notes §(c)).
@@ -71,7 +69,7 @@ pub struct SoilRecord {
     pub kind: String,
     /// Soil class for population bounds (e.g. `mars-drift`).
     pub class: String,
-    /// Confidence tag (one of [`CONFIDENCE_TAGS`]).
+    /// Confidence tag (one of [`super::CONFIDENCE_TAGS`]).
     pub confidence: String,
     /// Source of the record's own values.
     pub source: String,
@@ -117,151 +115,27 @@ impl SoilDb {
 
     /// Reads a soil file from disk.
     pub fn load(path: &std::path::Path) -> Result<SoilDb, DataError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| DataError {
-            file: file.clone(),
-            line: None,
-            message: format!("cannot read soil file: {e}"),
-        })?;
+        let (file, text) = FileText::read(path, "soil")?;
         SoilDb::parse(&file, &text)
     }
 
     /// Parses and validates soil-file text; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<SoilDb, DataError> {
-        let raw: RawFile = toml::from_str(text).map_err(|e| DataError::from_toml(file, text, &e))?;
-        let err = |span: std::ops::Range<usize>, message: String| DataError {
-            file: file.to_string(),
-            line: Some(super::line_of(text, span.start)),
-            message,
-        };
+        let src = FileText { file, text };
+        let raw: RawFile = src.parse()?;
         if raw.soil.is_empty() {
-            return Err(DataError {
-                file: file.into(),
-                line: None,
-                message: "no [[soil]] records".into(),
-            });
+            return Err(src.whole("no [[soil]] records".into()));
         }
         let mut records: Vec<SoilRecord> = Vec::with_capacity(raw.soil.len());
         for r in raw.soil {
-            let id = r.id.get_ref().clone();
-            if id.is_empty() {
-                return Err(err(r.id.span(), "soil id must not be empty".into()));
-            }
-            if records.iter().any(|s| s.id == id) {
-                return Err(err(r.id.span(), format!("duplicate soil id '{id}'")));
-            }
-            if !CONFIDENCE_TAGS.contains(&r.confidence.get_ref().as_str()) {
-                return Err(err(
-                    r.confidence.span(),
-                    format!(
-                        "soil '{id}' field confidence = '{}': allowed {}",
-                        r.confidence.get_ref(),
-                        CONFIDENCE_TAGS.join(", ")
-                    ),
-                ));
-            }
-            let mut analogue = BTreeMap::new();
-            for (k, v) in &r.analogue {
-                if !NUMERIC_FIELDS.contains(&k.get_ref().as_str()) {
-                    return Err(err(
-                        k.span(),
-                        format!(
-                            "soil '{id}' analogue names unknown field '{}': allowed {}",
-                            k.get_ref(),
-                            NUMERIC_FIELDS.join(", ")
-                        ),
-                    ));
-                }
-                analogue.insert(k.get_ref().clone(), v.clone());
-            }
-            let mut range = BTreeMap::new();
-            for (k, v) in &r.range {
-                if !NUMERIC_FIELDS.contains(&k.get_ref().as_str()) {
-                    return Err(err(
-                        k.span(),
-                        format!("soil '{id}' range names unknown field '{}'", k.get_ref()),
-                    ));
-                }
-                let [lo, hi] = *v.get_ref();
-                if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                    return Err(err(
-                        v.span(),
-                        format!(
-                            "soil '{id}' range.{} = [{lo}, {hi}]: must be finite with lo ≤ hi",
-                            k.get_ref()
-                        ),
-                    ));
-                }
-                range.insert(k.get_ref().clone(), [lo, hi]);
-            }
-
-            // Interface defaults, recorded as such so that reports can say so.
-            let phi_deg = *r.friction_angle_deg.get_ref();
-            let delta_deg = match &r.soil_tool_friction_deg {
-                Some(v) => *v.get_ref(),
-                None => {
-                    analogue
-                        .entry("soil_tool_friction_deg".into())
-                        .or_insert_with(|| {
-                            "default δ = 2φ/3 (Potyondy 1961 range 0.5–0.8 φ); not in the record".into()
-                        });
-                    DEFAULT_DELTA_OVER_PHI * phi_deg
-                }
-            };
-            let adhesion = match &r.adhesion_pa {
-                Some(v) => *v.get_ref(),
-                None => {
-                    analogue.entry("adhesion_pa".into()).or_insert_with(|| {
-                        "default c_a = 0.5 c (Potyondy 1961 range 0.4–0.9 c); not in the record".into()
-                    });
-                    DEFAULT_ADHESION_OVER_COHESION * r.cohesion_pa.get_ref()
-                }
-            };
-            let soil = Soil {
-                cohesion: *r.cohesion_pa.get_ref(),
-                friction_angle: phi_deg.to_radians(),
-                bulk_density: *r.bulk_density_kg_m3.get_ref(),
-                k_c: *r.kc.get_ref(),
-                k_phi: *r.kphi.get_ref(),
-                n: *r.n.get_ref(),
-                shear_modulus_ref: *r.shear_modulus_k_m.get_ref(),
-                shear_ref_area: *r.k_ref_plate_area_m2.get_ref(),
-                soil_tool_friction: delta_deg.to_radians(),
-                adhesion,
-            };
-            if let Err(e) = soil.validate() {
-                // Point at the line of the offending field.
-                let span = match e.field.as_str() {
-                    "cohesion_pa" => r.cohesion_pa.span(),
-                    "friction_angle_deg" => r.friction_angle_deg.span(),
-                    "bulk_density_kg_m3" => r.bulk_density_kg_m3.span(),
-                    "kc" => r.kc.span(),
-                    "kphi" => r.kphi.span(),
-                    "n" => r.n.span(),
-                    "shear_modulus_k_m" => r.shear_modulus_k_m.span(),
-                    "k_ref_plate_area_m2" => r.k_ref_plate_area_m2.span(),
-                    "soil_tool_friction_deg" => r
-                        .soil_tool_friction_deg
-                        .as_ref()
-                        .map_or(r.friction_angle_deg.span(), |v| v.span()),
-                    "adhesion_pa" => r.adhesion_pa.as_ref().map_or(r.cohesion_pa.span(), |v| v.span()),
-                    _ => r.id.span(),
-                };
-                return Err(err(span, format!("soil '{id}' field {e}")));
-            }
-            records.push(SoilRecord {
-                id,
-                name: r.name,
-                body: r.body,
-                kind: r.kind,
-                class: r.class,
-                confidence: r.confidence.into_inner(),
-                source: r.source,
-                notes: r.notes,
-                analogue,
-                range,
-                soil,
-            });
+            let id = src.check_record(
+                "soil",
+                &r.id,
+                &r.confidence,
+                records.iter().map(|s| s.id.as_str()),
+            )?;
+            let record = soil_record(&src, id, r)?;
+            records.push(record);
         }
         Ok(SoilDb {
             file: file.to_string(),
@@ -292,5 +166,117 @@ impl SoilDb {
         c.sort_unstable();
         c.dedup();
         c
+    }
+}
+
+/// One record, checked: its analogue and range tables name known fields, its interface
+/// defaults are recorded as analogues, and its parameters are in the model's domain.
+fn soil_record(src: &FileText, id: String, r: RawSoil) -> Result<SoilRecord, DataError> {
+    let mut analogue = BTreeMap::new();
+    for (k, v) in &r.analogue {
+        if !NUMERIC_FIELDS.contains(&k.get_ref().as_str()) {
+            let message = format!(
+                "soil '{id}' analogue names unknown field '{}': allowed {}",
+                k.get_ref(),
+                NUMERIC_FIELDS.join(", ")
+            );
+            return Err(src.err(k.span(), message));
+        }
+        analogue.insert(k.get_ref().clone(), v.clone());
+    }
+    let range = ranges(src, &id, &r.range)?;
+    // Interface defaults, recorded as such so that reports can say so.
+    let phi_deg = *r.friction_angle_deg.get_ref();
+    let delta_deg = match &r.soil_tool_friction_deg {
+        Some(v) => *v.get_ref(),
+        None => {
+            let why = "default δ = 2φ/3 (Potyondy 1961 range 0.5–0.8 φ); not in the record";
+            analogue
+                .entry("soil_tool_friction_deg".into())
+                .or_insert_with(|| why.into());
+            DEFAULT_DELTA_OVER_PHI * phi_deg
+        }
+    };
+    let adhesion = match &r.adhesion_pa {
+        Some(v) => *v.get_ref(),
+        None => {
+            let why = "default c_a = 0.5 c (Potyondy 1961 range 0.4–0.9 c); not in the record";
+            analogue.entry("adhesion_pa".into()).or_insert_with(|| why.into());
+            DEFAULT_ADHESION_OVER_COHESION * r.cohesion_pa.get_ref()
+        }
+    };
+    let soil = Soil {
+        cohesion: *r.cohesion_pa.get_ref(),
+        friction_angle: phi_deg.to_radians(),
+        bulk_density: *r.bulk_density_kg_m3.get_ref(),
+        k_c: *r.kc.get_ref(),
+        k_phi: *r.kphi.get_ref(),
+        n: *r.n.get_ref(),
+        shear_modulus_ref: *r.shear_modulus_k_m.get_ref(),
+        shear_ref_area: *r.k_ref_plate_area_m2.get_ref(),
+        soil_tool_friction: delta_deg.to_radians(),
+        adhesion,
+    };
+    if let Err(e) = soil.validate() {
+        // Point at the line of the offending field.
+        return Err(src.err(field_span(&r, &e.field), format!("soil '{id}' field {e}")));
+    }
+    Ok(SoilRecord {
+        id,
+        name: r.name,
+        body: r.body,
+        kind: r.kind,
+        class: r.class,
+        confidence: r.confidence.into_inner(),
+        source: r.source,
+        notes: r.notes,
+        analogue,
+        range,
+        soil,
+    })
+}
+
+/// The `range` table: known fields, each [lo, hi] finite with lo ≤ hi.
+fn ranges(
+    src: &FileText,
+    id: &str,
+    raw: &BTreeMap<Spanned<String>, Spanned<[f64; 2]>>,
+) -> Result<BTreeMap<String, [f64; 2]>, DataError> {
+    let mut range = BTreeMap::new();
+    for (k, v) in raw {
+        let field = k.get_ref();
+        if !NUMERIC_FIELDS.contains(&field.as_str()) {
+            return Err(src.err(
+                k.span(),
+                format!("soil '{id}' range names unknown field '{field}'"),
+            ));
+        }
+        let [lo, hi] = *v.get_ref();
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            let message = format!("soil '{id}' range.{field} = [{lo}, {hi}]: must be finite with lo ≤ hi");
+            return Err(src.err(v.span(), message));
+        }
+        range.insert(field.clone(), [lo, hi]);
+    }
+    Ok(range)
+}
+
+/// Where a record's `field` (as [`Soil::validate`] names it) is written.
+fn field_span(r: &RawSoil, field: &str) -> std::ops::Range<usize> {
+    match field {
+        "cohesion_pa" => r.cohesion_pa.span(),
+        "friction_angle_deg" => r.friction_angle_deg.span(),
+        "bulk_density_kg_m3" => r.bulk_density_kg_m3.span(),
+        "kc" => r.kc.span(),
+        "kphi" => r.kphi.span(),
+        "n" => r.n.span(),
+        "shear_modulus_k_m" => r.shear_modulus_k_m.span(),
+        "k_ref_plate_area_m2" => r.k_ref_plate_area_m2.span(),
+        "soil_tool_friction_deg" => r
+            .soil_tool_friction_deg
+            .as_ref()
+            .map_or(r.friction_angle_deg.span(), |v| v.span()),
+        "adhesion_pa" => r.adhesion_pa.as_ref().map_or(r.cohesion_pa.span(), |v| v.span()),
+        _ => r.id.span(),
     }
 }

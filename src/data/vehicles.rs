@@ -8,9 +8,9 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 use toml::Spanned;
 
+use super::FileText;
 use super::error::DataError;
 use super::lookup::{LookupError, close_matches};
-use super::soils::CONFIDENCE_TAGS;
 use crate::terramech::{FootShape, Gait, LegGeometry, Vehicle};
 
 #[derive(Deserialize)]
@@ -88,143 +88,23 @@ impl VehicleDb {
 
     /// Reads a vehicle file from disk.
     pub fn load(path: &std::path::Path) -> Result<VehicleDb, DataError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| DataError {
-            file: file.clone(),
-            line: None,
-            message: format!("cannot read vehicle file: {e}"),
-        })?;
+        let (file, text) = FileText::read(path, "vehicle")?;
         VehicleDb::parse(&file, &text)
     }
 
     /// Parses and validates vehicle-file text; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<VehicleDb, DataError> {
-        let raw: RawFile = toml::from_str(text).map_err(|e| DataError::from_toml(file, text, &e))?;
-        let err = |span: std::ops::Range<usize>, message: String| DataError {
-            file: file.to_string(),
-            line: Some(super::line_of(text, span.start)),
-            message,
-        };
+        let src = FileText { file, text };
+        let raw: RawFile = src.parse()?;
         if raw.vehicle.is_empty() {
-            return Err(DataError {
-                file: file.into(),
-                line: None,
-                message: "no [[vehicle]] records".into(),
-            });
+            return Err(src.whole("no [[vehicle]] records".into()));
         }
         let mut records: Vec<VehicleRecord> = Vec::new();
         for r in raw.vehicle {
-            let id = r.id.get_ref().clone();
-            if id.is_empty() {
-                return Err(err(r.id.span(), "vehicle id must not be empty".into()));
-            }
-            if records.iter().any(|v| v.id == id) {
-                return Err(err(r.id.span(), format!("duplicate vehicle id '{id}'")));
-            }
-            if !CONFIDENCE_TAGS.contains(&r.confidence.get_ref().as_str()) {
-                return Err(err(
-                    r.confidence.span(),
-                    format!(
-                        "vehicle '{id}' field confidence = '{}': allowed {}",
-                        r.confidence.get_ref(),
-                        CONFIDENCE_TAGS.join(", ")
-                    ),
-                ));
-            }
-            if let Some(k) = r.analogue.keys().find(|k| !ANALOGUE_FIELDS.contains(&k.as_str())) {
-                return Err(err(
-                    r.id.span(),
-                    format!(
-                        "vehicle '{id}' analogue names unknown field '{k}': allowed {}",
-                        ANALOGUE_FIELDS.join(", ")
-                    ),
-                ));
-            }
-            let legs = *r.legs.get_ref();
-            if !(2..=64).contains(&legs) {
-                return Err(err(
-                    r.legs.span(),
-                    format!("vehicle '{id}' field legs = {legs}: allowed an integer in [2, 64]"),
-                ));
-            }
-            let foot_span = r.foot.span();
-            let f = r.foot.into_inner();
-            let need = |v: &Option<Spanned<f64>>, name: &str| -> Result<f64, DataError> {
-                v.as_ref().map(|s| *s.get_ref()).ok_or_else(|| {
-                    err(
-                        foot_span.clone(),
-                        format!(
-                            "vehicle '{id}' foot: missing field {name} for shape '{}'",
-                            f.shape.get_ref()
-                        ),
-                    )
-                })
-            };
-            let foot = match f.shape.get_ref().as_str() {
-                "rectangle" => FootShape::Rectangle {
-                    length: need(&f.length_m, "length_m")?,
-                    width: need(&f.width_m, "width_m")?,
-                },
-                "circle" => FootShape::Circle {
-                    radius: need(&f.radius_m, "radius_m")?,
-                },
-                other => {
-                    return Err(err(
-                        f.shape.span(),
-                        format!("vehicle '{id}' field foot.shape = '{other}': allowed rectangle, circle"),
-                    ));
-                }
-            };
-            let mut gaits = Vec::new();
-            for g in r.gaits.get_ref() {
-                let gait: Gait = g
-                    .parse()
-                    .map_err(|e: String| err(r.gaits.span(), format!("vehicle '{id}' field gaits: {e}")))?;
-                if gait.legs_in_stance(legs as u32) == 0 {
-                    return Err(err(
-                        r.gaits.span(),
-                        format!("vehicle '{id}': gait {gait} leaves no leg in stance with {legs} legs"),
-                    ));
-                }
-                gaits.push(gait);
-            }
-            if gaits.is_empty() {
-                return Err(err(
-                    r.gaits.span(),
-                    format!("vehicle '{id}' field gaits: list at least one of wave, tripod"),
-                ));
-            }
-            let vehicle = Vehicle {
-                mass: *r.mass_kg.get_ref(),
-                legs: legs as u32,
-                leg: LegGeometry {
-                    foot,
-                    leg_width: *r.leg_width_m.get_ref(),
-                },
-                stepping_angle: r.stepping_angle_deg.get_ref().to_radians(),
-                gaits,
-            };
-            if let Err(e) = vehicle.validate() {
-                let span = match e.field.as_str() {
-                    "mass_kg" => r.mass_kg.span(),
-                    "leg_width_m" => r.leg_width_m.span(),
-                    "stepping_angle_deg" => r.stepping_angle_deg.span(),
-                    "foot_length_m" => f.length_m.as_ref().map_or(foot_span.clone(), |v| v.span()),
-                    "foot_width_m" => f.width_m.as_ref().map_or(foot_span.clone(), |v| v.span()),
-                    "foot_radius_m" => f.radius_m.as_ref().map_or(foot_span.clone(), |v| v.span()),
-                    _ => r.id.span(),
-                };
-                return Err(err(span, format!("vehicle '{id}' field {e}")));
-            }
-            records.push(VehicleRecord {
-                id,
-                name: r.name,
-                confidence: r.confidence.into_inner(),
-                source: r.source,
-                notes: r.notes,
-                analogue: r.analogue,
-                vehicle,
-            });
+            let seen = records.iter().map(|v| v.id.as_str());
+            let id = src.check_record("vehicle", &r.id, &r.confidence, seen)?;
+            let record = vehicle_record(&src, id, r)?;
+            records.push(record);
         }
         Ok(VehicleDb {
             file: file.to_string(),
@@ -243,4 +123,104 @@ impl VehicleDb {
                 suggestions: close_matches(id, self.records.iter().map(|r| r.id.as_str())),
             })
     }
+}
+
+/// One record, checked: analogue fields, leg count, foot, gaits and the model's domain.
+fn vehicle_record(src: &FileText, id: String, r: RawVehicle) -> Result<VehicleRecord, DataError> {
+    if let Some(k) = r.analogue.keys().find(|k| !ANALOGUE_FIELDS.contains(&k.as_str())) {
+        let message = format!(
+            "vehicle '{id}' analogue names unknown field '{k}': allowed {}",
+            ANALOGUE_FIELDS.join(", ")
+        );
+        return Err(src.err(r.id.span(), message));
+    }
+    let legs = *r.legs.get_ref();
+    if !(2..=64).contains(&legs) {
+        let message = format!("vehicle '{id}' field legs = {legs}: allowed an integer in [2, 64]");
+        return Err(src.err(r.legs.span(), message));
+    }
+    let foot_span = r.foot.span();
+    let f = r.foot.get_ref();
+    let vehicle = Vehicle {
+        mass: *r.mass_kg.get_ref(),
+        legs: legs as u32,
+        leg: LegGeometry {
+            foot: foot(src, &id, f, &foot_span)?,
+            leg_width: *r.leg_width_m.get_ref(),
+        },
+        stepping_angle: r.stepping_angle_deg.get_ref().to_radians(),
+        gaits: gaits(src, &id, &r.gaits, legs as u32)?,
+    };
+    if let Err(e) = vehicle.validate() {
+        let span = match e.field.as_str() {
+            "mass_kg" => r.mass_kg.span(),
+            "leg_width_m" => r.leg_width_m.span(),
+            "stepping_angle_deg" => r.stepping_angle_deg.span(),
+            "foot_length_m" => f.length_m.as_ref().map_or(foot_span.clone(), |v| v.span()),
+            "foot_width_m" => f.width_m.as_ref().map_or(foot_span.clone(), |v| v.span()),
+            "foot_radius_m" => f.radius_m.as_ref().map_or(foot_span.clone(), |v| v.span()),
+            _ => r.id.span(),
+        };
+        return Err(src.err(span, format!("vehicle '{id}' field {e}")));
+    }
+    Ok(VehicleRecord {
+        id,
+        name: r.name,
+        confidence: r.confidence.into_inner(),
+        source: r.source,
+        notes: r.notes,
+        analogue: r.analogue,
+        vehicle,
+    })
+}
+
+/// The foot: a rectangle or a circle, with the sizes its shape needs.
+fn foot(
+    src: &FileText,
+    id: &str,
+    f: &RawFoot,
+    span: &std::ops::Range<usize>,
+) -> Result<FootShape, DataError> {
+    let need = |v: &Option<Spanned<f64>>, name: &str| -> Result<f64, DataError> {
+        v.as_ref().map(|s| *s.get_ref()).ok_or_else(|| {
+            let message = format!(
+                "vehicle '{id}' foot: missing field {name} for shape '{}'",
+                f.shape.get_ref()
+            );
+            src.err(span.clone(), message)
+        })
+    };
+    match f.shape.get_ref().as_str() {
+        "rectangle" => Ok(FootShape::Rectangle {
+            length: need(&f.length_m, "length_m")?,
+            width: need(&f.width_m, "width_m")?,
+        }),
+        "circle" => Ok(FootShape::Circle {
+            radius: need(&f.radius_m, "radius_m")?,
+        }),
+        other => {
+            let message = format!("vehicle '{id}' field foot.shape = '{other}': allowed rectangle, circle");
+            Err(src.err(f.shape.span(), message))
+        }
+    }
+}
+
+/// The gaits: at least one, each leaving a leg in stance with `legs` legs.
+fn gaits(src: &FileText, id: &str, raw: &Spanned<Vec<String>>, legs: u32) -> Result<Vec<Gait>, DataError> {
+    let mut gaits = Vec::new();
+    for g in raw.get_ref() {
+        let gait: Gait = g
+            .parse()
+            .map_err(|e: String| src.err(raw.span(), format!("vehicle '{id}' field gaits: {e}")))?;
+        if gait.legs_in_stance(legs) == 0 {
+            let message = format!("vehicle '{id}': gait {gait} leaves no leg in stance with {legs} legs");
+            return Err(src.err(raw.span(), message));
+        }
+        gaits.push(gait);
+    }
+    if gaits.is_empty() {
+        let message = format!("vehicle '{id}' field gaits: list at least one of wave, tripod");
+        return Err(src.err(raw.span(), message));
+    }
+    Ok(gaits)
 }

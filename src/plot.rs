@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// One line on a chart.
@@ -110,11 +111,9 @@ fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-fn draw<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    chart: &Chart,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    root.fill(&WHITE)?;
+/// The axes' spans: every series, band and marker, with the zero line for forces when it is
+/// close.
+fn axis_ranges(chart: &Chart) -> ((f64, f64), (f64, f64)) {
     let xs = chart.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
     let band_x = chart.band.iter().flat_map(|b| b.points.iter().map(|p| p.0));
     let (x0, x1) = span(xs.chain(band_x).chain(chart.markers.iter().map(|m| m.0)));
@@ -127,7 +126,53 @@ fn draw<DB: DrawingBackend>(
     if y0 > 0.0 && y0 < 0.3 * y1 {
         y0 = 0.0; // forces: show the zero line when it is close
     }
+    ((x0, x1), (y0, y1))
+}
 
+type Plot<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// One series in its style, with its legend entry; series `k` takes the palette's k-th colour.
+fn draw_series<DB: DrawingBackend>(
+    c: &mut Plot<'_, DB>,
+    k: usize,
+    s: &Series,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    // Measurements in dark blue and model-at-measured-state in orange, so that they stand
+    // out from the palette's lines whatever their order.
+    let color = match s.style {
+        Style::Markers => RGBColor(20, 60, 160).to_rgba(),
+        Style::HollowMarkers => RGBColor(230, 120, 0).to_rgba(),
+        Style::Line | Style::LineAndMarkers => Palette99::pick(k).to_rgba(),
+    };
+    match s.style {
+        Style::Line | Style::LineAndMarkers => {
+            c.draw_series(LineSeries::new(s.points.clone(), color.stroke_width(2)))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            if s.style == Style::LineAndMarkers {
+                c.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+            }
+        }
+        Style::Markers => {
+            c.draw_series(s.points.iter().map(|&p| Circle::new(p, 5, color.filled())))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
+        }
+        Style::HollowMarkers => {
+            c.draw_series(s.points.iter().map(|&p| Circle::new(p, 7, color.stroke_width(2))))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 7, color.stroke_width(2)));
+        }
+    }
+    Ok(())
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &Chart,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let ((x0, x1), (y0, y1)) = axis_ranges(chart);
     let mut c = ChartBuilder::on(root)
         .caption(&chart.title, ("sans-serif", 26))
         .margin(18)
@@ -163,33 +208,7 @@ fn draw<DB: DrawingBackend>(
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill.filled()));
     }
     for (k, s) in chart.series.iter().enumerate() {
-        // Measurements in dark blue and model-at-measured-state in orange, so that they stand
-        // out from the palette's lines whatever their order.
-        let color = match s.style {
-            Style::Markers => RGBColor(20, 60, 160).to_rgba(),
-            Style::HollowMarkers => RGBColor(230, 120, 0).to_rgba(),
-            Style::Line | Style::LineAndMarkers => Palette99::pick(k).to_rgba(),
-        };
-        match s.style {
-            Style::Line | Style::LineAndMarkers => {
-                c.draw_series(LineSeries::new(s.points.clone(), color.stroke_width(2)))?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-                if s.style == Style::LineAndMarkers {
-                    c.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
-                }
-            }
-            Style::Markers => {
-                c.draw_series(s.points.iter().map(|&p| Circle::new(p, 5, color.filled())))?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
-            }
-            Style::HollowMarkers => {
-                c.draw_series(s.points.iter().map(|&p| Circle::new(p, 7, color.stroke_width(2))))?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), 7, color.stroke_width(2)));
-            }
-        }
+        draw_series(&mut c, k, s)?;
     }
     for (x, label) in &chart.markers {
         c.draw_series(LineSeries::new(vec![(*x, y0), (*x, y1)], BLACK.stroke_width(1)))?

@@ -188,9 +188,9 @@ pub fn step(
 ) -> ContactForce {
     let foot = &model.leg.foot;
     let half = 0.5 * foot.length();
-    let (x_lo, x_hi) = (input.x - half, input.x + half);
+    let footprint = (input.x - half, input.x + half);
     let z = input.sinkage;
-    let cells = state.trench.range(x_lo, x_hi);
+    let cells = state.trench.range(footprint.0, footprint.1);
     let floor = state.trench.depth[cells.clone()]
         .iter()
         .copied()
@@ -200,11 +200,7 @@ pub fn step(
     // everywhere under the foot. No force, and the stance ends, so shear displacement resets.
     if z <= 0.0 || z <= floor {
         if state.in_contact {
-            state.in_contact = false;
-            state.shear_displacement = 0.0;
-            state.stroke = 0.0;
-            state.window_slip = 0.0;
-            state.window_stroke = 0.0;
+            state.end_stance();
         }
         return ContactForce {
             sinkage: z.max(0.0),
@@ -216,52 +212,8 @@ pub fn step(
         state.in_contact = true;
         state.stances += 1;
     }
-
-    // Shear state of the stance, and the local slip ratio over a window of one foot length.
-    let (dj, ds) = (
-        input.slip_velocity * input.dt,
-        input.stroke_velocity.abs() * input.dt,
-    );
-    state.shear_displacement += dj;
-    state.stroke += ds;
-    let fade = (-ds / foot.length()).exp();
-    state.window_slip = state.window_slip * fade + dj;
-    state.window_stroke = state.window_stroke * fade + ds;
-    let j = state.shear_displacement.abs();
-    // The window's stroke is one foot length in a steady stroke; dividing by at least that
-    // makes the slip build up over the first foot length of travel, as shearing does, and
-    // reads creep of a standing foot (a few µm of slip over as little stroke) as no slip.
-    let slip = (state.window_slip.abs() / state.window_stroke.max(foot.length())).min(1.0);
-
-    // Normal: per cell of the footprint, an elastic trial against the Lyasko-softened Bekker
-    // yield. Each cell keeps its own plastic depth, so a foot moving onto fresh soil is carried
-    // by the fresh cells and can ride up out of a deeper rut behind it; at constant z every
-    // cell sits at the yield stress and the plate obeys Bekker over its whole area.
-    let k_ss = lyasko::slip_sinkage_factor(slip);
-    let yield_stress = bekker::pressure(
-        model.soil.k_c,
-        model.soil.k_phi,
-        model.soil.n,
-        foot.bekker_b(),
-        z / k_ss,
-    );
-    let new_plastic = z - yield_stress / model.elastic_modulus;
-    let (cell, origin) = (state.trench.cell, state.trench.origin);
-    let (mut stress, mut plastic_sinkage) = (0.0, 0.0f64);
-    for (k, s_p) in state.trench.depth[cells.clone()].iter_mut().enumerate() {
-        let left = origin + (cells.start + k) as f64 * cell;
-        let overlap = (left + cell).min(x_hi) - left.max(x_lo);
-        let trial = model.elastic_modulus * (z - *s_p);
-        let sigma = if trial >= yield_stress {
-            *s_p = s_p.max(new_plastic);
-            yield_stress
-        } else {
-            trial.max(0.0)
-        };
-        stress += sigma * overlap.max(0.0);
-        plastic_sinkage = plastic_sinkage.max(*s_p);
-    }
-    let stress = stress / foot.length();
+    let (j, slip) = state.advance_shear(input, foot.length());
+    let (stress, plastic_sinkage) = normal_stress(model, &mut state.trench, cells, footprint, z, slip);
     let normal = (foot.area() * (stress + model.damping * input.sinking_speed)).max(0.0);
 
     // Horizontal: the analytic laws at the stance's slip, sinkage and normal load (the same
@@ -289,6 +241,75 @@ pub fn step(
     }
 }
 
+impl ContactState {
+    /// The foot has left the soil: the stance's shear state resets.
+    fn end_stance(&mut self) {
+        self.in_contact = false;
+        self.shear_displacement = 0.0;
+        self.stroke = 0.0;
+        self.window_slip = 0.0;
+        self.window_stroke = 0.0;
+    }
+
+    /// Adds this step's slip and stroke to the stance; returns |j| [m] and the local slip
+    /// ratio over a window of one foot length `l` [m].
+    fn advance_shear(&mut self, input: &ContactInput, l: f64) -> (f64, f64) {
+        let (dj, ds) = (
+            input.slip_velocity * input.dt,
+            input.stroke_velocity.abs() * input.dt,
+        );
+        self.shear_displacement += dj;
+        self.stroke += ds;
+        let fade = (-ds / l).exp();
+        self.window_slip = self.window_slip * fade + dj;
+        self.window_stroke = self.window_stroke * fade + ds;
+        // The window's stroke is one foot length in a steady stroke; dividing by at least
+        // that makes the slip build up over the first foot length of travel, as shearing
+        // does, and reads creep of a standing foot (a few µm of slip over as little stroke)
+        // as no slip.
+        let slip = (self.window_slip.abs() / self.window_stroke.max(l)).min(1.0);
+        (self.shear_displacement.abs(), slip)
+    }
+}
+
+/// The mean normal stress under the foot [Pa] and the deepest plastic sinkage under it [m].
+///
+/// Per cell of the footprint `(x_lo, x_hi)` [m], an elastic trial against the
+/// Lyasko-softened Bekker yield at sinkage `z` and slip `slip`. Each cell keeps its own
+/// plastic depth, so a foot moving onto fresh soil is carried by the fresh cells and can ride
+/// up out of a deeper rut behind it; at constant z every cell sits at the yield stress and the
+/// plate obeys Bekker over its whole area.
+fn normal_stress(
+    model: &ContactModel,
+    trench: &mut Trench,
+    cells: std::ops::Range<usize>,
+    (x_lo, x_hi): (f64, f64),
+    z: f64,
+    slip: f64,
+) -> (f64, f64) {
+    let foot = &model.leg.foot;
+    let k_ss = lyasko::slip_sinkage_factor(slip);
+    let (k_c, k_phi, n) = (model.soil.k_c, model.soil.k_phi, model.soil.n);
+    let yield_stress = bekker::pressure(k_c, k_phi, n, foot.bekker_b(), z / k_ss);
+    let new_plastic = z - yield_stress / model.elastic_modulus;
+    let (cell, origin, start) = (trench.cell, trench.origin, cells.start);
+    let (mut stress, mut plastic_sinkage) = (0.0, 0.0f64);
+    for (k, s_p) in trench.depth[cells].iter_mut().enumerate() {
+        let left = origin + (start + k) as f64 * cell;
+        let overlap = (left + cell).min(x_hi) - left.max(x_lo);
+        let trial = model.elastic_modulus * (z - *s_p);
+        let sigma = if trial >= yield_stress {
+            *s_p = s_p.max(new_plastic);
+            yield_stress
+        } else {
+            trial.max(0.0)
+        };
+        stress += sigma * overlap.max(0.0);
+        plastic_sinkage = plastic_sinkage.max(*s_p);
+    }
+    (stress / foot.length(), plastic_sinkage)
+}
+
 /// Bekker static sinkage of `load` on this foot, for tests and reports.
 pub fn static_sinkage(model: &ContactModel, load: f64) -> f64 {
     let f: &FootShape = &model.leg.foot;
@@ -300,4 +321,38 @@ pub fn static_sinkage(model: &ContactModel, load: f64) -> f64 {
         model.soil.k_phi,
         model.soil.n,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn depth_at(t: &Trench, x: f64) -> f64 {
+        t.depth[((x - t.origin) / t.cell).floor() as usize]
+    }
+
+    // The trench grows to cover any footprint, to the left as to the right, and every cell
+    // keeps its depth at its place along the rails: a 10 mm foot pressed 2 mm deep at
+    // x = 0.1 m, then moved 20 mm back and 30 mm forward (1 mm cells).
+    #[test]
+    fn trench_covers_each_footprint_and_keeps_its_depths() {
+        let mut t = Trench {
+            cell: 1e-3,
+            ..Trench::default()
+        };
+        let covers = |t: &Trench, r: &std::ops::Range<usize>, lo: f64, hi: f64| {
+            t.origin + r.start as f64 * t.cell <= lo + 1e-12 && t.origin + r.end as f64 * t.cell >= hi - 1e-12
+        };
+        let r = t.range(0.095, 0.105);
+        assert!(covers(&t, &r, 0.095, 0.105) && r.len() <= 11, "{r:?}");
+        for d in &mut t.depth[r] {
+            *d = 0.002;
+        }
+        for (lo, hi) in [(0.075, 0.085), (0.125, 0.135)] {
+            let r = t.range(lo, hi);
+            assert!(covers(&t, &r, lo, hi), "{lo}..{hi}: {r:?}");
+            assert_eq!(depth_at(&t, 0.1), 0.002, "the footprint stays where it was");
+            assert_eq!(depth_at(&t, lo + 0.005), 0.0, "fresh soil at {lo}");
+        }
+    }
 }

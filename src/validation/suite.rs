@@ -126,6 +126,67 @@ pub struct SuiteFoot {
     pub unknown: toml::Table,
 }
 
+impl Stroke {
+    /// Checks the protocol: a settling time, a sweep, and a window inside it.
+    fn validate(&self) -> Result<(), ParamError> {
+        let s = self;
+        check_positive("stroke.settle_s", s.settle_s)?;
+        check_positive("stroke.hip_rate_deg_s", s.hip_rate_deg_s)?;
+        check_range("stroke.hip_start_deg", s.hip_start_deg, -45.0, false, 45.0, false)?;
+        check_range(
+            "stroke.hip_end_deg",
+            s.hip_end_deg,
+            s.hip_start_deg,
+            true,
+            45.0,
+            false,
+        )?;
+        check_range(
+            "stroke.window_start_deg",
+            s.window_start_deg,
+            s.hip_start_deg,
+            true,
+            s.hip_end_deg,
+            true,
+        )?;
+        check_range(
+            "stroke.window_end_deg",
+            s.window_end_deg,
+            s.window_start_deg,
+            true,
+            s.hip_end_deg,
+            false,
+        )?;
+        check_positive("stroke.spring_n_m", s.spring_n_m)?;
+        check_non_negative("stroke.leg_damping_n_s_m", s.leg_damping_n_s_m)?;
+        if let Some(g) = s.servo_gain_m_n_s {
+            check_positive("stroke.servo_gain_m_n_s", g)?;
+        }
+        Ok(())
+    }
+}
+
+impl SuiteFoot {
+    /// Checks the `k`-th foot: a load, no key a scenario's foot does not have, and no
+    /// stepping angle of its own.
+    fn validate(&self, k: usize) -> Result<(), ParamError> {
+        check_positive(&format!("foot[{k}].load_n"), self.load_n)?;
+        if let Some(key) = self.unknown.keys().next() {
+            let allowed = "name, load_n and a scenario's [foot] keys (vehicle, shape, length_mm, width_mm, radius_mm, leg_width_mm)";
+            return Err(ParamError::new(format!("foot[{k}].{key}"), f64::NAN, allowed));
+        }
+        if let Some(a) = self.foot.stepping_angle_deg {
+            let allowed = "not set per foot: the suite's stroke.stepping_angle_deg applies to every foot";
+            return Err(ParamError::new(
+                format!("foot[{k}].stepping_angle_deg"),
+                a,
+                allowed,
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// A free or braked run with the leg lifted clear of the soil.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -169,39 +230,7 @@ impl Suite {
         ] {
             check_positive(name, v)?;
         }
-        let s = &self.stroke;
-        check_positive("stroke.settle_s", s.settle_s)?;
-        check_positive("stroke.hip_rate_deg_s", s.hip_rate_deg_s)?;
-        check_range("stroke.hip_start_deg", s.hip_start_deg, -45.0, false, 45.0, false)?;
-        check_range(
-            "stroke.hip_end_deg",
-            s.hip_end_deg,
-            s.hip_start_deg,
-            true,
-            45.0,
-            false,
-        )?;
-        check_range(
-            "stroke.window_start_deg",
-            s.window_start_deg,
-            s.hip_start_deg,
-            true,
-            s.hip_end_deg,
-            true,
-        )?;
-        check_range(
-            "stroke.window_end_deg",
-            s.window_end_deg,
-            s.window_start_deg,
-            true,
-            s.hip_end_deg,
-            false,
-        )?;
-        check_positive("stroke.spring_n_m", s.spring_n_m)?;
-        check_non_negative("stroke.leg_damping_n_s_m", s.leg_damping_n_s_m)?;
-        if let Some(g) = s.servo_gain_m_n_s {
-            check_positive("stroke.servo_gain_m_n_s", g)?;
-        }
+        self.stroke.validate()?;
         if self.soils.is_empty() {
             return Err(ParamError::new("soils", 0.0, "at least one soil id"));
         }
@@ -215,19 +244,7 @@ impl Suite {
             return Err(ParamError::new("foot", 0.0, "at least one [[foot]]"));
         }
         for (k, f) in self.feet.iter().enumerate() {
-            check_positive(&format!("foot[{k}].load_n"), f.load_n)?;
-            if let Some(key) = f.unknown.keys().next() {
-                let allowed = "name, load_n and a scenario's [foot] keys (vehicle, shape, length_mm, width_mm, radius_mm, leg_width_mm)";
-                return Err(ParamError::new(format!("foot[{k}].{key}"), f64::NAN, allowed));
-            }
-            if let Some(a) = f.foot.stepping_angle_deg {
-                let allowed = "not set per foot: the suite's stroke.stepping_angle_deg applies to every foot";
-                return Err(ParamError::new(
-                    format!("foot[{k}].stepping_angle_deg"),
-                    a,
-                    allowed,
-                ));
-            }
+            f.validate(k)?;
         }
         for (k, r) in self.free.iter().chain(&self.braked).enumerate() {
             check_positive(&format!("run[{k}] '{}'.duration_s", r.name), r.duration_s)?;

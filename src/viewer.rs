@@ -100,6 +100,7 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
         last_scene: f64::NEG_INFINITY,
         foot_world: [0.0; 3],
         trench: BTreeMap::new(),
+        forces: None,
     };
     let (mut messages, mut t_end) = (0u64, 0.0f64);
     for m in mcap::MessageStream::new(&bytes)? {
@@ -177,6 +178,9 @@ struct Scene {
     foot_world: [f64; 3],
     /// Plastic sinkage left along the rails, per millimetre [m].
     trench: BTreeMap<i64, f64>,
+    /// The latest soil forces [N]: horizontal, normal, Ho, Fd, Fa, Ff. A step records its soil
+    /// contact before its poses, so the arrows are drawn with the poses of the same step.
+    forces: Option<[f64; 6]>,
 }
 
 impl Scene {
@@ -189,7 +193,7 @@ impl Scene {
     ) -> anyhow::Result<()> {
         match topic {
             topic::TF => self.tf(rec, t, msgs::decode(data)?),
-            topic::SOIL_CONTACT => self.soil_contact(rec, t, msgs::decode(data)?),
+            topic::SOIL_CONTACT => self.soil_contact(rec, msgs::decode(data)?),
             topic::FT_SENSOR => ft_sensor(rec, msgs::decode(data)?),
             topic::POTENTIOMETER => {
                 let m: msgs::Potentiometer = msgs::decode(data)?;
@@ -226,17 +230,13 @@ impl Scene {
         }
         if scene {
             self.last_scene = t;
+            self.draw_forces(rec)?;
         }
         Ok(())
     }
 
-    /// Force plots; the force arrows and the trench with the scene.
-    fn soil_contact(
-        &mut self,
-        rec: &rerun::RecordingStream,
-        t: f64,
-        c: msgs::SoilContact,
-    ) -> anyhow::Result<()> {
+    /// Force plots; the forces kept for the arrows, the plastic sinkage for the trench.
+    fn soil_contact(&mut self, rec: &rerun::RecordingStream, c: msgs::SoilContact) -> anyhow::Result<()> {
         for (name, v) in [
             ("ho", c.shear_ho_n),
             ("fd", c.draught_fd_n),
@@ -254,17 +254,30 @@ impl Scene {
             let e = self.trench.entry(cell).or_insert(0.0);
             *e = e.max(c.plastic_sinkage_m);
         }
-        if t - self.last_scene >= 1e-9 {
+        self.forces = Some([
+            c.horizontal_n,
+            c.normal_n,
+            c.shear_ho_n,
+            c.draught_fd_n,
+            c.active_fa_n,
+            c.friction_ff_n,
+        ]);
+        Ok(())
+    }
+
+    /// The force arrows at the foot base and the trench's profile.
+    fn draw_forces(&self, rec: &rerun::RecordingStream) -> anyhow::Result<()> {
+        let Some([horizontal, normal, ho, fd, fa, ff]) = self.forces else {
             return Ok(());
-        }
-        let (o, s, dir) = (f(self.foot_world), ARROW_SCALE, c.horizontal_n.signum());
+        };
+        let (o, s, dir) = (f(self.foot_world), ARROW_SCALE, horizontal.signum());
         let along = |v: f64| [(dir * v * s) as f32, 0.0, 0.0];
         let arrows = [
-            [(c.horizontal_n * s) as f32, 0.0, (c.normal_n * s) as f32],
-            along(c.shear_ho_n),
-            along(c.draught_fd_n),
-            along(c.active_fa_n),
-            along(c.friction_ff_n),
+            [(horizontal * s) as f32, 0.0, (normal * s) as f32],
+            along(ho),
+            along(fd),
+            along(fa),
+            along(ff),
         ];
         // The components stacked 4 mm apart below the total, so that they do not overlap.
         let origins: [[f32; 3]; 5] = std::array::from_fn(|k| [o[0], o[1], o[2] - 0.004 * k as f32]);

@@ -347,7 +347,8 @@ fn soil_file(dir: &std::path::Path, name: &str, field_line: &str) -> std::path::
 
 #[test]
 fn broken_user_soil_files_name_the_file_line_and_field() {
-    let dir = std::env::temp_dir().join(format!("testbed-sim-cli-{}", std::process::id()));
+    let tmp = common::temp_dir();
+    let dir = tmp.path().to_path_buf();
     std::fs::create_dir_all(&dir).unwrap();
     // (field line, expected line number, needles)
     let cases: [(&str, usize, &[&str]); 6] = [
@@ -410,12 +411,12 @@ fn broken_user_soil_files_name_the_file_line_and_field() {
     // A missing file is a clear error too.
     let o = cli(&["soils", "--soils", "/nonexistent/soils.toml"]);
     assert_bad_input(&o, &["/nonexistent/soils.toml", "cannot read"]);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn broken_user_vehicle_file_names_the_line() {
-    let dir = std::env::temp_dir().join(format!("testbed-sim-cli-v-{}", std::process::id()));
+    let tmp = common::temp_dir();
+    let dir = tmp.path().to_path_buf();
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("v.toml");
     std::fs::write(
@@ -425,19 +426,13 @@ fn broken_user_vehicle_file_names_the_line() {
     .unwrap();
     let o = cli(&["vehicles", "--vehicles", path.to_str().unwrap()]);
     assert_bad_input(&o, &[&format!("{}:4:", path.display()), "bot", "mass_kg = -2"]);
-    std::fs::remove_dir_all(&dir).ok();
-}
-
-fn temp_dir(tag: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("testbed-sim-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 // A sweep writes CSV, JSON, PNG and SVG, and its points equal `predict` at the same inputs.
 #[test]
 fn sweep_writes_tables_and_plots_that_match_predict() {
-    let dir = temp_dir("sweep");
+    let tmp = common::temp_dir();
+    let dir = tmp.path().to_path_buf();
     let o = cli(&[
         "sweep",
         "--vehicle",
@@ -500,7 +495,6 @@ fn sweep_writes_tables_and_plots_that_match_predict() {
     }
     let csv = std::fs::read_to_string(dir.join("s.csv")).unwrap();
     assert_eq!(csv.lines().count(), 11, "header + 10 rows");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -516,7 +510,8 @@ fn sweep_bad_input() {
         "--quiet",
         "--out",
     ];
-    let dir = temp_dir("sweep-bad");
+    let tmp = common::temp_dir();
+    let dir = tmp.path().to_path_buf();
     let d = dir.to_str().unwrap();
     let cases: [(&[&str], &[&str]); 5] = [
         (
@@ -561,13 +556,13 @@ fn sweep_bad_input() {
         d,
     ]);
     assert_bad_input(&o, &["--slip is needed"]);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 // `figures` regenerates every figure and Table 1 in one command.
 #[test]
 fn figures_writes_every_figure_and_table1() {
-    let dir = temp_dir("figures");
+    let tmp = common::temp_dir();
+    let dir = tmp.path().to_path_buf();
     let o = cli(&["figures", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     for fig in ["fig3", "fig5", "fig6", "fig7", "fig9"] {
@@ -590,7 +585,6 @@ fn figures_writes_every_figure_and_table1() {
     let (first, last) = (&pts[1], pts.last().unwrap());
     assert!(last["draught_fd_n"].as_f64().unwrap() > 10.0 * first["draught_fd_n"].as_f64().unwrap());
     assert_eq!(first["shear_ho_n"], last["shear_ho_n"]);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 // `assess`: exit 0 for GO, 3 for NO-GO, 2 for bad input; JSON carries the verdict and numbers.
@@ -693,7 +687,8 @@ fn assess_exit_codes_and_json() {
 fn grid_rows_equal_predict() {
     use testbed_sim::data::{SoilDb, VehicleDb};
     use testbed_sim::terramech::{Conditions, Gait, ModelOptions, gravity, predict};
-    let out = std::env::temp_dir().join(format!("testbed-sim-grid-{}.csv", std::process::id()));
+    let tmp = common::temp_dir();
+    let out = tmp.path().join("grid.csv");
     let o = cli(&[
         "grid",
         "--soil",
@@ -735,7 +730,6 @@ fn grid_rows_equal_predict() {
             "{row}: {got} vs {want}"
         );
     }
-    std::fs::remove_file(&out).ok();
     let o = cli(&["grid", "--soil", "viking-vl1", "--slip-steps", "1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--slip-steps = 1"));

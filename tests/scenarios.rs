@@ -52,11 +52,9 @@ fn every_shipped_scenario_resolves() {
 }
 
 /// Writes braked_slope.toml with one line replaced (or appended to a section).
-fn variant(tag: &str, from: &str, to: &str) -> std::path::PathBuf {
+fn variant(dir: &std::path::Path, tag: &str, from: &str, to: &str) -> std::path::PathBuf {
     let text = std::fs::read_to_string("scenarios/braked_slope.toml").unwrap();
     assert!(text.contains(from), "{from}");
-    let dir = std::env::temp_dir().join(format!("testbed-sim-scn-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join(format!("{tag}.toml"));
     std::fs::write(&p, text.replacen(from, to, 1)).unwrap();
     p
@@ -127,9 +125,10 @@ fn bad_scenarios_are_clear_errors_before_the_run() {
             &["settle.toml:", "unknown variant `floating`", "`braked` or `free`"],
         ),
     ];
+    let tmp = common::temp_dir();
     for (tag, from, to, needles) in cases {
-        let p = variant(tag, from, to);
-        let out = std::env::temp_dir().join(format!("testbed-sim-{tag}-{}.mcap", std::process::id()));
+        let p = variant(tmp.path(), tag, from, to);
+        let out = tmp.path().join(format!("{tag}.mcap"));
         let o = cli(&[
             "run",
             p.to_str().unwrap(),
@@ -153,7 +152,8 @@ fn read(path: &std::path::Path) -> Vec<u8> {
 
 #[test]
 fn a_run_writes_a_readable_mcap_with_every_topic_and_byte_identical_repeats() {
-    let dir = std::env::temp_dir().join(format!("testbed-sim-rec-{}", std::process::id()));
+    let tmp = common::temp_dir();
+    let dir = tmp.path().to_path_buf();
     std::fs::create_dir_all(&dir).unwrap();
     let (a, b, c) = (dir.join("a.mcap"), dir.join("b.mcap"), dir.join("c.mcap"));
     for (p, seed) in [(&a, "7"), (&b, "7"), (&c, "8")] {
@@ -241,19 +241,20 @@ fn a_run_writes_a_readable_mcap_with_every_topic_and_byte_identical_repeats() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 // A foot that leaves the soil bin stops the run with the time named, and the recording so far
 // stays readable.
 #[test]
 fn leaving_the_bin_stops_the_run_and_keeps_the_recording() {
+    let tmp = common::temp_dir();
     let p = variant(
+        tmp.path(),
         "short-bin",
         "tilt_deg = 10.0",
         "tilt_deg = 10.0\nbin_length_m = 0.03",
     );
-    let out = std::env::temp_dir().join(format!("testbed-sim-bin-{}.mcap", std::process::id()));
+    let out = tmp.path().join("bin.mcap");
     let o = cli(&[
         "run",
         p.to_str().unwrap(),
@@ -276,15 +277,15 @@ fn leaving_the_bin_stops_the_run_and_keeps_the_recording() {
     // The hip swings the foot 33 mm forward at once, past the 15 mm half-length: an early stop.
     assert!(n > 10, "messages up to the stop: {n}");
     assert_eq!(mcap::MessageStream::new(&bytes).unwrap().count() as u64, n);
-    std::fs::remove_file(&out).ok();
 }
 
 // A run interrupted by SIGINT (Ctrl-C) finishes its recording: exit 130, and the file is a
 // complete MCAP (summary, indexes) whose every message reads back.
 #[test]
 fn sigint_leaves_a_readable_recording() {
-    let p = variant("long", "duration_s = 3.0", "duration_s = 3600.0");
-    let out = std::env::temp_dir().join(format!("testbed-sim-sigint-{}.mcap", std::process::id()));
+    let tmp = common::temp_dir();
+    let p = variant(tmp.path(), "long", "duration_s = 3.0", "duration_s = 3600.0");
+    let out = tmp.path().join("sigint.mcap");
     let child = Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
         .args([
             "run",
@@ -319,14 +320,14 @@ fn sigint_leaves_a_readable_recording() {
         n,
         "every message reads back"
     );
-    std::fs::remove_file(&out).ok();
 }
 
 // `view` turns a recording into a Rerun .rrd (CI runs `rerun rrd verify` on it); a file that
 // is not a testbed recording is a clear error.
 #[test]
 fn view_writes_a_rerun_recording() {
-    let dir = std::env::temp_dir().join(format!("testbed-sim-view-{}", std::process::id()));
+    let tmp = common::temp_dir();
+    let dir = tmp.path().to_path_buf();
     std::fs::create_dir_all(&dir).unwrap();
     let (mcap, rrd) = (dir.join("run.mcap"), dir.join("run.rrd"));
     let o = cli(&[
@@ -345,10 +346,58 @@ fn view_writes_a_rerun_recording() {
     let bytes = std::fs::read(&rrd).unwrap();
     assert!(bytes.len() > 10_000, "a non-trivial .rrd: {} bytes", bytes.len());
     assert_eq!(&bytes[..4], b"RRF2", "Rerun's file magic");
+    // Decoded with Rerun's own reader: each entity carries the archetype the scene promises.
+    let found = rrd_archetypes(&rrd);
+    for (entity, archetype) in [
+        ("/world", "Transform3D"),
+        ("/world/bin", "Boxes3D"),
+        ("/world/links/foot", "Transform3D"),
+        ("/world/links/foot/visual0", "Boxes3D"),
+        ("/world/links/lower_leg/visual0", "Cylinders3D"),
+        ("/world/foot_forces", "Arrows3D"),
+        ("/world/mocap", "Points3D"),
+        ("/world/trench", "LineStrips3D"),
+        ("/plots/soil_force_n/ho", "Scalars"),
+        ("/plots/soil_force_n/normal", "Scalars"),
+        ("/plots/slip", "Scalars"),
+        ("/plots/sinkage_mm", "Scalars"),
+        ("/plots/ft_force_n/z", "Scalars"),
+        ("/plots/leg_load_n", "Scalars"),
+        ("/plots/carriage_speed_m_s", "Scalars"),
+    ] {
+        let got = found
+            .get(entity)
+            .map(|a| a.iter().any(|x| x.ends_with(archetype)));
+        assert_eq!(
+            got,
+            Some(true),
+            "{entity}: {archetype} expected, found {:?}",
+            found.get(entity)
+        );
+    }
     let not = dir.join("not.mcap");
     std::fs::write(&not, b"hello").unwrap();
     let o = cli(&["view", not.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a readable MCAP"));
-    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Entity path → the archetypes logged on it, read back from an .rrd with Rerun's decoder.
+fn rrd_archetypes(rrd: &std::path::Path) -> BTreeMap<String, std::collections::BTreeSet<String>> {
+    use rerun::external::re_log_encoding::DecoderApp;
+    use rerun::log::{Chunk, LogMsg};
+    let reader = std::io::BufReader::new(std::fs::File::open(rrd).unwrap());
+    let mut found: BTreeMap<String, std::collections::BTreeSet<String>> = BTreeMap::new();
+    for msg in DecoderApp::decode_lazy(reader) {
+        if let LogMsg::ArrowMsg(_, m) = msg.expect("a readable .rrd") {
+            let chunk = Chunk::from_arrow_msg(&m).expect("a chunk");
+            let entry = found.entry(chunk.entity_path().to_string()).or_default();
+            entry.extend(
+                chunk
+                    .component_descriptors()
+                    .filter_map(|d| d.archetype.map(|a| a.to_string())),
+            );
+        }
+    }
+    found
 }

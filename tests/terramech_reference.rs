@@ -1,7 +1,9 @@
 //! Closed-form identities and computed check values of the analytic model.
 //!
-//! References: `../shared/reference/terramechanics.md` (section letters below), McKyes 1985
-//! (N-factors), Rankine/Terzaghi (active pressure), the LPTPT paper (eqs. 7–10).
+//! References: McKyes 1985 (N-factors), Rankine/Terzaghi (active pressure), Bekker 1969 and
+//! Wong, *Theory of Ground Vehicles* (sinkage, shear), the LPTPT paper (eqs. 7–10). The
+//! section letters below are those of the project's terramechanics notes: (a) draught, (b)
+//! active force, (c) side friction, (d) sinkage and shear, (e) numerical checks.
 //! Tolerances are absolute unless named `REL`; those from printed tables are half a unit in
 //! the last printed digit plus rounding.
 

@@ -7,20 +7,11 @@
 //!   exits 1 and names the force/slip curves; halving the simulated K fails too.
 //! - Bad suites are exit-2 errors naming the field.
 
-use std::path::PathBuf;
-
 mod common;
 use common::cli;
 
 use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::terramech::{LegState, ModelOptions, bekker, evaluate_leg, gravity, lyasko};
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("testbed-sim-validation-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// The default suite cut down to one soil, one foot and three slips.
 fn small_suite() -> String {
@@ -42,7 +33,8 @@ fn small_suite() -> String {
 
 #[test]
 fn a_small_suite_passes_and_writes_its_report() {
-    let dir = tmp("small");
+    let tmp = common::temp_dir();
+    let dir = tmp.path().to_path_buf();
     let suite = dir.join("small.toml");
     std::fs::write(&suite, small_suite()).unwrap();
     let report = dir.join("report");
@@ -156,7 +148,8 @@ fn a_soil_unlike_its_record_fails_the_gate_and_names_the_curve() {
     assert!(stdout.contains("Cohesion × 1.2"), "{stdout}");
 
     // Halving the simulated K (the shear deformation modulus) raises Ho at low slip.
-    let dir = tmp("k");
+    let tmp = common::temp_dir();
+    let dir = tmp.path().to_path_buf();
     let suite = dir.join("small.toml");
     std::fs::write(&suite, small_suite()).unwrap();
     let out = cli(&[
@@ -172,7 +165,8 @@ fn a_soil_unlike_its_record_fails_the_gate_and_names_the_curve() {
 
 #[test]
 fn bad_suites_are_exit_2_errors_naming_the_field() {
-    let dir = tmp("bad");
+    let tmp = common::temp_dir();
+    let dir = tmp.path().to_path_buf();
     let base = small_suite();
     let cases: Vec<(String, &str)> = vec![
         (
@@ -196,11 +190,11 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
         // stepping angle for every foot.
         (
             base.replace("load_n = 0.63", "load_n = 0.63\ncolour = \"red\""),
-            "foot[0].colour",
+            "unknown field `colour`",
         ),
         (
             base.replace("load_n = 0.63", "load_n = 0.63\nstepping_angle_deg = 80.0"),
-            "foot[0].stepping_angle_deg",
+            "stepping_angle_deg is not set per foot",
         ),
         // Each F/T reading needs the /tf of its own step: the suite sets the rate itself.
         (

@@ -13,14 +13,14 @@ use crate::data::SoilRecord;
 use crate::terramech::Soil;
 use crate::terramech::error::check_range;
 
-/// Arguments of `assess`.
+/// Arguments of `assess`. The verdict is taken on the lower bound over the soils (`--soil`,
+/// `--soil-class`), or on a percentile of a Monte-Carlo population of them (`--percentile`).
 #[derive(Debug, Clone, clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct AssessArgs {
     /// Vehicle id.
     #[arg(long)]
     vehicle: String,
-    /// The soils: the lower bound over them (or a percentile of a class with --percentile).
     #[command(flatten)]
     soils: SoilSelection,
     /// Slope to climb [deg], in [0, 90).

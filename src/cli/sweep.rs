@@ -22,7 +22,6 @@ pub struct SweepArgs {
     /// Vehicle id.
     #[arg(long)]
     vehicle: String,
-    /// The soils: each is a series.
     #[command(flatten)]
     soils: SoilSelection,
     /// What varies: slip, sinkage, mass, stepping-angle or soil.

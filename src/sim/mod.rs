@@ -5,9 +5,10 @@
 //!   one wrench out, with the soil's memory (plastic sinkage, trench).
 //! - [`testbed`]: the rapier world from the URDF: carriage on linear bearings (free, driven,
 //!   braked), hip actuator, sprung telescopic leg, F/T sensor, foot.
-//!
-//! Status: the world, the carriage modes, the sprung leg and the soil coupling exist and are
-//! tested; scenarios, the `run` command, sensors with noise and the recording do not yet.
+//! - [`msgs`]: every recorded message, declared once (schema, encoder, decoder); [`cdr`] the
+//!   wire format, [`record`] the MCAP writer.
+//! - [`sensors`]: F/T sensor, potentiometer, motion capture, encoder: rates and seeded noise.
+//! - [`scenario`]: scenario files (TOML) resolved into SI; [`run`]: the run loop.
 
 pub mod cdr;
 pub(crate) mod math;

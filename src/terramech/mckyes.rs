@@ -2,8 +2,8 @@
 //! McKyes–Ali 3-D side-crescent correction for narrow tools.
 //!
 //! Sources: McKyes, *Soil Cutting and Tillage* (Elsevier 1985) ch. 4; the closed forms as used
-//! by Wilkinson & DeGennaro 2007 (J. Terramechanics 44:133); McKyes & Ali 1977 for the 3-D
-//! crescents (see `../shared/reference/terramechanics.md` §(a)).
+//! by Wilkinson & DeGennaro 2007 (J. Terramechanics 44:133); McKyes & Ali 1977, "The
+//! cutting of soil by narrow blades" (J. Terramechanics 14:43), for the 3-D crescents.
 //!
 //! ```text
 //! D(β) = cos(α+δ) + sin(α+δ) cot(β+φ)

@@ -392,12 +392,14 @@ fn jobs<'a>(
                 JobKind::Stroke { soil, foot, slip } => {
                     let f = &suite.feet[*foot];
                     let file = format!("{soil}_{}_slip{:.2}.toml", f.name, slip);
-                    (file, suite.stroke_scenario(soil, f, *slip)?)
+                    let text = suite.stroke_scenario(soil, f, *slip);
+                    (file.clone(), text.with_context(|| format!("generating {file}"))?)
                 }
-                JobKind::Dynamics { run, braked } => (
-                    format!("{}.toml", run.name),
-                    suite.dynamics_scenario(run, *braked, &suite.soils[0], &suite.feet[0])?,
-                ),
+                JobKind::Dynamics { run, braked } => {
+                    let file = format!("{}.toml", run.name);
+                    let text = suite.dynamics_scenario(run, *braked, &suite.soils[0], &suite.feet[0]);
+                    (file.clone(), text.with_context(|| format!("generating {file}"))?)
+                }
             };
             let mut resolved = Scenario::parse(&file, &text)?
                 .resolve(soils, vehicles)

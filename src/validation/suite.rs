@@ -112,18 +112,45 @@ fn default_alpha() -> f64 {
 /// A foot of the suite: the scenario's `[foot]` keys (a vehicle's foot, or explicit sizes)
 /// with a name and a load. The stroke sets the stepping angle.
 #[derive(Debug, Clone, Deserialize)]
+#[serde(try_from = "RawSuiteFoot")]
 pub struct SuiteFoot {
     /// Label in the report.
     pub name: String,
     /// Leg-load set-point [N], > 0.
     pub load_n: f64,
     /// The foot, as a scenario's `[foot]`.
-    #[serde(flatten)]
     pub foot: FootSection,
-    /// Keys that are none of the above (flattened tables cannot deny them): refused by
-    /// `validate`, naming them.
+}
+
+/// A `[[foot]]` as written: its name and load, the rest a scenario's `[foot]` keys. serde's
+/// flatten cannot deny unknown keys, so the rest is kept as a table and read as a
+/// [`FootSection`] on its own, which does.
+#[derive(Deserialize)]
+struct RawSuiteFoot {
+    name: String,
+    load_n: f64,
     #[serde(flatten)]
-    pub unknown: toml::Table,
+    rest: toml::Table,
+}
+
+impl TryFrom<RawSuiteFoot> for SuiteFoot {
+    type Error = String;
+
+    fn try_from(r: RawSuiteFoot) -> Result<SuiteFoot, String> {
+        let foot = FootSection::deserialize(toml::Value::Table(r.rest))
+            .map_err(|e| format!("[[foot]] '{}': {}", r.name, e.message().trim_end()))?;
+        if foot.stepping_angle_deg.is_some() {
+            return Err(format!(
+                "[[foot]] '{}': stepping_angle_deg is not set per foot (the suite's stroke.stepping_angle_deg applies to every foot)",
+                r.name
+            ));
+        }
+        Ok(SuiteFoot {
+            name: r.name,
+            load_n: r.load_n,
+            foot,
+        })
+    }
 }
 
 impl Stroke {
@@ -167,23 +194,9 @@ impl Stroke {
 }
 
 impl SuiteFoot {
-    /// Checks the `k`-th foot: a load, no key a scenario's foot does not have, and no
-    /// stepping angle of its own.
+    /// Checks the `k`-th foot's load.
     fn validate(&self, k: usize) -> Result<(), ParamError> {
-        check_positive(&format!("foot[{k}].load_n"), self.load_n)?;
-        if let Some(key) = self.unknown.keys().next() {
-            let allowed = "name, load_n and a scenario's [foot] keys (vehicle, shape, length_mm, width_mm, radius_mm, leg_width_mm)";
-            return Err(ParamError::new(format!("foot[{k}].{key}"), f64::NAN, allowed));
-        }
-        if let Some(a) = self.foot.stepping_angle_deg {
-            let allowed = "not set per foot: the suite's stroke.stepping_angle_deg applies to every foot";
-            return Err(ParamError::new(
-                format!("foot[{k}].stepping_angle_deg"),
-                a,
-                allowed,
-            ));
-        }
-        Ok(())
+        check_positive(&format!("foot[{k}].load_n"), self.load_n)
     }
 }
 

@@ -9,3 +9,12 @@ pub fn cli(args: &[&str]) -> Output {
         .output()
         .expect("binary runs")
 }
+
+/// A fresh temporary directory, removed when the guard drops, also when the test fails.
+#[allow(dead_code)] // not every test crate that includes this module writes files
+pub fn temp_dir() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("testbed-sim-")
+        .tempdir()
+        .expect("a temporary directory")
+}

@@ -14,7 +14,7 @@ use std::path::Path;
 
 use anyhow::{Context, bail};
 
-use crate::sim::math::rotate;
+use crate::sim::math::DVec3;
 use crate::sim::msgs::{self, topic};
 use crate::sim::testbed::{foot_base_offset, names};
 
@@ -32,8 +32,8 @@ pub struct ViewSummary {
     pub duration_s: f64,
 }
 
-fn f(v: [f64; 3]) -> [f32; 3] {
-    [v[0] as f32, v[1] as f32, v[2] as f32]
+fn f(v: DVec3) -> [f32; 3] {
+    v.as_vec3().to_array()
 }
 
 /// What a testbed recording carries besides its messages.
@@ -96,9 +96,9 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
     };
     log_static_scene(&rec, &file, robot.as_ref())?;
     let mut scene = Scene {
-        foot_base: robot.as_ref().map_or([0.0; 3], foot_base_offset),
+        foot_base: robot.as_ref().map_or(DVec3::ZERO, foot_base_offset),
         last_scene: f64::NEG_INFINITY,
-        foot_world: [0.0; 3],
+        foot_world: DVec3::ZERO,
         trench: BTreeMap::new(),
         forces: None,
     };
@@ -149,12 +149,15 @@ fn log_static_scene(
     )?;
     for link in robot.iter().flat_map(|r| &r.links) {
         for (k, v) in link.visual.iter().enumerate() {
-            let o = v.origin.xyz.0;
+            let o = DVec3::from_array(v.origin.xyz.0);
             let path = format!("world/links/{}/visual{k}", link.name);
             match &v.geometry {
                 urdf_rs::Geometry::Box { size } => rec.log_static(
                     path,
-                    &rerun::Boxes3D::from_centers_and_half_sizes([f(o)], [f(size.0.map(|x| x / 2.0))]),
+                    &rerun::Boxes3D::from_centers_and_half_sizes(
+                        [f(o)],
+                        [f(DVec3::from_array(size.0) / 2.0)],
+                    ),
                 )?,
                 urdf_rs::Geometry::Cylinder { radius, length } => rec.log_static(
                     path,
@@ -171,11 +174,11 @@ fn log_static_scene(
 /// The time-varying part of the scene, one function per topic.
 struct Scene {
     /// The foot base in the foot link's frame [m].
-    foot_base: [f64; 3],
+    foot_base: DVec3,
     /// When the 3-D scene was last updated [s].
     last_scene: f64,
     /// The foot base in the bin frame, from the latest /tf [m].
-    foot_world: [f64; 3],
+    foot_world: DVec3,
     /// Plastic sinkage left along the rails, per millimetre [m].
     trench: BTreeMap<i64, f64>,
     /// The latest soil forces [N]: horizontal, normal, Ho, Fd, Fa, Ff. A step records its soil
@@ -217,11 +220,10 @@ impl Scene {
         for tf in &m.transforms {
             let (p, q) = (tf.transform.translation, tf.transform.rotation);
             if tf.child_frame_id == names::FOOT {
-                let qv = rotate(q, self.foot_base);
-                self.foot_world = [p[0] + qv[0], p[1] + qv[1], p[2] + qv[2]];
+                self.foot_world = p + q * self.foot_base;
             }
             if scene {
-                let q = q.map(|x| x as f32);
+                let q = q.as_quat().to_array();
                 rec.log(
                     format!("world/links/{}", tf.child_frame_id),
                     &rerun::Transform3D::from_translation_rotation(f(p), rerun::Quaternion::from_xyzw(q)),
@@ -250,7 +252,7 @@ impl Scene {
         rec.log("plots/slip", &rerun::Scalars::single(c.slip))?;
         rec.log("plots/sinkage_mm", &rerun::Scalars::single(c.sinkage_m * 1e3))?;
         if c.plastic_sinkage_m > 0.0 {
-            let cell = (self.foot_world[0] * 1e3).round() as i64;
+            let cell = (self.foot_world.x * 1e3).round() as i64;
             let e = self.trench.entry(cell).or_insert(0.0);
             *e = e.max(c.plastic_sinkage_m);
         }

@@ -134,7 +134,7 @@ fn ft_sensor_reads_a_hanging_mass() {
         "no lateral force: {f:?}"
     );
     // The foot's centre of mass is on the sensor axis: no moment.
-    assert!(t.iter().all(|x| x.abs() < 1e-6), "torque {t:?}");
+    assert!(t.abs().max_element() < 1e-6, "torque {t:?}");
 }
 
 fn soil_config(load: f64) -> (TestbedConfig, ContactModel) {

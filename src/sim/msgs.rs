@@ -13,6 +13,7 @@
 use std::collections::BTreeMap;
 
 use super::cdr::{Cdr, CdrError, CdrReader};
+use super::math::{DQuat, DVec3};
 
 /// The world frame's name in the recording: the soil bin.
 pub const SOIL_BIN_FRAME: &str = "soil_bin";
@@ -109,17 +110,17 @@ impl RosType for &str {
 }
 
 /// `geometry_msgs/Vector3` (and `Point`): x, y, z.
-impl CdrField<'_> for [f64; 3] {
+impl CdrField<'_> for DVec3 {
     #[inline]
     fn write(&self, w: &mut Cdr) {
-        w.f64(self[0]).f64(self[1]).f64(self[2]);
+        w.f64(self.x).f64(self.y).f64(self.z);
     }
     #[inline]
     fn read(r: &mut CdrReader<'_>) -> Result<Self, CdrError> {
-        Ok([r.f64()?, r.f64()?, r.f64()?])
+        Ok(DVec3::new(r.f64()?, r.f64()?, r.f64()?))
     }
 }
-impl RosType for [f64; 3] {
+impl RosType for DVec3 {
     const NAME: Option<&'static str> = Some("geometry_msgs/Vector3");
     const DEFINITION: &'static str = "float64 x\nfloat64 y\nfloat64 z\n";
     fn collect(out: &mut Vec<(&'static str, &'static str)>) {
@@ -128,17 +129,17 @@ impl RosType for [f64; 3] {
 }
 
 /// `geometry_msgs/Quaternion`: x, y, z, w.
-impl CdrField<'_> for [f64; 4] {
+impl CdrField<'_> for DQuat {
     #[inline]
     fn write(&self, w: &mut Cdr) {
-        w.f64(self[0]).f64(self[1]).f64(self[2]).f64(self[3]);
+        w.f64(self.x).f64(self.y).f64(self.z).f64(self.w);
     }
     #[inline]
     fn read(r: &mut CdrReader<'_>) -> Result<Self, CdrError> {
-        Ok([r.f64()?, r.f64()?, r.f64()?, r.f64()?])
+        Ok(DQuat::from_xyzw(r.f64()?, r.f64()?, r.f64()?, r.f64()?))
     }
 }
-impl RosType for [f64; 4] {
+impl RosType for DQuat {
     const NAME: Option<&'static str> = Some("geometry_msgs/Quaternion");
     const DEFINITION: &'static str = "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n";
     fn collect(out: &mut Vec<(&'static str, &'static str)>) {
@@ -273,9 +274,9 @@ ros_msg! {
     /// `geometry_msgs/Transform`.
     Transform = "geometry_msgs/Transform", "" {
         /// Origin [m].
-        translation: [f64; 3] = "Vector3",
+        translation: DVec3 = "Vector3",
         /// Unit quaternion (x, y, z, w).
-        rotation: [f64; 4] = "Quaternion",
+        rotation: DQuat = "Quaternion",
     }
 }
 
@@ -303,9 +304,9 @@ ros_msg! {
     /// `geometry_msgs/Wrench`.
     Wrench = "geometry_msgs/Wrench", "" {
         /// Force [N].
-        force: [f64; 3] = "Vector3",
+        force: DVec3 = "Vector3",
         /// Torque [N·m].
-        torque: [f64; 3] = "Vector3",
+        torque: DVec3 = "Vector3",
     }
 }
 
@@ -359,7 +360,7 @@ ros_msg! {
         /// Below the soil surface, so not seen; the position is then NaN.
         occluded: bool = "bool",
         /// Measured position in the bin frame [m].
-        position_m: [f64; 3] = "geometry_msgs/Vector3",
+        position_m: DVec3 = "geometry_msgs/Vector3",
     }
 }
 
@@ -508,8 +509,8 @@ mod tests {
                 header: h.clone(),
                 child_frame_id: "hip_link",
                 transform: Transform {
-                    translation: [1.0, -2.0, 3.5],
-                    rotation: [0.0, 0.6, 0.0, 0.8],
+                    translation: DVec3::new(1.0, -2.0, 3.5),
+                    rotation: DQuat::from_xyzw(0.0, 0.6, 0.0, 0.8),
                 },
             }],
         };
@@ -521,7 +522,7 @@ mod tests {
             markers: vec![MocapMarker {
                 name: markers::FOOT,
                 occluded: true,
-                position_m: [0.1, 0.2, 0.3],
+                position_m: DVec3::new(0.1, 0.2, 0.3),
             }],
         };
         let bytes = encode(&mocap, &mut buf).to_vec();

@@ -9,11 +9,12 @@ use anyhow::{Context, bail};
 use serde::Serialize;
 
 use super::cdr::Cdr;
+use super::math::DVec3;
 use super::msgs::{self, Header, Message, SOIL_BIN_FRAME};
 use super::record::Recorder;
 use super::scenario::{ResolvedScenario, SoilSection};
 use super::sensors::{FOOT_MARKER_HEIGHT, Readings, Sensors};
-use super::testbed::{CarriageMode, HipProfile, SoilWrench, Testbed, TestbedModel, names};
+use super::testbed::{CarriageMode, HipProfile, SoilWrench, Testbed, TestbedModel, foot_drop, names};
 
 /// What a run did, for the summary line and the tests.
 #[derive(Debug, Clone, Serialize)]
@@ -112,18 +113,12 @@ pub fn run(
     Ok(stats.summary(&tb, &control, hip.rate, wall))
 }
 
-/// The testbed of a scenario, its carriage at the height that gives the foot its clearance.
+/// The testbed of a scenario, its carriage at the height that gives the foot its clearance
+/// with the hip at its start angle.
 fn build(resolved: &ResolvedScenario, urdf: &str) -> anyhow::Result<Testbed> {
-    // Carriage height from the URDF: the foot's drop below the rail joint at zero joint angles.
     let source = "urdf/testbed.urdf";
     let robot = urdf_rs::read_from_string(urdf).with_context(|| format!("reading URDF {source}"))?;
-    let probe = Testbed::new(Arc::new(TestbedModel::from_robot(
-        source,
-        &robot,
-        resolved.testbed_config(1.0),
-    )?));
-    let drop = 1.0 - probe.foot_base_world()[2];
-    // The probe stands with the hip at its start angle, so the clearance is the foot's there.
+    let drop = foot_drop(source, &robot, resolved.hip.start)?;
     let cfg = resolved.testbed_config(drop + resolved.clearance);
     Ok(Testbed::new(Arc::new(TestbedModel::from_robot(
         source, &robot, cfg,
@@ -186,7 +181,7 @@ impl CarriageControl {
 
 /// The hip's height above the foot base [m].
 fn hip_to_foot(tb: &Testbed) -> f64 {
-    tb.hip_position()[2] - tb.foot_base_world()[2]
+    tb.hip_position().z - tb.foot_base_world().z
 }
 
 /// An error if the simulation went non-finite or the foot left the soil bin (its sides, or
@@ -199,13 +194,13 @@ fn check_in_bin(tb: &Testbed, bin: &SoilSection, x_foot0: f64) -> anyhow::Result
         );
     }
     let p = tb.foot_base_world();
-    let x = p[0] - x_foot0;
-    if x.abs() > 0.5 * bin.bin_length_m || p[1].abs() > 0.5 * bin.bin_width_m || -p[2] >= bin.bin_depth_m {
+    let x = p.x - x_foot0;
+    if x.abs() > 0.5 * bin.bin_length_m || p.y.abs() > 0.5 * bin.bin_width_m || -p.z >= bin.bin_depth_m {
         bail!(
             "the foot left the soil bin at t = {t:.4} s (x {x:+.3} m from the start, y {:+.3} m, sinkage {:.3} m; \
              bin {} × {} × {} m); the recording up to then is kept",
-            p[1],
-            -p[2],
+            p.y,
+            -p.z,
             bin.bin_length_m,
             bin.bin_width_m,
             bin.bin_depth_m
@@ -236,7 +231,7 @@ impl StrokeStats {
         StrokeStats {
             sweep: (hip.hold, hip.hold + (hip.end - hip.start) / hip.rate),
             x0: tb.carriage_position(),
-            x_foot0: tb.foot_base_world()[0],
+            x_foot0: tb.foot_base_world().x,
             slip_sum: 0.0,
             slip_n: 0,
             max_sinkage: 0.0,
@@ -254,13 +249,13 @@ impl StrokeStats {
             self.slip_n += 1;
         }
         self.max_sinkage = self.max_sinkage.max(w.contact.sinkage);
-        self.peak_horizontal = self.peak_horizontal.max(w.force[0].abs());
+        self.peak_horizontal = self.peak_horizontal.max(w.force.x.abs());
         if let (true, Some([c, f])) = (sweeping, r.mocap)
             && let (Some(c), Some(f)) = (c.position, f.position)
         {
-            let rel = f[0] - c[0];
+            let rel = f.x - c.x;
             self.start.get_or_insert((t, r.encoder, rel));
-            self.end = Some((t, r.encoder, rel, FOOT_MARKER_HEIGHT - f[2]));
+            self.end = Some((t, r.encoder, rel, FOOT_MARKER_HEIGHT - f.z));
         }
     }
 
@@ -319,7 +314,7 @@ impl Publisher {
             let markers = markers.iter().map(|m| msgs::MocapMarker {
                 name: m.name,
                 occluded: m.position.is_none(),
-                position_m: m.position.unwrap_or([f64::NAN; 3]),
+                position_m: m.position.unwrap_or(DVec3::NAN),
             });
             let msg = msgs::MocapMarkers {
                 header: header(SOIL_BIN_FRAME),

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::math::DVec3;
 use super::sensors::SensorSpec;
 use super::soil_contact::ContactModel;
 use super::testbed::{CarriageMode, HipProfile, LegSpring, ServoFeedback, TestbedConfig};
@@ -629,7 +630,7 @@ impl SensorSection {
             ft_rate_hz: self.ft_rate_hz,
             ft_force_noise: self.ft_force_noise_n,
             ft_torque_noise: self.ft_torque_noise_n_m,
-            ft_force_bias: self.ft_force_bias_n,
+            ft_force_bias: DVec3::from_array(self.ft_force_bias_n),
             pot_rate_hz: self.pot_rate_hz,
             pot_noise: self.pot_noise_mm * 1e-3,
             mocap_rate_hz: self.mocap_rate_hz,

@@ -4,6 +4,7 @@
 //! F/T sensor, a bias) from its own seeded stream, so the same scenario and seed give the same
 //! readings, and switching one sensor off or on leaves the others' noise unchanged.
 
+use super::math::DVec3;
 use super::msgs::markers;
 use super::testbed::Testbed;
 use crate::rng::SplitMix64;
@@ -51,12 +52,10 @@ impl Noise {
     }
 
     /// Each component of `v` plus independent noise of `sigma`.
-    fn add3(&mut self, v: [f64; 3], sigma: f64) -> [f64; 3] {
-        [
-            self.add(v[0], sigma),
-            self.add(v[1], sigma),
-            self.add(v[2], sigma),
-        ]
+    fn add3(&mut self, v: DVec3, sigma: f64) -> DVec3 {
+        let x = self.add(v.x, sigma);
+        let y = self.add(v.y, sigma);
+        DVec3::new(x, y, self.add(v.z, sigma))
     }
 }
 
@@ -87,7 +86,7 @@ pub struct Marker {
     /// Marker name ([`markers`]).
     pub name: &'static str,
     /// Measured position [m], `None` when occluded.
-    pub position: Option<[f64; 3]>,
+    pub position: Option<DVec3>,
 }
 
 /// Quantises `x` to the encoder's `resolution` [m].
@@ -105,7 +104,7 @@ pub struct SensorSpec {
     /// F/T torque noise [N·m].
     pub ft_torque_noise: f64,
     /// F/T force bias in the sensor frame [N].
-    pub ft_force_bias: [f64; 3],
+    pub ft_force_bias: DVec3,
     /// Potentiometer rate [Hz].
     pub pot_rate_hz: f64,
     /// Potentiometer noise, as length [m].
@@ -128,7 +127,7 @@ pub struct Readings {
     /// The carriage and foot markers (in that order), with noise; occluded below the surface.
     pub mocap: Option<[Marker; 2]>,
     /// Force [N] and torque [N·m] on the F/T sensor in its frame, with noise and bias.
-    pub ft: Option<([f64; 3], [f64; 3])>,
+    pub ft: Option<(DVec3, DVec3)>,
     /// Spring compression from the potentiometer [m], with noise.
     pub pot_compression: Option<f64>,
     /// Whether the ground-truth poses are due.
@@ -172,9 +171,7 @@ impl Sensors {
         let s = &self.spec;
         let ft = (all && self.ft.due(k)).then(|| {
             let (f, t) = tb.ft_sensor();
-            let b = s.ft_force_bias;
-            let biased = [f[0] + b[0], f[1] + b[1], f[2] + b[2]];
-            let force = self.ft_noise.add3(biased, s.ft_force_noise);
+            let force = self.ft_noise.add3(f + s.ft_force_bias, s.ft_force_noise);
             (force, self.ft_noise.add3(t, s.ft_torque_noise))
         });
         let pot_compression =
@@ -191,12 +188,12 @@ impl Sensors {
     /// The markers with noise, occluded below the soil surface.
     fn markers(&mut self, tb: &Testbed) -> [Marker; 2] {
         let foot_base = tb.foot_base_world();
-        let foot = [foot_base[0], foot_base[1], foot_base[2] + FOOT_MARKER_HEIGHT];
+        let foot = foot_base + FOOT_MARKER_HEIGHT * DVec3::Z;
         [(markers::CARRIAGE, tb.carriage_origin()), (markers::FOOT, foot)].map(|(name, p)| {
             let p = self.mocap_noise.add3(p, self.spec.mocap_noise);
             Marker {
                 name,
-                position: (!(p[2] < 0.0)).then_some(p),
+                position: (!(p.z < 0.0)).then_some(p),
             }
         })
     }

@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 
-use crate::sim::math::rotate;
+use crate::sim::math::{DQuat, DVec3};
 use crate::sim::msgs::{self, markers, topic};
 use crate::sim::record::Recorder;
 use crate::sim::testbed::names;
@@ -14,7 +14,7 @@ pub struct WrenchSample {
     /// Time [s].
     pub t: f64,
     /// Force the foot exerts on the sensor, in the bin frame [N].
-    pub force: [f64; 3],
+    pub force: DVec3,
 }
 
 /// Everything the validation reads, as time series.
@@ -27,9 +27,9 @@ pub struct Capture {
     /// (t, foot marker x − carriage marker x [m], foot marker z [m]) when both are visible.
     pub markers: Vec<(f64, f64, f64)>,
     /// The F/T sensor link's orientation (x, y, z, w) from the latest /tf.
-    sensor_rotation: Option<[f64; 4]>,
+    sensor_rotation: Option<DQuat>,
     /// F/T readings waiting for the /tf of their step.
-    pending: Vec<(f64, [f64; 3])>,
+    pending: Vec<(f64, DVec3)>,
 }
 
 /// A [`Recorder`] that keeps the decoded readings in memory.
@@ -61,10 +61,7 @@ impl Capture {
                     // none is left over).
                     for (tf, f) in self.pending.drain(..) {
                         if (tf - t).abs() < 1e-9 {
-                            self.wrench.push(WrenchSample {
-                                t: tf,
-                                force: rotate(q, f),
-                            });
+                            self.wrench.push(WrenchSample { t: tf, force: q * f });
                         }
                     }
                 }
@@ -169,12 +166,13 @@ fn solve3(mut m: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
 mod tests {
     use super::*;
 
-    // A quarter turn about y takes x to −z (right-handed).
+    // /tf's quaternions are (x, y, z, w): a quarter turn about y, (0, √½, 0, √½), takes x to
+    // −z (right-handed), as the capture turns F/T readings into the bin frame.
     #[test]
-    fn quaternion_rotation() {
+    fn quaternion_convention() {
         let h = std::f64::consts::FRAC_1_SQRT_2;
-        let v = rotate([0.0, h, 0.0, h], [1.0, 0.0, 0.0]);
-        assert!((v[0]).abs() < 1e-12 && (v[2] + 1.0).abs() < 1e-12, "{v:?}");
+        let v = DQuat::from_xyzw(0.0, h, 0.0, h) * DVec3::X;
+        assert!(v.x.abs() < 1e-12 && (v.z + 1.0).abs() < 1e-12, "{v:?}");
     }
 
     // Fits recover the coefficients of exact polynomials.

@@ -10,28 +10,24 @@ use super::{
     COULOMB_GAIN, JointId, JointInfo, Link, LinkId, Named, TestbedConfig, TestbedModel, apply_carriage_mode,
     hip_gains, names, set_joint_spring,
 };
-use crate::sim::math::to_glam;
+use crate::sim::math::{DQuat, DVec3, fvec};
 use crate::sim::soil_contact::ContactState;
 
-fn vec3(v: &urdf_rs::Vec3) -> [f64; 3] {
-    [v.0[0], v.0[1], v.0[2]]
-}
-
-pub(super) fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+fn vec3(v: &urdf_rs::Vec3) -> DVec3 {
+    DVec3::from_array(v.0)
 }
 
 /// The foot's base in the foot link's frame [m]: the lowest point of its first visual box,
 /// cylinder or sphere (the link origin if it has none). The soil acts there; `view` draws the
 /// force arrows from there.
-pub fn foot_base_offset(robot: &urdf_rs::Robot) -> [f64; 3] {
+pub fn foot_base_offset(robot: &urdf_rs::Robot) -> DVec3 {
     let visual = robot
         .links
         .iter()
         .find(|l| l.name == names::FOOT)
         .and_then(|l| l.visual.first());
     let Some(v) = visual else {
-        return [0.0; 3];
+        return DVec3::ZERO;
     };
     let o = vec3(&v.origin.xyz);
     let half_height = match &v.geometry {
@@ -40,7 +36,28 @@ pub fn foot_base_offset(robot: &urdf_rs::Robot) -> [f64; 3] {
         urdf_rs::Geometry::Sphere { radius } => *radius,
         _ => 0.0,
     };
-    [o[0], o[1], o[2] - half_height]
+    o - half_height * DVec3::Z
+}
+
+/// The foot base's drop below the rail joint [m] with the hip at `hip_angle` [rad] and every
+/// other joint at zero: from the URDF's joint origins, the hip's axis and the foot's visual
+/// (link frames are parallel at zero joint positions: rotated origins are refused).
+pub fn foot_drop(source: &str, robot: &urdf_rs::Robot, hip_angle: f64) -> anyhow::Result<f64> {
+    check_supported(source, robot)?;
+    let tree = place_links(source, robot, &|j| vec3(&j.origin.xyz))?;
+    let joint = |name: &str| {
+        let j = robot.joints.iter().find(|j| j.name == name);
+        j.with_context(|| format!("{source}: the testbed needs a joint named '{name}'"))
+    };
+    let at = |link: &str| {
+        let p = tree.placed.get(link).map(|p| p.position);
+        p.with_context(|| format!("{source}: the testbed needs a link named '{link}'"))
+    };
+    let (hip, rail) = (joint(names::HIP)?, joint(names::RAIL)?);
+    let pivot = at(&hip.child.link)?;
+    let turn = DQuat::from_axis_angle(vec3(&hip.axis.xyz).normalize(), hip_angle);
+    let foot = pivot + turn * (at(names::FOOT)? + foot_base_offset(robot) - pivot);
+    Ok(at(&rail.child.link)?.z - foot.z)
 }
 
 /// Refuses what the testbed does not model: rotated inertial or joint frames, products of
@@ -48,7 +65,7 @@ pub fn foot_base_offset(robot: &urdf_rs::Robot) -> [f64; 3] {
 fn check_supported(source: &str, robot: &urdf_rs::Robot) -> anyhow::Result<()> {
     for link in &robot.links {
         let i = &link.inertial;
-        if vec3(&i.origin.rpy) != [0.0; 3]
+        if vec3(&i.origin.rpy) != DVec3::ZERO
             || i.inertia.ixy != 0.0
             || i.inertia.ixz != 0.0
             || i.inertia.iyz != 0.0
@@ -67,7 +84,7 @@ fn check_supported(source: &str, robot: &urdf_rs::Robot) -> anyhow::Result<()> {
         }
     }
     for j in &robot.joints {
-        if vec3(&j.origin.rpy) != [0.0; 3] {
+        if vec3(&j.origin.rpy) != DVec3::ZERO {
             bail!(
                 "{source}: joint '{}': rotated joint origins are not supported yet",
                 j.name
@@ -110,7 +127,7 @@ fn check_config(config: &TestbedConfig) -> anyhow::Result<()> {
 fn new_world(config: &TestbedConfig) -> PhysicsWorld {
     let mut world = PhysicsWorld::new();
     let (s, c) = (config.tilt.sin(), config.tilt.cos());
-    world.gravity = to_glam([-config.gravity * s, 0.0, -config.gravity * c]);
+    world.gravity = fvec(DVec3::new(-config.gravity * s, 0.0, -config.gravity * c));
     let p = &mut world.integration_parameters;
     p.dt = config.dt as Real;
     // One substep per step, and `solver_iterations` PGS iterations inside it: the brake and
@@ -132,12 +149,12 @@ fn new_world(config: &TestbedConfig) -> PhysicsWorld {
 #[derive(Debug, Clone, Copy)]
 struct Placement<'a> {
     /// The link origin in the world [m].
-    position: [f64; 3],
+    position: DVec3,
     /// The link whose body carries this one: itself, or the nearest ancestor it is welded to
     /// by fixed joints.
     carrier: &'a str,
     /// The link origin in the carrier's frame [m].
-    offset: [f64; 3],
+    offset: DVec3,
 }
 
 /// The links placed at zero joint positions, and the joints parent before child.
@@ -152,7 +169,7 @@ struct Tree<'a> {
 fn place_links<'a>(
     source: &str,
     robot: &'a urdf_rs::Robot,
-    origin_of: &dyn Fn(&urdf_rs::Joint) -> [f64; 3],
+    origin_of: &dyn Fn(&urdf_rs::Joint) -> DVec3,
 ) -> anyhow::Result<Tree<'a>> {
     let child_of: HashMap<&str, &urdf_rs::Joint> =
         robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
@@ -170,9 +187,9 @@ fn place_links<'a>(
     }
     let root = root.name.as_str();
     let at_root = Placement {
-        position: [0.0; 3],
+        position: DVec3::ZERO,
         carrier: root,
-        offset: [0.0; 3],
+        offset: DVec3::ZERO,
     };
     let mut placed = HashMap::from([(root, at_root)]);
     let mut order = Vec::new();
@@ -184,17 +201,17 @@ fn place_links<'a>(
                 return true;
             };
             let o = origin_of(j);
-            let (position, child) = (add(parent.position, o), j.child.link.as_str());
+            let (position, child) = (parent.position + o, j.child.link.as_str());
             let placement = match j.joint_type {
                 urdf_rs::JointType::Fixed => Placement {
                     position,
                     carrier: parent.carrier,
-                    offset: add(parent.offset, o),
+                    offset: parent.offset + o,
                 },
                 _ => Placement {
                     position,
                     carrier: child,
-                    offset: [0.0; 3],
+                    offset: DVec3::ZERO,
                 },
             };
             placed.insert(child, placement);
@@ -220,9 +237,9 @@ fn insert_bodies(world: &mut PhysicsWorld, robot: &urdf_rs::Robot, tree: &Tree) 
         let Placement { carrier, offset, .. } = tree.placed[link.name.as_str()];
         let i = &link.inertial;
         let props = MassProperties::new(
-            to_glam(add(offset, vec3(&i.origin.xyz))),
+            fvec(offset + vec3(&i.origin.xyz)),
             i.mass.value as Real,
-            to_glam([i.inertia.ixx, i.inertia.iyy, i.inertia.izz]),
+            fvec(DVec3::new(i.inertia.ixx, i.inertia.iyy, i.inertia.izz)),
         );
         carried
             .entry(carrier)
@@ -241,7 +258,7 @@ fn insert_bodies(world: &mut PhysicsWorld, robot: &urdf_rs::Robot, tree: &Tree) 
             RigidBodyBuilder::dynamic()
         };
         let body = builder
-            .translation(to_glam(tree.placed[name].position))
+            .translation(fvec(tree.placed[name].position))
             .additional_mass_properties(*props)
             .can_sleep(false)
             .build();
@@ -256,7 +273,7 @@ fn insert_bodies(world: &mut PhysicsWorld, robot: &urdf_rs::Robot, tree: &Tree) 
                 body: body_of[carrier],
                 offset,
                 mass: link.inertial.mass.value,
-                com: add(offset, vec3(&link.inertial.origin.xyz)),
+                com: offset + vec3(&link.inertial.origin.xyz),
             };
             (link.name.clone(), l)
         })
@@ -267,14 +284,14 @@ fn insert_bodies(world: &mut PhysicsWorld, robot: &urdf_rs::Robot, tree: &Tree) 
 
 /// A URDF joint as rapier joint data: prismatic (with its Coulomb friction as a saturated
 /// velocity motor) or revolute, with the URDF's axis and limits; `None` for a fixed joint.
-fn joint_data(j: &urdf_rs::Joint, anchor: [f64; 3]) -> Option<GenericJoint> {
-    let axis = to_glam(vec3(&j.axis.xyz)).normalize();
+fn joint_data(j: &urdf_rs::Joint, anchor: DVec3) -> Option<GenericJoint> {
+    let axis = fvec(vec3(&j.axis.xyz).normalize());
     let limits = [j.limit.lower as Real, j.limit.upper as Real];
     let friction = j.dynamics.as_ref().map_or(0.0, |d| d.friction);
     match j.joint_type {
         urdf_rs::JointType::Prismatic => {
             let mut b = PrismaticJointBuilder::new(axis)
-                .local_anchor1(to_glam(anchor))
+                .local_anchor1(fvec(anchor))
                 .local_anchor2(Vector::ZERO)
                 .limits(limits)
                 .motor_model(MotorModel::ForceBased);
@@ -287,7 +304,7 @@ fn joint_data(j: &urdf_rs::Joint, anchor: [f64; 3]) -> Option<GenericJoint> {
         }
         urdf_rs::JointType::Revolute => Some(
             RevoluteJointBuilder::new(axis)
-                .local_anchor1(to_glam(anchor))
+                .local_anchor1(fvec(anchor))
                 .local_anchor2(Vector::ZERO)
                 .limits(limits)
                 .build()
@@ -306,7 +323,7 @@ fn insert_joints(
     world: &mut PhysicsWorld,
     tree: &Tree,
     links: &[(String, Link)],
-    origin_of: &dyn Fn(&urdf_rs::Joint) -> [f64; 3],
+    origin_of: &dyn Fn(&urdf_rs::Joint) -> DVec3,
 ) -> anyhow::Result<Vec<(String, JointInfo)>> {
     let link = |name: &str| -> anyhow::Result<Link> {
         super::find(links, name)
@@ -316,7 +333,7 @@ fn insert_joints(
     let mut joints = Vec::new();
     for j in &tree.order {
         let (parent, child) = (link(&j.parent.link)?, link(&j.child.link)?);
-        let anchor = add(parent.offset, origin_of(j));
+        let anchor = parent.offset + origin_of(j);
         let handle = match joint_data(j, anchor) {
             Some(data) => Some(
                 world
@@ -331,8 +348,7 @@ fn insert_joints(
             revolute: matches!(j.joint_type, urdf_rs::JointType::Revolute),
             parent: parent.body,
             child: child.body,
-            axis: vec3(&j.axis.xyz),
-            anchor,
+            axis: vec3(&j.axis.xyz).normalize(),
             damping: j.dynamics.as_ref().map_or(0.0, |d| d.damping),
             limits: handle.map(|_| [j.limit.lower, j.limit.upper]),
         };
@@ -420,7 +436,7 @@ impl TestbedModel {
         let origin_of = |j: &urdf_rs::Joint| {
             let mut o = vec3(&j.origin.xyz);
             if j.name == names::RAIL {
-                o[2] = config.carriage_height;
+                o.z = config.carriage_height;
             }
             o
         };
@@ -461,7 +477,7 @@ impl TestbedModel {
         );
         set_joint_spring(&mut world, spring, JointAxis::LinX, config.spring.stiffness, 0.0);
         Ok(TestbedModel {
-            foot_base: add(links[named.foot.0].1.offset, foot_base_offset(robot)),
+            foot_base: links[named.foot.0].1.offset + foot_base_offset(robot),
             forced,
             links,
             joints,

@@ -27,9 +27,9 @@ use std::sync::Arc;
 use anyhow::Context;
 use rapier3d::prelude::*;
 
-pub use build::foot_base_offset;
+pub use build::{foot_base_offset, foot_drop};
 
-use super::math::{cross, to_f64, to_glam};
+use super::math::{DQuat, DVec3, dquat, dvec, fvec};
 use super::soil_contact::{self, ContactForce, ContactInput, ContactModel, ContactState};
 use crate::terramech::LegModel;
 
@@ -196,9 +196,9 @@ pub struct SoilWrench {
     /// The contact result (components, sinkage, slip).
     pub contact: ContactForce,
     /// Force in the world frame [N].
-    pub force: [f64; 3],
+    pub force: DVec3,
     /// Point of application (foot base centre) in the world frame [m].
-    pub point: [f64; 3],
+    pub point: DVec3,
 }
 
 /// Gain [N·s/m] of the velocity motors that model Coulomb friction, the brake and the drive:
@@ -234,11 +234,11 @@ pub struct JointId(usize);
 struct Link {
     body: RigidBodyHandle,
     /// The link frame's origin in the body's frame [m] (zero for the body's own link).
-    offset: [f64; 3],
+    offset: DVec3,
     /// The link's own mass from the URDF [kg].
     mass: f64,
     /// The link's own centre of mass in the body's frame [m].
-    com: [f64; 3],
+    com: DVec3,
 }
 
 #[derive(Debug, Clone)]
@@ -249,9 +249,8 @@ struct JointInfo {
     revolute: bool,
     parent: RigidBodyHandle,
     child: RigidBodyHandle,
-    axis: [f64; 3],
-    /// The joint frame's origin in the parent body's frame [m].
-    anchor: [f64; 3],
+    /// The joint's axis, a unit vector in the parent body's frame.
+    axis: DVec3,
     damping: f64,
     /// The URDF's lower and upper limits [m or rad]; `None` for a fixed joint.
     limits: Option<[f64; 2]>,
@@ -284,7 +283,7 @@ pub struct TestbedModel {
     /// The analytic laws prepared for this soil and foot (the horizontal soil force).
     laws: Option<LegModel>,
     /// The foot base centre in the foot's body frame [m].
-    foot_base: [f64; 3],
+    foot_base: DVec3,
     /// Coulomb friction of the rail's bearings, from the URDF [N].
     bearing_friction: f64,
     /// The world at t = 0: every run starts from a copy.
@@ -311,7 +310,7 @@ pub struct Testbed {
     /// The last soil wrench applied.
     pub last_wrench: SoilWrench,
     /// The F/T sensor's last reading (force, torque) in its frame.
-    ft_reading: ([f64; 3], [f64; 3]),
+    ft_reading: (DVec3, DVec3),
 }
 
 /// A copy of a world's state. rapier's pipelines are workspaces, rebuilt on the next step,
@@ -356,11 +355,6 @@ fn hip_gains(config: &TestbedConfig) -> (f64, f64) {
         .map_or((DEFAULT_HIP_STIFFNESS, DEFAULT_HIP_DAMPING), |h| {
             (h.stiffness, h.damping)
         })
-}
-
-/// A pose as recorded: origin [m] and unit quaternion (x, y, z, w).
-fn pose((origin, q): ([f64; 3], Rotation)) -> ([f64; 3], [f64; 4]) {
-    (origin, [q.x as f64, q.y as f64, q.z as f64, q.w as f64])
 }
 
 /// The index of `name` in a list sorted by name.
@@ -450,7 +444,7 @@ impl Testbed {
             time: 0.0,
             steps: 0,
             last_wrench: SoilWrench::default(),
-            ft_reading: ([0.0; 3], [0.0; 3]),
+            ft_reading: (DVec3::ZERO, DVec3::ZERO),
             model,
         }
     }
@@ -485,35 +479,34 @@ impl Testbed {
         &self.model.joints[id.0].1
     }
 
-    /// Position of a joint's coordinate: the child's offset from its anchor along the axis [m]
-    /// (prismatic) or the rotation about the axis [rad] (revolute, small angles exact).
+    /// A joint's coordinate, the multibody's own: the child's offset along the axis [m]
+    /// (prismatic) or its rotation about it [rad] (revolute); 0 for a welded joint.
     pub fn joint_position(&self, id: JointId) -> f64 {
         let j = self.joint(id);
-        let (p, c) = (&self.world.bodies[j.parent], &self.world.bodies[j.child]);
-        match j.revolute {
-            true => {
-                // revolute about the (unit) axis: angle of the child's rotation relative to the parent
-                let rel = p.rotation().inverse() * *c.rotation();
-                let (axis, angle) = rel.to_axis_angle();
-                let a = to_f64(axis);
-                angle as f64 * (a[0] * j.axis[0] + a[1] * j.axis[1] + a[2] * j.axis[2])
-            }
-            false => {
-                let anchor = p.position().transform_point(to_glam(j.anchor));
-                let d = to_f64(c.translation() - anchor);
-                let axis_w = to_f64(p.rotation() * to_glam(j.axis).normalize());
-                d[0] * axis_w[0] + d[1] * axis_w[1] + d[2] * axis_w[2]
-            }
-        }
+        self.multibody_dof(j).map_or(0.0, |(mb, link, axis)| {
+            mb.link(link).map_or(0.0, |l| l.joint.coords()[axis] as f64)
+        })
     }
 
-    /// Rate of change of a prismatic joint coordinate [m/s].
+    /// A joint's rate [m/s or rad/s], the multibody's generalized velocity; 0 for a welded
+    /// joint.
     pub fn joint_velocity(&self, id: JointId) -> f64 {
         let j = self.joint(id);
-        let (p, c) = (&self.world.bodies[j.parent], &self.world.bodies[j.child]);
-        let axis_w = to_f64(p.rotation() * to_glam(j.axis).normalize());
-        let dv = to_f64(c.linvel() - p.linvel());
-        dv[0] * axis_w[0] + dv[1] * axis_w[1] + dv[2] * axis_w[2]
+        self.multibody_dof(j).map_or(0.0, |(mb, link, _)| {
+            mb.link(link).map_or(0.0, |l| mb.joint_velocity(l)[0] as f64)
+        })
+    }
+
+    /// A movable joint's multibody, its link there, and the index of its free axis in the
+    /// joint's coordinates.
+    fn multibody_dof(&self, j: &JointInfo) -> Option<(&Multibody, usize, usize)> {
+        let (mb, link) = self.world.multibody_joints.get(j.handle?)?;
+        let axis = if j.revolute {
+            JointAxis::AngX
+        } else {
+            JointAxis::LinX
+        };
+        Some((mb, link, axis as usize))
     }
 
     /// The F/T sensor between leg and foot: the force and torque the foot exerts on the sensor,
@@ -525,62 +518,57 @@ impl Testbed {
     /// the change of that point's velocity over the step), and with the moment of those
     /// forces about the mounting point (the foot's own rotational inertia, I ω̇ of a 5 g
     /// part, is left out). The hanging-mass and pressed-foot tests check both ends.
-    pub fn ft_sensor(&self) -> ([f64; 3], [f64; 3]) {
+    pub fn ft_sensor(&self) -> (DVec3, DVec3) {
         self.ft_reading
     }
 
     /// The foot's centre of mass [m] and its velocity [m/s], in the world frame.
-    fn foot_com_motion(&self) -> ([f64; 3], [f64; 3]) {
+    fn foot_com_motion(&self) -> (DVec3, DVec3) {
         let foot = self.link(self.model.named.foot);
         let body = &self.world.bodies[foot.body];
-        let com = body.position().transform_point(to_glam(foot.com));
-        (to_f64(com), to_f64(body.velocity_at_point(com)))
+        let com = body.position().transform_point(fvec(foot.com));
+        (dvec(com), dvec(body.velocity_at_point(com)))
     }
 
-    fn update_ft_sensor(&mut self, wrench: &SoilWrench, com_velocity_before: [f64; 3]) {
+    fn update_ft_sensor(&mut self, wrench: &SoilWrench, com_velocity_before: DVec3) {
         let named = self.model.named;
         let m = self.link(named.foot).mass;
         let (com, v) = self.foot_com_motion();
-        let g = to_f64(self.world.gravity);
-        let dt = self.model.config.dt;
-        let inertial: [f64; 3] = std::array::from_fn(|k| m * g[k] - m * (v[k] - com_velocity_before[k]) / dt);
-        let f: [f64; 3] = std::array::from_fn(|k| wrench.force[k] + inertial[k]);
+        let g = dvec(self.world.gravity);
+        let inertial = m * g - m * (v - com_velocity_before) / self.model.config.dt;
+        let f = wrench.force + inertial;
         // The mount is the foot link's origin (the fixed joint's frame).
         let anchor = self.link_world(self.link(named.foot)).0;
-        let arm = |p: [f64; 3]| [p[0] - anchor[0], p[1] - anchor[1], p[2] - anchor[2]];
-        let (t1, t2) = (cross(arm(wrench.point), wrench.force), cross(arm(com), inertial));
-        let t: [f64; 3] = std::array::from_fn(|k| t1[k] + t2[k]);
-        let to_sensor = self.world.bodies[self.link(named.ft_sensor).body]
-            .rotation()
-            .inverse();
-        self.ft_reading = (to_f64(to_sensor * to_glam(f)), to_f64(to_sensor * to_glam(t)));
+        let t = (wrench.point - anchor).cross(wrench.force) + (com - anchor).cross(inertial);
+        let to_sensor = self.link_world(self.link(named.ft_sensor)).1.inverse();
+        self.ft_reading = (to_sensor * f, to_sensor * t);
     }
 
     /// A link's origin [m] and rotation in the world frame.
-    fn link_world(&self, link: Link) -> ([f64; 3], Rotation) {
+    fn link_world(&self, link: Link) -> (DVec3, DQuat) {
         let b = &self.world.bodies[link.body];
         (
-            to_f64(b.position().transform_point(to_glam(link.offset))),
-            *b.rotation(),
+            dvec(b.position().transform_point(fvec(link.offset))),
+            dquat(*b.rotation()),
         )
     }
 
     /// A link's origin in the world frame [m].
-    pub fn link_position(&self, id: LinkId) -> [f64; 3] {
+    pub fn link_position(&self, id: LinkId) -> DVec3 {
         self.link_world(self.link(id)).0
     }
 
     /// A link's pose in the world frame: origin [m] and unit quaternion (x, y, z, w).
-    pub fn link_pose(&self, id: LinkId) -> ([f64; 3], [f64; 4]) {
-        pose(self.link_world(self.link(id)))
+    pub fn link_pose(&self, id: LinkId) -> (DVec3, DQuat) {
+        self.link_world(self.link(id))
     }
 
     /// Every link's name and pose (as [`link_pose`](Self::link_pose)), sorted by name.
-    pub fn link_poses(&self) -> impl Iterator<Item = (&str, ([f64; 3], [f64; 4]))> {
+    pub fn link_poses(&self) -> impl Iterator<Item = (&str, (DVec3, DQuat))> {
         self.model
             .links
             .iter()
-            .map(|(n, l)| (n.as_str(), pose(self.link_world(*l))))
+            .map(|(n, l)| (n.as_str(), self.link_world(*l)))
     }
 
     /// The links of the first body whose position or velocity is not finite, if any, joined
@@ -629,24 +617,23 @@ impl Testbed {
         let (f, _) = self.ft_sensor();
         let named = self.model.named;
         let (_, rotation) = self.link_world(self.link(named.ft_sensor));
-        let world = to_f64(rotation * to_glam(f));
         let c = &self.model.config;
-        world[2] + self.link(named.foot).mass * c.gravity * c.tilt.cos()
+        (rotation * f).z + self.link(named.foot).mass * c.gravity * c.tilt.cos()
     }
 
     /// The foot base centre in the world frame [m].
-    pub fn foot_base_world(&self) -> [f64; 3] {
+    pub fn foot_base_world(&self) -> DVec3 {
         let foot = &self.world.bodies[self.link(self.model.named.foot).body];
-        to_f64(foot.position().transform_point(to_glam(self.model.foot_base)))
+        dvec(foot.position().transform_point(fvec(self.model.foot_base)))
     }
 
     /// The carriage link's origin in the world frame [m] (its mocap marker).
-    pub fn carriage_origin(&self) -> [f64; 3] {
+    pub fn carriage_origin(&self) -> DVec3 {
         self.link_position(self.model.named.carriage)
     }
 
     /// The hip link's origin in the world frame [m].
-    pub fn hip_position(&self) -> [f64; 3] {
+    pub fn hip_position(&self) -> DVec3 {
         self.link_position(self.model.named.hip_link)
     }
 
@@ -661,8 +648,8 @@ impl Testbed {
     pub fn foot_stroke_velocity(&self) -> f64 {
         let p = self.foot_base_world();
         let named = self.model.named;
-        let v = to_f64(self.world.bodies[self.link(named.foot).body].velocity_at_point(to_glam(p)));
-        v[0] - to_f64(self.world.bodies[self.link(named.carriage).body].linvel())[0]
+        let v = dvec(self.world.bodies[self.link(named.foot).body].velocity_at_point(fvec(p)));
+        v.x - dvec(self.world.bodies[self.link(named.carriage).body].linvel()).x
     }
 
     /// The hip servo's target now: angle [rad] and rate [rad/s] along the sweep.
@@ -685,7 +672,7 @@ impl Testbed {
         self.apply_preload();
         let wrench = self.soil_wrench();
         let foot = self.link(self.model.named.foot).body;
-        self.world.bodies[foot].add_force_at_point(to_glam(wrench.force), to_glam(wrench.point), false);
+        self.world.bodies[foot].add_force_at_point(fvec(wrench.force), fvec(wrench.point), false);
         self.last_wrench = wrench;
         let (_, com_velocity) = self.foot_com_motion();
         self.arm_limits();
@@ -719,7 +706,7 @@ impl Testbed {
         if c.hip.is_some() {
             let (angle, hip_rate) = self.hip_target();
             let (h, f) = (self.hip_position(), self.foot_base_world());
-            let length = ((h[0] - f[0]).powi(2) + (h[2] - f[2]).powi(2)).sqrt();
+            let length = ((h.x - f.x).powi(2) + (h.z - f.z).powi(2)).sqrt();
             rate += length * angle.tan() * hip_rate;
         }
         self.spring_base += rate * c.dt;
@@ -762,14 +749,12 @@ impl Testbed {
             return;
         }
         let info = self.joint(self.model.named.spring);
-        let a = to_f64(self.world.bodies[info.parent].rotation() * to_glam(info.axis).normalize());
+        let a = dquat(*self.world.bodies[info.parent].rotation()) * info.axis;
         let (child, parent) = (info.child, info.parent);
         for (body, sign) in [(child, 1.0), (parent, -1.0)] {
             // (not the fixed frame: a mutable touch would mark it changed, for nothing)
             if self.world.bodies[body].is_dynamic() {
-                let f = sign * preload;
-                let force = to_glam([f * a[0], f * a[1], f * a[2]]);
-                self.world.bodies[body].add_force(force, false);
+                self.world.bodies[body].add_force(fvec(sign * preload * a), false);
             }
         }
     }
@@ -815,20 +800,20 @@ impl Testbed {
         let named = model.named;
         let foot = &self.world.bodies[self.link(named.foot).body];
         let carriage = &self.world.bodies[self.link(named.carriage).body];
-        let v = to_f64(foot.velocity_at_point(to_glam(p)));
-        let vc = to_f64(carriage.linvel());
+        let v = dvec(foot.velocity_at_point(fvec(p)));
+        let vc = dvec(carriage.linvel());
         let input = ContactInput {
-            x: p[0],
-            sinkage: -p[2],
-            sinking_speed: -v[2],
-            slip_velocity: v[0],
-            stroke_velocity: v[0] - vc[0],
+            x: p.x,
+            sinkage: -p.z,
+            sinking_speed: -v.z,
+            slip_velocity: v.x,
+            stroke_velocity: v.x - vc.x,
             dt: model.config.dt,
         };
         let c = soil_contact::step(contact, laws, &mut self.soil_state, &input);
         SoilWrench {
             contact: c,
-            force: [c.horizontal, 0.0, c.normal],
+            force: DVec3::new(c.horizontal, 0.0, c.normal),
             point: p,
         }
     }

@@ -27,7 +27,7 @@ pub fn chain(pgs_iterations: usize) -> PhysicsWorld {
     let (g, tilt): (Real, Real) = (3.7207, 10.0f32.to_radians());
     world.gravity = Vector::new(-g * tilt.sin(), 0.0, -g * tilt.cos());
     world.integration_parameters.dt = DT_S as Real;
-    // The testbed's settings (src/sim/testbed.rs): one substep, no CCD, no stabilization.
+    // The testbed's settings (src/sim/testbed/build.rs): one substep, no CCD, no stabilization.
     world.integration_parameters.num_solver_iterations = 1;
     world.integration_parameters.num_internal_pgs_iterations = pgs_iterations;
     world.integration_parameters.max_ccd_substeps = 0;

@@ -1,11 +1,12 @@
 //! `testbed-sim predict`: one vehicle, one soil, one operating point.
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 
 use super::report::PredictReport;
+use super::sweep::parse_gaits;
 use super::{DbArgs, Format, ModelArgs};
 use crate::terramech::error::check_range;
-use crate::terramech::{Conditions, Gait, predict};
+use crate::terramech::{Conditions, predict};
 
 /// Arguments of `predict`. Non-SI units (deg, mm) exist only here.
 #[derive(Debug, Clone, clap::Args)]
@@ -76,22 +77,7 @@ pub(super) fn run(a: &PredictArgs) -> anyhow::Result<String> {
     let stepping_angle_deg = super::stepping_angle_deg(a.stepping_angle_deg, &vrec.vehicle)?;
     let (g, gravity_source) = super::resolve_gravity(a.gravity.as_deref(), &[srec])?;
     let gait = match &a.gait {
-        Some(s) => {
-            let gait: Gait = s.parse().map_err(anyhow::Error::msg)?;
-            if !vrec.vehicle.gaits.contains(&gait) {
-                bail!(
-                    "gait = '{gait}' is not one of vehicle '{}''s gaits: allowed {}",
-                    vrec.id,
-                    vrec.vehicle
-                        .gaits
-                        .iter()
-                        .map(|g| g.name())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                );
-            }
-            gait
-        }
+        Some(s) => parse_gaits(std::slice::from_ref(s), &vrec.id, &vrec.vehicle.gaits)?[0],
         None => vrec.vehicle.gaits[0],
     };
 

@@ -105,7 +105,11 @@ pub(crate) fn parse_gaits(names: &[String], vehicle_id: &str, allowed: &[Gait]) 
         .map(|n| {
             let g: Gait = n.parse().map_err(anyhow::Error::msg)?;
             if !allowed.contains(&g) {
-                bail!("gait = '{g}' is not one of vehicle '{vehicle_id}''s gaits");
+                let names: Vec<&str> = allowed.iter().map(|g| g.name()).collect();
+                bail!(
+                    "gait = '{g}' is not one of vehicle '{vehicle_id}''s gaits: allowed {}",
+                    names.join(", ")
+                );
             }
             Ok(g)
         })

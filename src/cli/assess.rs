@@ -5,8 +5,7 @@ use std::fmt::Write as _;
 use anyhow::bail;
 use serde::Serialize;
 
-use super::sweep::parse_gaits;
-use super::{DbArgs, Format, ModelArgs, Output, SoilSelection, resolve_gravity};
+use super::{DbArgs, Format, GravityArg, ModelArgs, Output, SoilSelection, VehicleArgs, resolve_gravity};
 use crate::analysis::assess::{AssessSpec, GaitVerdict, MAX_SLOPE_DEG, Statistic};
 use crate::analysis::population::{Member, sample_soils};
 use crate::data::SoilRecord;
@@ -18,17 +17,13 @@ use crate::terramech::error::check_range;
 #[derive(Debug, Clone, clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct AssessArgs {
-    /// Vehicle id.
-    #[arg(long)]
-    vehicle: String,
+    #[command(flatten)]
+    design: VehicleArgs,
     #[command(flatten)]
     soils: SoilSelection,
     /// Slope to climb [deg], in [0, 90).
     #[arg(long, value_name = "DEG")]
     slope_deg: f64,
-    /// Gait; default: every gait of the vehicle (GO if any gait is GO).
-    #[arg(long, value_delimiter = ',')]
-    gait: Vec<String>,
     /// Required thrust = margin × m g sin(slope); ≥ 1.
     #[arg(long, default_value_t = 1.2)]
     margin: f64,
@@ -47,9 +42,8 @@ pub struct AssessArgs {
     /// Monte-Carlo seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Gravity: earth, mars, moon or m/s². Default: the soils' body.
-    #[arg(long)]
-    gravity: Option<String>,
+    #[command(flatten)]
+    gravity: GravityArg,
     /// Stepping angle [deg]; default: the vehicle's.
     #[arg(long, value_name = "DEG")]
     stepping_angle_deg: Option<f64>,
@@ -95,10 +89,9 @@ struct AssessJson {
 pub(super) fn run(a: &AssessArgs) -> anyhow::Result<Output> {
     let soils_db = a.db.soils()?;
     let vehicles = a.db.vehicles()?;
-    let vrec = vehicles.get(&a.vehicle)?;
+    let (vrec, gaits) = a.design.select(&vehicles)?;
     let records = a.soils.select(&soils_db)?;
-    let gaits = parse_gaits(&a.gait, &vrec.id, &vrec.vehicle.gaits)?;
-    let (g, gravity_source) = resolve_gravity(a.gravity.as_deref(), &records)?;
+    let (g, gravity_source) = resolve_gravity(&a.gravity, &records)?;
     check_range("slope_deg", a.slope_deg, 0.0, false, 90.0, true)?;
     check_range("margin", a.margin, 1.0, false, f64::INFINITY, true)?;
     check_range("max_slip", a.max_slip, 0.0, true, 1.0, false)?;

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use super::{DbArgs, ModelArgs, SoilSelection, resolve_gravity};
+use super::{DbArgs, GravityArg, ModelArgs, SoilSelection, resolve_gravity};
 use crate::analysis::grid::design_grids;
 use crate::analysis::sweep::linspace;
 use crate::data::{SoilRecord, VehicleRecord};
@@ -25,9 +25,8 @@ pub struct GridArgs {
     /// Gait.
     #[arg(long, default_value = "wave")]
     gait: String,
-    /// Gravity: earth, mars, moon or m/s². Default: the soils' body.
-    #[arg(long)]
-    gravity: Option<String>,
+    #[command(flatten)]
+    gravity: GravityArg,
     /// Slip values from 0 to 1, ≥ 2.
     #[arg(long, default_value_t = 101)]
     slip_steps: usize,
@@ -65,7 +64,7 @@ pub fn run(a: &GridArgs) -> anyhow::Result<String> {
         .gait
         .parse()
         .map_err(|e: String| anyhow::anyhow!("--gait: {e}"))?;
-    let (g, g_label) = resolve_gravity(a.gravity.as_deref(), &soil_recs)?;
+    let (g, g_label) = resolve_gravity(&a.gravity, &soil_recs)?;
     check_range("slope_deg", a.slope_deg, 0.0, false, 90.0, true)?;
     for (name, n) in [("slip_steps", a.slip_steps), ("sinkage_steps", a.sinkage_steps)] {
         if n < 2 {

@@ -140,6 +140,39 @@ impl ModelArgs {
     }
 }
 
+/// `--vehicle` and `--gait`: one vehicle of the database and the gaits it is evaluated in.
+#[derive(Debug, Clone, clap::Args)]
+pub struct VehicleArgs {
+    /// Vehicle id (see `testbed-sim vehicles`).
+    #[arg(long)]
+    vehicle: String,
+    /// Gaits, comma-separated: wave (legs − 1 in stance), tripod (half the legs). Default: every
+    /// gait of the vehicle (`predict` takes one, default the vehicle's first).
+    #[arg(long, value_delimiter = ',')]
+    gait: Vec<String>,
+}
+
+impl VehicleArgs {
+    /// The vehicle's record and the gaits asked for (checked against the vehicle's), or all of
+    /// its gaits.
+    pub(crate) fn select<'a>(
+        &self,
+        db: &'a VehicleDb,
+    ) -> anyhow::Result<(&'a crate::data::VehicleRecord, Vec<crate::terramech::Gait>)> {
+        let vrec = db.get(&self.vehicle)?;
+        let gaits = sweep::parse_gaits(&self.gait, &vrec.id, &vrec.vehicle.gaits)?;
+        Ok((vrec, gaits))
+    }
+}
+
+/// `--gravity`: a body's preset or a value; by default the soils' body.
+#[derive(Debug, Clone, clap::Args)]
+pub struct GravityArg {
+    /// Gravity: earth, mars, moon, or a value in m/s². Default: the soils' body.
+    #[arg(long)]
+    gravity: Option<String>,
+}
+
 /// `--soil` / `--soil-class`: several soils by id, or every member of a class.
 #[derive(Debug, Clone, clap::Args)]
 pub struct SoilSelection {
@@ -224,10 +257,10 @@ fn select_soils<'a>(
 
 /// `--gravity`, or the gravity of the soils' common body.
 pub(crate) fn resolve_gravity(
-    arg: Option<&str>,
+    arg: &GravityArg,
     soils: &[&crate::data::SoilRecord],
 ) -> anyhow::Result<(f64, String)> {
-    if let Some(s) = arg {
+    if let Some(s) = arg.gravity.as_deref() {
         return Ok((predict::parse_gravity(s)?, s.to_string()));
     }
     let body = &soils[0].body;

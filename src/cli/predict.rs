@@ -3,8 +3,7 @@
 use anyhow::Context;
 
 use super::report::PredictReport;
-use super::sweep::parse_gaits;
-use super::{DbArgs, Format, ModelArgs};
+use super::{DbArgs, Format, GravityArg, ModelArgs, VehicleArgs};
 use crate::terramech::error::check_range;
 use crate::terramech::{Conditions, predict};
 
@@ -12,18 +11,13 @@ use crate::terramech::{Conditions, predict};
 #[derive(Debug, Clone, clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct PredictArgs {
-    /// Vehicle id (see `testbed-sim vehicles`).
-    #[arg(long)]
-    vehicle: String,
+    #[command(flatten)]
+    design: VehicleArgs,
     /// Soil id (see `testbed-sim soils`).
     #[arg(long)]
     soil: String,
-    /// Gravity: earth, mars, moon, or a value in m/s². Default: the soil's body.
-    #[arg(long)]
-    gravity: Option<String>,
-    /// Gait: wave (legs-1 in stance) or tripod (half the legs). Default: the vehicle's first.
-    #[arg(long)]
-    gait: Option<String>,
+    #[command(flatten)]
+    gravity: GravityArg,
     /// Slip ratio i = 1 - V/Vt in [0, 1] (1 = no forward motion, as on the arm rig).
     #[arg(long)]
     slip: f64,
@@ -64,7 +58,7 @@ pub fn parse_gravity(s: &str) -> anyhow::Result<f64> {
 pub(super) fn run(a: &PredictArgs) -> anyhow::Result<String> {
     let soils = a.db.soils()?;
     let vehicles = a.db.vehicles()?;
-    let vrec = vehicles.get(&a.vehicle)?;
+    let (vrec, gaits) = a.design.select(&vehicles)?;
     let srec = soils.get(&a.soil)?;
 
     // Edge conversions and range checks, each naming the flag's field.
@@ -75,10 +69,11 @@ pub(super) fn run(a: &PredictArgs) -> anyhow::Result<String> {
     check_range("slope_deg", a.slope_deg, 0.0, false, 90.0, true)?;
     check_range("surcharge_pa", a.surcharge_pa, 0.0, false, f64::INFINITY, true)?;
     let stepping_angle_deg = super::stepping_angle_deg(a.stepping_angle_deg, &vrec.vehicle)?;
-    let (g, gravity_source) = super::resolve_gravity(a.gravity.as_deref(), &[srec])?;
-    let gait = match &a.gait {
-        Some(s) => parse_gaits(std::slice::from_ref(s), &vrec.id, &vrec.vehicle.gaits)?[0],
-        None => vrec.vehicle.gaits[0],
+    let (g, gravity_source) = super::resolve_gravity(&a.gravity, &[srec])?;
+    let gait = match gaits.as_slice() {
+        [gait] => *gait,
+        _ if a.design.gait.is_empty() => gaits[0],
+        _ => anyhow::bail!("gait = '{}': predict takes one gait", a.design.gait.join(",")),
     };
 
     let cond = Conditions {

@@ -7,7 +7,7 @@ use anyhow::{Context, bail};
 use serde::Serialize;
 
 use super::report::csv_table;
-use super::{DbArgs, ModelArgs, SoilSelection, progress_bar, resolve_gravity};
+use super::{DbArgs, GravityArg, ModelArgs, SoilSelection, VehicleArgs, progress_bar, resolve_gravity};
 use crate::analysis::sweep::{Axis, SweepPoint, SweepSpec, linspace};
 use crate::plot::{Chart, Series, Style, write_chart};
 use crate::terramech::error::check_range;
@@ -19,9 +19,8 @@ use crate::terramech::{Conditions, Gait};
 #[derive(Debug, Clone, clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct SweepArgs {
-    /// Vehicle id.
-    #[arg(long)]
-    vehicle: String,
+    #[command(flatten)]
+    design: VehicleArgs,
     #[command(flatten)]
     soils: SoilSelection,
     /// What varies: slip, sinkage, mass, stepping-angle or soil.
@@ -36,12 +35,8 @@ pub struct SweepArgs {
     /// Number of axis values, ≥ 2.
     #[arg(long, default_value_t = 101)]
     steps: usize,
-    /// Gaits (comma-separated); default: all of the vehicle's.
-    #[arg(long, value_delimiter = ',')]
-    gait: Vec<String>,
-    /// Gravity: earth, mars, moon or m/s². Default: the soils' body.
-    #[arg(long)]
-    gravity: Option<String>,
+    #[command(flatten)]
+    gravity: GravityArg,
     /// Fixed slip when the axis is not slip.
     #[arg(long)]
     slip: Option<f64>,
@@ -326,11 +321,10 @@ fn axis_range(a: &SweepArgs, axis: Axis, vehicle_mass: f64) -> anyhow::Result<(f
 pub(super) fn run(a: &SweepArgs) -> anyhow::Result<String> {
     let soils_db = a.db.soils()?;
     let vehicles = a.db.vehicles()?;
-    let vrec = vehicles.get(&a.vehicle)?;
+    let (vrec, gaits) = a.design.select(&vehicles)?;
     let axis = parse_axis(&a.axis)?;
     let soils = a.soils.select(&soils_db)?;
-    let gaits = parse_gaits(&a.gait, &vrec.id, &vrec.vehicle.gaits)?;
-    let (g, gravity_source) = resolve_gravity(a.gravity.as_deref(), &soils)?;
+    let (g, gravity_source) = resolve_gravity(&a.gravity, &soils)?;
 
     let (from, to) = axis_range(a, axis, vrec.vehicle.mass)?;
     let slip = match (axis, a.slip) {

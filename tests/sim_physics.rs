@@ -529,3 +529,39 @@ fn the_model_can_be_shared_across_threads() {
     fn shared<T: Send + Sync>() {}
     shared::<TestbedModel>();
 }
+
+// The foot's drop below the rail joint computed from the URDF (`testbed::foot_drop`, which sets
+// the carriage height of every scenario) is where a built testbed puts the foot: with the
+// carriage at drop + c the foot base stands c above the soil, for the hip at 0 and swung
+// ±0.3 rad (drop = 0.02 + 0.311 cos θ m from the URDF's origins and the foot's box).
+#[test]
+fn the_foot_drop_from_the_urdf_is_where_the_built_testbed_puts_the_foot() {
+    let robot = urdf_rs::read_from_string(URDF).unwrap();
+    for angle in [0.0, 0.3, -0.3] {
+        let drop = testbed_sim::sim::testbed::foot_drop("testbed.urdf", &robot, angle).unwrap();
+        assert!(
+            (drop - (0.02 + 0.311 * f64::cos(angle))).abs() < 1e-12,
+            "drop {drop} at {angle}"
+        );
+        let clearance = 0.002;
+        let cfg = TestbedConfig {
+            carriage_height: drop + clearance,
+            hip: Some(HipProfile {
+                start: angle,
+                rate: 0.1,
+                end: angle + 0.1,
+                hold: 1.0,
+                stiffness: 2000.0,
+                damping: 20.0,
+            }),
+            ..TestbedConfig::default()
+        };
+        let tb = Testbed::from_urdf_str("testbed.urdf", URDF, cfg).unwrap();
+        let z = tb.foot_base_world().z;
+        // rapier keeps positions in f32: 1e-6 m at 0.3 m.
+        assert!(
+            (z - clearance).abs() < 1e-6,
+            "hip {angle} rad: foot base at {z} m, wanted {clearance}"
+        );
+    }
+}

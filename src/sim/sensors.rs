@@ -229,6 +229,24 @@ mod tests {
         assert_ne!(x, z);
     }
 
+    // A reading is the value plus σ times the stream's next standard normal, exactly (the
+    // recordings' noise, and so their hashes, depend on it), and a vector takes x, y, z in turn.
+    #[test]
+    fn noise_adds_sigma_times_the_streams_sample() {
+        let (mut a, mut twin) = (Noise::new(5, 1), Noise::new(5, 1));
+        for v in [2.0, -0.25] {
+            let want = v + 0.5 * twin.standard();
+            assert_eq!(a.add(v, 0.5), want);
+        }
+        let v = DVec3::new(1.0, -2.0, 3.0);
+        let want = DVec3::new(
+            1.0 + 0.1 * twin.standard(),
+            -2.0 + 0.1 * twin.standard(),
+            3.0 + 0.1 * twin.standard(),
+        );
+        assert_eq!(a.add3(v, 0.1), want);
+    }
+
     // 1 kHz at 1 ms is every step, 200 Hz every fifth, and a rate above 1/dt every step.
     #[test]
     fn rates_pick_their_steps() {

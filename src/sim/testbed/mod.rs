@@ -640,8 +640,8 @@ impl Testbed {
     /// Switches the carriage mode (e.g. braked while the foot settles, then driven).
     pub fn set_carriage(&mut self, mode: CarriageMode) {
         self.carriage = mode;
-        let rail = self.joint(self.model.named.rail).clone();
-        apply_carriage_mode(&mut self.world, &rail, mode, self.model.bearing_friction);
+        let rail = &self.model.joints[self.model.named.rail.0].1;
+        apply_carriage_mode(&mut self.world, rail, mode, self.model.bearing_friction);
     }
 
     /// Foot velocity along the rails relative to the carriage [m/s] (minus the stroke speed Vt).
@@ -710,10 +710,10 @@ impl Testbed {
             rate += length * angle.tan() * hip_rate;
         }
         self.spring_base += rate * c.dt;
-        let spring = self.joint(self.model.named.spring).clone();
+        let spring = &self.model.joints[self.model.named.spring.0].1;
         set_joint_spring(
             &mut self.world,
-            &spring,
+            spring,
             JointAxis::LinX,
             c.spring.stiffness,
             self.spring_base,
@@ -730,8 +730,8 @@ impl Testbed {
         let (angle, rate) = self.hip_target();
         let (k, c) = hip_gains(&self.model.config);
         let rest = angle + c / k * rate;
-        let hip = self.joint(self.model.named.hip).clone();
-        set_joint_spring(&mut self.world, &hip, JointAxis::AngX, k, rest);
+        let hip = &self.model.joints[self.model.named.hip.0].1;
+        set_joint_spring(&mut self.world, hip, JointAxis::AngX, k, rest);
     }
 
     /// Clears last step's user forces and applies the spring preload: a constant force along
@@ -792,14 +792,16 @@ impl Testbed {
     }
 
     fn soil_wrench(&mut self) -> SoilWrench {
-        let model = self.model.clone();
+        // Field borrows, not `&self` methods, past this point: the model is read while the
+        // soil state is written.
+        let model = &*self.model;
         let (Some(contact), Some(laws)) = (&model.config.contact, &model.laws) else {
             return SoilWrench::default();
         };
         let p = self.foot_base_world();
         let named = model.named;
-        let foot = &self.world.bodies[self.link(named.foot).body];
-        let carriage = &self.world.bodies[self.link(named.carriage).body];
+        let foot = &self.world.bodies[model.links[named.foot.0].1.body];
+        let carriage = &self.world.bodies[model.links[named.carriage.0].1.body];
         let v = dvec(foot.velocity_at_point(fvec(p)));
         let vc = dvec(carriage.linvel());
         let input = ContactInput {

@@ -3,7 +3,7 @@
 //! load servo, and a statically pressed foot settling to its Bekker sinkage.
 
 use testbed_sim::data::{SoilDb, VehicleDb};
-use testbed_sim::sim::soil_contact::{ContactModel, static_sinkage};
+use testbed_sim::sim::soil_contact::{ContactModel, DEFAULT_EXCAVATION, static_sinkage};
 use testbed_sim::sim::testbed::{
     CarriageMode, DEFAULT_HIP_DAMPING, HipProfile, LegSpring, ServoFeedback, Testbed, TestbedConfig,
     TestbedModel, names,
@@ -70,11 +70,24 @@ fn braked_carriage_holds_below_its_brake_force_and_slips_above() {
     let pull = MOVING_MASS * gravity::EARTH * tilt.to_radians().sin(); // ≈ 2.03 N
     let hold = CarriageMode::Braked { force: 1.2 * pull };
     let mut tb = Testbed::from_urdf_str("testbed.urdf", URDF, config(hold, tilt)).unwrap();
-    run(&mut tb, 0.5);
+    run(&mut tb, 0.4);
+    let x = tb.carriage_position();
+    run(&mut tb, 0.1);
+    // Held: deflected by the pull over the pre-sliding stiffness, and no creep after.
+    let deflection = pull / tb.presliding_stiffness();
     assert!(
-        tb.carriage_position().abs() < 1e-5,
-        "held: x = {}",
-        tb.carriage_position()
+        x.abs() < 1.05 * deflection,
+        "held: x = {x}, pull / k = {deflection}"
+    );
+    assert!(
+        (tb.carriage_position() - x).abs() < 1e-9,
+        "creep: {}",
+        tb.carriage_position() - x
+    );
+    assert!(
+        (tb.load_cell().total() - pull).abs() < 1e-3 * pull,
+        "load cell {:?} vs pull {pull}",
+        tb.load_cell()
     );
     let brake = 0.5 * pull;
     let mut tb = Testbed::from_urdf_str(
@@ -149,7 +162,10 @@ fn soil_config(load: f64) -> (TestbedConfig, ContactModel) {
         elastic_modulus: 5e7,
         damping: 8e4,
         mobilisation_length: 5e-4,
-        trench_cell: 1e-3,
+        node_spacing: 5e-4,
+        shear_stiffness_ratio: 10.0,
+        excavation: DEFAULT_EXCAVATION,
+        mutation: None,
     };
     let mut cfg = config(CarriageMode::Braked { force: 100.0 }, 0.0);
     cfg.gravity = gravity::MARS;
@@ -178,7 +194,7 @@ fn pressed_foot_settles_to_the_bekker_sinkage_without_oscillation() {
         let w = tb.step();
         sinkage.push(w.contact.sinkage);
     }
-    let normal = tb.last_wrench.contact.normal;
+    let normal = tb.last_wrench.contact.normal();
     // The soil carries the spring load plus the lower leg's weight.
     let load = set + LOWER_LEG_MASS * gravity::MARS;
     assert!(
@@ -268,7 +284,7 @@ fn driven_stroke_force_matches_the_analytic_prediction() {
             let w = tb.step();
             f += w.force[0];
             z += w.contact.sinkage;
-            n += w.contact.normal;
+            n += w.contact.normal();
             v += tb.carriage_velocity();
             vt += -tb.foot_stroke_velocity();
             k += 1.0;
@@ -517,7 +533,7 @@ fn a_cloned_state_continues_bit_identically() {
         assert_eq!(a.soil_state, b.soil_state);
     }
     assert!(
-        a.last_wrench.contact.normal > 0.1,
+        a.last_wrench.contact.normal() > 0.1,
         "the foot was loaded in the soil"
     );
 }

@@ -1,7 +1,7 @@
 //! The one place where rapier's f32 glam types meet the simulator's f64 vectors and rotations:
 //! glam's `DVec3` and `DQuat`, of the glam version rapier itself uses (through glamx).
 
-pub use rapier3d::glamx::{DQuat, DVec3};
+pub use rapier3d::glamx::{DMat3, DQuat, DVec3};
 use rapier3d::math::{Rotation, Vector};
 
 /// rapier's f32 vector as f64.

@@ -378,29 +378,47 @@ ros_msg! {
 ros_msg! {
     /// `/testbed/soil/contact`: the soil model's state and forces (ground truth).
     SoilContact<'a> = "testbed_msgs/msg/SoilContact",
-        "# Ground-truth foot-soil state and the soil forces on the foot (horizontal components, N).\n" {
+        "# Ground-truth foot-soil state and the soil's forces on the foot (components along the rails, signed, N).\n" {
         /// Time and the foot's frame.
         header: Header<'a> = "std_msgs/Header",
         /// Sinkage of the foot base [m].
         sinkage_m: f64 = "float64",
-        /// Plastic sinkage under the foot [m].
+        /// Deepest plastic sinkage under the foot [m].
         plastic_sinkage_m: f64 = "float64",
-        /// Slip ratio of the stance.
+        /// Slip ratio 1 - V/Vt from the foot's and the carriage's velocities (diagnostic; the soil is not told it).
         slip: f64 = "float64",
-        /// Shear displacement of the stance [m].
+        /// The foot's slip displacement along the rails during this stance [m].
         shear_displacement_m: f64 = "float64",
         /// Normal force [N].
         normal_n: f64 = "float64",
-        /// Horizontal force along the rails [N].
+        /// Horizontal force along the rails [N] (Ho + Fd + Fa + Ff).
         horizontal_n: f64 = "float64",
-        /// Shear thrust Ho [N].
+        /// Shear thrust Ho: the nodes' shear [N].
         shear_ho_n: f64 = "float64",
-        /// Draught Fd [N].
+        /// Draught Fd, mobilised [N].
         draught_fd_n: f64 = "float64",
-        /// Active force Fa [N].
+        /// Active force Fa, mobilised [N].
         active_fa_n: f64 = "float64",
-        /// Side friction Ff [N].
+        /// Side friction Ff, mobilised [N].
         friction_ff_n: f64 = "float64",
+        /// Rake angle of the face the soil acts on [rad].
+        rake_rad: f64 = "float64",
+        /// Depth of the leading face below the surface ahead of it [m].
+        face_depth_m: f64 = "float64",
+        /// Centre of pressure of the normal node forces along the rails, bin frame [m].
+        pressure_centre_x_m: f64 = "float64",
+        /// Sole area in contact [m^2].
+        contact_area_m2: f64 = "float64",
+        /// Moment of the soil on the foot about the foot base centre, about the bin's Y [N m].
+        moment_y_n_m: f64 = "float64",
+        /// The soil's elastic store [J].
+        elastic_energy_j: f64 = "float64",
+        /// Work of the soil on the foot since the start [J].
+        work_j: f64 = "float64",
+        /// Energy dissipated by the soil since the start [J].
+        dissipation_j: f64 = "float64",
+        /// The explicit coupling's bound on energy created, summed since the start [J].
+        slack_j: f64 = "float64",
     }
 }
 

@@ -244,8 +244,8 @@ impl StrokeStats {
     fn add(&mut self, tb: &Testbed, w: &SoilWrench, r: &Readings) {
         let t = tb.time;
         let sweeping = t > self.sweep.0 && t <= self.sweep.1;
-        if w.contact.normal > 0.0 && sweeping {
-            self.slip_sum += w.contact.slip;
+        if w.contact.normal() > 0.0 && sweeping {
+            self.slip_sum += w.slip;
             self.slip_n += 1;
         }
         self.max_sinkage = self.max_sinkage.max(w.contact.sinkage);
@@ -369,18 +369,28 @@ impl Publisher {
 
 fn soil_contact_msg<'a>(header: Header<'a>, tb: &Testbed, w: &SoilWrench) -> msgs::SoilContact<'a> {
     let c = &w.contact;
+    let totals = &tb.soil_state.totals;
     msgs::SoilContact {
         header,
         sinkage_m: c.sinkage,
         plastic_sinkage_m: c.plastic_sinkage,
-        slip: c.slip,
-        shear_displacement_m: tb.soil_state.shear_displacement,
-        normal_n: c.normal,
-        horizontal_n: c.horizontal,
+        slip: w.slip,
+        shear_displacement_m: c.stance_shear_displacement,
+        normal_n: c.normal(),
+        horizontal_n: c.horizontal(),
         shear_ho_n: c.shear_ho,
         draught_fd_n: c.draught_fd,
         active_fa_n: c.active_fa,
         friction_ff_n: c.friction_ff,
+        rake_rad: c.rake,
+        face_depth_m: c.face_depth,
+        pressure_centre_x_m: c.pressure_centre_x,
+        contact_area_m2: c.contact_area,
+        moment_y_n_m: c.moment.y,
+        elastic_energy_j: c.elastic_energy,
+        work_j: totals.work,
+        dissipation_j: totals.dissipation,
+        slack_j: totals.slack,
     }
 }
 

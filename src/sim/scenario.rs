@@ -89,6 +89,15 @@ pub struct SoilSection {
     /// Displacement over which Fd, Fa, Ff mobilise [mm].
     #[serde(default = "default_mobilisation")]
     pub mobilisation_length_mm: f64,
+    /// Spacing of the soil's nodes [mm], > 0 and at most a quarter of the foot's smaller side.
+    #[serde(default = "default_node_spacing")]
+    pub node_spacing_mm: f64,
+    /// Shear bristle stiffness over Janosi–Hanamoto's initial slope, in [1, 1000].
+    #[serde(default = "default_stiffness_ratio")]
+    pub shear_stiffness_ratio: f64,
+    /// Shear excavation rate κ (slip sinkage), in [0, 100]; 0 turns slip sinkage off.
+    #[serde(default = "default_excavation")]
+    pub excavation_rate: f64,
 }
 fn default_bin_length() -> f64 {
     1.0
@@ -107,6 +116,20 @@ fn default_damping() -> f64 {
 }
 fn default_mobilisation() -> f64 {
     0.5
+}
+/// 1.5 mm: halving it changes braked_slope's peak soil force by < 0.3 % (2 → 1 mm: 0.24 %,
+/// 1 → 0.5 mm: 0.08 %; `node_spacing_converges`).
+fn default_node_spacing() -> f64 {
+    1.5
+}
+/// 10: the bristle's elastic range is a tenth of K, so the monotonic curve is Janosi–Hanamoto's
+/// to within 0.1 K of displacement; halving and doubling it changes the curves little
+/// (`shear_stiffness_ratio_matters_little`).
+fn default_stiffness_ratio() -> f64 {
+    10.0
+}
+fn default_excavation() -> f64 {
+    crate::sim::soil_contact::DEFAULT_EXCAVATION
 }
 
 /// `[foot]`: the vehicle whose foot and shank to use, or explicit dimensions.
@@ -166,10 +189,6 @@ pub enum Settle {
 /// foot's soil can put on the rig (the default suite's largest is under 3 N), so the carriage
 /// stays put to the brake's creep of F / gain (see `testbed`).
 pub const SETTLE_BRAKE_FORCE_N: f64 = 1e3;
-
-/// Cell size of the soil's memory along the rails [m]: 1 mm, a tenth of the smallest foot in
-/// the databases (SAFER-1's 10 mm), so a footprint's edge is resolved to 10 %.
-pub const TRENCH_CELL_M: f64 = 1e-3;
 
 /// `[carriage]`.
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -402,8 +421,20 @@ impl Scenario {
             elastic_modulus: self.soil.elastic_modulus_pa_m,
             damping: self.soil.damping_pa_s_m,
             mobilisation_length: self.soil.mobilisation_length_mm * 1e-3,
-            trench_cell: TRENCH_CELL_M,
+            node_spacing: self.soil.node_spacing_mm * 1e-3,
+            shear_stiffness_ratio: self.soil.shear_stiffness_ratio,
+            excavation: self.soil.excavation_rate,
+            mutation: None,
         };
+        let quarter_mm = 250.0 * leg.foot.bekker_b();
+        check_range(
+            "soil.node_spacing_mm",
+            self.soil.node_spacing_mm,
+            0.0,
+            true,
+            quarter_mm,
+            false,
+        )?;
         let (spring, hip, sensors) = (
             self.leg.resolve()?,
             self.hip.resolve()?,
@@ -450,6 +481,23 @@ impl SoilSection {
         check_positive("soil.elastic_modulus_pa_m", self.elastic_modulus_pa_m)?;
         check_non_negative("soil.damping_pa_s_m", self.damping_pa_s_m)?;
         check_positive("soil.mobilisation_length_mm", self.mobilisation_length_mm)?;
+        check_positive("soil.node_spacing_mm", self.node_spacing_mm)?;
+        check_range(
+            "soil.shear_stiffness_ratio",
+            self.shear_stiffness_ratio,
+            1.0,
+            false,
+            1e3,
+            false,
+        )?;
+        check_range(
+            "soil.excavation_rate",
+            self.excavation_rate,
+            0.0,
+            false,
+            100.0,
+            false,
+        )?;
         Ok(g)
     }
 }

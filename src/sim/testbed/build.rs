@@ -6,9 +6,10 @@ use std::collections::HashMap;
 use anyhow::{Context, bail};
 use rapier3d::prelude::*;
 
+use super::carriage;
 use super::{
-    COULOMB_GAIN, JointId, JointInfo, Link, LinkId, Named, TestbedConfig, TestbedModel, apply_carriage_mode,
-    hip_gains, names, set_joint_spring,
+    COULOMB_GAIN, JointId, JointInfo, Link, LinkId, Named, TestbedConfig, TestbedModel, hip_gains, names,
+    set_joint_spring,
 };
 use crate::sim::math::{DQuat, DVec3, fvec};
 use crate::sim::soil_contact::ContactState;
@@ -295,7 +296,8 @@ fn joint_data(j: &urdf_rs::Joint, anchor: DVec3) -> Option<GenericJoint> {
                 .local_anchor2(Vector::ZERO)
                 .limits(limits)
                 .motor_model(MotorModel::ForceBased);
-            if friction > 0.0 {
+            // The rail's friction is the carriage module's (an explicit force the load cell sees).
+            if friction > 0.0 && j.name != names::RAIL {
                 b = b
                     .motor_velocity(0.0, COULOMB_GAIN)
                     .motor_max_force(friction as Real);
@@ -378,6 +380,15 @@ fn set_damping(world: &mut PhysicsWorld, joints: &[(String, JointInfo)], config:
     }
 }
 
+/// The mass that moves with the carriage [kg]: every link on a dynamic body.
+fn moving_mass(world: &PhysicsWorld, links: &[(String, Link)]) -> f64 {
+    links
+        .iter()
+        .filter(|(_, l)| world.bodies[l.body].is_dynamic())
+        .map(|(_, l)| l.mass)
+        .sum()
+}
+
 /// The links and joints the step loop uses, looked up once.
 fn named(source: &str, links: &[(String, Link)], joints: &[(String, JointInfo)]) -> anyhow::Result<Named> {
     let link = |name: &str| {
@@ -454,7 +465,13 @@ impl TestbedModel {
         // The bodies `step` applies forces to: the spring joint's (its preload) and the foot's.
         let mut forced: Vec<RigidBodyHandle> = Vec::new();
         let spring = &joints[named.spring.0].1;
-        for h in [spring.parent, spring.child, links[named.foot.0].1.body] {
+        let carriage_body = links[named.carriage.0].1.body;
+        for h in [
+            spring.parent,
+            spring.child,
+            links[named.foot.0].1.body,
+            carriage_body,
+        ] {
             if world.bodies[h].is_dynamic() && !forced.contains(&h) {
                 forced.push(h);
             }
@@ -465,17 +482,12 @@ impl TestbedModel {
             .find(|j| j.name == names::RAIL)
             .and_then(|j| j.dynamics.as_ref())
             .map_or(0.0, |d| d.friction);
-        let mut soil = ContactState::default();
-        if let Some(c) = &config.contact {
-            soil.trench.cell = c.trench_cell;
-        }
-        apply_carriage_mode(
-            &mut world,
-            &joints[named.rail.0].1,
-            config.carriage,
-            bearing_friction,
-        );
+        let soil = config
+            .contact
+            .as_ref()
+            .map_or_else(ContactState::default, |c| c.fresh_soil());
         set_joint_spring(&mut world, spring, JointAxis::LinX, config.spring.stiffness, 0.0);
+        let (mass, dt) = (moving_mass(&world, &links), config.dt);
         Ok(TestbedModel {
             foot_base: links[named.foot.0].1.offset + foot_base_offset(robot),
             forced,
@@ -485,6 +497,8 @@ impl TestbedModel {
             config,
             laws,
             bearing_friction,
+            carriage_gains: carriage::gains(mass, dt),
+            moving_mass: mass,
             initial: world,
             initial_soil: soil,
         })

@@ -21,6 +21,7 @@
 //! uphill when the bin is tilted. Tilting the bin by θ turns gravity to (−g sin θ, 0, −g cos θ).
 
 mod build;
+mod carriage;
 
 use std::sync::Arc;
 
@@ -28,10 +29,11 @@ use anyhow::Context;
 use rapier3d::prelude::*;
 
 pub use build::{foot_base_offset, foot_drop};
+use carriage::CarriageState;
+pub use carriage::LoadCell;
 
 use super::math::{DQuat, DVec3, dquat, dvec, fvec};
-use super::soil_contact::{self, ContactForce, ContactInput, ContactModel, ContactState};
-use crate::terramech::LegModel;
+use super::soil_contact::{self, ContactForce, ContactInput, ContactLaws, ContactModel, ContactState};
 
 /// Names of the links and joints the simulator drives; the URDF must have them.
 pub mod names {
@@ -193,12 +195,17 @@ impl Default for TestbedConfig {
 /// The soil's force on the foot and where it acts, this step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SoilWrench {
-    /// The contact result (components, sinkage, slip).
+    /// The contact result (components, sinkage, energy).
     pub contact: ContactForce,
     /// Force in the world frame [N].
     pub force: DVec3,
-    /// Point of application (foot base centre) in the world frame [m].
+    /// The point the force is applied at (the foot base centre) in the world frame [m].
     pub point: DVec3,
+    /// The moment about `point` [N·m] (centre of pressure, face force's line of action).
+    pub moment: DVec3,
+    /// Slip ratio 1 − V/Vt from the foot's velocity over the bin and its stroke speed
+    /// (diagnostic: the soil is not told it).
+    pub slip: f64,
 }
 
 /// Gain [N·s/m] of the velocity motors that model Coulomb friction, the brake and the drive:
@@ -280,12 +287,16 @@ pub struct TestbedModel {
     named: Named,
     /// The bodies `step` applies forces to: the spring joint's (its preload) and the foot's.
     forced: Vec<RigidBodyHandle>,
-    /// The analytic laws prepared for this soil and foot (the horizontal soil force).
-    laws: Option<LegModel>,
+    /// The soil laws prepared for this soil and foot.
+    laws: Option<ContactLaws>,
     /// The foot base centre in the foot's body frame [m].
     foot_base: DVec3,
     /// Coulomb friction of the rail's bearings, from the URDF [N].
     bearing_friction: f64,
+    /// Pre-sliding gains of the carriage's brake, drive and bearings (k [N/m], c [N·s/m]).
+    carriage_gains: (f64, f64),
+    /// The mass moving with the carriage [kg].
+    moving_mass: f64,
     /// The world at t = 0: every run starts from a copy.
     initial: PhysicsWorld,
     /// The soil at t = 0.
@@ -301,6 +312,8 @@ pub struct Testbed {
     pub soil_state: ContactState,
     /// The carriage's mode now (the control input).
     carriage: CarriageMode,
+    /// The brake's, drive's and bearings' state, and the forces they apply.
+    carriage_state: CarriageState,
     /// Offset of the spring's base along the leg axis, moved by the load servo [m].
     spring_base: f64,
     /// Simulated time [s].
@@ -338,6 +351,7 @@ impl Clone for Testbed {
             world: copy_world(&self.world),
             soil_state: self.soil_state.clone(),
             carriage: self.carriage,
+            carriage_state: self.carriage_state,
             spring_base: self.spring_base,
             time: self.time,
             steps: self.steps,
@@ -375,24 +389,6 @@ fn set_joint_spring(world: &mut PhysicsWorld, j: &JointInfo, axis: JointAxis, st
     if let Some(j) = multibody_joint_mut(world, j) {
         j.set_spring(axis as usize, stiffness as Real, rest as Real);
     }
-}
-
-/// The rail's motor for a carriage mode: a velocity motor whose force saturates at the
-/// bearing friction (free), the brake plus the bearing friction (braked, target 0), or the
-/// drive's limit (driven, target the set speed).
-fn apply_carriage_mode(world: &mut PhysicsWorld, rail: &JointInfo, mode: CarriageMode, bearing: f64) {
-    let (target, force) = match mode {
-        CarriageMode::Free => (0.0, bearing),
-        CarriageMode::Driven { speed, max_force } => (speed, max_force),
-        CarriageMode::Braked { force } => (0.0, force + bearing),
-    };
-    let Some(joint) = multibody_joint_mut(world, rail) else {
-        return;
-    };
-    let data = &mut joint.data;
-    data.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
-    data.set_motor_velocity(JointAxis::LinX, target as Real, COULOMB_GAIN);
-    data.set_motor_max_force(JointAxis::LinX, force as Real);
 }
 
 impl TestbedModel {
@@ -440,6 +436,7 @@ impl Testbed {
             world: copy_world(&model.initial),
             soil_state: model.initial_soil.clone(),
             carriage: model.config.carriage,
+            carriage_state: CarriageState::default(),
             spring_base: 0.0,
             time: 0.0,
             steps: 0,
@@ -537,10 +534,10 @@ impl Testbed {
         let g = dvec(self.world.gravity);
         let inertial = m * g - m * (v - com_velocity_before) / self.model.config.dt;
         let f = wrench.force + inertial;
-        // The mount is the foot link's origin (the fixed joint's frame).
-        let anchor = self.link_world(self.link(named.foot)).0;
-        let t = (wrench.point - anchor).cross(wrench.force) + (com - anchor).cross(inertial);
-        let to_sensor = self.link_world(self.link(named.ft_sensor)).1.inverse();
+        // Torques about the sensor frame's origin, as the sensor reports them.
+        let (anchor, rotation) = self.link_world(self.link(named.ft_sensor));
+        let t = (wrench.point - anchor).cross(wrench.force) + wrench.moment + (com - anchor).cross(inertial);
+        let to_sensor = rotation.inverse();
         self.ft_reading = (to_sensor * f, to_sensor * t);
     }
 
@@ -637,11 +634,47 @@ impl Testbed {
         self.link_position(self.model.named.hip_link)
     }
 
-    /// Switches the carriage mode (e.g. braked while the foot settles, then driven).
+    /// Switches the carriage mode (e.g. braked while the foot settles, then driven). A new
+    /// kind of mode starts held where the carriage stands; a new speed or limit of the same
+    /// kind keeps the drive's set-point.
     pub fn set_carriage(&mut self, mode: CarriageMode) {
+        if std::mem::discriminant(&mode) != std::mem::discriminant(&self.carriage) {
+            let cell = self.carriage_state.load_cell;
+            self.carriage_state = CarriageState::at(self.carriage_position());
+            self.carriage_state.load_cell = cell;
+        }
         self.carriage = mode;
-        let rail = &self.model.joints[self.model.named.rail.0].1;
-        apply_carriage_mode(&mut self.world, rail, mode, self.model.bearing_friction);
+    }
+
+    /// The carriage's load cell and bearing friction over the last step [N, along +X].
+    pub fn load_cell(&self) -> LoadCell {
+        self.carriage_state.load_cell
+    }
+
+    /// The moving assembly's momentum along the rails [kg·m/s], from the links' masses and
+    /// their centres' velocities (for the momentum balance).
+    pub fn rail_momentum(&self) -> f64 {
+        self.model
+            .links
+            .iter()
+            .filter(|(_, l)| self.world.bodies[l.body].is_dynamic())
+            .map(|(_, l)| {
+                let b = &self.world.bodies[l.body];
+                let com = b.position().transform_point(fvec(l.com));
+                l.mass * dvec(b.velocity_at_point(com)).x
+            })
+            .sum()
+    }
+
+    /// The stiffness of the carriage's pre-sliding spring [N/m]: a held carriage deflects
+    /// by the force on it over this.
+    pub fn presliding_stiffness(&self) -> f64 {
+        self.model.carriage_gains.0
+    }
+
+    /// The mass moving with the carriage [kg].
+    pub fn moving_mass(&self) -> f64 {
+        self.model.moving_mass
     }
 
     /// Foot velocity along the rails relative to the carriage [m/s] (minus the stroke speed Vt).
@@ -670,9 +703,12 @@ impl Testbed {
         self.leg_servo();
         self.hip_servo();
         self.apply_preload();
+        self.carriage_forces();
         let wrench = self.soil_wrench();
         let foot = self.link(self.model.named.foot).body;
-        self.world.bodies[foot].add_force_at_point(fvec(wrench.force), fvec(wrench.point), false);
+        let body = &mut self.world.bodies[foot];
+        body.add_force_at_point(fvec(wrench.force), fvec(wrench.point), false);
+        body.add_torque(fvec(wrench.moment), false);
         self.last_wrench = wrench;
         let (_, com_velocity) = self.foot_com_motion();
         self.arm_limits();
@@ -759,6 +795,22 @@ impl Testbed {
         }
     }
 
+    /// The brake, drive and bearing friction on the carriage, along the rails.
+    fn carriage_forces(&mut self) {
+        let (x, v) = (self.carriage_position(), self.carriage_velocity());
+        let m = &*self.model;
+        let f = self.carriage_state.forces(
+            self.carriage,
+            m.bearing_friction,
+            m.carriage_gains,
+            x,
+            v,
+            m.config.dt,
+        );
+        let body = m.links[m.named.carriage.0].1.body;
+        self.world.bodies[body].add_force(fvec(DVec3::X * f.total()), false);
+    }
+
     /// Switches each joint limit on only near an end of travel.
     ///
     /// Rapier builds a limit's constraint row every step: an LU solve against the multibody's
@@ -795,28 +847,37 @@ impl Testbed {
         // Field borrows, not `&self` methods, past this point: the model is read while the
         // soil state is written.
         let model = &*self.model;
-        let (Some(contact), Some(laws)) = (&model.config.contact, &model.laws) else {
+        let Some(laws) = &model.laws else {
             return SoilWrench::default();
         };
-        let p = self.foot_base_world();
         let named = model.named;
-        let foot = &self.world.bodies[model.links[named.foot.0].1.body];
-        let carriage = &self.world.bodies[model.links[named.carriage.0].1.body];
-        let v = dvec(foot.velocity_at_point(fvec(p)));
-        let vc = dvec(carriage.linvel());
+        let foot_link = model.links[named.foot.0].1;
+        let foot = &self.world.bodies[foot_link.body];
+        let base = dvec(foot.position().transform_point(fvec(model.foot_base)));
+        let hip = &self.world.bodies[model.links[named.hip_link.0].1.body];
+        let hip_at = dvec(
+            hip.position()
+                .transform_point(fvec(model.links[named.hip_link.0].1.offset)),
+        );
         let input = ContactInput {
-            x: p.x,
-            sinkage: -p.z,
-            sinking_speed: -v.z,
-            slip_velocity: v.x,
-            stroke_velocity: v.x - vc.x,
+            base,
+            rotation: dquat(*foot.rotation()),
+            leg_axis: (hip_at - base).normalize_or(DVec3::Z),
             dt: model.config.dt,
         };
-        let c = soil_contact::step(contact, laws, &mut self.soil_state, &input);
+        let c = soil_contact::step(laws, &mut self.soil_state, &input);
+        let v = dvec(foot.velocity_at_point(fvec(base))).x;
+        let stroke = v - dvec(self.world.bodies[model.links[named.carriage.0].1.body].linvel()).x;
         SoilWrench {
             contact: c,
-            force: DVec3::new(c.horizontal, 0.0, c.normal),
-            point: p,
+            force: c.force,
+            point: base,
+            moment: c.moment,
+            slip: if stroke.abs() > 1e-9 {
+                (v / stroke).clamp(0.0, 1.0)
+            } else {
+                0.0
+            },
         }
     }
 }

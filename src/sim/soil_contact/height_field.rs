@@ -1,0 +1,138 @@
+//! The soil's memory: a grid of nodes fixed in the bin, stored in tiles that exist only where
+//! the foot has touched (Chrono SCM's "active domains").
+
+use std::collections::HashMap;
+
+/// Nodes per tile side.
+const TILE: i64 = 16;
+
+/// One soil node: a vertical column of the bin at a grid point.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Node {
+    /// Plastic sinkage s_p: depth of the node's surface below the undisturbed one [m], ≥ 0.
+    pub plastic: f64,
+    /// Soil removed from under the contact by shearing, e [m], ≥ 0: the Bekker yield acts on
+    /// the column z − e.
+    pub excavated: f64,
+    /// Shear stress of the node's bristle on the foot along X [Pa].
+    pub tau: f64,
+    /// Shear path ∫|dj| since the sole's edge passed the node's centre [m] (< 0 before).
+    pub path: f64,
+    /// The elastic shear stiffness the bristle had last step [Pa/m] (0: none yet).
+    pub stiffness: f64,
+    /// The step after the node's last contact (0: never touched); a node whose stamp is not
+    /// the current step has left contact since, and its shear state restarts.
+    pub stamp: u64,
+}
+
+/// The grid: node (i, j) sits at (i h, j h) in the bin frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeightField {
+    spacing: f64,
+    tiles: HashMap<(i64, i64), Box<[Node]>>,
+}
+
+impl HeightField {
+    /// An untouched bin with node spacing `spacing` [m] > 0.
+    pub fn new(spacing: f64) -> HeightField {
+        HeightField {
+            spacing,
+            tiles: HashMap::new(),
+        }
+    }
+
+    /// The node spacing h [m].
+    pub fn spacing(&self) -> f64 {
+        self.spacing
+    }
+
+    /// Nodes stored (touched tiles × nodes per tile).
+    pub fn stored_nodes(&self) -> usize {
+        self.tiles.len() * (TILE * TILE) as usize
+    }
+
+    /// The node at (i, j), if its tile exists.
+    pub fn get(&self, i: i64, j: i64) -> Option<&Node> {
+        let t = self.tiles.get(&(i.div_euclid(TILE), j.div_euclid(TILE)))?;
+        Some(&t[index(i, j)])
+    }
+
+    /// The plastic sinkage at the node nearest to (x, y) [m] (0 where untouched).
+    pub fn plastic_at(&self, x: f64, y: f64) -> f64 {
+        let (i, j) = self.nearest(x, y);
+        self.get(i, j).map_or(0.0, |n| n.plastic)
+    }
+
+    /// The grid indices nearest to (x, y).
+    pub fn nearest(&self, x: f64, y: f64) -> (i64, i64) {
+        (
+            (x / self.spacing).round() as i64,
+            (y / self.spacing).round() as i64,
+        )
+    }
+
+    /// Calls `f(x, y, node)` for every node with i in `is`, j in `js`, creating tiles as needed.
+    pub fn for_each_mut(
+        &mut self,
+        is: std::ops::RangeInclusive<i64>,
+        js: std::ops::RangeInclusive<i64>,
+        mut f: impl FnMut(f64, f64, &mut Node),
+    ) {
+        let h = self.spacing;
+        let (i0, i1, j0, j1) = (*is.start(), *is.end(), *js.start(), *js.end());
+        for ti in i0.div_euclid(TILE)..=i1.div_euclid(TILE) {
+            for tj in j0.div_euclid(TILE)..=j1.div_euclid(TILE) {
+                let tile = self
+                    .tiles
+                    .entry((ti, tj))
+                    .or_insert_with(|| vec![Node::default(); (TILE * TILE) as usize].into());
+                let (ilo, ihi) = ((ti * TILE).max(i0), (ti * TILE + TILE - 1).min(i1));
+                let (jlo, jhi) = ((tj * TILE).max(j0), (tj * TILE + TILE - 1).min(j1));
+                for i in ilo..=ihi {
+                    for j in jlo..=jhi {
+                        f(i as f64 * h, j as f64 * h, &mut tile[index(i, j)]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Every stored node with its position (x, y) [m], for the viewer and tests.
+    pub fn nodes(&self) -> impl Iterator<Item = (f64, f64, &Node)> {
+        let h = self.spacing;
+        self.tiles.iter().flat_map(move |(&(ti, tj), t)| {
+            t.iter().enumerate().map(move |(k, n)| {
+                let (i, j) = (ti * TILE + k as i64 / TILE, tj * TILE + k as i64 % TILE);
+                (i as f64 * h, j as f64 * h, n)
+            })
+        })
+    }
+}
+
+fn index(i: i64, j: i64) -> usize {
+    (i.rem_euclid(TILE) * TILE + j.rem_euclid(TILE)) as usize
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Nodes keep their state at their place in the bin, on both sides of the origin, and only
+    // touched tiles are stored.
+    #[test]
+    fn nodes_stay_where_they_were_touched() {
+        let mut f = HeightField::new(1e-3);
+        f.for_each_mut(-20..=-18, 3..=4, |_, _, n| n.plastic = 0.002);
+        assert_eq!(f.stored_nodes(), 256, "one tile");
+        f.for_each_mut(30..=31, 3..=4, |_, _, n| n.plastic += 0.001);
+        assert_eq!(f.plastic_at(-0.019, 0.004), 0.002);
+        assert_eq!(f.plastic_at(0.031, 0.003), 0.001);
+        assert_eq!(f.plastic_at(0.0, 0.0), 0.0, "untouched");
+        let touched: Vec<_> = f.nodes().filter(|(_, _, n)| n.plastic > 0.0).collect();
+        assert_eq!(touched.len(), 10);
+        for (x, y, n) in touched {
+            let (i, j) = f.nearest(x, y);
+            assert_eq!(f.get(i, j), Some(n));
+        }
+    }
+}

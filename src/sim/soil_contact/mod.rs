@@ -1,0 +1,621 @@
+//! Foot–soil contact: the soil as a height field of nodes fixed in the bin (after Chrono SCM,
+//! Krenn & Hirzinger), each applying LPTPT's laws to what the foot does to it, and the soil
+//! ahead of the foot's leading face as one elasto-plastic element. Nothing here is told the
+//! slip: the force/slip and slip/sinkage curves come out of the motion.
+//!
+//! - **Nodes** ([`node`]): under the sole, each node has its own sinkage z (the sole's depth
+//!   below the undisturbed surface at the node), its own plastic sinkage (Bekker yield with
+//!   SCM's elastic unloading, so footprints persist), its own Janosi–Hanamoto shear on an
+//!   elasto-plastic bristle driven by the sole's displacement over it, reset when the node
+//!   leaves contact. A sliding foot meets fresh nodes at its leading edge, so the shear
+//!   displacement varies across the sole as the motion makes it. A node's share of the sole is
+//!   the fraction of its cell the sole covers (analytic for the box and the disc), so the
+//!   forces converge with the spacing instead of stepping as nodes enter.
+//! - **Slip sinkage by shear excavation**: Lyasko (J. Terramechanics 47, 2010) attributes slip
+//!   sinkage to soil removed from under the contact by shearing. Each node loses
+//!   Δe = (κ / l)(z − e) Δj_p of its compressed column per plastic slip Δj_p (l the sole's
+//!   length along travel) and the Bekker yield acts on z − e. In steady sliding a node x
+//!   behind the leading edge has e = z (1 − e^(−κ x/l)) and a flat foot carries W at
+//!   z / z₀ = [n κ / (1 − e^(−n κ))]^(1/n). κ is **calibrated at one slip**: the default makes
+//!   that ratio Lyasko's (1 + i)/(1 − 0.5 i) = 2 at i = 0.5 for n = 1 ([`DEFAULT_EXCAVATION`]);
+//!   the validation compares the emergent z(i) with Lyasko at the other slips.
+//! - **Face** ([`face`]): Fd + Fa + Ff at the rake angle of the leg this step and the depth of
+//!   the leading edge below the local (deformed) surface ahead of it.
+//!
+//! The wrench is the sum of the node forces where they act (the centre of pressure follows),
+//! the foot-level normal damping at the centre of pressure, and the face force one third of
+//! the face depth above the sole's leading edge (Reece's γ term is triangular; the cohesion
+//! and surcharge terms would act at half depth: an assumption).
+//!
+//! **Energy.** The soil's elastic store E_el is summed over the nodes and the face. The work
+//! the soil does on the foot over a step is that of the wrench applied during it on the foot's
+//! actual rigid displacement; the dissipation −W − ΔE_el is ≥ −ε, where ε is the explicit
+//! coupling's bound (the force is computed before rapier moves the foot): (K_e Δz² + G Δx²)/2
+//! per unit area of node, k_f Δx²/2 for the face, c_n A dt Δż²/4 for the damper.
+//!
+//! The rig is planar (rail X, hip pitch, leg axis): shear acts along X only.
+
+mod face;
+mod height_field;
+mod node;
+
+use crate::terramech::error::{ParamError, check_non_negative, check_positive, check_range};
+use crate::terramech::{FootShape, LegGeometry, ModelOptions, Soil, bekker, godbole_alcock};
+
+use super::math::{DMat3, DQuat, DVec3};
+pub use face::{FaceState, MIN_WEDGE_DEG, Passive, RakeTable};
+pub use height_field::{HeightField, Node};
+pub use node::{NodeLaws, NodeStress};
+
+/// κ of the shear excavation: the root of κ / (1 − e^(−κ)) = 2 (see the module docs).
+pub const DEFAULT_EXCAVATION: f64 = 1.593_624_260_040_040_6;
+
+/// A deliberate error in the simulated soil only, for the validation's discrimination gate
+/// (G4): the validation must fail with each one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SimMutation {
+    /// K not scaled to the foot (Godbole–Alcock left out).
+    UnscaledShearModulus,
+    /// Bekker n × 1.1.
+    BekkerExponent,
+    /// The rake angle + 10°.
+    RakePlus10,
+    /// Janosi–Hanamoto's exponential replaced by a linear ramp to the same K.
+    LinearShear,
+}
+
+impl SimMutation {
+    /// Every mutation, with the name `validate --mutate` takes.
+    pub const ALL: [(SimMutation, &'static str); 4] = [
+        (SimMutation::UnscaledShearModulus, "unscaled_shear_modulus"),
+        (SimMutation::BekkerExponent, "bekker_exponent"),
+        (SimMutation::RakePlus10, "rake_plus_10"),
+        (SimMutation::LinearShear, "linear_shear"),
+    ];
+}
+
+/// The constants of the coupling for one foot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactModel {
+    /// The soil.
+    pub soil: Soil,
+    /// Foot and shank.
+    pub leg: LegGeometry,
+    /// Gravity magnitude [m/s²] (unit weight of the soil).
+    pub gravity: f64,
+    /// The vehicle's stepping angle [rad]: the analytic model's α, for comparisons only (the
+    /// simulated face uses the leg's rake each step).
+    pub stepping_angle: f64,
+    /// Analytic-model options.
+    pub options: ModelOptions,
+    /// Elastic unloading modulus K_e [Pa/m], > 0 (Chrono SCM's default is 5e7).
+    pub elastic_modulus: f64,
+    /// Normal damping c_n [Pa·s/m], ≥ 0, on the contact area.
+    pub damping: f64,
+    /// Mobilisation length j_m of the face's passive forces [m], > 0.
+    pub mobilisation_length: f64,
+    /// Node spacing h [m], > 0 and at most a quarter of the foot's smaller dimension.
+    pub node_spacing: f64,
+    /// Bristle stiffness over Janosi–Hanamoto's initial slope τ_max/K, r_s ≥ 1.
+    pub shear_stiffness_ratio: f64,
+    /// Shear excavation rate κ, ≥ 0 (0: no slip sinkage).
+    pub excavation: f64,
+    /// A deliberate error for the G4 self-test (`None` in every real run).
+    pub mutation: Option<SimMutation>,
+}
+
+impl ContactModel {
+    /// Checks the coupling's own constants (the soil and leg have their own `validate`).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.soil.validate()?;
+        self.leg.validate()?;
+        check_positive("elastic_modulus_pa_m", self.elastic_modulus)?;
+        check_non_negative("soil_damping_pa_s_m", self.damping)?;
+        check_positive("mobilisation_length_m", self.mobilisation_length)?;
+        let b = self.leg.foot.bekker_b();
+        check_range("node_spacing_m", self.node_spacing, 0.0, true, b / 4.0, false)?;
+        check_range(
+            "shear_stiffness_ratio",
+            self.shear_stiffness_ratio,
+            1.0,
+            false,
+            1e3,
+            false,
+        )?;
+        check_range("excavation_rate", self.excavation, 0.0, false, 100.0, false)
+    }
+
+    /// K scaled to the foot [m] (Godbole–Alcock).
+    pub fn shear_modulus(&self) -> f64 {
+        godbole_alcock::scaled_shear_modulus(
+            self.soil.shear_modulus_ref,
+            self.soil.shear_ref_area,
+            self.leg.foot.area(),
+        )
+    }
+
+    /// The laws prepared for [`step`]; errors where the leg has no failure wedge at α = 20°.
+    pub fn laws(&self) -> Result<ContactLaws, ParamError> {
+        let s = &self.soil;
+        let m = self.mutation;
+        let n = if m == Some(SimMutation::BekkerExponent) {
+            1.1 * s.n
+        } else {
+            s.n
+        };
+        let shear_k = match m {
+            Some(SimMutation::UnscaledShearModulus) => s.shear_modulus_ref,
+            _ => self.shear_modulus(),
+        };
+        Ok(ContactLaws {
+            nodes: NodeLaws {
+                bekker_k: s.k_c / self.leg.foot.bekker_b() + s.k_phi,
+                bekker_n: n,
+                elastic_modulus: self.elastic_modulus,
+                cohesion: s.cohesion,
+                tan_phi: s.friction_angle.tan(),
+                shear_k,
+                stiffness_ratio: self.shear_stiffness_ratio,
+                excavation: self.excavation / self.leg.foot.length(),
+                linear_shear: m == Some(SimMutation::LinearShear),
+            },
+            faces: RakeTable::new(s, &self.leg, self.gravity, &self.options)?,
+            rake_offset: if m == Some(SimMutation::RakePlus10) {
+                10f64.to_radians()
+            } else {
+                0.0
+            },
+            foot: self.leg.foot,
+            spacing: self.node_spacing,
+            damping: self.damping,
+            mobilisation: self.mobilisation_length,
+        })
+    }
+
+    /// A bin of untouched soil for this model.
+    pub fn fresh_soil(&self) -> ContactState {
+        ContactState {
+            field: HeightField::new(self.node_spacing),
+            ..ContactState::default()
+        }
+    }
+}
+
+/// The coupling's laws, prepared once per run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactLaws {
+    /// What each node applies.
+    pub nodes: NodeLaws,
+    /// The face's passive forces by rake angle.
+    pub faces: RakeTable,
+    /// Added to the rake (G4's mutation) [rad].
+    rake_offset: f64,
+    foot: FootShape,
+    spacing: f64,
+    damping: f64,
+    mobilisation: f64,
+}
+
+/// The soil's memory and the contact's state: per run, cloned with the simulation state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactState {
+    /// The nodes.
+    pub field: HeightField,
+    /// The face element.
+    pub face: FaceState,
+    /// Steps taken (node stamps count them).
+    pub step: u64,
+    /// The foot's pose at the last step, to measure its displacement.
+    pub last_pose: Option<(DVec3, DQuat)>,
+    /// The wrench applied since the last step: force [N] and moment about the foot base [N·m].
+    pub last_wrench: (DVec3, DVec3),
+    /// The sinking speed at the last step [m/s].
+    pub last_sinking_speed: f64,
+    /// The elastic store at the last step [J].
+    pub elastic_energy: f64,
+    /// Whether the foot touches the soil.
+    pub in_contact: bool,
+    /// Stances begun.
+    pub stances: u32,
+    /// The foot's slip displacement along X during this stance [m] (relative to the bin).
+    pub stance_shear_displacement: f64,
+    /// Totals since the start: work of the soil on the foot, dissipation, ε [J].
+    pub totals: EnergyTotals,
+}
+
+impl Default for ContactState {
+    fn default() -> Self {
+        ContactState {
+            field: HeightField::new(1e-3),
+            face: FaceState::default(),
+            step: 0,
+            last_pose: None,
+            last_wrench: (DVec3::ZERO, DVec3::ZERO),
+            last_sinking_speed: 0.0,
+            elastic_energy: 0.0,
+            in_contact: false,
+            stances: 0,
+            stance_shear_displacement: 0.0,
+            totals: EnergyTotals::default(),
+        }
+    }
+}
+
+/// Energy totals of the soil since the start of a run [J].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EnergyTotals {
+    /// Work of the soil on the foot.
+    pub work: f64,
+    /// Dissipated: −work − ΔE_el.
+    pub dissipation: f64,
+    /// Σ ε, the explicit coupling's bound.
+    pub slack: f64,
+    /// The most negative step dissipation + ε seen (≥ 0 for a passive soil).
+    pub worst_margin: f64,
+}
+
+/// The foot this step, in the bin frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactInput {
+    /// The foot base centre [m].
+    pub base: DVec3,
+    /// The foot's orientation (sole normal = rotation · Z, length along rotation · X).
+    pub rotation: DQuat,
+    /// Unit vector along the leg from the foot towards the hip.
+    pub leg_axis: DVec3,
+    /// Time step [s].
+    pub dt: f64,
+}
+
+/// What the soil does to the foot this step. Components along X are signed (forward +).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactForce {
+    /// Force on the foot, bin frame [N].
+    pub force: DVec3,
+    /// Moment on the foot about the foot base centre [N·m].
+    pub moment: DVec3,
+    /// Ho: the nodes' shear [N].
+    pub shear_ho: f64,
+    /// Fd, mobilised [N].
+    pub draught_fd: f64,
+    /// Fa, mobilised [N].
+    pub active_fa: f64,
+    /// Ff, mobilised [N].
+    pub friction_ff: f64,
+    /// Sinkage of the foot base centre below the undisturbed surface [m].
+    pub sinkage: f64,
+    /// Deepest plastic sinkage under the foot [m].
+    pub plastic_sinkage: f64,
+    /// Rake angle of the face the soil acts on [rad] (0 out of contact).
+    pub rake: f64,
+    /// Depth of the leading face below the surface ahead [m].
+    pub face_depth: f64,
+    /// Area of the sole in contact [m²] and the nodes carrying it.
+    pub contact_area: f64,
+    /// Nodes in contact.
+    pub nodes: u32,
+    /// Centre of pressure of the normal node forces, X in the bin frame [m].
+    pub pressure_centre_x: f64,
+    /// Elastic store E_el [J].
+    pub elastic_energy: f64,
+    /// Work of the soil on the foot over the last step [J], and its dissipation −W − ΔE_el.
+    pub work: f64,
+    /// See `work`.
+    pub dissipation: f64,
+    /// ε of this step [J].
+    pub slack: f64,
+    /// The foot's slip displacement during this stance [m].
+    pub stance_shear_displacement: f64,
+}
+
+impl ContactForce {
+    /// Normal force (up) [N].
+    pub fn normal(&self) -> f64 {
+        self.force.z
+    }
+
+    /// Horizontal force along the rails [N].
+    pub fn horizontal(&self) -> f64 {
+        self.force.x
+    }
+}
+
+/// The foot's rigid displacement since the last step: the material point now at p was at
+/// `m · p + t`; `base` is the base centre's displacement [m], `rotation` the rotation vector [rad].
+struct Motion {
+    m: DMat3,
+    t: DVec3,
+    base: DVec3,
+    rotation: DVec3,
+}
+
+impl Motion {
+    fn new(state: &ContactState, input: &ContactInput) -> Motion {
+        let (p0, q0) = state.last_pose.unwrap_or((input.base, input.rotation));
+        let m = DMat3::from_quat(q0 * input.rotation.inverse());
+        Motion {
+            t: p0 - m * input.base,
+            m,
+            base: input.base - p0,
+            rotation: (input.rotation * q0.inverse()).to_scaled_axis(),
+        }
+    }
+}
+
+/// The sum over the nodes under the sole.
+#[derive(Default)]
+struct NodeSum {
+    force: DVec3,
+    moment: DVec3,
+    shear: f64,
+    normal: f64,
+    area: f64,
+    nodes: u32,
+    moment_x: f64,
+    plastic: f64,
+    energy: f64,
+    slack: f64,
+}
+
+/// Advances the contact one step and returns the soil's wrench on the foot.
+pub fn step(laws: &ContactLaws, state: &mut ContactState, input: &ContactInput) -> ContactForce {
+    state.step += 1;
+    let motion = Motion::new(state, input);
+    let (f0, m0) = state.last_wrench;
+    let work = f0.dot(motion.base) + m0.dot(motion.rotation);
+    let mut sum = nodes_under_sole(laws, state, input, &motion);
+    let dt = input.dt;
+    let sinking = -motion.base.z / dt;
+    let damper = (laws.damping * sum.area * sinking).max(-sum.normal);
+    let cop = if sum.normal > 0.0 {
+        sum.moment_x / sum.normal
+    } else {
+        input.base.x
+    };
+    let d_speed = sinking - state.last_sinking_speed;
+    sum.slack += 0.25 * laws.damping * sum.area * dt * d_speed * d_speed;
+    add_force(
+        &mut sum,
+        input.base,
+        DVec3::new(cop, input.base.y, input.base.z),
+        DVec3::Z * damper,
+    );
+    let face = face_force(laws, state, input, &motion, sum.normal);
+    add_force(&mut sum, input.base, face.point, face.force);
+
+    let energy = sum.energy + face.energy;
+    let dissipation = -work - (energy - state.elastic_energy);
+    let slack = sum.slack + face.slack;
+    let t = &mut state.totals;
+    t.work += work;
+    t.dissipation += dissipation;
+    t.slack += slack;
+    t.worst_margin = t.worst_margin.min(dissipation + slack);
+    let touching = sum.nodes > 0 || face.depth > 0.0;
+    if touching && !state.in_contact {
+        state.stances += 1;
+        state.stance_shear_displacement = 0.0;
+    }
+    if touching {
+        state.stance_shear_displacement += motion.base.x;
+    }
+    state.in_contact = touching;
+    state.elastic_energy = energy;
+    state.last_pose = Some((input.base, input.rotation));
+    state.last_wrench = (sum.force, sum.moment);
+    state.last_sinking_speed = sinking;
+    ContactForce {
+        force: sum.force,
+        moment: sum.moment,
+        shear_ho: sum.shear,
+        draught_fd: face.passive.fd,
+        active_fa: face.passive.fa,
+        friction_ff: face.passive.ff,
+        sinkage: (-input.base.z).max(0.0),
+        plastic_sinkage: sum.plastic,
+        rake: face.passive.rake,
+        face_depth: face.depth,
+        contact_area: sum.area,
+        nodes: sum.nodes,
+        pressure_centre_x: cop,
+        elastic_energy: energy,
+        work,
+        dissipation,
+        slack,
+        stance_shear_displacement: state.stance_shear_displacement,
+    }
+}
+
+fn add_force(sum: &mut NodeSum, base: DVec3, point: DVec3, f: DVec3) {
+    sum.force += f;
+    sum.moment += (point - base).cross(f);
+}
+
+/// The sole's footprint: half extents in the bin plane [m] and the node index ranges.
+fn footprint(
+    laws: &ContactLaws,
+    input: &ContactInput,
+) -> (std::ops::RangeInclusive<i64>, std::ops::RangeInclusive<i64>) {
+    let (ex, ey) = (input.rotation * DVec3::X, input.rotation * DVec3::Y);
+    let (hx, hy) = match laws.foot {
+        FootShape::Rectangle { length, width } => (
+            0.5 * (ex.x.abs() * length + ey.x.abs() * width),
+            0.5 * (ex.y.abs() * length + ey.y.abs() * width),
+        ),
+        FootShape::Circle { radius } => (radius, radius),
+    };
+    let h = laws.spacing;
+    let p = input.base;
+    let lo = |c: f64, e: f64| ((c - e) / h - 0.5).floor() as i64;
+    let hi = |c: f64, e: f64| ((c + e) / h + 0.5).ceil() as i64;
+    (lo(p.x, hx)..=hi(p.x, hx), lo(p.y, hy)..=hi(p.y, hy))
+}
+
+/// The fraction of the cell of the node at sole coordinates (u, v) [m] the sole covers, with
+/// the cell's extent (hu, hv) in sole coordinates, and how far inside the sole's edge the
+/// node's centre is [m] (negative outside).
+fn coverage(foot: FootShape, u: f64, v: f64, hu: f64, hv: f64) -> (f64, f64) {
+    let ramp = |inside: f64, h: f64| (inside / h + 0.5).clamp(0.0, 1.0);
+    match foot {
+        FootShape::Rectangle { length, width } => {
+            let (du, dv) = (0.5 * length - u.abs(), 0.5 * width - v.abs());
+            (ramp(du, hu) * ramp(dv, hv), du.min(dv))
+        }
+        FootShape::Circle { radius } => {
+            let d = radius - (u * u + v * v).sqrt();
+            (ramp(d, hu.max(hv)), d)
+        }
+    }
+}
+
+/// The sole this step as affine maps of a node's offset (X, Y) from the foot base centre in
+/// the bin plane: the sole's height there, its coordinates (u, v) in the foot's frame, and the
+/// displacement over the step of the sole's point there. One multiply-add each per node.
+struct SoleMap {
+    z: [f64; 2],
+    u: [f64; 2],
+    v: [f64; 2],
+    d0: DVec3,
+    d: [DVec3; 2],
+}
+
+impl SoleMap {
+    fn new(input: &ContactInput, motion: &Motion) -> SoleMap {
+        let q = input.rotation;
+        let (ex, ey, n) = (q * DVec3::X, q * DVec3::Y, q * DVec3::Z);
+        let z = [-n.x / n.z, -n.y / n.z];
+        let a = DMat3::IDENTITY - motion.m;
+        SoleMap {
+            z,
+            u: [ex.x + ex.z * z[0], ex.y + ex.z * z[1]],
+            v: [ey.x + ey.z * z[0], ey.y + ey.z * z[1]],
+            d0: a * input.base - motion.t,
+            d: [a * DVec3::new(1.0, 0.0, z[0]), a * DVec3::new(0.0, 1.0, z[1])],
+        }
+    }
+}
+
+fn nodes_under_sole(
+    laws: &ContactLaws,
+    state: &mut ContactState,
+    input: &ContactInput,
+    motion: &Motion,
+) -> NodeSum {
+    let q = input.rotation;
+    let (ex, ey) = (q * DVec3::X, q * DVec3::Y);
+    let h = laws.spacing;
+    let (hu, hv) = (h / ex.x.abs().max(0.1), h / ey.y.abs().max(0.1));
+    let p = input.base;
+    let map = SoleMap::new(input, motion);
+    let (is, js) = footprint(laws, input);
+    let stamp = state.step;
+    let mut sum = NodeSum::default();
+    state.field.for_each_mut(is, js, |x, y, node| {
+        let (dx, dy) = (x - p.x, y - p.y);
+        let zs = p.z + map.z[0] * dx + map.z[1] * dy;
+        let u = map.u[0] * dx + map.u[1] * dy;
+        let v = map.v[0] * dx + map.v[1] * dy;
+        let (share, inside) = coverage(laws.foot, u, v, hu, hv);
+        let z = -zs;
+        if share <= 0.0 || z <= node.plastic {
+            return;
+        }
+        if node.stamp + 1 != stamp {
+            // A node the edge is still short of starts its path when the edge reaches its
+            // centre, as the soil there does: the shear is then second-order in h.
+            node::reset_shear(node, inside.min(0.0));
+        }
+        node.stamp = stamp;
+        let dp = map.d0 + map.d[0] * dx + map.d[1] * dy;
+        let s = laws.nodes.update(node, z, dp.x, dp.z);
+        let area = share * h * h;
+        let f = DVec3::new(s.tau * area, 0.0, s.sigma * area);
+        add_force(&mut sum, p, DVec3::new(x, y, zs), f);
+        sum.shear += f.x;
+        sum.normal += f.z;
+        sum.moment_x += x * f.z;
+        sum.area += area;
+        sum.nodes += 1;
+        sum.plastic = sum.plastic.max(node.plastic);
+        sum.energy += s.energy * area;
+        sum.slack += s.slack * area;
+    });
+    sum
+}
+
+/// The face element's force and where it acts.
+struct Face {
+    force: DVec3,
+    point: DVec3,
+    passive: Passive,
+    depth: f64,
+    energy: f64,
+    slack: f64,
+}
+
+fn face_force(
+    laws: &ContactLaws,
+    state: &mut ContactState,
+    input: &ContactInput,
+    motion: &Motion,
+    load: f64,
+) -> Face {
+    let p = input.base;
+    let q = input.rotation;
+    let (ex, n) = (q * DVec3::X, q * DVec3::Z);
+    let half = match laws.foot {
+        FootShape::Rectangle { length, .. } => 0.5 * length * ex.x.abs(),
+        FootShape::Circle { radius } => radius,
+    };
+    let field = &state.field;
+    let d = input.leg_axis;
+    // The face a soil force of sign s acts on: the rear one (s > 0) pushes the foot forward.
+    let edge = |s: f64| {
+        let x = p.x - s * half;
+        let z = p.z - n.x * (x - p.x) / n.z;
+        let ahead = field.plastic_at(x - s * laws.spacing, p.y);
+        (x, z, (-z - ahead).max(0.0))
+    };
+    let geometry = |s: f64| (d.z.atan2(s * d.x) + laws.rake_offset, edge(s).2);
+    let capacity = |rake: f64, depth: f64| laws.faces.passive(rake, depth, load);
+    let dx = motion.base.x;
+    let mut element = state.face;
+    let out = element.update(dx, laws.mobilisation, geometry, capacity);
+    state.face = element;
+    let side = if out.x != 0.0 { out.x.signum() } else { 1.0 };
+    let (x, z, _) = edge(side);
+    let rising = motion.base.z > 0.0;
+    let vertical = if out.sliding && !rising {
+        -out.passive.fd * laws.faces.cot_rake_delta(out.passive.rake)
+    } else {
+        0.0
+    };
+    let sign = side;
+    Face {
+        force: DVec3::new(out.x, 0.0, vertical),
+        point: DVec3::new(x, p.y, z + out.depth / 3.0),
+        passive: Passive {
+            fd: sign * out.passive.fd,
+            fa: sign * out.passive.fa,
+            ff: sign * out.passive.ff,
+            rake: if out.depth > 0.0 { out.passive.rake } else { 0.0 },
+        },
+        depth: out.depth,
+        energy: out.energy,
+        slack: out.slack,
+    }
+}
+
+/// Bekker static sinkage of `load` on this foot, for tests and reports.
+pub fn static_sinkage(model: &ContactModel, load: f64) -> f64 {
+    let f: &FootShape = &model.leg.foot;
+    bekker::static_sinkage(
+        load,
+        f.area(),
+        f.bekker_b(),
+        model.soil.k_c,
+        model.soil.k_phi,
+        model.soil.n,
+    )
+}

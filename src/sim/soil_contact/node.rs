@@ -1,0 +1,240 @@
+//! The laws one soil node applies to the part of the sole above it, per unit area.
+//!
+//! ```text
+//! normal   σ_y = (k_c/b + k_φ) (z − e)ⁿ                  Bekker on the column left under the sole
+//!          σ   = σ_y, s_p ← z − σ_y/K_e                  if K_e (z − s_p) ≥ σ_y (plastic loading)
+//!              = K_e (z − s_p)                           otherwise (SCM elastic unloading/reloading)
+//! shear    τ_max = c + σ tan φ                           Mohr–Coulomb
+//!          G     = r_s τ_max / K                         bristle stiffness, r_s × JH's initial slope
+//!          τ*    = τ − G Δx                              elastic trial (Δx: sole over node)
+//!          |τ|  ≤ τ_max (1 − e^(−p/K)),  p = ∫|dx|       Janosi–Hanamoto cap on the path p
+//! excavate Δe    = (κ / l) (z − e) Δj_p                  Δj_p: the bristle's plastic slip
+//! ```
+//! Under monotonic shearing the cap grows no faster than the bristle (r_s ≥ 1), so τ follows
+//! Janosi–Hanamoto exactly in the node's own displacement; on reversal τ unloads along G and
+//! re-mobilises at the cap in the other direction. The stored energy is σ²/(2K_e) + τ²/(2G)
+//! per unit area; plastic loading, bristle slip and a shrinking cap only remove energy; a
+//! bristle whose stiffness falls (σ falling) keeps its elastic displacement τ/G, and one whose
+//! stiffness rises keeps τ, so neither gains energy: the node never returns more work than it
+//! stored (the passivity tests check the sum).
+
+use super::height_field::Node;
+
+/// The constants of the node laws, prepared once per run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NodeLaws {
+    /// k_c/b + k_φ [Pa/mⁿ].
+    pub bekker_k: f64,
+    /// Bekker exponent n.
+    pub bekker_n: f64,
+    /// Elastic unloading modulus K_e [Pa/m].
+    pub elastic_modulus: f64,
+    /// Cohesion c [Pa].
+    pub cohesion: f64,
+    /// tan φ.
+    pub tan_phi: f64,
+    /// Shear deformation modulus K [m] (scaled to the foot, Godbole–Alcock).
+    pub shear_k: f64,
+    /// Bristle stiffness over Janosi–Hanamoto's initial slope, r_s ≥ 1.
+    pub stiffness_ratio: f64,
+    /// Excavation per unit plastic slip and compressed depth, κ / l [1/m].
+    pub excavation: f64,
+    /// The G4 self-test's linear ramp in place of the exponential (a wrong shear law).
+    pub linear_shear: bool,
+}
+
+/// What a node carries this step, per unit area.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NodeStress {
+    /// Normal stress σ [Pa], ≥ 0.
+    pub sigma: f64,
+    /// Shear stress on the sole along X [Pa].
+    pub tau: f64,
+    /// Elastic energy stored [J/m²].
+    pub energy: f64,
+    /// The explicit coupling's bound on energy created this step, (K_e Δz² + G Δx²)/2 [J/m²].
+    pub slack: f64,
+}
+
+impl NodeLaws {
+    /// The Janosi–Hanamoto mobilisation at path `p` [m] (or the G4 linear ramp).
+    pub fn mobilisation(&self, p: f64) -> f64 {
+        let x = p / self.shear_k;
+        if self.linear_shear {
+            x.min(1.0)
+        } else if x > 40.0 {
+            // e^(−40) is below half an ulp of 1: the exponential is spent.
+            1.0
+        } else {
+            -(-x).exp_m1()
+        }
+    }
+
+    /// Advances `node` with the sole at sinkage `z` [m] (below the undisturbed surface, above
+    /// the node's plastic surface) having moved `dx` along X and `dz` up [m] since last step.
+    /// A node whose shear state is stale (it left contact) must be reset by the caller.
+    pub fn update(&self, node: &mut Node, z: f64, dx: f64, dz: f64) -> NodeStress {
+        let column = (z - node.excavated).max(0.0);
+        let yield_stress = self.bekker_k * power(column, self.bekker_n);
+        let trial = self.elastic_modulus * (z - node.plastic);
+        let sigma = if trial >= yield_stress {
+            node.plastic = z - yield_stress / self.elastic_modulus;
+            yield_stress
+        } else {
+            trial.max(0.0)
+        };
+        let tau_max = self.cohesion + sigma * self.tan_phi;
+        let g = self.stiffness_ratio * tau_max / self.shear_k;
+        if g < node.stiffness {
+            // The bristle keeps its elastic displacement τ/G as it softens, so its energy
+            // G (τ/G)²/2 falls with G: a softer bristle cannot give back more than it took.
+            node.tau *= g / node.stiffness;
+        }
+        node.stiffness = g;
+        node.path += dx.abs();
+        let cap = tau_max * self.mobilisation(node.path.max(0.0));
+        let tau_trial = node.tau - g * dx;
+        let mut plastic_slip = 0.0;
+        node.tau = if tau_trial.abs() > cap {
+            plastic_slip = if g > 0.0 {
+                (tau_trial.abs() - cap) / g
+            } else {
+                dx.abs()
+            };
+            cap.copysign(tau_trial)
+        } else {
+            tau_trial
+        };
+        if node.path > 0.0 {
+            node.excavated += self.excavation * column * plastic_slip.min(node.path);
+        }
+        let shear_energy = if g > 0.0 {
+            node.tau * node.tau / (2.0 * g)
+        } else {
+            0.0
+        };
+        NodeStress {
+            sigma,
+            tau: node.tau,
+            energy: sigma * sigma / (2.0 * self.elastic_modulus) + shear_energy,
+            slack: 0.5 * (self.elastic_modulus * dz * dz + g * dx * dx),
+        }
+    }
+}
+
+/// zⁿ, without a `powf` for the common n = 1.
+fn power(z: f64, n: f64) -> f64 {
+    if n == 1.0 { z } else { z.powf(n) }
+}
+
+/// Restarts a node's shear state: it has come into contact (again), its path starting at
+/// `path` ≤ 0 [m] (minus the distance the sole's edge still has to go to the node's centre).
+pub fn reset_shear(node: &mut Node, path: f64) {
+    node.tau = 0.0;
+    node.path = path;
+    node.stiffness = 0.0;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::terramech::janosi_hanamoto;
+    use proptest::prelude::*;
+
+    fn laws() -> NodeLaws {
+        NodeLaws {
+            bekker_k: 2e6,
+            bekker_n: 1.0,
+            elastic_modulus: 5e7,
+            cohesion: 1000.0,
+            tan_phi: 0.5,
+            shear_k: 1e-3,
+            stiffness_ratio: 10.0,
+            excavation: 0.0,
+            linear_shear: false,
+        }
+    }
+
+    // Pressed monotonically, a node carries Bekker's σ = k zⁿ (Bekker 1969, the plate law).
+    #[test]
+    fn pressed_node_carries_bekker_pressure() {
+        let (l, mut n) = (laws(), Node::default());
+        for k in 1..=100 {
+            let z = k as f64 * 1e-4;
+            let s = l.update(&mut n, z, 0.0, -1e-4);
+            assert!((s.sigma - 2e6 * z).abs() < 1e-9 * s.sigma, "{z}: {}", s.sigma);
+        }
+        // Unloading is elastic along K_e: 10 µm up drops σ by K_e × 10 µm.
+        let s = l.update(&mut n, 0.01 - 1e-5, 0.0, 1e-5);
+        assert!((s.sigma - (2e4 - 5e7 * 1e-5)).abs() < 1e-6, "{}", s.sigma);
+    }
+
+    // Sheared one way at constant load, τ is Janosi–Hanamoto's τ_max (1 − e^(−j/K)) at the
+    // node's own displacement j (eq. 3), to rounding.
+    #[test]
+    fn monotonic_shear_follows_janosi_hanamoto() {
+        let (l, mut n) = (laws(), Node::default());
+        l.update(&mut n, 0.005, 0.0, 0.0);
+        let tau_max = 1000.0 + 1e4 * 0.5;
+        for k in 1..=400 {
+            let s = l.update(&mut n, 0.005, 1e-5, 0.0);
+            let jh = janosi_hanamoto::shear_stress(tau_max, k as f64 * 1e-5, 1e-3);
+            assert!(
+                (-s.tau - jh).abs() < 1e-9 * tau_max,
+                "j = {}e-5: {} vs {jh}",
+                k,
+                -s.tau
+            );
+        }
+    }
+
+    // A reversal unloads along G, then re-mobilises at the cap in the other direction.
+    #[test]
+    fn reversed_shear_unloads_elastically_then_remobilises() {
+        let (l, mut n) = (laws(), Node::default());
+        l.update(&mut n, 0.005, 0.0, 0.0);
+        for _ in 0..500 {
+            l.update(&mut n, 0.005, 1e-5, 0.0);
+        }
+        let (tau0, g) = (n.tau, n.stiffness);
+        let s = l.update(&mut n, 0.005, -1e-5, 0.0);
+        assert!(
+            (s.tau - (tau0 + g * 1e-5)).abs() < 1e-9 * tau0.abs(),
+            "elastic step back"
+        );
+        for _ in 0..500 {
+            l.update(&mut n, 0.005, -1e-5, 0.0);
+        }
+        let cap = 6000.0 * l.mobilisation(n.path);
+        assert!((n.tau - cap).abs() < 1e-9 * cap, "{} vs {cap}", n.tau);
+    }
+
+    proptest! {
+        // Passivity of one node under any motion: the work the soil does on the sole, summed
+        // with the force of the previous step (the explicit coupling), never exceeds the energy
+        // the node stores plus the coupling's bound Σ slack.
+        #[test]
+        fn a_node_never_returns_more_than_it_stored(
+            moves in proptest::collection::vec((-2e-4f64..2e-4, -1e-4f64..0.7e-4), 1..300),
+            excavation in 0.0f64..200.0,
+        ) {
+            let l = NodeLaws { excavation, ..laws() };
+            let mut n = Node::default();
+            let (mut z, mut prev, mut work, mut slack) = (0.0, NodeStress::default(), 0.0, 0.0);
+            for (dx, dz) in moves {
+                let up = z - (z - dz).max(0.0);
+                // The force applied over this displacement is last step's.
+                work += prev.tau * dx + prev.sigma * up;
+                z -= up;
+                if z <= n.plastic {
+                    reset_shear(&mut n, 0.0);
+                    prev = NodeStress::default();
+                    continue;
+                }
+                prev = l.update(&mut n, z, dx, up);
+                slack += prev.slack;
+                prop_assert!(work <= prev.energy + slack + 1e-12, "{work} > {} + {slack}", prev.energy);
+            }
+        }
+    }
+}

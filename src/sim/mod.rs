@@ -11,7 +11,7 @@
 //! - [`scenario`]: scenario files (TOML) resolved into SI; [`run`]: the run loop.
 
 pub mod cdr;
-pub(crate) mod math;
+pub mod math;
 pub mod msgs;
 pub mod record;
 pub mod run;

@@ -115,7 +115,7 @@ pub fn run(
 
 /// The testbed of a scenario, its carriage at the height that gives the foot its clearance
 /// with the hip at its start angle.
-fn build(resolved: &ResolvedScenario, urdf: &str) -> anyhow::Result<Testbed> {
+pub fn build(resolved: &ResolvedScenario, urdf: &str) -> anyhow::Result<Testbed> {
     let source = "urdf/testbed.urdf";
     let robot = urdf_rs::read_from_string(urdf).with_context(|| format!("reading URDF {source}"))?;
     let drop = foot_drop(source, &robot, resolved.hip.start)?;
@@ -133,7 +133,7 @@ fn build(resolved: &ResolvedScenario, urdf: &str) -> anyhow::Result<Testbed> {
 /// stands (extended by the servo, sunk into the soil), as an operator would measure it. A
 /// carriage driven by slip follows V = (1 − i) Vt(θ) through the whole stroke, so the slip is
 /// i at every hip angle; the summary reports Vt at the vertical, h θ̇.
-struct CarriageControl {
+pub struct CarriageControl {
     mode: CarriageMode,
     slip: Option<f64>,
     release_s: f64,
@@ -146,7 +146,8 @@ struct CarriageControl {
 }
 
 impl CarriageControl {
-    fn new(resolved: &ResolvedScenario, tb: &Testbed) -> CarriageControl {
+    /// The control of `resolved`'s carriage for the testbed `tb` built from it.
+    pub fn new(resolved: &ResolvedScenario, tb: &Testbed) -> CarriageControl {
         CarriageControl {
             mode: resolved.mode,
             slip: resolved.slip,
@@ -159,7 +160,7 @@ impl CarriageControl {
     }
 
     /// Sets the carriage's mode for the coming step.
-    fn apply(&mut self, tb: &mut Testbed) {
+    pub fn apply(&mut self, tb: &mut Testbed) {
         if !self.released && tb.time >= self.release_s {
             self.height = hip_to_foot(tb);
             tb.set_carriage(self.mode);

@@ -5,10 +5,10 @@
 //! ```text
 //! P_max = Fd(α, z_f) + Fa(z_f) + Ff(z_f, N)     LPTPT at this step's rake α and face depth z_f
 //! k_f   = P_max / j_m                           mobilised over the length j_m
-//! P*    = P − k_f Δx,   |P| ≤ P_max             elasto-plastic, like a node's bristle
+//! P*    = P − k_f (Δx + s v Δz), |P| ≤ P_max    elasto-plastic along the resultant (1, 0, s v),
+//!                                               v = F_z / |P|, s the loaded face
 //! F_z   = −P_d cot(α + δ)                       the wedge's vertical reaction (McKyes' V, taken
-//!                                               positive up), while the wedge fails and the
-//!                                               foot is not rising
+//!                                               positive up), P_d the mobilised draught
 //! ```
 //! α is the angle between the face and the soil surface on the side it pushes: 90° for a
 //! vertical leg, above 90° while the leg leans over the soil it pushes (early in a stroke).
@@ -129,8 +129,8 @@ pub struct FaceState {
 pub struct FaceForce {
     /// Force along X [N].
     pub x: f64,
-    /// Whether the element slides (the wedge fails): |P| at the capacity.
-    pub sliding: bool,
+    /// The wedge's vertical reaction on the foot, up [N].
+    pub z: f64,
     /// The mobilised parts (same fraction of each) [N].
     pub passive: Passive,
     /// Face depth [m].
@@ -142,52 +142,67 @@ pub struct FaceForce {
 }
 
 impl FaceState {
-    /// Advances the element by the face's displacement `dx` [m]. `geometry(s)` gives the rake
-    /// [rad] and depth [m] of the face a soil force of sign `s` acts on (s > 0: the rear face),
-    /// and `capacity` the passive forces there.
+    /// The sign of the face the element works on when the foot moves by `dx` [m]: the face
+    /// that carries the force unloads along its own stiffness; an unloaded element loads the
+    /// face the motion pushes into (the rear one, +1, when moving back).
+    pub fn loaded_side(&self, dx: f64) -> f64 {
+        if self.force != 0.0 {
+            self.force.signum()
+        } else if dx != 0.0 {
+            -dx.signum()
+        } else {
+            1.0
+        }
+    }
+
+    /// Advances the element by the foot's displacement (dx, dz) [m]. `geometry(s)` gives the
+    /// rake [rad] and depth [m] of the face a soil force of sign `s` acts on (s > 0: the rear
+    /// face), `capacity` the passive forces there and `incline` the vertical reaction per
+    /// newton of horizontal force (up).
+    ///
+    /// The element is a spring-slider along the passive resultant (P, 0, |P| v): its
+    /// displacement is dx + s v dz, so the wedge's vertical reaction stores and returns energy
+    /// with the horizontal force instead of working on the foot's vertical motion unaccounted.
     pub fn update(
         &mut self,
-        dx: f64,
+        (dx, dz): (f64, f64),
         mobilisation: f64,
         geometry: impl Fn(f64) -> (f64, f64),
         capacity: impl Fn(f64, f64) -> Passive,
+        incline: impl Fn(&Passive) -> f64,
     ) -> FaceForce {
-        // The face the motion pushes into: the rear one when moving back (dx < 0).
-        let s = if dx != 0.0 {
-            -dx.signum()
-        } else if self.force != 0.0 {
-            self.force.signum()
-        } else {
-            1.0
-        };
+        let s = self.loaded_side(dx);
         let (rake, depth) = geometry(s);
         let mut passive = capacity(rake, depth);
         let k = passive.total() / mobilisation;
-        if k < self.stiffness {
-            self.force *= (k / self.stiffness).sqrt();
-        }
-        self.stiffness = k;
-        let trial = self.force - k * dx;
-        let (mut rake, mut depth) = (passive.rake, depth);
+        // The step's displacement loads the element at the stiffness it had (see the nodes').
+        let k_step = if self.stiffness > 0.0 { self.stiffness } else { k };
+        let v = incline(&passive);
+        let along = dx + s * v * dz;
+        let trial = self.force - k_step * along;
+        let mut depth = depth;
         if trial.signum() != s && trial != 0.0 {
-            // Unloading past zero onto the other face.
+            // Unloaded past zero onto the other face: its capacity bounds the force.
             let (r, d) = geometry(-s);
             passive = capacity(r, d);
-            (rake, depth) = (passive.rake, d);
+            depth = d;
         }
         let cap = passive.total();
-        let sliding = trial.abs() >= cap;
         self.force = trial.clamp(-cap, cap);
+        if k < k_step {
+            // Softer: the elastic displacement P/k stays, so the energy falls with k.
+            self.force *= k / k_step;
+        }
+        self.stiffness = k;
         let fraction = if cap > 0.0 { self.force.abs() / cap } else { 0.0 };
-        let fd = passive.fd * fraction;
         FaceForce {
             x: self.force,
-            sliding,
+            z: self.force.abs() * v,
             passive: Passive {
-                fd,
+                fd: passive.fd * fraction,
                 fa: passive.fa * fraction,
                 ff: passive.ff * fraction,
-                rake,
+                rake: passive.rake,
             },
             depth,
             energy: if k > 0.0 {
@@ -195,7 +210,7 @@ impl FaceState {
             } else {
                 0.0
             },
-            slack: 0.5 * k * dx * dx,
+            slack: 0.5 * k_step * along * along,
         }
     }
 }

@@ -23,7 +23,8 @@
 //!   the leading edge below the local (deformed) surface ahead of it.
 //!
 //! The wrench is the sum of the node forces where they act (the centre of pressure follows),
-//! the foot-level normal damping at the centre of pressure, and the face force one third of
+//! the foot-level normal damping at the foot base centre, and the face force one third of
+
 //! the face depth above the sole's leading edge (Reece's γ term is triangular; the cohesion
 //! and surcharge terms would act at half depth: an assumption).
 //!
@@ -31,7 +32,11 @@
 //! the soil does on the foot over a step is that of the wrench applied during it on the foot's
 //! actual rigid displacement; the dissipation −W − ΔE_el is ≥ −ε, where ε is the explicit
 //! coupling's bound (the force is computed before rapier moves the foot): (K_e Δz² + G Δx²)/2
-//! per unit area of node, k_f Δx²/2 for the face, c_n A dt Δż²/4 for the damper.
+//! per unit area of node, k_f Δξ²/2 for the face, c_n A dt Δż²/4 for the damper; and the
+//! elastic energy of the soil the sole's edge slides onto (a node's energy per area times the
+//! growth of its share of the sole this step), since the compaction at the leading edge is
+//! work the vertical node columns do not see.
+
 //!
 //! The rig is planar (rail X, hip pitch, leg axis): shear acts along X only.
 
@@ -63,16 +68,25 @@ pub enum SimMutation {
     RakePlus10,
     /// Janosi–Hanamoto's exponential replaced by a linear ramp to the same K.
     LinearShear,
+    /// The nodes' shear pushing the sole along its motion instead of against it (the flaw of
+    /// the soil before the height field): what the passivity gate (G1) must catch.
+    ShearAlongMotion,
 }
 
 impl SimMutation {
     /// Every mutation, with the name `validate --mutate` takes.
-    pub const ALL: [(SimMutation, &'static str); 4] = [
+    pub const ALL: [(SimMutation, &'static str); 5] = [
         (SimMutation::UnscaledShearModulus, "unscaled_shear_modulus"),
         (SimMutation::BekkerExponent, "bekker_exponent"),
         (SimMutation::RakePlus10, "rake_plus_10"),
         (SimMutation::LinearShear, "linear_shear"),
+        (SimMutation::ShearAlongMotion, "shear_along_motion"),
     ];
+
+    /// The mutation named `name` ([`SimMutation::ALL`]).
+    pub fn parse(name: &str) -> Option<SimMutation> {
+        SimMutation::ALL.iter().find(|(_, n)| *n == name).map(|(m, _)| *m)
+    }
 }
 
 /// The constants of the coupling for one foot.
@@ -159,6 +173,11 @@ impl ContactModel {
                 stiffness_ratio: self.shear_stiffness_ratio,
                 excavation: self.excavation / self.leg.foot.length(),
                 linear_shear: m == Some(SimMutation::LinearShear),
+                shear_sign: if m == Some(SimMutation::ShearAlongMotion) {
+                    -1.0
+                } else {
+                    1.0
+                },
             },
             faces: RakeTable::new(s, &self.leg, self.gravity, &self.options)?,
             rake_offset: if m == Some(SimMutation::RakePlus10) {
@@ -277,6 +296,9 @@ pub struct ContactForce {
     pub moment: DVec3,
     /// Ho: the nodes' shear [N].
     pub shear_ho: f64,
+    /// The horizontal part of the sole's pressure when the sole is tilted [N] (with Ho, Fd,
+    /// Fa and Ff it makes the horizontal force).
+    pub sole_tilt: f64,
     /// Fd, mobilised [N].
     pub draught_fd: f64,
     /// Fa, mobilised [N].
@@ -349,6 +371,7 @@ struct NodeSum {
     force: DVec3,
     moment: DVec3,
     shear: f64,
+    tilt: f64,
     normal: f64,
     area: f64,
     nodes: u32,
@@ -373,14 +396,12 @@ pub fn step(laws: &ContactLaws, state: &mut ContactState, input: &ContactInput) 
     } else {
         input.base.x
     };
+    // The damper regularises the sinking; at the base centre its work is exactly that of the
+    // base's speed, which its bound c A dt Δż²/4 needs.
     let d_speed = sinking - state.last_sinking_speed;
     sum.slack += 0.25 * laws.damping * sum.area * dt * d_speed * d_speed;
-    add_force(
-        &mut sum,
-        input.base,
-        DVec3::new(cop, input.base.y, input.base.z),
-        DVec3::Z * damper,
-    );
+    sum.force += DVec3::Z * damper;
+
     let face = face_force(laws, state, input, &motion, sum.normal);
     add_force(&mut sum, input.base, face.point, face.force);
 
@@ -409,6 +430,8 @@ pub fn step(laws: &ContactLaws, state: &mut ContactState, input: &ContactInput) 
         force: sum.force,
         moment: sum.moment,
         shear_ho: sum.shear,
+        sole_tilt: sum.tilt,
+
         draught_fd: face.passive.fd,
         active_fa: face.passive.fa,
         friction_ff: face.passive.ff,
@@ -503,7 +526,7 @@ fn nodes_under_sole(
     motion: &Motion,
 ) -> NodeSum {
     let q = input.rotation;
-    let (ex, ey) = (q * DVec3::X, q * DVec3::Y);
+    let (ex, ey, n) = (q * DVec3::X, q * DVec3::Y, q * DVec3::Z);
     let h = laws.spacing;
     let (hu, hv) = (h / ex.x.abs().max(0.1), h / ey.y.abs().max(0.1));
     let p = input.base;
@@ -528,11 +551,21 @@ fn nodes_under_sole(
         }
         node.stamp = stamp;
         let dp = map.d0 + map.d[0] * dx + map.d[1] * dy;
-        let s = laws.nodes.update(node, z, dp.x, dp.z);
+        // The node's compression changes by the sole's motion along its normal (a point
+        // sliding along a tilted sole moves up or down with it).
+        let s = laws.nodes.update(node, z, dp.x, dp.dot(n) / n.z);
         let area = share * h * h;
-        let f = DVec3::new(s.tau * area, 0.0, s.sigma * area);
+        // The node's share a step ago, the sole then being `dp` back from where it is.
+        let (u0, v0) = (u + dp.dot(ex), v + dp.dot(ey));
+        let grown = share - coverage(laws.foot, u0, v0, hu, hv).0;
+        sum.slack += grown.max(0.0) * h * h * s.energy;
+        // The pressure acts normal to the sole (σ over the projected area vertically), so that
+        // its work is the node's change of compression; the shear acts along the rails.
+        let pressure = s.sigma * area / n.z * n;
+        let f = DVec3::new(s.tau * area, 0.0, 0.0) + pressure;
         add_force(&mut sum, p, DVec3::new(x, y, zs), f);
-        sum.shear += f.x;
+        sum.shear += s.tau * area;
+        sum.tilt += pressure.x;
         sum.normal += f.z;
         sum.moment_x += x * f.z;
         sum.area += area;
@@ -579,21 +612,28 @@ fn face_force(
     };
     let geometry = |s: f64| (d.z.atan2(s * d.x) + laws.rake_offset, edge(s).2);
     let capacity = |rake: f64, depth: f64| laws.faces.passive(rake, depth, load);
-    let dx = motion.base.x;
+    let incline = |p: &Passive| {
+        let total = p.total();
+        if total > 0.0 {
+            -p.fd / total * laws.faces.cot_rake_delta(p.rake)
+        } else {
+            0.0
+        }
+    };
     let mut element = state.face;
-    let out = element.update(dx, laws.mobilisation, geometry, capacity);
+    // The element moves with the point its force acts at, on the face it loads.
+    let s0 = element.loaded_side(motion.base.x);
+    let (x0, z0, depth0) = edge(s0);
+    let p0 = DVec3::new(x0, p.y, z0 + depth0 / 3.0);
+    let dp = p0 - (motion.m * p0 + motion.t);
+    let out = element.update((dp.x, dp.z), laws.mobilisation, geometry, capacity, incline);
+
     state.face = element;
     let side = if out.x != 0.0 { out.x.signum() } else { 1.0 };
     let (x, z, _) = edge(side);
-    let rising = motion.base.z > 0.0;
-    let vertical = if out.sliding && !rising {
-        -out.passive.fd * laws.faces.cot_rake_delta(out.passive.rake)
-    } else {
-        0.0
-    };
     let sign = side;
     Face {
-        force: DVec3::new(out.x, 0.0, vertical),
+        force: DVec3::new(out.x, 0.0, out.z),
         point: DVec3::new(x, p.y, z + out.depth / 3.0),
         passive: Passive {
             fd: sign * out.passive.fd,

@@ -41,6 +41,8 @@ pub struct NodeLaws {
     pub excavation: f64,
     /// The G4 self-test's linear ramp in place of the exponential (a wrong shear law).
     pub linear_shear: bool,
+    /// 1; −1 for the G1 self-test's active shear (the bristle pushing along the motion).
+    pub shear_sign: f64,
 }
 
 /// What a node carries this step, per unit area.
@@ -85,19 +87,16 @@ impl NodeLaws {
         };
         let tau_max = self.cohesion + sigma * self.tan_phi;
         let g = self.stiffness_ratio * tau_max / self.shear_k;
-        if g < node.stiffness {
-            // The bristle keeps its elastic displacement τ/G as it softens, so its energy
-            // G (τ/G)²/2 falls with G: a softer bristle cannot give back more than it took.
-            node.tau *= g / node.stiffness;
-        }
-        node.stiffness = g;
+        // The step's displacement loads the bristle at the stiffness it had (a fresh one at
+        // this step's), so the explicit coupling's error is G dx²/2 at that stiffness.
+        let g_step = if node.stiffness > 0.0 { node.stiffness } else { g };
         node.path += dx.abs();
         let cap = tau_max * self.mobilisation(node.path.max(0.0));
-        let tau_trial = node.tau - g * dx;
+        let tau_trial = node.tau - self.shear_sign * g_step * dx;
         let mut plastic_slip = 0.0;
         node.tau = if tau_trial.abs() > cap {
-            plastic_slip = if g > 0.0 {
-                (tau_trial.abs() - cap) / g
+            plastic_slip = if g_step > 0.0 {
+                (tau_trial.abs() - cap) / g_step
             } else {
                 dx.abs()
             };
@@ -105,6 +104,12 @@ impl NodeLaws {
         } else {
             tau_trial
         };
+        if g < g_step {
+            // The bristle keeps its elastic displacement τ/G as it softens, so its energy
+            // G (τ/G)²/2 falls with G: a softer bristle cannot give back more than it took.
+            node.tau *= g / g_step;
+        }
+        node.stiffness = g;
         if node.path > 0.0 {
             node.excavated += self.excavation * column * plastic_slip.min(node.path);
         }
@@ -117,7 +122,7 @@ impl NodeLaws {
             sigma,
             tau: node.tau,
             energy: sigma * sigma / (2.0 * self.elastic_modulus) + shear_energy,
-            slack: 0.5 * (self.elastic_modulus * dz * dz + g * dx * dx),
+            slack: 0.5 * (self.elastic_modulus * dz * dz + g_step * dx * dx),
         }
     }
 }
@@ -152,6 +157,7 @@ mod tests {
             stiffness_ratio: 10.0,
             excavation: 0.0,
             linear_shear: false,
+            shear_sign: 1.0,
         }
     }
 

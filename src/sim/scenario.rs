@@ -122,12 +122,13 @@ fn default_mobilisation() -> f64 {
 fn default_node_spacing() -> f64 {
     1.5
 }
-/// 10: the bristle's elastic range is a tenth of K, so the monotonic curve is Janosi–Hanamoto's
-/// to within 0.1 K of displacement; halving and doubling it changes the curves little
-/// (`shear_stiffness_ratio_matters_little`).
+/// 20: a reversed node unloads over a twentieth of K (soil unloads in shear far more stiffly
+/// than it loads; the monotonic curve is Janosi–Hanamoto's whatever the ratio, r_s ≥ 1).
+/// Halving and doubling it changes the peak forces by < 2 % (`shear_stiffness_ratio_matters_little`).
 fn default_stiffness_ratio() -> f64 {
-    10.0
+    20.0
 }
+
 fn default_excavation() -> f64 {
     crate::sim::soil_contact::DEFAULT_EXCAVATION
 }

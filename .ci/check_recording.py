@@ -17,6 +17,7 @@ EXPECTED = {
     "/testbed/carriage": "testbed_msgs/msg/Carriage",
     "/testbed/mocap/markers": "testbed_msgs/msg/MocapMarkers",
     "/testbed/soil/contact": "testbed_msgs/msg/SoilContact",
+    "/testbed/carriage/load_cell": "testbed_msgs/msg/LoadCell",
 }
 
 
@@ -48,6 +49,14 @@ def main(path):
                 assert math.isfinite(decoded.wrench.force.z)
             if channel.topic == "/testbed/soil/contact":
                 assert decoded.sinkage_m >= 0.0 and decoded.normal_n >= 0.0
+                # Passivity as recorded: the soil's work on the foot since the start never
+                # exceeds its elastic store plus the explicit coupling's bound.
+                excess = decoded.work_j - decoded.elastic_energy_j - decoded.slack_j
+                assert excess <= 1e-12, (stamp_ns, excess)
+                assert decoded.dissipation_j >= -decoded.slack_j - 1e-12
+            if channel.topic == "/testbed/carriage/load_cell":
+                assert math.isfinite(decoded.tow_force_n) and math.isfinite(decoded.bearing_friction_n)
+
             if channel.topic == "/testbed/mocap/markers":
                 assert [m.name for m in decoded.markers] == ["carriage", "foot"]
     for topic in EXPECTED:

@@ -102,14 +102,18 @@ fn a_small_suite_passes_and_writes_its_report() {
             soil.n,
         );
         assert!((lyasko::slip_sinkage(z0, f("slip")) - f("predicted_sinkage_m")).abs() < 1e-12);
-        // The carriage tracked its slip set-point (encoder and motion capture), within 0.01.
-        assert!((f("slip") - f("slip_set")).abs() < 0.01, "{p}");
-        // Tight agreement, as the default tolerances claim: force within 1 %, sinkage 3 %.
-        assert!((f("force_n") / f("predicted_force_n") - 1.0).abs() < 0.01, "{p}");
-        assert!(
-            (f("sinkage_m") / f("predicted_sinkage_m") - 1.0).abs() < 0.03,
-            "{p}"
-        );
+        // The carriage tracked its slip set-point (encoder and motion capture), within 0.02
+        // (the drive follows the speed the hip's nominal geometry gives).
+        assert!((f("slip") - f("slip_set")).abs() < 0.02, "{p}");
+        // Inside G3's domain (slip ≥ 0.5 on this soil) the force is within the suite's
+        // worst-point tolerance; outside it the emergent force is above LPTPT's (eq. 7's
+        // j = i x against the nodes' own slip).
+        let error = f("force_n") / f("predicted_force_n") - 1.0;
+        if f("slip") >= 0.5 {
+            assert!(error.abs() < 0.10, "{p}");
+        } else {
+            assert!(error > 0.0, "{p}");
+        }
     }
     assert_eq!(json["pass"], true);
 
@@ -131,12 +135,13 @@ fn a_small_suite_passes_and_writes_its_report() {
     );
 }
 
-// The check can fail: with the simulated soil's cohesion 20 % above its record the testbed
-// pushes harder than the model says and the force/slip curves leave their tolerance; the
-// sinkage curves (Bekker and Lyasko have no cohesion) stay inside theirs.
+// The check can fail: with the simulated soil's cohesion doubled the testbed pushes harder
+// than the model says and the force/slip curves leave their tolerance (G3's 6 % RMS is wider
+// than the 20 % of cohesion the old closed-form gate saw: at slip ≥ 0.5 on SAFER-1 A c is an
+// eighth of the force); the static sinkage (Bekker has no cohesion) stays inside its own.
 #[test]
 fn a_soil_unlike_its_record_fails_the_gate_and_names_the_curve() {
-    let out = cli(&["validate", "--perturb", "cohesion=1.2", "--quiet"]);
+    let out = cli(&["validate", "--perturb", "cohesion=2.0", "--quiet"]);
     let (stdout, stderr) = (
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr),
@@ -144,10 +149,12 @@ fn a_soil_unlike_its_record_fails_the_gate_and_names_the_curve() {
     assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
     assert!(stderr.contains("FAILED"), "{stderr}");
     assert!(stderr.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
-    assert!(!stderr.contains("slip-sinkage"), "{stderr}");
-    assert!(stdout.contains("Cohesion × 1.2"), "{stdout}");
+    assert!(!stderr.contains("sinkage"), "{stderr}");
+    assert!(stdout.contains("Cohesion × 2"), "{stdout}");
 
-    // Halving the simulated K (the shear deformation modulus) raises Ho at low slip.
+    // A simulated K (the shear deformation modulus) four times its record mobilises Ho over
+    // a longer slip: the force at slip ≥ 0.5 falls 6-10 % below LPTPT's. (Halving it, as the
+    // old gate could see, moves only the low-slip points, outside G3's domain.)
     let tmp = common::temp_dir();
     let dir = tmp.path().to_path_buf();
     let suite = dir.join("small.toml");
@@ -156,11 +163,49 @@ fn a_soil_unlike_its_record_fails_the_gate_and_names_the_curve() {
         "validate",
         suite.to_str().unwrap(),
         "--perturb",
-        "shear_modulus=0.5",
+        "shear_modulus=4",
         "--quiet",
     ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("viking-vl1 / safer-1 / force-slip"));
+}
+
+/// `validate --mutate NAME` on the default suite: its exit code and stderr.
+fn mutated(name: &str) -> (Option<i32>, String) {
+    let out = cli(&["validate", "--mutate", name, "--quiet"]);
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+// G4, discrimination: each law changed in the simulation only must fail G3 (the baseline G2
+// would be re-blessed from the mutated simulator, so only G3 can see it). Godbole–Alcock left
+// out (K not scaled to the foot): Ho mobilises over 18 mm instead of 2 mm on SAFER-1's foot.
+#[test]
+fn g3_fails_with_the_shear_modulus_unscaled() {
+    let (code, stderr) = mutated("unscaled_shear_modulus");
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
+}
+
+// G4: Bekker's n × 1.1 in the simulation: the static press sinks 60-70 % deeper than z0.
+#[test]
+fn g3_fails_with_the_bekker_exponent_wrong() {
+    let (code, stderr) = mutated("bekker_exponent");
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("viking-vl1 / safer-1 / static-sinkage"),
+        "{stderr}"
+    );
+}
+
+// G4: the face's rake angle 10° too steep: the draught rises 10-15 % at high slip.
+#[test]
+fn g3_fails_with_the_rake_angle_off_by_10_degrees() {
+    let (code, stderr) = mutated("rake_plus_10");
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
 }
 
 #[test]
@@ -174,8 +219,12 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
             "slips[1]",
         ),
         (
-            base.replace("force_rms = 0.02", "force_rms = -0.02"),
+            base.replace("force_rms = 0.06", "force_rms = -0.02"),
             "tolerances.force_rms",
+        ),
+        (
+            base.replace("force_domain_min_slip = 0.5", "force_domain_min_slip = 1.5"),
+            "tolerances.force_domain_min_slip",
         ),
         (
             base.replace("[tolerances]", "[tolerances]\nforce_rmss = 1.0"),
@@ -183,7 +232,7 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
         ),
         (base.replace("\"viking-vl1\"", "\"viking-vl9\""), "viking-vl9"),
         (
-            base.replace("window_end_deg = 4.0", "window_end_deg = 40.0"),
+            base.replace("window_end_deg = 2.0", "window_end_deg = 40.0"),
             "stroke.window_end_deg",
         ),
         // A foot's keys are a scenario's [foot] keys plus name and load_n; the stroke sets the

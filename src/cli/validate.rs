@@ -9,7 +9,7 @@ use clap::Args;
 
 use super::run::TESTBED_URDF;
 use super::{DbArgs, Output};
-use crate::validation::{Perturbation, SoilField, Suite, report, run_suite};
+use crate::validation::{Perturbation, SelfTest, SimMutation, SoilField, Suite, report, run_suite};
 
 /// Arguments of `validate`.
 #[derive(Debug, Args)]
@@ -24,11 +24,23 @@ pub struct ValidateArgs {
     /// checks that the gate notices a soil unlike its record.
     #[arg(long, value_name = "FIELD=FACTOR")]
     perturb: Option<String>,
+    /// Change one law of the simulated soil only (G4's discrimination self-test: the gate
+    /// must fail): unscaled_shear_modulus, bekker_exponent, rake_plus_10, linear_shear or
+    /// shear_along_motion.
+    #[arg(long, value_name = "NAME", value_parser = parse_mutation)]
+    mutate: Option<SimMutation>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
     #[command(flatten)]
     db: DbArgs,
+}
+
+fn parse_mutation(s: &str) -> Result<SimMutation, String> {
+    SimMutation::parse(s).ok_or_else(|| {
+        let names: Vec<&str> = SimMutation::ALL.iter().map(|(_, n)| *n).collect();
+        format!("'{s}': allowed {}", names.join(", "))
+    })
 }
 
 fn parse_perturbation(s: &str) -> anyhow::Result<Perturbation> {
@@ -66,7 +78,10 @@ fn suite_files(path: &Path) -> anyhow::Result<Vec<PathBuf>> {
 /// Runs `validate`.
 pub fn run(a: &ValidateArgs) -> anyhow::Result<Output> {
     let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
-    let perturbation = a.perturb.as_deref().map(parse_perturbation).transpose()?;
+    let change = SelfTest {
+        perturbation: a.perturb.as_deref().map(parse_perturbation).transpose()?,
+        mutation: a.mutate,
+    };
     let files = suite_files(&a.suite)?;
     // Parse and check every suite before running any.
     let suites: Vec<Suite> = files
@@ -81,10 +96,10 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<Output> {
     let mut text = String::new();
     let mut pass = true;
     for s in &suites {
-        let runs = s.soils.len() * s.feet.len() * s.slips.len() + s.free.len() + s.braked.len();
+        let runs = s.soils.len() * s.feet.len() * (s.slips.len() + 1) + s.free.len() + s.braked.len();
         let bar = super::progress_bar(runs as u64, a.quiet);
         bar.set_message(format!("suite {}", s.name));
-        let result = run_suite(s, &soils, &vehicles, TESTBED_URDF, perturbation, &|| bar.inc(1))?;
+        let result = run_suite(s, &soils, &vehicles, TESTBED_URDF, change, &|| bar.inc(1))?;
         bar.finish_and_clear();
         text.push_str(&report::markdown(&result));
         if let Some(dir) = &a.report {

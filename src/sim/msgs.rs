@@ -32,6 +32,8 @@ pub mod topic {
     pub const MOCAP: &str = "/testbed/mocap/markers";
     /// The soil model's state and forces ([`super::SoilContact`]).
     pub const SOIL_CONTACT: &str = "/testbed/soil/contact";
+    /// The carriage's load cell ([`super::LoadCell`]).
+    pub const LOAD_CELL: &str = "/testbed/carriage/load_cell";
 }
 
 /// Names of the motion-capture markers, in the order of a [`MocapMarkers`] message.
@@ -353,6 +355,21 @@ ros_msg! {
 }
 
 ros_msg! {
+    /// `/testbed/carriage/load_cell`: the force the brake or drive puts on the carriage along
+    /// the rails (what a single-leg rig's load cell reads as drawbar pull), and the bearings'
+    /// friction apart.
+    LoadCell<'a> = "testbed_msgs/msg/LoadCell",
+        "# Carriage load cell: the brake's or drive's force on the carriage along the rails (+x, N, with noise), and the bearings' friction (ground truth, N).\n" {
+        /// Time and the bin frame.
+        header: Header<'a> = "std_msgs/Header",
+        /// The brake's or drive's force on the carriage, as the load cell reads it [N].
+        tow_force_n: f64 = "float64",
+        /// The bearings' friction on the carriage (not seen by the load cell) [N].
+        bearing_friction_n: f64 = "float64",
+    }
+}
+
+ros_msg! {
     /// One motion-capture marker.
     MocapMarker<'a> = "testbed_msgs/MocapMarker", "" {
         /// Its name ([`markers`]).
@@ -453,6 +470,7 @@ topics! {
         "testbed_msgs/MocapMarker", "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Vector3"
     ];
     SoilContact = SOIL_CONTACT ["std_msgs/Header", "builtin_interfaces/Time"];
+    LoadCell = LOAD_CELL ["std_msgs/Header", "builtin_interfaces/Time"];
 }
 
 /// The named types `M` uses, as its fields reach them.

@@ -13,7 +13,8 @@ use super::math::DVec3;
 use super::msgs::{self, Header, Message, SOIL_BIN_FRAME};
 use super::record::Recorder;
 use super::scenario::{ResolvedScenario, SoilSection};
-use super::sensors::{FOOT_MARKER_HEIGHT, Readings, Sensors};
+use super::sensors::{Readings, Sensors, foot_base_from_marker};
+
 use super::testbed::{CarriageMode, HipProfile, SoilWrench, Testbed, TestbedModel, foot_drop, names};
 
 /// What a run did, for the summary line and the tests.
@@ -254,9 +255,10 @@ impl StrokeStats {
         if let (true, Some([c, f])) = (sweeping, r.mocap)
             && let (Some(c), Some(f)) = (c.position, f.position)
         {
-            let rel = f.x - c.x;
+            let base = foot_base_from_marker(f, tb.foot_rotation());
+            let rel = base.x - c.x;
             self.start.get_or_insert((t, r.encoder, rel));
-            self.end = Some((t, r.encoder, rel, FOOT_MARKER_HEIGHT - f.z));
+            self.end = Some((t, r.encoder, rel, -base.z));
         }
     }
 
@@ -341,8 +343,17 @@ impl Publisher {
             };
             self.send(rec, t, &msg)?;
         }
+        if let Some(tow) = r.load_cell {
+            let msg = msgs::LoadCell {
+                header: header(SOIL_BIN_FRAME),
+                tow_force_n: tow,
+                bearing_friction_n: tb.load_cell().bearing,
+            };
+            self.send(rec, t, &msg)?;
+        }
         let msg = msgs::Carriage {
             header: header(SOIL_BIN_FRAME),
+
             mode: tb.carriage_mode().name(),
             position_m: tb.carriage_position(),
             velocity_m_s: tb.carriage_velocity(),

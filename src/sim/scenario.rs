@@ -294,6 +294,9 @@ pub struct SensorSection {
     /// F/T force bias [N] (x, y, z in the sensor frame).
     #[serde(default)]
     pub ft_force_bias_n: [f64; 3],
+    /// Carriage load cell noise [N] (sampled at the F/T rate).
+    #[serde(default)]
+    pub load_cell_noise_n: f64,
     /// Potentiometer rate [Hz].
     #[serde(default = "default_ft_rate")]
     pub pot_rate_hz: f64,
@@ -331,6 +334,7 @@ impl Default for SensorSection {
             ft_force_noise_n: 0.0,
             ft_torque_noise_n_m: 0.0,
             ft_force_bias_n: [0.0; 3],
+            load_cell_noise_n: 0.0,
             pot_rate_hz: default_ft_rate(),
             pot_noise_mm: 0.0,
             mocap_rate_hz: default_mocap_rate(),
@@ -661,6 +665,7 @@ impl SensorSection {
             ("sensors.ft_torque_noise_n_m", self.ft_torque_noise_n_m),
             ("sensors.pot_noise_mm", self.pot_noise_mm),
             ("sensors.mocap_noise_mm", self.mocap_noise_mm),
+            ("sensors.load_cell_noise_n", self.load_cell_noise_n),
         ] {
             check_non_negative(name, v)?;
         }
@@ -680,7 +685,9 @@ impl SensorSection {
             ft_force_noise: self.ft_force_noise_n,
             ft_torque_noise: self.ft_torque_noise_n_m,
             ft_force_bias: DVec3::from_array(self.ft_force_bias_n),
+            load_cell_noise: self.load_cell_noise_n,
             pot_rate_hz: self.pot_rate_hz,
+
             pot_noise: self.pot_noise_mm * 1e-3,
             mocap_rate_hz: self.mocap_rate_hz,
             mocap_noise: self.mocap_noise_mm * 1e-3,

@@ -4,14 +4,22 @@
 //! F/T sensor, a bias) from its own seeded stream, so the same scenario and seed give the same
 //! readings, and switching one sensor off or on leaves the others' noise unchanged.
 
-use super::math::DVec3;
+use super::math::{DQuat, DVec3};
+
 use super::msgs::markers;
 use super::testbed::Testbed;
 use crate::rng::SplitMix64;
 
-/// Height of the foot's motion-capture marker above the foot base [m] (on the lower leg, so
-/// that it stays visible at sinkages below this).
+/// Height of the foot's motion-capture marker above the foot base along the leg [m] (on the
+/// lower leg, so that it stays visible at sinkages below this). It is fixed to the leg: when
+/// the leg leans it moves with it, as a real marker does.
 pub const FOOT_MARKER_HEIGHT: f64 = 0.03;
+
+/// The foot base centre [m] from the foot marker's position `marker` [m] and the foot's
+/// orientation `rotation` (the marker is [`FOOT_MARKER_HEIGHT`] along the foot's Z).
+pub fn foot_base_from_marker(marker: DVec3, rotation: DQuat) -> DVec3 {
+    marker - rotation * (FOOT_MARKER_HEIGHT * DVec3::Z)
+}
 
 /// Gaussian noise source (Box–Muller on SplitMix64).
 #[derive(Debug, Clone)]
@@ -105,6 +113,8 @@ pub struct SensorSpec {
     pub ft_torque_noise: f64,
     /// F/T force bias in the sensor frame [N].
     pub ft_force_bias: DVec3,
+    /// Load cell noise [N] (sampled at the F/T rate).
+    pub load_cell_noise: f64,
     /// Potentiometer rate [Hz].
     pub pot_rate_hz: f64,
     /// Potentiometer noise, as length [m].
@@ -130,6 +140,8 @@ pub struct Readings {
     pub ft: Option<(DVec3, DVec3)>,
     /// Spring compression from the potentiometer [m], with noise.
     pub pot_compression: Option<f64>,
+    /// The carriage's load cell: the tow force [N] with noise, at the F/T rate.
+    pub load_cell: Option<f64>,
     /// Whether the ground-truth poses are due.
     pub tf_due: bool,
 }
@@ -145,6 +157,7 @@ pub struct Sensors {
     ft_noise: Noise,
     pot_noise: Noise,
     mocap_noise: Noise,
+    load_cell_noise: Noise,
 }
 
 impl Sensors {
@@ -158,6 +171,7 @@ impl Sensors {
             ft_noise: Noise::new(seed, 1),
             pot_noise: Noise::new(seed, 2),
             mocap_noise: Noise::new(seed, 3),
+            load_cell_noise: Noise::new(seed, 4),
             spec: spec.clone(),
         }
     }
@@ -176,11 +190,17 @@ impl Sensors {
         });
         let pot_compression =
             (all && self.pot.due(k)).then(|| self.pot_noise.add(tb.leg_compression(), s.pot_noise));
+        let load_cell = (all && self.ft.due(k)).then(|| {
+            self.load_cell_noise
+                .add(tb.load_cell().tow, self.spec.load_cell_noise)
+        });
         Readings {
             encoder,
             mocap,
             ft,
             pot_compression,
+            load_cell,
+
             tf_due: all && self.tf.due(k),
         }
     }
@@ -188,7 +208,7 @@ impl Sensors {
     /// The markers with noise, occluded below the soil surface.
     fn markers(&mut self, tb: &Testbed) -> [Marker; 2] {
         let foot_base = tb.foot_base_world();
-        let foot = foot_base + FOOT_MARKER_HEIGHT * DVec3::Z;
+        let foot = foot_base + tb.foot_rotation() * (FOOT_MARKER_HEIGHT * DVec3::Z);
         [(markers::CARRIAGE, tb.carriage_origin()), (markers::FOOT, foot)].map(|(name, p)| {
             let p = self.mocap_noise.add3(p, self.spec.mocap_noise);
             Marker {

@@ -6,6 +6,7 @@ use anyhow::Context;
 use crate::sim::math::{DQuat, DVec3};
 use crate::sim::msgs::{self, markers, topic};
 use crate::sim::record::Recorder;
+use crate::sim::sensors::foot_base_from_marker;
 use crate::sim::testbed::names;
 
 /// One F/T reading rotated into the bin frame with the sensor link's pose of the same step.
@@ -24,7 +25,8 @@ pub struct Capture {
     pub wrench: Vec<WrenchSample>,
     /// (t, encoder x [m]).
     pub encoder: Vec<(f64, f64)>,
-    /// (t, foot marker x − carriage marker x [m], foot marker z [m]) when both are visible.
+    /// (t, foot base x − carriage marker x [m], foot base z [m]), the foot base from the foot
+    /// marker, when both markers are visible.
     pub markers: Vec<(f64, f64, f64)>,
     /// The F/T sensor link's orientation (x, y, z, w) from the latest /tf.
     sensor_rotation: Option<DQuat>,
@@ -78,8 +80,13 @@ impl Capture {
                         .find(|k| k.name == name && !k.occluded)
                         .map(|k| k.position_m)
                 };
-                if let (Some(c), Some(f)) = (seen(markers::CARRIAGE), seen(markers::FOOT)) {
-                    self.markers.push((m.header.stamp.secs(), f[0] - c[0], f[2]));
+                // The foot marker rides on the leg: less the lever arm along the foot's axis
+                // (from the latest /tf, a step old) it gives the foot base.
+                if let (Some(c), Some(f), Some(q)) =
+                    (seen(markers::CARRIAGE), seen(markers::FOOT), self.sensor_rotation)
+                {
+                    let base = foot_base_from_marker(f, q);
+                    self.markers.push((m.header.stamp.secs(), base.x - c.x, base.z));
                 }
             }
             _ => {}

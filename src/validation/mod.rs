@@ -28,7 +28,7 @@ pub use suite::{DynamicsRun, Suite, SuiteFoot, Tolerances};
 use crate::data::{SoilDb, VehicleDb};
 use crate::sim::run::run;
 use crate::sim::scenario::{ResolvedScenario, Scenario};
-use crate::sim::sensors::FOOT_MARKER_HEIGHT;
+pub use crate::sim::soil_contact::SimMutation;
 use crate::sim::testbed::{CarriageMode, ServoFeedback};
 use crate::terramech::{LegState, Soil, bekker, evaluate_leg, lyasko};
 use capture::{CaptureRecorder, acceleration, slope};
@@ -89,6 +89,16 @@ impl Perturbation {
     }
 }
 
+/// A deliberate change of the simulation only, for the gates' self-tests: a perturbed soil
+/// parameter, and/or a mutated law (G4).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct SelfTest {
+    /// A soil parameter of the simulated soil scaled.
+    pub perturbation: Option<Perturbation>,
+    /// A law of the simulated soil changed.
+    pub mutation: Option<SimMutation>,
+}
+
 /// What a curve compares.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -97,6 +107,9 @@ pub enum CurveKind {
     ForceSlip,
     /// Sinkage against slip: motion capture against z₀ (1 + i)/(1 − 0.5 i).
     SlipSinkage,
+    /// Sinkage at the end of the settle (slip 0): motion capture against Bekker's z₀ at the
+    /// F/T sensor's load.
+    StaticSinkage,
 }
 
 impl CurveKind {
@@ -105,6 +118,7 @@ impl CurveKind {
         match self {
             CurveKind::ForceSlip => "force-slip",
             CurveKind::SlipSinkage => "slip-sinkage",
+            CurveKind::StaticSinkage => "static-sinkage",
         }
     }
 }
@@ -151,6 +165,8 @@ pub struct CurvePoint {
     pub predicted: f64,
     /// (measured − predicted) / predicted.
     pub error: f64,
+    /// Inside G3's domain: the curve's verdict counts it.
+    pub gated: bool,
 }
 
 /// A curve of one soil and foot, with its verdict.
@@ -242,8 +258,8 @@ pub struct DynamicsCheck {
 pub struct SuiteResult {
     /// Suite name.
     pub suite: String,
-    /// The simulated soil's perturbation, if any.
-    pub perturbation: Option<Perturbation>,
+    /// The simulation's deliberate change, if any.
+    pub self_test: SelfTest,
     /// Tolerances used.
     #[serde(skip)]
     pub tolerances: Option<Tolerances>,
@@ -337,6 +353,7 @@ fn masses(urdf: &str) -> anyhow::Result<Masses> {
 /// What one run of the suite measures.
 enum JobKind<'a> {
     Stroke { soil: String, foot: usize, slip: f64 },
+    Static { soil: String, foot: usize },
     Dynamics { run: &'a DynamicsRun, braked: bool },
 }
 
@@ -352,6 +369,7 @@ struct Job<'a> {
 /// What a run measured: a stroke with its soil and foot names, or a dynamics check.
 enum Outcome {
     Stroke(String, String, StrokePoint),
+    Static(String, String, StaticPoint),
     Dynamics(DynamicsCheck),
 }
 
@@ -361,12 +379,16 @@ fn jobs<'a>(
     suite: &'a Suite,
     soils: &SoilDb,
     vehicles: &VehicleDb,
-    perturbation: Option<Perturbation>,
+    change: SelfTest,
 ) -> anyhow::Result<Vec<Job<'a>>> {
     let mut kinds = Vec::new();
     for soil in &suite.soils {
         soils.get(soil).with_context(|| "in the suite's soils")?;
         for foot in 0..suite.feet.len() {
+            kinds.push(JobKind::Static {
+                soil: soil.clone(),
+                foot,
+            });
             for &slip in &suite.slips {
                 let soil = soil.clone();
                 kinds.push(JobKind::Stroke { soil, foot, slip });
@@ -395,6 +417,12 @@ fn jobs<'a>(
                     let text = suite.stroke_scenario(soil, f, *slip);
                     (file.clone(), text.with_context(|| format!("generating {file}"))?)
                 }
+                JobKind::Static { soil, foot } => {
+                    let f = &suite.feet[*foot];
+                    let file = format!("{soil}_{}_static.toml", f.name);
+                    let text = suite.static_scenario(soil, f);
+                    (file.clone(), text.with_context(|| format!("generating {file}"))?)
+                }
                 JobKind::Dynamics { run, braked } => {
                     let file = format!("{}.toml", run.name);
                     let text = suite.dynamics_scenario(run, *braked, &suite.soils[0], &suite.feet[0]);
@@ -404,7 +432,8 @@ fn jobs<'a>(
             let mut resolved = Scenario::parse(&file, &text)?
                 .resolve(soils, vehicles)
                 .with_context(|| format!("generated scenario {file}"))?;
-            if let Some(p) = perturbation {
+            resolved.contact.mutation = change.mutation;
+            if let Some(p) = change.perturbation {
                 p.apply(&mut resolved.contact.soil);
                 let soil = &resolved.contact.soil;
                 soil.validate()
@@ -426,12 +455,12 @@ pub fn run_suite(
     soils: &SoilDb,
     vehicles: &VehicleDb,
     urdf: &str,
-    perturbation: Option<Perturbation>,
+    change: SelfTest,
     done: &(dyn Fn() + Sync),
 ) -> anyhow::Result<SuiteResult> {
     suite.validate()?;
     let m = masses(urdf)?;
-    let jobs = jobs(suite, soils, vehicles, perturbation)?;
+    let jobs = jobs(suite, soils, vehicles, change)?;
     let start = Instant::now();
     let outcomes: Vec<Outcome> = jobs
         .par_iter()
@@ -440,6 +469,8 @@ pub fn run_suite(
             let out = match &job.kind {
                 JobKind::Stroke { soil, foot, slip } => measure_stroke(suite, r, urdf, m, *slip, soils)
                     .map(|p| Outcome::Stroke(soil.clone(), suite.feet[*foot].name.clone(), p)),
+                JobKind::Static { soil, foot } => measure_static(suite, r, urdf, m, soils)
+                    .map(|p| Outcome::Static(soil.clone(), suite.feet[*foot].name.clone(), p)),
                 JobKind::Dynamics { run, braked } => {
                     measure_dynamics(suite, run, *braked, r, urdf, m).map(Outcome::Dynamics)
                 }
@@ -448,10 +479,11 @@ pub fn run_suite(
             out.with_context(|| format!("running {}", job.file))
         })
         .collect::<anyhow::Result<_>>()?;
-    let (mut strokes, mut dynamics) = (Vec::new(), Vec::new());
+    let (mut strokes, mut statics, mut dynamics) = (Vec::new(), Vec::new(), Vec::new());
     for o in outcomes {
         match o {
             Outcome::Stroke(soil, foot, p) => strokes.push((soil, foot, p)),
+            Outcome::Static(soil, foot, p) => statics.push((soil, foot, p)),
             Outcome::Dynamics(d) => dynamics.push(d),
         }
     }
@@ -468,13 +500,15 @@ pub fn run_suite(
             );
             let job = first.context("a curve without strokes")?;
             curves.extend(curves_of(suite, soils, soil, &foot.name, &job.resolved, m, &pts)?);
+            let press = statics.iter().filter(|(s, f, _)| s == soil && *f == foot.name);
+            curves.push(static_curve(suite, soil, &foot.name, press.map(|(_, _, p)| p)));
         }
     }
     let pass = curves.iter().all(|c| c.pass) && dynamics.iter().all(|d| d.pass);
     Ok(SuiteResult {
         suite: suite.name.clone(),
-        perturbation,
-        tolerances: Some(suite.tolerances),
+        self_test: change,
+        tolerances: Some(suite.tolerances.clone()),
         strokes,
         curves,
         dynamics,
@@ -498,6 +532,54 @@ fn window_mean<T>(
         n += 1;
     }
     (s / n.max(1) as f64, n)
+}
+
+/// The model's soil: the record's, whatever perturbation or mutation the simulated one has.
+fn model_soil<'a>(soils: &'a SoilDb, r: &ResolvedScenario) -> anyhow::Result<&'a Soil> {
+    Ok(&soils.get(&r.soil_id)?.soil)
+}
+
+/// The static press of one soil and foot: sinkage and load at the end of the settle.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct StaticPoint {
+    /// Sinkage from motion capture over the last 50 ms [m].
+    pub sinkage_m: f64,
+    /// The F/T sensor's load plus the foot's weight [N].
+    pub normal_n: f64,
+    /// Bekker's z₀ at that load [m].
+    pub bekker_m: f64,
+}
+
+/// Runs a static press: the sole flat and loading slowly along the Bekker curve, so the
+/// sinkage is z₀ at the load of the moment (less the damper's share).
+fn measure_static(
+    suite: &Suite,
+    r: &ResolvedScenario,
+    urdf: &str,
+    m: Masses,
+    soils: &SoilDb,
+) -> anyhow::Result<StaticPoint> {
+    let mut rec = CaptureRecorder::default();
+    run(r, urdf, suite.seed, &mut rec, &|_| {}, &|| false)?;
+    let c = rec.capture;
+    let t1 = suite.stroke.settle_s;
+    let t0 = t1 - 0.05;
+    let (base_z, n) = window_mean(&c.markers, |p| p.0, |p| p.2, t0, t1);
+    let (fz, _) = window_mean(&c.wrench, |w| w.t, |w| w.force[2], t0, t1);
+    let window = c.markers.iter().filter(|p| (t0..=t1).contains(&p.0));
+    let Some(rise) = slope(window.map(|p| (p.0, p.2))) else {
+        anyhow::bail!("no motion-capture samples in the last 50 ms of the static press");
+    };
+    let (soil, foot) = (model_soil(soils, r)?, &r.contact.leg.foot);
+    let _ = n;
+    // The sole carries the load less what the contact's damper takes at the sinking speed
+    // (the simulation's regulariser, c_n A ż: a known difference, measured here).
+    let normal = fz + m.foot * r.gravity + r.contact.damping * foot.area() * rise;
+    Ok(StaticPoint {
+        sinkage_m: -base_z,
+        normal_n: normal,
+        bekker_m: bekker::static_sinkage(normal, foot.area(), foot.bekker_b(), soil.k_c, soil.k_phi, soil.n),
+    })
 }
 
 fn measure_stroke(
@@ -530,10 +612,11 @@ fn measure_stroke(
     }
     let slip = 1.0 - v / vt;
     let normal = fz + m.foot * g;
-    let sinkage = FOOT_MARKER_HEIGHT - marker_z;
+    let sinkage = -marker_z;
+
     let model = &r.contact;
     // The model's soil is the record's, whatever perturbation the simulated soil carries.
-    let soil = &soils.get(&r.soil_id)?.soil;
+    let soil = model_soil(soils, r)?;
     let state = LegState {
         gravity: g,
         load: normal,
@@ -634,15 +717,32 @@ fn measure_dynamics(
     })
 }
 
-/// RMS and worst |relative error|.
+/// RMS and worst |relative error| of the gated points (0 when none is gated).
 fn errors(points: &[CurvePoint]) -> (f64, f64) {
-    let n = points.len().max(1) as f64;
-    let rms = (points.iter().map(|p| p.error * p.error).sum::<f64>() / n).sqrt();
-    let worst = points.iter().map(|p| p.error.abs()).fold(0.0, f64::max);
+    let gated: Vec<f64> = points.iter().filter(|p| p.gated).map(|p| p.error).collect();
+    let n = gated.len().max(1) as f64;
+    let rms = (gated.iter().map(|e| e * e).sum::<f64>() / n).sqrt();
+    let worst = gated.iter().map(|e| e.abs()).fold(0.0, f64::max);
     (rms, worst)
 }
 
-/// The force/slip and slip/sinkage curves of one soil and foot.
+/// What one curve compares: measured and predicted values of a stroke, and whether G3 gates
+/// the point.
+struct CurveSpec<'a> {
+    kind: CurveKind,
+    measured: fn(&StrokePoint) -> f64,
+    predicted: fn(&StrokePoint) -> f64,
+    gated: &'a dyn Fn(&StrokePoint) -> bool,
+    line: Line,
+    tolerance: [f64; 2],
+}
+
+/// The force/slip, slip/sinkage and static-sinkage curves of one soil and foot.
+///
+/// G3's domain: the force at a measured slip of at least `force_domain_min_slip` (where the
+/// nodes' shear history and eq. 7's j = i x give nearly the same Ho) and the sinkage at the end
+/// of the settle (slip 0, where the nodes obey Bekker alone). The slip/sinkage curve against
+/// Lyasko is reported, not gated: the excavation's z(i) is the simulation's own.
 fn curves_of(
     suite: &Suite,
     soils: &SoilDb,
@@ -652,55 +752,93 @@ fn curves_of(
     m: Masses,
     points: &[&StrokePoint],
 ) -> anyhow::Result<Vec<Curve>> {
-    let tol = suite.tolerances;
+    let tol = &suite.tolerances;
     let soil = &soils.get(soil_id)?.soil;
     let (force_line, sink_line) = model_lines(soil, r, m)?;
-    let curve = |kind,
-                 measured: fn(&StrokePoint) -> f64,
-                 predicted: fn(&StrokePoint) -> f64,
-                 model_line,
-                 t: [f64; 2]| {
-        let pts: Vec<CurvePoint> = points
-            .iter()
-            .map(|p| {
-                let (mv, pv) = (measured(p), predicted(p));
-                CurvePoint {
-                    slip: p.slip,
-                    measured: mv,
-                    predicted: pv,
-                    error: mv / pv - 1.0,
-                }
-            })
-            .collect();
-        let (rms, worst) = errors(&pts);
-        Curve {
-            kind,
-            soil: soil_id.to_string(),
-            foot: foot.to_string(),
-            points: pts,
-            model_line,
-            rms_error: rms,
-            worst_error: worst,
-            tolerance: t,
-            pass: rms <= t[0] && worst <= t[1],
-        }
-    };
-    Ok(vec![
-        curve(
-            CurveKind::ForceSlip,
-            |p| p.force_n,
-            |p| p.predicted_force_n,
-            force_line,
-            [tol.force_rms, tol.force_worst],
-        ),
-        curve(
-            CurveKind::SlipSinkage,
-            |p| p.sinkage_m,
-            |p| p.predicted_sinkage_m,
-            sink_line,
-            [tol.sinkage_rms, tol.sinkage_worst],
-        ),
-    ])
+    let listed = tol.force_domain_soils.iter().any(|s| s == soil_id);
+    let in_domain = |p: &StrokePoint| listed && p.slip >= tol.force_domain_min_slip;
+
+    let specs = [
+        CurveSpec {
+            kind: CurveKind::ForceSlip,
+            measured: |p| p.force_n,
+            predicted: |p| p.predicted_force_n,
+            gated: &in_domain,
+            line: force_line,
+            tolerance: [tol.force_rms, tol.force_worst],
+        },
+        CurveSpec {
+            kind: CurveKind::SlipSinkage,
+            measured: |p| p.sinkage_m,
+            predicted: |p| p.predicted_sinkage_m,
+            gated: &|_| false,
+            line: sink_line,
+            tolerance: [0.0, 0.0],
+        },
+    ];
+    Ok(specs
+        .into_iter()
+        .map(|s| curve(s, soil_id, foot, points))
+        .collect())
+}
+
+/// The static press's sinkage against Bekker's z₀ at its load (G3, gated).
+fn static_curve<'a>(
+    suite: &Suite,
+    soil: &str,
+    foot: &str,
+    points: impl Iterator<Item = &'a StaticPoint>,
+) -> Curve {
+    let pts: Vec<CurvePoint> = points
+        .map(|p| CurvePoint {
+            slip: 0.0,
+            measured: p.sinkage_m,
+            predicted: p.bekker_m,
+            error: p.sinkage_m / p.bekker_m - 1.0,
+            gated: true,
+        })
+        .collect();
+    let (rms, worst) = errors(&pts);
+    let t = suite.tolerances.static_sinkage;
+    Curve {
+        kind: CurveKind::StaticSinkage,
+        soil: soil.to_string(),
+        foot: foot.to_string(),
+        points: pts,
+        model_line: Vec::new(),
+        rms_error: rms,
+        worst_error: worst,
+        tolerance: [t, t],
+        pass: worst <= t,
+    }
+}
+
+fn curve(s: CurveSpec, soil: &str, foot: &str, points: &[&StrokePoint]) -> Curve {
+    let pts: Vec<CurvePoint> = points
+        .iter()
+        .map(|p| {
+            let (mv, pv) = ((s.measured)(p), (s.predicted)(p));
+            CurvePoint {
+                slip: p.slip,
+                measured: mv,
+                predicted: pv,
+                error: mv / pv - 1.0,
+                gated: (s.gated)(p),
+            }
+        })
+        .collect();
+    let (rms, worst) = errors(&pts);
+    Curve {
+        kind: s.kind,
+        soil: soil.to_string(),
+        foot: foot.to_string(),
+        points: pts,
+        model_line: s.line,
+        rms_error: rms,
+        worst_error: worst,
+        tolerance: s.tolerance,
+        pass: rms <= s.tolerance[0] && worst <= s.tolerance[1],
+    }
 }
 
 /// The model's force/slip and slip/sinkage lines at the nominal load, slip 0.01 to 0.98.

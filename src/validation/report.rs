@@ -15,13 +15,20 @@ pub fn markdown(r: &SuiteResult) -> String {
     let mut s = String::new();
     let verdict = if r.pass { "PASS" } else { "FAIL" };
     let _ = writeln!(s, "# Validation suite `{}`: {verdict}\n", r.suite);
-    if let Some(p) = r.perturbation {
+    if let Some(p) = r.self_test.perturbation {
         let _ = writeln!(
             s,
             "Simulated soil perturbed: {:?} × {} (the model keeps the soil record's value).\n",
             p.field, p.factor
         );
     }
+    if let Some(m) = r.self_test.mutation {
+        let _ = writeln!(
+            s,
+            "Simulated soil mutated: {m:?} (G4's self-test: this run must fail).\n"
+        );
+    }
+
     let _ = writeln!(
         s,
         "{} strokes, {} curves, {} dynamics runs in {:.1} s wall-clock.\n",
@@ -30,21 +37,33 @@ pub fn markdown(r: &SuiteResult) -> String {
         r.dynamics.len(),
         r.wall_s
     );
-    s.push_str("| curve | points | RMS error | worst error | tolerance (RMS / worst) | verdict |\n");
+    s.push_str("| curve | points (gated) | RMS error | worst error | tolerance (RMS / worst) | verdict |\n");
     s.push_str("|---|---|---|---|---|---|\n");
     for c in &r.curves {
+        let gated = c.points.iter().filter(|p| p.gated).count();
+        let verdict = match (gated, c.pass) {
+            (0, _) => "reported",
+            (_, true) => "pass",
+            (_, false) => "**FAIL**",
+        };
+        let all = c
+            .points
+            .iter()
+            .map(|p| format!("{:+.1}", 100.0 * p.error))
+            .collect::<Vec<_>>();
         let _ = writeln!(
             s,
-            "| {} | {} | {:.2} % | {:.2} % | {:.1} % / {:.1} % | {} |",
+            "| {} | {} ({gated}) | {:.2} % | {:.2} % | {:.1} % / {:.1} % | {verdict}; every point: {} % |",
             c.label(),
             c.points.len(),
             100.0 * c.rms_error,
             100.0 * c.worst_error,
             100.0 * c.tolerance[0],
             100.0 * c.tolerance[1],
-            if c.pass { "pass" } else { "**FAIL**" }
+            all.join(", ")
         );
     }
+    s.push_str(KNOWN_DIFFERENCES);
     if !r.dynamics.is_empty() {
         s.push_str("\n| run | check | measured | closed form | error | tolerance | verdict |\n");
         s.push_str("|---|---|---|---|---|---|---|\n");
@@ -76,12 +95,27 @@ pub fn markdown(r: &SuiteResult) -> String {
     s
 }
 
+/// What the report says of the points outside G3's domain (see `curves_of`).
+const KNOWN_DIFFERENCES: &str = "
+G3 gates the force/slip points at a measured slip of at least the suite's
+`force_domain_min_slip` and the sinkage at the end of the settle; the other points are
+plotted and listed above with their difference. The known reasons the simulation differs
+from LPTPT outside that domain: eq. 7 integrates j = i x along the foot, while a node under a
+sliding foot is sheared by the foot's own slip over it (up to one foot length), so at low slip
+the simulated Ho is higher; the draught wedge's vertical reaction carries part of the load
+(LPTPT puts all of it on the sole); the sole tilts with the hip; and the slip sinkage comes
+from the nodes' shear excavation, not from Lyasko's factor, so z(i) is the simulation's own.
+";
+
 fn chart(c: &Curve) -> Chart {
     let (scale, unit, what) = match c.kind {
         CurveKind::ForceSlip => (1.0, "N", "horizontal force"),
         CurveKind::SlipSinkage => (1e3, "mm", "sinkage"),
+        CurveKind::StaticSinkage => (1e3, "mm", "sinkage at the end of the settle"),
     };
     let (model, predicted) = match c.kind {
+        CurveKind::StaticSinkage => ("(none)", "Bekker z0 at the F/T sensor's load"),
+
         CurveKind::ForceSlip => (
             "LPTPT Ho + Fd + Fa + Ff at the nominal load and Lyasko sinkage",
             "LPTPT at the measured slip, sinkage and load",

@@ -4,6 +4,7 @@
 //! A suite is turned into ordinary scenario files (one per run), so any point of a report can
 //! be re-run with `testbed-sim run` and looked at in Rerun.
 
+use anyhow::Context;
 use serde::Deserialize;
 
 use crate::data::DataError;
@@ -50,17 +51,22 @@ fn default_seed() -> u64 {
 }
 
 /// Pass/fail limits of a suite. Relative errors are (measured − predicted) / predicted.
-#[derive(Debug, Clone, Copy, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tolerances {
-    /// RMS relative error of a force/slip curve, > 0.
+    /// G3's domain for the force/slip curve: points at a measured slip of at least this are
+    /// gated, the others plotted and reported, in [0, 1].
+    pub force_domain_min_slip: f64,
+    /// ... and only for these soils (the others are reported).
+    pub force_domain_soils: Vec<String>,
+    /// RMS relative error of the gated force/slip points, > 0.
     pub force_rms: f64,
-    /// Largest relative error of any force point, > 0.
+    /// Largest relative error of any gated force point, > 0.
     pub force_worst: f64,
-    /// RMS relative error of a slip/sinkage curve, > 0.
-    pub sinkage_rms: f64,
-    /// Largest relative error of any sinkage point, > 0.
-    pub sinkage_worst: f64,
+    /// Relative error of the sinkage at the end of the settle (slip 0) against Bekker's at the
+    /// measured load, > 0.
+    pub static_sinkage: f64,
+
     /// Relative error of a free or slipping braked carriage's acceleration, > 0.
     pub acceleration: f64,
     /// Largest travel of a carriage the brake should hold [mm], > 0.
@@ -236,13 +242,22 @@ impl Suite {
         for (name, v) in [
             ("tolerances.force_rms", t.force_rms),
             ("tolerances.force_worst", t.force_worst),
-            ("tolerances.sinkage_rms", t.sinkage_rms),
-            ("tolerances.sinkage_worst", t.sinkage_worst),
+            ("tolerances.static_sinkage", t.static_sinkage),
             ("tolerances.acceleration", t.acceleration),
             ("tolerances.hold_travel_mm", t.hold_travel_mm),
         ] {
             check_positive(name, v)?;
         }
+        let domain = t.force_domain_min_slip;
+        crate::terramech::error::check_range(
+            "tolerances.force_domain_min_slip",
+            domain,
+            0.0,
+            false,
+            1.0,
+            false,
+        )?;
+
         self.stroke.validate()?;
         if self.soils.is_empty() {
             return Err(ParamError::new("soils", 0.0, "at least one soil id"));
@@ -289,7 +304,43 @@ impl Suite {
         s.settle_s + (angle_deg - s.hip_start_deg) / s.hip_rate_deg_s
     }
 
+    /// The scenario file of the static press of one soil and foot: the stroke's settle with
+    /// the hip held at 0 (sole flat), the carriage braked, ending where the stroke would begin.
+
+    pub fn static_scenario(&self, soil: &str, foot: &SuiteFoot) -> anyhow::Result<String> {
+        let mut t: toml::Table = toml::from_str(&self.stroke_scenario(soil, foot, 0.0)?)?;
+        let name = format!("{}_{}_{}_static", self.name, soil, foot.name);
+        t.insert("name".into(), name.into());
+        let what = format!("static press (hip at 0, slip 0): {soil}, foot {}", foot.name);
+        t.insert("description".into(), what.into());
+        t.insert("duration_s".into(), self.stroke.settle_s.into());
+        let hip = t
+            .get_mut("hip")
+            .and_then(|h| h.as_table_mut())
+            .context("the stroke's [hip]")?;
+        // The sweep would begin when the press ends: the hip stays at 0 throughout.
+        hip.insert("start_deg".into(), 0.0.into());
+        hip.insert("end_deg".into(), 1.0.into());
+
+        let carriage = t
+            .get_mut("carriage")
+            .and_then(|h| h.as_table_mut())
+            .context("the stroke's [carriage]")?;
+        // Braked, so that nothing shears the soil sideways while it is pressed.
+        carriage.insert("mode".into(), "braked".into());
+        carriage.insert(
+            "brake_force_n".into(),
+            crate::sim::scenario::SETTLE_BRAKE_FORCE_N.into(),
+        );
+        carriage.insert("settle".into(), "braked".into());
+        carriage.remove("slip");
+        carriage.remove("drive_force_limit_n");
+
+        Ok(toml::to_string(&t)?)
+    }
+
     /// The scenario file of one driven stroke at carriage slip `slip`.
+
     pub fn stroke_scenario(&self, soil: &str, foot: &SuiteFoot, slip: f64) -> anyhow::Result<String> {
         let s = &self.stroke;
         let mut soil_t = table([("id", soil.into())]);

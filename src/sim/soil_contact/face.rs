@@ -5,10 +5,13 @@
 //! ```text
 //! P_max = Fd(α, z_f) + Fa(z_f) + Ff(z_f, N)     LPTPT at this step's rake α and face depth z_f
 //! k_f   = P_max / j_m                           mobilised over the length j_m
-//! P*    = P − k_f (Δx + s v Δz), |P| ≤ P_max    elasto-plastic along the resultant (1, 0, s v),
-//!                                               v = F_z / |P|, s the loaded face
+//! P*    = P − k_f Δx,   |P| ≤ P_max             elasto-plastic, like a node's bristle
+
 //! F_z   = −P_d cot(α + δ)                       the wedge's vertical reaction (McKyes' V, taken
-//!                                               positive up), P_d the mobilised draught
+//!                                               positive up), P_d the mobilised draught; a
+//!                                               friction: applied while it opposes the foot's
+//!                                               vertical motion
+
 //! ```
 //! α is the angle between the face and the soil surface on the side it pushes: 90° for a
 //! vertical leg, above 90° while the leg leans over the soil it pushes (early in a stroke).
@@ -122,6 +125,8 @@ pub struct FaceState {
     pub force: f64,
     /// Stiffness last step [N/m].
     pub stiffness: f64,
+    /// The wedge's vertical reaction applied last step [N, up].
+    pub vertical: f64,
 }
 
 /// What the face does this step.
@@ -160,9 +165,10 @@ impl FaceState {
     /// face), `capacity` the passive forces there and `incline` the vertical reaction per
     /// newton of horizontal force (up).
     ///
-    /// The element is a spring-slider along the passive resultant (P, 0, |P| v): its
-    /// displacement is dx + s v dz, so the wedge's vertical reaction stores and returns energy
-    /// with the horizontal force instead of working on the foot's vertical motion unaccounted.
+    /// The element is a spring-slider along the rails; the wedge's vertical reaction |P| v is
+    /// the soil's friction on the face and acts only while it opposes the foot's vertical
+    /// motion, so it never does positive work (but for the step a reversal takes, in ε).
+
     pub fn update(
         &mut self,
         (dx, dz): (f64, f64),
@@ -178,7 +184,7 @@ impl FaceState {
         // The step's displacement loads the element at the stiffness it had (see the nodes').
         let k_step = if self.stiffness > 0.0 { self.stiffness } else { k };
         let v = incline(&passive);
-        let along = dx + s * v * dz;
+        let along = dx;
         let trial = self.force - k_step * along;
         let mut depth = depth;
         if trial.signum() != s && trial != 0.0 {
@@ -195,9 +201,16 @@ impl FaceState {
         }
         self.stiffness = k;
         let fraction = if cap > 0.0 { self.force.abs() / cap } else { 0.0 };
+        // The wedge's vertical reaction is the soil's friction on the face: it acts while it
+        // opposes the foot's vertical motion (a friction does no positive work).
+        let previous_vertical = self.vertical;
+        let reaction = self.force.abs() * v;
+        let vertical = if reaction * dz <= 0.0 { reaction } else { 0.0 };
+        self.vertical = vertical;
+
         FaceForce {
             x: self.force,
-            z: self.force.abs() * v,
+            z: vertical,
             passive: Passive {
                 fd: passive.fd * fraction,
                 fa: passive.fa * fraction,
@@ -210,7 +223,8 @@ impl FaceState {
             } else {
                 0.0
             },
-            slack: 0.5 * k_step * along * along,
+            // The reaction applied over this step may have met the foot moving with it.
+            slack: 0.5 * k_step * along * along + (previous_vertical * dz).max(0.0),
         }
     }
 }

@@ -618,6 +618,11 @@ impl Testbed {
         (rotation * f).z + self.link(named.foot).mass * c.gravity * c.tilt.cos()
     }
 
+    /// The foot's orientation in the world frame.
+    pub fn foot_rotation(&self) -> DQuat {
+        self.link_world(self.link(self.model.named.foot)).1
+    }
+
     /// The foot base centre in the world frame [m].
     pub fn foot_base_world(&self) -> DVec3 {
         let foot = &self.world.bodies[self.link(self.model.named.foot).body];

@@ -170,7 +170,46 @@ fn a_soil_unlike_its_record_fails_the_gate_and_names_the_curve() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("viking-vl1 / safer-1 / force-slip"));
 }
 
+// G2, regression: `--bless` writes the suite's baseline next to it; an unchanged simulator then
+// passes, and a curve that moved (here the baseline edited by 1 %) fails, naming the point;
+// `--bless` again prints the change it accepts.
+#[test]
+fn g2_fails_when_a_curve_moves_from_its_baseline() {
+    let tmp = common::temp_dir();
+    let suite = tmp.path().join("small.toml");
+    std::fs::write(&suite, small_suite()).unwrap();
+    let s = suite.to_str().unwrap();
+    let out = cli(&["validate", s, "--bless", "--quiet"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let path = tmp.path().join("baseline/small.json");
+    assert_eq!(cli(&["validate", s, "--quiet"]).status.code(), Some(0));
+    let mut b: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let point = &mut b["curves"][0][1][1][1];
+    *point = (point.as_f64().unwrap() * 1.01).into();
+    std::fs::write(&path, b.to_string()).unwrap();
+    let out = cli(&["validate", s, "--quiet"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("moved from its baseline")
+            && stderr.contains("viking-vl1 / safer-1 / force-slip at slip"),
+        "{stderr}"
+    );
+    let out = cli(&["validate", s, "--bless", "--quiet"]);
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("1 change(s)"),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+}
+
 /// `validate --mutate NAME` on the default suite: its exit code and stderr.
+
 fn mutated(name: &str) -> (Option<i32>, String) {
     let out = cli(&["validate", "--mutate", name, "--quiet"]);
     (

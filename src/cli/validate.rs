@@ -9,7 +9,10 @@ use clap::Args;
 
 use super::run::TESTBED_URDF;
 use super::{DbArgs, Output};
-use crate::validation::{Perturbation, SelfTest, SimMutation, SoilField, Suite, report, run_suite};
+use crate::validation::baseline::{self, Baseline};
+use crate::validation::{
+    Perturbation, SelfTest, SimMutation, SoilField, Suite, SuiteResult, report, run_suite,
+};
 
 /// Arguments of `validate`.
 #[derive(Debug, Args)]
@@ -29,6 +32,11 @@ pub struct ValidateArgs {
     /// shear_along_motion.
     #[arg(long, value_name = "NAME", value_parser = parse_mutation)]
     mutate: Option<SimMutation>,
+    /// Rewrite each suite's baseline (G2: `baseline/<suite>.json` next to the suite) from
+    /// this run, printing what moved. Without it, a run whose curves moved from the baseline
+    /// fails.
+    #[arg(long)]
+    bless: bool,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -75,9 +83,65 @@ fn suite_files(path: &Path) -> anyhow::Result<Vec<PathBuf>> {
     Ok(files)
 }
 
+/// G2: compares the suite's curves with its committed baseline, or rewrites it (`--bless`);
+/// clears `pass` on a change. Returns the report's text.
+fn regression(
+    bless: bool,
+    suite_file: &Path,
+    result: &SuiteResult,
+    pass: &mut bool,
+) -> anyhow::Result<String> {
+    let path = Baseline::path(suite_file, &result.suite);
+    let new = Baseline::of(result);
+    let old = Baseline::read(&path)?;
+    let changes = old.as_ref().map(|o| o.changes(&new)).unwrap_or_default();
+    let diff = baseline::diff_text(&changes);
+    if bless {
+        new.write(&path)?;
+        let what = if old.is_none() { "written" } else { "rewritten" };
+        return Ok(format!(
+            "\nG2 baseline {what}: {}; {} change(s):\n{diff}",
+            path.display(),
+            changes.len()
+        ));
+    }
+    match old {
+        None => Ok(format!(
+            "\nG2: no baseline at {} (run with --bless to write one)\n",
+            path.display()
+        )),
+        Some(_) if changes.is_empty() => Ok(format!(
+            "\nG2: the curves match the baseline {} (within {} relative)\n",
+            path.display(),
+            baseline::TOLERANCE
+        )),
+        Some(_) => {
+            *pass = false;
+            eprintln!(
+                "validate: suite '{}' moved from its baseline {}:\n{diff}",
+                result.suite,
+                path.display()
+            );
+            Ok(format!(
+                "\nG2: **{} change(s)** from the baseline {} (bless with --bless if intended):\n{diff}",
+                changes.len(),
+                path.display()
+            ))
+        }
+    }
+}
+
 /// Runs `validate`.
 pub fn run(a: &ValidateArgs) -> anyhow::Result<Output> {
     let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
+    if a.bless && (a.perturb.is_some() || a.mutate.is_some()) {
+        return Err(crate::terramech::error::ParamError::new(
+            "--bless",
+            1.0,
+            "a run without --perturb and --mutate (a self-test must not become the baseline)",
+        )
+        .into());
+    }
     let change = SelfTest {
         perturbation: a.perturb.as_deref().map(parse_perturbation).transpose()?,
         mutation: a.mutate,
@@ -95,7 +159,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<Output> {
         .collect::<anyhow::Result<_>>()?;
     let mut text = String::new();
     let mut pass = true;
-    for s in &suites {
+    for (s, file) in suites.iter().zip(&files) {
         let runs = s.soils.len() * s.feet.len() * (s.slips.len() + 1) + s.free.len() + s.braked.len();
         let bar = super::progress_bar(runs as u64, a.quiet);
         bar.set_message(format!("suite {}", s.name));
@@ -111,6 +175,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<Output> {
             let files = report::write(&result, &dir)?;
             text.push_str(&format!("\nReport: {} files in {}\n", files.len(), dir.display()));
         }
+        text.push_str(&regression(a.bless, file, &result, &mut pass)?);
         text.push('\n');
         pass &= result.pass;
         if !result.pass {

@@ -13,7 +13,9 @@
 //! dynamics. Every curve has an RMS and a worst relative error, checked against the suite's
 //! tolerances.
 
+pub mod baseline;
 pub mod capture;
+
 pub mod report;
 pub mod suite;
 

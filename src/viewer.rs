@@ -7,7 +7,9 @@
 //!   URDF attached to the recording;
 //! - `world/foot_forces`: arrows at the foot base for the soil force (total) and Ho, Fd, Fa, Ff;
 //! - `world/mocap`: the visible markers; `world/trench`: the plastic sinkage left along the rails;
-//! - `plots/...`: forces, slip, sinkage, leg load and carriage speed.
+//! - `plots/...`: forces, slip, sinkage, leg load, carriage speed and the load cell, laid out
+//!   by a blueprint (one large 3-D view and three plots).
+
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -83,6 +85,25 @@ impl RecordingFile {
     }
 }
 
+/// The default layout, sent as a Rerun blueprint: one large 3-D view; beside it Ho, Fd, Fa,
+/// Ff and their sum in one plot, slip and sinkage in another, carriage speed and the load cell
+/// in a third.
+fn send_layout(rec: &rerun::RecordingStream) -> anyhow::Result<()> {
+    use rerun::blueprint::{Blueprint, BlueprintActivation, Horizontal, Spatial3DView, TimeSeriesView, Vertical};
+    let forces = ["ho", "fd", "fa", "ff", "horizontal"].map(|c| format!("plots/soil_force_n/{c}"));
+    let plots = Vertical::new([
+        TimeSeriesView::new("soil forces along the rails [N]").with_contents(forces).into(),
+        TimeSeriesView::new("slip and sinkage [mm]").with_contents(["plots/slip", "plots/sinkage_mm"]).into(),
+        TimeSeriesView::new("carriage speed [m/s] and load cell [N]")
+            .with_contents(["plots/carriage_speed_m_s", "plots/load_cell_n/**"])
+            .into(),
+    ]);
+    let world = Spatial3DView::new("testbed").with_origin("world");
+    let layout = Horizontal::new([world.into(), plots.into()]).with_column_shares([2.0, 1.0]);
+    let activation = BlueprintActivation { make_active: true, make_default: true };
+    Ok(Blueprint::new(layout).with_auto_views(false).send(rec, activation)?)
+}
+
 /// Converts `mcap` into a Rerun recording at `rrd`.
 pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSummary> {
     let bytes = std::fs::read(mcap_path).with_context(|| format!("reading {}", mcap_path.display()))?;
@@ -94,6 +115,7 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
         Some(text) => Some(urdf_rs::read_from_string(text).context("the attached URDF")?),
         None => None,
     };
+    send_layout(&rec)?;
     log_static_scene(&rec, &file, robot.as_ref())?;
     let mut scene = Scene {
         foot_base: robot.as_ref().map_or(DVec3::ZERO, foot_base_offset),
@@ -210,6 +232,11 @@ impl Scene {
                 )?)
             }
             topic::MOCAP => mocap(rec, msgs::decode(data)?),
+            topic::LOAD_CELL => {
+                let m: msgs::LoadCell = msgs::decode(data)?;
+                rec.log("plots/load_cell_n/tow", &rerun::Scalars::single(m.tow_force_n))?;
+                Ok(rec.log("plots/load_cell_n/bearing", &rerun::Scalars::single(m.bearing_friction_n))?)
+            }
             _ => Ok(()),
         }
     }

@@ -49,9 +49,10 @@ def main(path):
                 assert math.isfinite(decoded.wrench.force.z)
             if channel.topic == "/testbed/soil/contact":
                 assert decoded.sinkage_m >= 0.0 and decoded.normal_n >= 0.0
-                # Passivity as recorded: the soil's work on the foot since the start never
-                # exceeds its elastic store plus the explicit coupling's bound.
-                excess = decoded.work_j - decoded.elastic_energy_j - decoded.slack_j
+                # Passivity as recorded: from the unloaded start, the soil's work on the foot
+                # plus what it still stores never exceeds the explicit coupling's bound.
+                excess = decoded.work_j + decoded.elastic_energy_j - decoded.slack_j
+
                 assert excess <= 1e-12, (stamp_ns, excess)
                 assert decoded.dissipation_j >= -decoded.slack_j - 1e-12
             if channel.topic == "/testbed/carriage/load_cell":

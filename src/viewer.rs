@@ -10,7 +10,6 @@
 //! - `plots/...`: forces, slip, sinkage, leg load, carriage speed and the load cell, laid out
 //!   by a blueprint (one large 3-D view and three plots).
 
-
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -89,19 +88,30 @@ impl RecordingFile {
 /// Ff and their sum in one plot, slip and sinkage in another, carriage speed and the load cell
 /// in a third.
 fn send_layout(rec: &rerun::RecordingStream) -> anyhow::Result<()> {
-    use rerun::blueprint::{Blueprint, BlueprintActivation, Horizontal, Spatial3DView, TimeSeriesView, Vertical};
+    use rerun::blueprint::{
+        Blueprint, BlueprintActivation, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
+    };
     let forces = ["ho", "fd", "fa", "ff", "horizontal"].map(|c| format!("plots/soil_force_n/{c}"));
     let plots = Vertical::new([
-        TimeSeriesView::new("soil forces along the rails [N]").with_contents(forces).into(),
-        TimeSeriesView::new("slip and sinkage [mm]").with_contents(["plots/slip", "plots/sinkage_mm"]).into(),
+        TimeSeriesView::new("soil forces along the rails [N]")
+            .with_contents(forces)
+            .into(),
+        TimeSeriesView::new("slip and sinkage [mm]")
+            .with_contents(["plots/slip", "plots/sinkage_mm"])
+            .into(),
         TimeSeriesView::new("carriage speed [m/s] and load cell [N]")
             .with_contents(["plots/carriage_speed_m_s", "plots/load_cell_n/**"])
             .into(),
     ]);
     let world = Spatial3DView::new("testbed").with_origin("world");
     let layout = Horizontal::new([world.into(), plots.into()]).with_column_shares([2.0, 1.0]);
-    let activation = BlueprintActivation { make_active: true, make_default: true };
-    Ok(Blueprint::new(layout).with_auto_views(false).send(rec, activation)?)
+    let activation = BlueprintActivation {
+        make_active: true,
+        make_default: true,
+    };
+    Ok(Blueprint::new(layout)
+        .with_auto_views(false)
+        .send(rec, activation)?)
 }
 
 /// Converts `mcap` into a Rerun recording at `rrd`.
@@ -235,7 +245,10 @@ impl Scene {
             topic::LOAD_CELL => {
                 let m: msgs::LoadCell = msgs::decode(data)?;
                 rec.log("plots/load_cell_n/tow", &rerun::Scalars::single(m.tow_force_n))?;
-                Ok(rec.log("plots/load_cell_n/bearing", &rerun::Scalars::single(m.bearing_friction_n))?)
+                Ok(rec.log(
+                    "plots/load_cell_n/bearing",
+                    &rerun::Scalars::single(m.bearing_friction_n),
+                )?)
             }
             _ => Ok(()),
         }

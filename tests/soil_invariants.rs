@@ -80,7 +80,7 @@ fn passivity(resolved: &ResolvedScenario, extra: impl Fn(&mut Testbed, f64)) -> 
             e.worst_at = format!("t {:.3} s: {c:?}", tb.time);
         }
         e.worst_step = e.worst_step.min(c.dissipation + c.slack);
-        e.worst_total = e.worst_total.max(totals.work - c.elastic_energy - totals.slack);
+        e.worst_total = e.worst_total.max(totals.work + c.elastic_energy - totals.slack);
         (e.dissipation, e.slack) = (totals.dissipation, totals.slack);
     }
     e.bookkeeping = (outside - tb.soil_state.totals.work).abs();

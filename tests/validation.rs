@@ -149,7 +149,10 @@ fn a_soil_unlike_its_record_fails_the_gate_and_names_the_curve() {
     assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
     assert!(stderr.contains("FAILED"), "{stderr}");
     assert!(stderr.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
-    assert!(!stderr.contains("sinkage"), "{stderr}");
+    // G3's verdict names only force curves (G2's list of moved points follows it).
+    let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
+    assert!(!verdict.contains("sinkage"), "{stderr}");
+
     assert!(stdout.contains("Cohesion × 2"), "{stdout}");
 
     // A simulated K (the shear deformation modulus) four times its record mobilises Ho over
@@ -262,7 +265,7 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
             "tolerances.force_rms",
         ),
         (
-            base.replace("force_domain_min_slip = 0.5", "force_domain_min_slip = 1.5"),
+            base.replace("force_domain_min_slip = 0.7", "force_domain_min_slip = 1.5"),
             "tolerances.force_domain_min_slip",
         ),
         (

@@ -741,10 +741,12 @@ struct CurveSpec<'a> {
 
 /// The force/slip, slip/sinkage and static-sinkage curves of one soil and foot.
 ///
-/// G3's domain: the force at a measured slip of at least `force_domain_min_slip` (where the
-/// nodes' shear history and eq. 7's j = i x give nearly the same Ho) and the sinkage at the end
-/// of the settle (slip 0, where the nodes obey Bekker alone). The slip/sinkage curve against
-/// Lyasko is reported, not gated: the excavation's z(i) is the simulation's own.
+/// G3's domain: the force at a measured slip of at least `force_domain_min_slip` on the listed
+/// soils. There the nodes' shear history (each node sheared over up to a foot length) gives an
+/// Ho 10 % above eq. 7's j = i x at i = 0.7 and 2.5 % at 0.9 (l/K ≈ 5 on these feet), a few
+/// per cent of the force; the suite's tolerance adds that to the rake and sole-tilt bounds.
+/// The slip/sinkage curve against Lyasko is reported, not gated: the excavation's z(i) is the
+/// simulation's own.
 fn curves_of(
     suite: &Suite,
     soils: &SoilDb,
@@ -784,7 +786,11 @@ fn curves_of(
         .collect())
 }
 
-/// The static press's sinkage against Bekker's z₀ at its load (G3, gated).
+/// The static press's sinkage against Bekker's z₀ at its load (G3, gated). A consistency check
+/// more than a validation: the nodes apply Bekker, so this tests their coverage of the sole,
+/// the servo, the damper's share and the sensors; it catches a Bekker law that differs between
+/// the simulation and the model (G4's n × 1.1), not one wrong in both.
+
 fn static_curve<'a>(
     suite: &Suite,
     soil: &str,

@@ -15,10 +15,14 @@
 //!   sinkage to soil removed from under the contact by shearing. Each node loses
 //!   Δe = (κ / l)(z − e) Δj_p of its compressed column per plastic slip Δj_p (l the sole's
 //!   length along travel) and the Bekker yield acts on z − e. In steady sliding a node x
-//!   behind the leading edge has e = z (1 − e^(−κ x/l)) and a flat foot carries W at
-//!   z / z₀ = [n κ / (1 − e^(−n κ))]^(1/n). κ is **calibrated at one slip**: the default makes
-//!   that ratio Lyasko's (1 + i)/(1 − 0.5 i) = 2 at i = 0.5 for n = 1 ([`DEFAULT_EXCAVATION`]);
-//!   the validation compares the emergent z(i) with Lyasko at the other slips.
+//!   behind the leading edge has e = z (1 − e^(−κ x/l)) and a flat rectangular foot carries
+//!   W at z / z₀ = [n κ / (1 − e^(−n κ))]^(1/n) (a disc: 1.81 at the default, n = 1.1: 1.98).
+//!   The default κ makes that ratio 2, Lyasko's (1 + i)/(1 − 0.5 i) at i = 0.5, for n = 1
+//!   ([`DEFAULT_EXCAVATION`]). What this mechanism cannot give is Lyasko's growth with slip:
+//!   a translating foot shears each node by its own slip over it, min(x, i S) for a stroke S,
+//!   so slip enters only through i S / l and z(i) saturates near that ratio once the foot has
+//!   slid a foot length (i ≳ 0.2 in the default suite), where Lyasko keeps rising (3.45 at
+//!   i = 0.9). The validation reports the emergent z(i) against Lyasko; it does not gate it.
 //! - **Face** ([`face`]): Fd + Fa + Ff at the rake angle of the leg this step and the depth of
 //!   the leading edge below the local (deformed) surface ahead of it.
 //!
@@ -32,10 +36,14 @@
 //! the soil does on the foot over a step is that of the wrench applied during it on the foot's
 //! actual rigid displacement; the dissipation −W − ΔE_el is ≥ −ε, where ε is the explicit
 //! coupling's bound (the force is computed before rapier moves the foot): (K_e Δz² + G Δx²)/2
-//! per unit area of node, k_f Δξ²/2 for the face, c_n A dt Δż²/4 for the damper; and the
-//! elastic energy of the soil the sole's edge slides onto (a node's energy per area times the
-//! growth of its share of the sole this step), since the compaction at the leading edge is
-//! work the vertical node columns do not see.
+//! per unit area of node (in contact or leaving it), k_f Δx²/2 for the face, c_n A dt Δż²/4 for
+//! the damper. Two further terms are **not** coupling errors and do not vanish with dt; they are
+//! booked in ε so that the gate tests the rest, and named here because they are the model's own
+//! energy sources: the elastic energy of the soil the sole's edge slides onto (a node's energy
+//! per area times the growth of its share of the sole; the leading edge's compaction is work
+//! the vertical columns do not see — about k/K_e ≈ 2 % of the compaction energy), and the work
+//! of the face's vertical reaction over a step in which the foot's vertical motion turned
+//! (first order in Δz: a foot chattering vertically could pump energy through it unseen).
 
 //!
 //! The rig is planar (rail X, hip pitch, leg axis): shear acts along X only.
@@ -231,6 +239,8 @@ pub struct ContactState {
     pub last_wrench: (DVec3, DVec3),
     /// The sinking speed at the last step [m/s].
     pub last_sinking_speed: f64,
+    /// The contact area at the last step [m²].
+    pub last_contact_area: f64,
     /// The elastic store at the last step [J].
     pub elastic_energy: f64,
     /// Whether the foot touches the soil.
@@ -252,6 +262,8 @@ impl Default for ContactState {
             last_pose: None,
             last_wrench: (DVec3::ZERO, DVec3::ZERO),
             last_sinking_speed: 0.0,
+            last_contact_area: 0.0,
+
             elastic_energy: 0.0,
             in_contact: false,
             stances: 0,
@@ -398,8 +410,10 @@ pub fn step(laws: &ContactLaws, state: &mut ContactState, input: &ContactInput) 
     };
     // The damper regularises the sinking; at the base centre its work is exactly that of the
     // base's speed, which its bound c A dt Δż²/4 needs.
+    // The damper's force of last step acted on last step's area.
     let d_speed = sinking - state.last_sinking_speed;
-    sum.slack += 0.25 * laws.damping * sum.area * dt * d_speed * d_speed;
+    let damped_area = sum.area.max(state.last_contact_area);
+    sum.slack += 0.25 * laws.damping * damped_area * dt * d_speed * d_speed;
     sum.force += DVec3::Z * damper;
 
     let face = face_force(laws, state, input, &motion, sum.normal);
@@ -426,6 +440,7 @@ pub fn step(laws: &ContactLaws, state: &mut ContactState, input: &ContactInput) 
     state.last_pose = Some((input.base, input.rotation));
     state.last_wrench = (sum.force, sum.moment);
     state.last_sinking_speed = sinking;
+    state.last_contact_area = sum.area;
     ContactForce {
         force: sum.force,
         moment: sum.moment,
@@ -542,6 +557,15 @@ fn nodes_under_sole(
         let (share, inside) = coverage(laws.foot, u, v, hu, hv);
         let z = -zs;
         if share <= 0.0 || z <= node.plastic {
+            if node.stamp + 1 == stamp {
+                // Leaving contact this step: its last force worked on a displacement that
+                // took it past separation, at most (K_e Δz² + G Δx²)/2 beyond what it stored.
+                let dp = map.d0 + map.d[0] * dx + map.d[1] * dy;
+                let (dzn, g) = (dp.dot(n) / n.z, node.stiffness);
+                let before = coverage(laws.foot, u + dp.dot(ex), v + dp.dot(ey), hu, hv).0;
+                let bound = 0.5 * (laws.nodes.elastic_modulus * dzn * dzn + g * dp.x * dp.x);
+                sum.slack += before * h * h * bound;
+            }
             return;
         }
         if node.stamp + 1 != stamp {

@@ -95,11 +95,13 @@ impl NodeLaws {
         let tau_trial = node.tau - self.shear_sign * g_step * dx;
         let mut plastic_slip = 0.0;
         node.tau = if tau_trial.abs() > cap {
-            plastic_slip = if g_step > 0.0 {
+            // Slip is at most the step's displacement (a cap that shrinks is not sliding).
+            let over = if g_step > 0.0 {
                 (tau_trial.abs() - cap) / g_step
             } else {
                 dx.abs()
             };
+            plastic_slip = over.min(dx.abs());
             cap.copysign(tau_trial)
         } else {
             tau_trial
@@ -215,6 +217,28 @@ mod tests {
         assert!((n.tau - cap).abs() < 1e-9 * cap, "{} vs {cap}", n.tau);
     }
 
+    // The passivity check above can fail for the reason it names: with the bristle pushing
+    // the sole along its motion (G1's mutation), a steady slide gives back far more than ε.
+    #[test]
+    fn a_shear_along_the_motion_fails_the_passivity_check() {
+        let l = NodeLaws {
+            shear_sign: -1.0,
+            ..laws()
+        };
+        let (mut n, mut work, mut slack) = (Node::default(), 0.0, 0.0);
+        let mut prev = l.update(&mut n, 0.005, 0.0, 0.0);
+        for _ in 0..300 {
+            work += prev.tau * 1e-5;
+            prev = l.update(&mut n, 0.005, 1e-5, 0.0);
+            slack += prev.slack;
+        }
+        assert!(
+            work + prev.energy > 10.0 * slack,
+            "{work} + {} vs {slack}",
+            prev.energy
+        );
+    }
+
     proptest! {
         // Passivity of one node under any motion: the work the soil does on the sole, summed
         // with the force of the previous step (the explicit coupling), never exceeds the energy
@@ -233,13 +257,20 @@ mod tests {
                 work += prev.tau * dx + prev.sigma * up;
                 z -= up;
                 if z <= n.plastic {
+                    // Leaving contact: the bound the contact step books for it.
+                    slack += 0.5 * (l.elastic_modulus * up * up + n.stiffness * dx * dx);
                     reset_shear(&mut n, 0.0);
                     prev = NodeStress::default();
+                    prop_assert!(work <= slack + 1e-12, "after lift-off: {work} > {slack}");
                     continue;
                 }
+
                 prev = l.update(&mut n, z, dx, up);
                 slack += prev.slack;
-                prop_assert!(work <= prev.energy + slack + 1e-12, "{work} > {} + {slack}", prev.energy);
+                // From an unloaded start, what the soil gave back plus what it still holds
+                // is at most the coupling's bound (Σ work ≤ −E_el + Σ ε).
+                prop_assert!(work + prev.energy <= slack + 1e-12, "{work} + {} > {slack}", prev.energy);
+
             }
         }
     }

@@ -11,7 +11,9 @@
 //! The gains are explicit (forces from the state at the start of the step) and sized to the
 //! moving mass M: c = M / (2 dt) and k = 0.086 M / dt², where the symplectic Euler step of
 //! M ẍ = −k x − c ẋ is critically damped (λ² − (2 − α − β) λ + 1 − α = 0 has a double root
-//! at α = c dt / M = 0.5, β = k dt² / M = 3/2 − √2).
+//! at α = c dt / M = 0.5, β = k dt² / M = 3/2 − √2). In driven mode the bearings' spring sits
+//! in parallel with the drive's (α = 1, β = 0.17 while they stick: roots 0 and 0.83, stable,
+//! not critically damped).
 
 use super::CarriageMode;
 

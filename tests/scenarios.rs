@@ -62,7 +62,40 @@ fn variant(dir: &std::path::Path, tag: &str, from: &str, to: &str) -> std::path:
 
 #[test]
 fn bad_scenarios_are_clear_errors_before_the_run() {
-    let cases: [(&str, &str, &str, &[&str]); 11] = [
+    let cases: [(&str, &str, &str, &[&str]); 16] = [
+        // The soil's own constants (issue 14): a node spacing of 0 or coarser than a quarter
+        // of the foot's smaller side, a negative modulus, a bristle softer than Janosi–Hanamoto's
+        // slope, a NaN.
+        (
+            "spacing-0",
+            "tilt_deg = 10.0",
+            "tilt_deg = 10.0\nnode_spacing_mm = 0.0",
+            &["soil.node_spacing_mm = 0"],
+        ),
+        (
+            "spacing-coarse",
+            "tilt_deg = 10.0",
+            "tilt_deg = 10.0\nnode_spacing_mm = 5.0",
+            &["soil.node_spacing_mm = 5", "2.5"],
+        ),
+        (
+            "modulus",
+            "tilt_deg = 10.0",
+            "tilt_deg = 10.0\nelastic_modulus_pa_m = -5e7",
+            &["soil.elastic_modulus_pa_m = -50000000"],
+        ),
+        (
+            "ratio",
+            "tilt_deg = 10.0",
+            "tilt_deg = 10.0\nshear_stiffness_ratio = 0.5",
+            &["soil.shear_stiffness_ratio = 0.5", "[1, 1000]"],
+        ),
+        (
+            "excavation-nan",
+            "tilt_deg = 10.0",
+            "tilt_deg = 10.0\nexcavation_rate = nan",
+            &["soil.excavation_rate = NaN"],
+        ),
         (
             "bin",
             "tilt_deg = 10.0",

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::math::DVec3;
 use super::sensors::SensorSpec;
-use super::soil_contact::ContactModel;
+use super::soil_contact::{self, ContactModel};
 use super::testbed::{CarriageMode, HipProfile, LegSpring, ServoFeedback, TestbedConfig};
 use crate::data::{DataError, SoilDb, VehicleDb};
 use crate::terramech::error::{ParamError, check_non_negative, check_positive, check_range};
@@ -487,22 +487,11 @@ impl SoilSection {
         check_non_negative("soil.damping_pa_s_m", self.damping_pa_s_m)?;
         check_positive("soil.mobilisation_length_mm", self.mobilisation_length_mm)?;
         check_positive("soil.node_spacing_mm", self.node_spacing_mm)?;
-        check_range(
-            "soil.shear_stiffness_ratio",
-            self.shear_stiffness_ratio,
-            1.0,
-            false,
-            1e3,
-            false,
+        soil_contact::check_ratio_and_rate(
+            ("soil.shear_stiffness_ratio", self.shear_stiffness_ratio),
+            ("soil.excavation_rate", self.excavation_rate),
         )?;
-        check_range(
-            "soil.excavation_rate",
-            self.excavation_rate,
-            0.0,
-            false,
-            100.0,
-            false,
-        )?;
+
         Ok(g)
     }
 }

@@ -228,3 +228,43 @@ impl FaceState {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::{SoilDb, VehicleDb};
+    use crate::terramech::gravity;
+
+    // The rake past 90° (the leg leaning over the soil it pushes): at 90° the table is LPTPT's
+    // own model at a 90° stepping angle; Fd rises with the rake from 60° up to the narrowest
+    // admitted wedge (180° − MIN_WEDGE_DEG − φ − δ, 101.7° on the lunar soil), continuously
+    // (under 1 % per tenth of a degree), and is held there beyond.
+    #[test]
+    fn the_face_past_90_degrees_rises_continuously_and_is_held() {
+        let soil = SoilDb::builtin().get("lunar-lrv-soil").unwrap().soil.clone();
+        let leg = VehicleDb::builtin().get("safer-1").unwrap().vehicle.leg;
+        let (g, opts) = (gravity::MOON, ModelOptions::default());
+        let t = RakeTable::new(&soil, &leg, g, &opts).unwrap();
+        let fd = |deg: f64| t.passive(deg.to_radians(), 0.01, 0.6).fd;
+        let model = LegModel::new(&soil, &leg, g, std::f64::consts::FRAC_PI_2, &opts).unwrap();
+        let at_90 = model.forces(0.6, 0.0, 0.01, 0.0).draught_fd;
+        assert!((fd(90.0) - at_90).abs() < 1e-9 * at_90, "{} vs {at_90}", fd(90.0));
+        let limit = 180.0 - MIN_WEDGE_DEG - (soil.friction_angle + soil.soil_tool_friction).to_degrees();
+        assert!(
+            (t.max_rake().to_degrees() - limit.floor()).abs() < 1e-9,
+            "{}",
+            t.max_rake().to_degrees()
+        );
+        let mut previous = fd(60.0);
+        for tenth in 601..=(limit.floor() as usize * 10) {
+            let f = fd(tenth as f64 / 10.0);
+            assert!(
+                f >= previous && f < 1.01 * previous,
+                "{tenth}: {f} after {previous}"
+            );
+            previous = f;
+        }
+        assert_eq!(fd(limit + 5.0), fd(t.max_rake().to_degrees()));
+        assert!(fd(120.0) == fd(limit + 5.0), "held beyond the limit");
+    }
+}

@@ -97,7 +97,16 @@ impl SimMutation {
     }
 }
 
+/// Checks a bristle stiffness ratio, in [1, 1000] (below 1 the bristle would be softer than
+/// Janosi–Hanamoto's initial slope and could return energy), and an excavation rate, in
+/// [0, 100]; each `(field, value)`.
+pub fn check_ratio_and_rate(ratio: (&str, f64), rate: (&str, f64)) -> Result<(), ParamError> {
+    check_range(ratio.0, ratio.1, 1.0, false, 1e3, false)?;
+    check_range(rate.0, rate.1, 0.0, false, 100.0, false)
+}
+
 /// The constants of the coupling for one foot.
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactModel {
     /// The soil.
@@ -137,15 +146,10 @@ impl ContactModel {
         check_positive("mobilisation_length_m", self.mobilisation_length)?;
         let b = self.leg.foot.bekker_b();
         check_range("node_spacing_m", self.node_spacing, 0.0, true, b / 4.0, false)?;
-        check_range(
-            "shear_stiffness_ratio",
-            self.shear_stiffness_ratio,
-            1.0,
-            false,
-            1e3,
-            false,
-        )?;
-        check_range("excavation_rate", self.excavation, 0.0, false, 100.0, false)
+        check_ratio_and_rate(
+            ("shear_stiffness_ratio", self.shear_stiffness_ratio),
+            ("excavation_rate", self.excavation),
+        )
     }
 
     /// K scaled to the foot [m] (Godbole–Alcock).

@@ -205,6 +205,10 @@ mod tests {
             l.update(&mut n, 0.005, 1e-5, 0.0);
         }
         let (tau0, g) = (n.tau, n.stiffness);
+        assert!(
+            (g - 10.0 * 6000.0 / 1e-3).abs() < 1e-6 * g,
+            "G = r_s τ_max / K: {g}"
+        );
         let s = l.update(&mut n, 0.005, -1e-5, 0.0);
         assert!(
             (s.tau - (tau0 + g * 1e-5)).abs() < 1e-9 * tau0.abs(),
@@ -236,6 +240,55 @@ mod tests {
             work + prev.energy > 10.0 * slack,
             "{work} + {} vs {slack}",
             prev.energy
+        );
+    }
+
+    // Excavated soil is gone from under the sole: a node with e removed carries Bekker's
+    // pressure on the column z − e that is left.
+    #[test]
+    fn an_excavated_node_carries_bekker_on_what_is_left() {
+        let (l, mut n) = (laws(), Node::default());
+        n.excavated = 0.002;
+        let s = l.update(&mut n, 0.006, 0.0, -1e-4);
+        assert!((s.sigma - 2e6 * 0.004).abs() < 1e-9, "{}", s.sigma);
+    }
+
+    // A fresh node's first displacement loads its bristle at this step's stiffness: the sole
+    // moved 0.1 µm, so the bristle would carry G dx = 10 × 6000 / 1e-3 × 1e-7 = 6 Pa, and the
+    // cap, τ_max (1 − e^(−1e-4)) = 0.6 Pa, holds it there against the motion.
+    #[test]
+    fn a_fresh_node_loads_at_its_first_stiffness() {
+        let (l, mut n) = (laws(), Node::default());
+        let s = l.update(&mut n, 0.005, 1e-7, 0.0);
+        let cap = 6000.0 * l.mobilisation(1e-7);
+        assert!(
+            (s.tau + cap.min(10.0 * 6000.0 / 1e-3 * 1e-7)).abs() < 1e-9,
+            "{}",
+            s.tau
+        );
+        assert!(s.tau < 0.0, "the soil resists the sole's motion: {}", s.tau);
+    }
+
+    // Shear excavation in steady sliding at a fixed sinkage: Δe = (κ/l)(z − e) Δj_p, so
+    // e = z (1 − e^(−(κ/l) j_p)); j_p is the slide less the bristle's elastic travel before
+    // the cap binds (under 0.1 K), so 400 × 10 µm at κ/l = 100 /m gives e within 3 % of
+    // z (1 − e^(−0.4)).
+    #[test]
+    fn excavation_follows_its_law_in_steady_sliding() {
+        let l = NodeLaws {
+            excavation: 100.0,
+            ..laws()
+        };
+        let (mut n, z) = (Node::default(), 0.005);
+        l.update(&mut n, z, 0.0, 0.0);
+        for _ in 0..400 {
+            l.update(&mut n, z, 1e-5, 0.0);
+        }
+        let want = z * -(-0.4f64).exp_m1();
+        assert!(
+            (n.excavated / want - 1.0).abs() < 0.03,
+            "{} vs {want}",
+            n.excavated
         );
     }
 

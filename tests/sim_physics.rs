@@ -590,3 +590,24 @@ fn the_foot_drop_from_the_urdf_is_where_the_built_testbed_puts_the_foot() {
         );
     }
 }
+
+// The foot the soil touches is the foot rapier and the recording carry: the URDF's foot link
+// takes the scenario's shape (a 16 mm disc here: a cylinder of radius 8 mm, the URDF's 3 mm
+// thickness) and that solid's inertia at the link's mass (I_zz = m R²/2, I_xx = m (3R² + t²)/12).
+#[test]
+fn the_foot_link_takes_the_scenarios_shape_and_its_inertia() {
+    let mut robot = urdf_rs::read_from_string(URDF).unwrap();
+    testbed_sim::sim::testbed::set_foot_shape(
+        &mut robot,
+        &testbed_sim::terramech::FootShape::Circle { radius: 0.008 },
+    );
+    let foot = robot.links.iter().find(|l| l.name == names::FOOT).unwrap();
+    let urdf_rs::Geometry::Cylinder { radius, length } = foot.visual[0].geometry else {
+        panic!("{:?}", foot.visual[0].geometry);
+    };
+    assert_eq!((radius, length), (0.008, 0.003));
+    let (m, i) = (foot.inertial.mass.value, &foot.inertial.inertia);
+    assert!((i.izz - 0.5 * m * 0.008f64.powi(2)).abs() < 1e-15);
+    assert!((i.ixx - m * (3.0 * 0.008f64.powi(2) + 0.003f64.powi(2)) / 12.0).abs() < 1e-15);
+    assert_eq!(i.ixx, i.iyy);
+}

@@ -123,7 +123,12 @@ fn recorder(
         });
     let info = RecordingInfo {
         scenario: (scenario_name, text.to_string()),
-        urdf: ("testbed.urdf".into(), TESTBED_URDF.into()),
+        // The URDF as simulated: its foot is the scenario's.
+        urdf: (
+            "testbed.urdf".into(),
+            urdf_rs::write_to_string(&crate::sim::run::scenario_robot(resolved, TESTBED_URDF)?)?,
+        ),
+
         metadata: metadata(resolved, seed),
     };
     Ok(Box::new(McapRecorder::create(out, &info)?))

@@ -15,7 +15,9 @@ use super::record::Recorder;
 use super::scenario::{ResolvedScenario, SoilSection};
 use super::sensors::{Readings, Sensors, foot_base_from_marker};
 
-use super::testbed::{CarriageMode, HipProfile, SoilWrench, Testbed, TestbedModel, foot_drop, names};
+use super::testbed::{
+    CarriageMode, HipProfile, SoilWrench, Testbed, TestbedModel, foot_drop, names, set_foot_shape,
+};
 
 /// What a run did, for the summary line and the tests.
 #[derive(Debug, Clone, Serialize)]
@@ -114,11 +116,19 @@ pub fn run(
     Ok(stats.summary(&tb, &control, hip.rate, wall))
 }
 
+/// The URDF with the scenario's foot ([`set_foot_shape`]): what the run simulates and attaches.
+pub fn scenario_robot(resolved: &ResolvedScenario, urdf: &str) -> anyhow::Result<urdf_rs::Robot> {
+    let mut robot = urdf_rs::read_from_string(urdf).context("reading URDF urdf/testbed.urdf")?;
+    set_foot_shape(&mut robot, &resolved.contact.leg.foot);
+    Ok(robot)
+}
+
 /// The testbed of a scenario, its carriage at the height that gives the foot its clearance
+
 /// with the hip at its start angle.
 pub fn build(resolved: &ResolvedScenario, urdf: &str) -> anyhow::Result<Testbed> {
     let source = "urdf/testbed.urdf";
-    let robot = urdf_rs::read_from_string(urdf).with_context(|| format!("reading URDF {source}"))?;
+    let robot = scenario_robot(resolved, urdf)?;
     let drop = foot_drop(source, &robot, resolved.hip.start)?;
     let cfg = resolved.testbed_config(drop + resolved.clearance);
     Ok(Testbed::new(Arc::new(TestbedModel::from_robot(

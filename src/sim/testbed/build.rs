@@ -40,7 +40,44 @@ pub fn foot_base_offset(robot: &urdf_rs::Robot) -> DVec3 {
     o - half_height * DVec3::Z
 }
 
+/// Gives the URDF's foot link the scenario's contact shape: its visual a box `length × width`
+/// (along X × Y) or a disc of the foot's radius (a cylinder along Z), the URDF's thickness
+/// kept, and the inertia of that solid at the URDF's mass, so that rapier, the recording and
+/// the viewer carry the foot that touches the soil. A foot without a box visual is left alone.
+pub fn set_foot_shape(robot: &mut urdf_rs::Robot, foot: &crate::terramech::FootShape) {
+    let Some(link) = robot.links.iter_mut().find(|l| l.name == names::FOOT) else {
+        return;
+    };
+    let Some(urdf_rs::Geometry::Box { size }) = link.visual.first().map(|v| v.geometry.clone()) else {
+        return;
+    };
+    let (t, m) = (size.0[2], link.inertial.mass.value);
+    let (geometry, [ixx, iyy, izz]) = match *foot {
+        crate::terramech::FootShape::Rectangle { length, width } => (
+            urdf_rs::Geometry::Box {
+                size: urdf_rs::Vec3([length, width, t]),
+            },
+            [
+                m * (width * width + t * t) / 12.0,
+                m * (length * length + t * t) / 12.0,
+                m * (length * length + width * width) / 12.0,
+            ],
+        ),
+        crate::terramech::FootShape::Circle { radius } => {
+            let side = m * (3.0 * radius * radius + t * t) / 12.0;
+            (
+                urdf_rs::Geometry::Cylinder { radius, length: t },
+                [side, side, 0.5 * m * radius * radius],
+            )
+        }
+    };
+    link.visual[0].geometry = geometry;
+    let i = &mut link.inertial.inertia;
+    (i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz) = (ixx, iyy, izz, 0.0, 0.0, 0.0);
+}
+
 /// The foot base's drop below the rail joint [m] with the hip at `hip_angle` [rad] and every
+
 /// other joint at zero: from the URDF's joint origins, the hip's axis and the foot's visual
 /// (link frames are parallel at zero joint positions: rotated origins are refused).
 pub fn foot_drop(source: &str, robot: &urdf_rs::Robot, hip_angle: f64) -> anyhow::Result<f64> {

@@ -28,7 +28,7 @@ use std::sync::Arc;
 use anyhow::Context;
 use rapier3d::prelude::*;
 
-pub use build::{foot_base_offset, foot_drop};
+pub use build::{foot_base_offset, foot_drop, set_foot_shape};
 use carriage::CarriageState;
 pub use carriage::LoadCell;
 

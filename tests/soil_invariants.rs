@@ -68,8 +68,9 @@ fn passivity(resolved: &ResolvedScenario, extra: impl Fn(&mut Testbed, f64)) -> 
         // The foot's rotation when the soil reads it, at the start of the step.
         let q = tb.link_pose(foot).1;
         let w = tb.step();
-        // Independent of the soil's bookkeeping: the work of the wrench applied over the last
-        // step, on the foot base's displacement and the foot's rotation, from the poses.
+        // A consistency check of the soil's bookkeeping (the same formula, from the poses the
+        // testbed reports): the work of the wrench applied over the last step, on the foot
+        // base's displacement and the foot's rotation.
 
         if let Some((p0, q0, f0, m0)) = last {
             outside += f0.dot(w.point - p0) + m0.dot((q * q0.inverse()).to_scaled_axis());

@@ -194,7 +194,43 @@ pub struct Curve {
     pub pass: bool,
 }
 
+impl CurvePoint {
+    /// A point, its relative error computed.
+    fn new(slip: f64, measured: f64, predicted: f64, gated: bool) -> CurvePoint {
+        CurvePoint {
+            slip,
+            measured,
+            predicted,
+            error: measured / predicted - 1.0,
+            gated,
+        }
+    }
+}
+
 impl Curve {
+    /// A curve of `points`, judged on its gated ones against `tolerance` (RMS, worst).
+    fn judged(
+        kind: CurveKind,
+        soil: &str,
+        foot: &str,
+        points: Vec<CurvePoint>,
+        model_line: Line,
+        tolerance: [f64; 2],
+    ) -> Curve {
+        let (rms, worst) = errors(&points);
+        Curve {
+            kind,
+            soil: soil.to_string(),
+            foot: foot.to_string(),
+            points,
+            model_line,
+            rms_error: rms,
+            worst_error: worst,
+            tolerance,
+            pass: rms <= tolerance[0] && worst <= tolerance[1],
+        }
+    }
+
     /// `soil / foot / kind`, the curve's name in messages.
     pub fn label(&self) -> String {
         format!("{} / {} / {}", self.soil, self.foot, self.kind.name())
@@ -790,63 +826,25 @@ fn curves_of(
 /// more than a validation: the nodes apply Bekker, so this tests their coverage of the sole,
 /// the servo, the damper's share and the sensors; it catches a Bekker law that differs between
 /// the simulation and the model (G4's n × 1.1), not one wrong in both.
-
 fn static_curve<'a>(
     suite: &Suite,
     soil: &str,
     foot: &str,
     points: impl Iterator<Item = &'a StaticPoint>,
 ) -> Curve {
-    let pts: Vec<CurvePoint> = points
-        .map(|p| CurvePoint {
-            slip: 0.0,
-            measured: p.sinkage_m,
-            predicted: p.bekker_m,
-            error: p.sinkage_m / p.bekker_m - 1.0,
-            gated: true,
-        })
+    let pts = points
+        .map(|p| CurvePoint::new(0.0, p.sinkage_m, p.bekker_m, true))
         .collect();
-    let (rms, worst) = errors(&pts);
     let t = suite.tolerances.static_sinkage;
-    Curve {
-        kind: CurveKind::StaticSinkage,
-        soil: soil.to_string(),
-        foot: foot.to_string(),
-        points: pts,
-        model_line: Vec::new(),
-        rms_error: rms,
-        worst_error: worst,
-        tolerance: [t, t],
-        pass: worst <= t,
-    }
+    Curve::judged(CurveKind::StaticSinkage, soil, foot, pts, Vec::new(), [t, t])
 }
 
 fn curve(s: CurveSpec, soil: &str, foot: &str, points: &[&StrokePoint]) -> Curve {
-    let pts: Vec<CurvePoint> = points
+    let pts = points
         .iter()
-        .map(|p| {
-            let (mv, pv) = ((s.measured)(p), (s.predicted)(p));
-            CurvePoint {
-                slip: p.slip,
-                measured: mv,
-                predicted: pv,
-                error: mv / pv - 1.0,
-                gated: (s.gated)(p),
-            }
-        })
+        .map(|p| CurvePoint::new(p.slip, (s.measured)(p), (s.predicted)(p), (s.gated)(p)))
         .collect();
-    let (rms, worst) = errors(&pts);
-    Curve {
-        kind: s.kind,
-        soil: soil.to_string(),
-        foot: foot.to_string(),
-        points: pts,
-        model_line: s.line,
-        rms_error: rms,
-        worst_error: worst,
-        tolerance: s.tolerance,
-        pass: rms <= s.tolerance[0] && worst <= s.tolerance[1],
-    }
+    Curve::judged(s.kind, soil, foot, pts, s.line, s.tolerance)
 }
 
 /// The model's force/slip and slip/sinkage lines at the nominal load, slip 0.01 to 0.98.

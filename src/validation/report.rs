@@ -37,6 +37,18 @@ pub fn markdown(r: &SuiteResult) -> String {
         r.dynamics.len(),
         r.wall_s
     );
+    curves_table(&mut s, r);
+    s.push_str(KNOWN_DIFFERENCES);
+    dynamics_table(&mut s, r);
+    let failures = r.failures();
+    if !failures.is_empty() {
+        let _ = writeln!(s, "\nOutside tolerance: {}.", failures.join(", "));
+    }
+    s
+}
+
+/// The curves' table: points (gated), errors, tolerances and verdict.
+fn curves_table(s: &mut String, r: &SuiteResult) {
     s.push_str("| curve | points (gated) | RMS error | worst error | tolerance (RMS / worst) | verdict |\n");
     s.push_str("|---|---|---|---|---|---|\n");
     for c in &r.curves {
@@ -63,36 +75,35 @@ pub fn markdown(r: &SuiteResult) -> String {
             all.join(", ")
         );
     }
-    s.push_str(KNOWN_DIFFERENCES);
-    if !r.dynamics.is_empty() {
-        s.push_str("\n| run | check | measured | closed form | error | tolerance | verdict |\n");
-        s.push_str("|---|---|---|---|---|---|---|\n");
-        for d in &r.dynamics {
-            let (err, tol) = if d.kind.is_hold() {
-                (format!("{:.4} mm", d.error), format!("{} mm", d.tolerance))
-            } else {
-                (
-                    format!("{:+.2} %", 100.0 * d.error),
-                    format!("{:.1} %", 100.0 * d.tolerance),
-                )
-            };
-            let _ = writeln!(
-                s,
-                "| {} | {}: {} | {:.5} | {:.5} | {err} | {tol} | {} |",
-                d.name,
-                d.kind.name(),
-                d.quantity,
-                d.measured,
-                d.expected,
-                if d.pass { "pass" } else { "**FAIL**" }
-            );
-        }
+}
+
+/// The free and braked runs against the closed-form dynamics.
+fn dynamics_table(s: &mut String, r: &SuiteResult) {
+    if r.dynamics.is_empty() {
+        return;
     }
-    let failures = r.failures();
-    if !failures.is_empty() {
-        let _ = writeln!(s, "\nOutside tolerance: {}.", failures.join(", "));
+    s.push_str("\n| run | check | measured | closed form | error | tolerance | verdict |\n");
+    s.push_str("|---|---|---|---|---|---|---|\n");
+    for d in &r.dynamics {
+        let (err, tol) = if d.kind.is_hold() {
+            (format!("{:.4} mm", d.error), format!("{} mm", d.tolerance))
+        } else {
+            (
+                format!("{:+.2} %", 100.0 * d.error),
+                format!("{:.1} %", 100.0 * d.tolerance),
+            )
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {}: {} | {:.5} | {:.5} | {err} | {tol} | {} |",
+            d.name,
+            d.kind.name(),
+            d.quantity,
+            d.measured,
+            d.expected,
+            if d.pass { "pass" } else { "**FAIL**" }
+        );
     }
-    s
 }
 
 /// What the report says of the points outside G3's domain (see `curves_of`).

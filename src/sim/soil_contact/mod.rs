@@ -286,8 +286,6 @@ pub struct EnergyTotals {
     pub dissipation: f64,
     /// Σ ε, the explicit coupling's bound.
     pub slack: f64,
-    /// The most negative step dissipation + ε seen (≥ 0 for a passive soil).
-    pub worst_margin: f64,
 }
 
 /// The foot this step, in the bin frame.
@@ -430,7 +428,6 @@ pub fn step(laws: &ContactLaws, state: &mut ContactState, input: &ContactInput) 
     t.work += work;
     t.dissipation += dissipation;
     t.slack += slack;
-    t.worst_margin = t.worst_margin.min(dissipation + slack);
     let touching = sum.nodes > 0 || face.depth > 0.0;
     if touching && !state.in_contact {
         state.stances += 1;
@@ -648,25 +645,23 @@ fn face_force(
             0.0
         }
     };
-    let mut element = state.face;
     // The element moves with the point its force acts at, on the face it loads.
-    let s0 = element.loaded_side(motion.base.x);
+    let s0 = state.face.loaded_side(motion.base.x);
     let (x0, z0, depth0) = edge(s0);
     let p0 = DVec3::new(x0, p.y, z0 + depth0 / 3.0);
     let dp = p0 - (motion.m * p0 + motion.t);
-    let out = element.update((dp.x, dp.z), laws.mobilisation, geometry, capacity, incline);
-
-    state.face = element;
+    let out = state
+        .face
+        .update((dp.x, dp.z), laws.mobilisation, geometry, capacity, incline);
     let side = if out.x != 0.0 { out.x.signum() } else { 1.0 };
     let (x, z, _) = edge(side);
-    let sign = side;
     Face {
         force: DVec3::new(out.x, 0.0, out.z),
         point: DVec3::new(x, p.y, z + out.depth / 3.0),
         passive: Passive {
-            fd: sign * out.passive.fd,
-            fa: sign * out.passive.fa,
-            ff: sign * out.passive.ff,
+            fd: side * out.passive.fd,
+            fa: side * out.passive.fa,
+            ff: side * out.passive.ff,
             rake: if out.depth > 0.0 { out.passive.rake } else { 0.0 },
         },
         depth: out.depth,

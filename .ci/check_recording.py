@@ -18,11 +18,14 @@ EXPECTED = {
     "/testbed/mocap/markers": "testbed_msgs/msg/MocapMarkers",
     "/testbed/soil/contact": "testbed_msgs/msg/SoilContact",
     "/testbed/carriage/load_cell": "testbed_msgs/msg/LoadCell",
+    "/testbed/soil/height_field": "testbed_msgs/msg/SoilHeightField",
 }
 
 
 def main(path):
     counts = {}
+    deepest, footprint = 0.0, 0
+
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
@@ -33,6 +36,8 @@ def main(path):
         assert "testbed.urdf" in attachments, attachments
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
         assert "soil" in metadata and "cohesion_pa" in metadata["soil"], metadata.keys()
+        delta = math.radians(float(metadata["soil"]["soil_tool_friction_deg"]))
+
         for schema, channel, message, decoded in reader.iter_decoded_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
             stamp_ns = None
@@ -48,20 +53,33 @@ def main(path):
             if channel.topic == "/testbed/ft_sensor":
                 assert math.isfinite(decoded.wrench.force.z)
             if channel.topic == "/testbed/soil/contact":
-                assert decoded.sinkage_m >= 0.0 and decoded.normal_n >= 0.0
+                # The sole only pushes; the one pull is the face's friction on a foot being
+                # lifted out, at most the draught's vertical reaction Fd |cot(rake + delta)|.
+                a = decoded.rake_rad + delta
+                pull = abs(decoded.draught_fd_n * math.cos(a) / math.sin(a)) if math.sin(a) != 0.0 else 0.0
+                assert decoded.sinkage_m >= 0.0 and decoded.normal_n >= -pull - 1e-9, (stamp_ns, decoded.normal_n, pull)
                 # Passivity as recorded: from the unloaded start, the soil's work on the foot
                 # plus what it still stores never exceeds the explicit coupling's bound.
                 excess = decoded.work_j + decoded.elastic_energy_j - decoded.slack_j
-
                 assert excess <= 1e-12, (stamp_ns, excess)
                 assert decoded.dissipation_j >= -decoded.slack_j - 1e-12
+                deepest = max(deepest, decoded.plastic_sinkage_m)
+            if channel.topic == "/testbed/soil/height_field":
+                # The footprints: nodes below the surface only, never deeper than the foot
+                # has pressed the soil so far.
+                assert decoded.node_spacing_m > 0.0
+                for p in decoded.nodes_m:
+                    assert math.isfinite(p.x) and math.isfinite(p.y), p
+                    assert -deepest - 1e-9 <= p.z < 0.0, (stamp_ns, p.z, deepest)
+                footprint = max(footprint, len(decoded.nodes_m))
+
             if channel.topic == "/testbed/carriage/load_cell":
                 assert math.isfinite(decoded.tow_force_n) and math.isfinite(decoded.bearing_friction_n)
-
             if channel.topic == "/testbed/mocap/markers":
                 assert [m.name for m in decoded.markers] == ["carriage", "foot"]
     for topic in EXPECTED:
         assert counts.get(topic, 0) > 0, f"no messages on {topic}"
+    assert deepest == 0.0 or footprint > 0, "the foot pressed the soil and left no footprint"
     total = sum(counts.values())
     print(f"{path}: {total} messages decoded with mcap-ros2-support: " + ", ".join(f"{t} {n}" for t, n in sorted(counts.items())))
 

@@ -6,7 +6,8 @@
 //! - `world/links/<link>`: each URDF link's pose from `/tf`, with its visual primitives from the
 //!   URDF attached to the recording;
 //! - `world/foot_forces`: arrows at the foot base for the soil force (total) and Ho, Fd, Fa, Ff;
-//! - `world/mocap`: the visible markers; `world/trench`: the plastic sinkage left along the rails;
+//! - `world/mocap`: the visible markers; `world/soil_surface`: the footprints, one point per
+//!   deformed node of the soil's height field, coloured by depth;
 //! - `plots/...`: forces, slip, sinkage, leg load, carriage speed and the load cell, laid out
 //!   by a blueprint (one large 3-D view and three plots).
 
@@ -131,7 +132,6 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
         foot_base: robot.as_ref().map_or(DVec3::ZERO, foot_base_offset),
         last_scene: f64::NEG_INFINITY,
         foot_world: DVec3::ZERO,
-        trench: BTreeMap::new(),
         forces: None,
     };
     let (mut messages, mut t_end) = (0u64, 0.0f64);
@@ -211,8 +211,6 @@ struct Scene {
     last_scene: f64,
     /// The foot base in the bin frame, from the latest /tf [m].
     foot_world: DVec3,
-    /// Plastic sinkage left along the rails, per millimetre [m].
-    trench: BTreeMap<i64, f64>,
     /// The latest soil forces [N]: horizontal, normal, Ho, Fd, Fa, Ff. A step records its soil
     /// contact before its poses, so the arrows are drawn with the poses of the same step.
     forces: Option<[f64; 6]>,
@@ -242,6 +240,7 @@ impl Scene {
                 )?)
             }
             topic::MOCAP => mocap(rec, msgs::decode(data)?),
+            topic::SOIL_HEIGHT_FIELD => soil_surface(rec, msgs::decode(data)?),
             topic::LOAD_CELL => {
                 let m: msgs::LoadCell = msgs::decode(data)?;
                 rec.log("plots/load_cell_n/tow", &rerun::Scalars::single(m.tow_force_n))?;
@@ -277,7 +276,7 @@ impl Scene {
         Ok(())
     }
 
-    /// Force plots; the forces kept for the arrows, the plastic sinkage for the trench.
+    /// Force plots; the forces kept for the arrows.
     fn soil_contact(&mut self, rec: &rerun::RecordingStream, c: msgs::SoilContact) -> anyhow::Result<()> {
         for (name, v) in [
             ("ho", c.shear_ho_n),
@@ -291,11 +290,6 @@ impl Scene {
         }
         rec.log("plots/slip", &rerun::Scalars::single(c.slip))?;
         rec.log("plots/sinkage_mm", &rerun::Scalars::single(c.sinkage_m * 1e3))?;
-        if c.plastic_sinkage_m > 0.0 {
-            let cell = (self.foot_world.x * 1e3).round() as i64;
-            let e = self.trench.entry(cell).or_insert(0.0);
-            *e = e.max(c.plastic_sinkage_m);
-        }
         self.forces = Some([
             c.horizontal_n,
             c.normal_n,
@@ -307,7 +301,7 @@ impl Scene {
         Ok(())
     }
 
-    /// The force arrows at the foot base and the trench's profile.
+    /// The force arrows at the foot base.
     fn draw_forces(&self, rec: &rerun::RecordingStream) -> anyhow::Result<()> {
         let Some([horizontal, normal, ho, fd, fa, ff]) = self.forces else {
             return Ok(());
@@ -329,16 +323,29 @@ impl Scene {
                 .with_origins(origins)
                 .with_labels(["soil force", "Ho", "Fd", "Fa", "Ff"]),
         )?;
-        let profile: Vec<[f32; 3]> = self
-            .trench
-            .iter()
-            .map(|(c, d)| [*c as f32 * 1e-3, 0.0, -(*d as f32)])
-            .collect();
-        if profile.len() >= 2 {
-            rec.log("world/trench", &rerun::LineStrips3D::new([profile]))?;
-        }
         Ok(())
     }
+}
+
+/// Depth at which the footprint colour saturates [m].
+const DEPTH_SCALE: f64 = 0.02;
+
+/// The footprints: each deformed node as a point of the node spacing's size, from the soil's
+/// colour at the surface to dark at [`DEPTH_SCALE`] and below.
+fn soil_surface(rec: &rerun::RecordingStream, m: msgs::SoilHeightField) -> anyhow::Result<()> {
+    let shade = |z: f64| {
+        let s = 1.0 - 0.7 * (-z / DEPTH_SCALE).clamp(0.0, 1.0);
+        let c = |v: f64| (v * s) as u8;
+        rerun::Color::from_rgb(c(194.0), c(154.0), c(108.0))
+    };
+    let points = m.nodes_m.iter().map(|&p| f(p));
+    rec.log(
+        "world/soil_surface",
+        &rerun::Points3D::new(points)
+            .with_radii([(0.5 * m.node_spacing_m) as f32])
+            .with_colors(m.nodes_m.iter().map(|p| shade(p.z))),
+    )?;
+    Ok(())
 }
 
 fn ft_sensor(rec: &rerun::RecordingStream, m: msgs::WrenchStamped) -> anyhow::Result<()> {

@@ -62,7 +62,32 @@ fn variant(dir: &std::path::Path, tag: &str, from: &str, to: &str) -> std::path:
 
 #[test]
 fn bad_scenarios_are_clear_errors_before_the_run() {
-    let cases: [(&str, &str, &str, &[&str]); 16] = [
+    let cases: [(&str, &str, &str, &[&str]); 20] = [
+        // The gait cycle (issue 14): no pushes, no lift, a NaN swing, an unknown key.
+        (
+            "gait-cycles",
+            "[sensors]",
+            "[gait]\ncycles = 0\n\n[sensors]",
+            &["gait.cycles = 0", "[1, 100000]"],
+        ),
+        (
+            "gait-lift",
+            "[sensors]",
+            "[gait]\ncycles = 3\nlift_mm = 0.0\n\n[sensors]",
+            &["gait.lift_mm = 0", "(0, 100]"],
+        ),
+        (
+            "gait-swing",
+            "[sensors]",
+            "[gait]\ncycles = 3\nswing_rate_deg_s = nan\n\n[sensors]",
+            &["gait.swing_rate_deg_s = NaN"],
+        ),
+        (
+            "gait-key",
+            "[sensors]",
+            "[gait]\ncycles = 3\nlift_height_mm = 10.0\n\n[sensors]",
+            &["unknown field `lift_height_mm`", "lift_mm"],
+        ),
         // The soil's own constants (issue 14): a node spacing of 0 or coarser than a quarter
         // of the foot's smaller side, a negative modulus, a bristle softer than Janosi–Hanamoto's
         // slope, a NaN.
@@ -312,6 +337,43 @@ fn leaving_the_bin_stops_the_run_and_keeps_the_recording() {
     assert_eq!(mcap::MessageStream::new(&bytes).unwrap().count() as u64, n);
 }
 
+// The rig's end stops stop a run (issue 14): a carriage on the end of its rails, or a leg at
+// the end of its travel, measures the rig, not the soil. In a long bin, the gait walking at
+// slip 0.24 (brake 0.9 N) takes the carriage to the end of its 0.5 m of rail in ten strokes;
+// at 1.0 N the foot digs itself in at slip 1 until the leg's 40 mm of travel run out.
+
+#[test]
+fn reaching_an_end_stop_stops_the_run() {
+    let tmp = common::temp_dir();
+    let gait = std::fs::read_to_string("scenarios/gait_braked_level.toml").unwrap();
+    let cases = [
+        (
+            "rail",
+            gait.replace("brake_force_n = 1.0", "brake_force_n = 0.9"),
+            "the carriage reached the end of its rails",
+            "joint 'rail' at +0.4999 m",
+        ),
+        (
+            "leg",
+            gait.clone(),
+            "the leg reached the end of its travel",
+            "joint 'leg_spring' at +0.0399 m",
+        ),
+    ];
+    for (tag, text, what, joint) in cases {
+        let long = text
+            .replace("duration_s = 14.5", "duration_s = 120.0")
+            .replace("cycles = 4", "cycles = 100")
+            .replace("tilt_deg = 0.0", "tilt_deg = 0.0\nbin_length_m = 20.0");
+        let p = tmp.path().join(format!("{tag}.toml"));
+        std::fs::write(&p, long).unwrap();
+        let o = cli(&["run", p.to_str().unwrap(), "--no-record", "--quiet"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{tag}: {err}");
+        assert!(err.contains(what) && err.contains(joint), "{tag}: {err}");
+    }
+}
+
 // A run interrupted by SIGINT (Ctrl-C) finishes its recording: exit 130, and the file is a
 // complete MCAP (summary, indexes) whose every message reads back.
 #[test]
@@ -389,7 +451,8 @@ fn view_writes_a_rerun_recording() {
         ("/world/links/lower_leg/visual0", "Cylinders3D"),
         ("/world/foot_forces", "Arrows3D"),
         ("/world/mocap", "Points3D"),
-        ("/world/trench", "LineStrips3D"),
+        ("/world/soil_surface", "Points3D"),
+        ("/plots/load_cell_n/tow", "Scalars"),
         ("/plots/soil_force_n/ho", "Scalars"),
         ("/plots/soil_force_n/normal", "Scalars"),
         ("/plots/slip", "Scalars"),

@@ -7,7 +7,8 @@ use anyhow::{Context, bail};
 
 use super::{DbArgs, progress_bar};
 use crate::sim::record::{McapRecorder, NullRecorder, Recorder, RecordingInfo};
-use crate::sim::run::{RunSummary, metadata, run as run_scenario};
+use crate::sim::run::{RunSummary, StrokeSummary, metadata, run as run_scenario};
+
 use crate::sim::scenario::{ResolvedScenario, Scenario};
 
 /// The testbed URDF, compiled in (the recording attaches it).
@@ -162,5 +163,32 @@ fn summary_text(s: &RunSummary) -> String {
         s.peak_horizontal_n,
         s.carriage_travel_m * 1e3
     );
+    if s.strokes.len() > 1 {
+        t.push_str(&strokes_table(&s.strokes));
+    }
+    t
+}
+
+/// One line per push of a gait: the slip and sinkage measured, the peak force, the travel.
+fn strokes_table(strokes: &[StrokeSummary]) -> String {
+    let mut t = String::from(
+        "  stroke  slip (sensors)  slip (soil)  sinkage end [mm]  max [mm]  peak Fx [N]  travel [mm]\n",
+    );
+    let or_dash = |v: Option<f64>, scale: f64, digits: usize| {
+        v.map_or("-".into(), |x| format!("{:.*}", digits, x * scale))
+    };
+    for s in strokes {
+        let _ = writeln!(
+            t,
+            "  {:>6}  {:>14}  {:>11.3}  {:>16}  {:>8.2}  {:>11.3}  {:>11.2}",
+            s.cycle + 1,
+            or_dash(s.slip, 1.0, 3),
+            s.mean_slip,
+            or_dash(s.sinkage_m, 1e3, 2),
+            s.max_sinkage_m * 1e3,
+            s.peak_horizontal_n,
+            s.carriage_travel_m * 1e3
+        );
+    }
     t
 }

@@ -34,6 +34,8 @@ pub mod topic {
     pub const SOIL_CONTACT: &str = "/testbed/soil/contact";
     /// The carriage's load cell ([`super::LoadCell`]).
     pub const LOAD_CELL: &str = "/testbed/carriage/load_cell";
+    /// The deformed soil surface ([`super::SoilHeightField`]).
+    pub const SOIL_HEIGHT_FIELD: &str = "/testbed/soil/height_field";
 }
 
 /// Names of the motion-capture markers, in the order of a [`MocapMarkers`] message.
@@ -439,6 +441,20 @@ ros_msg! {
     }
 }
 
+ros_msg! {
+    /// `/testbed/soil/height_field`: the soil surface where the foot has left it, the
+    /// footprints (ground truth).
+    SoilHeightField<'a> = "testbed_msgs/msg/SoilHeightField",
+        "# The deformed soil surface in the bin frame (m): one point per grid node with plastic sinkage, z = minus that sinkage; untouched soil is at z = 0.\n" {
+        /// Time and the bin frame.
+        header: Header<'a> = "std_msgs/Header",
+        /// The grid's node spacing [m].
+        node_spacing_m: f64 = "float64",
+        /// The nodes below the undisturbed surface: (x, y, surface height) [m].
+        nodes_m: Vec<DVec3> = "geometry_msgs/Vector3[]",
+    }
+}
+
 macro_rules! topics {
     ($($t:ident = $topic:ident [$($dep:literal),*];)*) => {
         $(impl<'a> Message<'a> for $t<'a> {
@@ -471,6 +487,9 @@ topics! {
     ];
     SoilContact = SOIL_CONTACT ["std_msgs/Header", "builtin_interfaces/Time"];
     LoadCell = LOAD_CELL ["std_msgs/Header", "builtin_interfaces/Time"];
+    SoilHeightField = SOIL_HEIGHT_FIELD [
+        "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Vector3"
+    ];
 }
 
 /// The named types `M` uses, as its fields reach them.

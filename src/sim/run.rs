@@ -16,7 +16,7 @@ use super::scenario::{ResolvedScenario, SoilSection};
 use super::sensors::{Readings, Sensors, foot_base_from_marker};
 
 use super::testbed::{
-    CarriageMode, HipProfile, SoilWrench, Testbed, TestbedModel, foot_drop, names, set_foot_shape,
+    CarriageMode, GaitState, Phase, SoilWrench, Testbed, TestbedModel, foot_drop, names, set_foot_shape,
 };
 
 /// What a run did, for the summary line and the tests.
@@ -30,13 +30,13 @@ pub struct RunSummary {
     pub wall_s: f64,
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
-    /// Mean slip ratio while the foot was in the soil and the hip sweeping (ground truth).
+    /// Mean slip ratio while the foot was in the soil during the pushes (ground truth).
     pub mean_slip: f64,
-    /// Slip ratio of the stroke from the sensors: 1 − V/Vt (encoder V, mocap Vt).
+    /// Slip ratio of the first stroke from the sensors: 1 − V/Vt (encoder V, mocap Vt).
     pub stroke_slip: Option<f64>,
     /// Largest sinkage [m] (ground truth).
     pub max_sinkage_m: f64,
-    /// Sinkage at the end of the stroke from motion capture [m].
+    /// Sinkage at the end of the first stroke from motion capture [m].
     pub stroke_sinkage_m: Option<f64>,
     /// Largest |horizontal soil force| on the foot [N].
     pub peak_horizontal_n: f64,
@@ -47,6 +47,27 @@ pub struct RunSummary {
     pub carriage_speed_m_s: Option<f64>,
     /// The stroke speed Vt = hip rate × hip height above the foot at release [m/s].
     pub stroke_speed_m_s: f64,
+    /// Each push that happened, in order.
+    pub strokes: Vec<StrokeSummary>,
+}
+
+/// One push of the run.
+#[derive(Debug, Clone, Serialize)]
+pub struct StrokeSummary {
+    /// The gait cycle, from 0.
+    pub cycle: u32,
+    /// Slip 1 − V/Vt from the sensors (encoder V, mocap Vt) over the push.
+    pub slip: Option<f64>,
+    /// Sinkage at the push's end from motion capture [m].
+    pub sinkage_m: Option<f64>,
+    /// Mean slip ratio while the foot was in the soil (ground truth).
+    pub mean_slip: f64,
+    /// Largest sinkage during the push [m] (ground truth).
+    pub max_sinkage_m: f64,
+    /// Largest |horizontal soil force| during the push [N].
+    pub peak_horizontal_n: f64,
+    /// Carriage travel during the push [m].
+    pub carriage_travel_m: f64,
 }
 
 /// A run stopped by the user (Ctrl-C) at simulated time `t` [s]; the recording is finished.
@@ -84,7 +105,7 @@ pub fn run(
     let hip = resolved.hip;
     let mut control = CarriageControl::new(resolved, &tb);
     let mut sensors = Sensors::new(&resolved.sensors, sc.dt_s, seed);
-    let mut stats = StrokeStats::new(&hip, &tb);
+    let mut stats = StrokeStats::new(&tb);
     let steps = (sc.duration_s / sc.dt_s).round() as u64;
     // Building messages costs more than the physics; skip it when nothing is kept.
     let recording = recorder.enabled();
@@ -96,10 +117,11 @@ pub fn run(
             if stop() {
                 return Err(Interrupted { t: tb.time }.into());
             }
+            let phase = tb.gait();
             let w = tb.step();
-            check_in_bin(&tb, &sc.soil, stats.x_foot0)?;
+            check_state(&tb, &sc.soil, stats.x_foot0)?;
             let r = sensors.sample(&tb, k, recording);
-            stats.add(&tb, &w, &r);
+            stats.add(phase, &tb, &w, &r);
             if recording {
                 publish.step(recorder, &tb, &w, &r)?;
             }
@@ -182,10 +204,12 @@ impl CarriageControl {
             };
             self.released = true;
         }
-        if let (true, CarriageMode::Driven { max_force, .. }, Some(i)) = (self.released, self.mode, self.slip)
+        if let (true, CarriageMode::Driven { max_force, .. }, Some(i), Some(g)) =
+            (self.released, self.mode, self.slip, tb.gait())
         {
-            let (a, rate) = tb.hip_target();
-            let speed = (1.0 - i) * self.height * rate / a.cos().powi(2);
+            // Only the push moves the carriage: it waits while a gait's foot returns.
+            let rate = if g.phase == Phase::Push { g.hip_rate } else { 0.0 };
+            let speed = (1.0 - i) * self.height * rate / g.hip_angle.cos().powi(2);
             tb.set_carriage(CarriageMode::Driven { speed, max_force });
         }
     }
@@ -196,9 +220,14 @@ fn hip_to_foot(tb: &Testbed) -> f64 {
     tb.hip_position().z - tb.foot_base_world().z
 }
 
-/// An error if the simulation went non-finite or the foot left the soil bin (its sides, or
-/// down to its floor); `x_foot0` is where the foot started along the rails [m].
-fn check_in_bin(tb: &Testbed, bin: &SoilSection, x_foot0: f64) -> anyhow::Result<()> {
+/// How close to an end stop a joint may come [m]: the run is stopped there, since a carriage
+/// on its end stop or a leg at the end of its travel measures the rig, not the soil.
+const END_STOP_MARGIN: f64 = 1e-4;
+
+/// An error if the simulation went non-finite, the foot left the soil bin (its sides, or
+/// down to its floor) or the rig reached an end stop; `x_foot0` is where the foot started
+/// along the rails [m].
+fn check_state(tb: &Testbed, bin: &SoilSection, x_foot0: f64) -> anyhow::Result<()> {
     let t = tb.time;
     if let Some(bad) = tb.non_finite_body() {
         bail!(
@@ -218,36 +247,57 @@ fn check_in_bin(tb: &Testbed, bin: &SoilSection, x_foot0: f64) -> anyhow::Result
             bin.bin_depth_m
         );
     }
+    if let Some((joint, q, [lo, hi])) = tb.at_end_stop(END_STOP_MARGIN) {
+        let what = if joint == names::RAIL {
+            "the carriage reached the end of its rails"
+        } else {
+            "the leg reached the end of its travel (the soil no longer carries the leg's load)"
+        };
+        bail!(
+            "{what} at t = {t:.4} s: joint '{joint}' at {q:+.4} m, its travel [{lo:+.3}, {hi:+.3}] m \
+             (urdf/testbed.urdf); foot sinkage {:.1} mm; the recording up to then is kept",
+            -p.z * 1e3
+        );
+    }
     Ok(())
 }
 
-/// The run's statistics: ground truth while the hip sweeps, and the stroke measured from the
-/// sensors (encoder and motion capture at the start and end of the sweep).
+/// The run's statistics: ground truth during each push, and each stroke measured from the
+/// sensors (encoder and motion capture at the start and end of its sweep).
 struct StrokeStats {
-    /// The sweep's start and end times [s].
-    sweep: (f64, f64),
     x0: f64,
     x_foot0: f64,
+    max_sinkage: f64,
+    peak_horizontal: f64,
+    strokes: Vec<Stroke>,
+}
+
+/// One push, as it is measured.
+struct Stroke {
+    cycle: u32,
     slip_sum: f64,
     slip_n: u64,
     max_sinkage: f64,
     peak_horizontal: f64,
+    /// Carriage position at the push's first step [m].
+    x0: f64,
+    x1: f64,
     /// (t, encoder x, foot marker x − carriage marker x) at the sweep's first visible frame.
     start: Option<(f64, f64, f64)>,
     /// The same at its last, with the foot marker's sinkage.
     end: Option<(f64, f64, f64, f64)>,
 }
 
-impl StrokeStats {
-    fn new(hip: &HipProfile, tb: &Testbed) -> StrokeStats {
-        StrokeStats {
-            sweep: (hip.hold, hip.hold + (hip.end - hip.start) / hip.rate),
-            x0: tb.carriage_position(),
-            x_foot0: tb.foot_base_world().x,
+impl Stroke {
+    fn new(cycle: u32, x0: f64) -> Stroke {
+        Stroke {
+            cycle,
             slip_sum: 0.0,
             slip_n: 0,
             max_sinkage: 0.0,
             peak_horizontal: 0.0,
+            x0,
+            x1: x0,
             start: None,
             end: None,
         }
@@ -255,14 +305,14 @@ impl StrokeStats {
 
     fn add(&mut self, tb: &Testbed, w: &SoilWrench, r: &Readings) {
         let t = tb.time;
-        let sweeping = t > self.sweep.0 && t <= self.sweep.1;
-        if w.contact.normal() > 0.0 && sweeping {
+        if w.contact.normal() > 0.0 {
             self.slip_sum += w.slip;
             self.slip_n += 1;
         }
         self.max_sinkage = self.max_sinkage.max(w.contact.sinkage);
         self.peak_horizontal = self.peak_horizontal.max(w.force.x.abs());
-        if let (true, Some([c, f])) = (sweeping, r.mocap)
+        self.x1 = tb.carriage_position();
+        if let Some([c, f]) = r.mocap
             && let (Some(c), Some(f)) = (c.position, f.position)
         {
             let base = foot_base_from_marker(f, tb.foot_rotation());
@@ -272,32 +322,79 @@ impl StrokeStats {
         }
     }
 
-    fn summary(&self, tb: &Testbed, control: &CarriageControl, hip_rate: f64, wall: f64) -> RunSummary {
-        let (stroke_slip, stroke_sinkage) = match (self.start, self.end) {
+    /// The stroke's slip 1 − V/Vt from the sensors, and the foot's sinkage at its end.
+    fn measured(&self) -> (Option<f64>, Option<f64>) {
+        match (self.start, self.end) {
             (Some((t0, e0, r0)), Some((t1, e1, r1, z))) if t1 > t0 => {
                 let v = (e1 - e0) / (t1 - t0);
                 let vt = -(r1 - r0) / (t1 - t0);
                 (Some(1.0 - v / vt), Some(z))
             }
             _ => (None, None),
+        }
+    }
+
+    fn summary(&self) -> StrokeSummary {
+        let (slip, sinkage) = self.measured();
+        StrokeSummary {
+            cycle: self.cycle,
+            slip,
+            sinkage_m: sinkage,
+            mean_slip: self.slip_sum / (self.slip_n.max(1) as f64),
+            max_sinkage_m: self.max_sinkage,
+            peak_horizontal_n: self.peak_horizontal,
+            carriage_travel_m: self.x1 - self.x0,
+        }
+    }
+}
+
+impl StrokeStats {
+    fn new(tb: &Testbed) -> StrokeStats {
+        StrokeStats {
+            x0: tb.carriage_position(),
+            x_foot0: tb.foot_base_world().x,
+            max_sinkage: 0.0,
+            peak_horizontal: 0.0,
+            strokes: Vec::new(),
+        }
+    }
+
+    /// Adds the step just taken, which `phase` commanded.
+    fn add(&mut self, phase: Option<GaitState>, tb: &Testbed, w: &SoilWrench, r: &Readings) {
+        self.max_sinkage = self.max_sinkage.max(w.contact.sinkage);
+        self.peak_horizontal = self.peak_horizontal.max(w.force.x.abs());
+        let Some(g) = phase.filter(|g| g.phase == Phase::Push) else {
+            return;
         };
+        if self.strokes.last().is_none_or(|s| s.cycle != g.cycle) {
+            self.strokes.push(Stroke::new(g.cycle, tb.carriage_position()));
+        }
+        if let Some(s) = self.strokes.last_mut() {
+            s.add(tb, w, r);
+        }
+    }
+
+    fn summary(&self, tb: &Testbed, control: &CarriageControl, hip_rate: f64, wall: f64) -> RunSummary {
+        let strokes: Vec<StrokeSummary> = self.strokes.iter().map(Stroke::summary).collect();
+        let (slip_sum, slip_n) = self
+            .strokes
+            .iter()
+            .fold((0.0, 0), |(a, n), s| (a + s.slip_sum, n + s.slip_n));
+        let first = strokes.first();
         RunSummary {
             simulated_s: tb.time,
             steps: tb.steps,
             wall_s: wall,
             real_time_factor: tb.time / wall.max(1e-9),
-            mean_slip: if self.slip_n > 0 {
-                self.slip_sum / self.slip_n as f64
-            } else {
-                0.0
-            },
-            stroke_slip,
+            mean_slip: if slip_n > 0 { slip_sum / slip_n as f64 } else { 0.0 },
+            stroke_slip: first.and_then(|s| s.slip),
             max_sinkage_m: self.max_sinkage,
-            stroke_sinkage_m: stroke_sinkage,
+            stroke_sinkage_m: first.and_then(|s| s.sinkage_m),
             peak_horizontal_n: self.peak_horizontal,
             carriage_travel_m: tb.carriage_position() - self.x0,
             carriage_speed_m_s: control.speed,
             stroke_speed_m_s: control.height * hip_rate,
+            strokes,
         }
     }
 }
@@ -371,6 +468,10 @@ impl Publisher {
         };
         self.send(rec, t, &msg)?;
         self.send(rec, t, &soil_contact_msg(header(names::FOOT), tb, w))?;
+        let every = (HEIGHT_FIELD_PERIOD / tb.config().dt).round().max(1.0) as u64;
+        if tb.steps % every == 0 {
+            self.send(rec, t, &height_field_msg(header(SOIL_BIN_FRAME), tb))?;
+        }
         if r.tf_due {
             let transforms = tb.link_poses().map(|(n, (p, q))| msgs::TransformStamped {
                 header: header(SOIL_BIN_FRAME),
@@ -386,6 +487,26 @@ impl Publisher {
             self.send(rec, t, &msg)?;
         }
         Ok(())
+    }
+}
+
+/// Simulated time between height-field messages [s]: footprints change at a stroke's pace.
+const HEIGHT_FIELD_PERIOD: f64 = 0.1;
+
+/// The nodes below the undisturbed surface, sorted by position (the field's storage order is
+/// a hash map's, and a recording must not depend on it).
+fn height_field_msg<'a>(header: Header<'a>, tb: &Testbed) -> msgs::SoilHeightField<'a> {
+    let field = &tb.soil_state.field;
+    let mut nodes: Vec<DVec3> = field
+        .nodes()
+        .filter(|(_, _, n)| n.plastic > 0.0)
+        .map(|(x, y, n)| DVec3::new(x, y, -n.plastic))
+        .collect();
+    nodes.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    msgs::SoilHeightField {
+        header,
+        node_spacing_m: field.spacing(),
+        nodes_m: nodes,
     }
 }
 

@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 use super::math::DVec3;
 use super::sensors::SensorSpec;
 use super::soil_contact::{self, ContactModel};
-use super::testbed::{CarriageMode, HipProfile, LegSpring, ServoFeedback, TestbedConfig};
+use super::testbed::{CarriageMode, GaitCycle, HipProfile, LegSpring, ServoFeedback, TestbedConfig};
+
 use crate::data::{DataError, SoilDb, VehicleDb};
 use crate::terramech::error::{ParamError, check_non_negative, check_positive, check_range};
 use crate::terramech::leg::check_stepping_angle_deg;
@@ -45,6 +46,9 @@ pub struct Scenario {
     pub leg: LegSection,
     /// The hip sweep.
     pub hip: HipSection,
+    /// A gait cycle repeating the sweep; absent: one stroke.
+    #[serde(default)]
+    pub gait: Option<GaitSection>,
     /// Sensors.
     #[serde(default)]
     pub sensors: SensorSection,
@@ -278,6 +282,50 @@ fn default_hip_c() -> f64 {
     20.0
 }
 
+/// `[gait]`: after each push but the last, lift the foot, swing it forward, place it again.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaitSection {
+    /// Pushes in the run, 1 to 100 000 (the run's duration decides how many happen).
+    pub cycles: u32,
+    /// How far the leg servo retracts the foot [mm], (0, 100]; it must clear the sinkage.
+    #[serde(default = "default_lift")]
+    pub lift_mm: f64,
+    /// Speed of the lift and of the placing descent [mm/s], > 0.
+    #[serde(default = "default_lift_rate")]
+    pub lift_rate_mm_s: f64,
+    /// Hip rate of the swing forward [deg/s], > 0.
+    #[serde(default = "default_swing_rate")]
+    pub swing_rate_deg_s: f64,
+}
+fn default_lift() -> f64 {
+    15.0
+}
+fn default_lift_rate() -> f64 {
+    50.0
+}
+fn default_swing_rate() -> f64 {
+    30.0
+}
+
+impl GaitSection {
+    fn resolve(&self) -> anyhow::Result<GaitCycle> {
+        if !(1..=100_000).contains(&self.cycles) {
+            let allowed = "an integer in [1, 100000]";
+            return Err(bad("gait.cycles", f64::from(self.cycles), allowed).into());
+        }
+        check_range("gait.lift_mm", self.lift_mm, 0.0, true, 100.0, false)?;
+        check_positive("gait.lift_rate_mm_s", self.lift_rate_mm_s)?;
+        check_positive("gait.swing_rate_deg_s", self.swing_rate_deg_s)?;
+        Ok(GaitCycle {
+            cycles: self.cycles,
+            lift: self.lift_mm * 1e-3,
+            lift_speed: self.lift_rate_mm_s * 1e-3,
+            swing_rate: self.swing_rate_deg_s.to_radians(),
+        })
+    }
+}
+
 /// `[sensors]`: rates, noise (1σ) and bias. Zero noise gives the exact readings.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -361,6 +409,8 @@ pub struct ResolvedScenario {
     pub spring: LegSpring,
     /// The hip sweep.
     pub hip: HipProfile,
+    /// The return stroke, if the run repeats the sweep.
+    pub gait: Option<GaitCycle>,
     /// The carriage while the foot settles (before `release_s`).
     pub settle: CarriageMode,
     /// The carriage mode after `release_s`.
@@ -387,6 +437,7 @@ impl ResolvedScenario {
             carriage: self.settle,
             spring: self.spring,
             hip: Some(self.hip),
+            gait: self.gait,
             contact: Some(self.contact.clone()),
             dt: self.scenario.dt_s,
             solver_iterations: self.scenario.solver_iterations,
@@ -446,12 +497,14 @@ impl Scenario {
             self.sensors.resolve(self.dt_s)?,
         );
         contact.validate()?;
+        let gait = self.gait.as_ref().map(GaitSection::resolve).transpose()?;
         Ok(ResolvedScenario {
             contact,
             tilt: self.soil.tilt_deg.to_radians(),
             gravity,
             spring,
             hip,
+            gait,
             settle,
             mode,
             slip,

@@ -22,6 +22,7 @@
 
 mod build;
 mod carriage;
+mod gait;
 
 use std::sync::Arc;
 
@@ -31,6 +32,7 @@ use rapier3d::prelude::*;
 pub use build::{foot_base_offset, foot_drop, set_foot_shape};
 use carriage::CarriageState;
 pub use carriage::LoadCell;
+pub use gait::{GaitCycle, GaitState, Phase, gait_at};
 
 use super::math::{DQuat, DVec3, dquat, dvec, fvec};
 use super::soil_contact::{self, ContactForce, ContactInput, ContactLaws, ContactModel, ContactState};
@@ -156,6 +158,8 @@ pub struct TestbedConfig {
     pub spring: LegSpring,
     /// The hip sweep; `None` locks the hip at 0 (leg vertical).
     pub hip: Option<HipProfile>,
+    /// The return stroke that repeats the sweep; `None`: one stroke (needs `hip`).
+    pub gait: Option<GaitCycle>,
     /// The soil coupling; `None` runs without soil (tests of the mechanism alone).
     pub contact: Option<ContactModel>,
     /// Time step [s], > 0.
@@ -184,6 +188,7 @@ impl Default for TestbedConfig {
                 servo_feedback: ServoFeedback::Potentiometer,
             },
             hip: None,
+            gait: None,
             contact: None,
             dt: 1e-3,
             solver_iterations: 4,
@@ -587,6 +592,20 @@ impl Testbed {
         Some(names.join("+"))
     }
 
+    /// The first of the rig's end stops the state has reached: the rail joint at the end of
+    /// the rails, or the leg spring's joint at the end of the leg's travel, within `margin`
+    /// [m]. Returns the joint's name, its position [m] and its URDF limits [m].
+    pub fn at_end_stop(&self, margin: f64) -> Option<(&'static str, f64, [f64; 2])> {
+        let named = self.model.named;
+        [(names::RAIL, named.rail), (names::LEG_SPRING, named.spring)]
+            .into_iter()
+            .find_map(|(name, id)| {
+                let [lo, hi] = self.joint(id).limits?;
+                let q = self.joint_position(id);
+                (q <= lo + margin || q >= hi - margin).then_some((name, q, [lo, hi]))
+            })
+    }
+
     /// Carriage position along the rails [m].
     pub fn carriage_position(&self) -> f64 {
         self.joint_position(self.model.named.rail)
@@ -690,17 +709,15 @@ impl Testbed {
         v.x - dvec(self.world.bodies[self.link(named.carriage).body].linvel()).x
     }
 
-    /// The hip servo's target now: angle [rad] and rate [rad/s] along the sweep.
+    /// The hip servo's target now: angle [rad] and rate [rad/s] along the schedule.
     pub fn hip_target(&self) -> (f64, f64) {
-        match self.model.config.hip {
-            None => (0.0, 0.0),
-            Some(h) if self.time < h.hold => (h.start, 0.0),
-            Some(h) => {
-                let a = h.start + h.rate * (self.time - h.hold);
-                let done = if h.rate >= 0.0 { a >= h.end } else { a <= h.end };
-                if done { (h.end, 0.0) } else { (a, h.rate) }
-            }
-        }
+        self.gait().map_or((0.0, 0.0), |g| (g.hip_angle, g.hip_rate))
+    }
+
+    /// Where the stroke schedule is now (`None` without a hip sweep).
+    pub fn gait(&self) -> Option<GaitState> {
+        let c = &self.model.config;
+        Some(gait_at(c.hip.as_ref()?, c.gait.as_ref(), self.time))
     }
 
     /// One step: servo and actuators, the soil wrench on the foot, then the rapier step.
@@ -738,14 +755,13 @@ impl Testbed {
         let Some(set) = c.spring.load_setpoint else {
             return;
         };
-        let err = set
-            - match c.spring.servo_feedback {
-                ServoFeedback::Potentiometer => self.potentiometer_load(),
-                ServoFeedback::VerticalLoad => self.vertical_load(),
-            };
-        let mut rate = c.spring.servo_gain * err;
-        if c.hip.is_some() {
-            let (angle, hip_rate) = self.hip_target();
+        let load = match c.spring.servo_feedback {
+            ServoFeedback::Potentiometer => self.potentiometer_load(),
+            ServoFeedback::VerticalLoad => self.vertical_load(),
+        };
+        let mut rate = self.servo_rate(set, load);
+        if let Some(g) = self.gait() {
+            let (angle, hip_rate) = (g.hip_angle, g.hip_rate);
             let (h, f) = (self.hip_position(), self.foot_base_world());
             let length = ((h.x - f.x).powi(2) + (h.z - f.z).powi(2)).sqrt();
             rate += length * angle.tan() * hip_rate;
@@ -759,6 +775,24 @@ impl Testbed {
             c.spring.stiffness,
             self.spring_base,
         );
+    }
+
+    /// The load servo's base speed [m/s] before the feed-forward: load control on the soil;
+    /// in a gait's return the lift at its speed, the base held through the swing, and the
+    /// placing descent at the lift speed until the load reaches half the set-point (touch-down:
+    /// from there the load control takes the foot in without the descent's overshoot).
+    fn servo_rate(&self, set: f64, load: f64) -> f64 {
+        let c = &self.model.config;
+        let regulate = c.spring.servo_gain * (set - load);
+        let (Some(g), Some(gait)) = (self.gait(), c.gait) else {
+            return regulate;
+        };
+        match g.phase {
+            Phase::Lift => -gait.lift_speed,
+            Phase::Swing => 0.0,
+            Phase::Place if load < 0.5 * set => gait.lift_speed,
+            _ => regulate,
+        }
     }
 
     /// Hip actuator: a stiff position servo along the sweep, τ = k (θt − θ) + c (ωt − ω)

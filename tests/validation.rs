@@ -115,9 +115,31 @@ fn a_small_suite_passes_and_writes_its_report() {
             assert!(error > 0.0, "{p}");
         }
     }
+    // The equilibria (G3): a held foot's pull, read through the load cell, is LPTPT's H(1)
+    // recomputed here at the run's measured sinkage and load within 6 %.
+    let eq = json["equilibria"].as_array().unwrap();
+    assert_eq!(eq.len(), 5);
+    let held = eq.iter().find(|e| e["name"] == "held_slope_vl1").unwrap();
+    let f = |k: &str| held[k].as_f64().unwrap();
+    let state = LegState {
+        gravity: gravity::MARS,
+        load: f("normal_n"),
+        slip: 1.0,
+        sinkage: f("sinkage_m"),
+        stepping_angle: std::f64::consts::FRAC_PI_2,
+        surcharge: 0.0,
+    };
+    let h1 = evaluate_leg(&soil, &leg, &state, &ModelOptions::default())
+        .unwrap()
+        .forces
+        .total();
+    assert_eq!(held["held"], true);
+    assert!((f("soil_force_n") / h1 - 1.0 - f("error")).abs() < 1e-9, "{held}");
+    assert!(f("error").abs() < 0.06, "{held}");
     assert_eq!(json["pass"], true);
 
     // A generated scenario is an ordinary scenario: `run` accepts it.
+
     let out = cli(&[
         "run",
         report
@@ -224,11 +246,14 @@ fn mutated(name: &str) -> (Option<i32>, String) {
 // G4, discrimination: each law changed in the simulation only must fail G3 (the baseline G2
 // would be re-blessed from the mutated simulator, so only G3 can see it). Godbole–Alcock left
 // out (K not scaled to the foot): Ho mobilises over 18 mm instead of 2 mm on SAFER-1's foot.
+// The held equilibria see it apart from the force/slip curves, through the load cell: the
+// foot at i = 1 pulls 14 % (VL1) and 20 % (VL2) less than LPTPT's H(1).
 #[test]
 fn g3_fails_with_the_shear_modulus_unscaled() {
     let (code, stderr) = mutated("unscaled_shear_modulus");
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
+    assert!(stderr.contains("held_slope_vl1 (equilibrium)"), "{stderr}");
 }
 
 // G4: Bekker's n × 1.1 in the simulation: the static press sinks 60-70 % deeper than z0.
@@ -242,12 +267,14 @@ fn g3_fails_with_the_bekker_exponent_wrong() {
     );
 }
 
-// G4: the face's rake angle 10° too steep: the draught rises 10-15 % at high slip.
+// G4: the face's rake angle 10° too steep: the draught rises 10-15 % at high slip; the held
+// foot pulls 13-14 % more than H(1).
 #[test]
 fn g3_fails_with_the_rake_angle_off_by_10_degrees() {
     let (code, stderr) = mutated("rake_plus_10");
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
+    assert!(stderr.contains("held_slope_vl2 (equilibrium)"), "{stderr}");
 }
 
 #[test]
@@ -291,6 +318,15 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
         (
             base.replace("[sensors]", "[sensors]\ntf_rate_hz = 200.0"),
             "sensors.tf_rate_hz",
+        ),
+        // An equilibrium names one of the suite's feet, on a bin it can stand on.
+        (
+            base.replacen("foot = \"safer-1\"", "foot = \"safer-2\"", 1),
+            "'safer-2' is not a [[foot]] of the suite (safer-1)",
+        ),
+        (
+            base.replacen("tilt_deg = 10.0", "tilt_deg = 45.0", 1),
+            "equilibrium[1] 'braked_slope_vl1'.tilt_deg = 45",
         ),
     ];
     for (k, (text, needle)) in cases.iter().enumerate() {

@@ -25,6 +25,8 @@ pub struct Capture {
     pub wrench: Vec<WrenchSample>,
     /// (t, encoder x [m]).
     pub encoder: Vec<(f64, f64)>,
+    /// (t, load cell's tow force + the bearings' friction [N]): the carriage's resistance.
+    pub load_cell: Vec<(f64, f64)>,
     /// (t, foot base x − carriage marker x [m], foot base z [m]), the foot base from the foot
     /// marker, when both markers are visible.
     pub markers: Vec<(f64, f64, f64)>,
@@ -71,6 +73,11 @@ impl Capture {
             topic::CARRIAGE => {
                 let m: msgs::Carriage = msgs::decode(payload)?;
                 self.encoder.push((m.header.stamp.secs(), m.encoder_position_m));
+            }
+            topic::LOAD_CELL => {
+                let m: msgs::LoadCell = msgs::decode(payload)?;
+                let total = m.tow_force_n + m.bearing_friction_n;
+                self.load_cell.push((m.header.stamp.secs(), total));
             }
             topic::MOCAP => {
                 let m: msgs::MocapMarkers = msgs::decode(payload)?;

@@ -15,7 +15,7 @@
 
 pub mod baseline;
 pub mod capture;
-
+pub mod equilibrium;
 pub mod report;
 pub mod suite;
 
@@ -25,7 +25,8 @@ use anyhow::Context;
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use suite::{DynamicsRun, Suite, SuiteFoot, Tolerances};
+pub use equilibrium::EquilibriumCheck;
+pub use suite::{DynamicsRun, EquilibriumRun, Suite, SuiteFoot, Tolerances};
 
 use crate::data::{SoilDb, VehicleDb};
 use crate::sim::run::run;
@@ -307,6 +308,8 @@ pub struct SuiteResult {
     pub curves: Vec<Curve>,
     /// Free and braked runs.
     pub dynamics: Vec<DynamicsCheck>,
+    /// Strokes with a free or braked carriage against LPTPT's equilibrium slip.
+    pub equilibria: Vec<EquilibriumCheck>,
     /// The generated scenario files: (file name, text).
     #[serde(skip)]
     pub scenarios: Vec<(String, String)>,
@@ -331,6 +334,8 @@ impl SuiteResult {
                 .filter(|d| !d.pass)
                 .map(|d| format!("{} ({})", d.name, d.kind.name())),
         );
+        let equilibria = self.equilibria.iter().filter(|e| !e.pass);
+        f.extend(equilibria.map(|e| format!("{} (equilibrium)", e.name)));
         f
     }
 }
@@ -393,6 +398,7 @@ enum JobKind<'a> {
     Stroke { soil: String, foot: usize, slip: f64 },
     Static { soil: String, foot: usize },
     Dynamics { run: &'a DynamicsRun, braked: bool },
+    Equilibrium { run: &'a EquilibriumRun, foot: usize },
 }
 
 /// One run of the suite: what it measures, its generated scenario file and that scenario
@@ -409,6 +415,7 @@ enum Outcome {
     Stroke(String, String, StrokePoint),
     Static(String, String, StaticPoint),
     Dynamics(DynamicsCheck),
+    Equilibrium(EquilibriumCheck),
 }
 
 /// Every run of the suite, each scenario generated and resolved before anything runs: bad
@@ -445,6 +452,14 @@ fn jobs<'a>(
             .iter()
             .map(|run| JobKind::Dynamics { run, braked: true }),
     );
+    for run in &suite.equilibrium {
+        soils
+            .get(&run.soil)
+            .with_context(|| format!("in equilibrium '{}'", run.name))?;
+        let foot = suite.feet.iter().position(|f| f.name == run.foot);
+        let foot = foot.with_context(|| format!("equilibrium '{}': no foot '{}'", run.name, run.foot))?;
+        kinds.push(JobKind::Equilibrium { run, foot });
+    }
     kinds
         .into_iter()
         .map(|kind| {
@@ -464,6 +479,11 @@ fn jobs<'a>(
                 JobKind::Dynamics { run, braked } => {
                     let file = format!("{}.toml", run.name);
                     let text = suite.dynamics_scenario(run, *braked, &suite.soils[0], &suite.feet[0]);
+                    (file.clone(), text.with_context(|| format!("generating {file}"))?)
+                }
+                JobKind::Equilibrium { run, foot } => {
+                    let file = format!("{}.toml", run.name);
+                    let text = suite.equilibrium_scenario(run, &suite.feet[*foot]);
                     (file.clone(), text.with_context(|| format!("generating {file}"))?)
                 }
             };
@@ -512,17 +532,22 @@ pub fn run_suite(
                 JobKind::Dynamics { run, braked } => {
                     measure_dynamics(suite, run, *braked, r, urdf, m).map(Outcome::Dynamics)
                 }
+                JobKind::Equilibrium { run, .. } => {
+                    equilibrium::measure(suite, run, r, urdf, m, soils).map(Outcome::Equilibrium)
+                }
             };
             done();
             out.with_context(|| format!("running {}", job.file))
         })
         .collect::<anyhow::Result<_>>()?;
     let (mut strokes, mut statics, mut dynamics) = (Vec::new(), Vec::new(), Vec::new());
+    let mut equilibria = Vec::new();
     for o in outcomes {
         match o {
             Outcome::Stroke(soil, foot, p) => strokes.push((soil, foot, p)),
             Outcome::Static(soil, foot, p) => statics.push((soil, foot, p)),
             Outcome::Dynamics(d) => dynamics.push(d),
+            Outcome::Equilibrium(e) => equilibria.push(e),
         }
     }
     let mut curves = Vec::new();
@@ -542,7 +567,8 @@ pub fn run_suite(
             curves.push(static_curve(suite, soil, &foot.name, press.map(|(_, _, p)| p)));
         }
     }
-    let pass = curves.iter().all(|c| c.pass) && dynamics.iter().all(|d| d.pass);
+    let pass =
+        curves.iter().all(|c| c.pass) && dynamics.iter().all(|d| d.pass) && equilibria.iter().all(|e| e.pass);
     Ok(SuiteResult {
         suite: suite.name.clone(),
         self_test: change,
@@ -550,6 +576,7 @@ pub fn run_suite(
         strokes,
         curves,
         dynamics,
+        equilibria,
         scenarios: jobs.into_iter().map(|j| (j.file, j.text)).collect(),
         wall_s: start.elapsed().as_secs_f64(),
         pass,
@@ -620,6 +647,70 @@ fn measure_static(
     })
 }
 
+/// A stroke's state over the suite's window, from its sensors.
+#[derive(Debug, Clone, Copy)]
+struct Window {
+    /// The window [s].
+    t0: f64,
+    t1: f64,
+    /// Slip 1 − V/Vt, carriage speed V and stroke speed Vt [m/s].
+    slip: f64,
+    v: f64,
+    vt: f64,
+    /// Horizontal force and normal load on the foot [N], sinkage [m].
+    fx: f64,
+    normal: f64,
+    sinkage: f64,
+    /// Samples averaged (F/T, motion capture).
+    samples: [usize; 2],
+}
+
+impl Window {
+    /// The window of `c`: the F/T sensor's mean force (the normal with the foot's weight
+    /// `foot_weight` [N]), the encoder's and the markers' slopes, the markers' mean sinkage.
+    fn of(suite: &Suite, c: &capture::Capture, foot_weight: f64) -> anyhow::Result<Window> {
+        let (t0, t1) = (
+            suite.time_at_hip(suite.stroke.window_start_deg),
+            suite.time_at_hip(suite.stroke.window_end_deg),
+        );
+        let (fx, n_ft) = window_mean(&c.wrench, |w| w.t, |w| w.force[0], t0, t1);
+        let (fz, _) = window_mean(&c.wrench, |w| w.t, |w| w.force[2], t0, t1);
+        let (marker_z, n_mocap) = window_mean(&c.markers, |p| p.0, |p| p.2, t0, t1);
+        let inside = |t: f64| (t0..=t1).contains(&t);
+        let v = slope(c.encoder.iter().copied().filter(|p| inside(p.0)));
+        let vt = slope(c.markers.iter().filter(|p| inside(p.0)).map(|p| (p.0, -p.1)));
+        let (Some(v), Some(vt)) = (v, vt) else {
+            anyhow::bail!("the window [{t0:.3}, {t1:.3}] s holds too few encoder or motion-capture samples");
+        };
+        if n_ft == 0 || vt <= 0.0 {
+            anyhow::bail!("no F/T samples or no stroke in the window [{t0:.3}, {t1:.3}] s");
+        }
+        Ok(Window {
+            t0,
+            t1,
+            slip: 1.0 - v / vt,
+            v,
+            vt,
+            fx,
+            normal: fz + foot_weight,
+            sinkage: -marker_z,
+            samples: [n_ft, n_mocap],
+        })
+    }
+
+    /// The model's leg state at the window's load and sinkage, at slip `slip`.
+    fn leg_state(&self, r: &ResolvedScenario, slip: f64) -> LegState {
+        LegState {
+            gravity: r.gravity,
+            load: self.normal,
+            slip: slip.clamp(0.0, 1.0),
+            sinkage: self.sinkage.max(0.0),
+            stepping_angle: r.contact.stepping_angle,
+            surcharge: 0.0,
+        }
+    }
+}
+
 fn measure_stroke(
     suite: &Suite,
     r: &ResolvedScenario,
@@ -630,51 +721,25 @@ fn measure_stroke(
 ) -> anyhow::Result<StrokePoint> {
     let mut rec = CaptureRecorder::default();
     let summary = run(r, urdf, suite.seed, &mut rec, &|_| {}, &|| false)?;
-    let c = rec.capture;
-    let (t0, t1) = (
-        suite.time_at_hip(suite.stroke.window_start_deg),
-        suite.time_at_hip(suite.stroke.window_end_deg),
-    );
-    let g = r.gravity;
-    let (fx, n_ft) = window_mean(&c.wrench, |w| w.t, |w| w.force[0], t0, t1);
-    let (fz, _) = window_mean(&c.wrench, |w| w.t, |w| w.force[2], t0, t1);
-    let (marker_z, n_mocap) = window_mean(&c.markers, |p| p.0, |p| p.2, t0, t1);
-    let inside = |t: f64| (t0..=t1).contains(&t);
-    let v = slope(c.encoder.iter().copied().filter(|p| inside(p.0)));
-    let vt = slope(c.markers.iter().filter(|p| inside(p.0)).map(|p| (p.0, -p.1)));
-    let (Some(v), Some(vt)) = (v, vt) else {
-        anyhow::bail!("the window [{t0:.3}, {t1:.3}] s holds too few encoder or motion-capture samples");
-    };
-    if n_ft == 0 || vt <= 0.0 {
-        anyhow::bail!("no F/T samples or no stroke in the window [{t0:.3}, {t1:.3}] s");
-    }
-    let slip = 1.0 - v / vt;
-    let normal = fz + m.foot * g;
-    let sinkage = -marker_z;
-
+    let w = Window::of(suite, &rec.capture, m.foot * r.gravity)?;
     let model = &r.contact;
     // The model's soil is the record's, whatever perturbation the simulated soil carries.
     let soil = model_soil(soils, r)?;
-    let state = LegState {
-        gravity: g,
-        load: normal,
-        slip: slip.clamp(0.0, 1.0),
-        sinkage: sinkage.max(0.0),
-        stepping_angle: model.stepping_angle,
-        surcharge: 0.0,
-    };
+    let state = w.leg_state(r, w.slip);
     let e = evaluate_leg(soil, &model.leg, &state, &model.options)?;
     let foot = &model.leg.foot;
+    let (normal, slip, sinkage) = (w.normal, w.slip, w.sinkage);
     let z0 = bekker::static_sinkage(normal, foot.area(), foot.bekker_b(), soil.k_c, soil.k_phi, soil.n);
     Ok(StrokePoint {
         slip_set,
         slip,
-        carriage_speed_m_s: v,
-        stroke_speed_m_s: vt,
+        carriage_speed_m_s: w.v,
+        stroke_speed_m_s: w.vt,
         normal_n: normal,
         // The sensor reads the foot's push on it, which is the soil's force on the foot; the
         // soil resists the backward slip, so it is forward (+x) on a slipping foot.
-        force_n: fx,
+        force_n: w.fx,
+
         predicted_force_n: e.forces.total(),
         predicted_components_n: [
             e.forces.shear_ho,
@@ -685,7 +750,7 @@ fn measure_stroke(
         sinkage_m: sinkage,
         predicted_sinkage_m: lyasko::slip_sinkage(z0, state.slip),
         static_sinkage_m: z0,
-        samples: [n_ft, n_mocap],
+        samples: w.samples,
         wall_s: summary.wall_s,
     })
 }

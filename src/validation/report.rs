@@ -40,6 +40,7 @@ pub fn markdown(r: &SuiteResult) -> String {
     curves_table(&mut s, r);
     s.push_str(KNOWN_DIFFERENCES);
     dynamics_table(&mut s, r);
+    equilibria_table(&mut s, r);
     let failures = r.failures();
     if !failures.is_empty() {
         let _ = writeln!(s, "\nOutside tolerance: {}.", failures.join(", "));
@@ -106,7 +107,40 @@ fn dynamics_table(s: &mut String, r: &SuiteResult) {
     }
 }
 
+/// The strokes with a free or braked carriage against LPTPT's equilibrium (G3).
+fn equilibria_table(s: &mut String, r: &SuiteResult) {
+    if r.equilibria.is_empty() {
+        return;
+    }
+    s.push_str("\n| equilibrium | carriage | slip / LPTPT i* | soil force from the balance / LPTPT at the slip [N] | check | error | tolerance | verdict |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|\n");
+    for e in &r.equilibria {
+        let verdict = match (e.gated, e.pass) {
+            (false, _) => "reported",
+            (_, true) => "pass",
+            (_, false) => "**FAIL**",
+        };
+        let _ = writeln!(
+            s,
+            "| {} ({}, {}) | {}{} | {:.3} / {:.3} | {:.4} / {:.4} | {} | {:+.4} | {:.4} | {verdict} |",
+            e.name,
+            e.soil,
+            e.foot,
+            e.carriage,
+            if e.held { ", held" } else { "" },
+            e.slip,
+            e.model_slip,
+            e.soil_force_n,
+            e.model_force_n,
+            e.quantity(),
+            e.error,
+            e.tolerance
+        );
+    }
+}
+
 /// What the report says of the points outside G3's domain (see `curves_of`).
+
 const KNOWN_DIFFERENCES: &str = "
 G3 gates the force/slip points at a measured slip of at least the suite's
 `force_domain_min_slip` and the sinkage at the end of the settle; the other points are

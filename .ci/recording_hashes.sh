@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# sha256 of the nine scenario recordings (scenarios/*.toml, scenarios/driven_slip_sweep/*.toml,
+# sha256 of the scenario recordings (scenarios/*.toml, scenarios/driven_slip_sweep/*.toml,
 # each at its own seed) and of the default suite's validation.json without its wall_s fields:
 # the fingerprint a change that must not alter behaviour keeps.
 # Usage: bash .ci/recording_hashes.sh [BINARY]   (default: target/release/testbed-sim)

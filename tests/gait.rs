@@ -139,3 +139,48 @@ fn a_later_stroke_steps_into_the_trench_of_an_earlier_one() {
         "the first push is the same either way"
     );
 }
+
+// A carriage driven by slip through a gait follows (1 − i) Vt during each push and waits
+// while the foot returns: every push measures the slip set (0.5, within 0.03), and the
+// carriage does not move from a swing's start to the next load. Driven by the hip's rate
+// instead of its push, it would run backward through every swing.
+#[test]
+fn a_driven_gait_holds_its_slip_and_waits_through_the_returns() {
+    let text = std::fs::read_to_string(GAIT).unwrap().replace(
+        "mode = \"braked\"\nbrake_force_n = 1.0",
+        "mode = \"driven\"\nslip = 0.5",
+    );
+    assert!(text.contains("slip = 0.5"));
+    let w = walk(&resolve(&text), false);
+    eprintln!("{w:?}");
+    assert_eq!(w.slips.len(), 4);
+    for s in &w.slips {
+        assert!((s - 0.5).abs() < 0.03, "slips {:?}", w.slips);
+    }
+    assert!(
+        w.return_travel < 1e-4,
+        "carriage moved {} m during a return",
+        w.return_travel
+    );
+    assert_eq!(w.swing_contacts, 0);
+}
+
+// The run's summary counts the steps in which a swing's foot touched the soil (and `run`
+// warns): none with the scenario's 30 mm lift, many with 5 mm, which leaves the foot in the
+// 10 mm trench.
+#[test]
+fn a_lift_that_does_not_clear_the_trench_is_reported() {
+    let base = std::fs::read_to_string(GAIT).unwrap();
+    for (lift, touches) in [("30.0", false), ("5.0", true)] {
+        let text = base.replace("lift_mm = 30.0", &format!("lift_mm = {lift}"));
+        let r = resolve(&text);
+        let null = &mut testbed_sim::sim::record::NullRecorder;
+        let s = testbed_sim::sim::run::run(&r, URDF, 1, null, &|_| {}, &|| false).unwrap();
+        assert_eq!(
+            s.swing_contact_steps > 0,
+            touches,
+            "lift {lift} mm: {}",
+            s.swing_contact_steps
+        );
+    }
+}

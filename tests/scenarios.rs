@@ -62,7 +62,13 @@ fn variant(dir: &std::path::Path, tag: &str, from: &str, to: &str) -> std::path:
 
 #[test]
 fn bad_scenarios_are_clear_errors_before_the_run() {
-    let cases: [(&str, &str, &str, &[&str]); 20] = [
+    let cases: [(&str, &str, &str, &[&str]); 21] = [
+        (
+            "gait-preload",
+            "servo_gain_m_n_s = 0.02",
+            "servo_gain_m_n_s = 0.02\npreload_n = 0.4\n\n[gait]\ncycles = 3",
+            &["leg.preload_n = 0.4", "< half of leg.load_n = 0.63"],
+        ),
         // The gait cycle (issue 14): no pushes, no lift, a NaN swing, an unknown key.
         (
             "gait-cycles",

@@ -267,6 +267,29 @@ fn g3_fails_with_the_bekker_exponent_wrong() {
     );
 }
 
+// G4: the nodes' shear turned along the foot's motion (G1's passivity mutation): the held
+// foot pulls a third to a half less than H(1), through the load cell.
+#[test]
+fn g3_fails_with_the_shear_along_the_motion() {
+    let (code, stderr) = mutated("shear_along_motion");
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("held_slope_vl1 (equilibrium)"), "{stderr}");
+}
+
+// G4: Janosi–Hanamoto's exponential replaced by a linear ramp to the same K. The force/slip
+// curves do not see it (in their domain both laws are saturated); the moving equilibrium on
+// VL2 does, through its slip: the carriage that settles at 0.86 near the thrust's plateau
+// settles at 0.58 with the ramp, out of the domain the suite declares for it.
+#[test]
+fn g3_fails_with_a_linear_shear_law() {
+    let (code, stderr) = mutated("linear_shear");
+    assert_eq!(code, Some(1), "{stderr}");
+    // (G2's baseline diff names the moved curves; G3's verdict names what failed.)
+    let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
+    assert!(verdict.contains("braked_slope_vl2 (equilibrium)"), "{stderr}");
+    assert!(!verdict.contains("force-slip"), "{stderr}");
+}
+
 // G4: the face's rake angle 10° too steep: the draught rises 10-15 % at high slip; the held
 // foot pulls 13-14 % more than H(1).
 #[test]

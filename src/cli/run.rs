@@ -166,6 +166,15 @@ fn summary_text(s: &RunSummary) -> String {
     if s.strokes.len() > 1 {
         t.push_str(&strokes_table(&s.strokes));
     }
+    if s.swing_contact_steps > 0 {
+        let _ = writeln!(
+            t,
+            "  warning: the lifted foot touched the soil in {} steps of its swings ([gait] lift_mm \
+             does not clear the trench)",
+            s.swing_contact_steps
+        );
+    }
+
     t
 }
 

@@ -45,10 +45,13 @@ pub struct RunSummary {
     /// The carriage speed [m/s]: the set speed, or for a run driven by slip (1 − i) h θ̇,
     /// its speed with the hip vertical.
     pub carriage_speed_m_s: Option<f64>,
-    /// The stroke speed Vt = hip rate × hip height above the foot at release [m/s].
+    /// The stroke speed Vt = hip rate × hip height above the foot at release (a driven gait:
+    /// at its last push's start) [m/s].
     pub stroke_speed_m_s: f64,
     /// Each push that happened, in order.
     pub strokes: Vec<StrokeSummary>,
+    /// Steps of a gait's swings in which the lifted foot touched the soil (0: it cleared).
+    pub swing_contact_steps: u64,
 }
 
 /// One push of the run.
@@ -171,8 +174,11 @@ pub struct CarriageControl {
     slip: Option<f64>,
     release_s: f64,
     hip_rate: f64,
-    /// The hip's height above the foot base [m], measured at release.
+    /// The hip's height above the foot base [m], measured at release and at the start of
+    /// each later push of a gait.
     height: f64,
+    /// The gait cycle `height` was measured in.
+    cycle: u32,
     released: bool,
     /// The carriage speed the summary reports [m/s], once released.
     speed: Option<f64>,
@@ -187,7 +193,9 @@ impl CarriageControl {
             release_s: resolved.scenario.carriage.release_s,
             hip_rate: resolved.hip.rate,
             height: hip_to_foot(tb),
+            cycle: 0,
             released: false,
+
             speed: None,
         }
     }
@@ -207,6 +215,11 @@ impl CarriageControl {
         if let (true, CarriageMode::Driven { max_force, .. }, Some(i), Some(g)) =
             (self.released, self.mode, self.slip, tb.gait())
         {
+            // A gait's later pushes start from their own footprint: h is measured again.
+            if g.cycle > self.cycle && g.phase == Phase::Push {
+                self.height = hip_to_foot(tb);
+                self.cycle = g.cycle;
+            }
             // Only the push moves the carriage: it waits while a gait's foot returns.
             let rate = if g.phase == Phase::Push { g.hip_rate } else { 0.0 };
             let speed = (1.0 - i) * self.height * rate / g.hip_angle.cos().powi(2);
@@ -270,6 +283,7 @@ struct StrokeStats {
     max_sinkage: f64,
     peak_horizontal: f64,
     strokes: Vec<Stroke>,
+    swing_contacts: u64,
 }
 
 /// One push, as it is measured.
@@ -356,6 +370,7 @@ impl StrokeStats {
             max_sinkage: 0.0,
             peak_horizontal: 0.0,
             strokes: Vec::new(),
+            swing_contacts: 0,
         }
     }
 
@@ -363,6 +378,10 @@ impl StrokeStats {
     fn add(&mut self, phase: Option<GaitState>, tb: &Testbed, w: &SoilWrench, r: &Readings) {
         self.max_sinkage = self.max_sinkage.max(w.contact.sinkage);
         self.peak_horizontal = self.peak_horizontal.max(w.force.x.abs());
+        let touching = w.contact.nodes > 0 || w.contact.face_depth > 0.0;
+        if touching && phase.is_some_and(|g| g.phase == Phase::Swing) {
+            self.swing_contacts += 1;
+        }
         let Some(g) = phase.filter(|g| g.phase == Phase::Push) else {
             return;
         };
@@ -395,6 +414,7 @@ impl StrokeStats {
             carriage_speed_m_s: control.speed,
             stroke_speed_m_s: control.height * hip_rate,
             strokes,
+            swing_contact_steps: self.swing_contacts,
         }
     }
 }

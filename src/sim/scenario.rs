@@ -498,6 +498,13 @@ impl Scenario {
         );
         contact.validate()?;
         let gait = self.gait.as_ref().map(GaitSection::resolve).transpose()?;
+        if gait.is_some() && self.leg.preload_n >= 0.5 * self.leg.load_n {
+            // Touch-down is the leg load reaching half its set-point: a preload at or above it
+            // would read as touched down in the air.
+            let allowed = format!("< half of leg.load_n = {} with a [gait]", self.leg.load_n);
+            return Err(bad("leg.preload_n", self.leg.preload_n, &allowed).into());
+        }
+
         Ok(ResolvedScenario {
             contact,
             tilt: self.soil.tilt_deg.to_radians(),

@@ -4,17 +4,18 @@
 //! The soil's force comes from what the rig measures apart from the foot, the carriage's
 //! momentum along the rails: F = M a − F_lc + M g sin θ, with F_lc the load cell's brake force
 //! plus the bearings' friction (both as applied, recorded on `/testbed/carriage/load_cell`) and
-//! a the carriage's acceleration over the window (a quadratic fit to the encoder). LPTPT's
-//! force at the window's measured sinkage and load, H(i) = Ho + Fd + Fa + Ff, is solved for
-//! H(i*) = F.
-//! - A carriage the brake holds (the foot at i = 1, Table 1's condition) is compared in force:
-//!   F against H(1), relative error within the suite's `force_worst`.
-//! - A moving carriage is compared in slip, i − i*, within the force's tolerance carried
-//!   through the model's slope: Δi = force_worst · F / H'(i*). Where H'(i*) is small (the
-//!   flat top of the curve) a slip error costs little force and the tolerance is wide.
+//! a the carriage's acceleration over the window (a quadratic fit to the encoder). The carriage
+//! is braked hard while the foot settles, so that a tilted bin does not slide it downhill
+//! before the stroke. LPTPT's force at the window's measured sinkage and load,
+//! H(i) = Ho + Fd + Fa + Ff, is solved for H(i*) = F and i − i* reported.
 //!
-//! Gated in G3's force domain (the listed soils at a measured slip ≥ its minimum), reported
-//! outside it.
+//! The gate is the same balance in force, F / H(i) − 1 at the measured slip i, within the
+//! suite's `force_worst`: near the thrust's plateau, where the in-domain equilibria sit, H is
+//! flat and a slip difference says little (a tolerance carried through H'(i*) there would
+//! admit almost any slip), while the force stays well-conditioned. A held carriage (the foot at
+//! i = 1, Table 1's condition) is the case i = 1. A run is gated when the suite declares it
+//! (`gated = true`, on a soil of G3's domain); one that then leaves the domain (measured slip
+//! below its minimum) fails, so a stronger soil cannot turn a gated run into a reported one.
 
 use serde::Serialize;
 
@@ -50,30 +51,22 @@ pub struct EquilibriumCheck {
     pub sinkage_m: f64,
     /// Normal load over the window [N].
     pub normal_n: f64,
-
     /// The soil's force from the carriage's balance, M a − F_lc + M g sin θ [N].
     pub soil_force_n: f64,
     /// LPTPT's force at the measured slip [N].
     pub model_force_n: f64,
-    /// i − i* (moving), or the relative force error F / H(1) − 1 (held).
+    /// i − i*.
+    pub slip_error: f64,
+    /// F / H(i) − 1 at the measured slip: the gated error.
     pub error: f64,
     /// Tolerance on |error|.
     pub tolerance: f64,
-    /// Inside G3's domain.
+    /// Declared in G3's domain by the suite.
     pub gated: bool,
-    /// Within tolerance (always true when not gated).
+    /// The measured slip is inside the domain (at least its minimum).
+    pub in_domain: bool,
+    /// Within tolerance and inside the domain (always true when not gated).
     pub pass: bool,
-}
-
-impl EquilibriumCheck {
-    /// What is compared, for the report.
-    pub fn quantity(&self) -> &'static str {
-        if self.held {
-            "soil force at i = 1, F / H(1) − 1"
-        } else {
-            "slip i − i*"
-        }
-    }
 }
 
 /// LPTPT's i* ∈ [0, 1] with H(i*) = `force`, by bisection (H rises with slip at a fixed
@@ -105,7 +98,7 @@ pub(super) fn measure(
     let mut rec = CaptureRecorder::default();
     run(r, urdf, suite.seed, &mut rec, &|_| {}, &|| false)?;
     let c = &rec.capture;
-    let w = Window::of(suite, c, m.foot * r.gravity)?;
+    let w = Window::of(suite, c, m.foot * r.gravity * r.tilt.cos())?;
     let inside: Vec<(f64, f64)> = c
         .encoder
         .iter()
@@ -125,18 +118,11 @@ pub(super) fn measure(
         )
     };
     let i_star = model_slip(h, force)?;
-    let held = w.slip > HELD_SLIP;
-    let tol = suite.tolerances.force_worst;
-    let (error, tolerance) = if held {
-        (force / h(1.0)? - 1.0, tol)
-    } else {
-        let di = 1e-3;
-        let (a, b) = ((i_star - di).max(0.0), (i_star + di).min(1.0));
-        let dh = (h(b)? - h(a)?) / (b - a);
-        (w.slip - i_star, tol * force.abs() / dh.max(1e-12))
-    };
+    let model_force = h(w.slip)?;
+    let error = force / model_force - 1.0;
     let t = &suite.tolerances;
-    let gated = t.force_domain_soils.contains(&e.soil) && w.slip >= t.force_domain_min_slip;
+    let in_domain = w.slip >= t.force_domain_min_slip;
+    let pass = !e.gated || (in_domain && error.abs() <= t.force_worst);
     Ok(EquilibriumCheck {
         name: e.name.clone(),
         soil: e.soil.clone(),
@@ -146,17 +132,19 @@ pub(super) fn measure(
         } else {
             "free"
         },
-        held,
+        held: w.slip > HELD_SLIP,
         slip: w.slip,
         model_slip: i_star,
         sinkage_m: w.sinkage,
         normal_n: w.normal,
         soil_force_n: force,
-        model_force_n: h(w.slip)?,
+        model_force_n: model_force,
+        slip_error: w.slip - i_star,
         error,
-        tolerance,
-        gated,
-        pass: !gated || error.abs() <= tolerance,
+        tolerance: t.force_worst,
+        gated: e.gated,
+        in_domain,
+        pass,
     })
 }
 

@@ -667,7 +667,9 @@ struct Window {
 
 impl Window {
     /// The window of `c`: the F/T sensor's mean force (the normal with the foot's weight
-    /// `foot_weight` [N]), the encoder's and the markers' slopes, the markers' mean sinkage.
+    /// along the bin's normal, `foot_weight` [N]), the encoder's and the markers' slopes, the
+    /// markers' mean sinkage.
+
     fn of(suite: &Suite, c: &capture::Capture, foot_weight: f64) -> anyhow::Result<Window> {
         let (t0, t1) = (
             suite.time_at_hip(suite.stroke.window_start_deg),
@@ -721,7 +723,7 @@ fn measure_stroke(
 ) -> anyhow::Result<StrokePoint> {
     let mut rec = CaptureRecorder::default();
     let summary = run(r, urdf, suite.seed, &mut rec, &|_| {}, &|| false)?;
-    let w = Window::of(suite, &rec.capture, m.foot * r.gravity)?;
+    let w = Window::of(suite, &rec.capture, m.foot * r.gravity * r.tilt.cos())?;
     let model = &r.contact;
     // The model's soil is the record's, whatever perturbation the simulated soil carries.
     let soil = model_soil(soils, r)?;

@@ -112,17 +112,18 @@ fn equilibria_table(s: &mut String, r: &SuiteResult) {
     if r.equilibria.is_empty() {
         return;
     }
-    s.push_str("\n| equilibrium | carriage | slip / LPTPT i* | soil force from the balance / LPTPT at the slip [N] | check | error | tolerance | verdict |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|\n");
+    s.push_str("\n| equilibrium | carriage | slip / LPTPT i* (i − i*) | F from the carriage's balance / LPTPT H(i) [N] | F / H(i) − 1 | tolerance | verdict |\n");
+    s.push_str("|---|---|---|---|---|---|---|\n");
     for e in &r.equilibria {
-        let verdict = match (e.gated, e.pass) {
-            (false, _) => "reported",
-            (_, true) => "pass",
-            (_, false) => "**FAIL**",
+        let verdict = match (e.gated, e.in_domain, e.pass) {
+            (false, _, _) => "reported",
+            (true, false, _) => "**FAIL**: left the domain",
+            (true, true, true) => "pass",
+            (true, true, false) => "**FAIL**",
         };
         let _ = writeln!(
             s,
-            "| {} ({}, {}) | {}{} | {:.3} / {:.3} | {:.4} / {:.4} | {} | {:+.4} | {:.4} | {verdict} |",
+            "| {} ({}, {}) | {}{} | {:.3} / {:.3} ({:+.3}) | {:.4} / {:.4} | {:+.2} % | {:.1} % | {verdict} |",
             e.name,
             e.soil,
             e.foot,
@@ -130,11 +131,11 @@ fn equilibria_table(s: &mut String, r: &SuiteResult) {
             if e.held { ", held" } else { "" },
             e.slip,
             e.model_slip,
+            e.slip_error,
             e.soil_force_n,
             e.model_force_n,
-            e.quantity(),
-            e.error,
-            e.tolerance
+            100.0 * e.error,
+            100.0 * e.tolerance
         );
     }
 }

@@ -246,6 +246,10 @@ pub struct EquilibriumRun {
     pub tilt_deg: f64,
     /// Brake force [N], ≥ 0; absent: a free carriage.
     pub brake_force_n: Option<f64>,
+    /// Declared inside G3's force domain (its soil listed there): gated, and failed if its
+    /// measured slip falls below the domain's minimum. Otherwise reported.
+    #[serde(default)]
+    pub gated: bool,
 }
 
 /// Clearance of the lifted leg in free and braked runs [mm].
@@ -312,6 +316,17 @@ impl Suite {
             check_range(&field("tilt_deg"), e.tilt_deg, -30.0, true, 30.0, true)?;
             if let Some(b) = e.brake_force_n {
                 check_non_negative(&field("brake_force_n"), b)?;
+            }
+            if e.gated && !t.force_domain_soils.contains(&e.soil) {
+                return Err(ParamError::new(
+                    field("gated"),
+                    1.0,
+                    format!(
+                        "false: '{}' is not among tolerances.force_domain_soils ({})",
+                        e.soil,
+                        t.force_domain_soils.join(", ")
+                    ),
+                ));
             }
             if !self.feet.iter().any(|f| f.name == e.foot) {
                 let names: Vec<&str> = self.feet.iter().map(|f| f.name.as_str()).collect();
@@ -457,6 +472,10 @@ impl Suite {
         let mut carriage = section(&mut t, "carriage")?;
         carriage.insert("mode".into(), kind.into());
         carriage.remove("slip");
+        // Held while the foot settles: a free carriage on a tilted bin would slide downhill
+        // and start the stroke from a foot already ploughing.
+        carriage.insert("settle".into(), "braked".into());
+
         if let Some(b) = run.brake_force_n {
             carriage.insert("brake_force_n".into(), b.into());
         }

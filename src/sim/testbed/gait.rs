@@ -64,14 +64,16 @@ impl GaitCycle {
     }
 }
 
-/// The command at time `t` [s] for the sweep `hip` and, if any, the gait `gait`.
+/// The command at time `t` [s] for the sweep `hip` (rate > 0, end > start, as a scenario
+/// checks) and, if any, the gait `gait`.
+
 pub fn gait_at(hip: &HipProfile, gait: Option<&GaitCycle>, t: f64) -> GaitState {
     let (cycle, last, mut tau) = match gait {
         None => (0, true, t),
         Some(g) => {
             let period = g.period(hip);
-            let k = ((t / period).floor().max(0.0) as u32).min(g.cycles - 1);
-            (k, k + 1 == g.cycles, t - f64::from(k) * period)
+            let k = ((t / period).floor().max(0.0) as u32).min(g.cycles.saturating_sub(1));
+            (k, k + 1 >= g.cycles, t - f64::from(k) * period)
         }
     };
     let state = |phase, hip_angle, hip_rate| GaitState {

@@ -31,6 +31,34 @@ fn small_suite() -> String {
     toml::to_string(&v).unwrap()
 }
 
+/// The equilibria of a report (G3): a held foot's pull, read through the load cell, is
+/// LPTPT's H(1) recomputed here at the run's measured sinkage and load, within 6 %.
+fn held_equilibrium_is_lptpt_at_slip_1(
+    json: &serde_json::Value,
+    soil: &testbed_sim::terramech::Soil,
+    leg: &testbed_sim::terramech::LegGeometry,
+) {
+    let eq = json["equilibria"].as_array().unwrap();
+    assert_eq!(eq.len(), 5);
+    let held = eq.iter().find(|e| e["name"] == "held_slope_vl1").unwrap();
+    let f = |k: &str| held[k].as_f64().unwrap();
+    let state = LegState {
+        gravity: gravity::MARS,
+        load: f("normal_n"),
+        slip: 1.0,
+        sinkage: f("sinkage_m"),
+        stepping_angle: std::f64::consts::FRAC_PI_2,
+        surcharge: 0.0,
+    };
+    let h1 = evaluate_leg(soil, leg, &state, &ModelOptions::default())
+        .unwrap()
+        .forces
+        .total();
+    assert_eq!(held["held"], true);
+    assert!((f("soil_force_n") / h1 - 1.0 - f("error")).abs() < 1e-9, "{held}");
+    assert!(f("error").abs() < 0.06, "{held}");
+}
+
 #[test]
 fn a_small_suite_passes_and_writes_its_report() {
     let tmp = common::temp_dir();
@@ -115,27 +143,7 @@ fn a_small_suite_passes_and_writes_its_report() {
             assert!(error > 0.0, "{p}");
         }
     }
-    // The equilibria (G3): a held foot's pull, read through the load cell, is LPTPT's H(1)
-    // recomputed here at the run's measured sinkage and load within 6 %.
-    let eq = json["equilibria"].as_array().unwrap();
-    assert_eq!(eq.len(), 5);
-    let held = eq.iter().find(|e| e["name"] == "held_slope_vl1").unwrap();
-    let f = |k: &str| held[k].as_f64().unwrap();
-    let state = LegState {
-        gravity: gravity::MARS,
-        load: f("normal_n"),
-        slip: 1.0,
-        sinkage: f("sinkage_m"),
-        stepping_angle: std::f64::consts::FRAC_PI_2,
-        surcharge: 0.0,
-    };
-    let h1 = evaluate_leg(&soil, &leg, &state, &ModelOptions::default())
-        .unwrap()
-        .forces
-        .total();
-    assert_eq!(held["held"], true);
-    assert!((f("soil_force_n") / h1 - 1.0 - f("error")).abs() < 1e-9, "{held}");
-    assert!(f("error").abs() < 0.06, "{held}");
+    held_equilibrium_is_lptpt_at_slip_1(&json, &soil, &leg);
     assert_eq!(json["pass"], true);
 
     // A generated scenario is an ordinary scenario: `run` accepts it.

@@ -418,14 +418,9 @@ enum Outcome {
     Equilibrium(EquilibriumCheck),
 }
 
-/// Every run of the suite, each scenario generated and resolved before anything runs: bad
-/// input fails fast, naming the file.
-fn jobs<'a>(
-    suite: &'a Suite,
-    soils: &SoilDb,
-    vehicles: &VehicleDb,
-    change: SelfTest,
-) -> anyhow::Result<Vec<Job<'a>>> {
+/// What the suite runs: per soil and foot a static press and a stroke per slip, then the
+/// free, braked and equilibrium runs.
+fn job_kinds<'a>(suite: &'a Suite, soils: &SoilDb) -> anyhow::Result<Vec<JobKind<'a>>> {
     let mut kinds = Vec::new();
     for soil in &suite.soils {
         soils.get(soil).with_context(|| "in the suite's soils")?;
@@ -460,6 +455,18 @@ fn jobs<'a>(
         let foot = foot.with_context(|| format!("equilibrium '{}': no foot '{}'", run.name, run.foot))?;
         kinds.push(JobKind::Equilibrium { run, foot });
     }
+    Ok(kinds)
+}
+
+/// Every run of the suite, each scenario generated and resolved before anything runs: bad
+/// input fails fast, naming the file.
+fn jobs<'a>(
+    suite: &'a Suite,
+    soils: &SoilDb,
+    vehicles: &VehicleDb,
+    change: SelfTest,
+) -> anyhow::Result<Vec<Job<'a>>> {
+    let kinds = job_kinds(suite, soils)?;
     kinds
         .into_iter()
         .map(|kind| {

@@ -311,6 +311,23 @@ impl Suite {
                 "not set in a suite: /tf runs at the F/T rate, each reading needs its step's pose",
             ));
         }
+        self.validate_equilibria()?;
+        for r in &self.braked {
+            if r.brake_force_n.is_none() {
+                return Err(ParamError::new(
+                    format!("braked '{}'.brake_force_n", r.name),
+                    f64::NAN,
+                    "a brake force in N (it is missing)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks the equilibrium runs: tilt, brake, a foot of the suite, and a gated run's soil
+    /// inside G3's domain.
+    fn validate_equilibria(&self) -> Result<(), ParamError> {
+        let t = &self.tolerances;
         for (k, e) in self.equilibrium.iter().enumerate() {
             let field = |f: &str| format!("equilibrium[{k}] '{}'.{f}", e.name);
             check_range(&field("tilt_deg"), e.tilt_deg, -30.0, true, 30.0, true)?;
@@ -338,15 +355,6 @@ impl Suite {
                         e.foot,
                         names.join(", ")
                     ),
-                ));
-            }
-        }
-        for r in &self.braked {
-            if r.brake_force_n.is_none() {
-                return Err(ParamError::new(
-                    format!("braked '{}'.brake_force_n", r.name),
-                    f64::NAN,
-                    "a brake force in N (it is missing)",
                 ));
             }
         }

@@ -380,3 +380,33 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
         assert!(String::from_utf8_lossy(&out.stderr).contains(needle), "{arg}");
     }
 }
+
+// An installed binary validates from any folder (issue 16): without a suite argument outside
+// the checkout it runs its built-in default suite against its built-in baseline and passes;
+// `--bless` there has no file to rewrite and is refused.
+#[test]
+fn validate_runs_its_built_in_suite_outside_the_checkout() {
+    let tmp = common::temp_dir();
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
+            .args(args)
+            .current_dir(tmp.path())
+            .output()
+            .unwrap()
+    };
+    let o = run(&["validate", "--quiet"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{out}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains("scenarios/validation/baseline/default.json (built in)"),
+        "{out}"
+    );
+    let o = run(&["validate", "--quiet", "--bless"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("the built-in suite has no baseline file"));
+}

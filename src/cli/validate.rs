@@ -17,9 +17,10 @@ use crate::validation::{
 /// Arguments of `validate`.
 #[derive(Debug, Args)]
 pub struct ValidateArgs {
-    /// A suite file, or a directory whose *.toml files are suites.
-    #[arg(default_value = "scenarios/validation")]
-    suite: PathBuf,
+    /// A suite file, or a directory whose *.toml files are suites; default:
+    /// scenarios/validation when it exists here (in the checkout), else the built-in suite
+    /// (that directory's default.toml and its baseline, as this binary was built).
+    suite: Option<PathBuf>,
     /// Write validation.json, summary.md, a plot per curve and the generated scenarios here.
     #[arg(long, value_name = "DIR")]
     report: Option<PathBuf>,
@@ -67,6 +68,58 @@ fn parse_perturbation(s: &str) -> anyhow::Result<Perturbation> {
     Ok(Perturbation { field, factor })
 }
 
+/// The default suite, built in so that an installed binary validates anywhere.
+const BUILTIN_SUITE: &str = include_str!("../../scenarios/validation/default.toml");
+/// Its G2 baseline.
+const BUILTIN_BASELINE: &str = include_str!("../../scenarios/validation/baseline/default.json");
+/// Where the suites live in a checkout.
+const SUITE_DIR: &str = "scenarios/validation";
+
+/// A suite to run: its text, its G2 baseline, and where `--bless` writes that baseline.
+struct SuiteSource {
+    /// The file's name in messages.
+    label: String,
+    text: String,
+    baseline: Option<Baseline>,
+    /// `None` for the built-in suite.
+    baseline_path: Option<PathBuf>,
+}
+
+impl SuiteSource {
+    fn file(path: &Path) -> anyhow::Result<SuiteSource> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let name = Suite::parse(&path.display().to_string(), &text)?.name;
+        let baseline_path = Baseline::path(path, &name);
+        Ok(SuiteSource {
+            label: path.display().to_string(),
+            baseline: Baseline::read(&baseline_path)?,
+            baseline_path: Some(baseline_path),
+            text,
+        })
+    }
+
+    fn builtin() -> anyhow::Result<SuiteSource> {
+        let baseline = serde_json::from_str(BUILTIN_BASELINE).context("the built-in baseline")?;
+        Ok(SuiteSource {
+            label: format!("{SUITE_DIR}/default.toml (built in)"),
+            text: BUILTIN_SUITE.to_string(),
+            baseline: Some(baseline),
+            baseline_path: None,
+        })
+    }
+}
+
+/// The suites named by the command line: a file, a directory's files, or by default the
+/// checkout's suites when run in one and the built-in suite elsewhere.
+fn suite_sources(path: Option<&Path>) -> anyhow::Result<Vec<SuiteSource>> {
+    let path = match path {
+        Some(p) => p,
+        None if Path::new(SUITE_DIR).is_dir() => Path::new(SUITE_DIR),
+        None => return Ok(vec![SuiteSource::builtin()?]),
+    };
+    suite_files(path)?.iter().map(|f| SuiteSource::file(f)).collect()
+}
+
 fn suite_files(path: &Path) -> anyhow::Result<Vec<PathBuf>> {
     if !path.is_dir() {
         return Ok(vec![path.to_path_buf()]);
@@ -87,17 +140,25 @@ fn suite_files(path: &Path) -> anyhow::Result<Vec<PathBuf>> {
 /// clears `pass` on a change. Returns the report's text.
 fn regression(
     bless: bool,
-    suite_file: &Path,
+    source: &SuiteSource,
     result: &SuiteResult,
     pass: &mut bool,
 ) -> anyhow::Result<String> {
-    let path = Baseline::path(suite_file, &result.suite);
+    let path = match &source.baseline_path {
+        Some(p) => p.clone(),
+        None => PathBuf::from(format!("{SUITE_DIR}/baseline/{}.json (built in)", result.suite)),
+    };
     let new = Baseline::of(result);
-    let old = Baseline::read(&path)?;
+    let old = &source.baseline;
     let changes = old.as_ref().map(|o| o.changes(&new)).unwrap_or_default();
     let diff = baseline::diff_text(&changes);
     if bless {
-        new.write(&path)?;
+        let Some(path) = &source.baseline_path else {
+            anyhow::bail!(
+                "--bless: the built-in suite has no baseline file to rewrite; run in the checkout, or pass a suite file"
+            );
+        };
+        new.write(path)?;
         let what = if old.is_none() { "written" } else { "rewritten" };
         return Ok(format!(
             "\nG2 baseline {what}: {}; {} change(s):\n{diff}",
@@ -146,21 +207,21 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<Output> {
         perturbation: a.perturb.as_deref().map(parse_perturbation).transpose()?,
         mutation: a.mutate,
     };
-    let files = suite_files(&a.suite)?;
+    let sources = suite_sources(a.suite.as_deref())?;
     // Parse and check every suite before running any.
-    let suites: Vec<Suite> = files
+    let suites: Vec<Suite> = sources
         .iter()
         .map(|f| {
-            let text = std::fs::read_to_string(f).with_context(|| format!("reading {}", f.display()))?;
-            let s = Suite::parse(&f.display().to_string(), &text)?;
-            s.validate().with_context(|| format!("in {}", f.display()))?;
+            let s = Suite::parse(&f.label, &f.text)?;
+            s.validate().with_context(|| format!("in {}", f.label))?;
             Ok(s)
         })
         .collect::<anyhow::Result<_>>()?;
     let mut text = String::new();
     let mut pass = true;
-    for (s, file) in suites.iter().zip(&files) {
-        let runs = s.soils.len() * s.feet.len() * (s.slips.len() + 1) + s.free.len() + s.braked.len();
+    for (s, source) in suites.iter().zip(&sources) {
+        let dynamics = s.free.len() + s.braked.len() + s.equilibrium.len();
+        let runs = s.soils.len() * s.feet.len() * (s.slips.len() + 1) + dynamics;
         let bar = super::progress_bar(runs as u64, a.quiet);
         bar.set_message(format!("suite {}", s.name));
         let result = run_suite(s, &soils, &vehicles, TESTBED_URDF, change, &|| bar.inc(1))?;
@@ -175,7 +236,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<Output> {
             let files = report::write(&result, &dir)?;
             text.push_str(&format!("\nReport: {} files in {}\n", files.len(), dir.display()));
         }
-        text.push_str(&regression(a.bless, file, &result, &mut pass)?);
+        text.push_str(&regression(a.bless, source, &result, &mut pass)?);
         text.push('\n');
         pass &= result.pass;
         if !result.pass {

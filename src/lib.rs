@@ -16,6 +16,7 @@
 pub mod analysis;
 pub mod cli;
 pub mod data;
+pub mod names;
 pub mod plot;
 pub mod rng;
 pub mod sim;

@@ -62,7 +62,36 @@ fn variant(dir: &std::path::Path, tag: &str, from: &str, to: &str) -> std::path:
 
 #[test]
 fn bad_scenarios_are_clear_errors_before_the_run() {
-    let cases: [(&str, &str, &str, &[&str]); 21] = [
+    let cases: [(&str, &str, &str, &[&str]); 25] = [
+        // Names that become file names (issue 16): a traversal, an absolute path, an empty and
+        // a hidden name are refused before anything is written.
+        (
+            "name-traversal",
+            "name = \"braked_slope\"",
+            "name = \"../../../tmp/x\"",
+            &[
+                "name = \"../../../tmp/x\" is not a plain file name",
+                "A-Z, a-z, 0-9",
+            ],
+        ),
+        (
+            "name-absolute",
+            "name = \"braked_slope\"",
+            "name = \"/tmp/x\"",
+            &["name = \"/tmp/x\" is not a plain file name"],
+        ),
+        (
+            "name-empty",
+            "name = \"braked_slope\"",
+            "name = \"\"",
+            &["name = \"\" is not a plain file name"],
+        ),
+        (
+            "name-hidden",
+            "name = \"braked_slope\"",
+            "name = \".x\"",
+            &["not starting with '.'"],
+        ),
         (
             "gait-preload",
             "servo_gain_m_n_s = 0.02",
@@ -502,4 +531,30 @@ fn rrd_archetypes(rrd: &std::path::Path) -> BTreeMap<String, std::collections::B
         }
     }
     found
+}
+
+// A scenario someone sends you cannot choose where its recording goes (issue 16): with no
+// --out, a name that climbs out of out/ is refused and nothing is written, there or outside.
+#[test]
+fn a_scenario_name_cannot_write_outside_out() {
+    let tmp = common::temp_dir();
+    let work = tmp.path().join("work");
+    std::fs::create_dir_all(&work).unwrap();
+    let text = std::fs::read_to_string("scenarios/braked_slope.toml").unwrap();
+    let p = work.join("escape.toml");
+    std::fs::write(
+        &p,
+        text.replace("name = \"braked_slope\"", "name = \"../../escaped\""),
+    )
+    .unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
+        .args(["run", p.to_str().unwrap(), "--quiet"])
+        .current_dir(&work)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("is not a plain file name"), "{err}");
+    assert!(!tmp.path().join("escaped.mcap").exists());
+    assert!(!work.join("out").exists(), "nothing written under out/ either");
 }

@@ -350,6 +350,19 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
             base.replace("[sensors]", "[sensors]\ntf_rate_hz = 200.0"),
             "sensors.tf_rate_hz",
         ),
+        // Names become report file names: plain stems only (issue 16).
+        (
+            base.replacen("name = \"small\"", "name = \"../x\"", 1),
+            "name = \"../x\" is not a plain file name",
+        ),
+        (
+            base.replacen(
+                "load_n = 0.63\nname = \"safer-1\"",
+                "load_n = 0.63\nname = \"a/b\"",
+                1,
+            ),
+            "foot[0].name = \"a/b\" is not a plain file name",
+        ),
         // An equilibrium names one of the suite's feet, on a bin it can stand on.
         (
             base.replacen("foot = \"safer-1\"", "foot = \"safer-2\"", 1),

@@ -261,7 +261,10 @@ fn write_outputs(
         .name
         .clone()
         .unwrap_or_else(|| format!("sweep-{vehicle}-{}", axis.name()));
+    // A name (or a database's vehicle id in the default one) is a file stem, never a path.
+    crate::names::check_file_stem("--name", &name)?;
     let stem = a.out.join(&name);
+
     let soil_ids: Vec<&str> = spec.soils.iter().map(|(id, _)| *id).collect();
     let rows: Vec<Row> = points
         .iter()

@@ -458,7 +458,9 @@ impl Scenario {
 
     /// Checks every value and resolves the soil and foot against the databases.
     pub fn resolve(self, soils: &SoilDb, vehicles: &VehicleDb) -> anyhow::Result<ResolvedScenario> {
+        crate::names::check_file_stem("name", &self.name)?;
         check_positive("duration_s", self.duration_s)?;
+
         check_range("dt_s", self.dt_s, 0.0, true, 0.01, false)?;
         if !(1..=32).contains(&self.solver_iterations) {
             let n = self.solver_iterations as f64;

@@ -262,8 +262,15 @@ impl Suite {
     }
 
     /// Checks every value, naming the field.
-    pub fn validate(&self) -> Result<(), ParamError> {
+    pub fn validate(&self) -> anyhow::Result<()> {
+        self.validate_names()?;
+        Ok(self.validate_values()?)
+    }
+
+    /// Checks every number and reference, naming the field.
+    fn validate_values(&self) -> Result<(), ParamError> {
         let t = &self.tolerances;
+
         for (name, v) in [
             ("tolerances.force_rms", t.force_rms),
             ("tolerances.force_worst", t.force_worst),
@@ -324,7 +331,28 @@ impl Suite {
         Ok(())
     }
 
+    /// Checks the names that become report file names: the suite's, each soil id, foot and
+    /// run name (plain file stems, see [`crate::names`]).
+    fn validate_names(&self) -> Result<(), crate::names::NameError> {
+        use crate::names::check_file_stem;
+        check_file_stem("name", &self.name)?;
+        for (k, s) in self.soils.iter().enumerate() {
+            check_file_stem(&format!("soils[{k}]"), s)?;
+        }
+        for (k, f) in self.feet.iter().enumerate() {
+            check_file_stem(&format!("foot[{k}].name"), &f.name)?;
+        }
+        let runs = self.free.iter().map(|r| ("free", &r.name));
+        let runs = runs.chain(self.braked.iter().map(|r| ("braked", &r.name)));
+        let runs = runs.chain(self.equilibrium.iter().map(|r| ("equilibrium", &r.name)));
+        for (k, (table, name)) in runs.enumerate() {
+            check_file_stem(&format!("{table} run {k}: name"), name)?;
+        }
+        Ok(())
+    }
+
     /// Checks the equilibrium runs: tilt, brake, a foot of the suite, and a gated run's soil
+
     /// inside G3's domain.
     fn validate_equilibria(&self) -> Result<(), ParamError> {
         let t = &self.tolerances;

@@ -734,3 +734,99 @@ fn grid_rows_equal_predict() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--slip-steps = 1"));
 }
+
+// Bounded work (issue 16): a run of more steps than --max-steps (default 2 000 000, which
+// admits a 10-minute run at 1 ms) and a sweep, grid or Monte-Carlo population of more points
+// than --max-points are refused before anything is allocated, saying how to allow them; a
+// duration of 1e300 s cannot be allowed at all. A larger bound lets the same work through.
+#[test]
+fn unbounded_work_is_refused_before_it_starts() {
+    let tmp = common::temp_dir();
+    let text = std::fs::read_to_string("scenarios/braked_slope.toml").unwrap();
+    let scenario = |duration: &str| {
+        let p = tmp.path().join(format!("d{duration}.toml"));
+        std::fs::write(
+            &p,
+            text.replace("duration_s = 3.0", &format!("duration_s = {duration}")),
+        )
+        .unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let huge = scenario("1e300");
+    assert_bad_input(
+        &cli(&["run", &huge, "--no-record"]),
+        &["1.000e300 s / 0.001 s", "no --max-steps can allow"],
+    );
+    let long = scenario("2500.0");
+    assert_bad_input(
+        &cli(&["run", &long, "--no-record"]),
+        &[
+            "2500000 steps exceed the bound of 2000000",
+            "pass --max-steps 2500000",
+        ],
+    );
+    let ten_minutes = scenario("600.0");
+    let o = cli(&["run", &ten_minutes, "--no-record", "--max-steps", "1", "--quiet"]);
+    assert_bad_input(&o, &["600000 steps exceed the bound of 1"]);
+    let sweep = [
+        "sweep",
+        "--vehicle",
+        "safer-1",
+        "--soil",
+        "viking-vl1",
+        "--axis",
+        "slip",
+        "--no-plot",
+    ];
+    let out = tmp.path().join("sweep");
+    let mut args = sweep.to_vec();
+    args.extend(["--steps", "100000000", "--out", out.to_str().unwrap()]);
+    assert_bad_input(
+        &cli(&args),
+        &[
+            "sweep: 200000000 points exceed the bound of 10000000",
+            "--max-points 200000000",
+        ],
+    );
+    assert!(!out.exists(), "nothing written");
+    let mut args = sweep.to_vec();
+    args.extend([
+        "--steps",
+        "20",
+        "--max-points",
+        "40",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let o = cli(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    let grid = cli(&[
+        "grid",
+        "--soil-class",
+        "lunar-regolith",
+        "--slip-steps",
+        "100000",
+        "--sinkage-max-mm",
+        "50",
+        "--sinkage-steps",
+        "10000",
+        "--out",
+        tmp.path().join("g.csv").to_str().unwrap(),
+    ]);
+    assert_bad_input(&grid, &["grid: ", "points exceed the bound of 10000000"]);
+    let mc = cli(&[
+        "assess",
+        "--vehicle",
+        "safer-1",
+        "--soil-class",
+        "lunar-regolith",
+        "--slope-deg",
+        "5",
+        "--percentile",
+        "5",
+        "--samples",
+        "100000000",
+    ]);
+    assert_bad_input(&mc, &["Monte-Carlo samples: 100000000 points exceed the bound"]);
+}

@@ -5,7 +5,9 @@ use std::fmt::Write as _;
 use anyhow::bail;
 use serde::Serialize;
 
-use super::{DbArgs, Format, GravityArg, ModelArgs, Output, SoilSelection, VehicleArgs, resolve_gravity};
+use super::{
+    DbArgs, Format, GravityArg, ModelArgs, Output, PointBound, SoilSelection, VehicleArgs, resolve_gravity,
+};
 use crate::analysis::assess::{AssessSpec, GaitVerdict, MAX_SLOPE_DEG, Statistic};
 use crate::analysis::population::{Member, sample_soils};
 use crate::data::SoilRecord;
@@ -52,6 +54,8 @@ pub struct AssessArgs {
     /// Output format (table or json).
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
+    #[command(flatten)]
+    bound: PointBound,
     #[command(flatten)]
     db: DbArgs,
 }
@@ -168,6 +172,8 @@ fn population(
     if a.samples < 10 {
         bail!("samples = {} is too few: allowed an integer ≥ 10", a.samples);
     }
+    a.bound.check("Monte-Carlo samples", a.samples as f64)?;
+
     let members: Vec<Member> = records.iter().map(|r| Member::from(*r)).collect();
     let samples = sample_soils(&members, a.samples, a.seed);
     let soils = samples

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use super::{DbArgs, GravityArg, ModelArgs, SoilSelection, resolve_gravity};
+use super::{DbArgs, GravityArg, ModelArgs, PointBound, SoilSelection, resolve_gravity};
 use crate::analysis::grid::design_grids;
 use crate::analysis::sweep::linspace;
 use crate::data::{SoilRecord, VehicleRecord};
@@ -45,6 +45,8 @@ pub struct GridArgs {
     #[arg(long, default_value = "out/grid.csv")]
     out: PathBuf,
     #[command(flatten)]
+    bound: PointBound,
+    #[command(flatten)]
     db: DbArgs,
 }
 
@@ -71,7 +73,11 @@ pub fn run(a: &GridArgs) -> anyhow::Result<String> {
             anyhow::bail!("--{} = {n}: allowed an integer ≥ 2", name.replace('_', "-"));
         }
     }
+    let per_design = a.slip_steps as f64 * a.sinkage_max_mm.map_or(1.0, |_| a.sinkage_steps as f64);
+    let designs = (soil_recs.len() * vehicle_recs.len()) as f64;
+    a.bound.check("grid", per_design * designs)?;
     let slips = linspace(0.0, 1.0, a.slip_steps);
+
     let sinkages = match a.sinkage_max_mm {
         Some(mm) => {
             check_range("sinkage_max_mm", mm, 0.0, true, 1e4, false)?;

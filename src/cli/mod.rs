@@ -78,7 +78,48 @@ pub enum Format {
     Csv,
 }
 
+/// `--max-points`: the bound on a sweep's, grid's or Monte-Carlo assessment's points, checked
+/// before anything is allocated (a clear error, not an out-of-memory kill).
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct PointBound {
+    /// Refuse more points than this (sweep values × soils × gaits; grid slips × sinkages ×
+    /// soils × vehicles; Monte-Carlo samples).
+    #[arg(long, value_name = "N", default_value_t = 10_000_000)]
+    max_points: u64,
+}
+
+impl PointBound {
+    /// An error naming `what` if `n` points exceed the bound.
+    pub(crate) fn check(&self, what: &str, n: f64) -> anyhow::Result<()> {
+        if n <= self.max_points as f64 {
+            return Ok(());
+        }
+        Err(over_bound(what, n, "points", self.max_points, "--max-points"))
+    }
+}
+
+/// A count for a message: whole below 10¹², else in scientific notation.
+pub(crate) fn count(n: f64) -> String {
+    if n < 1e12 {
+        format!("{n:.0}")
+    } else {
+        format!("{n:.3e}")
+    }
+}
+
+/// The error for `what`'s `n` `unit` over `bound`, saying how to allow them with `flag` when
+/// any value of it can.
+pub(crate) fn over_bound(what: &str, n: f64, unit: &str, bound: u64, flag: &str) -> anyhow::Error {
+    let allow = if n <= u64::MAX as f64 {
+        format!("pass {flag} {} (or more) to allow them", count(n))
+    } else {
+        format!("no {flag} can allow that many; do less")
+    };
+    anyhow::anyhow!("{what}: {} {unit} exceed the bound of {bound}; {allow}", count(n))
+}
+
 /// `--soils` / `--vehicles`: a user database replacing the built-in one.
+
 #[derive(Debug, Clone, clap::Args)]
 pub struct DbArgs {
     /// Soil database to use instead of the built-in assets/soils.toml.

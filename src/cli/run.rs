@@ -37,6 +37,10 @@ pub struct RunArgs {
     /// Also write a rich Rerun recording (.rrd) of the run (see `testbed-sim view`).
     #[arg(long)]
     rrd: Option<PathBuf>,
+    /// Refuse a run of more time steps than this (duration_s / dt_s; the default admits 33
+    /// minutes at 1 ms).
+    #[arg(long, value_name = "N", default_value_t = 2_000_000)]
+    max_steps: u64,
     #[command(flatten)]
     db: DbArgs,
 }
@@ -49,7 +53,28 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
     let resolved = scenario
         .resolve(&a.db.soils()?, &a.db.vehicles()?)
         .with_context(|| format!("scenario {file}"))?;
+    let sc = &resolved.scenario;
+    let steps = sc.duration_s / sc.dt_s;
+    if steps.round() > a.max_steps as f64 {
+        let d = sc.duration_s;
+        let d = if d < 1e12 {
+            format!("{d}")
+        } else {
+            format!("{d:.3e}")
+        };
+        let what = format!("duration_s / dt_s = {d} s / {} s", sc.dt_s);
+
+        return Err(super::over_bound(
+            &what,
+            steps.round(),
+            "steps",
+            a.max_steps,
+            "--max-steps",
+        ));
+    }
+
     let seed = a.seed.unwrap_or(resolved.scenario.seed);
+
     let out = a
         .out
         .clone()

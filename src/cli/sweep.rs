@@ -7,7 +7,9 @@ use anyhow::{Context, bail};
 use serde::Serialize;
 
 use super::report::csv_table;
-use super::{DbArgs, GravityArg, ModelArgs, SoilSelection, VehicleArgs, progress_bar, resolve_gravity};
+use super::{
+    DbArgs, GravityArg, ModelArgs, PointBound, SoilSelection, VehicleArgs, progress_bar, resolve_gravity,
+};
 use crate::analysis::sweep::{Axis, SweepPoint, SweepSpec, linspace};
 use crate::plot::{Chart, Series, Style, write_chart};
 use crate::terramech::error::check_range;
@@ -63,6 +65,8 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    bound: PointBound,
     #[command(flatten)]
     db: DbArgs,
 }
@@ -343,6 +347,9 @@ pub(super) fn run(a: &SweepArgs) -> anyhow::Result<String> {
     let alpha = super::stepping_angle_deg(a.stepping_angle_deg, &vrec.vehicle)?;
 
     let (_, to_si) = axis_units(axis);
+    let values = if axis == Axis::Soil { 1.0 } else { a.steps as f64 };
+    let points = values * (soils.len() * gaits.len()) as f64;
+    a.bound.check("sweep", points)?;
     let spec = SweepSpec {
         vehicle: &vrec.vehicle,
         soils: soils.iter().map(|r| (r.id.as_str(), &r.soil)).collect(),

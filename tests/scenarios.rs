@@ -414,9 +414,9 @@ fn reaching_an_end_stop_stops_the_run() {
 #[test]
 fn sigint_leaves_a_readable_recording() {
     let tmp = common::temp_dir();
-    let p = variant(tmp.path(), "long", "duration_s = 3.0", "duration_s = 3600.0");
+    let p = variant(tmp.path(), "long", "duration_s = 3.0", "duration_s = 1800.0");
     let out = tmp.path().join("sigint.mcap");
-    let child = Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
+    let mut child = Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
         .args([
             "run",
             p.to_str().unwrap(),
@@ -428,8 +428,18 @@ fn sigint_leaves_a_readable_recording() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // Let it write some chunks, then interrupt.
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // Ready when 1 MiB is on disk, past the attachments and a first whole chunk (whatever this
+    // machine's speed), then interrupt; the time limit only bounds a failing run.
+    let start = std::time::Instant::now();
+    while std::fs::metadata(&out).map_or(0, |m| m.len()) < 1 << 20 {
+        assert!(start.elapsed().as_secs() < 300, "no chunk written in 300 s");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it was interrupted"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

@@ -62,7 +62,33 @@ fn variant(dir: &std::path::Path, tag: &str, from: &str, to: &str) -> std::path:
 
 #[test]
 fn bad_scenarios_are_clear_errors_before_the_run() {
-    let cases: [(&str, &str, &str, &[&str]); 25] = [
+    let cases: [(&str, &str, &str, &[&str]); 29] = [
+        // Gains and stiffnesses the step cannot integrate at dt (issue 16): named before the
+        // run, with the bound at this dt.
+        (
+            "servo-gain",
+            "servo_gain_m_n_s = 0.02",
+            "servo_gain_m_n_s = 1e12",
+            &["leg.servo_gain_m_n_s = 1000000000000", "loop gain per step"],
+        ),
+        (
+            "huge-load",
+            "load_n = 0.63",
+            "load_n = 1e9",
+            &["leg.load_n = 1000000000", "in one step"],
+        ),
+        (
+            "stiff-soil",
+            "tilt_deg = 10.0",
+            "tilt_deg = 10.0\nelastic_modulus_pa_m = 1e12",
+            &["soil.elastic_modulus_pa_m = 1000000000000", "K_e A dt² / m"],
+        ),
+        (
+            "soil-damper",
+            "tilt_deg = 10.0",
+            "tilt_deg = 10.0\ndamping_pa_s_m = 1e9",
+            &["soil.damping_pa_s_m = 1000000000", "c A dt / m"],
+        ),
         // Names that become file names (issue 16): a traversal, an absolute path, an empty and
         // a hidden name are refused before anything is written.
         (

@@ -63,7 +63,6 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
             format!("{d:.3e}")
         };
         let what = format!("duration_s / dt_s = {d} s / {} s", sc.dt_s);
-
         return Err(super::over_bound(
             &what,
             steps.round(),
@@ -72,7 +71,8 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
             "--max-steps",
         ));
     }
-
+    // The testbed is built (and its stability at dt checked) before any file is created.
+    crate::sim::run::build(&resolved, TESTBED_URDF)?;
     let seed = a.seed.unwrap_or(resolved.scenario.seed);
 
     let out = a

@@ -156,10 +156,77 @@ pub fn build(resolved: &ResolvedScenario, urdf: &str) -> anyhow::Result<Testbed>
     let robot = scenario_robot(resolved, urdf)?;
     let drop = foot_drop(source, &robot, resolved.hip.start)?;
     let cfg = resolved.testbed_config(drop + resolved.clearance);
-    Ok(Testbed::new(Arc::new(TestbedModel::from_robot(
-        source, &robot, cfg,
-    )?)))
+    let tb = Testbed::new(Arc::new(TestbedModel::from_robot(source, &robot, cfg)?));
+    check_stability(resolved, &tb)?;
+    Ok(tb)
 }
+
+/// The bound on each explicit element's per-step gain (the stiffness × dt² / mass of an
+/// explicit spring, the loop gain of the servo): at 1 it diverges, below it only loses accuracy.
+const STABLE_GAIN: f64 = 0.5;
+
+/// Checks, before the run, that the explicit parts of a step are stable at the scenario's dt,
+/// naming the parameter that is not: the leg servo's loop gain k·g·dt and its largest step
+/// g·load·dt (the spring and hip servo are rapier's implicit springs, stable at any gain), and
+/// the soil's normal and shear stiffness under the foot, applied before rapier moves it:
+/// K A dt² / m for the body that carries the foot.
+fn check_stability(r: &ResolvedScenario, tb: &Testbed) -> anyhow::Result<()> {
+    let dt = r.scenario.dt_s;
+    let s = &r.spring;
+    let bad = |field: &str, value: f64, what: String| -> anyhow::Result<()> {
+        Err(crate::terramech::ParamError::new(field, value, what).into())
+    };
+    if let Some(load) = s.load_setpoint {
+        let loop_gain = s.stiffness * s.servo_gain * dt;
+        if loop_gain > STABLE_GAIN {
+            let most = STABLE_GAIN / (s.stiffness * dt);
+            let why = format!(
+                "≤ {most:.3e} at leg.spring_n_m = {} and dt_s = {dt} (the servo's loop gain per step k·gain·dt is {loop_gain:.3e}; it diverges at 1)",
+                s.stiffness
+            );
+            return bad("leg.servo_gain_m_n_s", s.servo_gain, why);
+        }
+        let reach = s.servo_gain * load * dt;
+        if reach > MAX_SERVO_STEP {
+            let why = format!(
+                "≤ {:.3e} N at leg.servo_gain_m_n_s = {} and dt_s = {dt} (the servo would move the leg {reach:.3e} m in one step; allowed {MAX_SERVO_STEP} m)",
+                MAX_SERVO_STEP / (s.servo_gain * dt),
+                s.servo_gain
+            );
+            return bad("leg.load_n", load, why);
+        }
+    }
+    let c = &r.contact;
+    let foot = tb.model().link_id(names::FOOT).context("the URDF's foot")?;
+    let mass = tb.model().body_mass(foot);
+
+    let area = c.leg.foot.area();
+    let per_modulus = area * dt * dt / mass;
+    if c.elastic_modulus * per_modulus > STABLE_GAIN {
+        let why = format!(
+            "≤ {:.3e} Pa/m for this foot ({area:.3e} m², {mass:.3} kg carried) at dt_s = {dt} (K_e A dt² / m; it diverges at 1)",
+            STABLE_GAIN / per_modulus
+        );
+        return bad("soil.elastic_modulus_pa_m", c.elastic_modulus, why);
+    }
+    let per_damping = area * dt / mass;
+    if c.damping * per_damping > STABLE_GAIN {
+        let why = format!(
+            "≤ {:.3e} Pa·s/m for this foot ({area:.3e} m², {mass:.3} kg carried) at dt_s = {dt} (c A dt / m; an explicit damper diverges at 2)",
+            STABLE_GAIN / per_damping
+        );
+        return bad("soil.damping_pa_s_m", c.damping, why);
+    }
+    Ok(())
+}
+
+/// A foot faster than this has diverged [m/s]: strokes run at centimetres per second, and a
+/// free fall from the rig's height reaches 3 m/s on Earth.
+const MAX_FOOT_SPEED: f64 = 10.0;
+
+/// The largest move of the leg servo in one step [m]: a millimetre, against sinkages of
+/// millimetres to centimetres.
+const MAX_SERVO_STEP: f64 = 1e-3;
 
 /// The carriage's control input: braked (or free) while the foot settles, then the scenario's
 /// mode; a carriage driven by slip follows the stroke's speed.
@@ -247,8 +314,19 @@ fn check_state(tb: &Testbed, bin: &SoilSection, x_foot0: f64) -> anyhow::Result<
             "the simulation went non-finite at t = {t:.4} s in body '{bad}'; the recording up to then is kept"
         );
     }
+    let speed = tb.foot_speed();
+    if speed > MAX_FOOT_SPEED {
+        bail!(
+            "the simulation diverged at t = {t:.4} s: the foot moves at {speed:.3e} m/s (over \
+             {MAX_FOOT_SPEED} m/s); an explicit element is unstable at dt_s = {}: lower dt_s, \
+             soil.elastic_modulus_pa_m, soil.damping_pa_s_m or leg.servo_gain_m_n_s; the \
+             recording up to then is kept",
+            tb.config().dt
+        );
+    }
     let p = tb.foot_base_world();
     let x = p.x - x_foot0;
+
     if x.abs() > 0.5 * bin.bin_length_m || p.y.abs() > 0.5 * bin.bin_width_m || -p.z >= bin.bin_depth_m {
         bail!(
             "the foot left the soil bin at t = {t:.4} s (x {x:+.3} m from the start, y {:+.3} m, sinkage {:.3} m; \
@@ -617,4 +695,33 @@ pub fn metadata(resolved: &ResolvedScenario, seed: u64) -> BTreeMap<String, BTre
         ]),
     );
     m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::{SoilDb, VehicleDb};
+    use crate::sim::scenario::Scenario;
+
+    // The per-step check reports a diverging foot as a divergence, naming what to lower,
+    // before it reaches the bin's walls (the pre-run bounds keep the shipped scenarios far
+    // from it, so the foot is thrown here by hand).
+    #[test]
+    fn a_diverging_foot_is_reported_as_a_divergence() {
+        let text = include_str!("../../scenarios/braked_slope.toml");
+        let s = Scenario::parse("braked_slope.toml", text).unwrap();
+        let r = s.resolve(&SoilDb::builtin(), &VehicleDb::builtin()).unwrap();
+        let mut tb = build(&r, include_str!("../../urdf/testbed.urdf")).unwrap();
+        for _ in 0..10 {
+            tb.step();
+        }
+        let x0 = tb.foot_base_world().x;
+        assert!(check_state(&tb, &r.scenario.soil, x0).is_ok());
+        let foot = tb.model().link_id(names::FOOT).unwrap();
+        let body = tb.model().link_body(foot);
+        tb.world.bodies[body].set_linvel(rapier3d::prelude::Vector::new(0.0, 0.0, -50.0), true);
+        let err = check_state(&tb, &r.scenario.soil, x0).unwrap_err().to_string();
+        assert!(err.contains("the simulation diverged at t = 0.0100 s"), "{err}");
+        assert!(err.contains("soil.elastic_modulus_pa_m"), "{err}");
+    }
 }

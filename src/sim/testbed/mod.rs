@@ -432,6 +432,16 @@ impl TestbedModel {
     pub fn link_body(&self, link: LinkId) -> RigidBodyHandle {
         self.links[link.0].1.body
     }
+
+    /// The mass of the rigid body carrying a link: its links' URDF masses together [kg].
+    pub fn body_mass(&self, link: LinkId) -> f64 {
+        let body = self.link_body(link);
+        self.links
+            .iter()
+            .filter(|(_, l)| l.body == body)
+            .map(|(_, l)| l.mass)
+            .sum()
+    }
 }
 
 impl Testbed {
@@ -648,7 +658,15 @@ impl Testbed {
         dvec(foot.position().transform_point(fvec(self.model.foot_base)))
     }
 
+    /// The foot base's speed in the world frame [m/s].
+    pub fn foot_speed(&self) -> f64 {
+        let body = &self.world.bodies[self.link(self.model.named.foot).body];
+        let p = fvec(self.foot_base_world());
+        dvec(body.velocity_at_point(p)).length()
+    }
+
     /// The carriage link's origin in the world frame [m] (its mocap marker).
+
     pub fn carriage_origin(&self) -> DVec3 {
         self.link_position(self.model.named.carriage)
     }

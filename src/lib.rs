@@ -17,6 +17,7 @@ pub mod analysis;
 pub mod cli;
 pub mod data;
 pub mod names;
+pub mod output;
 pub mod plot;
 pub mod rng;
 pub mod sim;

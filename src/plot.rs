@@ -3,6 +3,7 @@
 //! Text is drawn with DejaVu Sans, compiled in (`assets/fonts/`, Bitstream Vera licence), so
 //! plots need no system font library and look the same on every machine.
 
+use crate::output::{commit, partial_path};
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
@@ -79,18 +80,22 @@ pub fn write_chart(chart: &Chart, stem: &Path) -> anyhow::Result<Vec<PathBuf>> {
     register_font();
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
+    // Each is drawn under its temporary name (`crate::output`) and renamed when complete.
+    let (png_tmp, svg_tmp) = (partial_path(&png), partial_path(&svg));
     {
-        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
+        let root = BitMapBackend::new(&png_tmp, SIZE).into_drawing_area();
         draw(&root, chart).map_err(|e| anyhow::anyhow!("drawing {}: {e}", png.display()))?;
         root.present()
             .map_err(|e| anyhow::anyhow!("writing {}: {e}", png.display()))?;
     }
+    commit(&png_tmp, &png)?;
     {
-        let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
+        let root = SVGBackend::new(&svg_tmp, SIZE).into_drawing_area();
         draw(&root, chart).map_err(|e| anyhow::anyhow!("drawing {}: {e}", svg.display()))?;
         root.present()
             .map_err(|e| anyhow::anyhow!("writing {}: {e}", svg.display()))?;
     }
+    commit(&svg_tmp, &svg)?;
     Ok(vec![png, svg])
 }
 

@@ -119,9 +119,10 @@ fn send_layout(rec: &rerun::RecordingStream) -> anyhow::Result<()> {
 pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSummary> {
     let bytes = std::fs::read(mcap_path).with_context(|| format!("reading {}", mcap_path.display()))?;
     let file = RecordingFile::read(&bytes, mcap_path)?;
+    let partial = crate::output::partial_path(rrd_path);
     let rec = rerun::RecordingStreamBuilder::new("testbed_sim")
-        .save(rrd_path)
-        .with_context(|| format!("creating {}", rrd_path.display()))?;
+        .save(&partial)
+        .with_context(|| format!("creating {}", partial.display()))?;
     let robot = match &file.urdf {
         Some(text) => Some(urdf_rs::read_from_string(text).context("the attached URDF")?),
         None => None,
@@ -146,6 +147,8 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
             .with_context(|| format!("a {} message at t = {t:.4} s", m.channel.topic))?;
     }
     rec.flush_blocking()?;
+    drop(rec);
+    crate::output::commit(&partial, rrd_path)?;
     Ok(ViewSummary {
         messages,
         duration_s: t_end,

@@ -830,3 +830,60 @@ fn unbounded_work_is_refused_before_it_starts() {
     ]);
     assert_bad_input(&mc, &["Monte-Carlo samples: 100000000 points exceed the bound"]);
 }
+
+// One overwrite policy (issue 16): every command refuses to overwrite an existing output
+// without --force, naming it, and overwrites with it.
+#[test]
+fn every_command_refuses_to_overwrite_without_force() {
+    let tmp = common::temp_dir();
+    let d = |name: &str| tmp.path().join(name).to_str().unwrap().to_string();
+    let (grid, sweep, figures, report) = (d("grid.csv"), d("sweep"), d("figures"), d("report"));
+    let (mcap, rrd) = (d("run.mcap"), d("run.rrd"));
+    let commands: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["grid", "--soil", "viking-vl1", "--out", &grid],
+            "grid.csv exists",
+        ),
+        (
+            vec![
+                "sweep",
+                "--vehicle",
+                "safer-1",
+                "--soil",
+                "viking-vl1",
+                "--axis",
+                "slip",
+                "--no-plot",
+                "--out",
+                &sweep,
+            ],
+            ".csv exists",
+        ),
+        (vec!["figures", "--out", &figures], "holds files already"),
+        (
+            vec!["run", "scenarios/driven_level.toml", "--out", &mcap, "--quiet"],
+            "run.mcap exists",
+        ),
+        (vec!["view", &mcap, "--rrd", &rrd], "run.rrd exists"),
+    ];
+    for (args, needle) in &commands {
+        let first = cli(args);
+        assert!(first.status.success(), "{args:?}: {}", stderr(&first));
+        assert_bad_input(&cli(args), &[needle, "pass --force"]);
+        let mut forced = args.clone();
+        forced.push("--force");
+        assert!(cli(&forced).status.success(), "{args:?} --force");
+    }
+    std::fs::create_dir_all(&report).unwrap();
+    std::fs::write(tmp.path().join("report/old.txt"), "x").unwrap();
+    let suite = tmp.path().join("s.toml");
+    std::fs::write(&suite, "name = \"s\"").unwrap();
+    let o = cli(&[
+        "validate",
+        suite.to_str().unwrap(),
+        "--report",
+        &report,
+        "--quiet",
+    ]);
+    assert_bad_input(&o, &["report holds files already", "pass --force"]);
+}

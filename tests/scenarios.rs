@@ -457,7 +457,9 @@ fn sigint_leaves_a_readable_recording() {
     // Ready when 1 MiB is on disk, past the attachments and a first whole chunk (whatever this
     // machine's speed), then interrupt; the time limit only bounds a failing run.
     let start = std::time::Instant::now();
-    while std::fs::metadata(&out).map_or(0, |m| m.len()) < 1 << 20 {
+    // (A recording is written under its temporary name until it is finished.)
+    let partial = tmp.path().join("sigint.partial.mcap");
+    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 1 << 20 {
         assert!(start.elapsed().as_secs() < 300, "no chunk written in 300 s");
         assert!(
             child.try_wait().unwrap().is_none(),
@@ -474,6 +476,8 @@ fn sigint_leaves_a_readable_recording() {
     let o = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(!partial.exists(), "the finished recording took its name");
+
     assert!(err.contains("interrupted at t = "), "{err}");
     let bytes = std::fs::read(&out).unwrap();
     let summary = mcap::Summary::read(&bytes)
@@ -593,4 +597,54 @@ fn a_scenario_name_cannot_write_outside_out() {
     assert!(err.contains("is not a plain file name"), "{err}");
     assert!(!tmp.path().join("escaped.mcap").exists());
     assert!(!work.join("out").exists(), "nothing written under out/ either");
+}
+
+// Crash-safe names (issue 16): a run killed with SIGKILL leaves its recording under the
+// temporary name, never a half file under the final one; and a full disk (here a file-size
+// limit, which fails writes the way ENOSPC does) is an error naming the file and the cause,
+// with nothing under the final name.
+#[test]
+fn a_killed_or_failed_run_leaves_no_half_file_under_its_name() {
+    let tmp = common::temp_dir();
+    let p = variant(tmp.path(), "long", "duration_s = 3.0", "duration_s = 1800.0");
+    let out = tmp.path().join("killed.mcap");
+    let partial = tmp.path().join("killed.partial.mcap");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
+        .args([
+            "run",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 1 << 20 {
+        assert!(start.elapsed().as_secs() < 300 && child.try_wait().unwrap().is_none());
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!out.exists(), "no file under the final name");
+    assert!(
+        partial.metadata().unwrap().len() >= 1 << 20,
+        "the killed run's data is kept"
+    );
+
+    let full = tmp.path().join("full.mcap");
+    let script = format!(
+        "trap '' XFSZ; ulimit -f 256; exec {} run {} --out {} --quiet",
+        env!("CARGO_BIN_EXE_testbed-sim"),
+        p.display(),
+        full.display()
+    );
+    let o = Command::new("bash").args(["-c", &script]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("full.mcap") && err.contains("File too large"),
+        "{err}"
+    );
+    assert!(!full.exists(), "no file under the final name");
 }

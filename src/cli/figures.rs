@@ -33,6 +33,8 @@ pub struct FiguresArgs {
     #[arg(long, default_value = "out/figures")]
     out: PathBuf,
     #[command(flatten)]
+    overwrite: super::OverwriteArgs,
+    #[command(flatten)]
     db: DbArgs,
 }
 
@@ -136,6 +138,7 @@ fn one_series<'a>(
 pub(super) fn run(a: &FiguresArgs) -> anyhow::Result<String> {
     let soils = a.db.soils()?;
     let vehicles = a.db.vehicles()?;
+    crate::output::refuse_nonempty_dir(&a.out, a.overwrite.force)?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let mut out = Out {
         dir: a.out.clone(),
@@ -341,7 +344,8 @@ fn table1(out: &mut Out, safer: &VehicleRecord, soils: &SoilDb) -> anyhow::Resul
         let _ = writeln!(md, "| {name} | {} |", cells.join(" | "));
     }
     let md_path = out.dir.join("table1.md");
-    std::fs::write(&md_path, md).with_context(|| format!("writing {}", md_path.display()))?;
+    crate::output::write(&md_path, md)?;
+
     out.written.push(md_path);
     let stem = out.dir.join("table1");
     out.written.extend(write_tables(

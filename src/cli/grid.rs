@@ -47,6 +47,8 @@ pub struct GridArgs {
     #[command(flatten)]
     bound: PointBound,
     #[command(flatten)]
+    overwrite: super::OverwriteArgs,
+    #[command(flatten)]
     db: DbArgs,
 }
 
@@ -73,6 +75,7 @@ pub fn run(a: &GridArgs) -> anyhow::Result<String> {
             anyhow::bail!("--{} = {n}: allowed an integer ≥ 2", name.replace('_', "-"));
         }
     }
+    crate::output::refuse_existing([a.out.as_path()], a.overwrite.force)?;
     let per_design = a.slip_steps as f64 * a.sinkage_max_mm.map_or(1.0, |_| a.sinkage_steps as f64);
     let designs = (soil_recs.len() * vehicle_recs.len()) as f64;
     a.bound.check("grid", per_design * designs)?;
@@ -142,7 +145,8 @@ fn write_csv(
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let file = std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))?;
+    let partial = crate::output::partial_path(out);
+    let file = std::fs::File::create(&partial).with_context(|| format!("creating {}", partial.display()))?;
     let mut w = std::io::BufWriter::new(file);
     writeln!(w, "soil,vehicle,gait,slip,sinkage_mm,drawbar_pull_n")?;
     let mut best = (f64::NEG_INFINITY, String::new());
@@ -164,5 +168,7 @@ fn write_csv(
         }
     }
     w.flush().with_context(|| format!("writing {}", out.display()))?;
+    drop(w);
+    crate::output::commit(&partial, out)?;
     Ok(best)
 }

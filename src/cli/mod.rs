@@ -118,6 +118,14 @@ pub(crate) fn over_bound(what: &str, n: f64, unit: &str, bound: u64, flag: &str)
     anyhow::anyhow!("{what}: {} {unit} exceed the bound of {bound}; {allow}", count(n))
 }
 
+/// `--force`: the one overwrite policy of every command (see [`crate::output`]).
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct OverwriteArgs {
+    /// Overwrite outputs that exist already (without it they are refused).
+    #[arg(long)]
+    pub(crate) force: bool,
+}
+
 /// `--soils` / `--vehicles`: a user database replacing the built-in one.
 
 #[derive(Debug, Clone, clap::Args)]

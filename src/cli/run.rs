@@ -22,9 +22,8 @@ pub struct RunArgs {
     /// Recording to write; default out/<scenario name>.mcap.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Overwrite an existing recording.
-    #[arg(long)]
-    force: bool,
+    #[command(flatten)]
+    overwrite: super::OverwriteArgs,
     /// Noise seed (default: the scenario's).
     #[arg(long)]
     seed: Option<u64>,
@@ -132,12 +131,9 @@ fn recorder(
     if a.no_record {
         return Ok(Box::new(NullRecorder));
     }
-    if out.exists() && !a.force {
-        bail!(
-            "{} exists: pass --force to overwrite it, or --out to write elsewhere",
-            out.display()
-        );
-    }
+    let rrd = a.rrd.as_deref().into_iter();
+    crate::output::refuse_existing(std::iter::once(out).chain(rrd), a.overwrite.force)?;
+
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }

@@ -68,6 +68,8 @@ pub struct SweepArgs {
     #[command(flatten)]
     bound: PointBound,
     #[command(flatten)]
+    overwrite: super::OverwriteArgs,
+    #[command(flatten)]
     db: DbArgs,
 }
 
@@ -183,11 +185,10 @@ pub(crate) fn write_tables<T: Serialize>(
 ) -> anyhow::Result<Vec<PathBuf>> {
     let values: Vec<serde_json::Value> = rows.iter().map(serde_json::to_value).collect::<Result<_, _>>()?;
     let csv = stem.with_extension("csv");
-    std::fs::write(&csv, csv_table(&values)).with_context(|| format!("writing {}", csv.display()))?;
+    crate::output::write(&csv, csv_table(&values))?;
     let json = stem.with_extension("json");
     let doc = serde_json::json!({ "meta": meta, "points": values });
-    std::fs::write(&json, serde_json::to_string_pretty(&doc)? + "\n")
-        .with_context(|| format!("writing {}", json.display()))?;
+    crate::output::write(&json, serde_json::to_string_pretty(&doc)? + "\n")?;
     Ok(vec![csv, json])
 }
 
@@ -268,7 +269,11 @@ fn write_outputs(
     // A name (or a database's vehicle id in the default one) is a file stem, never a path.
     crate::names::check_file_stem("--name", &name)?;
     let stem = a.out.join(&name);
-
+    let mut outputs = vec![stem.with_extension("csv"), stem.with_extension("json")];
+    if !a.no_plot {
+        outputs.extend([stem.with_extension("png"), stem.with_extension("svg")]);
+    }
+    crate::output::refuse_existing(outputs.iter().map(PathBuf::as_path), a.overwrite.force)?;
     let soil_ids: Vec<&str> = spec.soils.iter().map(|(id, _)| *id).collect();
     let rows: Vec<Row> = points
         .iter()

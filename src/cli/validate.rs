@@ -42,6 +42,8 @@ pub struct ValidateArgs {
     #[arg(long)]
     quiet: bool,
     #[command(flatten)]
+    overwrite: super::OverwriteArgs,
+    #[command(flatten)]
     db: DbArgs,
 }
 
@@ -207,7 +209,11 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<Output> {
         perturbation: a.perturb.as_deref().map(parse_perturbation).transpose()?,
         mutation: a.mutate,
     };
+    if let Some(dir) = &a.report {
+        crate::output::refuse_nonempty_dir(dir, a.overwrite.force)?;
+    }
     let sources = suite_sources(a.suite.as_deref())?;
+
     // Parse and check every suite before running any.
     let suites: Vec<Suite> = sources
         .iter()

@@ -17,6 +17,8 @@ pub struct ViewArgs {
     /// Open the result in a Rerun viewer (the `rerun` command of rerun-sdk 0.36).
     #[arg(long)]
     spawn: bool,
+    #[command(flatten)]
+    overwrite: super::OverwriteArgs,
 }
 
 /// Opens `rrd` in the `rerun` viewer on the PATH, or says how to get one.
@@ -33,7 +35,9 @@ pub(crate) fn spawn_viewer(rrd: &std::path::Path) -> anyhow::Result<()> {
 
 pub(super) fn run(a: &ViewArgs) -> anyhow::Result<String> {
     let rrd = a.rrd.clone().unwrap_or_else(|| a.recording.with_extension("rrd"));
+    crate::output::refuse_existing([rrd.as_path()], a.overwrite.force)?;
     let s = mcap_to_rrd(&a.recording, &rrd)?;
+
     if a.spawn {
         spawn_viewer(&rrd)?;
     }

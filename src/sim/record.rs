@@ -80,10 +80,13 @@ pub struct RecordingInfo {
 }
 
 impl McapRecorder {
-    /// Creates `path` (the caller decides about overwriting) with every channel, attachment
-    /// and metadata record.
+    /// Starts the recording for `path` (the caller decides about overwriting) with every
+    /// channel, attachment and metadata record. It is written under its temporary name
+    /// ([`crate::output::partial_path`]) and renamed onto `path` when finished; a killed run
+    /// leaves the temporary file.
     pub fn create(path: &Path, info: &RecordingInfo) -> anyhow::Result<McapRecorder> {
-        let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        let partial = crate::output::partial_path(path);
+        let file = File::create(&partial).with_context(|| format!("creating {}", partial.display()))?;
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             // Level 1, not zstd's default 3: 11 % less work for the writer thread on
@@ -121,6 +124,7 @@ impl McapRecorder {
         }
         let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(BATCHES_IN_FLIGHT);
         let name = path.display().to_string();
+        let (final_path, written) = (path.to_path_buf(), partial.clone());
         let worker = std::thread::Builder::new()
             .name("mcap-writer".into())
             .spawn(move || -> anyhow::Result<()> {
@@ -131,7 +135,11 @@ impl McapRecorder {
                     }
                 }
                 w.finish().with_context(|| format!("finishing {name}"))?;
-                Ok(())
+                // Complete (summary, footer) once the buffer is flushed; then it takes its name.
+                let mut file = w.into_inner();
+                std::io::Write::flush(&mut file).with_context(|| format!("writing {name}"))?;
+                drop(file);
+                crate::output::commit(&written, &final_path)
             })
             .context("starting the MCAP writer thread")?;
         Ok(McapRecorder {

@@ -72,10 +72,7 @@ impl Baseline {
         if let Some(dir) = path.parent() {
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         }
-        let tmp = path.with_extension("json.partial");
-        std::fs::write(&tmp, serde_json::to_string_pretty(self)? + "\n")
-            .with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, path).with_context(|| format!("renaming onto {}", path.display()))
+        crate::output::write(path, serde_json::to_string_pretty(self)? + "\n")
     }
 
     /// What moved from `self` to `new` by more than [`TOLERANCE`] (relative), and the curves

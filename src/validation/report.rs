@@ -217,7 +217,7 @@ pub fn write(r: &SuiteResult, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     let json = dir.join("validation.json");
     let text = serde_json::to_string_pretty(r)?;
-    std::fs::write(&json, text + "\n").with_context(|| format!("writing {}", json.display()))?;
+    crate::output::write(&json, text + "\n")?;
     files.push(json);
     let md = dir.join("summary.md");
     let mut summary = markdown(r);
@@ -225,14 +225,15 @@ pub fn write(r: &SuiteResult, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     for c in &r.curves {
         let _ = writeln!(summary, "![{}](plots/{}.png)", c.label(), stem(c));
     }
-    std::fs::write(&md, summary).with_context(|| format!("writing {}", md.display()))?;
+    crate::output::write(&md, summary)?;
     files.push(md);
     for c in &r.curves {
         files.extend(write_chart(&chart(c), &plots.join(stem(c)))?);
     }
     for (name, text) in &r.scenarios {
         let p = scenarios.join(name);
-        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
+        crate::output::write(&p, text)?;
+
         files.push(p);
     }
     Ok(files)

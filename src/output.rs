@@ -1,0 +1,95 @@
+//! Every output file — recordings, reports, figures, CSV and JSON — is written under a
+//! temporary name in its own directory (`name.partial.ext`, so that writers that go by the
+//! extension still do) and renamed onto its final name once complete: a crash, a kill or a
+//! full disk never leaves a half file under the final name. A killed run's recording keeps its
+//! temporary name (`view` reads what it holds).
+//!
+//! One overwrite policy for every command: an output that exists already is refused unless
+//! the command is given `--force`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+
+/// The temporary name of `path`: `dir/stem.partial.ext` (`dir/name.partial` without an
+/// extension).
+pub fn partial_path(path: &Path) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let name = match path.extension() {
+        Some(ext) => format!("{stem}.partial.{}", ext.to_string_lossy()),
+        None => format!("{stem}.partial"),
+    };
+    path.with_file_name(name)
+}
+
+/// Renames the complete `partial` onto `path`.
+pub fn commit(partial: &Path, path: &Path) -> anyhow::Result<()> {
+    std::fs::rename(partial, path)
+        .with_context(|| format!("renaming {} onto {}", partial.display(), path.display()))
+}
+
+/// Writes `bytes` to `path` through its temporary name; on failure the temporary file is
+/// removed and the error names `path` and the cause.
+pub fn write(path: &Path, bytes: impl AsRef<[u8]>) -> anyhow::Result<()> {
+    let partial = partial_path(path);
+    if let Err(e) = std::fs::write(&partial, bytes) {
+        let _ = std::fs::remove_file(&partial);
+        return Err(e).with_context(|| format!("writing {}", path.display()));
+    }
+    commit(&partial, path)
+}
+
+/// Refuses outputs that exist already unless `force`, naming the first.
+pub fn refuse_existing<'a>(paths: impl IntoIterator<Item = &'a Path>, force: bool) -> anyhow::Result<()> {
+    if force {
+        return Ok(());
+    }
+    match paths.into_iter().find(|p| p.exists()) {
+        Some(p) => anyhow::bail!("{} exists: pass --force to overwrite it", p.display()),
+        None => Ok(()),
+    }
+}
+
+/// Refuses an output directory that holds files already unless `force`.
+pub fn refuse_nonempty_dir(dir: &Path, force: bool) -> anyhow::Result<()> {
+    let used = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
+    if used && !force {
+        anyhow::bail!(
+            "{} holds files already: pass --force to overwrite them",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // The temporary name keeps the directory and the extension; a write lands whole under the
+    // final name and leaves no temporary file; an existing output is refused without force.
+    #[test]
+    fn outputs_appear_whole_under_their_final_name() {
+        assert_eq!(
+            partial_path(Path::new("out/run.mcap")),
+            Path::new("out/run.partial.mcap")
+        );
+        assert_eq!(partial_path(Path::new("a/b")), Path::new("a/b.partial"));
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.csv");
+        write(&p, "a,b\n").unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "a,b\n");
+        assert!(!partial_path(&p).exists());
+        let err = refuse_existing([p.as_path()], false).unwrap_err().to_string();
+        assert!(err.contains("x.csv exists: pass --force"), "{err}");
+        assert!(refuse_existing([p.as_path()], true).is_ok());
+        assert!(refuse_nonempty_dir(dir.path(), false).is_err());
+        assert!(refuse_nonempty_dir(&dir.path().join("new"), false).is_ok());
+        let missing = dir.path().join("no/such/dir/y.csv");
+        let err = format!("{:#}", write(&missing, "z").unwrap_err());
+        assert!(err.contains("writing") && err.contains("y.csv"), "{err}");
+    }
+}

@@ -14,10 +14,11 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 
 use crate::sim::math::DVec3;
 use crate::sim::msgs::{self, topic};
+use crate::sim::replay::Replay;
 use crate::sim::testbed::{foot_base_offset, names};
 
 /// Arrow length per newton of force [m/N].
@@ -32,6 +33,8 @@ pub struct ViewSummary {
     pub messages: u64,
     /// Simulated span [s].
     pub duration_s: f64,
+    /// For a truncated recording, what was recovered and why it ends.
+    pub recovered: Option<String>,
 }
 
 fn f(v: DVec3) -> [f32; 3] {
@@ -47,32 +50,11 @@ struct RecordingFile {
 }
 
 impl RecordingFile {
-    fn read(bytes: &[u8], path: &Path) -> anyhow::Result<RecordingFile> {
-        let summary = mcap::Summary::read(bytes)
-            .with_context(|| format!("{} is not a readable MCAP file", path.display()))?
-            .with_context(|| format!("{} has no summary section", path.display()))?;
-        if !summary.channels.values().any(|c| c.topic == topic::SOIL_CONTACT) {
-            bail!(
-                "{} is not a testbed-sim recording (no {} channel)",
-                path.display(),
-                topic::SOIL_CONTACT
-            );
+    fn of(replay: &Replay) -> RecordingFile {
+        RecordingFile {
+            urdf: replay.attachment_text("testbed.urdf"),
+            meta: replay.metadata.clone(),
         }
-        let mut urdf = None;
-        for a in summary
-            .attachment_indexes
-            .iter()
-            .filter(|a| a.name == "testbed.urdf")
-        {
-            let att = mcap::read::attachment(bytes, a)?;
-            urdf = Some(String::from_utf8_lossy(&att.data).into_owned());
-        }
-        let mut meta = BTreeMap::new();
-        for m in &summary.metadata_indexes {
-            let md = mcap::read::metadata(bytes, m)?;
-            meta.insert(md.name, md.metadata);
-        }
-        Ok(RecordingFile { urdf, meta })
     }
 
     /// A numeric metadata value, or `default`.
@@ -115,10 +97,11 @@ fn send_layout(rec: &rerun::RecordingStream) -> anyhow::Result<()> {
         .send(rec, activation)?)
 }
 
-/// Converts `mcap` into a Rerun recording at `rrd`.
+/// Converts `mcap` (finished, or truncated by a killed run) into a Rerun recording at `rrd`.
 pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSummary> {
     let bytes = std::fs::read(mcap_path).with_context(|| format!("reading {}", mcap_path.display()))?;
-    let file = RecordingFile::read(&bytes, mcap_path)?;
+    let replay = Replay::read(&bytes, mcap_path)?;
+    let file = RecordingFile::of(&replay);
     let partial = crate::output::partial_path(rrd_path);
     let rec = rerun::RecordingStreamBuilder::new("testbed_sim")
         .save(&partial)
@@ -136,8 +119,7 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
         forces: None,
     };
     let (mut messages, mut t_end) = (0u64, 0.0f64);
-    for m in mcap::MessageStream::new(&bytes)? {
-        let m = m?;
+    for m in &replay.messages {
         messages += 1;
         let t = m.log_time as f64 * 1e-9;
         t_end = t_end.max(t);
@@ -152,6 +134,7 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
     Ok(ViewSummary {
         messages,
         duration_s: t_end,
+        recovered: replay.recovered_note(),
     })
 }
 

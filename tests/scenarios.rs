@@ -550,7 +550,7 @@ fn view_writes_a_rerun_recording() {
     std::fs::write(&not, b"hello").unwrap();
     let o = cli(&["view", not.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("not a readable MCAP"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not an MCAP file"));
 }
 
 /// Entity path → the archetypes logged on it, read back from an .rrd with Rerun's decoder.
@@ -631,6 +631,25 @@ fn a_killed_or_failed_run_leaves_no_half_file_under_its_name() {
         partial.metadata().unwrap().len() >= 1 << 20,
         "the killed run's data is kept"
     );
+    // `view` reads the killed run's file and says what it recovered; `recover` writes a
+    // finished copy (summary and all) that reads back whole, leaving the input alone.
+    let rrd = tmp.path().join("killed.rrd");
+    let o = common::cli(&["view", partial.to_str().unwrap(), "--rrd", rrd.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        text.contains("truncated recording") && text.contains("recovered"),
+        "{text}"
+    );
+    let o = common::cli(&["recover", partial.to_str().unwrap(), out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(partial.exists(), "the input is kept");
+    let bytes = std::fs::read(&out).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("a finished file");
+    let n = summary.stats.unwrap().message_count;
+    assert!(n > 5000, "{n} messages recovered");
+    assert_eq!(mcap::MessageStream::new(&bytes).unwrap().count() as u64, n);
+    assert_eq!(summary.attachment_indexes.len(), 2, "scenario and URDF kept");
 
     let full = tmp.path().join("full.mcap");
     let script = format!(
@@ -647,4 +666,58 @@ fn a_killed_or_failed_run_leaves_no_half_file_under_its_name() {
         "{err}"
     );
     assert!(!full.exists(), "no file under the final name");
+}
+
+// A recording cut at any offset (issue 16; 300 seeded offsets, the stable stand-in for a fuzz
+// target of the recording reader): the reader never panics; it recovers a prefix of the
+// messages, in order, from every cut past the first complete chunk (all of them from a cut in
+// the summary section), and otherwise says the
+// file is truncated (or, inside the magic, not an MCAP file).
+#[test]
+fn a_recording_cut_anywhere_reads_up_to_its_last_complete_chunk() {
+    let tmp = common::temp_dir();
+    let p = variant(tmp.path(), "short", "duration_s = 3.0", "duration_s = 5.0");
+    let out = tmp.path().join("whole.mcap");
+    let o = common::cli(&[
+        "run",
+        p.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success());
+    let bytes = std::fs::read(&out).unwrap();
+    let all: Vec<_> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .collect();
+    let mut rng = testbed_sim::rng::SplitMix64::new(7, 0);
+    let (mut recovered, mut refused) = (0, 0);
+    for _ in 0..300 {
+        let cut = (rng.next_f64() * bytes.len() as f64) as usize;
+        match testbed_sim::sim::replay::Replay::read(&bytes[..cut], std::path::Path::new("cut.mcap")) {
+            Ok(r) => {
+                recovered += 1;
+                assert!(r.truncated.is_some(), "a cut file is not finished");
+                // (A cut inside the summary section, after the data, keeps every message.)
+                assert!(r.messages.len() <= all.len());
+                for (a, b) in r.messages.iter().zip(&all) {
+                    assert_eq!(
+                        (a.log_time, &a.data, a.sequence),
+                        (b.log_time, &b.data, b.sequence)
+                    );
+                }
+            }
+            Err(e) => {
+                refused += 1;
+                let e = e.to_string();
+                assert!(
+                    e.contains("is truncated") || e.contains("not an MCAP file"),
+                    "cut at {cut}: {e}"
+                );
+            }
+        }
+    }
+    eprintln!("{recovered} cuts recovered, {refused} refused as truncated");
+    assert!(recovered > 200, "most cuts are past the first chunk: {recovered}");
 }

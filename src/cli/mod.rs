@@ -37,6 +37,8 @@ enum Command {
     Run(run::RunArgs),
     /// Turn a recording into a rich Rerun recording (.rrd), optionally opened in a viewer.
     View(view::ViewArgs),
+    /// Write a finished copy of a recording, also of one a killed run left truncated.
+    Recover(view::RecoverArgs),
     /// Force breakdown for one vehicle on one soil (LPTPT, paper eqs. 1-10).
     Predict(predict::PredictArgs),
     /// List the soil database.
@@ -246,6 +248,7 @@ pub fn main() -> ExitCode {
     let result: anyhow::Result<Output> = match cli.command {
         Command::Run(a) => run::run(&a).map(Output::from),
         Command::View(a) => view::run(&a).map(Output::from),
+        Command::Recover(a) => view::recover(&a).map(Output::from),
         Command::Predict(a) => predict::run(&a).map(Output::from),
         Command::Soils(a) => list::run_soils(&a).map(Output::from),
         Command::Vehicles(a) => list::run_vehicles(&a).map(Output::from),

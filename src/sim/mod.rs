@@ -14,6 +14,7 @@ pub mod cdr;
 pub mod math;
 pub mod msgs;
 pub mod record;
+pub mod replay;
 pub mod run;
 pub mod scenario;
 pub mod sensors;

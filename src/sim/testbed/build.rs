@@ -263,6 +263,13 @@ fn place_links<'a>(
             );
         }
     }
+    // A link no joint reaches would have no place, and no body to ride on.
+    if let Some(l) = robot.links.iter().find(|l| !placed.contains_key(l.name.as_str())) {
+        bail!(
+            "{source}: link '{}' is not connected to the root '{root}' by any joint",
+            l.name
+        );
+    }
     Ok(Tree { root, placed, order })
 }
 

@@ -9,7 +9,8 @@ pub const MAX_LEN: usize = 64;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error(
     "{field} = {value:?} is not a plain file name: allowed 1 to {MAX_LEN} characters from \
-     A-Z, a-z, 0-9, '_', '-' and '.', not starting with '.'"
+     A-Z, a-z, 0-9, '_', '-' and '.', not starting with '.' nor ending in '.partial' (the \
+     temporary names of outputs)"
 )]
 pub struct NameError {
     /// The field, as the user wrote it.
@@ -24,6 +25,7 @@ pub fn check_file_stem(field: &str, value: &str) -> Result<(), NameError> {
     let ok = !value.is_empty()
         && value.chars().count() <= MAX_LEN
         && !value.starts_with('.')
+        && !value.ends_with(".partial")
         && value.chars().all(allowed);
     if ok {
         Ok(())
@@ -60,6 +62,11 @@ mod tests {
             assert!(check_file_stem("name", bad).is_err(), "{bad:?}");
         }
         assert!(check_file_stem("name", &"a".repeat(MAX_LEN + 1)).is_err());
+        assert!(
+            check_file_stem("name", "run.partial").is_err(),
+            "an output's temporary name"
+        );
+
         for good in [
             "braked_slope",
             "gait_braked_level",

@@ -1,8 +1,10 @@
 //! Every output file — recordings, reports, figures, CSV and JSON — is written under a
 //! temporary name in its own directory (`name.partial.ext`, so that writers that go by the
 //! extension still do) and renamed onto its final name once complete: a crash, a kill or a
-//! full disk never leaves a half file under the final name. A killed run's recording keeps its
-//! temporary name (`view` reads what it holds).
+//! full disk never leaves a half file under the final name (power loss can: nothing is
+//! fsynced before the rename). A killed run's recording keeps its temporary name (`view` and
+//! `recover` read what it holds); a failed write may leave one too.
+
 //!
 //! One overwrite policy for every command: an output that exists already is refused unless
 //! the command is given `--force`.
@@ -25,7 +27,17 @@ pub fn partial_path(path: &Path) -> PathBuf {
     path.with_file_name(name)
 }
 
+/// `stem` with `.ext` appended: not `Path::with_extension`, which would take a name's own dot
+/// (`hexapod-11.5kg`) for an extension and replace what follows it.
+pub fn with_ext(stem: &Path, ext: &str) -> PathBuf {
+    let mut name = stem.file_name().unwrap_or_default().to_os_string();
+    name.push(".");
+    name.push(ext);
+    stem.with_file_name(name)
+}
+
 /// Renames the complete `partial` onto `path`.
+
 pub fn commit(partial: &Path, path: &Path) -> anyhow::Result<()> {
     std::fs::rename(partial, path)
         .with_context(|| format!("renaming {} onto {}", partial.display(), path.display()))
@@ -78,6 +90,12 @@ mod tests {
             Path::new("out/run.partial.mcap")
         );
         assert_eq!(partial_path(Path::new("a/b")), Path::new("a/b.partial"));
+        let stem = Path::new("out/sweep-lptpt-hexapod-11.5kg-slip");
+        assert_eq!(
+            with_ext(stem, "csv"),
+            Path::new("out/sweep-lptpt-hexapod-11.5kg-slip.csv")
+        );
+
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("x.csv");
         write(&p, "a,b\n").unwrap();

@@ -78,8 +78,8 @@ fn register_font() {
 /// Writes `stem.png` and `stem.svg`; returns both paths.
 pub fn write_chart(chart: &Chart, stem: &Path) -> anyhow::Result<Vec<PathBuf>> {
     register_font();
-    let png = stem.with_extension("png");
-    let svg = stem.with_extension("svg");
+    let png = crate::output::with_ext(stem, "png");
+    let svg = crate::output::with_ext(stem, "svg");
     // Each is drawn under its temporary name (`crate::output`) and renamed when complete.
     let (png_tmp, svg_tmp) = (partial_path(&png), partial_path(&svg));
     {

@@ -119,7 +119,8 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
         forces: None,
     };
     let (mut messages, mut t_end) = (0u64, 0.0f64);
-    for m in &replay.messages {
+    for m in replay.messages() {
+        let m = m?;
         messages += 1;
         let t = m.log_time as f64 * 1e-9;
         t_end = t_end.max(t);

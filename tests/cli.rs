@@ -784,7 +784,7 @@ fn unbounded_work_is_refused_before_it_starts() {
     assert_bad_input(
         &cli(&args),
         &[
-            "sweep: 200000000 points exceed the bound of 10000000",
+            "sweep: 200000000 points exceed the bound of 2000000",
             "--max-points 200000000",
         ],
     );
@@ -814,7 +814,7 @@ fn unbounded_work_is_refused_before_it_starts() {
         "--out",
         tmp.path().join("g.csv").to_str().unwrap(),
     ]);
-    assert_bad_input(&grid, &["grid: ", "points exceed the bound of 10000000"]);
+    assert_bad_input(&grid, &["grid: ", "points exceed the bound of 2000000"]);
     let mc = cli(&[
         "assess",
         "--vehicle",

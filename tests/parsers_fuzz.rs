@@ -41,9 +41,11 @@ fn damaged(text: &str, edits: &[(u8, f64, u8)]) -> String {
 }
 
 fn config() -> ProptestConfig {
+    // Seeded: the same inputs on every run (PROPTEST_CASES still sets how many).
     ProptestConfig {
         cases: 256,
         failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(16),
         ..ProptestConfig::default()
     }
 }

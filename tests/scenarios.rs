@@ -62,7 +62,7 @@ fn variant(dir: &std::path::Path, tag: &str, from: &str, to: &str) -> std::path:
 
 #[test]
 fn bad_scenarios_are_clear_errors_before_the_run() {
-    let cases: [(&str, &str, &str, &[&str]); 29] = [
+    let cases: [(&str, &str, &str, &[&str]); 28] = [
         // Gains and stiffnesses the step cannot integrate at dt (issue 16): named before the
         // run, with the bound at this dt.
         (
@@ -82,12 +82,6 @@ fn bad_scenarios_are_clear_errors_before_the_run() {
             "tilt_deg = 10.0",
             "tilt_deg = 10.0\nelastic_modulus_pa_m = 1e12",
             &["soil.elastic_modulus_pa_m = 1000000000000", "K_e A dt² / m"],
-        ),
-        (
-            "soil-damper",
-            "tilt_deg = 10.0",
-            "tilt_deg = 10.0\ndamping_pa_s_m = 1e9",
-            &["soil.damping_pa_s_m = 1000000000", "c A dt / m"],
         ),
         // Names that become file names (issue 16): a traversal, an absolute path, an empty and
         // a hidden name are refused before anything is written.
@@ -700,8 +694,10 @@ fn a_recording_cut_anywhere_reads_up_to_its_last_complete_chunk() {
                 recovered += 1;
                 assert!(r.truncated.is_some(), "a cut file is not finished");
                 // (A cut inside the summary section, after the data, keeps every message.)
-                assert!(r.messages.len() <= all.len());
-                for (a, b) in r.messages.iter().zip(&all) {
+                let got: Vec<_> = r.messages().map(|m| m.unwrap()).collect();
+                assert_eq!(got.len(), r.message_count);
+                assert!(got.len() <= all.len());
+                for (a, b) in got.iter().zip(&all) {
                     assert_eq!(
                         (a.log_time, &a.data, a.sequence),
                         (b.log_time, &b.data, b.sequence)

@@ -85,8 +85,8 @@ pub enum Format {
 #[derive(Debug, Clone, Copy, clap::Args)]
 pub struct PointBound {
     /// Refuse more points than this (sweep values × soils × gaits; grid slips × sinkages ×
-    /// soils × vehicles; Monte-Carlo samples).
-    #[arg(long, value_name = "N", default_value_t = 10_000_000)]
+    /// soils × vehicles; Monte-Carlo samples). A sweep keeps about 2 kB per point.
+    #[arg(long, value_name = "N", default_value_t = 2_000_000)]
     max_points: u64,
 }
 

@@ -131,8 +131,11 @@ fn recorder(
     if a.no_record {
         return Ok(Box::new(NullRecorder));
     }
+    // The temporary name too: a killed run's recording waits there for `view` or `recover`.
+    let partial = crate::output::partial_path(out);
     let rrd = a.rrd.as_deref().into_iter();
-    crate::output::refuse_existing(std::iter::once(out).chain(rrd), a.overwrite.force)?;
+    let outputs = [out, partial.as_path()].into_iter().chain(rrd);
+    crate::output::refuse_existing(outputs, a.overwrite.force)?;
 
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;

@@ -184,9 +184,9 @@ pub(crate) fn write_tables<T: Serialize>(
     rows: &[T],
 ) -> anyhow::Result<Vec<PathBuf>> {
     let values: Vec<serde_json::Value> = rows.iter().map(serde_json::to_value).collect::<Result<_, _>>()?;
-    let csv = stem.with_extension("csv");
+    let csv = crate::output::with_ext(&stem, "csv");
     crate::output::write(&csv, csv_table(&values))?;
-    let json = stem.with_extension("json");
+    let json = crate::output::with_ext(&stem, "json");
     let doc = serde_json::json!({ "meta": meta, "points": values });
     crate::output::write(&json, serde_json::to_string_pretty(&doc)? + "\n")?;
     Ok(vec![csv, json])
@@ -269,9 +269,15 @@ fn write_outputs(
     // A name (or a database's vehicle id in the default one) is a file stem, never a path.
     crate::names::check_file_stem("--name", &name)?;
     let stem = a.out.join(&name);
-    let mut outputs = vec![stem.with_extension("csv"), stem.with_extension("json")];
+    let mut outputs = vec![
+        crate::output::with_ext(&stem, "csv"),
+        crate::output::with_ext(&stem, "json"),
+    ];
     if !a.no_plot {
-        outputs.extend([stem.with_extension("png"), stem.with_extension("svg")]);
+        outputs.extend([
+            crate::output::with_ext(&stem, "png"),
+            crate::output::with_ext(&stem, "svg"),
+        ]);
     }
     crate::output::refuse_existing(outputs.iter().map(PathBuf::as_path), a.overwrite.force)?;
     let soil_ids: Vec<&str> = spec.soils.iter().map(|(id, _)| *id).collect();
@@ -352,9 +358,10 @@ pub(super) fn run(a: &SweepArgs) -> anyhow::Result<String> {
     let alpha = super::stepping_angle_deg(a.stepping_angle_deg, &vrec.vehicle)?;
 
     let (_, to_si) = axis_units(axis);
-    let values = if axis == Axis::Soil { 1.0 } else { a.steps as f64 };
-    let points = values * (soils.len() * gaits.len()) as f64;
+    // (--steps values are laid out even on the soil axis, which then uses one.)
+    let points = a.steps as f64 * (soils.len() * gaits.len()) as f64;
     a.bound.check("sweep", points)?;
+
     let spec = SweepSpec {
         vehicle: &vrec.vehicle,
         soils: soils.iter().map(|r| (r.id.as_str(), &r.soil)).collect(),

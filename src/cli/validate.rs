@@ -213,6 +213,11 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<Output> {
         crate::output::refuse_nonempty_dir(dir, a.overwrite.force)?;
     }
     let sources = suite_sources(a.suite.as_deref())?;
+    if a.bless && sources.iter().any(|s| s.baseline_path.is_none()) {
+        anyhow::bail!(
+            "--bless: the built-in suite has no baseline file to rewrite; run in the checkout, or pass a suite file"
+        );
+    }
 
     // Parse and check every suite before running any.
     let suites: Vec<Suite> = sources

@@ -92,8 +92,8 @@ pub(super) fn recover(a: &RecoverArgs) -> anyhow::Result<String> {
             };
             w.write_metadata(&md)?;
         }
-        for m in &replay.messages {
-            w.write(m)?;
+        for m in replay.messages() {
+            w.write(&m?)?;
         }
         w.finish()?;
         std::io::Write::flush(&mut w.into_inner())?;
@@ -108,7 +108,7 @@ pub(super) fn recover(a: &RecoverArgs) -> anyhow::Result<String> {
         "{} → {}: {} messages over {:.3} s simulated ({what})\n",
         a.recording.display(),
         a.out.display(),
-        replay.messages.len(),
+        replay.message_count,
         replay.duration_s()
     ))
 }

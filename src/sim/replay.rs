@@ -11,10 +11,13 @@ use anyhow::{Context, bail};
 
 use super::msgs::topic;
 
-/// A recording's contents.
+/// A recording's contents. The messages are streamed from the file's bytes on demand
+/// ([`Replay::messages`]), never held all at once.
 pub struct Replay<'a> {
-    /// The messages, in file order.
-    pub messages: Vec<mcap::Message<'a>>,
+    bytes: &'a [u8],
+    /// Messages that read whole, and the simulated time of the last [s].
+    pub message_count: usize,
+    duration: f64,
     /// Attachments (the scenario and the URDF).
     pub attachments: Vec<mcap::Attachment<'a>>,
     /// Metadata name → key/value pairs.
@@ -33,18 +36,31 @@ impl<'a> Replay<'a> {
                 path.display()
             );
         }
-        let finished = matches!(mcap::Summary::read(bytes), Ok(Some(_)));
-        let replay = if finished {
+        let finished = match mcap::Summary::read(bytes) {
+            Ok(Some(_)) => true,
+            // A file with its end magic whose summary does not read is damaged, not cut
+            // short: no silent repair.
+            Err(e) if bytes.len() > 16 && bytes.ends_with(mcap::MAGIC) => bail!(
+                "{} is a damaged MCAP file (it ends whole, but its summary does not read: {e})",
+                path.display()
+            ),
+            _ => false,
+        };
+        let mut replay = if finished {
             Self::finished(bytes)
         } else {
             Self::scanned(bytes)
         }
         .with_context(|| format!("reading {}", path.display()))?;
-        if !replay
-            .messages
-            .iter()
-            .any(|m| m.channel.topic == topic::SOIL_CONTACT)
-        {
+        let (mut count, mut duration, mut soil) = (0, 0.0f64, false);
+        for m in replay.messages() {
+            let m = m.with_context(|| format!("reading {}", path.display()))?;
+            count += 1;
+            duration = duration.max(m.log_time as f64 * 1e-9);
+            soil |= m.channel.topic == topic::SOIL_CONTACT;
+        }
+        (replay.message_count, replay.duration) = (count, duration);
+        if !soil {
             let what = match &replay.truncated {
                 Some(why) => format!("is truncated ({why}) before its first complete chunk"),
                 None => format!(
@@ -60,7 +76,6 @@ impl<'a> Replay<'a> {
     /// A finished file: the messages by stream, attachments and metadata through the summary.
     fn finished(bytes: &'a [u8]) -> anyhow::Result<Replay<'a>> {
         let summary = mcap::Summary::read(bytes)?.context("no summary section")?;
-        let messages = mcap::MessageStream::new(bytes)?.collect::<Result<_, _>>()?;
         let attachments = summary
             .attachment_indexes
             .iter()
@@ -72,7 +87,9 @@ impl<'a> Replay<'a> {
             metadata.insert(md.name, md.metadata);
         }
         Ok(Replay {
-            messages,
+            bytes,
+            message_count: 0,
+            duration: 0.0,
             attachments,
             metadata,
             truncated: None,
@@ -105,27 +122,53 @@ impl<'a> Replay<'a> {
                 }
             }
         }
-        let mut messages = Vec::new();
-        for m in mcap::MessageStream::new_with_options(bytes, lenient)? {
-            match m {
-                Ok(m) => messages.push(m),
-                Err(e) => {
-                    why.get_or_insert(format!("the file ends inside a chunk: {e}"));
-                    break;
-                }
+        if why.is_none() {
+            // Every record read, but no footer: the stream's own end says where it stops.
+            let mut stream = mcap::MessageStream::new_with_options(bytes, lenient)?;
+            if let Some(Err(e)) = stream.find(|m| m.is_err()) {
+                why = Some(format!("the file ends inside a chunk: {e}"));
             }
         }
         Ok(Replay {
-            messages,
+            bytes,
+            message_count: 0,
+            duration: 0.0,
             attachments,
             metadata,
             truncated: Some(why.unwrap_or_else(|| "no summary or footer".into())),
         })
     }
 
+    /// The messages in file order, decoded from the bytes as they are read: every one of a
+    /// finished file (an error is an error), those before the first incomplete chunk of a
+    /// truncated one.
+    pub fn messages(&self) -> impl Iterator<Item = anyhow::Result<mcap::Message<'static>>> + '_ {
+        let truncated = self.truncated.is_some();
+        let options = if truncated {
+            mcap::read::Options::IgnoreEndMagic.into()
+        } else {
+            Default::default()
+        };
+        let stream = mcap::MessageStream::new_with_options(self.bytes, options);
+        let mut done = false;
+        stream.into_iter().flatten().map_while(move |m| {
+            if done {
+                return None;
+            }
+            match m {
+                Ok(m) => Some(Ok(m)),
+                Err(_) if truncated => None,
+                Err(e) => {
+                    done = true;
+                    Some(Err(e.into()))
+                }
+            }
+        })
+    }
+
     /// The simulated time of the last message [s].
     pub fn duration_s(&self) -> f64 {
-        self.messages.iter().map(|m| m.log_time).max().unwrap_or(0) as f64 * 1e-9
+        self.duration
     }
 
     /// The attachment named `name`, as text.
@@ -139,7 +182,7 @@ impl<'a> Replay<'a> {
         let why = self.truncated.as_ref()?;
         Some(format!(
             "truncated recording ({why}): recovered {} messages, {:.3} s simulated",
-            self.messages.len(),
+            self.message_count,
             self.duration_s()
         ))
     }

@@ -161,15 +161,21 @@ pub fn build(resolved: &ResolvedScenario, urdf: &str) -> anyhow::Result<Testbed>
     Ok(tb)
 }
 
-/// The bound on each explicit element's per-step gain (the stiffness × dt² / mass of an
-/// explicit spring, the loop gain of the servo): at 1 it diverges, below it only loses accuracy.
-const STABLE_GAIN: f64 = 0.5;
+/// The leg servo's largest loop gain per step: it integrates the load error, and diverges at
+/// 2 (k·g·dt); half that keeps it well damped.
+const SERVO_LOOP_GAIN: f64 = 1.0;
+
+/// Where rapier's semi-implicit (symplectic) Euler step lets an explicit spring of stiffness
+/// K on a mass m diverge: K dt² / m = 4.
+const EXPLICIT_SPRING_LIMIT: f64 = 4.0;
 
 /// Checks, before the run, that the explicit parts of a step are stable at the scenario's dt,
 /// naming the parameter that is not: the leg servo's loop gain k·g·dt and its largest step
 /// g·load·dt (the spring and hip servo are rapier's implicit springs, stable at any gain), and
-/// the soil's normal and shear stiffness under the foot, applied before rapier moves it:
-/// K A dt² / m for the body that carries the foot.
+/// the soil's elastic column under the foot, applied before rapier moves it: K_e A dt² / m for
+/// the body that carries the foot. The soil's damper is not bounded here: it only pushes (its
+/// pull is clamped at the nodes' load), so an overshoot chatters instead of growing, and a
+/// real divergence is caught every step ([`MAX_FOOT_SPEED`]).
 fn check_stability(r: &ResolvedScenario, tb: &Testbed) -> anyhow::Result<()> {
     let dt = r.scenario.dt_s;
     let s = &r.spring;
@@ -178,10 +184,10 @@ fn check_stability(r: &ResolvedScenario, tb: &Testbed) -> anyhow::Result<()> {
     };
     if let Some(load) = s.load_setpoint {
         let loop_gain = s.stiffness * s.servo_gain * dt;
-        if loop_gain > STABLE_GAIN {
-            let most = STABLE_GAIN / (s.stiffness * dt);
+        if loop_gain > SERVO_LOOP_GAIN {
+            let most = SERVO_LOOP_GAIN / (s.stiffness * dt);
             let why = format!(
-                "≤ {most:.3e} at leg.spring_n_m = {} and dt_s = {dt} (the servo's loop gain per step k·gain·dt is {loop_gain:.3e}; it diverges at 1)",
+                "≤ {most:.3e} at leg.spring_n_m = {} and dt_s = {dt} (the servo's loop gain per step k·gain·dt is {loop_gain:.3e}; it diverges at 2)",
                 s.stiffness
             );
             return bad("leg.servo_gain_m_n_s", s.servo_gain, why);
@@ -199,23 +205,14 @@ fn check_stability(r: &ResolvedScenario, tb: &Testbed) -> anyhow::Result<()> {
     let c = &r.contact;
     let foot = tb.model().link_id(names::FOOT).context("the URDF's foot")?;
     let mass = tb.model().body_mass(foot);
-
     let area = c.leg.foot.area();
     let per_modulus = area * dt * dt / mass;
-    if c.elastic_modulus * per_modulus > STABLE_GAIN {
+    if c.elastic_modulus * per_modulus >= EXPLICIT_SPRING_LIMIT {
         let why = format!(
-            "≤ {:.3e} Pa/m for this foot ({area:.3e} m², {mass:.3} kg carried) at dt_s = {dt} (K_e A dt² / m; it diverges at 1)",
-            STABLE_GAIN / per_modulus
+            "< {:.3e} Pa/m for this foot ({area:.3e} m², {mass:.3} kg carried) at dt_s = {dt} (K_e A dt² / m diverges at {EXPLICIT_SPRING_LIMIT} under rapier's symplectic Euler step; lower dt_s or the modulus)",
+            EXPLICIT_SPRING_LIMIT / per_modulus
         );
         return bad("soil.elastic_modulus_pa_m", c.elastic_modulus, why);
-    }
-    let per_damping = area * dt / mass;
-    if c.damping * per_damping > STABLE_GAIN {
-        let why = format!(
-            "≤ {:.3e} Pa·s/m for this foot ({area:.3e} m², {mass:.3} kg carried) at dt_s = {dt} (c A dt / m; an explicit damper diverges at 2)",
-            STABLE_GAIN / per_damping
-        );
-        return bad("soil.damping_pa_s_m", c.damping, why);
     }
     Ok(())
 }
@@ -702,6 +699,30 @@ mod tests {
     use super::*;
     use crate::data::{SoilDb, VehicleDb};
     use crate::sim::scenario::Scenario;
+
+    // The elastic bound sits at rapier's limit, K_e A dt² / m = 4 for the body that carries
+    // SAFER-1's foot: a modulus 2 % under it builds, 2 % over it is refused by name.
+    #[test]
+    fn the_soil_stiffness_bound_sits_at_the_explicit_limit() {
+        let text = include_str!("../../scenarios/braked_slope.toml");
+        let urdf = include_str!("../../urdf/testbed.urdf");
+        let mut r = Scenario::parse("braked_slope.toml", text)
+            .unwrap()
+            .resolve(&SoilDb::builtin(), &VehicleDb::builtin())
+            .unwrap();
+        let tb = build(&r, urdf).unwrap();
+        let m = tb.model().body_mass(tb.model().link_id(names::FOOT).unwrap());
+        let (a, dt) = (r.contact.leg.foot.area(), r.scenario.dt_s);
+        let limit = EXPLICIT_SPRING_LIMIT * m / (a * dt * dt);
+        r.contact.elastic_modulus = 0.98 * limit;
+        assert!(build(&r, urdf).is_ok());
+        r.contact.elastic_modulus = 1.02 * limit;
+        let err = build(&r, urdf).err().unwrap().to_string();
+        assert!(
+            err.contains("soil.elastic_modulus_pa_m") && err.contains("diverges at 4"),
+            "{err}"
+        );
+    }
 
     // The per-step check reports a diverging foot as a divergence, naming what to lower,
     // before it reaches the bin's walls (the pre-run bounds keep the shipped scenarios far

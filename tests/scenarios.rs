@@ -429,13 +429,17 @@ fn reaching_an_end_stop_stops_the_run() {
     }
 }
 
-// A run interrupted by SIGINT (Ctrl-C) finishes its recording: exit 130, and the file is a
-// complete MCAP (summary, indexes) whose every message reads back.
-#[test]
-fn sigint_leaves_a_readable_recording() {
-    let tmp = common::temp_dir();
-    let p = variant(tmp.path(), "long", "duration_s = 3.0", "duration_s = 1800.0");
-    let out = tmp.path().join("sigint.mcap");
+/// Starts a 1800 s run recording to `dir/name.mcap` and returns once 1 MiB of it (past the
+/// attachments and a first whole chunk) is on disk under its temporary name, whatever this
+/// machine's speed; the time limit only bounds a failing run. Returns the child and the
+/// final and temporary paths.
+fn start_long_run(
+    dir: &std::path::Path,
+    name: &str,
+) -> (std::process::Child, std::path::PathBuf, std::path::PathBuf) {
+    let p = variant(dir, name, "duration_s = 3.0", "duration_s = 1800.0");
+    let out = dir.join(format!("{name}.mcap"));
+    let partial = dir.join(format!("{name}.partial.mcap"));
     let mut child = Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
         .args([
             "run",
@@ -443,25 +447,28 @@ fn sigint_leaves_a_readable_recording() {
             "--out",
             out.to_str().unwrap(),
             "--quiet",
-            "--force",
         ])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // Ready when 1 MiB is on disk, past the attachments and a first whole chunk (whatever this
-    // machine's speed), then interrupt; the time limit only bounds a failing run.
     let start = std::time::Instant::now();
-    // (A recording is written under its temporary name until it is finished.)
-    let partial = tmp.path().join("sigint.partial.mcap");
     while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 1 << 20 {
         assert!(start.elapsed().as_secs() < 300, "no chunk written in 300 s");
         assert!(
             child.try_wait().unwrap().is_none(),
-            "the run ended before it was interrupted"
+            "the run ended before it was stopped"
         );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
+    (child, out, partial)
+}
 
+// A run interrupted by SIGINT (Ctrl-C) finishes its recording: exit 130, and the file is a
+// complete MCAP (summary, indexes) whose every message reads back.
+#[test]
+fn sigint_leaves_a_readable_recording() {
+    let tmp = common::temp_dir();
+    let (child, out, partial) = start_long_run(tmp.path(), "sigint");
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -600,24 +607,9 @@ fn a_scenario_name_cannot_write_outside_out() {
 #[test]
 fn a_killed_or_failed_run_leaves_no_half_file_under_its_name() {
     let tmp = common::temp_dir();
-    let p = variant(tmp.path(), "long", "duration_s = 3.0", "duration_s = 1800.0");
-    let out = tmp.path().join("killed.mcap");
-    let partial = tmp.path().join("killed.partial.mcap");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
-        .args([
-            "run",
-            p.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .spawn()
-        .unwrap();
-    let start = std::time::Instant::now();
-    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 1 << 20 {
-        assert!(start.elapsed().as_secs() < 300 && child.try_wait().unwrap().is_none());
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let (mut child, out, partial) = start_long_run(tmp.path(), "killed");
+    let p = tmp.path().join("killed.toml");
+
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(!out.exists(), "no file under the final name");

@@ -86,14 +86,24 @@ impl<'a> Replay<'a> {
             let md = mcap::read::metadata(bytes, m)?;
             metadata.insert(md.name, md.metadata);
         }
-        Ok(Replay {
+        Ok(Replay::new(bytes, attachments, metadata, None))
+    }
+
+    /// The contents before the messages are counted (by [`Replay::read`]).
+    fn new(
+        bytes: &'a [u8],
+        attachments: Vec<mcap::Attachment<'a>>,
+        metadata: BTreeMap<String, BTreeMap<String, String>>,
+        truncated: Option<String>,
+    ) -> Replay<'a> {
+        Replay {
             bytes,
             message_count: 0,
             duration: 0.0,
             attachments,
             metadata,
-            truncated: None,
-        })
+            truncated,
+        }
     }
 
     /// A file without its end: every record up to the first incomplete one.
@@ -129,14 +139,8 @@ impl<'a> Replay<'a> {
                 why = Some(format!("the file ends inside a chunk: {e}"));
             }
         }
-        Ok(Replay {
-            bytes,
-            message_count: 0,
-            duration: 0.0,
-            attachments,
-            metadata,
-            truncated: Some(why.unwrap_or_else(|| "no summary or footer".into())),
-        })
+        let why = why.unwrap_or_else(|| "no summary or footer".into());
+        Ok(Replay::new(bytes, attachments, metadata, Some(why)))
     }
 
     /// The messages in file order, decoded from the bytes as they are read: every one of a

@@ -3,6 +3,8 @@
 //! - [`terramech`]: the LPTPT analytic model, pure and engine-free (SI, radians inside).
 //! - [`data`]: the soil and vehicle databases (TOML with sources), loaded with errors that
 //!   name the file, line and field. Degrees and millimetres are converted here, at the edge.
+//! - [`identify`]: soil parameters from plate-sinkage and shear tests, with standard errors,
+//!   correlations and identifiability verdicts (robust fits, sandwich covariance).
 //! - [`analysis`]: sweeps, soil-population bounds, Monte-Carlo percentiles, go/no-go.
 //! - [`plot`]: PNG and SVG line charts (plotters).
 //! - [`rng`]: the seeded random streams that the Monte-Carlo analysis and the simulated
@@ -16,6 +18,7 @@
 pub mod analysis;
 pub mod cli;
 pub mod data;
+pub mod identify;
 pub mod names;
 pub mod output;
 pub mod plot;

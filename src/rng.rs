@@ -41,3 +41,42 @@ impl SplitMix64 {
         ((self.next_f64() * n as f64) as usize).min(n - 1)
     }
 }
+
+/// Gaussian noise source (Box–Muller on SplitMix64).
+#[derive(Debug, Clone)]
+pub struct Noise {
+    rng: SplitMix64,
+    spare: Option<f64>,
+}
+
+impl Noise {
+    /// Stream `stream` of `seed`.
+    pub fn new(seed: u64, stream: u64) -> Noise {
+        Noise {
+            rng: SplitMix64::new(seed, stream),
+            spare: None,
+        }
+    }
+
+    /// A standard normal sample.
+    pub fn standard(&mut self) -> f64 {
+        if let Some(s) = self.spare.take() {
+            return s;
+        }
+        let u1 = self.rng.next_f64().max(f64::MIN_POSITIVE);
+        let u2 = self.rng.next_f64();
+        let r = (-2.0 * u1.ln()).sqrt();
+        let t = std::f64::consts::TAU * u2;
+        self.spare = Some(r * t.sin());
+        r * t.cos()
+    }
+
+    /// `value` plus noise of standard deviation `sigma` (exact when sigma is 0).
+    pub fn add(&mut self, value: f64, sigma: f64) -> f64 {
+        if sigma == 0.0 {
+            value
+        } else {
+            value + sigma * self.standard()
+        }
+    }
+}

@@ -16,6 +16,8 @@ const SOILS: &str = include_str!("../assets/soils.toml");
 const VEHICLES: &str = include_str!("../assets/vehicles.toml");
 const SUITE: &str = include_str!("../scenarios/validation/default.toml");
 const URDF: &str = include_str!("../urdf/testbed.urdf");
+const PLATE: &str = include_str!("../assets/samples/plate_synthetic.csv");
+const SHEAR: &str = include_str!("../assets/samples/shear_synthetic.csv");
 
 /// One damage to a text: (kind, position as a fraction of the length, byte).
 fn edits() -> impl Strategy<Value = Vec<(u8, f64, u8)>> {
@@ -81,5 +83,21 @@ proptest! {
     #[test]
     fn a_damaged_urdf_is_a_model_or_an_error(e in edits()) {
         let _ = TestbedModel::from_urdf_str("fuzz.urdf", &damaged(URDF, &e), TestbedConfig::default());
+    }
+
+    // The CSV inputs of identification: read as plate and as shear tables, and fitted.
+    #[test]
+    fn damaged_identification_csv_is_a_value_or_an_error(e in edits(), which in any::<bool>()) {
+        use testbed_sim::identify::{plate, shear, table::Table};
+        let text = damaged(if which { PLATE } else { SHEAR }, &e);
+        if let Ok(t) = Table::parse("fuzz.csv", text.as_bytes()) {
+            let opt = plate::Options::default();
+            if let Ok(trials) = plate::read(&t) {
+                let _ = plate::identify(&trials, &opt);
+            }
+            if let Ok(trials) = shear::read(&t) {
+                let _ = shear::identify(&trials, 0.01, &opt);
+            }
+        }
     }
 }

@@ -7,6 +7,7 @@
 mod assess;
 mod figures;
 mod grid;
+mod identify;
 mod list;
 mod predict;
 mod report;
@@ -55,6 +56,8 @@ enum Command {
     Assess(assess::AssessArgs),
     /// Validate the simulated testbed against the analytic model (exit 1 on a regression).
     Validate(validate::ValidateArgs),
+    /// Identify soil parameters from plate-sinkage and shear tests, with uncertainty and verdicts.
+    Identify(identify::IdentifyArgs),
 }
 
 /// What a command prints and the exit code it ends with.
@@ -257,6 +260,7 @@ pub fn main() -> ExitCode {
         Command::Figures(a) => figures::run(&a).map(Output::from),
         Command::Assess(a) => assess::run(&a),
         Command::Validate(a) => validate::run(&a),
+        Command::Identify(a) => identify::run(&a).map(Output::from),
     };
     match result.and_then(|out| emit(&out.text).map(|_| out.code)) {
         Ok(code) => ExitCode::from(code),

@@ -7,7 +7,7 @@ use anyhow::{Context, bail};
 
 use super::{DbArgs, progress_bar};
 use crate::sim::record::{McapRecorder, NullRecorder, Recorder, RecordingInfo};
-use crate::sim::run::{RunSummary, StrokeSummary, metadata, run as run_scenario};
+use crate::sim::run::{RunSummary, StrokeSummary, metadata, run_built};
 
 use crate::sim::scenario::{ResolvedScenario, Scenario};
 
@@ -71,7 +71,7 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
         ));
     }
     // The testbed is built (and its stability at dt checked) before any file is created.
-    crate::sim::run::build(&resolved, TESTBED_URDF)?;
+    let tb = crate::sim::run::build(&resolved, TESTBED_URDF)?;
     let seed = a.seed.unwrap_or(resolved.scenario.seed);
 
     let out = a
@@ -96,7 +96,7 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
     }
     let stop = || interrupted.load(std::sync::atomic::Ordering::SeqCst);
     let progress = |n| bar.inc(n);
-    let result = run_scenario(&resolved, TESTBED_URDF, seed, recorder.as_mut(), &progress, &stop);
+    let result = run_built(&resolved, tb, seed, recorder.as_mut(), &progress, &stop);
     bar.finish_and_clear();
     recorder.finish()?;
     let s = result?;

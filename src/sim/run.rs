@@ -103,7 +103,20 @@ pub fn run(
     progress: &dyn Fn(u64),
     stop: &dyn Fn() -> bool,
 ) -> anyhow::Result<RunSummary> {
-    let mut tb = build(resolved, urdf)?;
+    let tb = build(resolved, urdf)?;
+    run_built(resolved, tb, seed, recorder, progress, stop)
+}
+
+/// [`run`] on a testbed already [`build`]t from `resolved` (the command line builds it, and
+/// checks its stability, before it creates the recording).
+pub fn run_built(
+    resolved: &ResolvedScenario,
+    mut tb: Testbed,
+    seed: u64,
+    recorder: &mut dyn Recorder,
+    progress: &dyn Fn(u64),
+    stop: &dyn Fn() -> bool,
+) -> anyhow::Result<RunSummary> {
     let sc = &resolved.scenario;
     let hip = resolved.hip;
     let mut control = CarriageControl::new(resolved, &tb);

@@ -8,7 +8,7 @@ use super::math::{DQuat, DVec3};
 
 use super::msgs::markers;
 use super::testbed::Testbed;
-use crate::rng::SplitMix64;
+pub use crate::rng::Noise;
 
 /// Height of the foot's motion-capture marker above the foot base along the leg [m] (on the
 /// lower leg, so that it stays visible at sinkages below this). It is fixed to the leg: when
@@ -21,45 +21,13 @@ pub fn foot_base_from_marker(marker: DVec3, rotation: DQuat) -> DVec3 {
     marker - rotation * (FOOT_MARKER_HEIGHT * DVec3::Z)
 }
 
-/// Gaussian noise source (Box–Muller on SplitMix64).
-#[derive(Debug, Clone)]
-pub struct Noise {
-    rng: SplitMix64,
-    spare: Option<f64>,
+/// Three independent noise samples at once (the F/T sensor's and motion capture's axes).
+trait Noise3 {
+    /// Each component of `v` plus independent noise of `sigma`.
+    fn add3(&mut self, v: DVec3, sigma: f64) -> DVec3;
 }
 
-impl Noise {
-    /// Stream `stream` of `seed`.
-    pub fn new(seed: u64, stream: u64) -> Noise {
-        Noise {
-            rng: SplitMix64::new(seed, stream),
-            spare: None,
-        }
-    }
-
-    /// A standard normal sample.
-    pub fn standard(&mut self) -> f64 {
-        if let Some(s) = self.spare.take() {
-            return s;
-        }
-        let u1 = self.rng.next_f64().max(f64::MIN_POSITIVE);
-        let u2 = self.rng.next_f64();
-        let r = (-2.0 * u1.ln()).sqrt();
-        let t = std::f64::consts::TAU * u2;
-        self.spare = Some(r * t.sin());
-        r * t.cos()
-    }
-
-    /// `value` plus noise of standard deviation `sigma` (exact when sigma is 0).
-    pub fn add(&mut self, value: f64, sigma: f64) -> f64 {
-        if sigma == 0.0 {
-            value
-        } else {
-            value + sigma * self.standard()
-        }
-    }
-
-    /// Each component of `v` plus independent noise of `sigma`.
+impl Noise3 for Noise {
     fn add3(&mut self, v: DVec3, sigma: f64) -> DVec3 {
         let x = self.add(v.x, sigma);
         let y = self.add(v.y, sigma);

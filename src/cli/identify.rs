@@ -1,0 +1,156 @@
+//! `testbed-sim identify`: soil parameters from plate-sinkage and shear tests, as a soil
+//! record (`--soils` reads it) or as JSON with every standard error and verdict.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+
+use crate::identify::record::{Identified, RecordMeta, soil_record};
+use crate::identify::table::Table;
+use crate::identify::{plate, shear};
+
+/// What `identify` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum IdentifyFormat {
+    /// A `[[soil]]` record in the soil database's format.
+    Toml,
+    /// Every estimate with its standard error, verdict and reason, the correlations and the
+    /// residual statistics.
+    Json,
+}
+
+/// Arguments of `identify`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct IdentifyArgs {
+    /// Plate-sinkage CSV files: trial,plate_diameter_m,sinkage_m,force_n (or
+    /// plate_width_m,plate_length_m for rectangular plates); rows in the order acquired.
+    #[arg(long, value_name = "FILE", num_args = 1..)]
+    plate: Vec<PathBuf>,
+    /// Shear-test CSV files: trial,normal_stress_pa,shear_displacement_m,shear_stress_pa.
+    #[arg(long, value_name = "FILE", num_args = 1..)]
+    shear: Vec<PathBuf>,
+    /// Area of the shear plate or box the shear tests used [m²] (K belongs to it).
+    #[arg(long, value_name = "M2")]
+    shear_area_m2: Option<f64>,
+    /// Database soil that supplies what the data do not identify.
+    #[arg(long, value_name = "ID")]
+    analogue: Option<String>,
+    /// Measured bulk density [kg/m³] (plate and shear tests do not give it).
+    #[arg(long, value_name = "KG_M3")]
+    density_kg_m3: Option<f64>,
+    /// The record's id (a plain name).
+    #[arg(long, default_value = "identified-soil")]
+    id: String,
+    /// The record's name; default: "Soil identified from FILES".
+    #[arg(long)]
+    name: Option<String>,
+    /// The record's body.
+    #[arg(long, default_value = "earth")]
+    body: String,
+    /// real, simulant or terrestrial.
+    #[arg(long, default_value = "terrestrial")]
+    kind: String,
+    /// Soil class; default: the analogue's, else `identified`.
+    #[arg(long)]
+    class: Option<String>,
+    /// Confidence tag of the record (verified, secondary, unverified, assumption).
+    #[arg(long, default_value = "unverified")]
+    confidence: String,
+    /// Smallest ratio of the largest to the smallest plate b (normal stress) that may
+    /// separate kc from kphi (c from phi).
+    #[arg(long, default_value_t = 1.5)]
+    min_span: f64,
+    /// Do not fit a zero offset per trial (for data already tared).
+    #[arg(long)]
+    no_offsets: bool,
+    #[arg(long, value_enum, default_value_t = IdentifyFormat::Toml)]
+    format: IdentifyFormat,
+    /// Write to FILE (atomically) instead of standard output.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    overwrite: super::OverwriteArgs,
+    #[command(flatten)]
+    db: super::DbArgs,
+}
+
+pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
+    if a.plate.is_empty() && a.shear.is_empty() {
+        bail!("identify needs plate tests (--plate FILE...) or shear tests (--shear FILE...), or both");
+    }
+    if !(a.min_span >= 1.0 && a.min_span.is_finite()) {
+        bail!("--min-span {}: must be a finite ratio >= 1", a.min_span);
+    }
+    crate::names::check_file_stem("--id", &a.id)?;
+    if let Some(out) = &a.out {
+        crate::output::refuse_existing([out.as_path()], a.overwrite.force)?;
+    }
+    let opt = plate::Options {
+        min_span: a.min_span,
+        offsets: !a.no_offsets,
+    };
+    let ident = identify(a, &opt)?;
+    let text = match a.format {
+        IdentifyFormat::Json => serde_json::to_string_pretty(&ident)? + "\n",
+        IdentifyFormat::Toml => {
+            let db = a.db.soils()?;
+            let analogue = a.analogue.as_deref().map(|id| db.get(id)).transpose()?;
+            let meta = RecordMeta {
+                id: a.id.clone(),
+                name: a
+                    .name
+                    .clone()
+                    .unwrap_or_else(|| format!("Soil identified from {}", ident.files.join(", "))),
+                body: a.body.clone(),
+                kind: a.kind.clone(),
+                class: a.class.clone(),
+                confidence: a.confidence.clone(),
+                density: a.density_kg_m3,
+                analogue,
+            };
+            soil_record(&ident, &meta)?
+        }
+    };
+    match &a.out {
+        Some(out) => {
+            crate::output::write(out, &text)?;
+            Ok(format!(
+                "identified {} → {}\n",
+                ident.files.join(", "),
+                out.display()
+            ))
+        }
+        None => Ok(text),
+    }
+}
+
+/// Reads every file and fits.
+fn identify(a: &IdentifyArgs, opt: &plate::Options) -> anyhow::Result<Identified> {
+    let mut files = Vec::new();
+    let mut plates = Vec::new();
+    for p in &a.plate {
+        plates.extend(plate::read(&Table::read(p)?)?);
+        files.push(p.display().to_string());
+    }
+    let mut shears = Vec::new();
+    for p in &a.shear {
+        shears.extend(shear::read(&Table::read(p)?)?);
+        files.push(p.display().to_string());
+    }
+    let plate = (!plates.is_empty())
+        .then(|| plate::identify(&plates, opt).context("plate tests"))
+        .transpose()?;
+    let shear = if shears.is_empty() {
+        None
+    } else {
+        let area = match a.shear_area_m2 {
+            Some(v) if v > 0.0 && v.is_finite() => v,
+            Some(v) => bail!("--shear-area-m2 {v}: must be > 0"),
+            None => bail!(
+                "--shear-area-m2 is needed with --shear: K belongs to the area of the plate it was measured on (paper eq. 4)"
+            ),
+        };
+        Some(shear::identify(&shears, area, opt).context("shear tests")?)
+    };
+    Ok(Identified { files, plate, shear })
+}

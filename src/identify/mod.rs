@@ -1,0 +1,193 @@
+//! Soil identification from measurements (issue 15): Bekker k_c, k_φ, n from plate-sinkage
+//! (bevameter) tests and Mohr–Coulomb c, φ with Janosi–Hanamoto K from shear tests, each
+//! with a standard error, the correlation matrix and a verdict on whether the data identify
+//! it. Pure functions of the parsed data; the CSV reading is in [`table`], the command in
+//! `cli::identify`.
+//!
+//! Identified means: the parameter's 95 % interval (±1.96 standard errors) is narrower than
+//! its value (the data fix its sign and its size to within a factor of about two), or
+//! narrower than 5 % of the scale the data set for it (a value pinned near zero, as the
+//! cohesion of a dry sand). A parameter the data cannot separate from another (one plate
+//! size, one normal stress) is not identifiable whatever its interval; the combination the
+//! data do pin is reported instead.
+
+pub mod fit;
+pub mod plate;
+pub mod record;
+pub mod shear;
+pub mod synthetic;
+pub mod table;
+
+use serde::Serialize;
+
+/// How a verdict says that a fit needs a negative modulus or cohesion (no record is written).
+pub const NOT_A_SOIL: &str = "< 0: not a soil";
+
+/// The 97.5 % normal quantile: a 95 % interval is ±1.96 standard errors.
+pub const Z95: f64 = 1.959_963_984_540_054;
+
+/// One identified quantity, in the units of the soil database.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Estimate {
+    /// The soil database's field name (`kc`, `friction_angle_deg`, …), or the name of a
+    /// combination (`k_eq`, `tau_max_pa`).
+    pub name: String,
+    /// Unit, as the database states it.
+    pub unit: String,
+    /// The fitted value (`None` where the fit could not give one).
+    pub value: Option<f64>,
+    /// Its standard error (`None` where the data do not determine it).
+    pub stderr: Option<f64>,
+    /// Whether the data identify it.
+    pub identifiable: bool,
+    /// Why (or why not), in words.
+    pub reason: String,
+}
+
+impl Estimate {
+    /// A value with its standard error, judged by the rule of the module: identified when
+    /// 1.96 σ < max(|value|, 0.05 `scale`).
+    pub fn judged(name: &str, unit: &str, value: f64, stderr: f64, scale: f64) -> Estimate {
+        let half = Z95 * stderr;
+        let (identifiable, reason) = if !half.is_finite() {
+            (
+                false,
+                "the data do not determine it (its standard error is not finite)".to_string(),
+            )
+        } else if half < value.abs() {
+            (
+                true,
+                format!("95 % interval ±{} is narrower than the value", short(half)),
+            )
+        } else if half < 0.05 * scale {
+            (
+                true,
+                format!(
+                    "pinned near zero: 95 % interval ±{} is under 5 % of the data's scale {}",
+                    short(half),
+                    short(scale)
+                ),
+            )
+        } else {
+            (
+                false,
+                format!(
+                    "95 % interval ±{} is wider than the value {}",
+                    short(half),
+                    short(value)
+                ),
+            )
+        };
+        Estimate {
+            name: name.into(),
+            unit: unit.into(),
+            value: Some(value),
+            stderr: Some(stderr),
+            identifiable,
+            reason,
+        }
+    }
+
+    /// The 95 % interval, when there is one.
+    pub fn interval(&self) -> Option<[f64; 2]> {
+        let (v, s) = (self.value?, self.stderr?);
+        s.is_finite().then(|| [v - Z95 * s, v + Z95 * s])
+    }
+
+    /// Marks it not identifiable for `why`, keeping the numbers.
+    pub fn refuse(mut self, why: String) -> Estimate {
+        self.identifiable = false;
+        self.reason = why;
+        self
+    }
+}
+
+/// Four significant figures.
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+    if v.abs() >= 1e7 || v.abs() < 1e-4 {
+        format!("{v:.3e}")
+    } else {
+        format!("{v:.digits$}")
+    }
+}
+
+/// The residuals of a fit, summarised.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ResidualStats {
+    /// Points fitted.
+    pub points: usize,
+    /// Root mean square residual, in the observed quantity's unit.
+    pub rms: f64,
+    /// The robust scale (1.4826 × median |r|) the Huber loss used.
+    pub robust_scale: f64,
+    /// Points beyond ±1.345 robust scales, down-weighted by the loss.
+    pub downweighted: usize,
+    /// Points beyond ±4 robust scales: likely outliers.
+    pub beyond_4_scales: usize,
+    /// The unit of the residuals.
+    pub unit: String,
+}
+
+impl ResidualStats {
+    /// The statistics of `fit`'s residuals, in `unit`.
+    pub fn of(fit: &fit::Fit, unit: &str) -> ResidualStats {
+        let r = &fit.residuals;
+        ResidualStats {
+            points: r.len(),
+            rms: (r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64).sqrt(),
+            robust_scale: fit.scale,
+            downweighted: fit.downweighted,
+            beyond_4_scales: r.iter().filter(|v| v.abs() > 4.0 * fit.scale).count(),
+            unit: unit.into(),
+        }
+    }
+}
+
+/// A correlation matrix with its parameters' names.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Correlation {
+    /// Row and column names.
+    pub names: Vec<String>,
+    /// The matrix, row by row.
+    pub matrix: Vec<Vec<f64>>,
+}
+
+impl Correlation {
+    /// From a covariance of parameters named `names`.
+    pub fn of(names: &[&str], cov: &nalgebra::DMatrix<f64>) -> Correlation {
+        let (_, c) = fit::correlation(cov);
+        Correlation {
+            names: names.iter().map(|s| s.to_string()).collect(),
+            matrix: (0..c.nrows())
+                .map(|i| c.row(i).iter().copied().collect())
+                .collect(),
+        }
+    }
+
+    /// The correlation of `a` and `b`.
+    pub fn get(&self, a: &str, b: &str) -> Option<f64> {
+        let i = self.names.iter().position(|n| n == a)?;
+        let j = self.names.iter().position(|n| n == b)?;
+        Some(self.matrix[i][j])
+    }
+}
+
+/// The distinct values of `v` (within a relative `tol`), sorted.
+pub fn distinct(v: impl IntoIterator<Item = f64>, tol: f64) -> Vec<f64> {
+    let mut all: Vec<f64> = v.into_iter().collect();
+    all.sort_by(f64::total_cmp);
+    let mut out: Vec<f64> = Vec::new();
+    for x in all {
+        if out
+            .last()
+            .is_none_or(|&l| (x - l).abs() > tol * l.abs().max(x.abs()))
+        {
+            out.push(x);
+        }
+    }
+    out
+}

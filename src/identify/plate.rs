@@ -1,0 +1,373 @@
+//! Plate-sinkage (bevameter) tests → Bekker k_c, k_φ, n (paper eq. 8; Bekker 1969).
+//!
+//! ```text
+//! F = A (k_c / b + k_φ) zⁿ + o_trial
+//! ```
+//! F the plate force [N], A its area [m²], b the radius of a disc or the smaller side of a
+//! rectangle [m] (as [`crate::terramech::bekker`] uses it), z the sinkage [m] measured from
+//! the trial's first row (the plate resting on the surface), o_trial the load cell's zero
+//! offset in that trial (fitted). Errors are taken to be in the force: the sinkage transducer
+//! resolves micrometres while the force varies by percent.
+//!
+//! Only the loading branch is fitted: in file order, a row counts when its sinkage exceeds
+//! every earlier one of its trial. Unloading, reloading below the previous maximum and holds
+//! at one sinkage are data, but not of the virgin loading the law describes.
+//!
+//! With one plate size only k = k_c/b + k_φ and n are determined; close sizes leave k_c and
+//! k_φ almost perfectly correlated (soil-contact.md, Identification).
+
+use anyhow::bail;
+use serde::Serialize;
+
+use super::fit::{self, Curve, Fit};
+use super::table::Table;
+use super::{Correlation, Estimate, ResidualStats, distinct};
+
+/// One plate trial as acquired.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlateTrial {
+    /// The file it came from.
+    pub file: String,
+    /// Its `trial` field.
+    pub id: String,
+    /// The line of its first row.
+    pub line: usize,
+    /// Bekker width b [m]: a disc's radius, a rectangle's smaller side.
+    pub b: f64,
+    /// Plate area [m²].
+    pub area: f64,
+    /// Sinkage readings [m], in file order.
+    pub sinkage: Vec<f64>,
+    /// Force readings [N], in file order.
+    pub force: Vec<f64>,
+}
+
+const COLUMNS: &str =
+    "trial,plate_diameter_m,sinkage_m,force_n (or plate_width_m,plate_length_m for a rectangle)";
+
+/// The trials of a plate-test table, in order of first appearance.
+pub fn read(table: &Table) -> anyhow::Result<Vec<PlateTrial>> {
+    let trial = table.column("trial", COLUMNS)?;
+    let z = table.column("sinkage_m", COLUMNS)?;
+    let f = table.column("force_n", COLUMNS)?;
+    let disc = table.has("plate_diameter_m");
+    let (g1, g2) = if disc {
+        (table.column("plate_diameter_m", COLUMNS)?, None)
+    } else {
+        let w = table.column("plate_width_m", COLUMNS)?;
+        (w, Some(table.column("plate_length_m", COLUMNS)?))
+    };
+    let mut trials: Vec<PlateTrial> = Vec::new();
+    for (line, row) in table.rows() {
+        let (b, area) = match g2 {
+            None => {
+                let d = table.positive(line, row, g1)?;
+                (d / 2.0, std::f64::consts::PI * d * d / 4.0)
+            }
+            Some(g2) => {
+                let (w, l) = (table.positive(line, row, g1)?, table.positive(line, row, g2)?);
+                (w.min(l), w * l)
+            }
+        };
+        let (zv, fv) = (table.number(line, row, z)?, table.number(line, row, f)?);
+        let id = &row[trial];
+        match trials.iter_mut().find(|t| &t.id == id) {
+            Some(t) if t.b != b || t.area != area => bail!(
+                "{} line {line}: trial `{id}` changes its plate (b = {} m here, {} m from line {})",
+                table.file,
+                b,
+                t.b,
+                t.line
+            ),
+            Some(t) => {
+                t.sinkage.push(zv);
+                t.force.push(fv);
+            }
+            None => trials.push(PlateTrial {
+                file: table.file.clone(),
+                id: id.clone(),
+                line,
+                b,
+                area,
+                sinkage: vec![zv],
+                force: vec![fv],
+            }),
+        }
+    }
+    Ok(trials)
+}
+
+/// A trial's virgin-loading rows: (sinkage from its first row [m], force [N]).
+pub fn loading_branch(t: &PlateTrial) -> Vec<(f64, f64)> {
+    let z0 = t.sinkage[0];
+    let mut max = 0.0;
+    let mut out = Vec::new();
+    for (&z, &f) in t.sinkage.iter().zip(&t.force) {
+        let z = z - z0;
+        if z > max {
+            out.push((z, f));
+            max = z;
+        }
+    }
+    out
+}
+
+/// The plate law over every loading point: θ = [k_c, k_φ, n], or [k, n] for one size.
+struct PlateCurve {
+    /// (trial, b, area, z, F) per point.
+    points: Vec<(usize, f64, f64, f64, f64)>,
+    trials: usize,
+    split: bool,
+}
+
+impl Curve for PlateCurve {
+    fn dim(&self) -> usize {
+        if self.split { 3 } else { 2 }
+    }
+    fn len(&self) -> usize {
+        self.points.len()
+    }
+    fn trials(&self) -> usize {
+        self.trials
+    }
+    fn trial(&self, i: usize) -> usize {
+        self.points[i].0
+    }
+    fn observed(&self, i: usize) -> f64 {
+        self.points[i].4
+    }
+    fn model(&self, th: &[f64], i: usize, g: &mut [f64]) -> f64 {
+        let (_, b, a, z, _) = self.points[i];
+        let zn = z.powf(th[self.dim() - 1]);
+        let k = if self.split { th[0] / b + th[1] } else { th[0] };
+        if self.split {
+            g[0] = a * zn / b;
+            g[1] = a * zn;
+        } else {
+            g[0] = a * zn;
+        }
+        g[self.dim() - 1] = a * k * zn * z.ln();
+        a * k * zn
+    }
+}
+
+/// One trial in the report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialSummary {
+    /// File and trial id.
+    pub file: String,
+    /// The `trial` field.
+    pub trial: String,
+    /// Bekker width b [m].
+    pub b_m: f64,
+    /// Rows on the loading branch (fitted).
+    pub loading_points: usize,
+    /// Rows not on it (unloading, reloading, holds).
+    pub other_points: usize,
+    /// The fitted zero offset [N].
+    pub offset_n: f64,
+}
+
+/// The identification from plate tests.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlateResult {
+    /// k_c, k_φ, n, then k_eq = k_c/b_ref + k_φ (the combination every plate pins).
+    pub parameters: Vec<Estimate>,
+    /// The b at which k_eq is stated: the geometric mean of the plate sizes [m].
+    pub b_ref_m: f64,
+    /// The distinct Bekker widths b tested [m].
+    pub plate_b_m: Vec<f64>,
+    /// Correlation of the fitted parameters.
+    pub correlation: Option<Correlation>,
+    /// The residuals (force, N).
+    pub residuals: ResidualStats,
+    /// Per trial.
+    pub trials: Vec<TrialSummary>,
+    /// The fit, for plots.
+    #[serde(skip)]
+    pub fit: Fit,
+    /// (trial, z, F) of the fitted points, for plots.
+    #[serde(skip)]
+    pub points: Vec<(usize, f64, f64)>,
+}
+
+/// Options of the identification.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// The smallest ratio of largest to smallest plate b (or normal stress) that may separate
+    /// k_c from k_φ (or c from φ); Bekker's method uses sizes 1.5–2× apart or more.
+    pub min_span: f64,
+    /// Fit a zero offset per trial.
+    pub offsets: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            min_span: 1.5,
+            offsets: true,
+        }
+    }
+}
+
+/// Identifies k_c, k_φ and n from `trials`.
+pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateResult> {
+    let mut points = Vec::new();
+    let mut summaries = Vec::new();
+    for (k, t) in trials.iter().enumerate() {
+        let branch = loading_branch(t);
+        if branch.len() < 3 {
+            bail!(
+                "{} line {}: trial `{}` has {} rows of increasing sinkage (3 or more are needed to fit it)",
+                t.file,
+                t.line,
+                t.id,
+                branch.len()
+            );
+        }
+        summaries.push(TrialSummary {
+            file: t.file.clone(),
+            trial: t.id.clone(),
+            b_m: t.b,
+            loading_points: branch.len(),
+            other_points: t.sinkage.len() - branch.len(),
+            offset_n: 0.0,
+        });
+        points.extend(branch.into_iter().map(|(z, f)| (k, t.b, t.area, z, f)));
+    }
+    let sizes = distinct(trials.iter().map(|t| t.b), 1e-9);
+    let b_ref = (sizes.iter().map(|b| b.ln()).sum::<f64>() / sizes.len() as f64).exp();
+    let curve = PlateCurve {
+        points,
+        trials: trials.len(),
+        split: sizes.len() > 1,
+    };
+    let fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
+    for (s, o) in summaries
+        .iter_mut()
+        .zip(fit.offsets.iter().chain(std::iter::repeat(&0.0)))
+    {
+        s.offset_n = *o;
+    }
+    let (parameters, correlation) = estimates(&fit, &sizes, b_ref, opt);
+    Ok(PlateResult {
+        parameters,
+        b_ref_m: b_ref,
+        plate_b_m: sizes,
+        correlation,
+        residuals: ResidualStats::of(&fit, "N"),
+        trials: summaries,
+        points: curve.points.iter().map(|p| (p.0, p.3, p.4)).collect(),
+        fit,
+    })
+}
+
+/// Starting values: n from a log–log line through every point of positive force, then the
+/// moduli by linear least squares at that n.
+fn start(c: &PlateCurve) -> Vec<f64> {
+    let logs: Vec<(f64, f64)> = c
+        .points
+        .iter()
+        .filter(|p| p.4 > 0.0)
+        .map(|&(_, _, a, z, f)| (z.ln(), (f / a).ln()))
+        .collect();
+    let n = slope(&logs)
+        .filter(|n| n.is_finite() && *n > 0.05 && *n < 5.0)
+        .unwrap_or(1.0);
+    // F/A = k_c (zⁿ/b) + k_φ zⁿ: the 2 × 2 normal equations (or 1 × 1 for one size).
+    let (mut s11, mut s12, mut s22, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(_, b, a, z, f) in &c.points {
+        let (u, v, y) = (z.powf(n) / b, z.powf(n), f / a);
+        (s11, s12, s22, r1, r2) = (s11 + u * u, s12 + u * v, s22 + v * v, r1 + u * y, r2 + v * y);
+    }
+    let det = s11 * s22 - s12 * s12;
+    if c.split && det.abs() > 1e-9 * s11 * s22 {
+        vec![(r1 * s22 - r2 * s12) / det, (s11 * r2 - s12 * r1) / det, n]
+    } else if c.split {
+        vec![0.0, r2 / s22, n]
+    } else {
+        vec![r2 / s22, n]
+    }
+}
+
+/// The least-squares slope of (x, y).
+fn slope(xy: &[(f64, f64)]) -> Option<f64> {
+    let n = xy.len() as f64;
+    let (mx, my) = xy.iter().fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
+    let (sxy, sxx) = xy.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + (p.0 - mx) * (p.1 - my), b + (p.0 - mx).powi(2))
+    });
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// The estimates and their verdicts.
+fn estimates(fit: &Fit, sizes: &[f64], b_ref: f64, opt: &Options) -> (Vec<Estimate>, Option<Correlation>) {
+    let th = &fit.theta;
+    let sd = |k: usize| {
+        fit.cov
+            .as_ref()
+            .map_or(f64::INFINITY, |c| c[(k, k)].max(0.0).sqrt())
+    };
+    let mm = |b: f64| format!("{:.1} mm", b * 1e3);
+    if sizes.len() == 1 {
+        let k_eq = Estimate::judged("k_eq", "N/m^(n+2)", th[0], sd(0), th[0].abs());
+        let n = Estimate::judged("n", "-", th[1], sd(1), 1.0);
+        let why = format!(
+            "one plate size (b = {}): only k_eq = kc/b + kphi is determined; plates of clearly different sizes (1.5-2x apart) separate kc from kphi",
+            mm(sizes[0])
+        );
+        let none = |name: &str, unit: &str| Estimate {
+            name: name.into(),
+            unit: unit.into(),
+            value: None,
+            stderr: None,
+            identifiable: false,
+            reason: why.clone(),
+        };
+        let corr = fit.cov.as_ref().map(|c| Correlation::of(&["k_eq", "n"], c));
+        return (
+            vec![none("kc", "N/m^(n+1)"), none("kphi", "N/m^(n+2)"), n, k_eq],
+            corr,
+        );
+    }
+    let cov = fit.cov.as_ref();
+    let k_eq = th[0] / b_ref + th[1];
+    let var_eq = cov.map_or(f64::INFINITY, |c| {
+        c[(0, 0)] / (b_ref * b_ref) + 2.0 * c[(0, 1)] / b_ref + c[(1, 1)]
+    });
+    let mut kc = Estimate::judged("kc", "N/m^(n+1)", th[0], sd(0), k_eq.abs() * b_ref);
+    let mut kphi = Estimate::judged("kphi", "N/m^(n+2)", th[1], sd(1), k_eq.abs());
+    let n = Estimate::judged("n", "-", th[2], sd(2), 1.0);
+    let k_eq = Estimate::judged("k_eq", "N/m^(n+2)", k_eq, var_eq.max(0.0).sqrt(), k_eq.abs());
+    let corr = cov.map(|c| Correlation::of(&["kc", "kphi", "n"], c));
+    let r = corr
+        .as_ref()
+        .and_then(|c| c.get("kc", "kphi"))
+        .unwrap_or(f64::NAN);
+    let span = sizes[sizes.len() - 1] / sizes[0];
+    for e in [&mut kc, &mut kphi] {
+        let v = e.value.unwrap_or(0.0);
+        if span < opt.min_span {
+            let why = format!(
+                "plate sizes too close (b = {} to {}, a span of {span:.2}x < {}x): corr(kc, kphi) = {r:.4}; only k_eq at b = {} is determined",
+                mm(sizes[0]),
+                mm(sizes[sizes.len() - 1]),
+                opt.min_span,
+                mm(b_ref)
+            );
+            *e = e.clone().refuse(why);
+        } else if v < 0.0 && e.interval().is_some_and(|[_, hi]| hi < 0.0) {
+            let why = format!(
+                "the fit needs {} = {} {} ({})",
+                e.name,
+                super::short(v),
+                super::NOT_A_SOIL,
+                e.reason
+            );
+            *e = e.clone().refuse(why);
+        } else if !e.identifiable {
+            e.reason = format!("{}; corr(kc, kphi) = {r:.4}", e.reason);
+        }
+    }
+    (vec![kc, kphi, n, k_eq], corr)
+}

@@ -1,0 +1,290 @@
+//! Shear tests (shear box, annular or plate) → Mohr–Coulomb c, φ and Janosi–Hanamoto K
+//! (paper eqs. 2–3; Janosi & Hanamoto 1961).
+//!
+//! ```text
+//! τ = (c + σ tan φ) (1 − e^(−j/K)) + o_trial
+//! ```
+//! τ the shear stress [Pa], σ the normal stress of the row [Pa], j the shear displacement
+//! from the trial's first row [m], o_trial the trial's zero offset (fitted). K belongs to the
+//! area of the plate it was measured on (Godbole–Alcock, paper eq. 4): the caller states it.
+//! Only rows of increasing displacement are fitted (a reversal is data, not mobilisation).
+//! One normal stress fixes only τ_max = c + σ tan φ.
+
+use anyhow::bail;
+use serde::Serialize;
+
+use super::fit::{self, Curve, Fit};
+use super::plate::Options;
+use super::table::Table;
+use super::{Correlation, Estimate, ResidualStats, distinct};
+
+/// One shear trial as acquired.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShearTrial {
+    /// The file it came from.
+    pub file: String,
+    /// Its `trial` field.
+    pub id: String,
+    /// The line of its first row.
+    pub line: usize,
+    /// Normal stress [Pa], displacement [m], shear stress [Pa] per row, in file order.
+    pub rows: Vec<(f64, f64, f64)>,
+}
+
+const COLUMNS: &str = "trial,normal_stress_pa,shear_displacement_m,shear_stress_pa";
+
+/// The trials of a shear-test table, in order of first appearance.
+pub fn read(table: &Table) -> anyhow::Result<Vec<ShearTrial>> {
+    let trial = table.column("trial", COLUMNS)?;
+    let s = table.column("normal_stress_pa", COLUMNS)?;
+    let j = table.column("shear_displacement_m", COLUMNS)?;
+    let t = table.column("shear_stress_pa", COLUMNS)?;
+    let mut trials: Vec<ShearTrial> = Vec::new();
+    for (line, row) in table.rows() {
+        let v = (
+            table.positive(line, row, s)?,
+            table.number(line, row, j)?,
+            table.number(line, row, t)?,
+        );
+        let id = &row[trial];
+        match trials.iter_mut().find(|t| &t.id == id) {
+            Some(t) => t.rows.push(v),
+            None => trials.push(ShearTrial {
+                file: table.file.clone(),
+                id: id.clone(),
+                line,
+                rows: vec![v],
+            }),
+        }
+    }
+    Ok(trials)
+}
+
+/// A trial's rows of increasing displacement: (σ, j from the first row, τ).
+pub fn loading_branch(t: &ShearTrial) -> Vec<(f64, f64, f64)> {
+    let j0 = t.rows[0].1;
+    let mut max = 0.0;
+    let mut out = Vec::new();
+    for &(s, j, tau) in &t.rows {
+        if j - j0 > max {
+            max = j - j0;
+            out.push((s, max, tau));
+        }
+    }
+    out
+}
+
+/// The shear law over every point: θ = [c, tan φ, K], or [τ_max, K] for one normal stress.
+struct ShearCurve {
+    /// (trial, σ, j, τ) per point.
+    points: Vec<(usize, f64, f64, f64)>,
+    trials: usize,
+    split: bool,
+}
+
+impl Curve for ShearCurve {
+    fn dim(&self) -> usize {
+        if self.split { 3 } else { 2 }
+    }
+    fn len(&self) -> usize {
+        self.points.len()
+    }
+    fn trials(&self) -> usize {
+        self.trials
+    }
+    fn trial(&self, i: usize) -> usize {
+        self.points[i].0
+    }
+    fn observed(&self, i: usize) -> f64 {
+        self.points[i].3
+    }
+    fn model(&self, th: &[f64], i: usize, g: &mut [f64]) -> f64 {
+        let (_, s, j, _) = self.points[i];
+        let k = th[self.dim() - 1];
+        let e = (-j / k).exp();
+        let m = 1.0 - e;
+        let tmax = if self.split { th[0] + s * th[1] } else { th[0] };
+        g[0] = m;
+        if self.split {
+            g[1] = s * m;
+        }
+        g[self.dim() - 1] = -tmax * e * j / (k * k);
+        tmax * m
+    }
+}
+
+/// The identification from shear tests.
+#[derive(Debug, Clone, Serialize)]
+pub struct ShearResult {
+    /// cohesion_pa, friction_angle_deg, shear_modulus_k_m, then tau_max_pa at σ_ref.
+    pub parameters: Vec<Estimate>,
+    /// The normal stress at which τ_max is stated: the trials' mean [Pa].
+    pub sigma_ref_pa: f64,
+    /// The distinct normal stresses tested (trial means, within 2 %) [Pa].
+    pub normal_stresses_pa: Vec<f64>,
+    /// The area of the shear plate K belongs to [m²] (as given).
+    pub plate_area_m2: f64,
+    /// Correlation of the fitted parameters (c, tan φ, K or τ_max, K).
+    pub correlation: Option<Correlation>,
+    /// The residuals (shear stress, Pa).
+    pub residuals: ResidualStats,
+    /// The fitted zero offset of each trial [Pa].
+    pub offsets_pa: Vec<(String, f64)>,
+    /// The fit, for plots.
+    #[serde(skip)]
+    pub fit: Fit,
+    /// (trial, σ, j, τ) of the fitted points, for plots.
+    #[serde(skip)]
+    pub points: Vec<(usize, f64, f64, f64)>,
+}
+
+/// Identifies c, φ and K from `trials` on a plate of `area` [m²].
+pub fn identify(trials: &[ShearTrial], area: f64, opt: &Options) -> anyhow::Result<ShearResult> {
+    let mut points = Vec::new();
+    let mut sigmas = Vec::new();
+    for (k, t) in trials.iter().enumerate() {
+        let branch = loading_branch(t);
+        if branch.len() < 3 {
+            bail!(
+                "{} line {}: trial `{}` has {} rows of increasing displacement (3 or more are needed to fit it)",
+                t.file,
+                t.line,
+                t.id,
+                branch.len()
+            );
+        }
+        sigmas.push(branch.iter().map(|p| p.0).sum::<f64>() / branch.len() as f64);
+        points.extend(branch.into_iter().map(|(s, j, tau)| (k, s, j, tau)));
+    }
+    let stresses = distinct(sigmas.iter().copied(), 0.02);
+    let sigma_ref = sigmas.iter().sum::<f64>() / sigmas.len() as f64;
+    let curve = ShearCurve {
+        points,
+        trials: trials.len(),
+        split: stresses.len() > 1,
+    };
+    let fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
+    let (parameters, correlation) = estimates(&fit, &stresses, sigma_ref, &curve, opt);
+    Ok(ShearResult {
+        parameters,
+        sigma_ref_pa: sigma_ref,
+        normal_stresses_pa: stresses,
+        plate_area_m2: area,
+        correlation,
+        residuals: ResidualStats::of(&fit, "Pa"),
+        offsets_pa: trials
+            .iter()
+            .map(|t| t.id.clone())
+            .zip(fit.offsets.iter().copied())
+            .collect(),
+        points: curve.points,
+        fit,
+    })
+}
+
+/// Starting values: τ_max of each trial as the mean of its last quarter, the Mohr–Coulomb
+/// line through them, K where the mean trial reaches 63 % of its τ_max.
+fn start(c: &ShearCurve) -> Vec<f64> {
+    let mut per_trial: Vec<(f64, f64, f64)> = Vec::new(); // (σ, τ_max, K guess)
+    for t in 0..c.trials {
+        let p: Vec<_> = c.points.iter().filter(|p| p.0 == t).collect();
+        let tail = &p[p.len() * 3 / 4..];
+        let tmax = tail.iter().map(|p| p.3).sum::<f64>() / tail.len() as f64;
+        let k = p
+            .iter()
+            .find(|q| q.3 >= 0.632 * tmax)
+            .map_or(p[p.len() / 2].2, |q| q.2);
+        per_trial.push((p[0].1, tmax, k.max(1e-6)));
+    }
+    let k = per_trial.iter().map(|q| q.2).sum::<f64>() / per_trial.len() as f64;
+    let n = per_trial.len() as f64;
+    let (ms, mt) = per_trial
+        .iter()
+        .fold((0.0, 0.0), |(a, b), q| (a + q.0 / n, b + q.1 / n));
+    if !c.split {
+        return vec![mt, k];
+    }
+    let (sst, sss) = per_trial.iter().fold((0.0, 0.0), |(a, b), q| {
+        (a + (q.0 - ms) * (q.1 - mt), b + (q.0 - ms).powi(2))
+    });
+    let tan = if sss > 0.0 { (sst / sss).max(0.01) } else { 0.5 };
+    vec![mt - tan * ms, tan, k]
+}
+
+/// The estimates and their verdicts.
+fn estimates(
+    fit: &Fit,
+    stresses: &[f64],
+    sigma_ref: f64,
+    curve: &ShearCurve,
+    opt: &Options,
+) -> (Vec<Estimate>, Option<Correlation>) {
+    let th = &fit.theta;
+    let cov = fit.cov.as_ref();
+    let sd = |k: usize| cov.map_or(f64::INFINITY, |c| c[(k, k)].max(0.0).sqrt());
+    let j_max = curve.points.iter().map(|p| p.2).fold(0.0, f64::max);
+    let kpos = th.len() - 1;
+    let k = Estimate::judged("shear_modulus_k_m", "m", th[kpos], sd(kpos), j_max);
+    if !curve.split {
+        let why = format!(
+            "one normal stress ({:.0} Pa): only tau_max = c + sigma tan(phi) is determined; tests at two or more clearly different normal stresses separate c from phi",
+            stresses[0]
+        );
+        let none = |name: &str, unit: &str| Estimate {
+            name: name.into(),
+            unit: unit.into(),
+            value: None,
+            stderr: None,
+            identifiable: false,
+            reason: why.clone(),
+        };
+        let tmax = Estimate::judged("tau_max_pa", "Pa", th[0], sd(0), th[0].abs());
+        let corr = cov.map(|c| Correlation::of(&["tau_max_pa", "shear_modulus_k_m"], c));
+        return (
+            vec![
+                none("cohesion_pa", "Pa"),
+                none("friction_angle_deg", "deg"),
+                k,
+                tmax,
+            ],
+            corr,
+        );
+    }
+    let tmax = th[0] + sigma_ref * th[1];
+    let var_t = cov.map_or(f64::INFINITY, |c| {
+        c[(0, 0)] + 2.0 * sigma_ref * c[(0, 1)] + sigma_ref * sigma_ref * c[(1, 1)]
+    });
+    let phi = th[1].atan().to_degrees();
+    let sd_phi = (sd(1) / (1.0 + th[1] * th[1])).to_degrees();
+    let mut c = Estimate::judged("cohesion_pa", "Pa", th[0], sd(0), tmax.abs());
+    let mut p = Estimate::judged("friction_angle_deg", "deg", phi, sd_phi, 45.0);
+    let tmax = Estimate::judged("tau_max_pa", "Pa", tmax, var_t.max(0.0).sqrt(), tmax.abs());
+    let corr = cov.map(|m| Correlation::of(&["cohesion_pa", "tan_phi", "shear_modulus_k_m"], m));
+    let r = corr
+        .as_ref()
+        .and_then(|m| m.get("cohesion_pa", "tan_phi"))
+        .unwrap_or(f64::NAN);
+    let span = stresses[stresses.len() - 1] / stresses[0];
+    for e in [&mut c, &mut p] {
+        let v = e.value.unwrap_or(0.0);
+        if span < opt.min_span {
+            let why = format!(
+                "normal stresses too close ({:.0} to {:.0} Pa, a span of {span:.2}x < {}x): corr(c, tan phi) = {r:.4}; only tau_max at {sigma_ref:.0} Pa is determined",
+                stresses[0],
+                stresses[stresses.len() - 1],
+                opt.min_span
+            );
+            *e = e.clone().refuse(why);
+        } else if v < 0.0 && e.interval().is_some_and(|[_, hi]| hi < 0.0) {
+            let why = format!(
+                "the fit needs {} = {} {} ({})",
+                e.name,
+                super::short(v),
+                super::NOT_A_SOIL,
+                e.reason
+            );
+            *e = e.clone().refuse(why);
+        }
+    }
+    (vec![c, p, k, tmax], corr)
+}

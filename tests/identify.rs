@@ -1,0 +1,529 @@
+//! Soil identification (issue 15): coverage of the stated intervals on synthetic campaigns
+//! from known parameters, recovery from messy data, the degenerate cases' verdicts, the record
+//! read back by the database and `predict`, and bad input.
+//!
+//! References: Bekker's pressure–sinkage law (paper eq. 8), Mohr–Coulomb with Janosi–Hanamoto
+//! mobilisation (paper eqs. 2–3); identifiability of k_c/k_φ and c/φ: soil-contact.md
+//! (Identification).
+
+use testbed_sim::data::SoilDb;
+use testbed_sim::identify::plate::{self, Options};
+use testbed_sim::identify::record::{Identified, RecordMeta, soil_record};
+use testbed_sim::identify::synthetic::{PlateCampaign, ShearCampaign, plate_csv, shear_csv};
+use testbed_sim::identify::table::Table;
+use testbed_sim::identify::{Estimate, shear};
+
+mod common;
+use common::cli;
+
+/// A lunar-analogue plate campaign (LRV soil values, Lunar Sourcebook Table 9.14 as in
+/// assets/soils.toml): discs of 50, 100 and 150 mm, two trials each, 30 mm deep, 1 % noise.
+fn plates() -> PlateCampaign {
+    PlateCampaign {
+        kc: 1400.0,
+        kphi: 820_000.0,
+        n: 1.0,
+        diameters_m: vec![0.05, 0.10, 0.15],
+        trials_per_plate: 2,
+        z_max_m: 0.03,
+        points: 20,
+        noise_n: 2.0,
+        messy: false,
+    }
+}
+
+/// A shear campaign at 2, 5 and 10 kPa on a c = 800 Pa, φ = 30°, K = 18 mm soil.
+fn shears() -> ShearCampaign {
+    ShearCampaign {
+        c_pa: 800.0,
+        phi_deg: 30.0,
+        k_m: 0.018,
+        normal_stresses_pa: vec![2000.0, 5000.0, 10000.0],
+        trials_per_stress: 2,
+        j_max_m: 0.08,
+        points: 30,
+        noise_pa: 40.0,
+        messy: false,
+    }
+}
+
+fn plate_fit(c: &PlateCampaign, seed: u64) -> plate::PlateResult {
+    let t = Table::parse("synthetic.csv", plate_csv(c, seed).as_bytes()).unwrap();
+    plate::identify(&plate::read(&t).unwrap(), &Options::default()).unwrap()
+}
+
+fn shear_fit(c: &ShearCampaign, seed: u64) -> shear::ShearResult {
+    let t = Table::parse("synthetic.csv", shear_csv(c, seed).as_bytes()).unwrap();
+    shear::identify(&shear::read(&t).unwrap(), 0.01, &Options::default()).unwrap()
+}
+
+fn get<'a>(p: &'a [Estimate], name: &str) -> &'a Estimate {
+    p.iter().find(|e| e.name == name).unwrap()
+}
+
+fn covers(e: &Estimate, truth: f64) -> bool {
+    let [lo, hi] = e.interval().unwrap();
+    lo <= truth && truth <= hi
+}
+
+/// The stated 95 % intervals contain the truth in 91–98 % of 200 seeded campaigns (the
+/// issue's coverage requirement). Catches a covariance that ignores the data's scatter, a
+/// missing square root, or intervals of ±1 σ (68 %).
+#[test]
+fn plate_intervals_cover_the_truth_about_95_percent_of_the_time() {
+    let c = plates();
+    let mut hits = [0usize; 3];
+    for seed in 0..200 {
+        let r = plate_fit(&c, seed);
+        for (k, (name, truth)) in [("kc", c.kc), ("kphi", c.kphi), ("n", c.n)].iter().enumerate() {
+            let e = get(&r.parameters, name);
+            assert!(e.identifiable, "seed {seed}: {name}: {}", e.reason);
+            hits[k] += covers(e, *truth) as usize;
+        }
+    }
+    eprintln!("plate coverage of kc, kphi, n over 200 seeds: {hits:?}");
+    for h in hits {
+        assert!(
+            (182..=196).contains(&h),
+            "coverage {h}/200 outside 91-98 %: {hits:?}"
+        );
+    }
+}
+
+#[test]
+fn shear_intervals_cover_the_truth_about_95_percent_of_the_time() {
+    let c = shears();
+    let mut hits = [0usize; 3];
+    for seed in 0..200 {
+        let r = shear_fit(&c, seed);
+        let truths = [
+            ("cohesion_pa", c.c_pa),
+            ("friction_angle_deg", c.phi_deg),
+            ("shear_modulus_k_m", c.k_m),
+        ];
+        for (k, (name, truth)) in truths.iter().enumerate() {
+            let e = get(&r.parameters, name);
+            assert!(e.identifiable, "seed {seed}: {name}: {}", e.reason);
+            hits[k] += covers(e, *truth) as usize;
+        }
+    }
+    eprintln!("shear coverage of c, phi, K over 200 seeds: {hits:?}");
+    for h in hits {
+        assert!(
+            (182..=196).contains(&h),
+            "coverage {h}/200 outside 91-98 %: {hits:?}"
+        );
+    }
+}
+
+/// Messy data (tares and transducer zeros per trial, holds, an unload–reload cycle, 2 %
+/// outliers at ±20 σ): the robust fit of the loading branch still recovers the truth within
+/// its intervals. A least-squares fit, or one that kept the unloading rows, would not.
+#[test]
+fn messy_campaigns_are_recovered_within_their_intervals() {
+    let c = PlateCampaign {
+        messy: true,
+        ..plates()
+    };
+    let s = ShearCampaign {
+        messy: true,
+        ..shears()
+    };
+    let (mut ok, mut total, mut outliers) = (0, 0, 0);
+    for seed in 0..20 {
+        let r = plate_fit(&c, seed);
+        for (name, truth) in [("kc", c.kc), ("kphi", c.kphi), ("n", c.n)] {
+            ok += covers(get(&r.parameters, name), truth) as usize;
+            total += 1;
+        }
+        outliers += r.residuals.beyond_4_scales;
+        assert!(
+            r.trials.iter().all(|t| t.other_points > 0),
+            "holds and unloading are set aside"
+        );
+        let r = shear_fit(&s, seed);
+        for (name, truth) in [
+            ("cohesion_pa", s.c_pa),
+            ("friction_angle_deg", s.phi_deg),
+            ("shear_modulus_k_m", s.k_m),
+        ] {
+            ok += covers(get(&r.parameters, name), truth) as usize;
+            total += 1;
+        }
+    }
+    assert!(
+        ok as f64 >= 0.88 * total as f64,
+        "{ok}/{total} intervals contain the truth"
+    );
+    assert!(outliers >= 20, "the outliers are seen: {outliers}");
+}
+
+/// One plate size: k_c and k_φ are not identifiable and the verdict says why; k_eq and n are.
+#[test]
+fn one_plate_size_pins_only_the_combination() {
+    let c = PlateCampaign {
+        diameters_m: vec![0.10],
+        trials_per_plate: 4,
+        ..plates()
+    };
+    let r = plate_fit(&c, 1);
+    for name in ["kc", "kphi"] {
+        let e = get(&r.parameters, name);
+        assert!(
+            !e.identifiable && e.reason.contains("one plate size"),
+            "{name}: {e:?}"
+        );
+    }
+    let k_eq = get(&r.parameters, "k_eq");
+    assert!(k_eq.identifiable, "{k_eq:?}");
+    assert!(covers(k_eq, c.kc / 0.05 + c.kphi), "{k_eq:?}");
+    assert!(get(&r.parameters, "n").identifiable);
+}
+
+/// Plates of 40 and 45 mm: the split is reported as not identifiable, with the correlation.
+#[test]
+fn close_plate_sizes_cannot_separate_kc_from_kphi() {
+    let c = PlateCampaign {
+        diameters_m: vec![0.040, 0.045],
+        trials_per_plate: 3,
+        ..plates()
+    };
+    let r = plate_fit(&c, 2);
+    let corr = r.correlation.as_ref().unwrap().get("kc", "kphi").unwrap();
+    assert!(corr < -0.8, "kc and kphi strongly correlated: {corr}");
+    for name in ["kc", "kphi"] {
+        let e = get(&r.parameters, name);
+        assert!(!e.identifiable && e.reason.contains("too close"), "{name}: {e:?}");
+    }
+    assert!(get(&r.parameters, "k_eq").identifiable);
+}
+
+/// One normal stress: c and φ are not identifiable; τ_max and K are.
+#[test]
+fn one_normal_stress_cannot_separate_c_from_phi() {
+    let c = ShearCampaign {
+        normal_stresses_pa: vec![5000.0],
+        trials_per_stress: 4,
+        ..shears()
+    };
+    let r = shear_fit(&c, 3);
+    for name in ["cohesion_pa", "friction_angle_deg"] {
+        let e = get(&r.parameters, name);
+        assert!(
+            !e.identifiable && e.reason.contains("one normal stress"),
+            "{name}: {e:?}"
+        );
+    }
+    let tmax = get(&r.parameters, "tau_max_pa");
+    assert!(
+        tmax.identifiable && covers(tmax, 800.0 + 5000.0 * 30f64.to_radians().tan()),
+        "{tmax:?}"
+    );
+    assert!(get(&r.parameters, "shear_modulus_k_m").identifiable);
+}
+
+/// Data that need a negative k_c: reported as such, and no record is written.
+#[test]
+fn a_fit_needing_a_negative_modulus_is_not_written_as_a_soil() {
+    let c = PlateCampaign {
+        kc: -8000.0,
+        ..plates()
+    };
+    let r = plate_fit(&c, 4);
+    let kc = get(&r.parameters, "kc");
+    assert!(!kc.identifiable && kc.reason.contains("not a soil"), "{kc:?}");
+    let ident = Identified {
+        files: vec!["neg.csv".into()],
+        plate: Some(r),
+        shear: None,
+    };
+    let db = SoilDb::builtin();
+    let err = soil_record(&ident, &meta(Some(db.get("lunar-lrv-soil").unwrap()))).unwrap_err();
+    assert!(err.to_string().contains("not a soil"), "{err}");
+}
+
+fn meta(analogue: Option<&testbed_sim::data::SoilRecord>) -> RecordMeta<'_> {
+    RecordMeta {
+        id: "my-soil".into(),
+        name: "test soil".into(),
+        body: "earth".into(),
+        kind: "terrestrial".into(),
+        class: None,
+        confidence: "unverified".into(),
+        density: Some(1500.0),
+        analogue,
+    }
+}
+
+/// The record parses as a database, carries the identified values with their intervals as
+/// ranges, and names every value it took from the analogue.
+#[test]
+fn the_record_reads_back_as_a_soil_with_its_ranges_and_analogues() {
+    let db = SoilDb::builtin();
+    let (p, s) = (plate_fit(&plates(), 5), shear_fit(&shears(), 5));
+    let ident = Identified {
+        files: vec!["p.csv".into(), "s.csv".into()],
+        plate: Some(p),
+        shear: Some(s),
+    };
+    let text = soil_record(&ident, &meta(None)).unwrap();
+    let rec = SoilDb::parse("out.toml", &text).unwrap().records.remove(0);
+    assert!(
+        (rec.soil.k_phi / 820_000.0 - 1.0).abs() < 0.05,
+        "{}",
+        rec.soil.k_phi
+    );
+    assert!((rec.soil.friction_angle.to_degrees() - 30.0).abs() < 2.0);
+    assert!(rec.range.contains_key("kc") && rec.range.contains_key("cohesion_pa"));
+    // Everything identified: the analogue table holds only the database's own defaults.
+    assert!(
+        rec.analogue
+            .keys()
+            .all(|k| k == "adhesion_pa" || k == "soil_tool_friction_deg"),
+        "{:?}",
+        rec.analogue
+    );
+    // One plate size: kc from the analogue, kphi keeps the measured k_eq.
+    let one = plate_fit(
+        &PlateCampaign {
+            diameters_m: vec![0.10],
+            ..plates()
+        },
+        6,
+    );
+    let k_eq = get(&one.parameters, "k_eq").value.unwrap();
+    let ident = Identified {
+        files: vec!["p.csv".into()],
+        plate: Some(one),
+        shear: None,
+    };
+    let lrv = db.get("lunar-lrv-soil").unwrap();
+    let rec = SoilDb::parse("o.toml", &soil_record(&ident, &meta(Some(lrv))).unwrap())
+        .unwrap()
+        .records
+        .remove(0);
+    assert_eq!(rec.soil.k_c, lrv.soil.k_c);
+    assert!(
+        (rec.soil.k_c / 0.05 + rec.soil.k_phi - k_eq).abs() < 1e-6 * k_eq,
+        "k_eq kept"
+    );
+    assert!(rec.analogue["kphi"].contains("k_eq") && rec.analogue.contains_key("cohesion_pa"));
+    // Without an analogue, what is not identified is an error naming it.
+    let err = soil_record(&ident, &meta(None)).unwrap_err().to_string();
+    assert!(
+        err.contains("kc is not identified") && err.contains("--analogue"),
+        "{err}"
+    );
+}
+
+fn write(dir: &tempfile::TempDir, name: &str, text: &str) -> String {
+    let p = dir.path().join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+/// The command: a record that `predict --soils` reads, and JSON with every verdict.
+#[test]
+fn identify_writes_a_record_that_predict_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(
+        &dir,
+        "plate.csv",
+        &plate_csv(
+            &PlateCampaign {
+                messy: true,
+                ..plates()
+            },
+            7,
+        ),
+    );
+    let s = write(
+        &dir,
+        "shear.csv",
+        &shear_csv(
+            &ShearCampaign {
+                messy: true,
+                ..shears()
+            },
+            7,
+        ),
+    );
+    let out = dir.path().join("mine.toml").display().to_string();
+    let o = cli(&[
+        "identify",
+        "--plate",
+        &p,
+        "--shear",
+        &s,
+        "--shear-area-m2",
+        "0.01",
+        "--density-kg-m3",
+        "1500",
+        "--id",
+        "mine",
+        "--out",
+        &out,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = cli(&[
+        "predict",
+        "--soils",
+        &out,
+        "--soil",
+        "mine",
+        "--vehicle",
+        "safer-1",
+        "--slip",
+        "0.5",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = cli(&["identify", "--plate", &p, "--format", "json"]);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let kc = &j["plate"]["parameters"][0];
+    assert_eq!(kc["name"], "kc");
+    for key in ["value", "stderr", "identifiable", "reason"] {
+        assert!(!kc[key].is_null(), "{key}: {kc}");
+    }
+    assert!(j["plate"]["correlation"]["matrix"].is_array() && j["plate"]["residuals"]["rms"].is_number());
+}
+
+/// Bad input: one-line errors naming the file, the line and the field; exit 2.
+#[test]
+fn bad_identification_input_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let head = "trial,plate_diameter_m,sinkage_m,force_n\n";
+    let cases: [(&str, String, &[&str]); 6] = [
+        ("empty.csv", String::new(), &["empty.csv", "empty file"]),
+        (
+            "nocol.csv",
+            "trial,plate_diameter_m,force_n\na,0.1,3\n".into(),
+            &["nocol.csv line 1", "sinkage_m"],
+        ),
+        (
+            "nan.csv",
+            format!("{head}a,0.1,0.001,1\na,0.1,NaN,2\n"),
+            &["nan.csv line 3", "sinkage_m", "NaN"],
+        ),
+        (
+            "neg.csv",
+            format!("{head}a,-0.1,0.001,1\n"),
+            &["neg.csv line 2", "plate_diameter_m", "> 0"],
+        ),
+        (
+            "one.csv",
+            format!("{head}a,0.1,0.001,1\n"),
+            &["one.csv line 2", "trial `a`", "3 or more"],
+        ),
+        (
+            "short.csv",
+            format!("{head}a,0.1,0.001\n"),
+            &["short.csv", "line 2", "3 fields"],
+        ),
+    ];
+    for (name, text, needles) in cases {
+        let f = write(&dir, name, &text);
+        let o = cli(&["identify", "--plate", &f]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        for n in needles {
+            assert!(err.contains(n), "{name}: `{n}` in {err}");
+        }
+    }
+    let s = write(&dir, "s.csv", &shear_csv(&shears(), 1));
+    let o = cli(&["identify", "--shear", &s]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--shear-area-m2"));
+}
+
+/// The shipped samples (README, "Identify your soil") are what the generator writes from the
+/// stated truth; `BLESS=1` rewrites them.
+#[test]
+fn the_shipped_samples_are_the_generators_output() {
+    use testbed_sim::identify::synthetic::{sample_header, sample_plate, sample_shear};
+    let (p, ps) = sample_plate();
+    let (s, ss) = sample_shear();
+    let files = [
+        (
+            "assets/samples/plate_synthetic.csv",
+            sample_header(&format!(
+                "kc {} N/m^2, kphi {} N/m^3, n {} (seed {ps})",
+                p.kc, p.kphi, p.n
+            )) + &plate_csv(&p, ps),
+        ),
+        (
+            "assets/samples/shear_synthetic.csv",
+            sample_header(&format!(
+                "c {} Pa, phi {} deg, K {} m (seed {ss})",
+                s.c_pa, s.phi_deg, s.k_m
+            )) + &shear_csv(&s, ss),
+        ),
+    ];
+    for (path, want) in files {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+        if std::env::var_os("BLESS").is_some() {
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(&path, &want).unwrap();
+        }
+        let have = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            have == want,
+            "{} differs from the generator (BLESS=1 rewrites it)",
+            path.display()
+        );
+    }
+}
+/// The shipped samples (README, "Identify your soil") are what the generator writes from the
+/// stated truth; `BLESS=1` rewrites them.
+#[test]
+fn the_shipped_samples_are_the_generators_output() {
+    use testbed_sim::identify::synthetic::{sample_header, sample_plate, sample_shear};
+    let (p, ps) = sample_plate();
+    let (s, ss) = sample_shear();
+    let files = [
+        (
+            "assets/samples/plate_synthetic.csv",
+            sample_header(&format!(
+                "kc {} N/m^2, kphi {} N/m^3, n {} (seed {ps})",
+                p.kc, p.kphi, p.n
+            )) + &plate_csv(&p, ps),
+        ),
+        (
+            "assets/samples/shear_synthetic.csv",
+            sample_header(&format!(
+                "c {} Pa, phi {} deg, K {} m (seed {ss})",
+                s.c_pa, s.phi_deg, s.k_m
+            )) + &shear_csv(&s, ss),
+        ),
+    ];
+    for (path, want) in files {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+        if std::env::var_os("BLESS").is_some() {
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(&path, &want).unwrap();
+        }
+        let have = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            have == want,
+            "{} differs from the generator (BLESS=1 rewrites it)",
+            path.display()
+        );
+    }
+}
+#[test]
+fn zz_debug() {
+    let r = plate_fit(&plates(), 0);
+    for e in &r.parameters {
+        eprintln!("{} {:?} ± {:?} {}", e.name, e.value, e.stderr, e.reason);
+    }
+    eprintln!("{:?} it {}", r.residuals, r.fit.iterations);
+    eprintln!("offsets {:?}", r.fit.offsets);
+    let r = shear_fit(&shears(), 0);
+    for e in &r.parameters {
+        eprintln!("{} {:?} ± {:?} {}", e.name, e.value, e.stderr, e.reason);
+    }
+    eprintln!("{:?} it {}", r.residuals, r.fit.iterations);
+    eprintln!("offsets {:?}", r.fit.offsets);
+}

@@ -37,7 +37,6 @@ pub fn with_ext(stem: &Path, ext: &str) -> PathBuf {
 }
 
 /// Renames the complete `partial` onto `path`.
-
 pub fn commit(partial: &Path, path: &Path) -> anyhow::Result<()> {
     std::fs::rename(partial, path)
         .with_context(|| format!("renaming {} onto {}", partial.display(), path.display()))

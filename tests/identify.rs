@@ -72,16 +72,18 @@ fn covers(e: &Estimate, truth: f64) -> bool {
 #[test]
 fn plate_intervals_cover_the_truth_about_95_percent_of_the_time() {
     let c = plates();
-    let mut hits = [0usize; 3];
+    let mut hits = [0usize; 4];
     for seed in 0..200 {
         let r = plate_fit(&c, seed);
-        for (k, (name, truth)) in [("kc", c.kc), ("kphi", c.kphi), ("n", c.n)].iter().enumerate() {
+        let k_eq = c.kc / r.b_ref_m + c.kphi;
+        let truths = [("kc", c.kc), ("kphi", c.kphi), ("n", c.n), ("k_eq", k_eq)];
+        for (k, (name, truth)) in truths.iter().enumerate() {
             let e = get(&r.parameters, name);
             assert!(e.identifiable, "seed {seed}: {name}: {}", e.reason);
             hits[k] += covers(e, *truth) as usize;
         }
     }
-    eprintln!("plate coverage of kc, kphi, n over 200 seeds: {hits:?}");
+    eprintln!("plate coverage of kc, kphi, n, k_eq over 200 seeds: {hits:?}");
     for h in hits {
         assert!(
             (182..=196).contains(&h),
@@ -93,13 +95,15 @@ fn plate_intervals_cover_the_truth_about_95_percent_of_the_time() {
 #[test]
 fn shear_intervals_cover_the_truth_about_95_percent_of_the_time() {
     let c = shears();
-    let mut hits = [0usize; 3];
+    let mut hits = [0usize; 4];
     for seed in 0..200 {
         let r = shear_fit(&c, seed);
+        let tmax = c.c_pa + r.sigma_ref_pa * c.phi_deg.to_radians().tan();
         let truths = [
             ("cohesion_pa", c.c_pa),
             ("friction_angle_deg", c.phi_deg),
             ("shear_modulus_k_m", c.k_m),
+            ("tau_max_pa", tmax),
         ];
         for (k, (name, truth)) in truths.iter().enumerate() {
             let e = get(&r.parameters, name);
@@ -107,7 +111,7 @@ fn shear_intervals_cover_the_truth_about_95_percent_of_the_time() {
             hits[k] += covers(e, *truth) as usize;
         }
     }
-    eprintln!("shear coverage of c, phi, K over 200 seeds: {hits:?}");
+    eprintln!("shear coverage of c, phi, K, tau_max over 200 seeds: {hits:?}");
     for h in hits {
         assert!(
             (182..=196).contains(&h),
@@ -116,9 +120,10 @@ fn shear_intervals_cover_the_truth_about_95_percent_of_the_time() {
     }
 }
 
-/// Messy data (tares and transducer zeros per trial, holds, an unload–reload cycle, 2 %
-/// outliers at ±20 σ): the robust fit of the loading branch still recovers the truth within
-/// its intervals. A least-squares fit, or one that kept the unloading rows, would not.
+/// Messy data (tares and transducer zeros per trial, holds, an unload–reload cycle on the
+/// rebound line, 2 % one-sided outliers at +20 σ), 200 seeds: the robust fit of the loading
+/// branch still holds the truth in ≥ 90 % of its 95 % intervals (measured 1122/1200 = 93.5 %).
+/// A least-squares fit (biased by the outliers) or one that kept the rebound rows would not.
 #[test]
 fn messy_campaigns_are_recovered_within_their_intervals() {
     let c = PlateCampaign {
@@ -130,7 +135,7 @@ fn messy_campaigns_are_recovered_within_their_intervals() {
         ..shears()
     };
     let (mut ok, mut total, mut outliers) = (0, 0, 0);
-    for seed in 0..20 {
+    for seed in 0..200 {
         let r = plate_fit(&c, seed);
         for (name, truth) in [("kc", c.kc), ("kphi", c.kphi), ("n", c.n)] {
             ok += covers(get(&r.parameters, name), truth) as usize;
@@ -151,8 +156,9 @@ fn messy_campaigns_are_recovered_within_their_intervals() {
             total += 1;
         }
     }
+    eprintln!("messy coverage: {ok}/{total}");
     assert!(
-        ok as f64 >= 0.88 * total as f64,
+        ok as f64 >= 0.90 * total as f64,
         "{ok}/{total} intervals contain the truth"
     );
     assert!(outliers >= 20, "the outliers are seen: {outliers}");
@@ -302,16 +308,19 @@ fn the_record_reads_back_as_a_soil_with_its_ranges_and_analogues() {
         .unwrap()
         .records
         .remove(0);
-    assert_eq!(rec.soil.k_c, lrv.soil.k_c);
+    // One plate size: k_eq kept, split at b = 50 mm in the analogue's proportion.
+    let b = 0.05;
     assert!(
-        (rec.soil.k_c / 0.05 + rec.soil.k_phi - k_eq).abs() < 1e-6 * k_eq,
+        (rec.soil.k_c / b + rec.soil.k_phi - k_eq).abs() < 1e-6 * k_eq,
         "k_eq kept"
     );
+    let share = |kc: f64, kphi: f64| (kc / b) / (kc / b + kphi);
+    assert!((share(rec.soil.k_c, rec.soil.k_phi) - share(lrv.soil.k_c, lrv.soil.k_phi)).abs() < 1e-9);
     assert!(rec.analogue["kphi"].contains("k_eq") && rec.analogue.contains_key("cohesion_pa"));
     // Without an analogue, what is not identified is an error naming it.
     let err = soil_record(&ident, &meta(None)).unwrap_err().to_string();
     assert!(
-        err.contains("kc is not identified") && err.contains("--analogue"),
+        err.contains("kc, kphi and n are not all identified") && err.contains("--analogue"),
         "{err}"
     );
 }
@@ -379,6 +388,31 @@ fn identify_writes_a_record_that_predict_reads() {
         "json",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let charts = dir.path().join("charts");
+    let o = cli(&[
+        "identify",
+        "--plate",
+        &p,
+        "--shear",
+        &s,
+        "--shear-area-m2",
+        "0.01",
+        "--format",
+        "json",
+        "--plot",
+        &charts.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for stem in ["plate_fit", "plate_residuals", "shear_fit", "shear_residuals"] {
+        for ext in ["png", "svg"] {
+            let f = charts.join(format!("{stem}.{ext}"));
+            assert!(
+                std::fs::metadata(&f).map(|m| m.len() > 1000).unwrap_or(false),
+                "{}",
+                f.display()
+            );
+        }
+    }
     let o = cli(&["identify", "--plate", &p, "--format", "json"]);
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let kc = &j["plate"]["parameters"][0];
@@ -475,55 +509,95 @@ fn the_shipped_samples_are_the_generators_output() {
         );
     }
 }
-/// The shipped samples (README, "Identify your soil") are what the generator writes from the
-/// stated truth; `BLESS=1` rewrites them.
+
+/// The generator evaluates the laws as the model does (a hand-computed row each): disc of
+/// 100 mm (b = 50 mm, A = 7.854e-3 m²) at z = 10 mm on k_c 1400, k_φ 820 000, n 1:
+/// F = A (1400/0.05 + 820 000) 0.01 = 66.6018 N; shear at σ 5 kPa, j = K = 18 mm on c 800 Pa,
+/// φ 30°: τ = (800 + 5000 tan 30°)(1 − e⁻¹) = 3686.751 × 0.632121 = 2330.471 Pa.
 #[test]
-fn the_shipped_samples_are_the_generators_output() {
-    use testbed_sim::identify::synthetic::{sample_header, sample_plate, sample_shear};
-    let (p, ps) = sample_plate();
-    let (s, ss) = sample_shear();
-    let files = [
-        (
-            "assets/samples/plate_synthetic.csv",
-            sample_header(&format!(
-                "kc {} N/m^2, kphi {} N/m^3, n {} (seed {ps})",
-                p.kc, p.kphi, p.n
-            )) + &plate_csv(&p, ps),
-        ),
-        (
-            "assets/samples/shear_synthetic.csv",
-            sample_header(&format!(
-                "c {} Pa, phi {} deg, K {} m (seed {ss})",
-                s.c_pa, s.phi_deg, s.k_m
-            )) + &shear_csv(&s, ss),
-        ),
-    ];
-    for (path, want) in files {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-        if std::env::var_os("BLESS").is_some() {
-            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-            std::fs::write(&path, &want).unwrap();
-        }
-        let have = std::fs::read_to_string(&path).unwrap_or_default();
-        assert!(
-            have == want,
-            "{} differs from the generator (BLESS=1 rewrites it)",
-            path.display()
-        );
-    }
+fn the_synthetic_rows_are_the_laws_by_hand() {
+    let p = PlateCampaign {
+        diameters_m: vec![0.1],
+        trials_per_plate: 1,
+        z_max_m: 0.02,
+        points: 2,
+        noise_n: 0.0,
+        ..plates()
+    };
+    let csv = plate_csv(&p, 1);
+    assert_eq!(csv.lines().nth(2), Some("p1,0.1,0.0100000,66.6018"), "{csv}");
+    let s = ShearCampaign {
+        normal_stresses_pa: vec![5000.0],
+        trials_per_stress: 1,
+        j_max_m: 0.036,
+        points: 2,
+        noise_pa: 0.0,
+        ..shears()
+    };
+    let csv = shear_csv(&s, 1);
+    assert_eq!(csv.lines().nth(2), Some("s1,5000,0.0180000,2330.471"), "{csv}");
 }
+
+/// Rectangular plates: b is the smaller side (Bekker 1969), A = w l.
 #[test]
-fn zz_debug() {
-    let r = plate_fit(&plates(), 0);
-    for e in &r.parameters {
-        eprintln!("{} {:?} ± {:?} {}", e.name, e.value, e.stderr, e.reason);
+fn rectangular_plates_use_the_smaller_side() {
+    let mut csv = String::from("trial,plate_width_m,plate_length_m,sinkage_m,force_n\n");
+    for (t, &(w, l)) in [(0.05f64, 0.25f64), (0.25, 0.10), (0.15, 0.30)]
+        .iter()
+        .enumerate()
+    {
+        for k in 0..=20 {
+            let z = 0.002 * k as f64;
+            let f = w * l * (1400.0 / w.min(l) + 820_000.0) * z + 0.3 * ((7 * k + t) as f64).sin();
+            csv.push_str(&format!("r{t},{w},{l},{z},{f}\n"));
+        }
     }
-    eprintln!("{:?} it {}", r.residuals, r.fit.iterations);
-    eprintln!("offsets {:?}", r.fit.offsets);
-    let r = shear_fit(&shears(), 0);
-    for e in &r.parameters {
-        eprintln!("{} {:?} ± {:?} {}", e.name, e.value, e.stderr, e.reason);
-    }
-    eprintln!("{:?} it {}", r.residuals, r.fit.iterations);
-    eprintln!("offsets {:?}", r.fit.offsets);
+    let t = Table::parse("rect.csv", csv.as_bytes()).unwrap();
+    let r = plate::identify(&plate::read(&t).unwrap(), &Options::default()).unwrap();
+    // (b the larger side would give k_c several times off.)
+    let (kc, kphi) = (
+        get(&r.parameters, "kc").value.unwrap(),
+        get(&r.parameters, "kphi").value.unwrap(),
+    );
+    assert!(
+        (kc / 1400.0 - 1.0).abs() < 0.05 && (kphi / 820_000.0 - 1.0).abs() < 0.01,
+        "{:?}",
+        r.parameters
+    );
+    assert_eq!(r.plate_b_m, vec![0.05, 0.10, 0.15]);
+}
+
+/// A cohesionless sand (c = 0): c is identified as pinned near zero and written as >= 0; a
+/// soil that would need c < 0 is refused.
+#[test]
+fn cohesion_near_zero_is_identified_and_a_negative_one_refused() {
+    let sand = ShearCampaign {
+        c_pa: 0.0,
+        phi_deg: 35.0,
+        ..shears()
+    };
+    let r = shear_fit(&sand, 8);
+    let c = get(&r.parameters, "cohesion_pa");
+    assert!(c.identifiable && covers(c, 0.0), "{c:?}");
+    let ident = Identified {
+        files: vec!["sand.csv".into()],
+        plate: Some(plate_fit(&plates(), 8)),
+        shear: Some(r),
+    };
+    let rec = SoilDb::parse("o.toml", &soil_record(&ident, &meta(None)).unwrap())
+        .unwrap()
+        .records
+        .remove(0);
+    assert!(
+        rec.soil.cohesion >= 0.0 && rec.range["cohesion_pa"][0] == 0.0,
+        "{:?}",
+        rec.range
+    );
+    let bad = ShearCampaign {
+        c_pa: -1500.0,
+        ..shears()
+    };
+    let r = shear_fit(&bad, 9);
+    let c = get(&r.parameters, "cohesion_pa");
+    assert!(!c.identifiable && c.reason.contains("not a soil"), "{c:?}");
 }

@@ -242,7 +242,6 @@ fn g2_fails_when_a_curve_moves_from_its_baseline() {
 }
 
 /// `validate --mutate NAME` on the default suite: its exit code and stderr.
-
 fn mutated(name: &str) -> (Option<i32>, String) {
     let out = cli(&["validate", "--mutate", name, "--quiet"]);
     (

@@ -65,6 +65,9 @@ pub struct IdentifyArgs {
     no_offsets: bool,
     #[arg(long, value_enum, default_value_t = IdentifyFormat::Toml)]
     format: IdentifyFormat,
+    /// Also write charts of the data, the fit and the residuals (PNG and SVG) into DIR.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
     /// Write to FILE (atomically) instead of standard output.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
@@ -111,17 +114,52 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
             soil_record(&ident, &meta)?
         }
     };
+    // Charts only of a result that stands (a record that validates).
+    let charts = match &a.plot {
+        Some(dir) => plots(&ident, dir, a.overwrite.force)?,
+        None => String::new(),
+    };
     match &a.out {
         Some(out) => {
             crate::output::write(out, &text)?;
             Ok(format!(
-                "identified {} → {}\n",
+                "identified {} → {}\n{charts}",
                 ident.files.join(", "),
                 out.display()
             ))
         }
-        None => Ok(text),
+        None => {
+            eprint!("{charts}");
+            Ok(text)
+        }
     }
+}
+
+/// Writes the charts into `dir`; returns a line per file.
+fn plots(ident: &Identified, dir: &std::path::Path, force: bool) -> anyhow::Result<String> {
+    use crate::identify::plots::{plate_charts, shear_charts};
+    let mut charts = Vec::new();
+    if let Some(p) = &ident.plate {
+        let [fit, res] = plate_charts(p);
+        charts.extend([("plate_fit", fit), ("plate_residuals", res)]);
+    }
+    if let Some(s) = &ident.shear {
+        let [fit, res] = shear_charts(s);
+        charts.extend([("shear_fit", fit), ("shear_residuals", res)]);
+    }
+    let paths: Vec<PathBuf> = charts
+        .iter()
+        .flat_map(|(stem, _)| ["png", "svg"].map(|e| dir.join(format!("{stem}.{e}"))))
+        .collect();
+    crate::output::refuse_existing(paths.iter().map(PathBuf::as_path), force)?;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut lines = String::new();
+    for (stem, chart) in &charts {
+        for p in crate::plot::write_chart(chart, &dir.join(stem))? {
+            lines.push_str(&format!("  chart {}\n", p.display()));
+        }
+    }
+    Ok(lines)
 }
 
 /// Reads every file and fits.

@@ -17,6 +17,10 @@
 
 use nalgebra::{DMatrix, DVector};
 
+/// The most trials fitted with an offset each: the normal equations are dense in θ and the
+/// offsets, (3 + trials)² numbers per point.
+pub const MAX_OFFSET_TRIALS: usize = 1000;
+
 /// Huber's tuning constant: 95 % efficiency at the normal distribution.
 pub const HUBER_C: f64 = 1.345;
 
@@ -26,7 +30,7 @@ pub trait Curve {
     /// Number of model parameters θ (offsets not counted).
     fn dim(&self) -> usize;
     /// Number of points.
-    fn len(&self) -> usize;
+    fn count(&self) -> usize;
     /// Number of trials (offsets, when fitted).
     fn trials(&self) -> usize;
     /// The trial of point `i`, in `0..trials()`.
@@ -68,6 +72,14 @@ pub enum FitError {
         /// Parameters (with offsets).
         params: usize,
     },
+    /// More trials than the dense fit of one offset each admits.
+    #[error(
+        "{trials} trials, each with a fitted zero offset, exceed the bound of {MAX_OFFSET_TRIALS} (the fit is dense in them); pass --no-offsets for tared data, or split the campaign"
+    )]
+    TooManyTrials {
+        /// Trials given.
+        trials: usize,
+    },
     /// The model returned a non-finite value at the start.
     #[error("the model is not finite at the starting values")]
     NotFinite,
@@ -75,8 +87,13 @@ pub enum FitError {
 
 /// Fits `curve` from `theta0`, with per-trial offsets when `offsets` is true.
 pub fn huber_fit(curve: &dyn Curve, theta0: &[f64], offsets: bool) -> Result<Fit, FitError> {
+    if offsets && curve.trials() > MAX_OFFSET_TRIALS {
+        return Err(FitError::TooManyTrials {
+            trials: curve.trials(),
+        });
+    }
     let p = curve.dim() + if offsets { curve.trials() } else { 0 };
-    let n = curve.len();
+    let n = curve.count();
     if n <= p {
         return Err(FitError::TooFewPoints { points: n, params: p });
     }
@@ -196,7 +213,7 @@ fn gradient(curve: &dyn Curve, x: &DVector<f64>, i: usize, offsets: bool, g: &mu
 
 fn residuals(curve: &dyn Curve, x: &DVector<f64>, offsets: bool) -> Vec<f64> {
     let mut g = DVector::zeros(x.len());
-    (0..curve.len())
+    (0..curve.count())
         .map(|i| curve.observed(i) - gradient(curve, x, i, offsets, &mut g))
         .collect()
 }
@@ -247,7 +264,7 @@ fn sandwich_parts(
 /// precision (reciprocal condition of the scaled matrix below 1e-13).
 pub fn inverse_scaled(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let d: Vec<f64> = (0..a.nrows()).map(|k| a[(k, k)]).collect();
-    if d.iter().any(|&v| !(v > 0.0) || !v.is_finite()) {
+    if d.iter().any(|&v| v.is_nan() || v <= 0.0 || v.is_infinite()) {
         return None;
     }
     let s = DVector::from_iterator(d.len(), d.iter().map(|v| 1.0 / v.sqrt()));
@@ -257,7 +274,7 @@ pub fn inverse_scaled(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
         .eigenvalues
         .iter()
         .fold((f64::INFINITY, 0.0f64), |(lo, hi), &e| (lo.min(e), hi.max(e)));
-    if !(lo > 1e-13 * hi) {
+    if lo.is_nan() || lo <= 1e-13 * hi {
         return None;
     }
     let inv = scaled.cholesky()?.inverse();

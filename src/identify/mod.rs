@@ -13,6 +13,7 @@
 
 pub mod fit;
 pub mod plate;
+pub mod plots;
 pub mod record;
 pub mod shear;
 pub mod synthetic;
@@ -20,8 +21,17 @@ pub mod table;
 
 use serde::Serialize;
 
-/// How a verdict says that a fit needs a negative modulus or cohesion (no record is written).
-pub const NOT_A_SOIL: &str = "< 0: not a soil";
+/// How a verdict says that a fit needs a value no soil has (no record is written).
+pub const NOT_A_SOIL: &str = ": not a soil";
+
+/// A standard error from a variance; a missing, negative or non-finite one is infinite (not
+/// determined), never zero.
+pub fn stderr(var: Option<f64>) -> f64 {
+    match var {
+        Some(v) if v.is_finite() && v >= 0.0 => v.sqrt(),
+        _ => f64::INFINITY,
+    }
+}
 
 /// The 97.5 % normal quantile: a 95 % interval is ±1.96 standard errors.
 pub const Z95: f64 = 1.959_963_984_540_054;
@@ -46,7 +56,7 @@ pub struct Estimate {
 
 impl Estimate {
     /// A value with its standard error, judged by the rule of the module: identified when
-    /// 1.96 σ < max(|value|, 0.05 `scale`).
+    /// 1.96 σ < max(|value|, 0.05 `scale`); `scale` is 0 for a quantity that cannot be zero.
     pub fn judged(name: &str, unit: &str, value: f64, stderr: f64, scale: f64) -> Estimate {
         let half = Z95 * stderr;
         let (identifiable, reason) = if !half.is_finite() {
@@ -88,10 +98,53 @@ impl Estimate {
         }
     }
 
+    /// A quantity the data do not determine at all, for `why`.
+    pub fn undetermined(name: &str, unit: &str, why: &str) -> Estimate {
+        Estimate {
+            name: name.into(),
+            unit: unit.into(),
+            value: None,
+            stderr: None,
+            identifiable: false,
+            reason: why.into(),
+        }
+    }
+
+    /// Refused as not a soil unless its value is > 0 (n, K, φ, k_eq, τ_max).
+    pub fn positive(self) -> Estimate {
+        match self.value {
+            Some(v) if v.is_nan() || v <= 0.0 => {
+                let why = format!(
+                    "the fit gives {} = {}, which must be > 0{NOT_A_SOIL}",
+                    self.name,
+                    short(v)
+                );
+                self.refuse(why)
+            }
+            _ => self,
+        }
+    }
+
+    /// Refused as not a soil when its whole 95 % interval is below zero (k_c, k_φ, c); a
+    /// negative value whose interval reaches zero is consistent with zero.
+    pub fn non_negative(self) -> Estimate {
+        match (self.value, self.interval()) {
+            (Some(v), Some([_, hi])) if hi < 0.0 => {
+                let why = format!(
+                    "the fit needs {} = {} < 0 (its 95 % interval lies below zero){NOT_A_SOIL}",
+                    self.name,
+                    short(v)
+                );
+                self.refuse(why)
+            }
+            _ => self,
+        }
+    }
+
     /// The 95 % interval, when there is one.
     pub fn interval(&self) -> Option<[f64; 2]> {
         let (v, s) = (self.value?, self.stderr?);
-        s.is_finite().then(|| [v - Z95 * s, v + Z95 * s])
+        s.is_finite().then_some([v - Z95 * s, v + Z95 * s])
     }
 
     /// Marks it not identifiable for `why`, keeping the numbers.

@@ -21,7 +21,7 @@ use serde::Serialize;
 
 use super::fit::{self, Curve, Fit};
 use super::table::Table;
-use super::{Correlation, Estimate, ResidualStats, distinct};
+use super::{Correlation, Estimate, ResidualStats, distinct, stderr};
 
 /// One plate trial as acquired.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,6 +58,7 @@ pub fn read(table: &Table) -> anyhow::Result<Vec<PlateTrial>> {
         (w, Some(table.column("plate_length_m", COLUMNS)?))
     };
     let mut trials: Vec<PlateTrial> = Vec::new();
+    let mut index = std::collections::HashMap::new();
     for (line, row) in table.rows() {
         let (b, area) = match g2 {
             None => {
@@ -71,7 +72,11 @@ pub fn read(table: &Table) -> anyhow::Result<Vec<PlateTrial>> {
         };
         let (zv, fv) = (table.number(line, row, z)?, table.number(line, row, f)?);
         let id = &row[trial];
-        match trials.iter_mut().find(|t| &t.id == id) {
+        let known = index.get(id.as_str()).copied();
+        if known.is_none() {
+            index.insert(id.clone(), trials.len());
+        }
+        match known.map(|k| &mut trials[k]) {
             Some(t) if t.b != b || t.area != area => bail!(
                 "{} line {line}: trial `{id}` changes its plate (b = {} m here, {} m from line {})",
                 table.file,
@@ -97,12 +102,13 @@ pub fn read(table: &Table) -> anyhow::Result<Vec<PlateTrial>> {
     Ok(trials)
 }
 
-/// A trial's virgin-loading rows: (sinkage from its first row [m], force [N]).
+/// A trial's virgin-loading rows: (sinkage from its first row [m], force [N]). The first row
+/// (z = 0, where the law gives 0) is kept: it measures the trial's zero offset.
 pub fn loading_branch(t: &PlateTrial) -> Vec<(f64, f64)> {
     let z0 = t.sinkage[0];
     let mut max = 0.0;
-    let mut out = Vec::new();
-    for (&z, &f) in t.sinkage.iter().zip(&t.force) {
+    let mut out = vec![(0.0, t.force[0])];
+    for (&z, &f) in t.sinkage.iter().zip(&t.force).skip(1) {
         let z = z - z0;
         if z > max {
             out.push((z, f));
@@ -112,19 +118,22 @@ pub fn loading_branch(t: &PlateTrial) -> Vec<(f64, f64)> {
     out
 }
 
-/// The plate law over every loading point: θ = [k_c, k_φ, n], or [k, n] for one size.
+/// The plate law over every loading point, in the parameters the data pin best:
+/// θ = [k_eq, k_c, n] with k(b) = k_eq + k_c (1/b − 1/b_ref), or [k_eq, n] for one size
+/// (k_eq = k_c/b_ref + k_φ, so its variance needs no cancelling terms).
 struct PlateCurve {
     /// (trial, b, area, z, F) per point.
     points: Vec<(usize, f64, f64, f64, f64)>,
     trials: usize,
     split: bool,
+    b_ref: f64,
 }
 
 impl Curve for PlateCurve {
     fn dim(&self) -> usize {
         if self.split { 3 } else { 2 }
     }
-    fn len(&self) -> usize {
+    fn count(&self) -> usize {
         self.points.len()
     }
     fn trials(&self) -> usize {
@@ -138,15 +147,15 @@ impl Curve for PlateCurve {
     }
     fn model(&self, th: &[f64], i: usize, g: &mut [f64]) -> f64 {
         let (_, b, a, z, _) = self.points[i];
-        let zn = z.powf(th[self.dim() - 1]);
-        let k = if self.split { th[0] / b + th[1] } else { th[0] };
+        let last = self.dim() - 1;
+        let zn = if z > 0.0 { z.powf(th[last]) } else { 0.0 };
+        let w = 1.0 / b - 1.0 / self.b_ref;
+        let k = if self.split { th[0] + th[1] * w } else { th[0] };
+        g[0] = a * zn;
         if self.split {
-            g[0] = a * zn / b;
-            g[1] = a * zn;
-        } else {
-            g[0] = a * zn;
+            g[1] = a * zn * w;
         }
-        g[self.dim() - 1] = a * k * zn * z.ln();
+        g[last] = if z > 0.0 { a * k * zn * z.ln() } else { 0.0 };
         a * k * zn
     }
 }
@@ -160,6 +169,8 @@ pub struct TrialSummary {
     pub trial: String,
     /// Bekker width b [m].
     pub b_m: f64,
+    /// Plate area [m²].
+    pub area_m2: f64,
     /// Rows on the loading branch (fitted).
     pub loading_points: usize,
     /// Rows not on it (unloading, reloading, holds).
@@ -218,7 +229,7 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
         let branch = loading_branch(t);
         if branch.len() < 3 {
             bail!(
-                "{} line {}: trial `{}` has {} rows of increasing sinkage (3 or more are needed to fit it)",
+                "{} line {}: trial `{}` has {} rows on its loading branch (its first row and the rows of increasing sinkage; 3 or more are needed to fit it)",
                 t.file,
                 t.line,
                 t.id,
@@ -229,6 +240,7 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
             file: t.file.clone(),
             trial: t.id.clone(),
             b_m: t.b,
+            area_m2: t.area,
             loading_points: branch.len(),
             other_points: t.sinkage.len() - branch.len(),
             offset_n: 0.0,
@@ -237,19 +249,29 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
     }
     let sizes = distinct(trials.iter().map(|t| t.b), 1e-9);
     let b_ref = (sizes.iter().map(|b| b.ln()).sum::<f64>() / sizes.len() as f64).exp();
-    let curve = PlateCurve {
+    let mut curve = PlateCurve {
         points,
         trials: trials.len(),
         split: sizes.len() > 1,
+        b_ref,
     };
-    let fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
+    let mut fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
+    if curve.split && fit.cov.is_none() {
+        // Sizes so close that the split is singular: fit what the data pin.
+        curve.split = false;
+        fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
+    }
     for (s, o) in summaries
         .iter_mut()
         .zip(fit.offsets.iter().chain(std::iter::repeat(&0.0)))
     {
         s.offset_n = *o;
     }
-    let (parameters, correlation) = estimates(&fit, &sizes, b_ref, opt);
+    let (parameters, correlation) = if curve.split {
+        split_estimates(&fit, &sizes, b_ref, opt)
+    } else {
+        one_size_estimates(&fit, &sizes, b_ref)
+    };
     Ok(PlateResult {
         parameters,
         b_ref_m: b_ref,
@@ -262,31 +284,30 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
     })
 }
 
-/// Starting values: n from a log–log line through every point of positive force, then the
-/// moduli by linear least squares at that n.
+/// Starting values: n from a log–log line through every point of positive sinkage and force,
+/// then the moduli by linear least squares at that n.
 fn start(c: &PlateCurve) -> Vec<f64> {
     let logs: Vec<(f64, f64)> = c
         .points
         .iter()
-        .filter(|p| p.4 > 0.0)
+        .filter(|p| p.3 > 0.0 && p.4 > 0.0)
         .map(|&(_, _, a, z, f)| (z.ln(), (f / a).ln()))
         .collect();
     let n = slope(&logs)
         .filter(|n| n.is_finite() && *n > 0.05 && *n < 5.0)
         .unwrap_or(1.0);
-    // F/A = k_c (zⁿ/b) + k_φ zⁿ: the 2 × 2 normal equations (or 1 × 1 for one size).
+    // F/A = k_eq zⁿ + k_c w zⁿ: the 2 × 2 normal equations (1 × 1 for one size).
     let (mut s11, mut s12, mut s22, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for &(_, b, a, z, f) in &c.points {
-        let (u, v, y) = (z.powf(n) / b, z.powf(n), f / a);
+        let zn = if z > 0.0 { z.powf(n) } else { 0.0 };
+        let (u, v, y) = (zn, zn * (1.0 / b - 1.0 / c.b_ref), f / a);
         (s11, s12, s22, r1, r2) = (s11 + u * u, s12 + u * v, s22 + v * v, r1 + u * y, r2 + v * y);
     }
     let det = s11 * s22 - s12 * s12;
-    if c.split && det.abs() > 1e-9 * s11 * s22 {
-        vec![(r1 * s22 - r2 * s12) / det, (s11 * r2 - s12 * r1) / det, n]
-    } else if c.split {
-        vec![0.0, r2 / s22, n]
-    } else {
-        vec![r2 / s22, n]
+    match (c.split, det.abs() > 1e-9 * s11 * s22) {
+        (true, true) => vec![(r1 * s22 - r2 * s12) / det, (s11 * r2 - s12 * r1) / det, n],
+        (true, false) => vec![r1 / s11, 0.0, n],
+        (false, _) => vec![r1 / s11, n],
     }
 }
 
@@ -300,54 +321,78 @@ fn slope(xy: &[(f64, f64)]) -> Option<f64> {
     (sxx > 0.0).then(|| sxy / sxx)
 }
 
-/// The estimates and their verdicts.
-fn estimates(fit: &Fit, sizes: &[f64], b_ref: f64, opt: &Options) -> (Vec<Estimate>, Option<Correlation>) {
+fn mm(b: f64) -> String {
+    format!("{:.1} mm", b * 1e3)
+}
+
+/// One plate size (or a split the data cannot make): k_eq and n; k_c and k_φ without values.
+fn one_size_estimates(fit: &Fit, sizes: &[f64], b_ref: f64) -> (Vec<Estimate>, Option<Correlation>) {
     let th = &fit.theta;
-    let sd = |k: usize| {
-        fit.cov
-            .as_ref()
-            .map_or(f64::INFINITY, |c| c[(k, k)].max(0.0).sqrt())
-    };
-    let mm = |b: f64| format!("{:.1} mm", b * 1e3);
-    if sizes.len() == 1 {
-        let k_eq = Estimate::judged("k_eq", "N/m^(n+2)", th[0], sd(0), th[0].abs());
-        let n = Estimate::judged("n", "-", th[1], sd(1), 1.0);
-        let why = format!(
+    let sd = |k: usize| stderr(fit.cov.as_ref().map(|c| c[(k, k)]));
+    let why = if sizes.len() == 1 {
+        format!(
             "one plate size (b = {}): only k_eq = kc/b + kphi is determined; plates of clearly different sizes (1.5-2x apart) separate kc from kphi",
             mm(sizes[0])
-        );
-        let none = |name: &str, unit: &str| Estimate {
-            name: name.into(),
-            unit: unit.into(),
-            value: None,
-            stderr: None,
-            identifiable: false,
-            reason: why.clone(),
-        };
-        let corr = fit.cov.as_ref().map(|c| Correlation::of(&["k_eq", "n"], c));
-        return (
-            vec![none("kc", "N/m^(n+1)"), none("kphi", "N/m^(n+2)"), n, k_eq],
-            corr,
-        );
-    }
-    let cov = fit.cov.as_ref();
-    let k_eq = th[0] / b_ref + th[1];
-    let var_eq = cov.map_or(f64::INFINITY, |c| {
-        c[(0, 0)] / (b_ref * b_ref) + 2.0 * c[(0, 1)] / b_ref + c[(1, 1)]
-    });
-    let mut kc = Estimate::judged("kc", "N/m^(n+1)", th[0], sd(0), k_eq.abs() * b_ref);
-    let mut kphi = Estimate::judged("kphi", "N/m^(n+2)", th[1], sd(1), k_eq.abs());
-    let n = Estimate::judged("n", "-", th[2], sd(2), 1.0);
-    let k_eq = Estimate::judged("k_eq", "N/m^(n+2)", k_eq, var_eq.max(0.0).sqrt(), k_eq.abs());
-    let corr = cov.map(|c| Correlation::of(&["kc", "kphi", "n"], c));
+        )
+    } else {
+        format!(
+            "plate sizes too close to separate kc from kphi at all (b = {} to {}); only k_eq at b = {} is determined",
+            mm(sizes[0]),
+            mm(sizes[sizes.len() - 1]),
+            mm(b_ref)
+        )
+    };
+    let k_eq = Estimate::judged("k_eq", "N/m^(n+2)", th[0], sd(0), 0.0).positive();
+    let n = Estimate::judged("n", "-", th[1], sd(1), 0.0).positive();
+    let corr = fit.cov.as_ref().map(|c| Correlation::of(&["k_eq", "n"], c));
+    let kc = Estimate::undetermined("kc", "N/m^(n+1)", &why);
+    let kphi = Estimate::undetermined("kphi", "N/m^(n+2)", &why);
+    (vec![kc, kphi, n, k_eq], corr)
+}
+
+/// Several plate sizes: k_c = θ₁, k_φ = θ₀ − θ₁/b_ref, n = θ₂, and k_eq = θ₀.
+fn split_estimates(
+    fit: &Fit,
+    sizes: &[f64],
+    b_ref: f64,
+    opt: &Options,
+) -> (Vec<Estimate>, Option<Correlation>) {
+    let th = &fit.theta;
+    // (kc, kphi, n, k_eq) = L θ.
+    let l = nalgebra::DMatrix::from_row_slice(
+        4,
+        3,
+        &[
+            0.0,
+            1.0,
+            0.0, //
+            1.0,
+            -1.0 / b_ref,
+            0.0, //
+            0.0,
+            0.0,
+            1.0, //
+            1.0,
+            0.0,
+            0.0,
+        ],
+    );
+    let v = l.clone() * nalgebra::DVector::from_column_slice(th);
+    let cov = fit.cov.as_ref().map(|c| &l * c * l.transpose());
+    let sd = |k: usize| stderr(cov.as_ref().map(|c| c[(k, k)]));
+    let k_eq = v[3];
+    let mut kc = Estimate::judged("kc", "N/m^(n+1)", v[0], sd(0), k_eq.abs() * b_ref).non_negative();
+    let mut kphi = Estimate::judged("kphi", "N/m^(n+2)", v[1], sd(1), k_eq.abs()).non_negative();
+    let n = Estimate::judged("n", "-", v[2], sd(2), 0.0).positive();
+    let k_eq = Estimate::judged("k_eq", "N/m^(n+2)", k_eq, sd(3), 0.0).positive();
+    let corr = cov.map(|c| Correlation::of(&["kc", "kphi", "n"], &c.view((0, 0), (3, 3)).into_owned()));
     let r = corr
         .as_ref()
         .and_then(|c| c.get("kc", "kphi"))
         .unwrap_or(f64::NAN);
     let span = sizes[sizes.len() - 1] / sizes[0];
     for e in [&mut kc, &mut kphi] {
-        let v = e.value.unwrap_or(0.0);
-        if span < opt.min_span {
+        if span < opt.min_span && !e.reason.contains(super::NOT_A_SOIL) {
             let why = format!(
                 "plate sizes too close (b = {} to {}, a span of {span:.2}x < {}x): corr(kc, kphi) = {r:.4}; only k_eq at b = {} is determined",
                 mm(sizes[0]),
@@ -356,18 +401,23 @@ fn estimates(fit: &Fit, sizes: &[f64], b_ref: f64, opt: &Options) -> (Vec<Estima
                 mm(b_ref)
             );
             *e = e.clone().refuse(why);
-        } else if v < 0.0 && e.interval().is_some_and(|[_, hi]| hi < 0.0) {
-            let why = format!(
-                "the fit needs {} = {} {} ({})",
-                e.name,
-                super::short(v),
-                super::NOT_A_SOIL,
-                e.reason
-            );
-            *e = e.clone().refuse(why);
         } else if !e.identifiable {
             e.reason = format!("{}; corr(kc, kphi) = {r:.4}", e.reason);
         }
     }
     (vec![kc, kphi, n, k_eq], corr)
+}
+
+impl PlateResult {
+    /// The fitted law's force [N] on a plate of width `b` [m] and area `area` [m²] at sinkage
+    /// `z` [m] (offsets excluded).
+    pub fn model_force(&self, b: f64, area: f64, z: f64) -> f64 {
+        let th = &self.fit.theta;
+        let k = if th.len() == 3 {
+            th[0] + th[1] * (1.0 / b - 1.0 / self.b_ref_m)
+        } else {
+            th[0]
+        };
+        area * k * z.max(0.0).powf(th[th.len() - 1])
+    }
 }

@@ -145,7 +145,13 @@ fn from_analogue(key: &'static str, value: f64, a: &SoilRecord, why: &str) -> Fi
 /// An identified estimate as a field (negative values consistent with zero written as 0).
 fn identified(key: &'static str, e: &Estimate) -> Field {
     let v = e.value.unwrap_or(0.0).max(0.0);
-    let range = e.interval().map(|[lo, hi]| [lo.max(0.0), hi.max(v)]);
+    // Marginal 95 % intervals, clamped to the field's domain (φ below 90°).
+    let top = if key == "friction_angle_deg" {
+        89.9
+    } else {
+        f64::INFINITY
+    };
+    let range = e.interval().map(|[lo, hi]| [lo.max(0.0), hi.max(v).min(top)]);
     Field {
         key,
         value: v,
@@ -154,58 +160,66 @@ fn identified(key: &'static str, e: &Estimate) -> Field {
     }
 }
 
-/// kc, kphi, n.
+/// kc, kphi, n: one group, since the moduli's units depend on n. All three from the data
+/// when they identify them; else, with n and k_eq identified, k_eq split at b_ref in the
+/// analogue's proportion (the measured stiffness kept); else all three from the analogue.
 fn bekker_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::Result<Vec<Field>> {
-    let need = |key: &str, why: &str| {
-        anyhow::anyhow!(
-            "{key} is not identified from {files} ({why}); pass --analogue ID to take it from a database soil"
-        )
-    };
-    let get = |key: &'static str, name: &str, a_value: f64| -> anyhow::Result<Field> {
-        match ident.estimate(name) {
-            Some(e) if e.identifiable => Ok(identified(key, e)),
-            other => {
-                let why = other.map_or("no plate tests given".to_string(), |e| e.reason.clone());
-                let a = meta.analogue.ok_or_else(|| need(key, &why))?;
-                Ok(from_analogue(
-                    key,
-                    a_value,
-                    a,
-                    &format!("not identified from {files}: {why}"),
-                ))
-            }
-        }
-    };
-    let a = meta.analogue.map(|a| &a.soil);
-    let mut kc = get("kc", "kc", a.map_or(0.0, |s| s.k_c))?;
-    let mut kphi = get("kphi", "kphi", a.map_or(0.0, |s| s.k_phi))?;
-    let n = get("n", "n", a.map_or(1.0, |s| s.n))?;
-    // Both moduli from the analogue while the data pin k_eq: keep k_eq, split as the analogue.
-    if let (Some(p), Some(e), Some(an)) = (&ident.plate, ident.estimate("k_eq"), meta.analogue)
-        && kc.analogue.is_some()
-        && kphi.analogue.is_some()
-        && e.identifiable
-    {
-        let k_eq = e.value.unwrap_or(0.0);
-        let rest = k_eq - an.soil.k_c / p.b_ref_m;
-        if rest > 0.0 {
-            kphi = Field {
-                key: "kphi",
-                value: rest,
-                range: None,
-                analogue: Some(format!(
-                    "k_eq - kc/b: the data pin k_eq = kc/b + kphi = {} at b = {:.1} mm ({}); kc and the split from analogue {}",
-                    short(k_eq),
-                    p.b_ref_m * 1e3,
-                    kphi.analogue.take().unwrap_or_default(),
-                    an.id
-                )),
-            };
-        } else {
-            kc.analogue = kc.analogue.map(|s| format!("{s}; the data's k_eq = {} at b = {:.1} mm is below the analogue's kc/b, so kphi is the analogue's too", short(k_eq), p.b_ref_m * 1e3));
-        }
+    let est = |name: &str| ident.estimate(name).filter(|e| e.identifiable);
+    if let (Some(kc), Some(kphi), Some(n)) = (est("kc"), est("kphi"), est("n")) {
+        return Ok(vec![
+            identified("kc", kc),
+            identified("kphi", kphi),
+            identified("n", n),
+        ]);
     }
-    Ok(vec![kc, kphi, n])
+    let why = ["kc", "kphi", "n"]
+        .iter()
+        .filter_map(|k| {
+            ident
+                .estimate(k)
+                .filter(|e| !e.identifiable)
+                .map(|e| format!("{k}: {}", e.reason))
+        })
+        .next()
+        .unwrap_or_else(|| "no plate tests given".into());
+    let Some(a) = meta.analogue else {
+        bail!(
+            "kc, kphi and n are not all identified from {files} ({why}); pass --analogue ID to take what is missing from a database soil"
+        );
+    };
+    let (kc_a, kphi_a) = (a.soil.k_c, a.soil.k_phi);
+    if let (Some(p), Some(k_eq), Some(n)) = (&ident.plate, est("k_eq"), est("n")) {
+        let (k, b) = (k_eq.value.unwrap_or(0.0), p.b_ref_m);
+        let f = (kc_a / b) / (kc_a / b + kphi_a);
+        let note = |part: &str| {
+            format!(
+                "{part} of the measured k_eq = kc/b + kphi = {} at b = {:.1} mm, split as in analogue {} ({}): {why}",
+                short(k),
+                b * 1e3,
+                a.id,
+                a.name
+            )
+        };
+        let split = |key, value, part: &str| Field {
+            key,
+            value,
+            range: None,
+            analogue: Some(note(part)),
+        };
+        return Ok(vec![
+            split("kc", f * k * b, "kc/b share"),
+            split("kphi", (1.0 - f) * k, "kphi share"),
+            identified("n", n),
+        ]);
+    }
+    let why = format!(
+        "not identified from {files}: {why}; kc, kphi and n are taken together (their units depend on n)"
+    );
+    Ok(vec![
+        from_analogue("kc", kc_a, a, &why),
+        from_analogue("kphi", kphi_a, a, &why),
+        from_analogue("n", a.soil.n, a, &why),
+    ])
 }
 
 /// cohesion_pa, friction_angle_deg (first), shear_modulus_k_m, k_ref_plate_area_m2 (last).
@@ -238,6 +252,7 @@ fn shear_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::R
     )?;
     let k = get("shear_modulus_k_m", a.map(|s| s.soil.shear_modulus_ref))?;
     // One normal stress: φ from the analogue, c from the τ_max the data pin.
+    let s_ref = ident.shear.as_ref().map_or(0.0, |s| s.sigma_ref_pa);
     if let (Some(s), Some(e), Some(an)) = (&ident.shear, ident.estimate("tau_max_pa"), a)
         && c.analogue.is_some()
         && phi.analogue.is_some()
@@ -256,6 +271,10 @@ fn shear_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::R
                     an.id
                 )),
             };
+        } else {
+            c.analogue = c.analogue.map(|s| {
+                format!("{s}; the measured tau_max = {} Pa at sigma = {:.0} Pa is below sigma tan(phi) of the analogue, so c is the analogue's too", short(e.value.unwrap_or(0.0)), s_ref)
+            });
         }
     }
     let area = match (&ident.shear, k.analogue.is_none()) {

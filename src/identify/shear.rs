@@ -16,7 +16,7 @@ use serde::Serialize;
 use super::fit::{self, Curve, Fit};
 use super::plate::Options;
 use super::table::Table;
-use super::{Correlation, Estimate, ResidualStats, distinct};
+use super::{Correlation, Estimate, ResidualStats, distinct, stderr};
 
 /// One shear trial as acquired.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,6 +40,7 @@ pub fn read(table: &Table) -> anyhow::Result<Vec<ShearTrial>> {
     let j = table.column("shear_displacement_m", COLUMNS)?;
     let t = table.column("shear_stress_pa", COLUMNS)?;
     let mut trials: Vec<ShearTrial> = Vec::new();
+    let mut index = std::collections::HashMap::new();
     for (line, row) in table.rows() {
         let v = (
             table.positive(line, row, s)?,
@@ -47,7 +48,11 @@ pub fn read(table: &Table) -> anyhow::Result<Vec<ShearTrial>> {
             table.number(line, row, t)?,
         );
         let id = &row[trial];
-        match trials.iter_mut().find(|t| &t.id == id) {
+        let known = index.get(id.as_str()).copied();
+        if known.is_none() {
+            index.insert(id.clone(), trials.len());
+        }
+        match known.map(|k| &mut trials[k]) {
             Some(t) => t.rows.push(v),
             None => trials.push(ShearTrial {
                 file: table.file.clone(),
@@ -60,12 +65,13 @@ pub fn read(table: &Table) -> anyhow::Result<Vec<ShearTrial>> {
     Ok(trials)
 }
 
-/// A trial's rows of increasing displacement: (σ, j from the first row, τ).
+/// A trial's loading rows: (σ, j from the first row, τ). The first row (j = 0, where the law
+/// gives 0) is kept: it measures the trial's zero offset.
 pub fn loading_branch(t: &ShearTrial) -> Vec<(f64, f64, f64)> {
-    let j0 = t.rows[0].1;
+    let (s0, j0, t0) = t.rows[0];
     let mut max = 0.0;
-    let mut out = Vec::new();
-    for &(s, j, tau) in &t.rows {
+    let mut out = vec![(s0, 0.0, t0)];
+    for &(s, j, tau) in &t.rows[1..] {
         if j - j0 > max {
             max = j - j0;
             out.push((s, max, tau));
@@ -74,19 +80,21 @@ pub fn loading_branch(t: &ShearTrial) -> Vec<(f64, f64, f64)> {
     out
 }
 
-/// The shear law over every point: θ = [c, tan φ, K], or [τ_max, K] for one normal stress.
+/// The shear law over every point, in the parameters the data pin best: θ = [τ_ref, tan φ, K]
+/// with τ_max(σ) = τ_ref + (σ − σ_ref) tan φ, or [τ_ref, K] for one normal stress.
 struct ShearCurve {
     /// (trial, σ, j, τ) per point.
     points: Vec<(usize, f64, f64, f64)>,
     trials: usize,
     split: bool,
+    sigma_ref: f64,
 }
 
 impl Curve for ShearCurve {
     fn dim(&self) -> usize {
         if self.split { 3 } else { 2 }
     }
-    fn len(&self) -> usize {
+    fn count(&self) -> usize {
         self.points.len()
     }
     fn trials(&self) -> usize {
@@ -100,15 +108,17 @@ impl Curve for ShearCurve {
     }
     fn model(&self, th: &[f64], i: usize, g: &mut [f64]) -> f64 {
         let (_, s, j, _) = self.points[i];
-        let k = th[self.dim() - 1];
+        let last = self.dim() - 1;
+        let k = th[last];
         let e = (-j / k).exp();
         let m = 1.0 - e;
-        let tmax = if self.split { th[0] + s * th[1] } else { th[0] };
+        let ds = s - self.sigma_ref;
+        let tmax = if self.split { th[0] + ds * th[1] } else { th[0] };
         g[0] = m;
         if self.split {
-            g[1] = s * m;
+            g[1] = ds * m;
         }
-        g[self.dim() - 1] = -tmax * e * j / (k * k);
+        g[last] = -tmax * e * (j / k) / k;
         tmax * m
     }
 }
@@ -146,7 +156,7 @@ pub fn identify(trials: &[ShearTrial], area: f64, opt: &Options) -> anyhow::Resu
         let branch = loading_branch(t);
         if branch.len() < 3 {
             bail!(
-                "{} line {}: trial `{}` has {} rows of increasing displacement (3 or more are needed to fit it)",
+                "{} line {}: trial `{}` has {} rows on its loading branch (its first row and the rows of increasing displacement; 3 or more are needed to fit it)",
                 t.file,
                 t.line,
                 t.id,
@@ -158,13 +168,18 @@ pub fn identify(trials: &[ShearTrial], area: f64, opt: &Options) -> anyhow::Resu
     }
     let stresses = distinct(sigmas.iter().copied(), 0.02);
     let sigma_ref = sigmas.iter().sum::<f64>() / sigmas.len() as f64;
-    let curve = ShearCurve {
+    let mut curve = ShearCurve {
         points,
         trials: trials.len(),
         split: stresses.len() > 1,
+        sigma_ref,
     };
-    let fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
-    let (parameters, correlation) = estimates(&fit, &stresses, sigma_ref, &curve, opt);
+    let mut fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
+    if curve.split && fit.cov.is_none() {
+        curve.split = false;
+        fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
+    }
+    let (parameters, correlation) = estimates(&fit, &stresses, &curve, opt);
     Ok(ShearResult {
         parameters,
         sigma_ref_pa: sigma_ref,
@@ -185,9 +200,12 @@ pub fn identify(trials: &[ShearTrial], area: f64, opt: &Options) -> anyhow::Resu
 /// Starting values: τ_max of each trial as the mean of its last quarter, the Mohr–Coulomb
 /// line through them, K where the mean trial reaches 63 % of its τ_max.
 fn start(c: &ShearCurve) -> Vec<f64> {
+    let mut by_trial: Vec<Vec<&(usize, f64, f64, f64)>> = vec![Vec::new(); c.trials];
+    for p in &c.points {
+        by_trial[p.0].push(p);
+    }
     let mut per_trial: Vec<(f64, f64, f64)> = Vec::new(); // (σ, τ_max, K guess)
-    for t in 0..c.trials {
-        let p: Vec<_> = c.points.iter().filter(|p| p.0 == t).collect();
+    for p in by_trial {
         let tail = &p[p.len() * 3 / 4..];
         let tmax = tail.iter().map(|p| p.3).sum::<f64>() / tail.len() as f64;
         let k = p
@@ -208,66 +226,59 @@ fn start(c: &ShearCurve) -> Vec<f64> {
         (a + (q.0 - ms) * (q.1 - mt), b + (q.0 - ms).powi(2))
     });
     let tan = if sss > 0.0 { (sst / sss).max(0.01) } else { 0.5 };
-    vec![mt - tan * ms, tan, k]
+    vec![mt + tan * (c.sigma_ref - ms), tan, k]
 }
 
-/// The estimates and their verdicts.
+/// The estimates and their verdicts: c = τ_ref − σ_ref tan φ, φ = atan(tan φ), K, and
+/// τ_max(σ_ref) = τ_ref.
 fn estimates(
     fit: &Fit,
     stresses: &[f64],
-    sigma_ref: f64,
     curve: &ShearCurve,
     opt: &Options,
 ) -> (Vec<Estimate>, Option<Correlation>) {
     let th = &fit.theta;
-    let cov = fit.cov.as_ref();
-    let sd = |k: usize| cov.map_or(f64::INFINITY, |c| c[(k, k)].max(0.0).sqrt());
-    let j_max = curve.points.iter().map(|p| p.2).fold(0.0, f64::max);
-    let kpos = th.len() - 1;
-    let k = Estimate::judged("shear_modulus_k_m", "m", th[kpos], sd(kpos), j_max);
+    let sigma_ref = curve.sigma_ref;
+    let last = th.len() - 1;
+    let raw_sd = |k: usize| stderr(fit.cov.as_ref().map(|c| c[(k, k)]));
+    let k = Estimate::judged("shear_modulus_k_m", "m", th[last], raw_sd(last), 0.0).positive();
+    let tmax = Estimate::judged("tau_max_pa", "Pa", th[0], raw_sd(0), 0.0).positive();
     if !curve.split {
-        let why = format!(
-            "one normal stress ({:.0} Pa): only tau_max = c + sigma tan(phi) is determined; tests at two or more clearly different normal stresses separate c from phi",
-            stresses[0]
-        );
-        let none = |name: &str, unit: &str| Estimate {
-            name: name.into(),
-            unit: unit.into(),
-            value: None,
-            stderr: None,
-            identifiable: false,
-            reason: why.clone(),
+        let why = if stresses.len() == 1 {
+            format!(
+                "one normal stress ({:.0} Pa): only tau_max = c + sigma tan(phi) is determined; tests at two or more clearly different normal stresses separate c from phi",
+                stresses[0]
+            )
+        } else {
+            format!(
+                "normal stresses too close to separate c from phi at all; only tau_max at {sigma_ref:.0} Pa is determined"
+            )
         };
-        let tmax = Estimate::judged("tau_max_pa", "Pa", th[0], sd(0), th[0].abs());
-        let corr = cov.map(|c| Correlation::of(&["tau_max_pa", "shear_modulus_k_m"], c));
-        return (
-            vec![
-                none("cohesion_pa", "Pa"),
-                none("friction_angle_deg", "deg"),
-                k,
-                tmax,
-            ],
-            corr,
-        );
+        let corr = fit
+            .cov
+            .as_ref()
+            .map(|c| Correlation::of(&["tau_max_pa", "shear_modulus_k_m"], c));
+        let c = Estimate::undetermined("cohesion_pa", "Pa", &why);
+        let p = Estimate::undetermined("friction_angle_deg", "deg", &why);
+        return (vec![c, p, k, tmax], corr);
     }
-    let tmax = th[0] + sigma_ref * th[1];
-    let var_t = cov.map_or(f64::INFINITY, |c| {
-        c[(0, 0)] + 2.0 * sigma_ref * c[(0, 1)] + sigma_ref * sigma_ref * c[(1, 1)]
-    });
+    // (c, tan φ, K) = L θ.
+    let l = nalgebra::DMatrix::from_row_slice(3, 3, &[1.0, -sigma_ref, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+    let cov = fit.cov.as_ref().map(|c| &l * c * l.transpose());
+    let sd = |k: usize| stderr(cov.as_ref().map(|c| c[(k, k)]));
+    let cohesion = th[0] - sigma_ref * th[1];
     let phi = th[1].atan().to_degrees();
     let sd_phi = (sd(1) / (1.0 + th[1] * th[1])).to_degrees();
-    let mut c = Estimate::judged("cohesion_pa", "Pa", th[0], sd(0), tmax.abs());
-    let mut p = Estimate::judged("friction_angle_deg", "deg", phi, sd_phi, 45.0);
-    let tmax = Estimate::judged("tau_max_pa", "Pa", tmax, var_t.max(0.0).sqrt(), tmax.abs());
-    let corr = cov.map(|m| Correlation::of(&["cohesion_pa", "tan_phi", "shear_modulus_k_m"], m));
+    let mut c = Estimate::judged("cohesion_pa", "Pa", cohesion, sd(0), th[0].abs()).non_negative();
+    let mut p = Estimate::judged("friction_angle_deg", "deg", phi, sd_phi, 0.0).positive();
+    let corr = cov.map(|m| Correlation::of(&["cohesion_pa", "tan_phi", "shear_modulus_k_m"], &m));
     let r = corr
         .as_ref()
         .and_then(|m| m.get("cohesion_pa", "tan_phi"))
         .unwrap_or(f64::NAN);
     let span = stresses[stresses.len() - 1] / stresses[0];
     for e in [&mut c, &mut p] {
-        let v = e.value.unwrap_or(0.0);
-        if span < opt.min_span {
+        if span < opt.min_span && !e.reason.contains(super::NOT_A_SOIL) {
             let why = format!(
                 "normal stresses too close ({:.0} to {:.0} Pa, a span of {span:.2}x < {}x): corr(c, tan phi) = {r:.4}; only tau_max at {sigma_ref:.0} Pa is determined",
                 stresses[0],
@@ -275,16 +286,21 @@ fn estimates(
                 opt.min_span
             );
             *e = e.clone().refuse(why);
-        } else if v < 0.0 && e.interval().is_some_and(|[_, hi]| hi < 0.0) {
-            let why = format!(
-                "the fit needs {} = {} {} ({})",
-                e.name,
-                super::short(v),
-                super::NOT_A_SOIL,
-                e.reason
-            );
-            *e = e.clone().refuse(why);
         }
     }
     (vec![c, p, k, tmax], corr)
+}
+
+impl ShearResult {
+    /// The fitted law's shear stress [Pa] at normal stress `sigma` [Pa] and displacement `j`
+    /// [m] (offsets excluded).
+    pub fn model_stress(&self, sigma: f64, j: f64) -> f64 {
+        let th = &self.fit.theta;
+        let tmax = if th.len() == 3 {
+            th[0] + (sigma - self.sigma_ref_pa) * th[1]
+        } else {
+            th[0]
+        };
+        tmax * (1.0 - (-j / th[th.len() - 1]).exp())
+    }
 }

@@ -5,7 +5,8 @@
 
 use std::fmt::Write;
 
-use crate::sim::sensors::Noise;
+use crate::rng::Noise;
+use crate::terramech::{bekker, janosi_hanamoto, mohr_coulomb};
 
 /// A plate-sinkage campaign on circular plates.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,7 +28,7 @@ pub struct PlateCampaign {
     /// Standard deviation of the force noise [N].
     pub noise_n: f64,
     /// Messy data: a tare and a transducer zero per trial, a hold every fifth row, an
-    /// unload–reload cycle half way, and 2 % outliers of ±20 noise σ.
+    /// unload–reload cycle half way, and 2 % one-sided outliers of +20 noise σ.
     pub messy: bool,
 }
 
@@ -50,7 +51,7 @@ pub struct ShearCampaign {
     pub points: usize,
     /// Standard deviation of the shear-stress noise [Pa].
     pub noise_pa: f64,
-    /// Messy data: a zero offset per trial, a short reversal half way, 2 % outliers.
+    /// Messy data: a zero offset per trial, a short reversal half way, 2 % one-sided outliers.
     pub messy: bool,
 }
 
@@ -61,7 +62,7 @@ pub fn plate_csv(c: &PlateCampaign, seed: u64) -> String {
     let mut trial = 0;
     for &d in &c.diameters_m {
         let (b, a) = (d / 2.0, std::f64::consts::PI * d * d / 4.0);
-        let force = |z: f64| a * (c.kc / b + c.kphi) * z.max(0.0).powf(c.n);
+        let force = |z: f64| a * bekker::pressure(c.kc, c.kphi, c.n, b, z.max(0.0));
         for _ in 0..c.trials_per_plate {
             trial += 1;
             let (tare, zero) = if c.messy {
@@ -69,17 +70,8 @@ pub fn plate_csv(c: &PlateCampaign, seed: u64) -> String {
             } else {
                 (0.0, 0.0)
             };
-            let mut zs: Vec<f64> = (0..=c.points)
-                .map(|k| c.z_max_m * k as f64 / c.points as f64)
-                .collect();
-            if c.messy {
-                messy_path(&mut zs);
-            }
-            for z in zs {
-                let mut f = force(z) + tare + c.noise_n * noise.standard();
-                if c.messy && noise.standard().abs() > 2.33 {
-                    f += 20.0 * c.noise_n * noise.standard().signum();
-                }
+            for (z, f) in plate_path(c, &force) {
+                let f = f + tare + c.noise_n * noise.standard() + outlier(c.messy, c.noise_n, &mut noise);
                 let _ = writeln!(out, "p{trial},{d},{:.7},{f:.4}", z + zero);
             }
         }
@@ -87,32 +79,46 @@ pub fn plate_csv(c: &PlateCampaign, seed: u64) -> String {
     out
 }
 
-/// Adds to a rising path a hold every fifth row and an unload–reload at half way (the
-/// unloading rows are recorded; the reload stays below the maximum until it passes it).
-fn messy_path(zs: &mut Vec<f64>) {
-    let half = zs.len() / 2;
-    let (top, back) = (zs[half], zs[half] * 0.8);
-    let mut path: Vec<f64> = Vec::new();
-    for (k, &z) in zs.iter().enumerate() {
-        path.push(z);
-        if k % 5 == 4 {
-            path.push(z); // a hold
+/// A one-sided outlier (+20 σ, 2 % of rows) when `messy`: a least-squares fit is biased by it.
+fn outlier(messy: bool, sigma: f64, noise: &mut Noise) -> f64 {
+    if messy && noise.standard().abs() > 2.326 {
+        20.0 * sigma
+    } else {
+        0.0
+    }
+}
+
+/// A trial's rows as (sinkage, true force): virgin loading, and when messy a hold every fifth
+/// row and, half way, an unload–reload on the elastic rebound line (the force falls to zero
+/// at 90 % of the deepest sinkage), rows a fit of the loading branch must leave out.
+fn plate_path(c: &PlateCampaign, force: &dyn Fn(f64) -> f64) -> Vec<(f64, f64)> {
+    let mut path = Vec::new();
+    for k in 0..=c.points {
+        let z = c.z_max_m * k as f64 / c.points as f64;
+        path.push((z, force(z)));
+        if !c.messy {
+            continue;
         }
-        if k == half {
-            path.extend([0.5 * (top + back), back, 0.5 * (top + back)]);
+        if k % 5 == 4 {
+            path.push((z, force(z)));
+        }
+        if k == c.points / 2 {
+            let (back, top) = (0.9 * z, force(z));
+            let rebound = |y: f64| top * (y - back) / (z - back);
+            let mid = 0.5 * (z + back);
+            path.extend([(mid, rebound(mid)), (back, 0.0), (mid, rebound(mid))]);
         }
     }
-    *zs = path;
+    path
 }
 
 /// The campaign's CSV (`trial,normal_stress_pa,shear_displacement_m,shear_stress_pa`).
 pub fn shear_csv(c: &ShearCampaign, seed: u64) -> String {
     let mut noise = Noise::new(seed, 16);
     let mut out = String::from("trial,normal_stress_pa,shear_displacement_m,shear_stress_pa\n");
-    let tan = c.phi_deg.to_radians().tan();
     let mut trial = 0;
     for &s in &c.normal_stresses_pa {
-        let tmax = c.c_pa + s * tan;
+        let tmax = mohr_coulomb::shear_strength(c.c_pa, s, c.phi_deg.to_radians());
         for _ in 0..c.trials_per_stress {
             trial += 1;
             let zero = if c.messy {
@@ -120,24 +126,28 @@ pub fn shear_csv(c: &ShearCampaign, seed: u64) -> String {
             } else {
                 0.0
             };
-            let mut js: Vec<f64> = (0..=c.points)
-                .map(|k| c.j_max_m * k as f64 / c.points as f64)
-                .collect();
-            if c.messy {
-                let h = js.len() / 2;
-                let back = js[h] - 0.5 * (js[h] - js[h - 1]);
-                js.insert(h + 1, back);
-            }
-            for j in js {
-                let mut t = tmax * (1.0 - (-j / c.k_m).exp()) + zero + c.noise_pa * noise.standard();
-                if c.messy && noise.standard().abs() > 2.33 {
-                    t += 20.0 * c.noise_pa * noise.standard().signum();
-                }
+            for (j, t) in shear_path(c, tmax) {
+                let t = t + zero + c.noise_pa * noise.standard() + outlier(c.messy, c.noise_pa, &mut noise);
                 let _ = writeln!(out, "s{trial},{s},{j:.7},{t:.3}");
             }
         }
     }
     out
+}
+
+/// A trial's rows as (displacement, true shear stress); when messy, half way, a short
+/// reversal on which the stress falls to 30 % (unloading, not mobilisation).
+fn shear_path(c: &ShearCampaign, tmax: f64) -> Vec<(f64, f64)> {
+    let mut path = Vec::new();
+    for k in 0..=c.points {
+        let j = c.j_max_m * k as f64 / c.points as f64;
+        let t = janosi_hanamoto::shear_stress(tmax, j, c.k_m);
+        path.push((j, t));
+        if c.messy && k == c.points / 2 {
+            path.push((j - 0.5 * c.j_max_m / c.points as f64, 0.3 * t));
+        }
+    }
+    path
 }
 
 /// The shipped sample plate campaign (`assets/samples/plate_synthetic.csv`): the lunar LRV
@@ -179,6 +189,6 @@ pub fn sample_shear() -> (ShearCampaign, u64) {
 pub fn sample_header(truth: &str) -> String {
     format!(
         "# SYNTHETIC DATA, not a measurement: written by testbed-sim's identify::synthetic from {truth}\n\
-         # with Gaussian noise, a zero offset per trial, holds, an unload-reload cycle and 2 % outliers.\n"
+         # with Gaussian noise, a zero offset per trial, holds, an unload-reload cycle and 2 % one-sided outliers.\n"
     )
 }

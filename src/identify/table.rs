@@ -96,7 +96,7 @@ impl Table {
     /// Field `col` of a row as a number > 0.
     pub fn positive(&self, line: usize, row: &[String], col: usize) -> anyhow::Result<f64> {
         let v = self.number(line, row, col)?;
-        if !(v > 0.0) {
+        if v <= 0.0 {
             bail!(
                 "{} line {line}, field `{}`: {v} (must be > 0)",
                 self.file,

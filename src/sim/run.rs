@@ -162,7 +162,6 @@ pub fn scenario_robot(resolved: &ResolvedScenario, urdf: &str) -> anyhow::Result
 }
 
 /// The testbed of a scenario, its carriage at the height that gives the foot its clearance
-
 /// with the hip at its start angle.
 pub fn build(resolved: &ResolvedScenario, urdf: &str) -> anyhow::Result<Testbed> {
     let source = "urdf/testbed.urdf";

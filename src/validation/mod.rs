@@ -676,7 +676,6 @@ impl Window {
     /// The window of `c`: the F/T sensor's mean force (the normal with the foot's weight
     /// along the bin's normal, `foot_weight` [N]), the encoder's and the markers' slopes, the
     /// markers' mean sinkage.
-
     fn of(suite: &Suite, c: &capture::Capture, foot_weight: f64) -> anyhow::Result<Window> {
         let (t0, t1) = (
             suite.time_at_hip(suite.stroke.window_start_deg),

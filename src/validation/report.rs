@@ -141,7 +141,6 @@ fn equilibria_table(s: &mut String, r: &SuiteResult) {
 }
 
 /// What the report says of the points outside G3's domain (see `curves_of`).
-
 const KNOWN_DIFFERENCES: &str = "
 G3 gates the force/slip points at a measured slip of at least the suite's
 `force_domain_min_slip` and the sinkage at the end of the settle; the other points are

@@ -352,7 +352,6 @@ impl Suite {
     }
 
     /// Checks the equilibrium runs: tilt, brake, a foot of the suite, and a gated run's soil
-
     /// inside G3's domain.
     fn validate_equilibria(&self) -> Result<(), ParamError> {
         let t = &self.tolerances;
@@ -397,7 +396,6 @@ impl Suite {
 
     /// The scenario file of the static press of one soil and foot: the stroke's settle with
     /// the hip held at 0 (sole flat), the carriage braked, ending where the stroke would begin.
-
     pub fn static_scenario(&self, soil: &str, foot: &SuiteFoot) -> anyhow::Result<String> {
         let mut t: toml::Table = toml::from_str(&self.stroke_scenario(soil, foot, 0.0)?)?;
         let name = format!("{}_{}_{}_static", self.name, soil, foot.name);
@@ -431,7 +429,6 @@ impl Suite {
     }
 
     /// The scenario file of one driven stroke at carriage slip `slip`.
-
     pub fn stroke_scenario(&self, soil: &str, foot: &SuiteFoot, slip: f64) -> anyhow::Result<String> {
         let s = &self.stroke;
         let mut soil_t = table([("id", soil.into())]);
@@ -524,7 +521,6 @@ impl Suite {
     }
 
     /// The scenario file of a free or braked run: leg lifted, hip held, bin tilted.
-
     pub fn dynamics_scenario(
         &self,
         run: &DynamicsRun,

@@ -168,7 +168,6 @@ impl FaceState {
     /// The element is a spring-slider along the rails; the wedge's vertical reaction |P| v is
     /// the soil's friction on the face and acts only while it opposes the foot's vertical
     /// motion, so it never does positive work (but for the step a reversal takes, in ε).
-
     pub fn update(
         &mut self,
         (dx, dz): (f64, f64),

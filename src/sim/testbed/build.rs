@@ -77,7 +77,6 @@ pub fn set_foot_shape(robot: &mut urdf_rs::Robot, foot: &crate::terramech::FootS
 }
 
 /// The foot base's drop below the rail joint [m] with the hip at `hip_angle` [rad] and every
-
 /// other joint at zero: from the URDF's joint origins, the hip's axis and the foot's visual
 /// (link frames are parallel at zero joint positions: rotated origins are refused).
 pub fn foot_drop(source: &str, robot: &urdf_rs::Robot, hip_angle: f64) -> anyhow::Result<f64> {

@@ -66,7 +66,6 @@ impl GaitCycle {
 
 /// The command at time `t` [s] for the sweep `hip` (rate > 0, end > start, as a scenario
 /// checks) and, if any, the gait `gait`.
-
 pub fn gait_at(hip: &HipProfile, gait: Option<&GaitCycle>, t: f64) -> GaitState {
     let (cycle, last, mut tau) = match gait {
         None => (0, true, t),

@@ -666,7 +666,6 @@ impl Testbed {
     }
 
     /// The carriage link's origin in the world frame [m] (its mocap marker).
-
     pub fn carriage_origin(&self) -> DVec3 {
         self.link_position(self.model.named.carriage)
     }

@@ -85,23 +85,51 @@ pub fn sample_soil(members: &[Member], rng: &mut SplitMix64) -> Soil {
         0.0
     };
     for (field, &[lo, hi]) in m.range {
-        let v = rng.uniform(lo, hi);
-        match field.as_str() {
-            "cohesion_pa" => s.cohesion = v,
-            "friction_angle_deg" => s.friction_angle = v.to_radians(),
-            "bulk_density_kg_m3" => s.bulk_density = v,
-            "kc" => s.k_c = v,
-            "kphi" => s.k_phi = v,
-            "n" => s.n = v,
-            "shear_modulus_k_m" => s.shear_modulus_ref = v,
-            "k_ref_plate_area_m2" => s.shear_ref_area = v,
-            // δ and c_a follow φ and c by ratio (module docs); their own ranges, if any, are
-            // not drawn.
-            _ => {}
-        }
+        set_field(&mut s, field, rng.uniform(lo, hi));
     }
     s.soil_tool_friction = delta_ratio * s.friction_angle;
     s.adhesion = adhesion_ratio * s.cohesion;
+    s
+}
+
+/// The fields a sample may set (file units: degrees for φ).
+pub const SAMPLED_FIELDS: [&str; 8] = [
+    "cohesion_pa",
+    "friction_angle_deg",
+    "bulk_density_kg_m3",
+    "kc",
+    "kphi",
+    "n",
+    "shear_modulus_k_m",
+    "k_ref_plate_area_m2",
+];
+
+/// Sets one of [`SAMPLED_FIELDS`] (file units); δ and c_a are not set here (they follow φ and
+/// c by ratio, module docs), nor is any other name.
+fn set_field(s: &mut Soil, field: &str, v: f64) {
+    match field {
+        "cohesion_pa" => s.cohesion = v,
+        "friction_angle_deg" => s.friction_angle = v.to_radians(),
+        "bulk_density_kg_m3" => s.bulk_density = v,
+        "kc" => s.k_c = v,
+        "kphi" => s.k_phi = v,
+        "n" => s.n = v,
+        "shear_modulus_k_m" => s.shear_modulus_ref = v,
+        "k_ref_plate_area_m2" => s.shear_ref_area = v,
+        _ => {}
+    }
+}
+
+/// `base` with `values` (field, file units) put in, the soil–leg interface keeping its ratios
+/// to φ and c (a joint sample from `identify --samples`).
+pub fn soil_with(base: &Soil, values: &[(&str, f64)]) -> Soil {
+    let mut s = base.clone();
+    for &(f, v) in values {
+        set_field(&mut s, f, v);
+    }
+    let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
+    s.soil_tool_friction = ratio(base.soil_tool_friction, base.friction_angle) * s.friction_angle;
+    s.adhesion = ratio(base.adhesion, base.cohesion) * s.cohesion;
     s
 }
 

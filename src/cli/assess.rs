@@ -41,6 +41,11 @@ pub struct AssessArgs {
     /// Monte-Carlo samples.
     #[arg(long, default_value_t = 2000)]
     samples: usize,
+    /// Take the percentile over these soils instead of independent draws from the ranges:
+    /// the joint samples `identify --samples` wrote for the one soil selected (its
+    /// correlations kept; each row replaces the columns it names).
+    #[arg(long, value_name = "FILE")]
+    soil_samples: Option<std::path::PathBuf>,
     /// Monte-Carlo seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -163,12 +168,24 @@ fn population(
     a: &AssessArgs,
     records: &[&SoilRecord],
 ) -> anyhow::Result<(Vec<(String, Soil)>, Statistic, String)> {
+    if a.soil_samples.is_some() && a.percentile.is_none() {
+        bail!("--soil-samples needs --percentile P (the statistic over the samples)");
+    }
     let Some(p) = a.percentile else {
         let soils = records.iter().map(|r| (r.id.clone(), r.soil.clone())).collect();
         let name = format!("lower bound over {} soil(s)", records.len());
         return Ok((soils, Statistic::LowerBound, name));
     };
     check_range("percentile", p, 0.0, false, 100.0, false)?;
+    if let Some(path) = &a.soil_samples {
+        let [record] = records else {
+            bail!("--soil-samples needs exactly one --soil (the identified record the samples belong to); {} selected", records.len());
+        };
+        let soils = joint_samples(path, record)?;
+        a.bound.check("joint samples", soils.len() as f64)?;
+        let name = format!("{p}th percentile of {} joint samples of {} ({})", soils.len(), record.id, path.display());
+        return Ok((soils, Statistic::Percentile(p), name));
+    }
     if a.samples < 10 {
         bail!("samples = {} is too few: allowed an integer ≥ 10", a.samples);
     }
@@ -225,3 +242,31 @@ fn table_line(v: &GaitVerdict) -> String {
         v.max_sinkage * 1e3
     )
 }
+
+/// The soils of a joint-samples CSV: `record` with each row's columns (database fields, file
+/// units) put in, checked like any soil.
+fn joint_samples(path: &std::path::Path, record: &SoilRecord) -> anyhow::Result<Vec<(String, Soil)>> {
+    let table = crate::identify::table::Table::read(path)?;
+    let allowed = crate::analysis::population::SAMPLED_FIELDS;
+    let cols: Vec<(usize, &str)> = allowed
+        .iter()
+        .filter(|f| table.has(f))
+        .map(|f| Ok((table.column(f, "")?, *f)))
+        .collect::<anyhow::Result<_>>()?;
+    if cols.is_empty() {
+        bail!("{}: no column names a soil field (allowed: {})", table.file, allowed.join(", "));
+    }
+    let mut soils = Vec::new();
+    for (line, row) in table.rows() {
+        let mut values = Vec::new();
+        for &(c, f) in &cols {
+            values.push((f, table.number(line, row, c)?));
+        }
+        let s = crate::analysis::population::soil_with(&record.soil, &values);
+        s.validate()
+            .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", table.file))?;
+        soils.push((format!("{} line {line}", record.id), s));
+    }
+    Ok(soils)
+}
+

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 
-use crate::identify::record::{Identified, RecordMeta, soil_record};
+use crate::identify::record::{Identified, RecordMeta, samples, soil_record};
 use crate::identify::table::Table;
 use crate::identify::{plate, shear};
 
@@ -68,6 +68,16 @@ pub struct IdentifyArgs {
     /// Also write charts of the data, the fit and the residuals (PNG and SVG) into DIR.
     #[arg(long, value_name = "DIR")]
     plot: Option<PathBuf>,
+    /// Also write samples of the identified parameters' joint distribution (CSV) to FILE,
+    /// for `assess --soil-samples` (the record needs no flag: those soils carry the correlations).
+    #[arg(long, value_name = "FILE")]
+    samples: Option<PathBuf>,
+    /// How many joint samples.
+    #[arg(long, default_value_t = 2000)]
+    samples_count: usize,
+    /// Seed of the joint samples.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// Write to FILE (atomically) instead of standard output.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
@@ -84,52 +94,52 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
     if !(a.min_span >= 1.0 && a.min_span.is_finite()) {
         bail!("--min-span {}: must be a finite ratio >= 1", a.min_span);
     }
-    crate::names::check_file_stem("--id", &a.id)?;
-    if let Some(out) = &a.out {
-        crate::output::refuse_existing([out.as_path()], a.overwrite.force)?;
+    if a.samples.is_some() && !(10..=1_000_000).contains(&a.samples_count) {
+        bail!("--samples-count {}: allowed 10 to 1000000", a.samples_count);
     }
+    crate::names::check_file_stem("--id", &a.id)?;
+    let outputs = a.out.iter().chain(&a.samples).map(PathBuf::as_path);
+    crate::output::refuse_existing(outputs, a.overwrite.force)?;
     let opt = plate::Options {
         min_span: a.min_span,
         offsets: !a.no_offsets,
     };
     let ident = identify(a, &opt)?;
+    let db = a.db.soils()?;
+    let analogue = a.analogue.as_deref().map(|id| db.get(id)).transpose()?;
+    let meta = RecordMeta {
+        id: a.id.clone(),
+        name: a
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("Soil identified from {}", ident.files.join(", "))),
+        body: a.body.clone(),
+        kind: a.kind.clone(),
+        class: a.class.clone(),
+        confidence: a.confidence.clone(),
+        density: a.density_kg_m3,
+        analogue,
+    };
     let text = match a.format {
         IdentifyFormat::Json => serde_json::to_string_pretty(&ident)? + "\n",
-        IdentifyFormat::Toml => {
-            let db = a.db.soils()?;
-            let analogue = a.analogue.as_deref().map(|id| db.get(id)).transpose()?;
-            let meta = RecordMeta {
-                id: a.id.clone(),
-                name: a
-                    .name
-                    .clone()
-                    .unwrap_or_else(|| format!("Soil identified from {}", ident.files.join(", "))),
-                body: a.body.clone(),
-                kind: a.kind.clone(),
-                class: a.class.clone(),
-                confidence: a.confidence.clone(),
-                density: a.density_kg_m3,
-                analogue,
-            };
-            soil_record(&ident, &meta)?
-        }
+        IdentifyFormat::Toml => soil_record(&ident, &meta)?,
     };
-    // Charts only of a result that stands (a record that validates).
-    let charts = match &a.plot {
+    // Charts and samples only of a result that stands (a record that validates).
+    let mut notes = match &a.plot {
         Some(dir) => plots(&ident, dir, a.overwrite.force)?,
         None => String::new(),
     };
+    if let Some(path) = &a.samples {
+        crate::output::write(path, samples(&ident, &meta, a.samples_count, a.seed)?)?;
+        notes.push_str(&format!("  {} joint samples {}\n", a.samples_count, path.display()));
+    }
     match &a.out {
         Some(out) => {
             crate::output::write(out, &text)?;
-            Ok(format!(
-                "identified {} → {}\n{charts}",
-                ident.files.join(", "),
-                out.display()
-            ))
+            Ok(format!("identified {} → {}\n{notes}", ident.files.join(", "), out.display()))
         }
         None => {
-            eprint!("{charts}");
+            eprint!("{notes}");
             Ok(text)
         }
     }

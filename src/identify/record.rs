@@ -54,6 +54,30 @@ struct Field {
     value: f64,
     range: Option<[f64; 2]>,
     analogue: Option<String>,
+    /// How the value follows the fit's parameters, for samples of their joint distribution
+    /// (`None`: held fixed).
+    draw: Option<Draw>,
+}
+
+/// A field as a function of a fit's parameters θ: coefficients · θ + a constant, or atan of
+/// one θ in degrees (φ from tan φ).
+#[derive(Debug, Clone, PartialEq)]
+enum Draw {
+    Plate(Vec<f64>, f64),
+    Shear(Vec<f64>, f64),
+    PhiDeg(usize),
+}
+
+impl Field {
+    fn drawn(mut self, d: Draw) -> Field {
+        self.draw = Some(d);
+        self
+    }
+}
+
+/// The unit vector k of length `len` (a field equal to θ_k).
+fn unit(len: usize, k: usize) -> Vec<f64> {
+    (0..len).map(|i| if i == k { 1.0 } else { 0.0 }).collect()
 }
 
 impl Identified {
@@ -66,6 +90,16 @@ impl Identified {
 
 /// The record as `soils.toml` text, checked by parsing it back.
 pub fn soil_record(ident: &Identified, meta: &RecordMeta) -> anyhow::Result<String> {
+    let fields = record_fields(ident, meta)?;
+    let text = verdicts(ident) + &render(&fields, meta, &ident.files.join(", "))?;
+    crate::data::SoilDb::parse("identified record", &text)
+        .map_err(|e| anyhow::anyhow!("the identified record does not validate: {e}"))?;
+    Ok(text)
+}
+
+/// The record's fields, in the order of assets/soils.toml; an error if the fit is not a soil
+/// or a field has no source.
+fn record_fields(ident: &Identified, meta: &RecordMeta) -> anyhow::Result<Vec<Field>> {
     let negative: Vec<String> = ident
         .plate
         .iter()
@@ -89,6 +123,7 @@ pub fn soil_record(ident: &Identified, meta: &RecordMeta) -> anyhow::Result<Stri
             value: d,
             range: None,
             analogue: None,
+            draw: None,
         },
         (None, Some(a)) => from_analogue(
             "bulk_density_kg_m3",
@@ -105,10 +140,81 @@ pub fn soil_record(ident: &Identified, meta: &RecordMeta) -> anyhow::Result<Stri
     fields.push(density);
     fields.extend(bekker);
     fields.extend(shear);
-    let text = verdicts(ident) + &render(&fields, meta, &files)?;
-    crate::data::SoilDb::parse("identified record", &text)
-        .map_err(|e| anyhow::anyhow!("the identified record does not validate: {e}"))?;
-    Ok(text)
+    Ok(fields)
+}
+
+/// `count` samples of the identified fields' joint distribution, as CSV in the database's
+/// units: the Laplace approximation (θ ~ N(θ̂, sandwich covariance) for each fit, plate and
+/// shear independent), mapped to the fields as the record maps θ̂; a draw that is not a soil
+/// (a negative modulus, φ outside (0°, 90°), …) is redrawn, so the distribution is the normal
+/// truncated to soils, and the header says how many were. Fields the data do not identify
+/// are held at the record's value and are not columns.
+pub fn samples(ident: &Identified, meta: &RecordMeta, count: usize, seed: u64) -> anyhow::Result<String> {
+    let fields = record_fields(ident, meta)?;
+    let drawn: Vec<&Field> = fields.iter().filter(|f| f.draw.is_some()).collect();
+    if drawn.is_empty() {
+        bail!("the data identify no field of the record, so there is nothing to sample");
+    }
+    let factor = |fit: Option<&super::fit::Fit>| -> anyhow::Result<Option<(Vec<f64>, nalgebra::DMatrix<f64>)>> {
+        let Some(f) = fit else { return Ok(None) };
+        let l = f.cov.clone().and_then(|c| c.cholesky()).map(|c| c.l());
+        let l = l.ok_or_else(|| anyhow::anyhow!("the fit's covariance is not positive definite: no joint samples"))?;
+        Ok(Some((f.theta.clone(), l)))
+    };
+    let plate = factor(ident.plate.as_ref().map(|p| &p.fit))?;
+    let shear = factor(ident.shear.as_ref().map(|s| &s.fit))?;
+    let mut noise = crate::rng::Noise::new(seed, 17);
+    let mut draw = |m: &Option<(Vec<f64>, nalgebra::DMatrix<f64>)>| {
+        m.as_ref().map(|(th, l)| {
+            let z = nalgebra::DVector::from_fn(th.len(), |_, _| noise.standard());
+            (nalgebra::DVector::from_column_slice(th) + l * z).iter().copied().collect::<Vec<f64>>()
+        })
+    };
+    let mut rows = Vec::with_capacity(count);
+    let mut rejected = 0usize;
+    while rows.len() < count {
+        let (p, s) = (draw(&plate), draw(&shear));
+        let v: Vec<f64> = drawn.iter().map(|f| evaluate(f.draw.as_ref(), p.as_deref(), s.as_deref())).collect();
+        if drawn.iter().zip(&v).all(|(f, &x)| a_soil(f.key, x)) {
+            rows.push(v);
+        } else {
+            rejected += 1;
+            if rejected > 100 * count.max(10) {
+                bail!("fewer than 1 in 100 draws of the identified distribution is a soil: no joint samples");
+            }
+        }
+    }
+    let mut t = format!(
+        "# Joint samples of {} from testbed-sim identify (Laplace approximation, seed {seed}): {count} soils; {rejected} draws that were not soils redrawn\n",
+        meta.id
+    );
+    t.push_str(&drawn.iter().map(|f| f.key).collect::<Vec<_>>().join(","));
+    t.push('\n');
+    for r in rows {
+        t.push_str(&r.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(","));
+        t.push('\n');
+    }
+    Ok(t)
+}
+
+/// A field's value at drawn parameters.
+fn evaluate(d: Option<&Draw>, plate: Option<&[f64]>, shear: Option<&[f64]>) -> f64 {
+    let dot = |c: &[f64], th: Option<&[f64]>| th.map_or(f64::NAN, |th| c.iter().zip(th).map(|(a, b)| a * b).sum::<f64>());
+    match d {
+        Some(Draw::Plate(c, k)) => dot(c, plate) + k,
+        Some(Draw::Shear(c, k)) => dot(c, shear) + k,
+        Some(Draw::PhiDeg(i)) => shear.map_or(f64::NAN, |th| th[*i].atan().to_degrees()),
+        None => f64::NAN,
+    }
+}
+
+/// Whether `v` is a value field `key` may take.
+fn a_soil(key: &str, v: f64) -> bool {
+    match key {
+        "kc" | "kphi" | "cohesion_pa" => v >= 0.0,
+        "friction_angle_deg" => v > 0.0 && v < 90.0,
+        _ => v > 0.0,
+    }
 }
 
 /// Every estimate as a comment line: value, 95 % interval, verdict and reason.
@@ -139,6 +245,7 @@ fn from_analogue(key: &'static str, value: f64, a: &SoilRecord, why: &str) -> Fi
         value,
         range: None,
         analogue: Some(format!("analogue {} ({}): {why}", a.id, a.name)),
+        draw: None,
     }
 }
 
@@ -157,6 +264,7 @@ fn identified(key: &'static str, e: &Estimate) -> Field {
         value: v,
         range,
         analogue: None,
+        draw: None,
     }
 }
 
@@ -166,10 +274,12 @@ fn identified(key: &'static str, e: &Estimate) -> Field {
 fn bekker_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::Result<Vec<Field>> {
     let est = |name: &str| ident.estimate(name).filter(|e| e.identifiable);
     if let (Some(kc), Some(kphi), Some(n)) = (est("kc"), est("kphi"), est("n")) {
+        // θ = (k_eq, kc, n): kc = θ₁, kphi = θ₀ − θ₁/b_ref, n = θ₂ (plate.rs).
+        let b = ident.plate.as_ref().map_or(1.0, |p| p.b_ref_m);
         return Ok(vec![
-            identified("kc", kc),
-            identified("kphi", kphi),
-            identified("n", n),
+            identified("kc", kc).drawn(Draw::Plate(unit(3, 1), 0.0)),
+            identified("kphi", kphi).drawn(Draw::Plate(vec![1.0, -1.0 / b, 0.0], 0.0)),
+            identified("n", n).drawn(Draw::Plate(unit(3, 2), 0.0)),
         ]);
     }
     let why = ["kc", "kphi", "n"]
@@ -205,11 +315,15 @@ fn bekker_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::
             value,
             range: None,
             analogue: Some(note(part)),
+            draw: None,
         };
+        // k_eq = θ₀ and n = θ_last, whether the fit split the moduli or not.
+        let len = p.fit.theta.len();
+        let share = |w: f64| Draw::Plate((0..len).map(|i| if i == 0 { w } else { 0.0 }).collect(), 0.0);
         return Ok(vec![
-            split("kc", f * k * b, "kc/b share"),
-            split("kphi", (1.0 - f) * k, "kphi share"),
-            identified("n", n),
+            split("kc", f * k * b, "kc/b share").drawn(share(f * b)),
+            split("kphi", (1.0 - f) * k, "kphi share").drawn(share(1.0 - f)),
+            identified("n", n).drawn(Draw::Plate(unit(len, len - 1), 0.0)),
         ]);
     }
     let why = format!(
@@ -230,9 +344,16 @@ fn shear_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::R
         )
     };
     let a = meta.analogue;
+    // θ = (τ_ref, tan φ, K), or (τ_ref, K): c = θ₀ − σ_ref θ₁, φ = atan θ₁, K = θ_last.
+    let (len, s_ref) = ident.shear.as_ref().map_or((0, 0.0), |s| (s.fit.theta.len(), s.sigma_ref_pa));
+    let draw = |key: &str| match key {
+        "cohesion_pa" => Draw::Shear(vec![1.0, -s_ref, 0.0], 0.0),
+        "friction_angle_deg" => Draw::PhiDeg(1),
+        _ => Draw::Shear(unit(len, len.saturating_sub(1)), 0.0),
+    };
     let get = |key: &'static str, a_value: Option<f64>| -> anyhow::Result<Field> {
         match ident.estimate(key) {
-            Some(e) if e.identifiable => Ok(identified(key, e)),
+            Some(e) if e.identifiable => Ok(identified(key, e).drawn(draw(key))),
             other => {
                 let why = other.map_or("no shear tests given".to_string(), |e| e.reason.clone());
                 let an = a.ok_or_else(|| need(key, &why))?;
@@ -252,13 +373,13 @@ fn shear_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::R
     )?;
     let k = get("shear_modulus_k_m", a.map(|s| s.soil.shear_modulus_ref))?;
     // One normal stress: φ from the analogue, c from the τ_max the data pin.
-    let s_ref = ident.shear.as_ref().map_or(0.0, |s| s.sigma_ref_pa);
     if let (Some(s), Some(e), Some(an)) = (&ident.shear, ident.estimate("tau_max_pa"), a)
         && c.analogue.is_some()
         && phi.analogue.is_some()
         && e.identifiable
     {
-        let rest = e.value.unwrap_or(0.0) - s.sigma_ref_pa * phi.value.to_radians().tan();
+        let sigma_tan = s.sigma_ref_pa * phi.value.to_radians().tan();
+        let rest = e.value.unwrap_or(0.0) - sigma_tan;
         if rest >= 0.0 {
             c = Field {
                 key: "cohesion_pa",
@@ -270,6 +391,7 @@ fn shear_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::R
                     s.sigma_ref_pa,
                     an.id
                 )),
+                draw: Some(Draw::Shear(unit(len, 0), -sigma_tan)),
             };
         } else {
             c.analogue = c.analogue.map(|s| {
@@ -283,6 +405,7 @@ fn shear_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::R
             value: s.plate_area_m2,
             range: None,
             analogue: None,
+            draw: None,
         },
         _ => {
             let an = a.ok_or_else(|| need("k_ref_plate_area_m2", "K is not identified"))?;

@@ -33,6 +33,11 @@ pub enum Style {
     Markers,
     /// Hollow markers only (a model evaluated at measured states).
     HollowMarkers,
+    /// Small filled markers in palette colour `k` (one group of measurements beside the
+    /// line of the same colour, e.g. one plate size and its fit).
+    MarkersIn(usize),
+    /// A line in palette colour `k`.
+    LineIn(usize),
 }
 
 /// A shaded band between two curves (e.g. the bounds over a soil class).
@@ -148,9 +153,10 @@ fn draw_series<DB: DrawingBackend>(
         Style::Markers => RGBColor(20, 60, 160).to_rgba(),
         Style::HollowMarkers => RGBColor(230, 120, 0).to_rgba(),
         Style::Line | Style::LineAndMarkers => Palette99::pick(k).to_rgba(),
+        Style::MarkersIn(g) | Style::LineIn(g) => Palette99::pick(g).to_rgba(),
     };
     match s.style {
-        Style::Line | Style::LineAndMarkers => {
+        Style::Line | Style::LineAndMarkers | Style::LineIn(_) => {
             c.draw_series(LineSeries::new(s.points.clone(), color.stroke_width(2)))?
                 .label(s.label.clone())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
@@ -162,6 +168,11 @@ fn draw_series<DB: DrawingBackend>(
             c.draw_series(s.points.iter().map(|&p| Circle::new(p, 5, color.filled())))?
                 .label(s.label.clone())
                 .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
+        }
+        Style::MarkersIn(_) => {
+            c.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, color.filled())))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
         }
         Style::HollowMarkers => {
             c.draw_series(s.points.iter().map(|&p| Circle::new(p, 7, color.stroke_width(2))))?

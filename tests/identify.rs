@@ -613,7 +613,11 @@ fn joint_samples_carry_the_fits_covariance() {
     let s = shear_fit(&shears(), 11);
     let r_kc_kphi = p.correlation.as_ref().unwrap().get("kc", "kphi").unwrap();
     let est: Vec<Estimate> = p.parameters.iter().chain(&s.parameters).cloned().collect();
-    let ident = Identified { files: vec!["p.csv".into(), "s.csv".into()], plate: Some(p), shear: Some(s) };
+    let ident = Identified {
+        files: vec!["p.csv".into(), "s.csv".into()],
+        plate: Some(p),
+        shear: Some(s),
+    };
     let csv = samples(&ident, &meta(None), 2000, 3).unwrap();
     let t = Table::parse("samples.csv", csv.as_bytes()).unwrap();
     let col = |name: &str| -> Vec<f64> {
@@ -622,14 +626,34 @@ fn joint_samples_carry_the_fits_covariance() {
     };
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let sd = |v: &[f64]| (v.iter().map(|x| (x - mean(v)).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt();
-    for name in ["kc", "kphi", "n", "cohesion_pa", "friction_angle_deg", "shear_modulus_k_m"] {
+    for name in [
+        "kc",
+        "kphi",
+        "n",
+        "cohesion_pa",
+        "friction_angle_deg",
+        "shear_modulus_k_m",
+    ] {
         let (v, e) = (col(name), get(&est, name));
         let (value, stderr) = (e.value.unwrap(), e.stderr.unwrap());
-        assert!((mean(&v) - value).abs() < 0.1 * stderr, "{name}: mean {} vs {value}", mean(&v));
-        assert!((sd(&v) / stderr - 1.0).abs() < 0.08, "{name}: sd {} vs {stderr}", sd(&v));
+        assert!(
+            (mean(&v) - value).abs() < 0.1 * stderr,
+            "{name}: mean {} vs {value}",
+            mean(&v)
+        );
+        assert!(
+            (sd(&v) / stderr - 1.0).abs() < 0.08,
+            "{name}: sd {} vs {stderr}",
+            sd(&v)
+        );
     }
     let (kc, kphi) = (col("kc"), col("kphi"));
-    let cov = kc.iter().zip(&kphi).map(|(a, b)| (a - mean(&kc)) * (b - mean(&kphi))).sum::<f64>() / 1999.0;
+    let cov = kc
+        .iter()
+        .zip(&kphi)
+        .map(|(a, b)| (a - mean(&kc)) * (b - mean(&kphi)))
+        .sum::<f64>()
+        / 1999.0;
     let r = cov / (sd(&kc) * sd(&kphi));
     assert!((r - r_kc_kphi).abs() < 0.06, "sample corr {r} vs fit {r_kc_kphi}");
 }
@@ -642,16 +666,50 @@ fn assess_takes_the_joint_samples() {
     let (rec, smp) = (dir.path().join("mine.toml"), dir.path().join("mine.csv"));
     let (rec, smp) = (rec.display().to_string(), smp.display().to_string());
     let o = cli(&[
-        "identify", "--plate", &format!("{root}/assets/samples/plate_synthetic.csv"),
-        "--shear", &format!("{root}/assets/samples/shear_synthetic.csv"), "--shear-area-m2", "0.01",
-        "--density-kg-m3", "1500", "--id", "mine", "--out", &rec, "--samples", &smp, "--samples-count", "200",
+        "identify",
+        "--plate",
+        &format!("{root}/assets/samples/plate_synthetic.csv"),
+        "--shear",
+        &format!("{root}/assets/samples/shear_synthetic.csv"),
+        "--shear-area-m2",
+        "0.01",
+        "--density-kg-m3",
+        "1500",
+        "--id",
+        "mine",
+        "--out",
+        &rec,
+        "--samples",
+        &smp,
+        "--samples-count",
+        "200",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let base = ["assess", "--soils", &rec, "--soil", "mine", "--vehicle", "safer-1", "--slope-deg", "10"];
-    let o = cli(&[&base[..], &["--percentile", "5", "--soil-samples", &smp, "--format", "json"]].concat());
+    let base = [
+        "assess",
+        "--soils",
+        &rec,
+        "--soil",
+        "mine",
+        "--vehicle",
+        "safer-1",
+        "--slope-deg",
+        "10",
+    ];
+    let o = cli(&[
+        &base[..],
+        &["--percentile", "5", "--soil-samples", &smp, "--format", "json"],
+    ]
+    .concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert!(j["statistic"].as_str().unwrap().contains("200 joint samples of mine"), "{j}");
+    assert!(
+        j["statistic"]
+            .as_str()
+            .unwrap()
+            .contains("200 joint samples of mine"),
+        "{j}"
+    );
     let o = cli(&[&base[..], &["--soil-samples", &smp]].concat());
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--percentile"));

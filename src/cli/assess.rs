@@ -179,11 +179,19 @@ fn population(
     check_range("percentile", p, 0.0, false, 100.0, false)?;
     if let Some(path) = &a.soil_samples {
         let [record] = records else {
-            bail!("--soil-samples needs exactly one --soil (the identified record the samples belong to); {} selected", records.len());
+            bail!(
+                "--soil-samples needs exactly one --soil (the identified record the samples belong to); {} selected",
+                records.len()
+            );
         };
         let soils = joint_samples(path, record)?;
         a.bound.check("joint samples", soils.len() as f64)?;
-        let name = format!("{p}th percentile of {} joint samples of {} ({})", soils.len(), record.id, path.display());
+        let name = format!(
+            "{p}th percentile of {} joint samples of {} ({})",
+            soils.len(),
+            record.id,
+            path.display()
+        );
         return Ok((soils, Statistic::Percentile(p), name));
     }
     if a.samples < 10 {
@@ -254,7 +262,11 @@ fn joint_samples(path: &std::path::Path, record: &SoilRecord) -> anyhow::Result<
         .map(|f| Ok((table.column(f, "")?, *f)))
         .collect::<anyhow::Result<_>>()?;
     if cols.is_empty() {
-        bail!("{}: no column names a soil field (allowed: {})", table.file, allowed.join(", "));
+        bail!(
+            "{}: no column names a soil field (allowed: {})",
+            table.file,
+            allowed.join(", ")
+        );
     }
     let mut soils = Vec::new();
     for (line, row) in table.rows() {
@@ -269,4 +281,3 @@ fn joint_samples(path: &std::path::Path, record: &SoilRecord) -> anyhow::Result<
     }
     Ok(soils)
 }
-

@@ -131,12 +131,20 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
     };
     if let Some(path) = &a.samples {
         crate::output::write(path, samples(&ident, &meta, a.samples_count, a.seed)?)?;
-        notes.push_str(&format!("  {} joint samples {}\n", a.samples_count, path.display()));
+        notes.push_str(&format!(
+            "  {} joint samples {}\n",
+            a.samples_count,
+            path.display()
+        ));
     }
     match &a.out {
         Some(out) => {
             crate::output::write(out, &text)?;
-            Ok(format!("identified {} → {}\n{notes}", ident.files.join(", "), out.display()))
+            Ok(format!(
+                "identified {} → {}\n{notes}",
+                ident.files.join(", "),
+                out.display()
+            ))
         }
         None => {
             eprint!("{notes}");

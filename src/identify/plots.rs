@@ -19,7 +19,7 @@ pub fn plate_charts(r: &PlateResult) -> [Chart; 2] {
         y_label: "residual [N]".into(),
         ..Chart::default()
     };
-    for &b in &r.plate_b_m {
+    for (g, &b) in r.plate_b_m.iter().enumerate() {
         let of_size: Vec<usize> = (0..r.points.len())
             .filter(|&i| (r.trials[r.points[i].0].b_m - b).abs() <= 1e-9 * b)
             .collect();
@@ -29,12 +29,12 @@ pub fn plate_charts(r: &PlateResult) -> [Chart; 2] {
         data.series.push(Series {
             label: label.clone(),
             points: pts(&|i| r.points[i].2 - offset(i)),
-            style: Style::Markers,
+            style: Style::MarkersIn(g),
         });
         res.series.push(Series {
             label: label.clone(),
             points: pts(&|i| r.fit.residuals[i]),
-            style: Style::Markers,
+            style: Style::MarkersIn(g),
         });
         let area = of_size.first().map_or(0.0, |&i| r.trials[r.points[i].0].area_m2);
         let z_max = of_size.iter().map(|&i| r.points[i].1).fold(0.0, f64::max);
@@ -45,7 +45,7 @@ pub fn plate_charts(r: &PlateResult) -> [Chart; 2] {
         data.series.push(Series {
             label: format!("fit, {label}"),
             points: line.collect(),
-            style: Style::Line,
+            style: Style::LineIn(g),
         });
     }
     [data, res]
@@ -65,7 +65,7 @@ pub fn shear_charts(r: &ShearResult) -> [Chart; 2] {
         y_label: "residual [Pa]".into(),
         ..Chart::default()
     };
-    for &s in &r.normal_stresses_pa {
+    for (g, &s) in r.normal_stresses_pa.iter().enumerate() {
         let near = |sigma: f64| (sigma - s).abs() <= 0.02 * s;
         let of: Vec<usize> = (0..r.points.len()).filter(|&i| near(r.points[i].1)).collect();
         let label = format!("sigma = {:.2} kPa", s * 1e-3);
@@ -74,12 +74,12 @@ pub fn shear_charts(r: &ShearResult) -> [Chart; 2] {
         data.series.push(Series {
             label: label.clone(),
             points: pts(&|i| (r.points[i].3 - offset(i)) * 1e-3),
-            style: Style::Markers,
+            style: Style::MarkersIn(g),
         });
         res.series.push(Series {
             label: label.clone(),
             points: pts(&|i| r.fit.residuals[i]),
-            style: Style::Markers,
+            style: Style::MarkersIn(g),
         });
         let j_max = of.iter().map(|&i| r.points[i].2).fold(0.0, f64::max);
         let line = (0..=50).map(|k| {
@@ -89,7 +89,7 @@ pub fn shear_charts(r: &ShearResult) -> [Chart; 2] {
         data.series.push(Series {
             label: format!("fit, {label}"),
             points: line.collect(),
-            style: Style::Line,
+            style: Style::LineIn(g),
         });
     }
     [data, res]

@@ -155,26 +155,35 @@ pub fn samples(ident: &Identified, meta: &RecordMeta, count: usize, seed: u64) -
     if drawn.is_empty() {
         bail!("the data identify no field of the record, so there is nothing to sample");
     }
-    let factor = |fit: Option<&super::fit::Fit>| -> anyhow::Result<Option<(Vec<f64>, nalgebra::DMatrix<f64>)>> {
-        let Some(f) = fit else { return Ok(None) };
-        let l = f.cov.clone().and_then(|c| c.cholesky()).map(|c| c.l());
-        let l = l.ok_or_else(|| anyhow::anyhow!("the fit's covariance is not positive definite: no joint samples"))?;
-        Ok(Some((f.theta.clone(), l)))
-    };
+    let factor =
+        |fit: Option<&super::fit::Fit>| -> anyhow::Result<Option<(Vec<f64>, nalgebra::DMatrix<f64>)>> {
+            let Some(f) = fit else { return Ok(None) };
+            let l = f.cov.clone().and_then(|c| c.cholesky()).map(|c| c.l());
+            let l = l.ok_or_else(|| {
+                anyhow::anyhow!("the fit's covariance is not positive definite: no joint samples")
+            })?;
+            Ok(Some((f.theta.clone(), l)))
+        };
     let plate = factor(ident.plate.as_ref().map(|p| &p.fit))?;
     let shear = factor(ident.shear.as_ref().map(|s| &s.fit))?;
     let mut noise = crate::rng::Noise::new(seed, 17);
     let mut draw = |m: &Option<(Vec<f64>, nalgebra::DMatrix<f64>)>| {
         m.as_ref().map(|(th, l)| {
             let z = nalgebra::DVector::from_fn(th.len(), |_, _| noise.standard());
-            (nalgebra::DVector::from_column_slice(th) + l * z).iter().copied().collect::<Vec<f64>>()
+            (nalgebra::DVector::from_column_slice(th) + l * z)
+                .iter()
+                .copied()
+                .collect::<Vec<f64>>()
         })
     };
     let mut rows = Vec::with_capacity(count);
     let mut rejected = 0usize;
     while rows.len() < count {
         let (p, s) = (draw(&plate), draw(&shear));
-        let v: Vec<f64> = drawn.iter().map(|f| evaluate(f.draw.as_ref(), p.as_deref(), s.as_deref())).collect();
+        let v: Vec<f64> = drawn
+            .iter()
+            .map(|f| evaluate(f.draw.as_ref(), p.as_deref(), s.as_deref()))
+            .collect();
         if drawn.iter().zip(&v).all(|(f, &x)| a_soil(f.key, x)) {
             rows.push(v);
         } else {
@@ -199,7 +208,9 @@ pub fn samples(ident: &Identified, meta: &RecordMeta, count: usize, seed: u64) -
 
 /// A field's value at drawn parameters.
 fn evaluate(d: Option<&Draw>, plate: Option<&[f64]>, shear: Option<&[f64]>) -> f64 {
-    let dot = |c: &[f64], th: Option<&[f64]>| th.map_or(f64::NAN, |th| c.iter().zip(th).map(|(a, b)| a * b).sum::<f64>());
+    let dot = |c: &[f64], th: Option<&[f64]>| {
+        th.map_or(f64::NAN, |th| c.iter().zip(th).map(|(a, b)| a * b).sum::<f64>())
+    };
     match d {
         Some(Draw::Plate(c, k)) => dot(c, plate) + k,
         Some(Draw::Shear(c, k)) => dot(c, shear) + k,
@@ -345,7 +356,10 @@ fn shear_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::R
     };
     let a = meta.analogue;
     // θ = (τ_ref, tan φ, K), or (τ_ref, K): c = θ₀ − σ_ref θ₁, φ = atan θ₁, K = θ_last.
-    let (len, s_ref) = ident.shear.as_ref().map_or((0, 0.0), |s| (s.fit.theta.len(), s.sigma_ref_pa));
+    let (len, s_ref) = ident
+        .shear
+        .as_ref()
+        .map_or((0, 0.0), |s| (s.fit.theta.len(), s.sigma_ref_pa));
     let draw = |key: &str| match key {
         "cohesion_pa" => Draw::Shear(vec![1.0, -s_ref, 0.0], 0.0),
         "friction_angle_deg" => Draw::PhiDeg(1),

@@ -714,3 +714,161 @@ fn assess_takes_the_joint_samples() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--percentile"));
 }
+
+/// `assess --soil-samples` puts each row's fields into the selected record: rows that all hold
+/// the lunar LRV analogue's values (assets/soils.toml) give, as their 5th percentile, the
+/// LRV soil's own lower bound (to 0.2 %: δ and c_a follow by the record's default ratios,
+/// LRV's file rounds them). Samples of another soil, or a column no sample may set, are refused.
+#[test]
+fn assess_puts_the_samples_fields_into_the_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = env!("CARGO_MANIFEST_DIR");
+    let rec = dir.path().join("mine.toml").display().to_string();
+    let o = cli(&[
+        "identify",
+        "--plate",
+        &format!("{root}/assets/samples/plate_synthetic.csv"),
+        "--shear",
+        &format!("{root}/assets/samples/shear_synthetic.csv"),
+        "--shear-area-m2",
+        "0.01",
+        "--density-kg-m3",
+        "1500",
+        "--id",
+        "mine",
+        "--out",
+        &rec,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let lrv = "170,35,1500,1400,820000,1,0.018,0.01";
+    let head = "soil,cohesion_pa,friction_angle_deg,bulk_density_kg_m3,kc,kphi,n,shear_modulus_k_m,k_ref_plate_area_m2\n";
+    let smp = write(
+        &dir,
+        "lrv.csv",
+        &format!("{head}{}", format!("mine,{lrv}\n").repeat(20)),
+    );
+    let common = [
+        "--vehicle",
+        "safer-1",
+        "--slope-deg",
+        "10",
+        "--gravity",
+        "9.81",
+        "--format",
+        "json",
+    ];
+    let thrust = |args: &[&str]| -> f64 {
+        let o = cli(&[&["assess"][..], args, &common].concat());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        j["gaits"][0]["available_thrust_n"].as_f64().unwrap()
+    };
+    let from_samples = thrust(&[
+        "--soils",
+        &rec,
+        "--soil",
+        "mine",
+        "--percentile",
+        "5",
+        "--soil-samples",
+        &smp,
+    ]);
+    let lrv_itself = thrust(&["--soil", "lunar-lrv-soil"]);
+    let record_itself = thrust(&["--soils", &rec, "--soil", "mine"]);
+    assert!(
+        (from_samples / lrv_itself - 1.0).abs() < 2e-3,
+        "{from_samples} vs LRV {lrv_itself}"
+    );
+    assert!(
+        (record_itself / lrv_itself - 1.0).abs() > 1e-2,
+        "the record differs: {record_itself}"
+    );
+    for (name, text, needle) in [
+        (
+            "other.csv",
+            format!("{head}someone-else,{lrv}\n"),
+            "samples of soil `someone-else`",
+        ),
+        (
+            "col.csv",
+            format!("soil,adhesion_pa\nmine,3\n"),
+            "column `adhesion_pa`",
+        ),
+    ] {
+        let f = write(&dir, name, &text);
+        let o = cli(&[
+            &[
+                "assess",
+                "--soils",
+                &rec,
+                "--soil",
+                "mine",
+                "--percentile",
+                "5",
+                "--soil-samples",
+                &f,
+            ][..],
+            &common,
+        ]
+        .concat());
+        assert_eq!(o.status.code(), Some(2), "{name}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(needle),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+}
+
+/// A cohesionless sand: the record writes c = max(0, ĉ) and the samples, clamped the same
+/// way, have that as their median, while φ keeps its mean (no draws rejected for c < 0,
+/// which would drag φ through their correlation).
+#[test]
+fn joint_samples_of_a_sand_centre_on_the_record() {
+    use testbed_sim::identify::record::samples;
+    let s = shear_fit(
+        &ShearCampaign {
+            c_pa: 0.0,
+            phi_deg: 35.0,
+            ..shears()
+        },
+        12,
+    );
+    let (c_hat, c_sd) = (
+        get(&s.parameters, "cohesion_pa").value.unwrap(),
+        get(&s.parameters, "cohesion_pa").stderr.unwrap(),
+    );
+    let (phi_hat, phi_sd) = (
+        get(&s.parameters, "friction_angle_deg").value.unwrap(),
+        get(&s.parameters, "friction_angle_deg").stderr.unwrap(),
+    );
+    let ident = Identified {
+        files: vec!["p.csv".into(), "s.csv".into()],
+        plate: Some(plate_fit(&plates(), 12)),
+        shear: Some(s),
+    };
+    let csv = samples(&ident, &meta(None), 4000, 5).unwrap();
+    assert!(
+        csv.starts_with("# Joint samples of my-soil") && csv.contains("; 0 draws that were not soils"),
+        "{}",
+        &csv[..200]
+    );
+    let t = Table::parse("s.csv", csv.as_bytes()).unwrap();
+    let col = |name: &str| -> Vec<f64> {
+        let c = t.column(name, "").unwrap();
+        let mut v: Vec<f64> = t.rows().map(|(l, r)| t.number(l, r, c).unwrap()).collect();
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    let (c, phi) = (col("cohesion_pa"), col("friction_angle_deg"));
+    assert!(
+        (c[c.len() / 2] - c_hat.max(0.0)).abs() < 0.1 * c_sd,
+        "median c {} vs {c_hat}",
+        c[c.len() / 2]
+    );
+    let mean = phi.iter().sum::<f64>() / phi.len() as f64;
+    assert!(
+        (mean - phi_hat).abs() < 0.1 * phi_sd,
+        "mean phi {mean} vs {phi_hat}"
+    );
+}

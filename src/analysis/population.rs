@@ -121,15 +121,21 @@ fn set_field(s: &mut Soil, field: &str, v: f64) {
 }
 
 /// `base` with `values` (field, file units) put in, the soil–leg interface keeping its ratios
-/// to φ and c (a joint sample from `identify --samples`).
+/// to φ and c (a joint sample from `identify --samples`). A base without cohesion has no
+/// ratio c_a/c to keep: the database's default applies (the identified record states it).
 pub fn soil_with(base: &Soil, values: &[(&str, f64)]) -> Soil {
+    use crate::data::{DEFAULT_ADHESION_OVER_COHESION, DEFAULT_DELTA_OVER_PHI};
     let mut s = base.clone();
     for &(f, v) in values {
         set_field(&mut s, f, v);
     }
-    let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
-    s.soil_tool_friction = ratio(base.soil_tool_friction, base.friction_angle) * s.friction_angle;
-    s.adhesion = ratio(base.adhesion, base.cohesion) * s.cohesion;
+    let ratio = |a: f64, b: f64, default: f64| if b > 0.0 { a / b } else { default };
+    s.soil_tool_friction = ratio(
+        base.soil_tool_friction,
+        base.friction_angle,
+        DEFAULT_DELTA_OVER_PHI,
+    ) * s.friction_angle;
+    s.adhesion = ratio(base.adhesion, base.cohesion, DEFAULT_ADHESION_OVER_COHESION) * s.cohesion;
     s
 }
 

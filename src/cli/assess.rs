@@ -251,16 +251,24 @@ fn table_line(v: &GaitVerdict) -> String {
     )
 }
 
-/// The soils of a joint-samples CSV: `record` with each row's columns (database fields, file
-/// units) put in, checked like any soil.
+/// The soils of a joint-samples CSV (`identify --samples`): `record` with each row's columns
+/// (database fields, file units) put in, checked like any soil. Every row must name `record`
+/// in its `soil` column, and every other column must be a field a sample may set.
 fn joint_samples(path: &std::path::Path, record: &SoilRecord) -> anyhow::Result<Vec<(String, Soil)>> {
     let table = crate::identify::table::Table::read(path)?;
     let allowed = crate::analysis::population::SAMPLED_FIELDS;
-    let cols: Vec<(usize, &str)> = allowed
-        .iter()
-        .filter(|f| table.has(f))
-        .map(|f| Ok((table.column(f, "")?, *f)))
-        .collect::<anyhow::Result<_>>()?;
+    let soil = table.column("soil", "soil, then fields of the soil record")?;
+    let mut cols = Vec::new();
+    for (c, name) in table.header().iter().enumerate().filter(|&(c, _)| c != soil) {
+        let Some(f) = allowed.iter().find(|f| *f == name) else {
+            bail!(
+                "{} line 1: column `{name}` is not a field a sample may set (allowed: {})",
+                table.file,
+                allowed.join(", ")
+            );
+        };
+        cols.push((c, *f));
+    }
     if cols.is_empty() {
         bail!(
             "{}: no column names a soil field (allowed: {})",
@@ -270,6 +278,14 @@ fn joint_samples(path: &std::path::Path, record: &SoilRecord) -> anyhow::Result<
     }
     let mut soils = Vec::new();
     for (line, row) in table.rows() {
+        if row[soil] != record.id {
+            bail!(
+                "{} line {line}: samples of soil `{}`, but --soil selects `{}`",
+                table.file,
+                row[soil],
+                record.id
+            );
+        }
         let mut values = Vec::new();
         for &(c, f) in &cols {
             values.push((f, table.number(line, row, c)?));

@@ -98,6 +98,9 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
         bail!("--samples-count {}: allowed 10 to 1000000", a.samples_count);
     }
     crate::names::check_file_stem("--id", &a.id)?;
+    if a.out.is_some() && a.out == a.samples {
+        bail!("--out and --samples name the same file");
+    }
     let outputs = a.out.iter().chain(&a.samples).map(PathBuf::as_path);
     crate::output::refuse_existing(outputs, a.overwrite.force)?;
     let opt = plate::Options {
@@ -120,11 +123,18 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
         density: a.density_kg_m3,
         analogue,
     };
+    let record = soil_record(&ident, &meta);
+    // Samples only of a record that stands; charts only of a fit that is a soil.
+    if let (Err(e), true) = (&record, a.samples.is_some()) {
+        bail!("no joint samples without a record: {e:#}");
+    }
+    if !ident.not_a_soil().is_empty() && a.plot.is_some() {
+        bail!("no charts of a fit that is not a soil (see its verdicts with --format json)");
+    }
     let text = match a.format {
         IdentifyFormat::Json => serde_json::to_string_pretty(&ident)? + "\n",
-        IdentifyFormat::Toml => soil_record(&ident, &meta)?,
+        IdentifyFormat::Toml => record?,
     };
-    // Charts and samples only of a result that stands (a record that validates).
     let mut notes = match &a.plot {
         Some(dir) => plots(&ident, dir, a.overwrite.force)?,
         None => String::new(),

@@ -9,6 +9,7 @@
 use std::fmt::Write;
 
 use anyhow::bail;
+use nalgebra::DMatrix;
 use serde::Serialize;
 
 use super::plate::PlateResult;
@@ -81,10 +82,21 @@ fn unit(len: usize, k: usize) -> Vec<f64> {
 }
 
 impl Identified {
-    fn estimate(&self, name: &str) -> Option<&Estimate> {
+    fn estimates(&self) -> impl Iterator<Item = &Estimate> {
         let p = self.plate.iter().flat_map(|r| &r.parameters);
-        let s = self.shear.iter().flat_map(|r| &r.parameters);
-        p.chain(s).find(|e| e.name == name)
+        p.chain(self.shear.iter().flat_map(|r| &r.parameters))
+    }
+
+    fn estimate(&self, name: &str) -> Option<&Estimate> {
+        self.estimates().find(|e| e.name == name)
+    }
+
+    /// The verdicts that make the fit not a soil (a negative modulus, φ ≤ 0, …), as lines.
+    pub fn not_a_soil(&self) -> Vec<String> {
+        self.estimates()
+            .filter(|e| e.reason.contains(super::NOT_A_SOIL))
+            .map(|e| format!("{}: {}", e.name, e.reason))
+            .collect()
     }
 }
 
@@ -100,14 +112,7 @@ pub fn soil_record(ident: &Identified, meta: &RecordMeta) -> anyhow::Result<Stri
 /// The record's fields, in the order of assets/soils.toml; an error if the fit is not a soil
 /// or a field has no source.
 fn record_fields(ident: &Identified, meta: &RecordMeta) -> anyhow::Result<Vec<Field>> {
-    let negative: Vec<String> = ident
-        .plate
-        .iter()
-        .flat_map(|r| &r.parameters)
-        .chain(ident.shear.iter().flat_map(|r| &r.parameters))
-        .filter(|e| e.reason.contains(super::NOT_A_SOIL))
-        .map(|e| format!("{}: {}", e.name, e.reason))
-        .collect();
+    let negative = ident.not_a_soil();
     if !negative.is_empty() {
         bail!(
             "the fit is not a soil, so no record is written:\n  {}",
@@ -155,19 +160,30 @@ pub fn samples(ident: &Identified, meta: &RecordMeta, count: usize, seed: u64) -
     if drawn.is_empty() {
         bail!("the data identify no field of the record, so there is nothing to sample");
     }
+    let uses = |plate: bool| {
+        drawn.iter().any(|f| {
+            matches!(
+                (&f.draw, plate),
+                (Some(Draw::Plate(..)), true) | (Some(Draw::Shear(..) | Draw::PhiDeg(_)), false)
+            )
+        })
+    };
+    // Only a fit some field is drawn from is factored (the other may have no covariance).
     let factor =
-        |fit: Option<&super::fit::Fit>| -> anyhow::Result<Option<(Vec<f64>, nalgebra::DMatrix<f64>)>> {
-            let Some(f) = fit else { return Ok(None) };
+        |fit: Option<&super::fit::Fit>, used: bool| -> anyhow::Result<Option<(Vec<f64>, DMatrix<f64>)>> {
+            let Some(f) = fit.filter(|_| used) else {
+                return Ok(None);
+            };
             let l = f.cov.clone().and_then(|c| c.cholesky()).map(|c| c.l());
             let l = l.ok_or_else(|| {
                 anyhow::anyhow!("the fit's covariance is not positive definite: no joint samples")
             })?;
             Ok(Some((f.theta.clone(), l)))
         };
-    let plate = factor(ident.plate.as_ref().map(|p| &p.fit))?;
-    let shear = factor(ident.shear.as_ref().map(|s| &s.fit))?;
+    let plate = factor(ident.plate.as_ref().map(|p| &p.fit), uses(true))?;
+    let shear = factor(ident.shear.as_ref().map(|s| &s.fit), uses(false))?;
     let mut noise = crate::rng::Noise::new(seed, 17);
-    let mut draw = |m: &Option<(Vec<f64>, nalgebra::DMatrix<f64>)>| {
+    let mut draw = |m: &Option<(Vec<f64>, DMatrix<f64>)>| {
         m.as_ref().map(|(th, l)| {
             let z = nalgebra::DVector::from_fn(th.len(), |_, _| noise.standard());
             (nalgebra::DVector::from_column_slice(th) + l * z)
@@ -182,7 +198,7 @@ pub fn samples(ident: &Identified, meta: &RecordMeta, count: usize, seed: u64) -
         let (p, s) = (draw(&plate), draw(&shear));
         let v: Vec<f64> = drawn
             .iter()
-            .map(|f| evaluate(f.draw.as_ref(), p.as_deref(), s.as_deref()))
+            .map(|f| evaluate(f, p.as_deref(), s.as_deref()))
             .collect();
         if drawn.iter().zip(&v).all(|(f, &x)| a_soil(f.key, x)) {
             rows.push(v);
@@ -197,34 +213,42 @@ pub fn samples(ident: &Identified, meta: &RecordMeta, count: usize, seed: u64) -
         "# Joint samples of {} from testbed-sim identify (Laplace approximation, seed {seed}): {count} soils; {rejected} draws that were not soils redrawn\n",
         meta.id
     );
-    t.push_str(&drawn.iter().map(|f| f.key).collect::<Vec<_>>().join(","));
-    t.push('\n');
+    let keys: Vec<&str> = drawn.iter().map(|f| f.key).collect();
+    t.push_str(&format!("soil,{}\n", keys.join(",")));
     for r in rows {
-        t.push_str(&r.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(","));
-        t.push('\n');
+        let values: Vec<String> = r.iter().map(|x| format!("{x:?}")).collect();
+        t.push_str(&format!("{},{}\n", meta.id, values.join(",")));
     }
     Ok(t)
 }
 
-/// A field's value at drawn parameters.
-fn evaluate(d: Option<&Draw>, plate: Option<&[f64]>, shear: Option<&[f64]>) -> f64 {
+/// A field's value at drawn parameters, clamped as the record clamps it (k_c, k_φ and c
+/// below zero are written as 0), so that the samples' median is the record's value.
+fn evaluate(f: &Field, plate: Option<&[f64]>, shear: Option<&[f64]>) -> f64 {
     let dot = |c: &[f64], th: Option<&[f64]>| {
-        th.map_or(f64::NAN, |th| c.iter().zip(th).map(|(a, b)| a * b).sum::<f64>())
+        th.filter(|th| th.len() == c.len())
+            .map_or(f64::NAN, |th| c.iter().zip(th).map(|(a, b)| a * b).sum::<f64>())
     };
-    match d {
+    let v = match &f.draw {
         Some(Draw::Plate(c, k)) => dot(c, plate) + k,
         Some(Draw::Shear(c, k)) => dot(c, shear) + k,
-        Some(Draw::PhiDeg(i)) => shear.map_or(f64::NAN, |th| th[*i].atan().to_degrees()),
+        Some(Draw::PhiDeg(i)) => shear
+            .and_then(|th| th.get(*i))
+            .map_or(f64::NAN, |t| t.atan().to_degrees()),
         None => f64::NAN,
+    };
+    if matches!(f.key, "kc" | "kphi" | "cohesion_pa") {
+        v.max(0.0)
+    } else {
+        v
     }
 }
 
-/// Whether `v` is a value field `key` may take.
+/// Whether `v` is a value field `key` may take (k_c, k_φ and c arrive clamped at 0).
 fn a_soil(key: &str, v: f64) -> bool {
     match key {
-        "kc" | "kphi" | "cohesion_pa" => v >= 0.0,
         "friction_angle_deg" => v > 0.0 && v < 90.0,
-        _ => v > 0.0,
+        _ => v >= 0.0 && (v > 0.0 || matches!(key, "kc" | "kphi" | "cohesion_pa")),
     }
 }
 
@@ -232,8 +256,7 @@ fn a_soil(key: &str, v: f64) -> bool {
 fn verdicts(ident: &Identified) -> String {
     let mut t =
         String::from("# What the data identify (value +/- 95 % interval half-width: verdict, reason):\n");
-    let all = ident.plate.iter().flat_map(|r| &r.parameters);
-    for e in all.chain(ident.shear.iter().flat_map(|r| &r.parameters)) {
+    for e in ident.estimates() {
         let value = match (e.value, e.interval()) {
             (Some(v), Some([lo, hi])) => format!("{} +/- {} {}", short(v), short(0.5 * (hi - lo)), e.unit),
             (Some(v), None) => format!("{} {}", short(v), e.unit),

@@ -53,6 +53,11 @@ impl Table {
         })
     }
 
+    /// The header's column names.
+    pub fn header(&self) -> &[String] {
+        &self.header
+    }
+
     /// Whether the header has `name`.
     pub fn has(&self, name: &str) -> bool {
         self.header.iter().any(|h| h == name)

@@ -26,6 +26,47 @@ pub struct Replay<'a> {
     pub truncated: Option<String>,
 }
 
+/// The largest record a recording may hold [bytes]: the writer's chunks are 768 KiB and its
+/// messages far smaller. A damaged length, in a chunk header or in a record inside a
+/// compressed chunk, would otherwise make the reader allocate whatever it claims (the mcap
+/// crate's message stream sets no limit: found by fuzzing, an allocation of 6.9e18 bytes).
+pub const MAX_RECORD_BYTES: usize = 256 << 20;
+
+/// Refuses a recording with a record or chunk longer than [`MAX_RECORD_BYTES`], before the
+/// message stream (which has no limit) meets it: one pass of the bounded sans-io reader.
+/// Other errors (a file cut short) are left to the readers that report them.
+fn check_record_sizes(bytes: &[u8]) -> anyhow::Result<()> {
+    use mcap::McapError::{ChunkTooLarge, RecordTooLarge};
+    use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+    let options = LinearReaderOptions::default()
+        .with_skip_end_magic(true)
+        .with_record_length_limit(MAX_RECORD_BYTES);
+    let mut reader = LinearReader::new_with_options(options);
+    let mut rest = bytes;
+    while let Some(event) = reader.next_event() {
+        match event {
+            Ok(LinearReadEvent::ReadRequest(need)) => {
+                let n = need.min(rest.len());
+                if n == 0 {
+                    break;
+                }
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            Ok(LinearReadEvent::Record { .. }) => {}
+            Err(RecordTooLarge { opcode, len }) => bail!(
+                "a record (opcode {opcode:#04x}) claims {len} bytes, more than {MAX_RECORD_BYTES}: the file is damaged"
+            ),
+            Err(ChunkTooLarge(len)) => {
+                bail!("a chunk claims {len} bytes, more than {MAX_RECORD_BYTES}: the file is damaged")
+            }
+            Err(_) => break,
+        }
+    }
+    Ok(())
+}
+
 impl<'a> Replay<'a> {
     /// Reads `bytes` (the file `path`, named in errors). A file that does not start as an
     /// MCAP is an error; one that stops short is read up to its last complete chunk.
@@ -46,6 +87,7 @@ impl<'a> Replay<'a> {
             ),
             _ => false,
         };
+        check_record_sizes(bytes).with_context(|| format!("reading {}", path.display()))?;
         let mut replay = if finished {
             Self::finished(bytes)
         } else {

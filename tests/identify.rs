@@ -872,3 +872,22 @@ fn joint_samples_of_a_sand_centre_on_the_record() {
         "mean phi {mean} vs {phi_hat}"
     );
 }
+
+/// A campaign of 1500 trials (each with its own fitted offset) is fitted, not refused: the
+/// offsets are eliminated by the Schur complement of their diagonal block, so the work grows
+/// with trials × dim², and the estimates still hold the truth.
+#[test]
+fn many_trials_each_with_an_offset_are_fitted() {
+    let c = PlateCampaign {
+        trials_per_plate: 500,
+        points: 6,
+        ..plates()
+    };
+    let r = plate_fit(&c, 13);
+    assert_eq!(r.trials.len(), 1500);
+    for (name, truth) in [("kc", c.kc), ("kphi", c.kphi), ("n", c.n)] {
+        let e = get(&r.parameters, name);
+        let z = (e.value.unwrap() - truth) / e.stderr.unwrap();
+        assert!(z.abs() < 4.0, "{name}: {e:?}");
+    }
+}

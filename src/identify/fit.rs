@@ -17,10 +17,6 @@
 
 use nalgebra::{DMatrix, DVector};
 
-/// The most trials fitted with an offset each: the normal equations are dense in θ and the
-/// offsets, (3 + trials)² numbers per point.
-pub const MAX_OFFSET_TRIALS: usize = 1000;
-
 /// Huber's tuning constant: 95 % efficiency at the normal distribution.
 pub const HUBER_C: f64 = 1.345;
 
@@ -72,14 +68,6 @@ pub enum FitError {
         /// Parameters (with offsets).
         params: usize,
     },
-    /// More trials than the dense fit of one offset each admits.
-    #[error(
-        "{trials} trials, each with a fitted zero offset, exceed the bound of {MAX_OFFSET_TRIALS} (the fit is dense in them); pass --no-offsets for tared data, or split the campaign"
-    )]
-    TooManyTrials {
-        /// Trials given.
-        trials: usize,
-    },
     /// The model returned a non-finite value at the start.
     #[error("the model is not finite at the starting values")]
     NotFinite,
@@ -87,47 +75,146 @@ pub enum FitError {
 
 /// Fits `curve` from `theta0`, with per-trial offsets when `offsets` is true.
 pub fn huber_fit(curve: &dyn Curve, theta0: &[f64], offsets: bool) -> Result<Fit, FitError> {
-    if offsets && curve.trials() > MAX_OFFSET_TRIALS {
-        return Err(FitError::TooManyTrials {
-            trials: curve.trials(),
+    let trials = if offsets { curve.trials() } else { 0 };
+    let n = curve.count();
+    if n <= curve.dim() + trials {
+        return Err(FitError::TooFewPoints {
+            points: n,
+            params: curve.dim() + trials,
         });
     }
-    let p = curve.dim() + if offsets { curve.trials() } else { 0 };
-    let n = curve.count();
-    if n <= p {
-        return Err(FitError::TooFewPoints { points: n, params: p });
-    }
-    let mut x = DVector::zeros(p);
-    x.rows_mut(0, curve.dim()).copy_from_slice(theta0);
+    let mut x = Params {
+        theta: DVector::from_column_slice(theta0),
+        offsets: DVector::zeros(trials),
+    };
     let mut scale = f64::INFINITY; // plain least squares first
     let mut iterations = 0;
-    for _ in 0..30 {
-        iterations += minimise(curve, &mut x, scale, offsets)?;
-        let r = residuals(curve, &x, offsets);
-        let new_scale = robust_scale(&r);
+    for _ in 0..MAX_SCALE_PASSES {
+        iterations += minimise(curve, &mut x, scale)?;
+        let new_scale = robust_scale(&residuals(curve, &x));
         let settled = (new_scale - scale).abs() <= 1e-4 * new_scale;
         scale = new_scale;
         if settled {
             break;
         }
     }
-    iterations += minimise(curve, &mut x, scale, offsets)?;
-    Ok(finish(curve, x, scale, offsets, iterations))
+    iterations += minimise(curve, &mut x, scale)?;
+    Ok(finish(curve, x, scale, iterations))
 }
 
-/// The residuals, covariance and counts at the optimum `x`.
-fn finish(curve: &dyn Curve, x: DVector<f64>, scale: f64, offsets: bool, iterations: usize) -> Fit {
-    let r = residuals(curve, &x, offsets);
+/// Re-estimations of the robust scale (it settles in a handful on any data seen).
+const MAX_SCALE_PASSES: usize = 15;
+/// Levenberg–Marquardt iterations per scale.
+const MAX_ITERATIONS: usize = 100;
+
+/// The parameters: θ, and one offset per trial (none when offsets are not fitted).
+#[derive(Debug, Clone)]
+struct Params {
+    theta: DVector<f64>,
+    offsets: DVector<f64>,
+}
+
+/// Normal equations in arrow form: each point's gradient is gθ and a 1 in its trial's offset,
+/// so the offsets couple only to θ and their block is diagonal; eliminating them (the Schur
+/// complement) costs O(trials · dim²) instead of O((dim + trials)³).
+struct Arrow {
+    /// Σ w gθ gθᵀ.
+    tt: DMatrix<f64>,
+    /// Column t: Σ over trial t of w gθ.
+    to: DMatrix<f64>,
+    /// Σ over trial t of w.
+    oo: DVector<f64>,
+    /// Σ w r gθ.
+    bt: DVector<f64>,
+    /// Σ over trial t of w r.
+    bo: DVector<f64>,
+}
+
+impl Arrow {
+    /// Accumulates Σ wᵢ gᵢgᵢᵀ and Σ vᵢ gᵢ over the points, weights from `w(i)`.
+    fn build(curve: &dyn Curve, x: &Params, w: &dyn Fn(usize) -> (f64, f64)) -> Arrow {
+        let (d, t) = (curve.dim(), x.offsets.len());
+        let mut a = Arrow {
+            tt: DMatrix::zeros(d, d),
+            to: DMatrix::zeros(d, t),
+            oo: DVector::zeros(t),
+            bt: DVector::zeros(d),
+            bo: DVector::zeros(t),
+        };
+        let mut g = DVector::zeros(d);
+        for i in 0..curve.count() {
+            curve.model(x.theta.as_slice(), i, g.as_mut_slice());
+            let (wi, vi) = w(i);
+            a.tt.ger(wi, &g, &g, 1.0);
+            a.bt.axpy(vi, &g, 1.0);
+            if t > 0 {
+                let k = curve.trial(i);
+                a.to.column_mut(k).axpy(wi, &g, 1.0);
+                a.oo[k] += wi;
+                a.bo[k] += vi;
+            }
+        }
+        a
+    }
+
+    /// The Schur complement S = tt − Σ_t to_t to_tᵀ / oo_t (the θ block of the inverse is
+    /// S⁻¹), with the diagonal scaled by 1 + λ (Marquardt); `None` if an offset has no weight.
+    fn schur(&self, lambda: f64) -> Option<(DMatrix<f64>, DVector<f64>)> {
+        let mut s = self.tt.clone();
+        for k in 0..s.nrows() {
+            s[(k, k)] *= 1.0 + lambda;
+        }
+        let oo = self.oo.map(|v| v * (1.0 + lambda));
+        if oo.iter().any(|&v| v.is_nan() || v <= 0.0) {
+            return None;
+        }
+        for t in 0..oo.len() {
+            s.ger(-1.0 / oo[t], &self.to.column(t), &self.to.column(t), 1.0);
+        }
+        Some((s, oo))
+    }
+
+    /// The damped step (δθ, δoffsets).
+    fn step(&self, lambda: f64) -> Option<Params> {
+        let (s, oo) = self.schur(lambda)?;
+        let mut rhs = self.bt.clone();
+        for t in 0..oo.len() {
+            rhs.axpy(-self.bo[t] / oo[t], &self.to.column(t), 1.0);
+        }
+        let theta = s.cholesky()?.solve(&rhs);
+        let offsets = DVector::from_fn(oo.len(), |t, _| {
+            (self.bo[t] - self.to.column(t).dot(&theta)) / oo[t]
+        });
+        Some(Params { theta, offsets })
+    }
+}
+
+/// The residuals, covariance and counts at the optimum `x`. The sandwich's θ block is
+/// S⁻¹ (Σ ψ(rᵢ)² hᵢhᵢᵀ) S⁻¹ with hᵢ = gθᵢ − to_t/oo_t: the rows of A⁻¹ that θ takes, so
+/// the offsets are marginalised exactly.
+fn finish(curve: &dyn Curve, x: Params, scale: f64, iterations: usize) -> Fit {
+    let r = residuals(curve, &x);
     let cut = HUBER_C * scale;
-    let (a, b) = sandwich_parts(curve, &x, &r, cut, offsets);
-    let n = r.len() as f64;
-    let p = x.len() as f64;
-    let cov = inverse_scaled(&a).map(|ai| &ai * b * &ai * (n / (n - p)));
-    let dim = curve.dim();
-    let cov = cov.map(|c| c.view((0, 0), (dim, dim)).into_owned());
+    let a = Arrow::build(curve, &x, &|i| (if r[i].abs() <= cut { 1.0 } else { 0.0 }, 0.0));
+    let d = curve.dim();
+    let cov = a.schur(0.0).and_then(|(s, oo)| {
+        let s_inv = inverse_scaled(&s)?;
+        let mut b = DMatrix::zeros(d, d);
+        let mut h = DVector::zeros(d);
+        for (i, &ri) in r.iter().enumerate() {
+            curve.model(x.theta.as_slice(), i, h.as_mut_slice());
+            if !oo.is_empty() {
+                let t = curve.trial(i);
+                h.axpy(-1.0 / oo[t], &a.to.column(t), 1.0);
+            }
+            b.ger(psi(ri, cut).powi(2), &h, &h, 1.0);
+        }
+        let (n, p) = (r.len() as f64, (d + x.offsets.len()) as f64);
+        Some(&s_inv * b * &s_inv * (n / (n - p)))
+    });
     Fit {
-        theta: x.rows(0, dim).iter().copied().collect(),
-        offsets: x.rows(dim, x.len() - dim).iter().copied().collect(),
+        theta: x.theta.iter().copied().collect(),
+        offsets: x.offsets.iter().copied().collect(),
         cov,
         downweighted: r.iter().filter(|v| v.abs() > cut).count(),
         residuals: r,
@@ -136,37 +223,39 @@ fn finish(curve: &dyn Curve, x: DVector<f64>, scale: f64, offsets: bool, iterati
     }
 }
 
-/// Levenberg–Marquardt on the Huber loss at a fixed scale (∞: least squares); returns the
-/// iterations taken. Marquardt's scaling (damping on diag JᵀWJ) makes it indifferent to
-/// the parameters' units (k_φ ~ 10⁶, n ~ 1).
-fn minimise(curve: &dyn Curve, x: &mut DVector<f64>, scale: f64, offsets: bool) -> Result<usize, FitError> {
+/// Levenberg–Marquardt on the Huber loss at a fixed scale (∞: least squares), by IRLS steps
+/// (W = ψ(r)/r); returns the iterations taken. Marquardt's scaling (damping on diag JᵀWJ)
+/// makes it indifferent to the parameters' units (k_φ ~ 10⁶, n ~ 1).
+fn minimise(curve: &dyn Curve, x: &mut Params, scale: f64) -> Result<usize, FitError> {
     let cut = HUBER_C * scale;
-    let mut cost = loss(&residuals(curve, x, offsets), cut);
+    let mut cost = loss(&residuals(curve, x), cut);
     if !cost.is_finite() {
         return Err(FitError::NotFinite);
     }
     let mut lambda = 1e-3;
-    for it in 0..200 {
-        let r = residuals(curve, x, offsets);
-        let (jtwj, jtwr) = normal_equations(curve, x, &r, cut, offsets);
+    for it in 0..MAX_ITERATIONS {
+        let r = residuals(curve, x);
+        let weight = |i: usize| {
+            let w = if r[i].abs() <= cut { 1.0 } else { cut / r[i].abs() };
+            (w, w * r[i])
+        };
+        let a = Arrow::build(curve, x, &weight);
         let mut improved = false;
         while lambda < 1e12 {
-            let mut m = jtwj.clone();
-            for k in 0..m.nrows() {
-                m[(k, k)] += lambda * jtwj[(k, k)].max(1e-300);
-            }
-            let Some(step) = m.cholesky().map(|c| c.solve(&jtwr)) else {
+            let Some(step) = a.step(lambda) else {
                 lambda *= 10.0;
                 continue;
             };
-            let trial = &*x + &step;
-            let c = loss(&residuals(curve, &trial, offsets), cut);
+            let trial = Params {
+                theta: &x.theta + step.theta,
+                offsets: &x.offsets + step.offsets,
+            };
+            let c = loss(&residuals(curve, &trial), cut);
             if c.is_finite() && c <= cost {
-                let small = (cost - c) <= 1e-14 * cost.max(1e-300);
+                improved = (cost - c) > 1e-14 * cost.max(1e-300);
                 *x = trial;
                 cost = c;
                 lambda = (lambda / 10.0).max(1e-12);
-                improved = !small;
                 break;
             }
             lambda *= 10.0;
@@ -175,7 +264,7 @@ fn minimise(curve: &dyn Curve, x: &mut DVector<f64>, scale: f64, offsets: bool) 
             return Ok(it + 1);
         }
     }
-    Ok(200)
+    Ok(MAX_ITERATIONS)
 }
 
 /// Huber loss Σ ρ(rᵢ) with threshold `cut` (∞: half the sum of squares).
@@ -197,66 +286,20 @@ fn psi(r: f64, cut: f64) -> f64 {
     r.clamp(-cut, cut)
 }
 
-/// The full gradient row gᵢ of point `i` (θ part, then the trial's offset).
-fn gradient(curve: &dyn Curve, x: &DVector<f64>, i: usize, offsets: bool, g: &mut DVector<f64>) -> f64 {
-    let dim = curve.dim();
-    g.fill(0.0);
-    let f = curve.model(&x.as_slice()[..dim], i, &mut g.as_mut_slice()[..dim]);
-    if offsets {
-        let t = curve.trial(i);
-        g[dim + t] = 1.0;
-        f + x[dim + t]
-    } else {
-        f
-    }
-}
-
-fn residuals(curve: &dyn Curve, x: &DVector<f64>, offsets: bool) -> Vec<f64> {
-    let mut g = DVector::zeros(x.len());
+/// yᵢ − (model + the trial's offset), in point order.
+fn residuals(curve: &dyn Curve, x: &Params) -> Vec<f64> {
+    let mut g = vec![0.0; curve.dim()];
     (0..curve.count())
-        .map(|i| curve.observed(i) - gradient(curve, x, i, offsets, &mut g))
+        .map(|i| {
+            let f = curve.model(x.theta.as_slice(), i, &mut g);
+            let o = if x.offsets.is_empty() {
+                0.0
+            } else {
+                x.offsets[curve.trial(i)]
+            };
+            curve.observed(i) - f - o
+        })
         .collect()
-}
-
-/// IRLS normal equations: JᵀWJ and JᵀWr with W = ψ(r)/r.
-fn normal_equations(
-    curve: &dyn Curve,
-    x: &DVector<f64>,
-    r: &[f64],
-    cut: f64,
-    offsets: bool,
-) -> (DMatrix<f64>, DVector<f64>) {
-    let p = x.len();
-    let (mut jtwj, mut jtwr) = (DMatrix::zeros(p, p), DVector::zeros(p));
-    let mut g = DVector::zeros(p);
-    for (i, &ri) in r.iter().enumerate() {
-        gradient(curve, x, i, offsets, &mut g);
-        let w = if ri.abs() <= cut { 1.0 } else { cut / ri.abs() };
-        jtwj.ger(w, &g, &g, 1.0);
-        jtwr.axpy(w * ri, &g, 1.0);
-    }
-    (jtwj, jtwr)
-}
-
-/// A = Σ ψ'(rᵢ) gᵢgᵢᵀ and B = Σ ψ(rᵢ)² gᵢgᵢᵀ.
-fn sandwich_parts(
-    curve: &dyn Curve,
-    x: &DVector<f64>,
-    r: &[f64],
-    cut: f64,
-    offsets: bool,
-) -> (DMatrix<f64>, DMatrix<f64>) {
-    let p = x.len();
-    let (mut a, mut b) = (DMatrix::zeros(p, p), DMatrix::zeros(p, p));
-    let mut g = DVector::zeros(p);
-    for (i, &ri) in r.iter().enumerate() {
-        gradient(curve, x, i, offsets, &mut g);
-        if ri.abs() <= cut {
-            a.ger(1.0, &g, &g, 1.0);
-        }
-        b.ger(psi(ri, cut).powi(2), &g, &g, 1.0);
-    }
-    (a, b)
 }
 
 /// The inverse of a symmetric positive semi-definite `a`, computed on its unit-diagonal

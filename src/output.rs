@@ -3,8 +3,7 @@
 //! extension still do) and renamed onto its final name once complete: a crash, a kill or a
 //! full disk never leaves a half file under the final name (power loss can: nothing is
 //! fsynced before the rename). A killed run's recording keeps its temporary name (`view` and
-//! `recover` read what it holds); a failed write may leave one too.
-
+//! `recover` read what it holds); other writers remove theirs when they fail.
 //!
 //! One overwrite policy for every command: an output that exists already is refused unless
 //! the command is given `--force`.
@@ -51,6 +50,22 @@ pub fn write(path: &Path, bytes: impl AsRef<[u8]>) -> anyhow::Result<()> {
         return Err(e).with_context(|| format!("writing {}", path.display()));
     }
     commit(&partial, path)
+}
+
+/// Runs `write` on `partial` (the temporary name of `path`) and renames it onto `path`; if
+/// `write` fails the temporary file is removed and the error names `path`.
+pub fn write_via<T>(
+    partial: &Path,
+    path: &Path,
+    write: impl FnOnce() -> anyhow::Result<T>,
+) -> anyhow::Result<T> {
+    match write() {
+        Ok(v) => commit(partial, path).map(|_| v),
+        Err(e) => {
+            let _ = std::fs::remove_file(partial);
+            Err(e).with_context(|| format!("writing {}", path.display()))
+        }
+    }
 }
 
 /// Refuses outputs that exist already unless `force`, naming the first.

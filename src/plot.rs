@@ -85,21 +85,25 @@ pub fn write_chart(chart: &Chart, stem: &Path) -> anyhow::Result<Vec<PathBuf>> {
     register_font();
     let png = crate::output::with_ext(stem, "png");
     let svg = crate::output::with_ext(stem, "svg");
-    // Each is drawn under its temporary name (`crate::output`) and renamed when complete.
+    // Both are drawn under their temporary names (`crate::output`), then both renamed: a
+    // failure leaves neither half a chart nor a PNG without its SVG, and no temporary file.
     let (png_tmp, svg_tmp) = (partial_path(&png), partial_path(&svg));
-    {
+    let drawn = (|| -> anyhow::Result<()> {
         let root = BitMapBackend::new(&png_tmp, SIZE).into_drawing_area();
         draw(&root, chart).map_err(|e| anyhow::anyhow!("drawing {}: {e}", png.display()))?;
         root.present()
             .map_err(|e| anyhow::anyhow!("writing {}: {e}", png.display()))?;
-    }
-    commit(&png_tmp, &png)?;
-    {
         let root = SVGBackend::new(&svg_tmp, SIZE).into_drawing_area();
         draw(&root, chart).map_err(|e| anyhow::anyhow!("drawing {}: {e}", svg.display()))?;
         root.present()
             .map_err(|e| anyhow::anyhow!("writing {}: {e}", svg.display()))?;
+        Ok(())
+    })();
+    if drawn.is_err() {
+        let _ = (std::fs::remove_file(&png_tmp), std::fs::remove_file(&svg_tmp));
     }
+    drawn?;
+    commit(&png_tmp, &png)?;
     commit(&svg_tmp, &svg)?;
     Ok(vec![png, svg])
 }

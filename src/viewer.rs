@@ -101,10 +101,20 @@ fn send_layout(rec: &rerun::RecordingStream) -> anyhow::Result<()> {
 pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSummary> {
     let bytes = std::fs::read(mcap_path).with_context(|| format!("reading {}", mcap_path.display()))?;
     let replay = Replay::read(&bytes, mcap_path)?;
-    let file = RecordingFile::of(&replay);
     let partial = crate::output::partial_path(rrd_path);
+    let (messages, t_end) = crate::output::write_via(&partial, rrd_path, || write_rrd(&replay, &partial))?;
+    Ok(ViewSummary {
+        messages,
+        duration_s: t_end,
+        recovered: replay.recovered_note(),
+    })
+}
+
+/// The Rerun recording of `replay`, written to `partial`: (messages, last time [s]).
+fn write_rrd(replay: &Replay, partial: &Path) -> anyhow::Result<(u64, f64)> {
+    let file = RecordingFile::of(replay);
     let rec = rerun::RecordingStreamBuilder::new("testbed_sim")
-        .save(&partial)
+        .save(partial)
         .with_context(|| format!("creating {}", partial.display()))?;
     let robot = match &file.urdf {
         Some(text) => Some(urdf_rs::read_from_string(text).context("the attached URDF")?),
@@ -131,12 +141,7 @@ pub fn mcap_to_rrd(mcap_path: &Path, rrd_path: &Path) -> anyhow::Result<ViewSumm
     }
     rec.flush_blocking()?;
     drop(rec);
-    crate::output::commit(&partial, rrd_path)?;
-    Ok(ViewSummary {
-        messages,
-        duration_s: t_end,
-        recovered: replay.recovered_note(),
-    })
+    Ok((messages, t_end))
 }
 
 /// The tilted bin frame, the bin, and each URDF link's visual primitives.

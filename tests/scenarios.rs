@@ -652,6 +652,24 @@ fn a_killed_or_failed_run_leaves_no_half_file_under_its_name() {
         "{err}"
     );
     assert!(!full.exists(), "no file under the final name");
+    // `view` and `recover` on a full disk: an error naming the output, and neither it nor
+    // its temporary file left behind.
+    for (tool, name) in [("view", "full-view.rrd"), ("recover", "full-copy.mcap")] {
+        let target = tmp.path().join(name);
+        let flag = if tool == "view" { "--rrd " } else { "" };
+        let script = format!(
+            "trap '' XFSZ; ulimit -f 64; exec {} {tool} {} {flag}{}",
+            env!("CARGO_BIN_EXE_testbed-sim"),
+            partial.display(),
+            target.display()
+        );
+        let o = Command::new("bash").args(["-c", &script]).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{tool}: {err}");
+        assert!(err.contains(name), "{tool}: {err}");
+        let temp = testbed_sim::output::partial_path(&target);
+        assert!(!target.exists() && !temp.exists(), "{tool}: nothing left behind");
+    }
 }
 
 // A recording cut at any offset (issue 16; 300 seeded offsets, the stable stand-in for a fuzz

@@ -146,7 +146,22 @@ fn write_csv(
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     let partial = crate::output::partial_path(out);
-    let file = std::fs::File::create(&partial).with_context(|| format!("creating {}", partial.display()))?;
+    crate::output::write_via(&partial, out, || {
+        write_grid(&partial, soils, vehicles, gait, slips, sinkages, grids)
+    })
+}
+
+/// The grid's CSV rows into `partial`; the best design.
+fn write_grid(
+    partial: &std::path::Path,
+    soils: &[&SoilRecord],
+    vehicles: &[&VehicleRecord],
+    gait: Gait,
+    slips: &[f64],
+    sinkages: &[f64],
+    grids: &[Vec<f64>],
+) -> anyhow::Result<(f64, String)> {
+    let file = std::fs::File::create(partial).with_context(|| format!("creating {}", partial.display()))?;
     let mut w = std::io::BufWriter::new(file);
     writeln!(w, "soil,vehicle,gait,slip,sinkage_mm,drawbar_pull_n")?;
     let mut best = (f64::NEG_INFINITY, String::new());
@@ -167,8 +182,6 @@ fn write_csv(
             best = (m, format!("{} on {}", v.id, s.id));
         }
     }
-    w.flush().with_context(|| format!("writing {}", out.display()))?;
-    drop(w);
-    crate::output::commit(&partial, out)?;
+    w.flush()?;
     Ok(best)
 }

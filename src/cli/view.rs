@@ -99,8 +99,7 @@ pub(super) fn recover(a: &RecoverArgs) -> anyhow::Result<String> {
         std::io::Write::flush(&mut w.into_inner())?;
         Ok(())
     };
-    write().with_context(|| format!("writing {}", a.out.display()))?;
-    crate::output::commit(&partial, &a.out)?;
+    crate::output::write_via(&partial, &a.out, write)?;
     let what = replay
         .recovered_note()
         .unwrap_or_else(|| "a finished recording, copied".into());

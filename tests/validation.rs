@@ -362,6 +362,11 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
             ),
             "foot[0].name = \"a/b\" is not a plain file name",
         ),
+        // Bounded work (issue 16): a suite cannot ask for an endless run.
+        (
+            base.replacen("settle_s = 1.0", "settle_s = 1e300", 1),
+            "steps exceed the bound of 2000000",
+        ),
         // An equilibrium names one of the suite's feet, on a bin it can stand on.
         (
             base.replacen("foot = \"safer-1\"", "foot = \"safer-2\"", 1),

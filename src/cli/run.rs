@@ -38,7 +38,7 @@ pub struct RunArgs {
     rrd: Option<PathBuf>,
     /// Refuse a run of more time steps than this (duration_s / dt_s; the default admits 33
     /// minutes at 1 ms).
-    #[arg(long, value_name = "N", default_value_t = 2_000_000)]
+    #[arg(long, value_name = "N", default_value_t = crate::sim::run::DEFAULT_MAX_STEPS)]
     max_steps: u64,
     #[command(flatten)]
     db: DbArgs,

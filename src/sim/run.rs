@@ -92,6 +92,10 @@ impl std::fmt::Display for Interrupted {
 
 impl std::error::Error for Interrupted {}
 
+/// The default bound on a run's time steps: a 33-minute run at 1 ms (`run --max-steps`, and
+/// every run a validation suite generates).
+pub const DEFAULT_MAX_STEPS: u64 = 2_000_000;
+
 /// Runs the scenario, recording through `recorder`; `progress(n)` is called every n steps and
 /// `stop()` every step: when it returns true the recording is finished and the run returns
 /// [`Interrupted`]. The recording is finished on every way out, error or not.

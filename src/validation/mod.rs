@@ -497,6 +497,14 @@ fn jobs<'a>(
             let mut resolved = Scenario::parse(&file, &text)?
                 .resolve(soils, vehicles)
                 .with_context(|| format!("generated scenario {file}"))?;
+            let steps = (resolved.scenario.duration_s / resolved.scenario.dt_s).round();
+            if steps > crate::sim::run::DEFAULT_MAX_STEPS as f64 {
+                anyhow::bail!(
+                    "generated scenario {file}: {} steps exceed the bound of {} (the suite's stroke.settle_s, hip angles and rate, or the run's duration_s, are too long)",
+                    crate::cli::count(steps),
+                    crate::sim::run::DEFAULT_MAX_STEPS
+                );
+            }
             resolved.contact.mutation = change.mutation;
             if let Some(p) = change.perturbation {
                 p.apply(&mut resolved.contact.soil);

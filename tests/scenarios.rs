@@ -731,17 +731,29 @@ fn a_recording_cut_anywhere_reads_up_to_its_last_complete_chunk() {
 // Found by the cargo-fuzz `recording` target (issue 16): a recording whose compressed chunk
 // decompresses to a record claiming 6.9e18 bytes made the mcap message stream abort on the
 // allocation (`view` exited 134). It must be a one-line error that the file is damaged.
+// And an attachment record shorter than its header and CRC made mcap 0.26's parse_record
+// panic on a slice (`view` would print a panic).
 #[test]
-fn a_record_claiming_exabytes_is_a_damaged_file_not_an_abort() {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz-recording-huge-record.mcap");
-    let bytes = std::fs::read(&path).unwrap();
-    let err = testbed_sim::sim::replay::Replay::read(&bytes, &path)
-        .err()
-        .expect("an error");
-    let msg = format!("{err:#}");
-    assert!(
-        msg.contains("claims 6874020671549481063 bytes") && msg.contains("damaged"),
-        "{msg}"
-    );
+fn damaged_records_found_by_fuzzing_are_errors_not_aborts() {
+    let cases = [
+        (
+            "fuzz-recording-huge-record.mcap",
+            "claims 6874020671549481063 bytes",
+        ),
+        (
+            "fuzz-recording-short-attachment.mcap",
+            "shorter than its header and CRC",
+        ),
+    ];
+    for (name, needle) in cases {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data")
+            .join(name);
+        let bytes = std::fs::read(&path).unwrap();
+        let err = testbed_sim::sim::replay::Replay::read(&bytes, &path)
+            .err()
+            .expect("an error");
+        let msg = format!("{err:#}");
+        assert!(msg.contains(needle) && msg.contains("damaged"), "{name}: {msg}");
+    }
 }

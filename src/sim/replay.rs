@@ -32,9 +32,30 @@ pub struct Replay<'a> {
 /// crate's message stream sets no limit: found by fuzzing, an allocation of 6.9e18 bytes).
 pub const MAX_RECORD_BYTES: usize = 256 << 20;
 
-/// Refuses a recording with a record or chunk longer than [`MAX_RECORD_BYTES`], before the
-/// message stream (which has no limit) meets it: one pass of the bounded sans-io reader.
-/// Other errors (a file cut short) are left to the readers that report them.
+/// The attachment opcode.
+const ATTACHMENT: u8 = 0x09;
+
+/// Whether an attachment record's body is too short for its header, data length and CRC:
+/// mcap 0.26's `parse_record` slices such a body without a check and panics (found by
+/// fuzzing). Bodies whose header does not parse are left to it (it reports those).
+fn attachment_too_short(body: &[u8]) -> bool {
+    let u32_at = |at: usize| {
+        body.get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+    };
+    let Some(name) = u32_at(16) else { return false };
+    let media_at = 20usize.saturating_add(name);
+    let Some(media) = u32_at(media_at) else {
+        return false;
+    };
+    let header_len = media_at.saturating_add(4).saturating_add(media).saturating_add(8);
+    header_len <= body.len() && body.len() < header_len + 4
+}
+
+/// Refuses a recording with a record or chunk longer than [`MAX_RECORD_BYTES`], or an
+/// attachment shorter than its header, before the mcap readers meet them: one pass of the
+/// bounded sans-io reader. Other errors (a file cut short) are left to the readers that
+/// report them.
 fn check_record_sizes(bytes: &[u8]) -> anyhow::Result<()> {
     use mcap::McapError::{ChunkTooLarge, RecordTooLarge};
     use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
@@ -54,6 +75,13 @@ fn check_record_sizes(bytes: &[u8]) -> anyhow::Result<()> {
                 reader.notify_read(n);
                 rest = &rest[n..];
             }
+            Ok(LinearReadEvent::Record {
+                opcode: ATTACHMENT,
+                data,
+            }) if attachment_too_short(data) => bail!(
+                "an attachment record of {} bytes is shorter than its header and CRC: the file is damaged",
+                data.len()
+            ),
             Ok(LinearReadEvent::Record { .. }) => {}
             Err(RecordTooLarge { opcode, len }) => bail!(
                 "a record (opcode {opcode:#04x}) claims {len} bytes, more than {MAX_RECORD_BYTES}: the file is damaged"

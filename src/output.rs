@@ -68,6 +68,23 @@ pub fn write_via<T>(
     }
 }
 
+/// Refuses an output whose temporary name (or the output itself) is the file `input`, which
+/// writing it would destroy (`view x.partial.mcap --rrd x.mcap` writes `x.partial.mcap`).
+pub fn refuse_overwriting_input(out: &Path, input: &Path) -> anyhow::Result<()> {
+    let same = |p: &Path| std::fs::canonicalize(p).ok();
+    let input_id = same(input);
+    for p in [out.to_path_buf(), partial_path(out)] {
+        if p == input || (input_id.is_some() && same(&p) == input_id) {
+            anyhow::bail!(
+                "writing {} would overwrite the input {}: choose another output name",
+                out.display(),
+                input.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Refuses outputs that exist already unless `force`, naming the first.
 pub fn refuse_existing<'a>(paths: impl IntoIterator<Item = &'a Path>, force: bool) -> anyhow::Result<()> {
     if force {

@@ -652,6 +652,20 @@ fn a_killed_or_failed_run_leaves_no_half_file_under_its_name() {
         "{err}"
     );
     assert!(!full.exists(), "no file under the final name");
+    // `view x.partial.mcap --rrd x.mcap` would write its temporary file over its input.
+    let o = common::cli(&[
+        "view",
+        partial.to_str().unwrap(),
+        "--rrd",
+        out.to_str().unwrap(),
+        "--force",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("would overwrite the input"));
+    assert!(
+        partial.metadata().unwrap().len() >= 1 << 20,
+        "the input is intact"
+    );
     // `view` and `recover` on a full disk: an error naming the output, and neither it nor
     // its temporary file left behind.
     for (tool, name) in [("view", "full-view.rrd"), ("recover", "full-copy.mcap")] {

@@ -37,6 +37,7 @@ pub(crate) fn spawn_viewer(rrd: &std::path::Path) -> anyhow::Result<()> {
 
 pub(super) fn run(a: &ViewArgs) -> anyhow::Result<String> {
     let rrd = a.rrd.clone().unwrap_or_else(|| a.recording.with_extension("rrd"));
+    crate::output::refuse_overwriting_input(&rrd, &a.recording)?;
     crate::output::refuse_existing([rrd.as_path()], a.overwrite.force)?;
     let s = mcap_to_rrd(&a.recording, &rrd)?;
     if a.spawn {

@@ -32,8 +32,9 @@ pub struct Replay<'a> {
 /// crate's message stream sets no limit: found by fuzzing, an allocation of 6.9e18 bytes).
 pub const MAX_RECORD_BYTES: usize = 256 << 20;
 
-/// The attachment opcode.
+/// The attachment and metadata opcodes.
 const ATTACHMENT: u8 = 0x09;
+const METADATA: u8 = 0x0C;
 
 /// Whether an attachment record's body is too short for its header, data length and CRC:
 /// mcap 0.26's `parse_record` slices such a body without a check and panics (found by
@@ -53,16 +54,40 @@ fn attachment_too_short(body: &[u8]) -> bool {
 }
 
 /// Refuses a recording with a record or chunk longer than [`MAX_RECORD_BYTES`], or an
-/// attachment shorter than its header, before the mcap readers meet them: one pass of the
-/// bounded sans-io reader. Other errors (a file cut short) are left to the readers that
+/// attachment shorter than its header, before the mcap readers meet them (they check
+/// neither): bounded sans-io passes over the records in chunks, the records around chunks
+/// (a chunk that does not decompress ends the first pass, not the second) and the summary
+/// section the footer points to. Other errors (a file cut short) are left to the readers that
 /// report them.
-fn check_record_sizes(bytes: &[u8]) -> anyhow::Result<()> {
+fn check_records(bytes: &[u8]) -> anyhow::Result<()> {
+    use mcap::sans_io::LinearReaderOptions;
+    let options = || {
+        LinearReaderOptions::default()
+            .with_skip_end_magic(true)
+            .with_record_length_limit(MAX_RECORD_BYTES)
+    };
+    scan(bytes, options())?;
+    // Here a chunk is one record; a killed run's last one claims u64::MAX bytes (its length
+    // is written when it is finished): a record longer than the file is a cut, not damage.
+    scan(bytes, options().with_emit_chunks(true))?;
+    if let Ok(footer) = mcap::read::footer(bytes) {
+        let start = usize::try_from(footer.summary_start).unwrap_or(usize::MAX);
+        if start > 0 && start < bytes.len() {
+            scan(
+                &bytes[start..],
+                options().with_emit_chunks(true).with_skip_start_magic(true),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// One pass of the sans-io reader over `bytes` with `options` (see [`check_records`]); a
+/// record longer than all of `bytes` ends a pass over whole chunks (the file is cut there).
+fn scan(bytes: &[u8], options: mcap::sans_io::LinearReaderOptions) -> anyhow::Result<()> {
     use mcap::McapError::{ChunkTooLarge, RecordTooLarge};
-    use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
-    let options = LinearReaderOptions::default()
-        .with_skip_end_magic(true)
-        .with_record_length_limit(MAX_RECORD_BYTES);
-    let mut reader = LinearReader::new_with_options(options);
+    use mcap::sans_io::{LinearReadEvent, LinearReader};
+    let mut reader = LinearReader::new_with_options(options.clone());
     let mut rest = bytes;
     while let Some(event) = reader.next_event() {
         match event {
@@ -78,11 +103,11 @@ fn check_record_sizes(bytes: &[u8]) -> anyhow::Result<()> {
             Ok(LinearReadEvent::Record {
                 opcode: ATTACHMENT,
                 data,
-            }) if attachment_too_short(data) => bail!(
-                "an attachment record of {} bytes is shorter than its header and CRC: the file is damaged",
-                data.len()
-            ),
+            }) if attachment_too_short(data) => {
+                bail!(damaged_attachment(data.len()))
+            }
             Ok(LinearReadEvent::Record { .. }) => {}
+            Err(RecordTooLarge { len, .. }) if options.emit_chunks && len > bytes.len() as u64 => break,
             Err(RecordTooLarge { opcode, len }) => bail!(
                 "a record (opcode {opcode:#04x}) claims {len} bytes, more than {MAX_RECORD_BYTES}: the file is damaged"
             ),
@@ -95,6 +120,35 @@ fn check_record_sizes(bytes: &[u8]) -> anyhow::Result<()> {
     Ok(())
 }
 
+fn damaged_attachment(len: usize) -> String {
+    format!("an attachment record of {len} bytes is shorter than its header and CRC: the file is damaged")
+}
+
+/// Checks what a summary index points to before mcap reads it (it slices `offset..offset +
+/// length` unchecked): inside the file, and for an attachment a whole attachment record.
+fn check_index(bytes: &[u8], offset: u64, length: u64, opcode: u8) -> anyhow::Result<()> {
+    let range = usize::try_from(offset)
+        .ok()
+        .zip(usize::try_from(length).ok())
+        .and_then(|(o, l)| Some(o..o.checked_add(l)?))
+        .filter(|r| r.end <= bytes.len() && r.len() >= 9);
+    let Some(range) = range else {
+        bail!("a summary index points outside the file ({offset} + {length} bytes): the file is damaged");
+    };
+    let record = &bytes[range];
+    let len = u64::from_le_bytes(record[1..9].try_into().unwrap_or_default());
+    let body = usize::try_from(len)
+        .ok()
+        .and_then(|l| record.get(9..9usize.checked_add(l)?));
+    match body {
+        Some(body) if record[0] == opcode && !(opcode == ATTACHMENT && attachment_too_short(body)) => Ok(()),
+        Some(body) if record[0] == opcode => bail!(damaged_attachment(body.len())),
+        _ => bail!(
+            "a summary index at {offset} does not point to a whole record of opcode {opcode:#04x}: the file is damaged"
+        ),
+    }
+}
+
 impl<'a> Replay<'a> {
     /// Reads `bytes` (the file `path`, named in errors). A file that does not start as an
     /// MCAP is an error; one that stops short is read up to its last complete chunk.
@@ -105,6 +159,7 @@ impl<'a> Replay<'a> {
                 path.display()
             );
         }
+        check_records(bytes).with_context(|| format!("reading {}", path.display()))?;
         let finished = match mcap::Summary::read(bytes) {
             Ok(Some(_)) => true,
             // A file with its end magic whose summary does not read is damaged, not cut
@@ -115,7 +170,6 @@ impl<'a> Replay<'a> {
             ),
             _ => false,
         };
-        check_record_sizes(bytes).with_context(|| format!("reading {}", path.display()))?;
         let mut replay = if finished {
             Self::finished(bytes)
         } else {
@@ -146,6 +200,12 @@ impl<'a> Replay<'a> {
     /// A finished file: the messages by stream, attachments and metadata through the summary.
     fn finished(bytes: &'a [u8]) -> anyhow::Result<Replay<'a>> {
         let summary = mcap::Summary::read(bytes)?.context("no summary section")?;
+        for a in &summary.attachment_indexes {
+            check_index(bytes, a.offset, a.length, ATTACHMENT)?;
+        }
+        for m in &summary.metadata_indexes {
+            check_index(bytes, m.offset, m.length, METADATA)?;
+        }
         let attachments = summary
             .attachment_indexes
             .iter()

@@ -35,6 +35,7 @@ pub const MAX_RECORD_BYTES: usize = 256 << 20;
 /// The attachment and metadata opcodes.
 const ATTACHMENT: u8 = 0x09;
 const METADATA: u8 = 0x0C;
+const CHUNK: u8 = 0x06;
 
 /// Whether an attachment record's body is too short for its header, data length and CRC:
 /// mcap 0.26's `parse_record` slices such a body without a check and panics (found by
@@ -53,12 +54,12 @@ fn attachment_too_short(body: &[u8]) -> bool {
     header_len <= body.len() && body.len() < header_len + 4
 }
 
-/// Refuses a recording with a record or chunk longer than [`MAX_RECORD_BYTES`], or an
-/// attachment shorter than its header, before the mcap readers meet them (they check
-/// neither): bounded sans-io passes over the records in chunks, the records around chunks
-/// (a chunk that does not decompress ends the first pass, not the second) and the summary
-/// section the footer points to. Other errors (a file cut short) are left to the readers that
-/// report them.
+/// Refuses a recording that the mcap readers would mishandle (they check none of this):
+/// a record longer than [`MAX_RECORD_BYTES`] in a chunk (the message stream would allocate
+/// what it claims), an uncompressed chunk whose records overrun it, an attachment shorter than
+/// its header: a walk over the top-level records, a bounded sans-io pass into the chunks, and
+/// one over the summary section the footer points to. Other errors (a file cut short) are
+/// left to the readers that report them.
 fn check_records(bytes: &[u8]) -> anyhow::Result<()> {
     use mcap::sans_io::LinearReaderOptions;
     let options = || {
@@ -66,10 +67,8 @@ fn check_records(bytes: &[u8]) -> anyhow::Result<()> {
             .with_skip_end_magic(true)
             .with_record_length_limit(MAX_RECORD_BYTES)
     };
+    check_top_level(bytes)?;
     scan(bytes, options())?;
-    // Here a chunk is one record; a killed run's last one claims u64::MAX bytes (its length
-    // is written when it is finished): a record longer than the file is a cut, not damage.
-    scan(bytes, options().with_emit_chunks(true))?;
     if let Ok(footer) = mcap::read::footer(bytes) {
         let start = usize::try_from(footer.summary_start).unwrap_or(usize::MAX);
         if start > 0 && start < bytes.len() {
@@ -115,6 +114,69 @@ fn scan(bytes: &[u8], options: mcap::sans_io::LinearReaderOptions) -> anyhow::Re
                 bail!("a chunk claims {len} bytes, more than {MAX_RECORD_BYTES}: the file is damaged")
             }
             Err(_) => break,
+        }
+    }
+    Ok(())
+}
+
+/// Whether a chunk record's body (cut short by the file's end unless `whole`) is an
+/// uncompressed chunk whose records run past its records' length: mcap 0.26's reader
+/// subtracts each record's length from what remains of the chunk without a check (an
+/// overflow panic where overflow checks are on; found by fuzzing). Bodies whose header does
+/// not parse are left to the reader.
+fn uncompressed_chunk_overruns(body: &[u8], whole: bool) -> bool {
+    let le = |at: usize, n: usize| {
+        body.get(at..at + n)
+            .map(|b| b.iter().rev().fold(0u64, |v, &x| (v << 8) | u64::from(x)))
+    };
+    // start time, end time, uncompressed size, CRC, compression, compressed size, records.
+    if le(28, 4) != Some(0) {
+        return false;
+    }
+    let Some(size) = le(32, 8).and_then(|n| usize::try_from(n).ok()) else {
+        return false;
+    };
+    let Some(end) = 40usize.checked_add(size) else {
+        return true;
+    };
+    if whole && end > body.len() {
+        return true;
+    }
+    let mut at = 40usize;
+    while at < end {
+        let Some(len) = le(at + 1, 8) else {
+            return at + 9 > end; // the file ends inside a record header
+        };
+        match usize::try_from(len)
+            .ok()
+            .and_then(|l| at.checked_add(9)?.checked_add(l))
+        {
+            Some(next) if next <= end => at = next,
+            _ => return true,
+        }
+    }
+    false
+}
+
+/// The top-level records, walked by hand: a chunk or attachment the mcap readers would
+/// mishandle is refused, also when the file is cut inside it (a reader would not emit it).
+fn check_top_level(bytes: &[u8]) -> anyhow::Result<()> {
+    let mut at = mcap::MAGIC.len();
+    while let Some(head) = bytes.get(at..at + 9) {
+        let len = u64::from_le_bytes(head[1..9].try_into().unwrap_or_default());
+        let end = usize::try_from(len).ok().and_then(|l| (at + 9).checked_add(l));
+        let whole = end.is_some_and(|e| e <= bytes.len());
+        let body = &bytes[at + 9..end.unwrap_or(usize::MAX).min(bytes.len())];
+        match head[0] {
+            CHUNK if uncompressed_chunk_overruns(body, whole) => {
+                bail!("an uncompressed chunk holds a record that runs past its end: the file is damaged")
+            }
+            ATTACHMENT if whole && attachment_too_short(body) => bail!(damaged_attachment(body.len())),
+            _ => {}
+        }
+        match end {
+            Some(e) if whole => at = e,
+            _ => break,
         }
     }
     Ok(())

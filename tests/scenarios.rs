@@ -746,7 +746,8 @@ fn a_recording_cut_anywhere_reads_up_to_its_last_complete_chunk() {
 // decompresses to a record claiming 6.9e18 bytes made the mcap message stream abort on the
 // allocation (`view` exited 134). It must be a one-line error that the file is damaged.
 // And an attachment record shorter than its header and CRC made mcap 0.26's parse_record
-// panic on a slice (`view` would print a panic).
+// panic on a slice (`view` would print a panic); an uncompressed chunk whose records overrun
+// it made its reader's subtraction overflow (a panic where overflow checks are on).
 #[test]
 fn damaged_records_found_by_fuzzing_are_errors_not_aborts() {
     let cases = [
@@ -758,6 +759,7 @@ fn damaged_records_found_by_fuzzing_are_errors_not_aborts() {
             "fuzz-recording-short-attachment.mcap",
             "shorter than its header and CRC",
         ),
+        ("fuzz-recording-uncompressed-overrun.mcap", "runs past its end"),
     ];
     for (name, needle) in cases {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))

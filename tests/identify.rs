@@ -891,3 +891,28 @@ fn many_trials_each_with_an_offset_are_fitted() {
         assert!(z.abs() < 4.0, "{name}: {e:?}");
     }
 }
+
+/// The charts' curves are the fitted law: at every fitted point, data − offset − the curve
+/// the charts draw is the fit's own residual (catches a plotted law that is not the fitted
+/// one; a consistency check of two evaluations of one law).
+#[test]
+fn the_charted_law_is_the_fitted_one() {
+    let p = plate_fit(&plates(), 14);
+    for (i, &(t, z, f)) in p.points.iter().enumerate() {
+        let tr = &p.trials[t];
+        let curve = p.model_force(tr.b_m, tr.area_m2, z);
+        assert!(
+            (f - tr.offset_n - curve - p.fit.residuals[i]).abs() < 1e-9 * f.abs().max(1.0),
+            "point {i}"
+        );
+    }
+    let s = shear_fit(&shears(), 14);
+    for (i, &(t, sigma, j, tau)) in s.points.iter().enumerate() {
+        let curve = s.model_stress(sigma, j);
+        let r = tau - s.offsets_pa[t].1 - curve;
+        assert!(
+            (r - s.fit.residuals[i]).abs() < 1e-9 * tau.abs().max(1.0),
+            "point {i}"
+        );
+    }
+}

@@ -627,6 +627,14 @@ fn a_killed_or_failed_run_leaves_no_half_file_under_its_name() {
         text.contains("truncated recording") && text.contains("recovered"),
         "{text}"
     );
+    let seconds: f64 = text
+        .split(" messages over ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(seconds > 0.5, "the simulated time recovered is stated: {text}");
     let o = common::cli(&["recover", partial.to_str().unwrap(), out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(partial.exists(), "the input is kept");

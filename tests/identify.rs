@@ -791,7 +791,7 @@ fn assess_puts_the_samples_fields_into_the_record() {
         ),
         (
             "col.csv",
-            format!("soil,adhesion_pa\nmine,3\n"),
+            "soil,adhesion_pa\nmine,3\n".to_string(),
             "column `adhesion_pa`",
         ),
     ] {

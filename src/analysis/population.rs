@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 
 use rayon::prelude::*;
 
+use crate::data::NUMERIC_FIELDS;
 use crate::rng::SplitMix64;
 use crate::terramech::Soil;
 
@@ -92,17 +93,9 @@ pub fn sample_soil(members: &[Member], rng: &mut SplitMix64) -> Soil {
     s
 }
 
-/// The fields a sample may set (file units: degrees for φ).
-pub const SAMPLED_FIELDS: [&str; 8] = [
-    "cohesion_pa",
-    "friction_angle_deg",
-    "bulk_density_kg_m3",
-    "kc",
-    "kphi",
-    "n",
-    "shear_modulus_k_m",
-    "k_ref_plate_area_m2",
-];
+/// The fields a sample may set (file units: degrees for φ): the database's numeric fields
+/// but δ and c_a, which follow φ and c by ratio.
+pub const SAMPLED_FIELDS: &[&str] = NUMERIC_FIELDS.split_at(8).0;
 
 /// Sets one of [`SAMPLED_FIELDS`] (file units); δ and c_a are not set here (they follow φ and
 /// c by ratio, module docs), nor is any other name.

@@ -15,7 +15,7 @@ mod vehicles;
 
 pub use error::DataError;
 pub use lookup::{LookupError, close_matches};
-pub use soils::{DEFAULT_ADHESION_OVER_COHESION, DEFAULT_DELTA_OVER_PHI, SoilDb, SoilRecord};
+pub use soils::{DEFAULT_ADHESION_OVER_COHESION, DEFAULT_DELTA_OVER_PHI, NUMERIC_FIELDS, SoilDb, SoilRecord};
 pub use vehicles::{VehicleDb, VehicleRecord};
 
 /// The built-in soil database text (`assets/soils.toml`).

@@ -93,7 +93,7 @@ pub struct SoilDb {
 }
 
 /// Fields that may appear in `analogue` and `range` tables.
-const NUMERIC_FIELDS: [&str; 10] = [
+pub const NUMERIC_FIELDS: [&str; 10] = [
     "cohesion_pa",
     "friction_angle_deg",
     "bulk_density_kg_m3",

@@ -68,6 +68,26 @@ pub fn write_via<T>(
     }
 }
 
+/// Creates `path`'s directory and writes `path` through its temporary name with `rows`
+/// (buffered), as [`write_via`] does.
+pub fn write_file<T>(
+    path: &Path,
+    rows: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> anyhow::Result<T>,
+) -> anyhow::Result<T> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let partial = partial_path(path);
+    write_via(&partial, path, || {
+        let file =
+            std::fs::File::create(&partial).with_context(|| format!("creating {}", partial.display()))?;
+        let mut w = std::io::BufWriter::new(file);
+        let v = rows(&mut w)?;
+        std::io::Write::flush(&mut w)?;
+        Ok(v)
+    })
+}
+
 /// Refuses an output whose temporary name (or the output itself) is the file `input`, which
 /// writing it would destroy (`view x.partial.mcap --rrd x.mcap` writes `x.partial.mcap`).
 pub fn refuse_overwriting_input(out: &Path, input: &Path) -> anyhow::Result<()> {

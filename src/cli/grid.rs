@@ -1,11 +1,8 @@
 //! `testbed-sim grid`: drawbar pull of many designs (soils × vehicles) over slip × sinkage,
 //! through the prepared fast path (`analysis::grid`), as one CSV.
 
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
-
-use anyhow::Context;
 
 use super::{DbArgs, GravityArg, ModelArgs, PointBound, SoilSelection, resolve_gravity};
 use crate::analysis::grid::design_grids;
@@ -111,7 +108,9 @@ pub fn run(a: &GridArgs) -> anyhow::Result<String> {
     let compute = start.elapsed().as_secs_f64();
     let points: usize = grids.iter().map(Vec::len).sum();
 
-    let best = write_csv(&a.out, &soil_recs, &vehicle_recs, gait, &slips, &sinkages, &grids)?;
+    let best = crate::output::write_file(&a.out, |w| {
+        write_rows(w, &soil_recs, &vehicle_recs, gait, &slips, &sinkages, &grids)
+    })?;
     Ok(format!(
         "grid: {} soils × {} vehicles × {} slips × {} = {points} points, gait {gait}, gravity {g_label}\n\
          computed in {:.3} s ({:.1} M points/s); largest drawbar pull {:.3} N ({})\nwrote {}\n",
@@ -131,10 +130,10 @@ pub fn run(a: &GridArgs) -> anyhow::Result<String> {
     ))
 }
 
-/// Writes one CSV row per grid point to `out`; returns the largest drawbar pull [N] and the
+/// Writes one CSV row per grid point to `w`; returns the largest drawbar pull [N] and the
 /// design and soil it belongs to.
-fn write_csv(
-    out: &std::path::Path,
+fn write_rows(
+    w: &mut impl std::io::Write,
     soils: &[&SoilRecord],
     vehicles: &[&VehicleRecord],
     gait: Gait,
@@ -142,27 +141,6 @@ fn write_csv(
     sinkages: &[f64],
     grids: &[Vec<f64>],
 ) -> anyhow::Result<(f64, String)> {
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    let partial = crate::output::partial_path(out);
-    crate::output::write_via(&partial, out, || {
-        write_grid(&partial, soils, vehicles, gait, slips, sinkages, grids)
-    })
-}
-
-/// The grid's CSV rows into `partial`; the best design.
-fn write_grid(
-    partial: &std::path::Path,
-    soils: &[&SoilRecord],
-    vehicles: &[&VehicleRecord],
-    gait: Gait,
-    slips: &[f64],
-    sinkages: &[f64],
-    grids: &[Vec<f64>],
-) -> anyhow::Result<(f64, String)> {
-    let file = std::fs::File::create(partial).with_context(|| format!("creating {}", partial.display()))?;
-    let mut w = std::io::BufWriter::new(file);
     writeln!(w, "soil,vehicle,gait,slip,sinkage_mm,drawbar_pull_n")?;
     let mut best = (f64::NEG_INFINITY, String::new());
     let designs = soils.iter().flat_map(|s| vehicles.iter().map(move |v| (s, v)));
@@ -182,6 +160,5 @@ fn write_grid(
             best = (m, format!("{} on {}", v.id, s.id));
         }
     }
-    w.flush()?;
     Ok(best)
 }

@@ -410,31 +410,8 @@ fn shear_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::R
     )?;
     let k = get("shear_modulus_k_m", a.map(|s| s.soil.shear_modulus_ref))?;
     // One normal stress: φ from the analogue, c from the τ_max the data pin.
-    if let (Some(s), Some(e), Some(an)) = (&ident.shear, ident.estimate("tau_max_pa"), a)
-        && c.analogue.is_some()
-        && phi.analogue.is_some()
-        && e.identifiable
-    {
-        let sigma_tan = s.sigma_ref_pa * phi.value.to_radians().tan();
-        let rest = e.value.unwrap_or(0.0) - sigma_tan;
-        if rest >= 0.0 {
-            c = Field {
-                key: "cohesion_pa",
-                value: rest,
-                range: None,
-                analogue: Some(format!(
-                    "tau_max - sigma tan(phi): the data pin tau_max = {} Pa at sigma = {:.0} Pa; phi from analogue {}",
-                    short(e.value.unwrap_or(0.0)),
-                    s.sigma_ref_pa,
-                    an.id
-                )),
-                draw: Some(Draw::Shear(unit(len, 0), -sigma_tan)),
-            };
-        } else {
-            c.analogue = c.analogue.map(|s| {
-                format!("{s}; the measured tau_max = {} Pa at sigma = {:.0} Pa is below sigma tan(phi) of the analogue, so c is the analogue's too", short(e.value.unwrap_or(0.0)), s_ref)
-            });
-        }
+    if let (Some(an), true) = (a, c.analogue.is_some() && phi.analogue.is_some()) {
+        c = cohesion_from_tau_max(ident, c, phi.value, an, len);
     }
     let area = match (&ident.shear, k.analogue.is_none()) {
         (Some(s), true) => Field {
@@ -455,6 +432,47 @@ fn shear_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::R
         }
     };
     Ok(vec![c, phi, k, area])
+}
+
+/// With φ from the analogue `an` and a measured τ_max(σ_ref): c = τ_max − σ_ref tan φ (drawn
+/// from θ₀ of a fit of `len` parameters), or `c` (the analogue's) with a note if that is < 0.
+fn cohesion_from_tau_max(
+    ident: &Identified,
+    mut c: Field,
+    phi_deg: f64,
+    an: &SoilRecord,
+    len: usize,
+) -> Field {
+    let (Some(s), Some(e)) = (
+        &ident.shear,
+        ident.estimate("tau_max_pa").filter(|e| e.identifiable),
+    ) else {
+        return c;
+    };
+    let tau = e.value.unwrap_or(0.0);
+    let sigma_tan = s.sigma_ref_pa * phi_deg.to_radians().tan();
+    if tau - sigma_tan >= 0.0 {
+        return Field {
+            key: "cohesion_pa",
+            value: tau - sigma_tan,
+            range: None,
+            analogue: Some(format!(
+                "tau_max - sigma tan(phi): the data pin tau_max = {} Pa at sigma = {:.0} Pa; phi from analogue {}",
+                short(tau),
+                s.sigma_ref_pa,
+                an.id
+            )),
+            draw: Some(Draw::Shear(unit(len, 0), -sigma_tan)),
+        };
+    }
+    c.analogue = c.analogue.map(|note| {
+        format!(
+            "{note}; the measured tau_max = {} Pa at sigma = {:.0} Pa is below sigma tan(phi) of the analogue, so c is the analogue's too",
+            short(tau),
+            s.sigma_ref_pa
+        )
+    });
+    c
 }
 
 /// The record's text.

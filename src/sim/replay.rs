@@ -37,17 +37,26 @@ const ATTACHMENT: u8 = 0x09;
 const METADATA: u8 = 0x0C;
 const CHUNK: u8 = 0x06;
 
+/// The little-endian unsigned integer of `n` bytes at `at` in `b`, as a length (`None`
+/// past the end, or if it does not fit a `usize`).
+fn le_at(b: &[u8], at: usize, n: usize) -> Option<usize> {
+    let v = b
+        .get(at..at.checked_add(n)?)?
+        .iter()
+        .rev()
+        .fold(0u64, |v, &x| (v << 8) | u64::from(x));
+    usize::try_from(v).ok()
+}
+
 /// Whether an attachment record's body is too short for its header, data length and CRC:
 /// mcap 0.26's `parse_record` slices such a body without a check and panics (found by
 /// fuzzing). Bodies whose header does not parse are left to it (it reports those).
 fn attachment_too_short(body: &[u8]) -> bool {
-    let u32_at = |at: usize| {
-        body.get(at..at + 4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+    let Some(name) = le_at(body, 16, 4) else {
+        return false;
     };
-    let Some(name) = u32_at(16) else { return false };
     let media_at = 20usize.saturating_add(name);
-    let Some(media) = u32_at(media_at) else {
+    let Some(media) = le_at(body, media_at, 4) else {
         return false;
     };
     let header_len = media_at.saturating_add(4).saturating_add(media).saturating_add(8);
@@ -125,15 +134,11 @@ fn scan(bytes: &[u8], options: mcap::sans_io::LinearReaderOptions) -> anyhow::Re
 /// overflow panic where overflow checks are on; found by fuzzing). Bodies whose header does
 /// not parse are left to the reader.
 fn uncompressed_chunk_overruns(body: &[u8], whole: bool) -> bool {
-    let le = |at: usize, n: usize| {
-        body.get(at..at + n)
-            .map(|b| b.iter().rev().fold(0u64, |v, &x| (v << 8) | u64::from(x)))
-    };
     // start time, end time, uncompressed size, CRC, compression, compressed size, records.
-    if le(28, 4) != Some(0) {
+    if le_at(body, 28, 4) != Some(0) {
         return false;
     }
-    let Some(size) = le(32, 8).and_then(|n| usize::try_from(n).ok()) else {
+    let Some(size) = le_at(body, 32, 8) else {
         return false;
     };
     let Some(end) = 40usize.checked_add(size) else {
@@ -144,13 +149,10 @@ fn uncompressed_chunk_overruns(body: &[u8], whole: bool) -> bool {
     }
     let mut at = 40usize;
     while at < end {
-        let Some(len) = le(at + 1, 8) else {
+        let Some(len) = le_at(body, at + 1, 8) else {
             return at + 9 > end; // the file ends inside a record header
         };
-        match usize::try_from(len)
-            .ok()
-            .and_then(|l| at.checked_add(9)?.checked_add(l))
-        {
+        match at.checked_add(9).and_then(|a| a.checked_add(len)) {
             Some(next) if next <= end => at = next,
             _ => return true,
         }
@@ -163,8 +165,7 @@ fn uncompressed_chunk_overruns(body: &[u8], whole: bool) -> bool {
 fn check_top_level(bytes: &[u8]) -> anyhow::Result<()> {
     let mut at = mcap::MAGIC.len();
     while let Some(head) = bytes.get(at..at + 9) {
-        let len = u64::from_le_bytes(head[1..9].try_into().unwrap_or_default());
-        let end = usize::try_from(len).ok().and_then(|l| (at + 9).checked_add(l));
+        let end = le_at(head, 1, 8).and_then(|l| (at + 9).checked_add(l));
         let whole = end.is_some_and(|e| e <= bytes.len());
         let body = &bytes[at + 9..end.unwrap_or(usize::MAX).min(bytes.len())];
         match head[0] {
@@ -198,10 +199,7 @@ fn check_index(bytes: &[u8], offset: u64, length: u64, opcode: u8) -> anyhow::Re
         bail!("a summary index points outside the file ({offset} + {length} bytes): the file is damaged");
     };
     let record = &bytes[range];
-    let len = u64::from_le_bytes(record[1..9].try_into().unwrap_or_default());
-    let body = usize::try_from(len)
-        .ok()
-        .and_then(|l| record.get(9..9usize.checked_add(l)?));
+    let body = le_at(record, 1, 8).and_then(|l| record.get(9..9usize.checked_add(l)?));
     match body {
         Some(body) if record[0] == opcode && !(opcode == ATTACHMENT && attachment_too_short(body)) => Ok(()),
         Some(body) if record[0] == opcode => bail!(damaged_attachment(body.len())),

@@ -242,6 +242,7 @@ fn a_fit_needing_a_negative_modulus_is_not_written_as_a_soil() {
         files: vec!["neg.csv".into()],
         plate: Some(r),
         shear: None,
+        rig: None,
     };
     let db = SoilDb::builtin();
     let err = soil_record(&ident, &meta(Some(db.get("lunar-lrv-soil").unwrap()))).unwrap_err();
@@ -271,6 +272,7 @@ fn the_record_reads_back_as_a_soil_with_its_ranges_and_analogues() {
         files: vec!["p.csv".into(), "s.csv".into()],
         plate: Some(p),
         shear: Some(s),
+        rig: None,
     };
     let text = soil_record(&ident, &meta(None)).unwrap();
     let rec = SoilDb::parse("out.toml", &text).unwrap().records.remove(0);
@@ -302,6 +304,7 @@ fn the_record_reads_back_as_a_soil_with_its_ranges_and_analogues() {
         files: vec!["p.csv".into()],
         plate: Some(one),
         shear: None,
+        rig: None,
     };
     let lrv = db.get("lunar-lrv-soil").unwrap();
     let rec = SoilDb::parse("o.toml", &soil_record(&ident, &meta(Some(lrv))).unwrap())
@@ -583,6 +586,7 @@ fn cohesion_near_zero_is_identified_and_a_negative_one_refused() {
         files: vec!["sand.csv".into()],
         plate: Some(plate_fit(&plates(), 8)),
         shear: Some(r),
+        rig: None,
     };
     let rec = SoilDb::parse("o.toml", &soil_record(&ident, &meta(None)).unwrap())
         .unwrap()
@@ -617,6 +621,7 @@ fn joint_samples_carry_the_fits_covariance() {
         files: vec!["p.csv".into(), "s.csv".into()],
         plate: Some(p),
         shear: Some(s),
+        rig: None,
     };
     let csv = samples(&ident, &meta(None), 2000, 3).unwrap();
     let t = Table::parse("samples.csv", csv.as_bytes()).unwrap();
@@ -846,6 +851,7 @@ fn joint_samples_of_a_sand_centre_on_the_record() {
         files: vec!["p.csv".into(), "s.csv".into()],
         plate: Some(plate_fit(&plates(), 12)),
         shear: Some(s),
+        rig: None,
     };
     let csv = samples(&ident, &meta(None), 4000, 5).unwrap();
     assert!(

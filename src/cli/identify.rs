@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 
 use crate::identify::record::{Identified, RecordMeta, samples, soil_record};
+use crate::identify::rig::Rig;
 use crate::identify::table::Table;
 use crate::identify::{plate, shear};
 
@@ -29,6 +30,11 @@ pub struct IdentifyArgs {
     /// Shear-test CSV files: trial,normal_stress_pa,shear_displacement_m,shear_stress_pa.
     #[arg(long, value_name = "FILE", num_args = 1..)]
     shear: Vec<PathBuf>,
+    /// Testbed recordings (MCAP with the run's scenario and URDF attached): the settle is a
+    /// plate test with the foot, the strokes' windows give tau_max and K; needs --analogue.
+    /// Values are corrected by the bias the closed-form fit shows on re-simulations.
+    #[arg(long, value_name = "FILE", num_args = 1..)]
+    recording: Vec<PathBuf>,
     /// Area of the shear plate or box the shear tests used [m²] (K belongs to it).
     #[arg(long, value_name = "M2")]
     shear_area_m2: Option<f64>,
@@ -88,8 +94,18 @@ pub struct IdentifyArgs {
 }
 
 pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
-    if a.plate.is_empty() && a.shear.is_empty() {
-        bail!("identify needs plate tests (--plate FILE...) or shear tests (--shear FILE...), or both");
+    if a.plate.is_empty() && a.shear.is_empty() && a.recording.is_empty() {
+        bail!(
+            "identify needs plate tests (--plate FILE...), shear tests (--shear FILE...) or both, or testbed recordings (--recording FILE...)"
+        );
+    }
+    if !a.recording.is_empty() && !(a.plate.is_empty() && a.shear.is_empty()) {
+        bail!("--recording cannot be combined with --plate or --shear: identify them in separate runs");
+    }
+    if !a.recording.is_empty() && a.plot.is_some() {
+        bail!(
+            "--plot: charts of a recording's identification are not drawn yet (the bias-corrected law is not a fit of the recorded curve, and a chart of the two needs its own design); use --format json for the strokes, the bias and the sensitivities"
+        );
     }
     if !(a.min_span >= 1.0 && a.min_span.is_finite()) {
         bail!("--min-span {}: must be a finite ratio >= 1", a.min_span);
@@ -107,21 +123,36 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
         min_span: a.min_span,
         offsets: !a.no_offsets,
     };
-    let ident = identify(a, &opt)?;
     let db = a.db.soils()?;
     let analogue = a.analogue.as_deref().map(|id| db.get(id)).transpose()?;
+    let files: Vec<String> = [&a.plate, &a.shear, &a.recording]
+        .into_iter()
+        .flatten()
+        .map(|p| p.display().to_string())
+        .collect();
     let meta = RecordMeta {
         id: a.id.clone(),
         name: a
             .name
             .clone()
-            .unwrap_or_else(|| format!("Soil identified from {}", ident.files.join(", "))),
+            .unwrap_or_else(|| format!("Soil identified from {}", files.join(", "))),
         body: a.body.clone(),
         kind: a.kind.clone(),
         class: a.class.clone(),
         confidence: a.confidence.clone(),
         density: a.density_kg_m3,
         analogue,
+    };
+    let ident = if a.recording.is_empty() {
+        identify(a, &opt)?
+    } else {
+        let vehicles = a.db.vehicles()?;
+        let rigs: Vec<Rig> = a
+            .recording
+            .iter()
+            .map(|p| Rig::read(p, &db, &vehicles))
+            .collect::<anyhow::Result<_>>()?;
+        crate::identify::rig::identify(&rigs, &meta, &opt)?
     };
     let record = soil_record(&ident, &meta);
     // Samples only of a record that stands; charts only of a fit that is a soil.
@@ -218,5 +249,10 @@ fn identify(a: &IdentifyArgs, opt: &plate::Options) -> anyhow::Result<Identified
         };
         Some(shear::identify(&shears, area, opt).context("shear tests")?)
     };
-    Ok(Identified { files, plate, shear })
+    Ok(Identified {
+        files,
+        plate,
+        shear,
+        rig: None,
+    })
 }

@@ -15,6 +15,7 @@ pub mod fit;
 pub mod plate;
 pub mod plots;
 pub mod record;
+pub mod rig;
 pub mod shear;
 pub mod synthetic;
 pub mod table;

@@ -267,11 +267,7 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
     {
         s.offset_n = *o;
     }
-    let (parameters, correlation) = if curve.split {
-        split_estimates(&fit, &sizes, b_ref, opt)
-    } else {
-        one_size_estimates(&fit, &sizes, b_ref)
-    };
+    let (parameters, correlation) = estimates(&fit, &sizes, b_ref, opt);
     Ok(PlateResult {
         parameters,
         b_ref_m: b_ref,
@@ -326,6 +322,15 @@ fn mm(b: f64) -> String {
 }
 
 /// One plate size (or a split the data cannot make): k_eq and n; k_c and k_φ without values.
+/// The estimates of a fit of θ = [k_eq, k_c, n] (several sizes) or [k_eq, n] (one).
+fn estimates(fit: &Fit, sizes: &[f64], b_ref: f64, opt: &Options) -> (Vec<Estimate>, Option<Correlation>) {
+    if fit.theta.len() == 3 {
+        split_estimates(fit, sizes, b_ref, opt)
+    } else {
+        one_size_estimates(fit, sizes, b_ref)
+    }
+}
+
 fn one_size_estimates(fit: &Fit, sizes: &[f64], b_ref: f64) -> (Vec<Estimate>, Option<Correlation>) {
     let th = &fit.theta;
     let sd = |k: usize| stderr(fit.cov.as_ref().map(|c| c[(k, k)]));
@@ -409,6 +414,22 @@ fn split_estimates(
 }
 
 impl PlateResult {
+    /// The result with θ and its covariance replaced (a bias correction): the estimates and
+    /// verdicts follow them, the residuals are the fit's.
+    pub fn with_fit(
+        mut self,
+        theta: Vec<f64>,
+        cov: Option<nalgebra::DMatrix<f64>>,
+        opt: &Options,
+    ) -> PlateResult {
+        self.fit.theta = theta;
+        self.fit.cov = cov;
+        let (p, c) = estimates(&self.fit, &self.plate_b_m, self.b_ref_m, opt);
+        self.parameters = p;
+        self.correlation = c;
+        self
+    }
+
     /// The fitted law's force [N] on a plate of width `b` [m] and area `area` [m²] at sinkage
     /// `z` [m] (offsets excluded).
     pub fn model_force(&self, b: f64, area: f64, z: f64) -> f64 {

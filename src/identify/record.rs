@@ -24,8 +24,11 @@ pub struct Identified {
     pub files: Vec<String>,
     /// From the plate tests.
     pub plate: Option<PlateResult>,
-    /// From the shear tests.
+    /// From the shear tests (or the recordings' strokes).
     pub shear: Option<ShearResult>,
+    /// From recordings: their strokes, what was left out and the bias corrected.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rig: Option<super::rig::RigReport>,
 }
 
 /// What the record says about itself (flags of `identify`).

@@ -179,7 +179,7 @@ pub fn identify(trials: &[ShearTrial], area: f64, opt: &Options) -> anyhow::Resu
         curve.split = false;
         fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
     }
-    let (parameters, correlation) = estimates(&fit, &stresses, &curve, opt);
+    let (parameters, correlation) = estimates(&fit, &stresses, sigma_ref, curve.split, opt);
     Ok(ShearResult {
         parameters,
         sigma_ref_pa: sigma_ref,
@@ -231,19 +231,19 @@ fn start(c: &ShearCurve) -> Vec<f64> {
 
 /// The estimates and their verdicts: c = τ_ref − σ_ref tan φ, φ = atan(tan φ), K, and
 /// τ_max(σ_ref) = τ_ref.
-fn estimates(
+pub(super) fn estimates(
     fit: &Fit,
     stresses: &[f64],
-    curve: &ShearCurve,
+    sigma_ref: f64,
+    split: bool,
     opt: &Options,
 ) -> (Vec<Estimate>, Option<Correlation>) {
     let th = &fit.theta;
-    let sigma_ref = curve.sigma_ref;
     let last = th.len() - 1;
     let raw_sd = |k: usize| stderr(fit.cov.as_ref().map(|c| c[(k, k)]));
     let k = Estimate::judged("shear_modulus_k_m", "m", th[last], raw_sd(last), 0.0).positive();
     let tmax = Estimate::judged("tau_max_pa", "Pa", th[0], raw_sd(0), 0.0).positive();
-    if !curve.split {
+    if !split {
         let why = if stresses.len() == 1 {
             format!(
                 "one normal stress ({:.0} Pa): only tau_max = c + sigma tan(phi) is determined; tests at two or more clearly different normal stresses separate c from phi",
@@ -292,6 +292,23 @@ fn estimates(
 }
 
 impl ShearResult {
+    /// The result with θ and its covariance replaced (a bias correction): the estimates and
+    /// verdicts follow them, the residuals are the fit's.
+    pub fn with_fit(
+        mut self,
+        theta: Vec<f64>,
+        cov: Option<nalgebra::DMatrix<f64>>,
+        opt: &Options,
+    ) -> ShearResult {
+        self.fit.theta = theta;
+        self.fit.cov = cov;
+        let split = self.fit.theta.len() == 3;
+        let (p, c) = estimates(&self.fit, &self.normal_stresses_pa, self.sigma_ref_pa, split, opt);
+        self.parameters = p;
+        self.correlation = c;
+        self
+    }
+
     /// The fitted law's shear stress [Pa] at normal stress `sigma` [Pa] and displacement `j`
     /// [m] (offsets excluded).
     pub fn model_stress(&self, sigma: f64, j: f64) -> f64 {

@@ -44,7 +44,8 @@ pub struct CaptureRecorder {
 }
 
 impl Capture {
-    fn decode(&mut self, topic: &str, payload: &[u8]) -> anyhow::Result<()> {
+    /// Adds one recorded message.
+    pub fn decode(&mut self, topic: &str, payload: &[u8]) -> anyhow::Result<()> {
         match topic {
             topic::FT_SENSOR => {
                 let m: msgs::WrenchStamped = msgs::decode(payload)?;
@@ -201,5 +202,129 @@ mod tests {
         assert!((acceleration(&p).unwrap() - 1.7).abs() < 1e-9);
         let q = p.iter().map(|&(t, _)| (t, 2.0 - 0.4 * t));
         assert!((slope(q).unwrap() + 0.4).abs() < 1e-12);
+    }
+}
+
+/// Link masses the closed forms need, read from the URDF.
+#[derive(Debug, Clone, Copy)]
+pub struct Masses {
+    /// The foot link (below the F/T sensor) [kg].
+    pub foot: f64,
+    /// Everything below the leg spring [kg].
+    pub lower_leg: f64,
+    /// Everything on the rails [kg].
+    pub moving: f64,
+    /// Bearing friction of the rail [N].
+    pub bearing_friction: f64,
+}
+
+/// The link masses of `urdf`'s testbed.
+pub fn masses(urdf: &str) -> anyhow::Result<Masses> {
+    let robot = urdf_rs::read_from_string(urdf).context("reading the URDF")?;
+    let mass = |link: &str| {
+        robot
+            .links
+            .iter()
+            .find(|l| l.name == link)
+            .map(|l| l.inertial.mass.value)
+            .unwrap_or(0.0)
+    };
+    // Links below a joint: its child and, recursively, theirs.
+    let below = |joint: &str| -> f64 {
+        let mut stack: Vec<String> = robot
+            .joints
+            .iter()
+            .filter(|j| j.name == joint)
+            .map(|j| j.child.link.clone())
+            .collect();
+        let mut total = 0.0;
+        while let Some(l) = stack.pop() {
+            total += mass(&l);
+            stack.extend(
+                robot
+                    .joints
+                    .iter()
+                    .filter(|j| j.parent.link == l)
+                    .map(|j| j.child.link.clone()),
+            );
+        }
+        total
+    };
+    let rail = robot.joints.iter().find(|j| j.name == "rail");
+    Ok(Masses {
+        foot: mass("foot"),
+        lower_leg: below("leg_spring"),
+        moving: below("rail"),
+        bearing_friction: rail.and_then(|j| j.dynamics.as_ref()).map_or(0.0, |d| d.friction),
+    })
+}
+
+/// Mean of `f` over the samples with time in [t0, t1].
+pub fn window_mean<T>(
+    samples: &[T],
+    t: impl Fn(&T) -> f64,
+    f: impl Fn(&T) -> f64,
+    t0: f64,
+    t1: f64,
+) -> (f64, usize) {
+    let (mut s, mut n) = (0.0, 0usize);
+    for x in samples.iter().filter(|x| (t0..=t1).contains(&t(x))) {
+        s += f(x);
+        n += 1;
+    }
+    (s / n.max(1) as f64, n)
+}
+
+/// A stroke's state over a window of time, from its sensors.
+#[derive(Debug, Clone, Copy)]
+pub struct Window {
+    /// The window's start [s].
+    pub t0: f64,
+    /// Its end [s].
+    pub t1: f64,
+    /// Slip 1 − V/Vt.
+    pub slip: f64,
+    /// Carriage speed V [m/s].
+    pub v: f64,
+    /// Stroke speed Vt: the foot's speed relative to the carriage [m/s].
+    pub vt: f64,
+    /// Horizontal force on the foot [N].
+    pub fx: f64,
+    /// Normal load on the foot [N].
+    pub normal: f64,
+    /// Sinkage [m].
+    pub sinkage: f64,
+    /// Samples averaged (F/T, motion capture).
+    pub samples: [usize; 2],
+}
+
+impl Window {
+    /// The window [t0, t1] [s] of `c`: the F/T sensor's mean force (the normal with the
+    /// foot's weight along the bin's normal, `foot_weight` [N]), the encoder's and the
+    /// markers' slopes, the markers' mean sinkage.
+    pub fn between(c: &Capture, t0: f64, t1: f64, foot_weight: f64) -> anyhow::Result<Window> {
+        let (fx, n_ft) = window_mean(&c.wrench, |w| w.t, |w| w.force[0], t0, t1);
+        let (fz, _) = window_mean(&c.wrench, |w| w.t, |w| w.force[2], t0, t1);
+        let (marker_z, n_mocap) = window_mean(&c.markers, |p| p.0, |p| p.2, t0, t1);
+        let inside = |t: f64| (t0..=t1).contains(&t);
+        let v = slope(c.encoder.iter().copied().filter(|p| inside(p.0)));
+        let vt = slope(c.markers.iter().filter(|p| inside(p.0)).map(|p| (p.0, -p.1)));
+        let (Some(v), Some(vt)) = (v, vt) else {
+            anyhow::bail!("the window [{t0:.3}, {t1:.3}] s holds too few encoder or motion-capture samples");
+        };
+        if n_ft == 0 || vt <= 0.0 {
+            anyhow::bail!("no F/T samples or no stroke in the window [{t0:.3}, {t1:.3}] s");
+        }
+        Ok(Window {
+            t0,
+            t1,
+            slip: 1.0 - v / vt,
+            v,
+            vt,
+            fx,
+            normal: fz + foot_weight,
+            sinkage: -marker_z,
+            samples: [n_ft, n_mocap],
+        })
     }
 }

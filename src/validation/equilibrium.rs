@@ -21,7 +21,7 @@ use serde::Serialize;
 
 use super::capture::{CaptureRecorder, acceleration};
 use super::suite::EquilibriumRun;
-use super::{Masses, Suite, Window, model_soil, window_mean};
+use super::{Masses, Suite, leg_state, model_soil, window_mean};
 use crate::data::SoilDb;
 use crate::sim::run::run;
 use crate::sim::scenario::ResolvedScenario;
@@ -98,7 +98,7 @@ pub(super) fn measure(
     let mut rec = CaptureRecorder::default();
     run(r, urdf, suite.seed, &mut rec, &|_| {}, &|| false)?;
     let c = &rec.capture;
-    let w = Window::of(suite, c, m.foot * r.gravity * r.tilt.cos())?;
+    let w = super::suite_window(suite, c, m.foot * r.gravity * r.tilt.cos())?;
     let inside: Vec<(f64, f64)> = c
         .encoder
         .iter()
@@ -112,7 +112,7 @@ pub(super) fn measure(
     let model = &r.contact;
     let h = |i: f64| -> anyhow::Result<f64> {
         Ok(
-            evaluate_leg(soil, &model.leg, &w.leg_state(r, i), &model.options)?
+            evaluate_leg(soil, &model.leg, &leg_state(&w, r, i), &model.options)?
                 .forces
                 .total(),
         )

@@ -34,7 +34,7 @@ use crate::sim::scenario::{ResolvedScenario, Scenario};
 pub use crate::sim::soil_contact::SimMutation;
 use crate::sim::testbed::{CarriageMode, ServoFeedback};
 use crate::terramech::{LegState, Soil, bekker, evaluate_leg, lyasko};
-use capture::{CaptureRecorder, acceleration, slope};
+use capture::{CaptureRecorder, Masses, Window, acceleration, masses, slope, window_mean};
 
 /// A soil parameter that [`Perturbation`] can scale.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -340,59 +340,6 @@ impl SuiteResult {
     }
 }
 
-/// Link masses the closed forms need, read from the URDF.
-#[derive(Debug, Clone, Copy)]
-struct Masses {
-    /// The foot link (below the F/T sensor) [kg].
-    foot: f64,
-    /// Everything below the leg spring [kg].
-    lower_leg: f64,
-    /// Everything on the rails [kg].
-    moving: f64,
-    /// Bearing friction of the rail [N].
-    bearing_friction: f64,
-}
-
-fn masses(urdf: &str) -> anyhow::Result<Masses> {
-    let robot = urdf_rs::read_from_string(urdf).context("reading the URDF")?;
-    let mass = |link: &str| {
-        robot
-            .links
-            .iter()
-            .find(|l| l.name == link)
-            .map(|l| l.inertial.mass.value)
-            .unwrap_or(0.0)
-    };
-    // Links below a joint: its child and, recursively, theirs.
-    let below = |joint: &str| -> f64 {
-        let mut stack: Vec<String> = robot
-            .joints
-            .iter()
-            .filter(|j| j.name == joint)
-            .map(|j| j.child.link.clone())
-            .collect();
-        let mut total = 0.0;
-        while let Some(l) = stack.pop() {
-            total += mass(&l);
-            stack.extend(
-                robot
-                    .joints
-                    .iter()
-                    .filter(|j| j.parent.link == l)
-                    .map(|j| j.child.link.clone()),
-            );
-        }
-        total
-    };
-    let rail = robot.joints.iter().find(|j| j.name == "rail");
-    Ok(Masses {
-        foot: mass("foot"),
-        lower_leg: below("leg_spring"),
-        moving: below("rail"),
-        bearing_friction: rail.and_then(|j| j.dynamics.as_ref()).map_or(0.0, |d| d.friction),
-    })
-}
-
 /// What one run of the suite measures.
 enum JobKind<'a> {
     Stroke { soil: String, foot: usize, slip: f64 },
@@ -598,22 +545,6 @@ pub fn run_suite(
     })
 }
 
-/// Mean of `f` over the samples with time in [t0, t1].
-fn window_mean<T>(
-    samples: &[T],
-    t: impl Fn(&T) -> f64,
-    f: impl Fn(&T) -> f64,
-    t0: f64,
-    t1: f64,
-) -> (f64, usize) {
-    let (mut s, mut n) = (0.0, 0usize);
-    for x in samples.iter().filter(|x| (t0..=t1).contains(&t(x))) {
-        s += f(x);
-        n += 1;
-    }
-    (s / n.max(1) as f64, n)
-}
-
 /// The model's soil: the record's, whatever perturbation or mutation the simulated one has.
 fn model_soil<'a>(soils: &'a SoilDb, r: &ResolvedScenario) -> anyhow::Result<&'a Soil> {
     Ok(&soils.get(&r.soil_id)?.soil)
@@ -662,69 +593,23 @@ fn measure_static(
     })
 }
 
-/// A stroke's state over the suite's window, from its sensors.
-#[derive(Debug, Clone, Copy)]
-struct Window {
-    /// The window [s].
-    t0: f64,
-    t1: f64,
-    /// Slip 1 − V/Vt, carriage speed V and stroke speed Vt [m/s].
-    slip: f64,
-    v: f64,
-    vt: f64,
-    /// Horizontal force and normal load on the foot [N], sinkage [m].
-    fx: f64,
-    normal: f64,
-    sinkage: f64,
-    /// Samples averaged (F/T, motion capture).
-    samples: [usize; 2],
+/// The model's leg state at the window's load and sinkage, at slip `slip`.
+pub(super) fn leg_state(w: &Window, r: &ResolvedScenario, slip: f64) -> LegState {
+    LegState {
+        gravity: r.gravity,
+        load: w.normal,
+        slip: slip.clamp(0.0, 1.0),
+        sinkage: w.sinkage.max(0.0),
+        stepping_angle: r.contact.stepping_angle,
+        surcharge: 0.0,
+    }
 }
 
-impl Window {
-    /// The window of `c`: the F/T sensor's mean force (the normal with the foot's weight
-    /// along the bin's normal, `foot_weight` [N]), the encoder's and the markers' slopes, the
-    /// markers' mean sinkage.
-    fn of(suite: &Suite, c: &capture::Capture, foot_weight: f64) -> anyhow::Result<Window> {
-        let (t0, t1) = (
-            suite.time_at_hip(suite.stroke.window_start_deg),
-            suite.time_at_hip(suite.stroke.window_end_deg),
-        );
-        let (fx, n_ft) = window_mean(&c.wrench, |w| w.t, |w| w.force[0], t0, t1);
-        let (fz, _) = window_mean(&c.wrench, |w| w.t, |w| w.force[2], t0, t1);
-        let (marker_z, n_mocap) = window_mean(&c.markers, |p| p.0, |p| p.2, t0, t1);
-        let inside = |t: f64| (t0..=t1).contains(&t);
-        let v = slope(c.encoder.iter().copied().filter(|p| inside(p.0)));
-        let vt = slope(c.markers.iter().filter(|p| inside(p.0)).map(|p| (p.0, -p.1)));
-        let (Some(v), Some(vt)) = (v, vt) else {
-            anyhow::bail!("the window [{t0:.3}, {t1:.3}] s holds too few encoder or motion-capture samples");
-        };
-        if n_ft == 0 || vt <= 0.0 {
-            anyhow::bail!("no F/T samples or no stroke in the window [{t0:.3}, {t1:.3}] s");
-        }
-        Ok(Window {
-            t0,
-            t1,
-            slip: 1.0 - v / vt,
-            v,
-            vt,
-            fx,
-            normal: fz + foot_weight,
-            sinkage: -marker_z,
-            samples: [n_ft, n_mocap],
-        })
-    }
-
-    /// The model's leg state at the window's load and sinkage, at slip `slip`.
-    fn leg_state(&self, r: &ResolvedScenario, slip: f64) -> LegState {
-        LegState {
-            gravity: r.gravity,
-            load: self.normal,
-            slip: slip.clamp(0.0, 1.0),
-            sinkage: self.sinkage.max(0.0),
-            stepping_angle: r.contact.stepping_angle,
-            surcharge: 0.0,
-        }
-    }
+/// The suite's window of `c` (the hip between `window_start_deg` and `window_end_deg`).
+pub(super) fn suite_window(suite: &Suite, c: &capture::Capture, foot_weight: f64) -> anyhow::Result<Window> {
+    let t0 = suite.time_at_hip(suite.stroke.window_start_deg);
+    let t1 = suite.time_at_hip(suite.stroke.window_end_deg);
+    Window::between(c, t0, t1, foot_weight)
 }
 
 fn measure_stroke(
@@ -737,11 +622,11 @@ fn measure_stroke(
 ) -> anyhow::Result<StrokePoint> {
     let mut rec = CaptureRecorder::default();
     let summary = run(r, urdf, suite.seed, &mut rec, &|_| {}, &|| false)?;
-    let w = Window::of(suite, &rec.capture, m.foot * r.gravity * r.tilt.cos())?;
+    let w = suite_window(suite, &rec.capture, m.foot * r.gravity * r.tilt.cos())?;
     let model = &r.contact;
     // The model's soil is the record's, whatever perturbation the simulated soil carries.
     let soil = model_soil(soils, r)?;
-    let state = w.leg_state(r, w.slip);
+    let state = leg_state(&w, r, w.slip);
     let e = evaluate_leg(soil, &model.leg, &state, &model.options)?;
     let foot = &model.leg.foot;
     let (normal, slip, sinkage) = (w.normal, w.slip, w.sinkage);

@@ -20,6 +20,10 @@ EXPECTED = {
     "/testbed/carriage/load_cell": "testbed_msgs/msg/LoadCell",
     "/testbed/soil/height_field": "testbed_msgs/msg/SoilHeightField",
 }
+# Recorded only by a scenario with an [estimator].
+OPTIONAL = {
+    "/testbed/estimate": "testbed_msgs/msg/SoilEstimate",
+}
 
 
 def main(path):
@@ -32,6 +36,8 @@ def main(path):
         schemas = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
         for topic, ty in EXPECTED.items():
             assert schemas.get(topic) == ty, f"{topic}: schema {schemas.get(topic)!r}, expected {ty}"
+        for topic, ty in OPTIONAL.items():
+            assert schemas.get(topic) in (None, ty), f"{topic}: schema {schemas.get(topic)!r}, expected {ty}"
         attachments = {a.name for a in reader.iter_attachments()}
         assert "testbed.urdf" in attachments, attachments
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}

@@ -1,5 +1,6 @@
 //! The testbed's step loop: `scenarios/braked_slope.toml` (3 s simulated at dt = 1 ms), with
-//! no recording and with the MCAP recording, and beside it the floor: the testbed's mechanism
+//! no recording, with the on-line soil estimator, and with the MCAP recording, and beside it
+//! the floor: the testbed's mechanism
 //! alone in rapier (`examples/rapier_chain.rs`), 3 s at dt = 1 ms. Real-time factor = 3 s /
 //! the reported time.
 //!
@@ -20,6 +21,10 @@ const URDF: &str = include_str!("../urdf/testbed.urdf");
 #[path = "../examples/rapier_chain.rs"]
 mod rapier_chain;
 
+/// The `[estimator]` of `scenarios/estimator_driven.toml`, on braked_slope.
+const ESTIMATOR: &str =
+    "\n[estimator]\nprior_soil = \"viking-vl1\"\nvehicle = \"safer-1\"\nslope_deg = 10.0\n";
+
 fn step_loop(c: &mut Criterion) {
     let text = std::fs::read_to_string("scenarios/braked_slope.toml").unwrap();
     let resolved = Scenario::parse("braked_slope.toml", &text)
@@ -30,6 +35,14 @@ fn step_loop(c: &mut Criterion) {
     group.sample_size(10).measurement_time(Duration::from_secs(15));
     group.bench_function("no_recording", |b| {
         b.iter(|| run(&resolved, URDF, 1, &mut NullRecorder, &|_| {}, &|| false).unwrap())
+    });
+    // The on-line soil estimator in the loop (it reads every sensor, so they are all sampled).
+    let estimating = Scenario::parse("braked_slope.toml", &(text.clone() + ESTIMATOR))
+        .unwrap()
+        .resolve(&SoilDb::builtin(), &VehicleDb::builtin())
+        .unwrap();
+    group.bench_function("no_recording_with_estimator", |b| {
+        b.iter(|| run(&estimating, URDF, 1, &mut NullRecorder, &|_| {}, &|| false).unwrap())
     });
     // Every message built, none written: what the recording costs the step loop itself.
     struct BuildOnly;

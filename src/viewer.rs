@@ -8,8 +8,9 @@
 //! - `world/foot_forces`: arrows at the foot base for the soil force (total) and Ho, Fd, Fa, Ff;
 //! - `world/mocap`: the visible markers; `world/soil_surface`: the footprints, one point per
 //!   deformed node of the soil's height field, coloured by depth;
-//! - `plots/...`: forces, slip, sinkage, leg load, carriage speed and the load cell, laid out
-//!   by a blueprint (one large 3-D view and three plots).
+//! - `plots/...`: forces, slip, sinkage, leg load, carriage speed and the load cell, and with
+//!   an `[estimator]` the on-line estimate over the simulated soil's value with its ±1σ band
+//!   and the live GO/NO-GO, laid out by a blueprint (one large 3-D view and four plots).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -85,6 +86,9 @@ fn send_layout(rec: &rerun::RecordingStream) -> anyhow::Result<()> {
         TimeSeriesView::new("carriage speed [m/s] and load cell [N]")
             .with_contents(["plots/carriage_speed_m_s", "plots/load_cell_n/**"])
             .into(),
+        TimeSeriesView::new("on-line estimate / truth, ±1σ (with an [estimator])")
+            .with_contents(["plots/estimate_over_truth/**"])
+            .into(),
     ]);
     let world = Spatial3DView::new("testbed").with_origin("world");
     let layout = Horizontal::new([world.into(), plots.into()]).with_column_shares([2.0, 1.0]);
@@ -127,6 +131,7 @@ fn write_rrd(replay: &Replay, partial: &Path) -> anyhow::Result<(u64, f64)> {
         last_scene: f64::NEG_INFINITY,
         foot_world: DVec3::ZERO,
         forces: None,
+        truth: Truth::of(&file),
     };
     let (mut messages, mut t_end) = (0u64, 0.0f64);
     for m in replay.messages() {
@@ -206,6 +211,84 @@ struct Scene {
     /// The latest soil forces [N]: horizontal, normal, Ho, Fd, Fa, Ff. A step records its soil
     /// contact before its poses, so the arrows are drawn with the poses of the same step.
     forces: Option<[f64; 6]>,
+    /// The simulated soil from the metadata (what the on-line estimate is plotted against).
+    truth: Option<Truth>,
+}
+
+/// The simulated soil's k_c, k_φ, n, c [Pa] and φ [deg], from the recording's metadata.
+struct Truth {
+    kc: f64,
+    kphi: f64,
+    n: f64,
+    cohesion: f64,
+    phi_deg: f64,
+}
+
+impl Truth {
+    fn of(file: &RecordingFile) -> Option<Truth> {
+        let get = |k: &str| file.num("soil", k, f64::NAN);
+        let t = Truth {
+            kc: get("kc"),
+            kphi: get("kphi"),
+            n: get("n"),
+            cohesion: get("cohesion_pa"),
+            phi_deg: get("friction_angle_deg"),
+        };
+        [t.kc, t.kphi, t.n, t.cohesion, t.phi_deg]
+            .iter()
+            .all(|v| v.is_finite())
+            .then_some(t)
+    }
+
+    /// The true value of the estimate's parameter `name` (`k_eq` at b, `tau_max_pa` at σ_ref).
+    fn value(&self, name: &str, b: f64, sigma_ref: f64) -> Option<f64> {
+        match name {
+            "k_eq" => Some(self.kc / b + self.kphi),
+            "n" => Some(self.n),
+            "tau_max_pa" => Some(self.cohesion + sigma_ref * self.phi_deg.to_radians().tan()),
+            _ => None,
+        }
+    }
+}
+
+/// The on-line estimate: each parameter over its true value, with its ±1σ band (1 is the
+/// truth), the available and required thrust, and the verdict as text.
+fn estimate(
+    rec: &rerun::RecordingStream,
+    truth: Option<&Truth>,
+    m: msgs::SoilEstimate,
+) -> anyhow::Result<()> {
+    for (k, name) in m.names.iter().enumerate() {
+        let (v, sd) = (m.values[k], m.sigmas[k]);
+        let scale = truth
+            .and_then(|t| t.value(name, m.bekker_b_m, m.sigma_ref_pa))
+            .unwrap_or(1.0);
+        let path = format!("plots/estimate_over_truth/{name}");
+        rec.log(path.clone(), &rerun::Scalars::single(v / scale))?;
+        rec.log(
+            format!("{path}/plus_sigma"),
+            &rerun::Scalars::single((v + sd) / scale),
+        )?;
+        rec.log(
+            format!("{path}/minus_sigma"),
+            &rerun::Scalars::single((v - sd) / scale),
+        )?;
+    }
+    rec.log("plots/estimate_over_truth/truth", &rerun::Scalars::single(1.0))?;
+    rec.log(
+        "plots/go_no_go_n/available",
+        &rerun::Scalars::single(m.available_n),
+    )?;
+    rec.log(
+        "plots/go_no_go_n/available_low",
+        &rerun::Scalars::single(m.available_low_n),
+    )?;
+    rec.log("plots/go_no_go_n/required", &rerun::Scalars::single(m.required_n))?;
+    let text = format!(
+        "{}: {} on {:.1} deg, available {:.3} N (95 % low {:.3} N), required {:.3} N",
+        m.verdict, m.vehicle, m.slope_deg, m.available_n, m.available_low_n, m.required_n
+    );
+    Ok(rec.log("plots/go_no_go", &rerun::TextLog::new(text))?)
 }
 
 impl Scene {
@@ -233,6 +316,7 @@ impl Scene {
             }
             topic::MOCAP => mocap(rec, msgs::decode(data)?),
             topic::SOIL_HEIGHT_FIELD => soil_surface(rec, msgs::decode(data)?),
+            topic::ESTIMATE => estimate(rec, self.truth.as_ref(), msgs::decode(data)?),
             topic::LOAD_CELL => {
                 let m: msgs::LoadCell = msgs::decode(data)?;
                 rec.log("plots/load_cell_n/tow", &rerun::Scalars::single(m.tow_force_n))?;

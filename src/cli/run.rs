@@ -198,7 +198,22 @@ fn summary_text(s: &RunSummary) -> String {
             s.swing_contact_steps
         );
     }
-
+    if let Some(e) = &s.estimate {
+        let values: Vec<String> = crate::sim::estimator::NAMES
+            .iter()
+            .enumerate()
+            .map(|(k, n)| {
+                let mark = if e.identified[k] { "" } else { " (not identified)" };
+                format!("{n} {:.4} ± {:.2}{mark}", e.values[k], e.sigmas[k])
+            })
+            .collect();
+        let _ = writeln!(t, "  estimate (sensors only, 1σ): {}", values.join(", "));
+        let _ = writeln!(
+            t,
+            "  live verdict: {} (available {:.3} N, 95 % low {:.3} N, required {:.3} N)",
+            e.verdict, e.available, e.available_low, e.required
+        );
+    }
     t
 }
 

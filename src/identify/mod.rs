@@ -22,6 +22,8 @@ pub mod table;
 
 use serde::Serialize;
 
+use crate::terramech::Soil;
+
 /// How a verdict says that a fit needs a value no soil has (no record is written).
 pub const NOT_A_SOIL: &str = ": not a soil";
 
@@ -244,4 +246,38 @@ pub fn distinct(v: impl IntoIterator<Item = f64>, tol: f64) -> Vec<f64> {
         }
     }
     out
+}
+
+/// Sets the Bekker moduli and n of `s` from a plate fit's θ ([k_eq, n], split as in `s`, or
+/// [k_eq, k_c, n]) at `b_ref` [m].
+pub fn bekker_soil(s: &mut Soil, th: &[f64], b_ref: f64) {
+    let n = th[th.len() - 1];
+    if th.len() == 3 {
+        s.k_c = th[1];
+        s.k_phi = th[0] - th[1] / b_ref;
+    } else {
+        let f = (s.k_c / b_ref) / (s.k_c / b_ref + s.k_phi);
+        s.k_c = f * th[0] * b_ref;
+        s.k_phi = (1.0 - f) * th[0];
+    }
+    s.n = n;
+}
+
+/// Sets c, φ and K of `s` from a stroke or shear fit's θ ([τ_max, K] with the φ of `s`, or
+/// [τ_ref, tan φ, K]) at normal stress `sigma_ref` [Pa], K on a plate of `area` [m²]; the
+/// adhesion c_a keeps its proportion to c (it may not exceed c).
+pub fn shear_soil(s: &mut Soil, th: &[f64], sigma_ref: f64, area: f64) {
+    let tan = if th.len() == 3 {
+        th[1]
+    } else {
+        s.friction_angle.tan()
+    };
+    let c = th[0] - sigma_ref * tan;
+    if s.cohesion > 0.0 {
+        s.adhesion *= c.max(0.0) / s.cohesion;
+    }
+    s.friction_angle = tan.atan();
+    s.cohesion = c;
+    s.shear_modulus_ref = th[th.len() - 1];
+    s.shear_ref_area = area;
 }

@@ -197,8 +197,7 @@ impl Rig {
                 h.end.to_degrees()
             );
         }
-        let at = |a: f64| h.hold + (a - h.start).abs() / h.rate;
-        let (t0, t1) = (at(-w).min(at(w)), at(-w).max(at(w)));
+        let (t0, t1) = (h.time_at(-w).min(h.time_at(w)), h.time_at(-w).max(h.time_at(w)));
         let release = self.resolved.scenario.carriage.release_s;
         if t0 < release {
             bail!(
@@ -231,9 +230,6 @@ pub struct StrokePoint {
     pub validated_domain: bool,
 }
 
-/// G3's domain: the default validation suite's smallest gated slip.
-const VALIDATED_MIN_SLIP: f64 = 0.7;
-
 /// LPTPT's leg force at each stroke point, as a function of θ = [τ_ref, tan φ, K] (or
 /// [τ_ref, K] with the analogue's φ); K at the foot's area.
 struct StrokeCurve<'a> {
@@ -255,7 +251,7 @@ impl StrokeCurve<'_> {
         let mut s = self.analogue.clone();
         let mut full = th.to_vec();
         full.push(self.k);
-        shear_soil(&mut s, &full, self.sigma_ref, self.area);
+        super::shear_soil(&mut s, &full, self.sigma_ref, self.area);
         s
     }
 
@@ -417,7 +413,7 @@ pub fn stroke_point(rig: &Rig, index: usize, analogue: &Soil) -> anyhow::Result<
         normal_n: w.normal,
         sinkage_m: w.sinkage,
         force_n: w.fx,
-        validated_domain: w.slip >= VALIDATED_MIN_SLIP && analogue.soil_tool_friction == 0.0,
+        validated_domain: crate::validation::in_force_domain(w.slip, analogue),
     })
 }
 
@@ -733,10 +729,10 @@ impl<'a> Binding<'a> {
         let mut s = self.analogue.clone();
         let np = self.plate_dim;
         if let Some(p) = &self.raw.plate {
-            bekker_soil(&mut s, &th[..np], p.b_ref_m);
+            super::bekker_soil(&mut s, &th[..np], p.b_ref_m);
         }
         if let Some(sh) = &self.raw.shear {
-            shear_soil(&mut s, &th[np..], sh.sigma_ref_pa, sh.plate_area_m2);
+            super::shear_soil(&mut s, &th[np..], sh.sigma_ref_pa, sh.plate_area_m2);
         }
         s
     }
@@ -1020,40 +1016,6 @@ impl Coords {
     fn scale(&self, k: usize, u: f64) -> f64 {
         if self.log[k] { 1.0 } else { u.abs().max(1e-3) }
     }
-}
-
-/// Sets the Bekker moduli and n of `s` from a plate fit's θ ([k_eq, n], split as in `s`, or
-/// [k_eq, k_c, n]) at `b_ref` [m].
-fn bekker_soil(s: &mut Soil, th: &[f64], b_ref: f64) {
-    let n = th[th.len() - 1];
-    if th.len() == 3 {
-        s.k_c = th[1];
-        s.k_phi = th[0] - th[1] / b_ref;
-    } else {
-        let f = (s.k_c / b_ref) / (s.k_c / b_ref + s.k_phi);
-        s.k_c = f * th[0] * b_ref;
-        s.k_phi = (1.0 - f) * th[0];
-    }
-    s.n = n;
-}
-
-/// Sets c, φ and K of `s` from a stroke or shear fit's θ ([τ_max, K] with the φ of `s`, or
-/// [τ_ref, tan φ, K]) at normal stress `sigma_ref` [Pa], K on a plate of `area` [m²]; the
-/// adhesion c_a keeps its proportion to c (it may not exceed c).
-fn shear_soil(s: &mut Soil, th: &[f64], sigma_ref: f64, area: f64) {
-    let tan = if th.len() == 3 {
-        th[1]
-    } else {
-        s.friction_angle.tan()
-    };
-    let c = th[0] - sigma_ref * tan;
-    if s.cohesion > 0.0 {
-        s.adhesion *= c.max(0.0) / s.cohesion;
-    }
-    s.friction_angle = tan.atan();
-    s.cohesion = c;
-    s.shear_modulus_ref = th[th.len() - 1];
-    s.shear_ref_area = area;
 }
 
 /// `cur` with each estimate's bias (the uncorrected value less the corrected one) in its

@@ -11,6 +11,7 @@
 //! - [`scenario`]: scenario files (TOML) resolved into SI; [`run`]: the run loop.
 
 pub mod cdr;
+pub mod estimator;
 pub mod math;
 pub mod msgs;
 pub mod record;

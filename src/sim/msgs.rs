@@ -36,6 +36,8 @@ pub mod topic {
     pub const LOAD_CELL: &str = "/testbed/carriage/load_cell";
     /// The deformed soil surface ([`super::SoilHeightField`]).
     pub const SOIL_HEIGHT_FIELD: &str = "/testbed/soil/height_field";
+    /// The on-line soil estimate, with an `[estimator]` ([`super::SoilEstimate`]).
+    pub const ESTIMATE: &str = "/testbed/estimate";
 }
 
 /// Names of the motion-capture markers, in the order of a [`MocapMarkers`] message.
@@ -455,6 +457,40 @@ ros_msg! {
     }
 }
 
+ros_msg! {
+    /// `/testbed/estimate`: the on-line soil estimate, from the sensors only, and the live
+    /// GO/NO-GO of a vehicle on a slope at it.
+    SoilEstimate<'a> = "testbed_msgs/msg/SoilEstimate",
+        "# On-line soil estimate (EKF over k_eq = kc/b + kphi, n, a rate coefficient and tau_max at sigma_ref, from the sensors only) and the live GO/NO-GO of a vehicle on a slope.\n" {
+        /// Time and the bin frame.
+        header: Header<'a> = "std_msgs/Header",
+        /// The parameters (k_eq, n, rate_pa_s_m, tau_max_pa).
+        names: Vec<&'a str> = "string[]",
+        /// Their values (N/m^(n+2), -, Pa s/m, Pa).
+        values: Vec<f64> = "float64[]",
+        /// Their 1-sigma.
+        sigmas: Vec<f64> = "float64[]",
+        /// Whether each is identified (95 % interval narrower than the value).
+        identified: Vec<bool> = "bool[]",
+        /// The normal stress tau_max is stated at [Pa].
+        sigma_ref_pa: f64 = "float64",
+        /// The foot's Bekker width b of k_eq [m].
+        bekker_b_m: f64 = "float64",
+        /// The GO/NO-GO's vehicle.
+        vehicle: &'a str = "string",
+        /// Its slope [deg].
+        slope_deg: f64 = "float64",
+        /// GO (at every 95 % corner of the estimate), NO-GO (not at the estimate) or UNDECIDED.
+        verdict: &'a str = "string",
+        /// Available thrust at the estimate [N].
+        available_n: f64 = "float64",
+        /// Its lower bound over the 95 % corners [N].
+        available_low_n: f64 = "float64",
+        /// Required thrust [N].
+        required_n: f64 = "float64",
+    }
+}
+
 macro_rules! topics {
     ($($t:ident = $topic:ident [$($dep:literal),*];)*) => {
         $(impl<'a> Message<'a> for $t<'a> {
@@ -490,6 +526,7 @@ topics! {
     SoilHeightField = SOIL_HEIGHT_FIELD [
         "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Vector3"
     ];
+    SoilEstimate = ESTIMATE ["std_msgs/Header", "builtin_interfaces/Time"];
 }
 
 /// The named types `M` uses, as its fields reach them.
@@ -599,12 +636,19 @@ mod tests {
     #[test]
     fn the_python_recording_check_expects_these_topics() {
         let py = include_str!("../../.ci/check_recording.py");
-        let block = &py[py.find("EXPECTED = {").unwrap()..];
-        let block = &block[..block.find('}').unwrap()];
+        let block = |name: &str| {
+            let b = &py[py.find(name).unwrap()..];
+            b[..b.find('}').unwrap()].to_string()
+        };
+        let (always, optional) = (block("EXPECTED = {"), block("OPTIONAL = {"));
         for (topic, ty, _) in topics() {
-            assert!(block.contains(&format!("\"{topic}\": \"{ty}\",")), "{topic} {ty}");
+            let line = format!("\"{topic}\": \"{ty}\",");
+            assert!(always.contains(&line) || optional.contains(&line), "{topic} {ty}");
         }
-        assert_eq!(block.matches(": \"").count(), topics().len());
+        assert_eq!(
+            always.matches(": \"").count() + optional.matches(": \"").count(),
+            topics().len()
+        );
     }
 
     // The header's time survives the nanosecond rounding; 1.5 s is 1 s + 5e8 ns.

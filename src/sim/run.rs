@@ -9,6 +9,7 @@ use anyhow::{Context, bail};
 use serde::Serialize;
 
 use super::cdr::Cdr;
+use super::estimator::{Estimate, Estimator, EstimatorSpec, NAMES as ESTIMATED, Rig as EstimatorRig};
 use super::math::DVec3;
 use super::msgs::{self, Header, Message, SOIL_BIN_FRAME};
 use super::record::Recorder;
@@ -52,6 +53,8 @@ pub struct RunSummary {
     pub strokes: Vec<StrokeSummary>,
     /// Steps of a gait's swings in which the lifted foot touched the soil (0: it cleared).
     pub swing_contact_steps: u64,
+    /// The on-line estimator's last estimate, with an `[estimator]`.
+    pub estimate: Option<Estimate>,
 }
 
 /// One push of the run.
@@ -126,6 +129,10 @@ pub fn run_built(
     let mut control = CarriageControl::new(resolved, &tb);
     let mut sensors = Sensors::new(&resolved.sensors, sc.dt_s, seed);
     let mut stats = StrokeStats::new(&tb);
+    let mut estimator = resolved
+        .estimator
+        .clone()
+        .map(|s| Estimator::new(s, EstimatorRig::of(resolved, &tb)));
     let steps = (sc.duration_s / sc.dt_s).round() as u64;
     // Building messages costs more than the physics; skip it when nothing is kept.
     let recording = recorder.enabled();
@@ -140,10 +147,19 @@ pub fn run_built(
             let phase = tb.gait();
             let w = tb.step();
             check_state(&tb, &sc.soil, stats.x_foot0)?;
-            let r = sensors.sample(&tb, k, recording);
+            let r = sensors.sample(&tb, k, recording || estimator.is_some());
             stats.add(phase, &tb, &w, &r);
             if recording {
                 publish.step(recorder, &tb, &w, &r)?;
+            }
+            if let Some((est, e)) = estimator
+                .as_mut()
+                .and_then(|est| est.update(&tb, &r).map(|e| (est, e)))
+            {
+                if recording {
+                    publish.estimate(recorder, tb.time, est.spec(), &e)?;
+                }
+                stats.estimate = Some(e);
             }
             if k % 100 == 99 {
                 progress(100);
@@ -375,6 +391,7 @@ struct StrokeStats {
     peak_horizontal: f64,
     strokes: Vec<Stroke>,
     swing_contacts: u64,
+    estimate: Option<Estimate>,
 }
 
 /// One push, as it is measured.
@@ -462,6 +479,7 @@ impl StrokeStats {
             peak_horizontal: 0.0,
             strokes: Vec::new(),
             swing_contacts: 0,
+            estimate: None,
         }
     }
 
@@ -506,6 +524,7 @@ impl StrokeStats {
             stroke_speed_m_s: control.height * hip_rate,
             strokes,
             swing_contact_steps: self.swing_contacts,
+            estimate: self.estimate.clone(),
         }
     }
 }
@@ -520,6 +539,31 @@ struct Publisher {
 impl Publisher {
     fn send<'a, M: Message<'a>>(&mut self, rec: &mut dyn Recorder, t: f64, msg: &M) -> anyhow::Result<()> {
         rec.record(M::TOPIC, t, msgs::encode(msg, &mut self.buf))
+    }
+
+    fn estimate(
+        &mut self,
+        rec: &mut dyn Recorder,
+        t: f64,
+        spec: &EstimatorSpec,
+        e: &Estimate,
+    ) -> anyhow::Result<()> {
+        let msg = msgs::SoilEstimate {
+            header: Header::new(t, SOIL_BIN_FRAME),
+            names: ESTIMATED.to_vec(),
+            values: e.values.to_vec(),
+            sigmas: e.sigmas.to_vec(),
+            identified: e.identified.to_vec(),
+            sigma_ref_pa: e.sigma_ref,
+            bekker_b_m: e.bekker_b,
+            vehicle: &spec.vehicle_id,
+            slope_deg: spec.slope.to_degrees(),
+            verdict: e.verdict,
+            available_n: e.available,
+            available_low_n: e.available_low,
+            required_n: e.required,
+        };
+        self.send(rec, t, &msg)
     }
 
     fn step(

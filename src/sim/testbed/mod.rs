@@ -140,6 +140,13 @@ pub struct HipProfile {
     pub damping: f64,
 }
 
+impl HipProfile {
+    /// When the sweep passes hip angle `angle` [rad] [s] (the hold, then the rate).
+    pub fn time_at(&self, angle: f64) -> f64 {
+        self.hold + (angle - self.start).abs() / self.rate
+    }
+}
+
 /// Everything constant about one testbed run except the URDF.
 ///
 /// The default is the mechanism alone: leg lifted 0.6 m clear of the bin, Earth gravity, a
@@ -645,6 +652,16 @@ impl Testbed {
         let (_, rotation) = self.link_world(self.link(named.ft_sensor));
         let c = &self.model.config;
         (rotation * f).z + self.link(named.foot).mass * c.gravity * c.tilt.cos()
+    }
+
+    /// The mass of the foot link below the F/T sensor [kg].
+    pub fn foot_mass(&self) -> f64 {
+        self.link(self.model.named.foot).mass
+    }
+
+    /// The F/T sensor's orientation in the world frame (the leg's kinematics).
+    pub fn ft_sensor_rotation(&self) -> DQuat {
+        self.link_world(self.link(self.model.named.ft_sensor)).1
     }
 
     /// The foot's orientation in the world frame.

@@ -1,0 +1,492 @@
+//! The on-line soil estimator (paper §4: "an on-line estimator of slip and sinkage
+//! parameters"), run inside the scenario loop as a rover's controller would run it: an
+//! extended Kalman filter over the soil, fed only by the sensors (the F/T sensor, rotated by
+//! the leg's kinematics, plus the foot's weight; the motion capture; the carriage encoder),
+//! and a live GO/NO-GO of a vehicle on a slope from LPTPT at the estimate.
+//!
+//! State x = [ln p_ref, n, τ_max]: p_ref = k_eq z_refⁿ the static pressure at the prior's
+//! sinkage z_ref under the leg load (k_eq = k_c/b + k_φ on this foot, stated at z = 1 m, is
+//! nearly collinear with n over millimetres: the filter works with the pressure where the data
+//! are), Bekker's n, and the shear strength τ_max = c + σ_ref tan φ at the leg load's normal
+//! stress σ_ref [Pa]. Each update is an iterated EKF's (re-linearised at the updated state).
+//!
+//! The settle is not quasi-static: part of the load is carried by the soil's rate resistance
+//! c_r ż (in the simulation its normal damping, the regulariser the validation also subtracts
+//! as a known difference). c_r is a known constant of the filter, not a state: over one
+//! settle ż falls as z rises, so c_r ż and k zⁿ are nearly collinear, and a filter estimating
+//! both from the motion capture's ż (σ ≈ 1 mm/s) trades the rate for n (n = 0.56 for 1.0).
+//!
+//! - **Settle** (before the carriage's release and the hip's sweep), once the whole leaning
+//!   sole is in the soil: p = W/A = k_eq zⁿ + c_r ż, z the foot's sinkage and ż its speed from
+//!   the last [`SPEED_FRAMES`] motion-capture frames.
+//! - **Push**, while the leg is within [`WINDOW_DEG`] of vertical: the horizontal soil force
+//!   is LPTPT's Ho + Fd + Fa + Ff at the measured load, sinkage and slip (1 − V/Vt from the
+//!   encoder and the motion capture since the window opened) with c = τ_max − σ_ref tan φ,
+//!   φ, K, δ and c_a the prior soil's; only inside the validation's G3 domain (slip ≥ 0.7,
+//!   δ = 0), where the two agree within 6 %: elsewhere τ_max keeps its settle-time value.
+//!
+//! Consecutive frames share their model error (a leaning sole, the face's vertical force):
+//! the filter takes one update per [`DECORRELATION_S`], each with a relative model error
+//! added to the sensors' noise, so that its σ does not shrink as if those errors averaged out.
+
+use nalgebra::{SMatrix, SVector};
+
+use super::math::DVec3;
+use super::msgs::markers;
+use super::sensors::{Readings, foot_base_from_marker};
+use super::testbed::Testbed;
+use crate::analysis::assess::{AssessSpec, Statistic};
+use crate::identify::{Z95, bekker_soil, shear_soil};
+use crate::terramech::{Gait, LegModel, ModelOptions, Soil, Vehicle};
+
+/// The parameters, in state order, as the estimate names them.
+pub const NAMES: [&str; 3] = ["k_eq", "n", "tau_max_pa"];
+
+/// The push window: the leg within this angle of vertical [deg] (the validation's).
+pub const WINDOW_DEG: f64 = 2.0;
+
+/// Motion-capture frames the sinking speed is fitted over.
+pub const SPEED_FRAMES: usize = 10;
+
+/// Time between the filter's updates [s]: about the time over which the model's errors
+/// change (the settle's sinkage changes by a tenth of itself).
+pub const DECORRELATION_S: f64 = 0.1;
+
+/// Linearisations per update of the iterated EKF.
+const ITERATIONS: usize = 4;
+
+type V3 = SVector<f64, 3>;
+type M3 = SMatrix<f64, 3, 3>;
+
+/// What the `[estimator]` section asks for, resolved.
+#[derive(Debug, Clone)]
+pub struct EstimatorSpec {
+    /// The prior soil's id and soil: the prior mean, and every value not estimated.
+    pub prior_id: String,
+    /// See `prior_id`.
+    pub prior: Soil,
+    /// Prior means of k_eq, n and τ_max where given (else the prior soil's).
+    pub prior_mean: [Option<f64>; 3],
+    /// Prior σ of ln k_eq, of n and of ln τ_max.
+    pub prior_sigma: [f64; 3],
+    /// The soil's rate coefficient c_r [Pa·s/m] (known; see the module docs).
+    pub rate: f64,
+    /// Relative model error added to each update's noise.
+    pub model_error: f64,
+    /// The vehicle of the GO/NO-GO, its id.
+    pub vehicle_id: String,
+    /// See `vehicle_id`.
+    pub vehicle: Vehicle,
+    /// The slope [rad] and the gait.
+    pub slope: f64,
+    /// See `slope`.
+    pub gait: Gait,
+    /// Required thrust margin (≥ 1) and the largest acceptable slip.
+    pub margin: f64,
+    /// See `margin`.
+    pub max_slip: f64,
+}
+
+/// One published estimate.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Estimate {
+    /// The values, in [`NAMES`] order.
+    pub values: [f64; 3],
+    /// Their 1σ.
+    pub sigmas: [f64; 3],
+    /// Whether the data identify each: estimated, its 95 % interval narrower than its value
+    /// (as `identify`), and its σ at most half the prior's.
+    pub identified: [bool; 3],
+    /// σ_ref of τ_max [Pa] and the foot's Bekker b [m].
+    pub sigma_ref: f64,
+    /// See `sigma_ref`.
+    pub bekker_b: f64,
+    /// `GO`, `NO-GO` or `UNDECIDED`.
+    pub verdict: &'static str,
+    /// Available thrust at the estimate and its lower bound over the 95 % corners, required
+    /// thrust [N].
+    pub available: f64,
+    /// See `available`.
+    pub available_low: f64,
+    /// See `available`.
+    pub required: f64,
+}
+
+/// The constants the filter needs from the run.
+#[derive(Debug, Clone)]
+pub struct Rig {
+    /// Foot area [m²], Bekker b [m], length [m].
+    pub area: f64,
+    /// See `area`.
+    pub b: f64,
+    /// Depth below which the whole leaning sole is in the soil [m].
+    pub whole_sole: f64,
+    /// The settle's end [s]; the push window [s].
+    pub settle_end: f64,
+    /// See `settle_end`.
+    pub window: (f64, f64),
+    /// The foot's weight along the bin's normal [N].
+    pub foot_weight: f64,
+    /// σ of the F/T force [N] and of the motion capture [m].
+    pub ft_noise: f64,
+    /// See `ft_noise`.
+    pub mocap_noise: f64,
+    /// The leg model of the push (the prior's soil; c replaced per evaluation).
+    pub leg: crate::terramech::LegGeometry,
+    /// Gravity [m/s²] and the stepping angle [rad].
+    pub gravity: f64,
+    /// See `gravity`.
+    pub stepping_angle: f64,
+    /// σ_ref [Pa]: the leg load's set-point over the foot's area.
+    pub sigma_ref: f64,
+}
+
+impl Rig {
+    /// The constants of `resolved`'s run on the testbed `tb` built from it.
+    pub fn of(resolved: &super::scenario::ResolvedScenario, tb: &Testbed) -> Rig {
+        let c = &resolved.contact;
+        let foot = &c.leg.foot;
+        let h = &resolved.hip;
+        let w = WINDOW_DEG.to_radians();
+        let (a, b) = (h.time_at(-w), h.time_at(w));
+        Rig {
+            area: foot.area(),
+            b: foot.bekker_b(),
+            whole_sole: 0.5 * foot.length() * h.start.sin().abs(),
+            settle_end: resolved.scenario.carriage.release_s.min(h.hold),
+            // The window only after release, and only if the sweep passes vertical.
+            window: if h.start.min(h.end) <= -w && h.start.max(h.end) >= w {
+                (a.min(b).max(resolved.scenario.carriage.release_s), a.max(b))
+            } else {
+                (f64::INFINITY, f64::INFINITY)
+            },
+            foot_weight: tb.foot_mass() * resolved.gravity * resolved.tilt.cos(),
+            ft_noise: resolved.sensors.ft_force_noise,
+            mocap_noise: resolved.sensors.mocap_noise,
+            leg: c.leg,
+            gravity: c.gravity,
+            stepping_angle: c.stepping_angle,
+            // A scenario's leg always has its load servo (leg.load_n).
+            sigma_ref: resolved
+                .spring
+                .load_setpoint
+                .unwrap_or(resolved.scenario.leg.load_n)
+                / foot.area(),
+        }
+    }
+}
+
+/// The filter's state over a run.
+#[derive(Debug, Clone)]
+pub struct Estimator {
+    spec: EstimatorSpec,
+    rig: Rig,
+    x: V3,
+    p: M3,
+    /// The prior's σ of k_eq, n and τ_max, in their units (0: held).
+    prior_sd: [f64; 3],
+    /// z_ref [m] and its logarithm.
+    z_ref: f64,
+    ln_z_ref: f64,
+    /// The last motion-capture sinkages (t, z).
+    recent: Vec<(f64, f64)>,
+    /// Running sums of the push window: (t, encoder x) and (t, foot − carriage x).
+    encoder: Slope,
+    relative: Slope,
+    last_update: f64,
+}
+
+/// A running least-squares slope of (t, y).
+#[derive(Debug, Clone, Copy, Default)]
+struct Slope {
+    n: f64,
+    st: f64,
+    sy: f64,
+    stt: f64,
+    sty: f64,
+}
+
+impl Slope {
+    fn add(&mut self, t: f64, y: f64) {
+        self.n += 1.0;
+        self.st += t;
+        self.sy += y;
+        self.stt += t * t;
+        self.sty += t * y;
+    }
+
+    fn value(&self) -> Option<f64> {
+        let d = self.n * self.stt - self.st * self.st;
+        (self.n >= 5.0 && d > 0.0).then(|| (self.n * self.sty - self.st * self.sy) / d)
+    }
+}
+
+impl Estimator {
+    /// The filter at its prior.
+    pub fn new(spec: EstimatorSpec, rig: Rig) -> Estimator {
+        let s = &spec.prior;
+        let [k_eq, n, tau] = spec.prior_mean;
+        let k_eq = k_eq.unwrap_or(s.k_c / rig.b + s.k_phi);
+        let n = n.unwrap_or(s.n);
+        let tau = tau.unwrap_or(s.cohesion + rig.sigma_ref * s.friction_angle.tan());
+        let z_ref = (rig.sigma_ref / k_eq).powf(1.0 / n);
+        let ln_z_ref = z_ref.ln();
+        let x = V3::new(k_eq.ln() + n * ln_z_ref, n, tau);
+        let sd = spec.prior_sigma;
+        // ln p_ref = ln k_eq + n ln z_ref: its prior variance carries n's.
+        let var0 = sd[0] * sd[0] + (sd[1] * ln_z_ref).powi(2);
+        let mut p = M3::from_diagonal(&V3::new(var0, sd[1] * sd[1], (sd[2] * tau).powi(2)));
+        p[(0, 1)] = sd[1] * sd[1] * ln_z_ref;
+        p[(1, 0)] = p[(0, 1)];
+        let prior_sd = [k_eq * sd[0], sd[1], tau * sd[2]];
+        Estimator {
+            spec,
+            rig,
+            x,
+            p,
+            prior_sd,
+            z_ref,
+            ln_z_ref,
+            recent: Vec::with_capacity(SPEED_FRAMES + 1),
+            encoder: Slope::default(),
+            relative: Slope::default(),
+            last_update: f64::NEG_INFINITY,
+        }
+    }
+
+    /// What the filter was configured with.
+    pub fn spec(&self) -> &EstimatorSpec {
+        &self.spec
+    }
+
+    /// Takes the step's readings; returns the estimate when the filter updated.
+    pub fn update(&mut self, tb: &Testbed, r: &Readings) -> Option<Estimate> {
+        let t = tb.time;
+        let (Some([carriage, foot]), Some((force, _))) = (r.mocap, r.ft) else {
+            return None;
+        };
+        debug_assert_eq!((carriage.name, foot.name), (markers::CARRIAGE, markers::FOOT));
+        let (Some(c), Some(f)) = (carriage.position, foot.position) else {
+            return None;
+        };
+        // The leg's kinematics (the hip encoder and the link lengths) give the sensor's and
+        // the foot's orientation; the motion capture the foot's position.
+        let base = foot_base_from_marker(f, tb.foot_rotation());
+        let bin = tb.ft_sensor_rotation() * force;
+        let z = -base.z;
+        self.recent.push((t, z));
+        if self.recent.len() > SPEED_FRAMES {
+            self.recent.remove(0);
+        }
+        let (w0, w1) = self.rig.window;
+        if (w0..=w1).contains(&t) {
+            self.encoder.add(t, r.encoder);
+            self.relative.add(t, base.x - c.x);
+        }
+        if t - self.last_update < DECORRELATION_S {
+            return None;
+        }
+        let load = bin.z + self.rig.foot_weight;
+        let updated = if t < self.rig.settle_end {
+            self.settle(z, load)
+        } else if (w0..=w1).contains(&t) {
+            self.push(bin, load, z)
+        } else {
+            false
+        };
+        updated.then(|| {
+            self.last_update = t;
+            self.estimate()
+        })
+    }
+
+    /// The settle's update; false when the sole is not all in the soil yet.
+    fn settle(&mut self, z: f64, load: f64) -> bool {
+        let speed = {
+            let mut s = Slope::default();
+            self.recent.iter().for_each(|&(t, z)| s.add(t, z));
+            s.value()
+        };
+        let rig = &self.rig;
+        let (Some(zdot), true) = (speed, z > rig.whole_sole + 3.0 * rig.mocap_noise && load > 0.0) else {
+            return false;
+        };
+        let (area, ft_noise, mocap_noise) = (rig.area, rig.ft_noise, rig.mocap_noise);
+        let model_error = self.spec.model_error;
+        let y = load / area;
+        let span: f64 = {
+            let m = self.recent.iter().map(|p| p.0).sum::<f64>() / self.recent.len() as f64;
+            self.recent.iter().map(|p| (p.0 - m).powi(2)).sum()
+        };
+        let sd_speed = mocap_noise / span.sqrt();
+        let lz = (z / self.z_ref).ln();
+        let rate = self.spec.rate;
+        let model = |x: &V3| {
+            let ps = (x[0] + x[1] * lz).exp();
+            // Noise: the F/T reading, the sinkage's (through dp/dz), the speed's and the model's.
+            let var = (ft_noise / area).powi(2)
+                + (x[1] * ps / z * mocap_noise).powi(2)
+                + (rate * sd_speed).powi(2)
+                + (model_error * y).powi(2);
+            (ps + rate * zdot, V3::new(ps, ps * lz, 0.0), var)
+        };
+        self.iterated(y, model);
+        true
+    }
+
+    /// The iterated EKF's update for measurement `y` of `model` (value, Jacobian, variance
+    /// at a state): Gauss–Newton on the prior and the measurement, re-linearised
+    /// [`ITERATIONS`] times.
+    fn iterated(&mut self, y: f64, model: impl Fn(&V3) -> (f64, V3, f64)) {
+        let (x0, p0) = (self.x, self.p);
+        let mut x = x0;
+        let mut gain = (V3::zeros(), V3::zeros(), 0.0);
+        for _ in 0..ITERATIONS {
+            let (h, jac, var) = model(&x);
+            let ph = p0 * jac;
+            let k = ph / (jac.dot(&ph) + var);
+            x = x0 + k * (y - h - jac.dot(&(x0 - x)));
+            gain = (k, jac, var);
+        }
+        let (k, jac, var) = gain;
+        // Joseph form: stays symmetric and positive.
+        let a = M3::identity() - k * jac.transpose();
+        self.x = x;
+        self.p = a * p0 * a.transpose() + k * k.transpose() * var;
+    }
+
+    /// The push window's update; false until the slip is measured.
+    fn push(&mut self, force: DVec3, load: f64, z: f64) -> bool {
+        let (Some(v), Some(vt)) = (self.encoder.value(), self.relative.value().map(|v| -v)) else {
+            return false;
+        };
+        if vt <= 0.0 || load <= 0.0 {
+            return false;
+        }
+        let slip = (1.0 - v / vt).clamp(0.0, 1.0);
+        // Only where the validation shows LPTPT and the emergent soil agree; elsewhere the
+        // closed form is misspecified (10–26 % off at lower slips) and would bias τ_max.
+        if !crate::validation::in_force_domain(slip, &self.spec.prior) {
+            return false;
+        }
+        let tau = self.x[2];
+        let h = self.leg_force(tau, load, slip, z);
+        let dt = 1e-4 * tau.abs().max(1.0);
+        let dh =
+            (self.leg_force(tau + dt, load, slip, z) - self.leg_force(tau - dt, load, slip, z)) / (2.0 * dt);
+        if !(h.is_finite() && dh.is_finite()) {
+            return false;
+        }
+        let var = self.rig.ft_noise.powi(2) + (self.spec.model_error * force.x).powi(2);
+        self.iterated(force.x, |x| (h + dh * (x[2] - tau), V3::new(0.0, 0.0, dh), var));
+        true
+    }
+
+    /// LPTPT's leg force [N] at shear strength `tau`.
+    fn leg_force(&self, tau: f64, load: f64, slip: f64, z: f64) -> f64 {
+        let rig = &self.rig;
+        let mut s = self.spec.prior.clone();
+        let k = godbole(&s, rig.area);
+        shear_soil(&mut s, &[tau, k], rig.sigma_ref, rig.area);
+        match LegModel::new(
+            &s,
+            &rig.leg,
+            rig.gravity,
+            rig.stepping_angle,
+            &ModelOptions::default(),
+        ) {
+            Ok(m) => m.forces(load, slip, z.max(0.0), 0.0).total(),
+            Err(_) => f64::NAN,
+        }
+    }
+
+    /// The estimate now, with the GO/NO-GO.
+    pub fn estimate(&self) -> Estimate {
+        let (x, p) = (&self.x, &self.p);
+        let sd = |k: usize| p[(k, k)].max(0.0).sqrt();
+        // ln k_eq = ln p_ref − n ln z_ref.
+        let l = self.ln_z_ref;
+        let k_eq = (x[0] - x[1] * l).exp();
+        let var_ln_k = p[(0, 0)] - 2.0 * l * p[(0, 1)] + l * l * p[(1, 1)];
+        let values = [k_eq, x[1], x[2]];
+        let sigmas = [k_eq * var_ln_k.max(0.0).sqrt(), sd(1), sd(2)];
+        // Identified by the data: estimated, its 95 % interval narrower than its value, and
+        // its σ at most half the prior's.
+        let identified = [0, 1, 2].map(|k| {
+            let sd0 = self.prior_sd[k];
+            sd0 > 0.0 && Z95 * sigmas[k] < values[k].abs() && sigmas[k] <= 0.5 * sd0
+        });
+        let (available, available_low, required) = self.go_no_go(&values, &sigmas);
+        let verdict = if available_low >= required {
+            "GO"
+        } else if available < required {
+            "NO-GO"
+        } else {
+            "UNDECIDED"
+        };
+        Estimate {
+            values,
+            sigmas,
+            identified,
+            sigma_ref: self.rig.sigma_ref,
+            bekker_b: self.rig.b,
+            verdict,
+            available,
+            available_low,
+            required,
+        }
+    }
+
+    /// The soil at parameter values `v` ([`NAMES`] order).
+    fn soil(&self, v: &[f64; 3]) -> Soil {
+        let mut s = self.spec.prior.clone();
+        bekker_soil(&mut s, &[v[0], v[1]], self.rig.b);
+        let k = godbole(&s, self.rig.area);
+        shear_soil(&mut s, &[v[2], k], self.rig.sigma_ref, self.rig.area);
+        s.cohesion = s.cohesion.max(0.0);
+        s
+    }
+
+    /// Available thrust at the estimate, its lower bound over the estimate moved ±1.96σ in
+    /// each parameter (one not yet identified by its prior's σ: the verdict is GO only once
+    /// the data pin every parameter the thrust needs), and the required thrust [N] (NaN
+    /// where LPTPT refuses).
+    fn go_no_go(&self, v: &[f64; 3], sd: &[f64; 3]) -> (f64, f64, f64) {
+        let mut soils = vec![("estimate".to_string(), self.soil(v))];
+        for k in 0..3 {
+            for sign in [-1.0, 1.0] {
+                let mut c = *v;
+                // k_eq and τ_max are log-normal-ish: their corners multiply.
+                match k {
+                    1 => c[k] += sign * Z95 * sd[k],
+                    _ => c[k] *= (sign * Z95 * sd[k] / v[k]).exp(),
+                }
+                soils.push((format!("{}{sign:+}", NAMES[k]), self.soil(&c)));
+            }
+        }
+        let spec = |soils| AssessSpec {
+            vehicle: &self.spec.vehicle,
+            soils,
+            statistic: Statistic::LowerBound,
+            gaits: vec![self.spec.gait],
+            slope: self.spec.slope,
+            margin: self.spec.margin,
+            max_slip: self.spec.max_slip,
+            max_sinkage: None,
+            gravity: self.rig.gravity,
+            stepping_angle: self.spec.vehicle.stepping_angle,
+            options: ModelOptions::default(),
+        };
+        let at = |s: Vec<(String, Soil)>| {
+            spec(s)
+                .available(self.spec.gait, self.spec.slope)
+                .map_or(f64::NAN, |a| a.0)
+        };
+        let one = vec![soils[0].clone()];
+        (at(one), at(soils), spec(Vec::new()).required(self.spec.slope))
+    }
+}
+
+fn godbole(s: &Soil, area: f64) -> f64 {
+    crate::terramech::godbole_alcock::scaled_shear_modulus(s.shear_modulus_ref, s.shear_ref_area, area)
+}

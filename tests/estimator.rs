@@ -1,0 +1,205 @@
+//! The on-line soil estimator in the run loop (issue 15, paper §4): an EKF fed only by the
+//! sensors, publishing `/testbed/estimate` and a live GO/NO-GO.
+//!
+//! The simulated soil is in no database (viking-vl1 with other k_c, k_φ, n and c); the
+//! estimator's prior is viking-vl1 with its means deliberately off, so what it ends with
+//! must come from the sensors.
+
+mod common;
+
+use testbed_sim::data::{SoilDb, VehicleDb};
+use testbed_sim::sim::msgs::{self, SoilEstimate, topic};
+use testbed_sim::sim::record::Recorder;
+use testbed_sim::sim::run::run;
+use testbed_sim::sim::scenario::{ResolvedScenario, Scenario};
+
+const URDF: &str = include_str!("../urdf/testbed.urdf");
+
+/// The truth: viking-vl1's φ, δ, c_a, K and density with these.
+const KC: f64 = 1400.0;
+const KPHI: f64 = 1.2e6;
+const N: f64 = 1.1;
+const COHESION: f64 = 1000.0;
+
+fn soils() -> SoilDb {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/soils.toml")).unwrap();
+    let truth = format!(
+        r#"
+[[soil]]
+id = "est-truth"
+name = "Synthetic truth of tests/estimator.rs"
+body = "mars"
+kind = "simulant"
+class = "mars-drift"
+confidence = "assumption"
+source = "assumption: synthetic soil, viking-vl1 with other kc, kphi, n and c"
+cohesion_pa = {COHESION:?}
+friction_angle_deg = 18.0
+bulk_density_kg_m3 = 1150.0
+kc = {KC:?}
+kphi = {KPHI:?}
+n = {N:?}
+shear_modulus_k_m = 0.018
+k_ref_plate_area_m2 = 0.01
+soil_tool_friction_deg = 0.0
+adhesion_pa = {COHESION:?}
+"#
+    );
+    SoilDb::parse("soils.toml", &(text + &truth)).unwrap()
+}
+
+/// `scenarios/estimator_driven.toml` on the truth soil at `slip`, seed `seed`.
+fn scenario(slip: f64, seed: u64) -> ResolvedScenario {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/estimator_driven.toml"
+    ))
+    .unwrap()
+    .replace("id = \"viking-vl1\"", "id = \"est-truth\"")
+    .replace("slip = 0.8", &format!("slip = {slip:?}"))
+    .replace("seed = 1", &format!("seed = {seed}"));
+    Scenario::parse("estimator_driven.toml", &text)
+        .unwrap()
+        .resolve(&soils(), &VehicleDb::builtin())
+        .unwrap()
+}
+
+/// Keeps the decoded `/testbed/estimate` messages: (t, values, sigmas, verdict).
+#[derive(Default)]
+struct Estimates(Vec<(f64, Vec<f64>, Vec<f64>, String, Vec<bool>)>);
+
+impl Recorder for Estimates {
+    fn record(&mut self, topic: &'static str, t: f64, payload: &[u8]) -> anyhow::Result<()> {
+        if topic == topic::ESTIMATE {
+            let m: SoilEstimate = msgs::decode(payload)?;
+            assert_eq!(m.names, ["k_eq", "n", "tau_max_pa"]);
+            self.0
+                .push((t, m.values, m.sigmas, m.verdict.to_string(), m.identified));
+        }
+        Ok(())
+    }
+    fn finish(&mut self) -> anyhow::Result<()> {
+        Ok(())
+    }
+}
+
+fn estimates(r: &ResolvedScenario, seed: u64) -> Vec<(f64, Vec<f64>, Vec<f64>, String, Vec<bool>)> {
+    let mut rec = Estimates::default();
+    run(r, URDF, seed, &mut rec, &|_| {}, &|| false).unwrap();
+    rec.0
+}
+
+fn covers(value: f64, sd: f64, truth: f64) -> bool {
+    (value - truth).abs() <= 1.959_964 * sd
+}
+
+// At slip 0.8 (inside G3's domain), for four noise seeds: the last estimate's 95 % intervals
+// contain the truth for k_eq (= kc/b + kphi, b = 10 mm) and n from the settle and τ_max
+// (= c + σ_ref tan φ) from the stroke, each far from the prior's mean; the intervals shrink
+// from the prior's; the verdict is UNDECIDED while τ_max is the prior's and GO once the
+// stroke pins it. A filter whose load dropped the foot's weight, read the body's mass, or
+// estimated the rate with the stiffness (all tried) fails here.
+#[test]
+fn the_estimate_converges_to_the_soil_that_made_it() {
+    let truth = [
+        KC / 0.01 + KPHI,
+        N,
+        COHESION + 0.63 / 1.25e-4 * 18f64.to_radians().tan(),
+    ];
+    for seed in 1..=4 {
+        let r = scenario(0.8, seed);
+        let e = estimates(&r, seed);
+        let (first, last) = (&e[0], e.last().unwrap());
+        for k in 0..3 {
+            assert!(
+                covers(last.1[k], last.2[k], truth[k]),
+                "seed {seed}, parameter {k}: {} ± {} against {}",
+                last.1[k],
+                last.2[k],
+                truth[k]
+            );
+            assert!(
+                last.2[k] < 0.5 * first.2[k],
+                "seed {seed}, parameter {k}: σ {:?}",
+                (first.2[k], last.2[k])
+            );
+        }
+        assert!(!covers(2.9e6, last.2[0], truth[0]) && !covers(6500.0, last.2[2], truth[2]));
+        assert_eq!(first.3, "UNDECIDED", "seed {seed}");
+        assert_eq!(last.3, "GO", "seed {seed}");
+        assert!(!first.4[2], "seed {seed}: τ_max identified before the stroke");
+        assert_eq!(last.4, [true, true, true], "seed {seed}");
+    }
+}
+
+// At slip 0.3 (outside G3's domain, where LPTPT is 10–26 % off the emergent soil) the stroke
+// does not update τ_max: it keeps the prior's mean and σ, and the verdict stays UNDECIDED.
+#[test]
+fn tau_max_is_not_estimated_outside_the_validated_domain() {
+    let e = estimates(&scenario(0.3, 1), 1);
+    let last = e.last().unwrap();
+    assert_eq!(last.1[2], 6500.0);
+    assert_eq!(last.2[2], 6500.0);
+    assert_eq!(last.3, "UNDECIDED");
+    assert_eq!(last.4, [true, true, false]);
+}
+
+// A parameter left out of `estimator.parameters` is held at the prior's mean with σ 0, and is
+// not reported as identified (the prior is not data).
+#[test]
+fn a_held_parameter_is_not_identified() {
+    let mut r = scenario(0.8, 1);
+    r.estimator.as_mut().unwrap().prior_sigma[2] = 0.0;
+    let last = estimates(&r, 1).pop().unwrap();
+    assert_eq!((last.1[2], last.2[2]), (6500.0, 0.0));
+    assert_eq!(last.4, [true, true, false]);
+}
+
+// Bad [estimator] sections: a clear error naming the field, exit 2.
+#[test]
+fn bad_estimator_sections_are_clear_errors() {
+    let dir = common::temp_dir();
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/estimator_driven.toml"
+    ))
+    .unwrap();
+    let cases = [
+        (
+            "vehicle = \"safer-1\"\nslope",
+            "vehicle = \"nope\"\nslope",
+            "estimator.vehicle",
+        ),
+        (
+            "prior_soil = \"viking-vl1\"",
+            "prior_soil = \"viking-vl1\"\nparameters = [\"k_eq\", \"c\"]",
+            "estimator.parameters",
+        ),
+        ("slope_deg = 30.0", "slope_deg = 95.0", "estimator.slope_deg"),
+        ("prior_n = 0.8", "prior_n = -0.8", "estimator.prior_n"),
+        (
+            "slope_deg = 30.0",
+            "slope_deg = 30.0\ngait = \"gallop\"",
+            "estimator.gait",
+        ),
+        (
+            "prior_soil = \"viking-vl1\"",
+            "prior_soil = \"nope\"",
+            "estimator.prior_soil",
+        ),
+        (
+            "slope_deg = 30.0",
+            "slope_deg = 30.0\nprior_k_log_sigma = 0.0",
+            "estimator.prior_k_log_sigma",
+        ),
+    ];
+    for (from, to, want) in cases {
+        assert!(base.contains(from), "{from}");
+        let path = dir.path().join("bad.toml");
+        std::fs::write(&path, base.replacen(from, to, 1)).unwrap();
+        let o = common::cli(&["run", "--no-record", path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{want}: {err}");
+        assert!(err.contains(want), "{want}: {err}");
+    }
+}

@@ -2,7 +2,8 @@
 every message of every channel must decode with mcap-ros2-support, and every topic the
 simulator promises must be there with plausible content.
 
-Usage: python check_recording.py RUN.mcap
+Usage: python check_recording.py RUN.mcap [--expect-estimate]
+(--expect-estimate: the run had an [estimator], so /testbed/estimate must be there too.)
 """
 import math
 import sys
@@ -26,7 +27,7 @@ OPTIONAL = {
 }
 
 
-def main(path):
+def main(path, expect_estimate=False):
     counts = {}
     deepest, footprint = 0.0, 0
 
@@ -83,7 +84,12 @@ def main(path):
                 assert math.isfinite(decoded.tow_force_n) and math.isfinite(decoded.bearing_friction_n)
             if channel.topic == "/testbed/mocap/markers":
                 assert [m.name for m in decoded.markers] == ["carriage", "foot"]
-    for topic in EXPECTED:
+            if channel.topic == "/testbed/estimate":
+                assert list(decoded.names) == ["k_eq", "n", "tau_max_pa"], decoded.names
+                assert all(math.isfinite(v) for v in decoded.values), decoded.values
+                assert all(s >= 0.0 for s in decoded.sigmas), decoded.sigmas
+                assert decoded.verdict in ("GO", "NO-GO", "UNDECIDED"), decoded.verdict
+    for topic in list(EXPECTED) + (list(OPTIONAL) if expect_estimate else []):
         assert counts.get(topic, 0) > 0, f"no messages on {topic}"
     assert deepest == 0.0 or footprint > 0, "the foot pressed the soil and left no footprint"
     total = sum(counts.values())
@@ -91,4 +97,4 @@ def main(path):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(sys.argv[1], "--expect-estimate" in sys.argv[2:])

@@ -148,6 +148,9 @@ fn record_fields(ident: &Identified, meta: &RecordMeta) -> anyhow::Result<Vec<Fi
     fields.push(density);
     fields.extend(bekker);
     fields.extend(shear);
+    if let (Some(_), Some(a)) = (&ident.rig, meta.analogue) {
+        fields.extend(interface_fields(&fields, a));
+    }
     Ok(fields)
 }
 
@@ -478,6 +481,35 @@ fn cohesion_from_tau_max(
     c
 }
 
+/// δ and c_a of a record from recordings: the analogue's, which the strokes' LPTPT force
+/// assumed (c_a in the analogue's proportion to c, as the fit's soil has it).
+fn interface_fields(fields: &[Field], a: &SoilRecord) -> Vec<Field> {
+    let why = "the strokes' LPTPT force was fitted with the analogue's soil-leg interface";
+    let c = fields
+        .iter()
+        .find(|f| f.key == "cohesion_pa")
+        .map_or(a.soil.cohesion, |f| f.value);
+    let adhesion = if a.soil.cohesion > 0.0 {
+        a.soil.adhesion * c / a.soil.cohesion
+    } else {
+        a.soil.adhesion
+    };
+    vec![
+        from_analogue(
+            "soil_tool_friction_deg",
+            a.soil.soil_tool_friction.to_degrees(),
+            a,
+            why,
+        ),
+        from_analogue(
+            "adhesion_pa",
+            adhesion,
+            a,
+            &format!("{why} (c_a / c as the analogue's)"),
+        ),
+    ]
+}
+
 /// The record's text.
 fn render(fields: &[Field], meta: &RecordMeta, files: &str) -> anyhow::Result<String> {
     let class = match (&meta.class, meta.analogue) {
@@ -498,20 +530,23 @@ fn render(fields: &[Field], meta: &RecordMeta, files: &str) -> anyhow::Result<St
     ] {
         writeln!(t, "{k} = {}", q(v))?;
     }
+    let interface = fields.iter().any(|f| f.key == "soil_tool_friction_deg");
+    let how = if interface {
+        "Huber fits of the recordings, bias-corrected by re-simulating them (indirect inference)"
+    } else {
+        "Huber fit, sandwich 95 % intervals"
+    };
     writeln!(
         t,
         "source = {}",
-        q(&format!(
-            "identified from {files} (testbed-sim identify: Huber fit, sandwich 95 % intervals)"
-        ))
+        q(&format!("identified from {files} (testbed-sim identify: {how})"))
     )?;
-    writeln!(
-        t,
-        "notes = {}",
-        q(
-            "soil_tool_friction_deg and adhesion_pa are not measured by plate or shear tests: the model's defaults apply (delta = 2 phi / 3, c_a = 0.5 c)"
-        )
-    )?;
+    let notes = if interface {
+        "soil_tool_friction_deg and adhesion_pa are the analogue's, as the strokes' fit assumed"
+    } else {
+        "soil_tool_friction_deg and adhesion_pa are not measured by plate or shear tests: the model's defaults apply (delta = 2 phi / 3, c_a = 0.5 c)"
+    };
+    writeln!(t, "notes = {}", q(notes))?;
     for f in fields {
         writeln!(t, "{} = {:?}", f.key, f.value)?;
     }

@@ -584,10 +584,14 @@ fn corrected(raw: &Identified, solved: Solved, names: &[String], np: usize, opt:
         });
     }
     for (k, name) in names.iter().enumerate().filter(|(k, _)| !free[*k]) {
-        let why = format!(
-            "not identified from these recordings: the closed-form fit does not follow the soil's {name} (d ln fit / d ln soil = {:.3} < {MIN_SENSITIVITY}); the analogue's value was simulated",
-            sensitivity[k]
-        );
+        let why = if name == "shear_modulus_k_m" {
+            format!("not identified from the strokes' windows, held at the analogue's: {K_NOT_SEEN}")
+        } else {
+            format!(
+                "not identified from these recordings: the closed-form fit does not follow the soil's {name} (d ln fit / d ln soil = {:.3} < {MIN_SENSITIVITY}); the analogue's value was simulated",
+                sensitivity[k]
+            )
+        };
         let params = cur.plate.iter_mut().flat_map(|p| &mut p.parameters);
         for e in params.chain(cur.shear.iter_mut().flat_map(|s| &mut s.parameters)) {
             if e.identifiable && depends_on(&e.name, name) {

@@ -84,6 +84,11 @@ start_deg = -6.0
 end_deg = 6.0
 rate_deg_s = 11.46
 hold_s = 1.5
+[sensors]
+ft_force_noise_n = 0.002
+ft_torque_noise_n_m = 0.00005
+pot_noise_mm = 0.005
+mocap_noise_mm = 0.05
 "#
     );
     let toml = dir.join(format!("{name}.toml"));
@@ -191,6 +196,14 @@ fn recordings_give_back_the_soil_that_made_them() {
     let k = param(&v, "shear", "shear_modulus_k_m");
     assert_eq!(k["identifiable"], false);
     assert!(k["reason"].as_str().unwrap().contains("does not follow"), "{k}");
+    // K is held, not solved for: the binding's sensitivities are the three fitted values'.
+    let solved: Vec<&str> = v["rig"]["sensitivity"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p[0].as_str().unwrap())
+        .collect();
+    assert_eq!(solved, ["k_eq", "n", "tau_max_pa"]);
     for name in ["cohesion_pa", "friction_angle_deg"] {
         let p = param(&v, "shear", name);
         assert_eq!(p["identifiable"], false, "{p}");
@@ -201,35 +214,35 @@ fn recordings_give_back_the_soil_that_made_them() {
     assert_eq!(param(&v, "plate", "kc")["identifiable"], false);
 }
 
-// One recording per seed (a braked stroke): its settle alone identifies k_eq and n, and the
-// 95 % intervals contain the truth for each of six noise seeds; the single stroke identifies
-// nothing, with the reason.
+// One recording per noise seed (a braked stroke, F/T noise 2 mN, motion capture 0.05 mm):
+// its settle alone identifies k_eq and n. Over twelve seeds the estimates differ (the noise
+// is real) and the 95 % intervals hold the truth in at least ten (binomial at 95 %:
+// P(fewer than 10 of 12) = 2 %); the single stroke identifies nothing, with the reason.
 #[test]
-fn one_recording_identifies_its_settle_at_every_seed() {
+fn one_recording_identifies_its_settle_with_honest_intervals() {
     let dir = tempfile::tempdir().unwrap();
     let db = soils(dir.path());
     let k_eq = KC / B + KPHI;
-    for seed in 1..=6 {
+    let (mut covered, mut values) = ([0; 2], Vec::new());
+    for seed in 1..=12 {
         let rec = record(dir.path(), &db, None, seed);
         let v = identify(&db, &[rec]);
-        assert!(
-            covers(identified(&v, "plate", "k_eq"), k_eq),
-            "seed {seed}: {}",
-            v["plate"]
-        );
-        assert!(
-            covers(identified(&v, "plate", "n"), N),
-            "seed {seed}: {}",
-            v["plate"]
-        );
+        let (k, n) = (identified(&v, "plate", "k_eq"), identified(&v, "plate", "n"));
+        covered[0] += covers(k, k_eq) as usize;
+        covered[1] += covers(n, N) as usize;
+        values.push(n.0);
         assert!(v["shear"].is_null());
         let notes = v["rig"]["notes"].to_string();
         assert!(notes.contains("Hutangkabodee"), "{notes}");
     }
+    values.dedup();
+    assert_eq!(values.len(), 12, "the seeds gave equal estimates: {values:?}");
+    assert!(covered.iter().all(|&c| c >= 10), "covered {covered:?} of 12");
 }
 
 // Bad input: a truncated recording, a recording without --analogue, recordings with plate
-// tests, a file that is not a recording, charts of a recording: each a clear error, exit 2.
+// tests, a file that is not a recording, charts of a recording, one recording given twice:
+// each a clear error, exit 2.
 #[test]
 fn bad_recording_input_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
@@ -283,6 +296,16 @@ fn bad_recording_input_is_a_clear_error() {
                 s(dir.path()),
             ],
             "charts",
+        ),
+        (
+            vec![
+                "--analogue".into(),
+                "viking-vl1".into(),
+                "--recording".into(),
+                s(&rec),
+                s(&rec),
+            ],
+            "the same recording",
         ),
     ];
     for (args, want) in cases {

@@ -31,8 +31,8 @@ pub struct IdentifyArgs {
     #[arg(long, value_name = "FILE", num_args = 1..)]
     shear: Vec<PathBuf>,
     /// Testbed recordings (MCAP with the run's scenario and URDF attached): the settle is a
-    /// plate test with the foot, the strokes' windows give tau_max and K; needs --analogue.
-    /// Values are corrected by the bias the closed-form fit shows on re-simulations.
+    /// plate test with the foot, the strokes' windows give tau_max; needs --analogue. Values
+    /// are corrected for the closed-form fit's bias by re-simulating the recordings.
     #[arg(long, value_name = "FILE", num_args = 1..)]
     recording: Vec<PathBuf>,
     /// Area of the shear plate or box the shear tests used [m²] (K belongs to it).

@@ -40,6 +40,9 @@ pub struct PlateTrial {
     pub sinkage: Vec<f64>,
     /// Force readings [N], in file order.
     pub force: Vec<f64>,
+    /// Every row is loading (a servo's monotone press, measured with noise): fit them all
+    /// rather than the rows of record sinkage, which would pick the noise's upward jumps.
+    pub all_loading: bool,
 }
 
 const COLUMNS: &str =
@@ -96,6 +99,7 @@ pub fn read(table: &Table) -> anyhow::Result<Vec<PlateTrial>> {
                 area,
                 sinkage: vec![zv],
                 force: vec![fv],
+                all_loading: false,
             }),
         }
     }
@@ -226,7 +230,11 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
     let mut points = Vec::new();
     let mut summaries = Vec::new();
     for (k, t) in trials.iter().enumerate() {
-        let branch = loading_branch(t);
+        let branch = if t.all_loading {
+            t.sinkage.iter().copied().zip(t.force.iter().copied()).collect()
+        } else {
+            loading_branch(t)
+        };
         if branch.len() < 3 {
             bail!(
                 "{} line {}: trial `{}` has {} rows on its loading branch (its first row and the rows of increasing sinkage; 3 or more are needed to fit it)",

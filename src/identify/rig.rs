@@ -4,7 +4,8 @@
 //!
 //! Only the sensors are read: the F/T sensor (rotated into the bin frame with the sensor
 //! link's pose on `/tf`, the rig's kinematics), the foot's weight below it (from the attached
-//! URDF), the motion capture and the carriage encoder.
+//! URDF), the motion capture and the carriage encoder. The F/T sensor is taken as tared (a
+//! configured `ft_force_bias_n` is not removed).
 //!
 //! - **The settle** (before the carriage is released and the hip sweeps): the foot presses
 //!   into the soil under the leg servo's load, a plate test with one plate, the foot. Its
@@ -14,17 +15,18 @@
 //!   validation's window, where the emergent rake agrees with the model's 90°), the slip from
 //!   the encoder and the motion capture, the load, the sinkage and the horizontal force. One
 //!   point per recording; over recordings at several slips LPTPT's whole leg force
-//!   Ho + Fd + Fa + Ff at each point's slip, load and sinkage gives τ_max = c + σ tan φ and K
-//!   (and c, φ apart from loads clearly apart); the soil's density, δ and c_a are the
-//!   analogue's.
+//!   Ho + Fd + Fa + Ff at each point's slip, load and sinkage gives τ_max = c + σ tan φ (and c,
+//!   φ apart from loads clearly apart). K, the density, δ and c_a are the analogue's, and the
+//!   intervals are conditional on them.
 //!
-//! **Bias.** The closed-form model and the emergent soil agree only in a domain (the
-//! validation's G3 gates slip ≥ 0.7 on δ = 0 soils); elsewhere a fit of the closed form to
-//! the simulated or measured curve is biased, and intervals that ignored that would lie. So
-//! each recording's scenario is run again in memory with the identified soil, the same seed,
-//! and identified again: the difference from the identified values is the bias of the
-//! procedure at that soil, and the values are corrected by it (a parametric bootstrap's bias
-//! correction, θ̃ = 2θ̂ − θ̂*). The bias is reported with each value.
+//! **Bias.** The closed-form model is misspecified on the testbed (a damped settle, a leaning
+//! sole, the face's forces; the validation's G3 vouches for the force only at slip ≥ 0.7 on
+//! δ = 0 soils), so its fit θ̂ is biased, and intervals that ignored that would lie. The
+//! correction is indirect inference (Gouriéroux, Monfort & Renault 1993): the binding function
+//! b(θ) is the same fit of the recordings' scenarios run again in memory at soil θ, averaged
+//! over [`SIMULATIONS`] noise seeds that are not the recording's, and θ̃ solves b(θ̃) = θ̂; its
+//! covariance is (1 + 1/S) J⁻¹ Σ̂ J⁻ᵀ. A parameter the fit does not follow makes the correction
+//! fail, and then nothing is reported as identified. The correction trusts the emergent soil.
 
 use std::path::Path;
 
@@ -62,6 +64,8 @@ pub struct Rig {
     pub capture: Capture,
     /// The foot's weight along the bin's normal [N] (the F/T sensor is above the foot).
     pub foot_weight: f64,
+    /// A hash of the file's bytes (the same recording given twice is refused).
+    digest: u64,
 }
 
 /// The attachment of `replay` whose name ends in `ext`, as text.
@@ -106,7 +110,14 @@ impl Rig {
             capture.decode(&m.channel.topic, &m.data)?;
         }
         let urdf = attached(&replay, &file, ".urdf", "URDF")?.1.to_string();
-        Rig::new(file, resolved, seed, urdf, capture)
+        let mut rig = Rig::new(file, resolved, seed, urdf, capture)?;
+        rig.digest = {
+            use std::hash::{Hash, Hasher};
+            let mut h = std::collections::hash_map::DefaultHasher::new();
+            bytes.hash(&mut h);
+            h.finish()
+        };
+        Ok(rig)
     }
 
     fn new(
@@ -126,21 +137,23 @@ impl Rig {
             seed,
             urdf,
             capture,
+            digest: 0,
         })
     }
 
-    /// The same run in memory with `soil` in place of the simulated one (same seed).
-    pub fn simulate(&self, soil: &Soil) -> anyhow::Result<Rig> {
+    /// The same run in memory with `soil` in place of the simulated one and noise seed `seed`.
+    pub fn simulate(&self, soil: &Soil, seed: u64) -> anyhow::Result<Rig> {
         let mut r = self.resolved.clone();
         r.contact.soil = soil.clone();
+        r.estimator = None;
         let mut rec = CaptureRecorder::default();
-        run(&r, &self.urdf, self.seed, &mut rec, &|_| {}, &|| false).with_context(|| {
+        run(&r, &self.urdf, seed, &mut rec, &|_| {}, &|| false).with_context(|| {
             format!(
                 "{}: running its scenario again with the identified soil",
                 self.file
             )
         })?;
-        Rig::new(self.file.clone(), r, self.seed, self.urdf.clone(), rec.capture)
+        Rig::new(self.file.clone(), r, seed, self.urdf.clone(), rec.capture)
     }
 
     /// When the settle ends [s]: the carriage's release or the hip's first move.
@@ -163,8 +176,23 @@ impl Rig {
         let foot = &self.resolved.contact.leg.foot;
         let whole = 0.5 * foot.length() * self.resolved.hip.start.sin().abs();
         let (mut sinkage, mut force) = (Vec::new(), Vec::new());
+        // Each frame with the F/T reading nearest in time, within half the F/T's period (the
+        // readings are in time order).
+        let period = c
+            .wrench
+            .windows(2)
+            .map(|w| w[1].t - w[0].t)
+            .fold(f64::INFINITY, f64::min);
+        let mut next = 0;
         for &(t, _, z) in c.markers.iter().filter(|p| p.0 < end) {
-            let Some(w) = c.wrench.iter().find(|w| (w.t - t).abs() < 1e-9) else {
+            while next + 1 < c.wrench.len() && c.wrench[next + 1].t <= t {
+                next += 1;
+            }
+            let near = [next, next + 1]
+                .into_iter()
+                .filter_map(|i| c.wrench.get(i))
+                .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()));
+            let Some(w) = near.filter(|w| (w.t - t).abs() <= 0.5 * period + 1e-9) else {
                 continue;
             };
             let load = w.force.z + self.foot_weight;
@@ -181,6 +209,7 @@ impl Rig {
             area: foot.area(),
             sinkage,
             force,
+            all_loading: true,
         }
     }
 
@@ -306,7 +335,6 @@ pub fn strokes(
     analogue: &Soil,
     opt: &Options,
 ) -> anyhow::Result<ShearResult> {
-    let area = rigs[0].contact.leg.foot.area();
     let slips = distinct(points.iter().map(|p| p.slip), 0.02);
     if slips.len() < 2 || points.len() < 3 {
         bail!(
@@ -315,6 +343,7 @@ pub fn strokes(
             slips.len()
         );
     }
+    let area = rigs[0].contact.leg.foot.area();
     let sigmas: Vec<f64> = points
         .iter()
         .map(|p| p.normal_n / rigs[p.rig].contact.leg.foot.area())
@@ -331,7 +360,7 @@ pub fn strokes(
         area,
         sigma_ref,
         k: godbole_k(analogue, area),
-        split: span >= opt.min_span && points.len() > 2,
+        split: span >= opt.min_span,
     };
     let start = |c: &StrokeCurve| {
         let tau = analogue.cohesion + sigma_ref * analogue.friction_angle.tan();
@@ -435,14 +464,13 @@ pub fn distinct_settles(trials: Vec<PlateTrial>) -> (Vec<PlateTrial>, usize) {
     (kept, dropped)
 }
 
-/// One parameter's bias: the identification of the re-simulated recordings at the identified
-/// soil, less the identified value.
+/// One parameter's bias: the closed-form fit's value less the corrected one.
 #[derive(Debug, Clone, Serialize)]
 pub struct Bias {
     /// The parameter.
     pub name: String,
-    /// The uncorrected value less the corrected one, in the parameter's unit: θ̂*(θ̃) − θ̃ at
-    /// convergence, what the closed-form fit adds to the soil's value.
+    /// θ̂ − θ̃ in the parameter's unit: at the root b(θ̃) − θ̃, what the closed-form fit adds
+    /// to the soil's value.
     pub bias: f64,
     /// The bias in standard errors of the value.
     pub in_stderr: f64,
@@ -460,8 +488,9 @@ pub struct RigReport {
     pub notes: Vec<String>,
     /// Each parameter's bias, by which its value is corrected.
     pub bias: Vec<Bias>,
-    /// ∂θ̂ᵢ/∂θᵢ of the binding function at the identified soil, per fitted parameter: 1 if
-    /// the closed-form fit follows the soil unbiased, near 0 if it does not see it.
+    /// ∂uᵢ(b)/∂uᵢ of the binding function at the identified soil, per fitted parameter, u the
+    /// logarithm of a modulus or strength and n or tan φ itself ([`Coords`]): 1 if the
+    /// closed-form fit follows the soil unbiased, near 0 if it does not see it.
     pub sensitivity: Vec<(String, f64)>,
     /// max |θ̂ − b(θ̃)| at the correction's root, in standard errors of θ̂ (`None`: not
     /// corrected).
@@ -511,6 +540,17 @@ fn fit_all(rigs: &[Rig], analogue: &Soil, opt: &Options) -> anyhow::Result<Fits>
     Ok(Fits { plate, shear, report })
 }
 
+/// Simulations per evaluation of the binding function, each with its own noise seed (none
+/// the recording's): b(θ) is their fits' mean, and θ̃'s covariance carries their noise as the
+/// factor 1 + 1/S (Gouriéroux, Monfort & Renault 1993). The same seeds at every θ (common
+/// random numbers) keep b smooth for Newton's method.
+const SIMULATIONS: u64 = 2;
+
+/// The noise seed of simulation `s` of a recording made with `seed`.
+fn simulation_seed(seed: u64, s: u64) -> u64 {
+    seed.wrapping_mul(1_000_003).wrapping_add(7919 * s)
+}
+
 /// Newton steps of the bias correction, at most.
 const BIAS_ITERATIONS: usize = 8;
 
@@ -543,25 +583,31 @@ pub fn identify(rigs: &[Rig], meta: &RecordMeta, opt: &Options) -> anyhow::Resul
             "identify --recording needs --analogue ID: the stroke's LPTPT force needs the soil's density, delta and c_a, which a recording does not identify"
         );
     };
+    for (k, a) in rigs.iter().enumerate() {
+        if let Some(b) = rigs[..k].iter().find(|b| b.digest != 0 && b.digest == a.digest) {
+            bail!(
+                "{} and {} are the same recording: counting it twice would halve its errors' variance by a lie",
+                b.file,
+                a.file
+            );
+        }
+    }
     let first = fit_all(rigs, &analogue.soil, opt)?;
-    let mut raw = Identified {
+    let raw = Identified {
         files: rigs.iter().map(|r| r.file.clone()).collect(),
         plate: Some(first.plate),
         shear: first.shear,
         rig: Some(first.report),
     };
     let binding = Binding::new(rigs, &raw, &analogue.soil, opt);
-    match binding.solve() {
-        Ok(solved) => Ok(corrected(&raw, solved, &binding.names(), binding.plate_dim, opt)),
-        Err(e) => {
-            note(&mut raw, format!("bias not corrected: {e:#}"));
-            Ok(raw)
-        }
-    }
+    Ok(match binding.solve() {
+        Ok(solved) => corrected(&raw, solved, &binding.names(), binding.plate_dim, opt),
+        Err(e) => uncorrected(raw, format!("{e:#}")),
+    })
 }
 
-/// `raw` at the binding function's root: the fits' θ and covariance replaced, the estimates
-/// that depend on an unseen component refused, each bias in its reason.
+/// `raw` at the binding function's root: the fits' θ and covariance replaced, each bias in
+/// its estimate's reason, the strokes' K refused again (its zero variance is not data).
 fn corrected(raw: &Identified, solved: Solved, names: &[String], np: usize, opt: &Options) -> Identified {
     let Solved {
         theta,
@@ -575,47 +621,41 @@ fn corrected(raw: &Identified, solved: Solved, names: &[String], np: usize, opt:
     cur.plate = cur.plate.map(|p| p.with_fit(theta[..np].to_vec(), cp, opt));
     cur.shear = cur.shear.map(|s| s.with_fit(theta[np..].to_vec(), cs, opt));
     let mut cur = annotated(raw, cur);
-    if let Some(r) = cur.rig.as_mut() {
-        r.bias.retain(|b| {
-            !names
-                .iter()
-                .enumerate()
-                .any(|(k, n)| !free[k] && depends_on(&b.name, n))
-        });
-    }
-    for (k, name) in names.iter().enumerate().filter(|(k, _)| !free[*k]) {
-        let why = if name == "shear_modulus_k_m" {
-            format!("not identified from the strokes' windows, held at the analogue's: {K_NOT_SEEN}")
-        } else {
-            format!(
-                "not identified from these recordings: the closed-form fit does not follow the soil's {name} (d ln fit / d ln soil = {:.3} < {MIN_SENSITIVITY}); the analogue's value was simulated",
-                sensitivity[k]
-            )
-        };
-        let params = cur.plate.iter_mut().flat_map(|p| &mut p.parameters);
-        for e in params.chain(cur.shear.iter_mut().flat_map(|s| &mut s.parameters)) {
-            if e.identifiable && depends_on(&e.name, name) {
-                *e = e.clone().refuse(why.clone());
-            }
+    for s in cur.shear.iter_mut() {
+        for e in s.parameters.iter_mut().filter(|e| e.name == "shear_modulus_k_m") {
+            *e = e.clone().refuse(format!(
+                "not identified from the strokes' windows, held at the analogue's: {K_NOT_SEEN}"
+            ));
         }
     }
     if let Some(r) = cur.rig.as_mut() {
-        r.sensitivity = names.iter().cloned().zip(sensitivity).collect();
+        r.sensitivity = (0..names.len())
+            .filter(|&k| free[k])
+            .map(|k| (names[k].clone(), sensitivity[k]))
+            .collect();
         r.binding_misfit = Some(misfit);
     }
     cur
 }
 
-/// Whether the estimate `estimate` is computed from the θ component `theta`.
-fn depends_on(estimate: &str, theta: &str) -> bool {
-    match theta {
-        "k_eq" => matches!(estimate, "k_eq" | "kphi" | "kc"),
-        "kc" => matches!(estimate, "kc" | "kphi"),
-        "n" => matches!(estimate, "n" | "k_eq" | "kphi" | "kc"),
-        "tau_ref_pa" | "tau_max_pa" => matches!(estimate, "tau_max_pa" | "cohesion_pa"),
-        "tan_phi" => matches!(estimate, "friction_angle_deg" | "cohesion_pa"),
-        _ => estimate == theta,
+/// `raw` with every estimate refused: the closed-form fit is biased on the testbed, and
+/// without its correction (`why`) its values are not an identification.
+fn uncorrected(mut raw: Identified, why: String) -> Identified {
+    let reason = format!(
+        "the closed-form fit's bias could not be corrected ({why}): its value is biased on the testbed and is not reported as identified"
+    );
+    for e in raw
+        .plate
+        .iter_mut()
+        .flat_map(|p| &mut p.parameters)
+        .chain(raw.shear.iter_mut().flat_map(|s| &mut s.parameters))
+    {
+        if e.identifiable {
+            *e = e.clone().refuse(reason.clone());
+        }
     }
+    note(&mut raw, format!("bias not corrected: {why}"));
+    raw
 }
 
 fn note(ident: &mut Identified, why: String) {
@@ -746,26 +786,32 @@ impl<'a> Binding<'a> {
         let soil = self.soil(th);
         soil.validate()
             .map_err(|e| anyhow::anyhow!("the soil at θ = {th:?} is not a soil: {e}"))?;
-        let sims: Vec<Rig> = self
-            .rigs
-            .iter()
-            .map(|r| r.simulate(&soil))
-            .collect::<anyhow::Result<_>>()?;
-        let f = fit_all(&sims, self.analogue, self.opt)?;
-        let out: Vec<f64> = f
-            .plate
-            .fit
-            .theta
-            .iter()
-            .chain(f.shear.iter().flat_map(|s| &s.fit.theta))
-            .copied()
-            .collect();
-        if out.len() != th.len() {
-            bail!(
-                "the re-simulated recordings fit another form ({} parameters, not {})",
-                out.len(),
-                th.len()
-            );
+        let mut out = vec![0.0; th.len()];
+        for s in 1..=SIMULATIONS {
+            let sims: Vec<Rig> = self
+                .rigs
+                .iter()
+                .map(|r| r.simulate(&soil, simulation_seed(r.seed, s)))
+                .collect::<anyhow::Result<_>>()?;
+            let f = fit_all(&sims, self.analogue, self.opt)?;
+            let theta: Vec<f64> = f
+                .plate
+                .fit
+                .theta
+                .iter()
+                .chain(f.shear.iter().flat_map(|s| &s.fit.theta))
+                .copied()
+                .collect();
+            if theta.len() != th.len() {
+                bail!(
+                    "the re-simulated recordings fit another form ({} parameters, not {})",
+                    theta.len(),
+                    th.len()
+                );
+            }
+            for (o, t) in out.iter_mut().zip(theta) {
+                *o += t / SIMULATIONS as f64;
+            }
         }
         Ok(out)
     }
@@ -795,28 +841,6 @@ impl<'a> Binding<'a> {
             .fold(0.0, f64::max)
     }
 
-    /// The analogue's θ (what an unseen component is held at).
-    fn analogue_theta(&self) -> Vec<f64> {
-        let a = self.analogue;
-        let mut th = Vec::new();
-        if let Some(p) = &self.raw.plate {
-            th.push(a.k_c / p.b_ref_m + a.k_phi);
-            if self.plate_dim == 3 {
-                th.push(a.k_c);
-            }
-            th.push(a.n);
-        }
-        if let Some(sh) = &self.raw.shear {
-            let tan = a.friction_angle.tan();
-            th.push(a.cohesion + sh.sigma_ref_pa * tan);
-            if self.theta.len() - self.plate_dim == 3 {
-                th.push(tan);
-            }
-            th.push(godbole_k(a, sh.plate_area_m2));
-        }
-        th
-    }
-
     /// Newton's method on u(b(θ(u))) = u(θ̂), in the coordinates u ([`Coords`]) in which the
     /// binding function is nearly linear, each step halved until it fits better. Components
     /// the fit does not respond to (∂u(b)ₖ/∂uₖ < [`MIN_SENSITIVITY`] at θ̂) are held at the
@@ -825,13 +849,26 @@ impl<'a> Binding<'a> {
         let c = &self.coords;
         let d = self.theta.len();
         let target = c.to_u(&self.theta);
-        let j0 = self.jacobian(&target, &c.to_u(&self.eval(&self.theta)?), &vec![true; d])?;
-        let free: Vec<bool> = (0..d).map(|k| j0[(k, k)] >= MIN_SENSITIVITY).collect();
-        let fallback = c.to_u(&self.analogue_theta());
-        let mut u: Vec<f64> = (0..d)
-            .map(|k| if free[k] { target[k] } else { fallback[k] })
+        // A component the fit holds by construction (zero variance: the strokes' K) is left
+        // out; every other must have a standard error and be followed by the fit.
+        let free: Vec<bool> = (0..d).map(|k| self.sd[k] != 0.0).collect();
+        if let Some(k) = (0..d).find(|&k| free[k] && !self.sd[k].is_finite()) {
+            bail!("the closed-form fit gives {} no standard error", self.names()[k]);
+        }
+        let mut u = target.clone();
+        let mut b = self.eval(&self.theta)?;
+        let j0 = self.jacobian(&u, &c.to_u(&b), &free)?;
+        let names = self.names();
+        let unseen: Vec<String> = (0..d)
+            .filter(|&k| free[k] && j0[(k, k)] < MIN_SENSITIVITY)
+            .map(|k| format!("{} (d u_fit / d u_soil = {:.3})", names[k], j0[(k, k)]))
             .collect();
-        let mut b = self.eval(&c.from_u(&u))?;
+        if !unseen.is_empty() {
+            bail!(
+                "the closed-form fit does not follow the soil's {} (below {MIN_SENSITIVITY}, u the log of a modulus or strength): inverting it would amplify its error fourfold or more",
+                unseen.join(", ")
+            );
+        }
         // Broyden's update of J between steps; J afresh at the root for the covariance.
         let mut j = j0.clone();
         for _ in 0..BIAS_ITERATIONS {
@@ -839,7 +876,7 @@ impl<'a> Binding<'a> {
             if self.misfit(&b, &free) < BIAS_TOLERANCE {
                 let j = self.jacobian(&u, &bu, &free)?;
                 let misfit = self.misfit(&b, &free);
-                return Ok(self.solved(c.from_u(&u), &j, &j0, free, misfit));
+                return Ok(self.solved(c.from_u(&u), &j, free, misfit));
             }
             let r = nalgebra::DVector::from_fn(d, |k, _| if free[k] { target[k] - bu[k] } else { 0.0 });
             let step = decoupled(&j, &free)
@@ -865,7 +902,7 @@ impl<'a> Binding<'a> {
                     _ if lambda < 1.0 / 32.0 && self.misfit(&b, &free) < STALL_TOLERANCE => {
                         let j = self.jacobian(&u, &bu, &free)?;
                         let misfit = self.misfit(&b, &free);
-                        return Ok(self.solved(c.from_u(&u), &j, &j0, free, misfit));
+                        return Ok(self.solved(c.from_u(&u), &j, free, misfit));
                     }
                     _ if lambda < 1.0 / 32.0 => bail!(
                         "Newton's method on the binding function stalled at a misfit of {:.3} standard errors",
@@ -881,16 +918,9 @@ impl<'a> Binding<'a> {
         )
     }
 
-    /// θ̃ with its covariance J_θ⁻¹ Σ̂ J_θ⁻ᵀ, J_θ = ∂b/∂θ from the u-space Jacobian `ju`
-    /// (the free components; an unseen one keeps the closed-form fit's variance, uncorrelated).
-    fn solved(
-        &self,
-        theta: Vec<f64>,
-        ju: &DMatrix<f64>,
-        j0: &DMatrix<f64>,
-        free: Vec<bool>,
-        misfit: f64,
-    ) -> Solved {
+    /// θ̃ with its covariance (1 + 1/S) J_θ⁻¹ Σ̂ J_θ⁻ᵀ, J_θ = ∂b/∂θ from the u-space Jacobian
+    /// `ju` (a component held by construction has zero variance, and stays so).
+    fn solved(&self, theta: Vec<f64>, ju: &DMatrix<f64>, free: Vec<bool>, misfit: f64) -> Solved {
         let c = &self.coords;
         let d = theta.len();
         // u(b) at θ̃ is u(θ̂): J_θ = T'(θ̂)⁻¹ J_u T'(θ̃).
@@ -898,24 +928,18 @@ impl<'a> Binding<'a> {
             .derivative(&self.theta)
             .try_inverse()
             .map(|ti| ti * decoupled(ju, &free) * c.derivative(&theta));
-        let sigma = conditional(&self.cov, &free);
+        let sigma = DMatrix::from_fn(
+            d,
+            d,
+            |i, j| if free[i] && free[j] { self.cov[(i, j)] } else { 0.0 },
+        );
+        let inflation = 1.0 + 1.0 / SIMULATIONS as f64;
         let cov = jt
             .and_then(|j| j.try_inverse())
-            .zip(sigma)
-            .map(|(inv, sigma)| {
-                let mut m = &inv * sigma * inv.transpose();
-                for k in (0..d).filter(|&k| !free[k]) {
-                    m.row_mut(k).fill(0.0);
-                    m.column_mut(k).fill(0.0);
-                    m[(k, k)] = self.sd[k] * self.sd[k];
-                }
-                m
-            })
+            .map(|inv| &inv * sigma * inv.transpose() * inflation)
             .filter(|m| m.iter().all(|x| x.is_finite()));
         Solved {
-            sensitivity: (0..d)
-                .map(|k| if free[k] { ju[(k, k)] } else { j0[(k, k)] })
-                .collect(),
+            sensitivity: (0..d).map(|k| if free[k] { ju[(k, k)] } else { 0.0 }).collect(),
             theta,
             cov,
             free,
@@ -931,31 +955,6 @@ fn broyden(j: &mut DMatrix<f64>, du: &nalgebra::DVector<f64>, db: &nalgebra::DVe
     if norm > 0.0 {
         *j += (db - &*j * du) * du.transpose() / norm;
     }
-}
-
-/// The covariance of the components in `free` given the others (held at the analogue's
-/// values): Σ_FF − Σ_FX Σ_XX⁻¹ Σ_XF, in the full layout with the others' rows and columns
-/// zero; `None` if it is not finite.
-fn conditional(cov: &DMatrix<f64>, free: &[bool]) -> Option<DMatrix<f64>> {
-    let f: Vec<usize> = (0..free.len()).filter(|&k| free[k]).collect();
-    // A component held by construction (zero variance, as the strokes' K) is a constant.
-    let x: Vec<usize> = (0..free.len())
-        .filter(|&k| !free[k] && cov[(k, k)] > 0.0)
-        .collect();
-    let pick = |r: &[usize], c: &[usize]| DMatrix::from_fn(r.len(), c.len(), |i, j| cov[(r[i], c[j])]);
-    let mut ff = pick(&f, &f);
-    if !x.is_empty() {
-        let fx = pick(&f, &x);
-        let xx_inv = pick(&x, &x).try_inverse()?;
-        ff -= &fx * xx_inv * fx.transpose();
-    }
-    let mut out = DMatrix::zeros(free.len(), free.len());
-    for (i, &r) in f.iter().enumerate() {
-        for (j, &c) in f.iter().enumerate() {
-            out[(r, c)] = ff[(i, j)];
-        }
-    }
-    out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
 /// `j` with the rows and columns of the components not in `free` replaced by the identity's.
@@ -1043,6 +1042,10 @@ fn annotate(raw: &[Estimate], cur: &mut [Estimate], bias: &mut Vec<Bias>) {
         let (Some(v), Some(sd), Some(now)) = (r.value, r.stderr, e.value) else {
             continue;
         };
+        // A value held by construction (no variance) is not corrected.
+        if !(sd > 0.0 && sd.is_finite()) {
+            continue;
+        }
         let b = v - now;
         let in_stderr = b / sd;
         let what = if in_stderr.abs() > 1.0 {

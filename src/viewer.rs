@@ -258,8 +258,7 @@ fn estimate(
     truth: Option<&Truth>,
     m: msgs::SoilEstimate,
 ) -> anyhow::Result<()> {
-    for (k, name) in m.names.iter().enumerate() {
-        let (v, sd) = (m.values[k], m.sigmas[k]);
+    for ((name, &v), &sd) in m.names.iter().zip(&m.values).zip(&m.sigmas) {
         let scale = truth
             .and_then(|t| t.value(name, m.bekker_b_m, m.sigma_ref_pa))
             .unwrap_or(1.0);
@@ -283,10 +282,14 @@ fn estimate(
         "plots/go_no_go_n/available_low",
         &rerun::Scalars::single(m.available_low_n),
     )?;
+    rec.log(
+        "plots/go_no_go_n/available_high",
+        &rerun::Scalars::single(m.available_high_n),
+    )?;
     rec.log("plots/go_no_go_n/required", &rerun::Scalars::single(m.required_n))?;
     let text = format!(
-        "{}: {} on {:.1} deg, available {:.3} N (95 % low {:.3} N), required {:.3} N",
-        m.verdict, m.vehicle, m.slope_deg, m.available_n, m.available_low_n, m.required_n
+        "{}: {} on {:.1} deg, available {:.3} N (95 %: {:.3} to {:.3} N), required {:.3} N",
+        m.verdict, m.vehicle, m.slope_deg, m.available_n, m.available_low_n, m.available_high_n, m.required_n
     );
     Ok(rec.log("plots/go_no_go", &rerun::TextLog::new(text))?)
 }

@@ -93,12 +93,14 @@ fn covers(value: f64, sd: f64, truth: f64) -> bool {
     (value - truth).abs() <= 1.959_964 * sd
 }
 
-// At slip 0.8 (inside G3's domain), for four noise seeds: the last estimate's 95 % intervals
-// contain the truth for k_eq (= kc/b + kphi, b = 10 mm) and n from the settle and τ_max
-// (= c + σ_ref tan φ) from the stroke, each far from the prior's mean; the intervals shrink
-// from the prior's; the verdict is UNDECIDED while τ_max is the prior's and GO once the
-// stroke pins it. A filter whose load dropped the foot's weight, read the body's mass, or
-// estimated the rate with the stiffness (all tried) fails here.
+// At slip 0.8 (inside G3's domain), with the scenario's sensor noise (F/T 2 mN, motion
+// capture 0.05 mm), over twenty noise seeds: the estimates differ from seed to seed, and the
+// last estimate's 95 % intervals contain the truth for k_eq (= kc/b + kphi, b = 10 mm) and n
+// from the settle and τ_max (= c + σ_ref tan φ) from the stroke in at least 17 of 20 seeds
+// each (binomial at 95 %: P(fewer than 17) = 1.6 %), each far from the prior's mean; the
+// relative σ shrinks to under half the prior's; the verdict is UNDECIDED while τ_max is the
+// prior's and GO once the stroke pins it. A filter whose load dropped the foot's weight,
+// read the body's mass, or estimated the rate with the stiffness (all tried) fails here.
 #[test]
 fn the_estimate_converges_to_the_soil_that_made_it() {
     let truth = [
@@ -106,30 +108,30 @@ fn the_estimate_converges_to_the_soil_that_made_it() {
         N,
         COHESION + 0.63 / 1.25e-4 * 18f64.to_radians().tan(),
     ];
-    for seed in 1..=4 {
+    let (mut covered, mut ns) = ([0; 3], Vec::new());
+    for seed in 1..=20 {
         let r = scenario(0.8, seed);
         let e = estimates(&r, seed);
         let (first, last) = (&e[0], e.last().unwrap());
         for k in 0..3 {
+            covered[k] += covers(last.1[k], last.2[k], truth[k]) as usize;
+            let relative = |e: &(f64, Vec<f64>, Vec<f64>, String, Vec<bool>)| e.2[k] / e.1[k];
             assert!(
-                covers(last.1[k], last.2[k], truth[k]),
-                "seed {seed}, parameter {k}: {} ± {} against {}",
-                last.1[k],
-                last.2[k],
-                truth[k]
-            );
-            assert!(
-                last.2[k] < 0.5 * first.2[k],
-                "seed {seed}, parameter {k}: σ {:?}",
-                (first.2[k], last.2[k])
+                relative(last) < 0.5 * relative(first),
+                "seed {seed}, parameter {k}: relative σ {:?}",
+                (relative(first), relative(last))
             );
         }
+        ns.push(last.1[1]);
         assert!(!covers(2.9e6, last.2[0], truth[0]) && !covers(6500.0, last.2[2], truth[2]));
         assert_eq!(first.3, "UNDECIDED", "seed {seed}");
         assert_eq!(last.3, "GO", "seed {seed}");
         assert!(!first.4[2], "seed {seed}: τ_max identified before the stroke");
         assert_eq!(last.4, [true, true, true], "seed {seed}");
     }
+    ns.dedup();
+    assert_eq!(ns.len(), 20, "the seeds gave equal estimates: {ns:?}");
+    assert!(covered.iter().all(|&c| c >= 17), "covered {covered:?} of 20");
 }
 
 // At slip 0.3 (outside G3's domain, where LPTPT is 10–26 % off the emergent soil) the stroke

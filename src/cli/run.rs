@@ -210,8 +210,8 @@ fn summary_text(s: &RunSummary) -> String {
         let _ = writeln!(t, "  estimate (sensors only, 1σ): {}", values.join(", "));
         let _ = writeln!(
             t,
-            "  live verdict: {} (available {:.3} N, 95 % low {:.3} N, required {:.3} N)",
-            e.verdict, e.available, e.available_low, e.required
+            "  live verdict: {} (available {:.3} N, 95 %: {:.3} to {:.3} N; required {:.3} N)",
+            e.verdict, e.available, e.available_low, e.available_high, e.required
         );
     }
     t

@@ -8,7 +8,8 @@
 //! sinkage z_ref under the leg load (k_eq = k_c/b + k_φ on this foot, stated at z = 1 m, is
 //! nearly collinear with n over millimetres: the filter works with the pressure where the data
 //! are), Bekker's n, and the shear strength τ_max = c + σ_ref tan φ at the leg load's normal
-//! stress σ_ref [Pa]. Each update is an iterated EKF's (re-linearised at the updated state).
+//! stress σ_ref [Pa]. The settle's update is an iterated EKF's (re-linearised at the updated
+//! state); the push's is linear in τ_max.
 //!
 //! The settle is not quasi-static: part of the load is carried by the soil's rate resistance
 //! c_r ż (in the simulation its normal damping, the regulariser the validation also subtracts
@@ -27,7 +28,9 @@
 //!
 //! Consecutive frames share their model error (a leaning sole, the face's vertical force):
 //! the filter takes one update per [`DECORRELATION_S`], each with a relative model error
-//! added to the sensors' noise, so that its σ does not shrink as if those errors averaged out.
+//! added to the sensors' noise, and the relative σ of p_ref and of τ_max is kept at least the
+//! model error, so that it does not shrink as if those errors averaged out. The estimate is
+//! conditional on the prior soil's φ, δ, c_a and K and on the rate coefficient.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -101,13 +104,16 @@ pub struct Estimate {
     pub sigma_ref: f64,
     /// See `sigma_ref`.
     pub bekker_b: f64,
-    /// `GO`, `NO-GO` or `UNDECIDED`.
+    /// `GO` (the 95 % interval of the available thrust above the required), `NO-GO` (below
+    /// it) or `UNDECIDED`.
     pub verdict: &'static str,
-    /// Available thrust at the estimate and its lower bound over the 95 % corners, required
+    /// Available thrust at the estimate, its 95 % interval (delta method), and the required
     /// thrust [N].
     pub available: f64,
     /// See `available`.
     pub available_low: f64,
+    /// See `available`.
+    pub available_high: f64,
     /// See `available`.
     pub required: f64,
 }
@@ -183,13 +189,13 @@ pub struct Estimator {
     rig: Rig,
     x: V3,
     p: M3,
-    /// The prior's σ of k_eq, n and τ_max, in their units (0: held).
+    /// The prior's σ of ln k_eq, of n and of ln τ_max (0: held).
     prior_sd: [f64; 3],
     /// z_ref [m] and its logarithm.
     z_ref: f64,
     ln_z_ref: f64,
-    /// The last motion-capture sinkages (t, z).
-    recent: Vec<(f64, f64)>,
+    /// The last motion-capture frames: (t, sinkage z, normal load).
+    recent: Vec<(f64, f64, f64)>,
     /// Running sums of the push window: (t, encoder x) and (t, foot − carriage x).
     encoder: Slope,
     relative: Slope,
@@ -238,7 +244,7 @@ impl Estimator {
         let mut p = M3::from_diagonal(&V3::new(var0, sd[1] * sd[1], (sd[2] * tau).powi(2)));
         p[(0, 1)] = sd[1] * sd[1] * ln_z_ref;
         p[(1, 0)] = p[(0, 1)];
-        let prior_sd = [k_eq * sd[0], sd[1], tau * sd[2]];
+        let prior_sd = sd;
         Estimator {
             spec,
             rig,
@@ -269,12 +275,13 @@ impl Estimator {
         let (Some(c), Some(f)) = (carriage.position, foot.position) else {
             return None;
         };
-        // The leg's kinematics (the hip encoder and the link lengths) give the sensor's and
-        // the foot's orientation; the motion capture the foot's position.
+        // The leg's kinematics give the sensor's and the foot's orientation (here the links'
+        // poses, as a rig's joint encoders would); the motion capture the foot's position.
         let base = foot_base_from_marker(f, tb.foot_rotation());
         let bin = tb.ft_sensor_rotation() * force;
         let z = -base.z;
-        self.recent.push((t, z));
+        let load = bin.z + self.rig.foot_weight;
+        self.recent.push((t, z, load));
         if self.recent.len() > SPEED_FRAMES {
             self.recent.remove(0);
         }
@@ -286,9 +293,8 @@ impl Estimator {
         if t - self.last_update < DECORRELATION_S {
             return None;
         }
-        let load = bin.z + self.rig.foot_weight;
         let updated = if t < self.rig.settle_end {
-            self.settle(z, load)
+            self.settle()
         } else if (w0..=w1).contains(&t) {
             self.push(bin, load, z)
         } else {
@@ -300,25 +306,30 @@ impl Estimator {
         })
     }
 
-    /// The settle's update; false when the sole is not all in the soil yet.
-    fn settle(&mut self, z: f64, load: f64) -> bool {
+    /// The settle's update over the last [`SPEED_FRAMES`] frames: their mean sinkage and load
+    /// and their sinkage's slope, at the window's centre (a mean and a slope over evenly
+    /// spaced frames have independent noise: the speed's error does not follow the sinkage's);
+    /// false when the sole is not all in the soil yet.
+    fn settle(&mut self) -> bool {
+        let frames = self.recent.len() as f64;
+        let mean = |f: fn(&(f64, f64, f64)) -> f64| self.recent.iter().map(f).sum::<f64>() / frames;
+        let (z, load, tc) = (mean(|p| p.1), mean(|p| p.2), mean(|p| p.0));
         let speed = {
             let mut s = Slope::default();
-            self.recent.iter().for_each(|&(t, z)| s.add(t, z));
+            self.recent.iter().for_each(|&(t, z, _)| s.add(t, z));
             s.value()
         };
         let rig = &self.rig;
-        let (Some(zdot), true) = (speed, z > rig.whole_sole + 3.0 * rig.mocap_noise && load > 0.0) else {
+        let deep = z > rig.whole_sole + 3.0 * rig.mocap_noise;
+        let (Some(zdot), true) = (speed, self.recent.len() == SPEED_FRAMES && deep && load > 0.0) else {
             return false;
         };
-        let (area, ft_noise, mocap_noise) = (rig.area, rig.ft_noise, rig.mocap_noise);
+        let span: f64 = self.recent.iter().map(|p| (p.0 - tc).powi(2)).sum();
+        let (area, ft_noise, mocap_noise) = (rig.area, rig.ft_noise / frames.sqrt(), rig.mocap_noise);
         let model_error = self.spec.model_error;
         let y = load / area;
-        let span: f64 = {
-            let m = self.recent.iter().map(|p| p.0).sum::<f64>() / self.recent.len() as f64;
-            self.recent.iter().map(|p| (p.0 - m).powi(2)).sum()
-        };
         let sd_speed = mocap_noise / span.sqrt();
+        let mocap_noise = mocap_noise / frames.sqrt();
         let lz = (z / self.z_ref).ln();
         let rate = self.spec.rate;
         let model = |x: &V3| {
@@ -331,7 +342,22 @@ impl Estimator {
             (ps + rate * zdot, V3::new(ps, ps * lz, 0.0), var)
         };
         self.iterated(y, model);
+        self.floor_variance(0, model_error * model_error);
         true
+    }
+
+    /// Keeps state `k`'s variance at least `min` (scaling its row and column): a model error
+    /// shared by every update does not average out, so the data cannot pin p_ref or τ_max
+    /// closer than it.
+    fn floor_variance(&mut self, k: usize, min: f64) {
+        let v = self.p[(k, k)];
+        if v > 0.0 && v < min {
+            let f = (min / v).sqrt();
+            for i in 0..3 {
+                self.p[(k, i)] *= f;
+                self.p[(i, k)] *= f;
+            }
+        }
     }
 
     /// The iterated EKF's update for measurement `y` of `model` (value, Jacobian, variance
@@ -344,7 +370,12 @@ impl Estimator {
         for _ in 0..ITERATIONS {
             let (h, jac, var) = model(&x);
             let ph = p0 * jac;
-            let k = ph / (jac.dot(&ph) + var);
+            let s = jac.dot(&ph) + var;
+            if !(s > 0.0 && s.is_finite()) {
+                // Nothing to learn (a held parameter, noise-free and model-error-free).
+                return;
+            }
+            let k = ph / s;
             x = x0 + k * (y - h - jac.dot(&(x0 - x)));
             gain = (k, jac, var);
         }
@@ -377,8 +408,22 @@ impl Estimator {
         if !(h.is_finite() && dh.is_finite()) {
             return false;
         }
-        let var = self.rig.ft_noise.powi(2) + (self.spec.model_error * force.x).powi(2);
+        // The inputs are measured too: the load through the same F/T sensor, the sinkage
+        // through the motion capture.
+        let (dw, dz) = (1e-3 * load, 1e-5);
+        let dh_dw =
+            (self.leg_force(tau, load + dw, slip, z) - self.leg_force(tau, load - dw, slip, z)) / (2.0 * dw);
+        let dh_dz =
+            (self.leg_force(tau, load, slip, z + dz) - self.leg_force(tau, load, slip, z - dz)) / (2.0 * dz);
+        let rig = &self.rig;
+        let var = rig.ft_noise.powi(2)
+            + (dh_dw * rig.ft_noise).powi(2)
+            + (dh_dz * rig.mocap_noise).powi(2)
+            + (self.spec.model_error * force.x).powi(2);
+        // Linear in τ_max (h's slope at the prior τ): one step is the update.
         self.iterated(force.x, |x| (h + dh * (x[2] - tau), V3::new(0.0, 0.0, dh), var));
+        let floor = self.spec.model_error * self.x[2];
+        self.floor_variance(2, floor * floor);
         true
     }
 
@@ -408,20 +453,24 @@ impl Estimator {
         let l = self.ln_z_ref;
         let k_eq = (x[0] - x[1] * l).exp();
         let var_ln_k = p[(0, 0)] - 2.0 * l * p[(0, 1)] + l * l * p[(1, 1)];
+        let sd_ln_k = var_ln_k.max(0.0).sqrt();
         let values = [k_eq, x[1], x[2]];
-        let sigmas = [k_eq * var_ln_k.max(0.0).sqrt(), sd(1), sd(2)];
+        let sigmas = [k_eq * sd_ln_k, sd(1), sd(2)];
         // Identified by the data: estimated, its 95 % interval narrower than its value, and
-        // its σ at most half the prior's.
+        // its σ at most half the prior's (relative for k_eq and τ_max, as the prior's is).
+        let relative = [sd_ln_k, sd(1), sd(2) / x[2].abs()];
         let identified = [0, 1, 2].map(|k| {
             let sd0 = self.prior_sd[k];
-            sd0 > 0.0 && Z95 * sigmas[k] < values[k].abs() && sigmas[k] <= 0.5 * sd0
+            sd0 > 0.0 && Z95 * sigmas[k] < values[k].abs() && relative[k] <= 0.5 * sd0
         });
-        let (available, available_low, required) = self.go_no_go(&values, &sigmas);
-        let verdict = if available_low >= required {
+        let (available, sd_available, required) = self.go_no_go();
+        let (low, high) = (available - Z95 * sd_available, available + Z95 * sd_available);
+        let verdict = if low >= required {
             "GO"
-        } else if available < required {
+        } else if high < required {
             "NO-GO"
         } else {
+            // Also where LPTPT refuses the soil (NaN), e.g. a cohesion below zero.
             "UNDECIDED"
         };
         Estimate {
@@ -432,41 +481,30 @@ impl Estimator {
             bekker_b: self.rig.b,
             verdict,
             available,
-            available_low,
+            available_low: low,
+            available_high: high,
             required,
         }
     }
 
-    /// The soil at parameter values `v` ([`NAMES`] order).
-    fn soil(&self, v: &[f64; 3]) -> Soil {
+    /// The soil at state `x` ([ln p_ref, n, τ_max]).
+    fn soil(&self, x: &V3) -> Soil {
         let mut s = self.spec.prior.clone();
-        bekker_soil(&mut s, &[v[0], v[1]], self.rig.b);
+        let k_eq = (x[0] - x[1] * self.ln_z_ref).exp();
+        bekker_soil(&mut s, &[k_eq, x[1]], self.rig.b);
         let k = godbole(&s, self.rig.area);
-        shear_soil(&mut s, &[v[2], k], self.rig.sigma_ref, self.rig.area);
-        s.cohesion = s.cohesion.max(0.0);
+        shear_soil(&mut s, &[x[2], k], self.rig.sigma_ref, self.rig.area);
         s
     }
 
-    /// Available thrust at the estimate, its lower bound over the estimate moved ±1.96σ in
-    /// each parameter (one not yet identified by its prior's σ: the verdict is GO only once
-    /// the data pin every parameter the thrust needs), and the required thrust [N] (NaN
-    /// where LPTPT refuses).
-    fn go_no_go(&self, v: &[f64; 3], sd: &[f64; 3]) -> (f64, f64, f64) {
-        let mut soils = vec![("estimate".to_string(), self.soil(v))];
-        for k in 0..3 {
-            for sign in [-1.0, 1.0] {
-                let mut c = *v;
-                // k_eq and τ_max are log-normal-ish: their corners multiply.
-                match k {
-                    1 => c[k] += sign * Z95 * sd[k],
-                    _ => c[k] *= (sign * Z95 * sd[k] / v[k]).exp(),
-                }
-                soils.push((format!("{}{sign:+}", NAMES[k]), self.soil(&c)));
-            }
-        }
-        let spec = |soils| AssessSpec {
+    /// Available thrust at the estimate, its standard deviation by the delta method in the
+    /// state's coordinates, √(gᵀ P g) with g = ∂A/∂x by central differences (a parameter not
+    /// yet identified carries its prior's σ, so the verdict waits for the data), and the
+    /// required thrust [N]. NaN where LPTPT refuses the soil.
+    fn go_no_go(&self) -> (f64, f64, f64) {
+        let spec = AssessSpec {
             vehicle: &self.spec.vehicle,
-            soils,
+            soils: Vec::new(),
             statistic: Statistic::LowerBound,
             gaits: vec![self.spec.gait],
             slope: self.spec.slope,
@@ -477,13 +515,30 @@ impl Estimator {
             stepping_angle: self.spec.vehicle.stepping_angle,
             options: ModelOptions::default(),
         };
-        let at = |s: Vec<(String, Soil)>| {
-            spec(s)
-                .available(self.spec.gait, self.spec.slope)
+        let at = |x: &V3| {
+            let soil = self.soil(x);
+            if soil.validate().is_err() {
+                return f64::NAN;
+            }
+            let s = AssessSpec {
+                soils: vec![(String::new(), soil)],
+                ..spec.clone()
+            };
+            s.available(self.spec.gait, self.spec.slope)
                 .map_or(f64::NAN, |a| a.0)
         };
-        let one = vec![soils[0].clone()];
-        (at(one), at(soils), spec(Vec::new()).required(self.spec.slope))
+        let a = at(&self.x);
+        let steps = [1e-3, 1e-3, 1e-3 * self.x[2].abs().max(1.0)];
+        let g = V3::from_fn(|k, _| {
+            let mut e = V3::zeros();
+            e[k] = steps[k];
+            (at(&(self.x + e)) - at(&(self.x - e))) / (2.0 * steps[k])
+        });
+        (
+            a,
+            g.dot(&(self.p * g)).max(0.0).sqrt(),
+            spec.required(self.spec.slope),
+        )
     }
 }
 

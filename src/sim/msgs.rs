@@ -461,17 +461,19 @@ ros_msg! {
     /// `/testbed/estimate`: the on-line soil estimate, from the sensors only, and the live
     /// GO/NO-GO of a vehicle on a slope at it.
     SoilEstimate<'a> = "testbed_msgs/msg/SoilEstimate",
-        "# On-line soil estimate (EKF over k_eq = kc/b + kphi, n, a rate coefficient and tau_max at sigma_ref, from the sensors only) and the live GO/NO-GO of a vehicle on a slope.\n" {
+        "# On-line soil estimate (EKF over k_eq = kc/b + kphi, n and tau_max at sigma_ref, from the sensors only, with the soil's rate coefficient known) and the live GO/NO-GO of a vehicle on a slope.\n" {
         /// Time and the bin frame.
         header: Header<'a> = "std_msgs/Header",
-        /// The parameters (k_eq, n, rate_pa_s_m, tau_max_pa).
+        /// The parameters (k_eq, n, tau_max_pa).
         names: Vec<&'a str> = "string[]",
-        /// Their values (N/m^(n+2), -, Pa s/m, Pa).
+        /// Their values (N/m^(n+2), -, Pa).
         values: Vec<f64> = "float64[]",
         /// Their 1-sigma.
         sigmas: Vec<f64> = "float64[]",
-        /// Whether each is identified (95 % interval narrower than the value).
+        /// Whether the data identify each (estimated, 95 % interval narrower than the value, sigma at most half the prior's).
         identified: Vec<bool> = "bool[]",
+        /// The soil's rate coefficient the settle was read with [Pa s/m] (known, not estimated).
+        rate_pa_s_m: f64 = "float64",
         /// The normal stress tau_max is stated at [Pa].
         sigma_ref_pa: f64 = "float64",
         /// The foot's Bekker width b of k_eq [m].
@@ -480,12 +482,14 @@ ros_msg! {
         vehicle: &'a str = "string",
         /// Its slope [deg].
         slope_deg: f64 = "float64",
-        /// GO (at every 95 % corner of the estimate), NO-GO (not at the estimate) or UNDECIDED.
+        /// GO (the available thrust's 95 % interval above the required), NO-GO (below it) or UNDECIDED.
         verdict: &'a str = "string",
         /// Available thrust at the estimate [N].
         available_n: f64 = "float64",
-        /// Its lower bound over the 95 % corners [N].
+        /// Its 95 % interval's lower end (delta method) [N].
         available_low_n: f64 = "float64",
+        /// Its upper end [N].
+        available_high_n: f64 = "float64",
         /// Required thrust [N].
         required_n: f64 = "float64",
     }

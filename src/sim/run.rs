@@ -554,6 +554,7 @@ impl Publisher {
             values: e.values.to_vec(),
             sigmas: e.sigmas.to_vec(),
             identified: e.identified.to_vec(),
+            rate_pa_s_m: spec.rate,
             sigma_ref_pa: e.sigma_ref,
             bekker_b_m: e.bekker_b,
             vehicle: &spec.vehicle_id,
@@ -561,6 +562,7 @@ impl Publisher {
             verdict: e.verdict,
             available_n: e.available,
             available_low_n: e.available_low,
+            available_high_n: e.available_high,
             required_n: e.required,
         };
         self.send(rec, t, &msg)

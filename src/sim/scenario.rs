@@ -122,7 +122,7 @@ fn prior_n_sigma() -> f64 {
     0.3
 }
 fn model_error() -> f64 {
-    0.03
+    0.05
 }
 fn wave() -> String {
     "wave".into()

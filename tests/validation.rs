@@ -428,9 +428,9 @@ fn validate_runs_its_built_in_suite_outside_the_checkout() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("the built-in suite has no baseline file"));
 }
 
-// A consistency check: identify and the on-line estimator fit the closed form only inside
-// G3's domain, through the constant `validation::FORCE_DOMAIN_MIN_SLIP`; it is the default
-// suite's `tolerances.force_domain_min_slip`.
+// A consistency check: the on-line estimator updates τ_max only inside G3's domain, and
+// identify marks the strokes inside it, through `validation::FORCE_DOMAIN_MIN_SLIP`; it is the
+// default suite's `tolerances.force_domain_min_slip`.
 #[test]
 fn the_force_domain_constant_is_the_default_suites() {
     let text = std::fs::read_to_string("scenarios/validation/default.toml").unwrap();

@@ -93,7 +93,8 @@ pub struct IdentifyArgs {
     db: super::DbArgs,
 }
 
-pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
+/// Checks the flags that do not depend on the data.
+fn check_args(a: &IdentifyArgs) -> anyhow::Result<()> {
     if a.plate.is_empty() && a.shear.is_empty() && a.recording.is_empty() {
         bail!(
             "identify needs plate tests (--plate FILE...), shear tests (--shear FILE...) or both, or testbed recordings (--recording FILE...)"
@@ -118,19 +119,17 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
         bail!("--out and --samples name the same file");
     }
     let outputs = a.out.iter().chain(&a.samples).map(PathBuf::as_path);
-    crate::output::refuse_existing(outputs, a.overwrite.force)?;
-    let opt = plate::Options {
-        min_span: a.min_span,
-        offsets: !a.no_offsets,
-    };
-    let db = a.db.soils()?;
-    let analogue = a.analogue.as_deref().map(|id| db.get(id)).transpose()?;
+    crate::output::refuse_existing(outputs, a.overwrite.force)
+}
+
+/// The record's description from the flags.
+fn record_meta<'a>(a: &IdentifyArgs, analogue: Option<&'a crate::data::SoilRecord>) -> RecordMeta<'a> {
     let files: Vec<String> = [&a.plate, &a.shear, &a.recording]
         .into_iter()
         .flatten()
         .map(|p| p.display().to_string())
         .collect();
-    let meta = RecordMeta {
+    RecordMeta {
         id: a.id.clone(),
         name: a
             .name
@@ -142,7 +141,18 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
         confidence: a.confidence.clone(),
         density: a.density_kg_m3,
         analogue,
+    }
+}
+
+pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
+    check_args(a)?;
+    let opt = plate::Options {
+        min_span: a.min_span,
+        offsets: !a.no_offsets,
     };
+    let db = a.db.soils()?;
+    let analogue = a.analogue.as_deref().map(|id| db.get(id)).transpose()?;
+    let meta = record_meta(a, analogue);
     let ident = if a.recording.is_empty() {
         identify(a, &opt)?
     } else {

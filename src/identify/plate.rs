@@ -329,7 +329,6 @@ fn mm(b: f64) -> String {
     format!("{:.1} mm", b * 1e3)
 }
 
-/// One plate size (or a split the data cannot make): k_eq and n; k_c and k_φ without values.
 /// The estimates of a fit of θ = [k_eq, k_c, n] (several sizes) or [k_eq, n] (one).
 fn estimates(fit: &Fit, sizes: &[f64], b_ref: f64, opt: &Options) -> (Vec<Estimate>, Option<Correlation>) {
     if fit.theta.len() == 3 {
@@ -339,6 +338,7 @@ fn estimates(fit: &Fit, sizes: &[f64], b_ref: f64, opt: &Options) -> (Vec<Estima
     }
 }
 
+/// One plate size (or a split the data cannot make): k_eq and n; k_c and k_φ without values.
 fn one_size_estimates(fit: &Fit, sizes: &[f64], b_ref: f64) -> (Vec<Estimate>, Option<Correlation>) {
     let th = &fit.theta;
     let sd = |k: usize| stderr(fit.cov.as_ref().map(|c| c[(k, k)]));

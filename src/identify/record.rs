@@ -488,7 +488,7 @@ fn interface_fields(fields: &[Field], a: &SoilRecord) -> Vec<Field> {
     let c = fields
         .iter()
         .find(|f| f.key == "cohesion_pa")
-        .map_or(a.soil.cohesion, |f| f.value);
+        .map_or(a.soil.cohesion, |f| f.value.max(0.0));
     let adhesion = if a.soil.cohesion > 0.0 {
         a.soil.adhesion * c / a.soil.cohesion
     } else {

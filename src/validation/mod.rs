@@ -741,18 +741,21 @@ struct CurveSpec<'a> {
     tolerance: [f64; 2],
 }
 
-/// The force/slip, slip/sinkage and static-sinkage curves of one soil and foot.
-///
 /// The default suite's G3 domain, where the emergent soil's force agrees with LPTPT's within
 /// 6 %: a measured slip of at least this (`tolerances.force_domain_min_slip` of
 /// `scenarios/validation/default.toml`), on a soil with δ = 0.
 pub const FORCE_DOMAIN_MIN_SLIP: f64 = 0.7;
 
-/// Whether a stroke at `slip` on `soil` is inside the default suite's G3 domain.
+/// Whether a stroke at `slip` on `soil` is inside the default suite's G3 domain. The suite
+/// gates viking-vl1 and viking-vl2 with its two feet; other δ = 0 soils and feet are an
+/// extrapolation of it (the reason it holds, δ = 0 making the wedge's vertical reaction vanish
+/// at a vertical leg, is the soil's, not the two soils').
 pub fn in_force_domain(slip: f64, soil: &Soil) -> bool {
     slip >= FORCE_DOMAIN_MIN_SLIP && soil.soil_tool_friction == 0.0
 }
 
+/// The force/slip, slip/sinkage and static-sinkage curves of one soil and foot.
+///
 /// G3's domain: the force at a measured slip of at least `force_domain_min_slip` on the listed
 /// soils. There the nodes' shear history (each node sheared over up to a foot length) gives an
 /// Ho 10 % above eq. 7's j = i x at i = 0.7 and 2.5 % at 0.9 (l/K ≈ 5 on these feet), a few

@@ -108,13 +108,14 @@ fn the_estimate_converges_to_the_soil_that_made_it() {
         N,
         COHESION + 0.63 / 1.25e-4 * 18f64.to_radians().tan(),
     ];
-    let (mut covered, mut ns) = ([0; 3], Vec::new());
+    let (mut covered, mut ns, mut z2) = ([0; 3], Vec::new(), [0.0; 3]);
     for seed in 1..=20 {
         let r = scenario(0.8, seed);
         let e = estimates(&r, seed);
         let (first, last) = (&e[0], e.last().unwrap());
         for k in 0..3 {
             covered[k] += covers(last.1[k], last.2[k], truth[k]) as usize;
+            z2[k] += ((last.1[k] - truth[k]) / last.2[k]).powi(2) / 20.0;
             let relative = |e: &(f64, Vec<f64>, Vec<f64>, String, Vec<bool>)| e.2[k] / e.1[k];
             assert!(
                 relative(last) < 0.5 * relative(first),
@@ -132,6 +133,13 @@ fn the_estimate_converges_to_the_soil_that_made_it() {
     ns.dedup();
     assert_eq!(ns.len(), 20, "the seeds gave equal estimates: {ns:?}");
     assert!(covered.iter().all(|&c| c >= 17), "covered {covered:?} of 20");
+    // k_eq and n: not too wide either (mean z² in [0.3, 2]). τ_max's σ is the 5 % model
+    // error's floor, wider than its error here (−1.3 %, common to the seeds): conservative.
+    assert!(
+        z2[..2].iter().all(|&m| (0.3..=2.0).contains(&m)),
+        "mean z² {z2:?}"
+    );
+    assert!(z2[2] < 1.0, "mean z² {z2:?}");
 }
 
 // At slip 0.3 (outside G3's domain, where LPTPT is 10–26 % off the emergent soil) the stroke

@@ -195,7 +195,10 @@ fn recordings_give_back_the_soil_that_made_them() {
     }
     let k = param(&v, "shear", "shear_modulus_k_m");
     assert_eq!(k["identifiable"], false);
-    assert!(k["reason"].as_str().unwrap().contains("does not follow"), "{k}");
+    assert!(
+        k["reason"].as_str().unwrap().contains("held at the analogue's"),
+        "{k}"
+    );
     // K is held, not solved for: the binding's sensitivities are the three fitted values'.
     let solved: Vec<&str> = v["rig"]["sensitivity"]
         .as_array()
@@ -216,20 +219,23 @@ fn recordings_give_back_the_soil_that_made_them() {
 
 // One recording per noise seed (a braked stroke, F/T noise 2 mN, motion capture 0.05 mm):
 // its settle alone identifies k_eq and n. Over twelve seeds the estimates differ (the noise
-// is real) and the 95 % intervals hold the truth in at least ten (binomial at 95 %:
-// P(fewer than 10 of 12) = 2 %); the single stroke identifies nothing, with the reason.
+// is real), the 95 % intervals hold the truth in at least ten (binomial at 95 %:
+// P(fewer than 10 of 12) = 2 %) and the mean squared z-score is in [0.3, 2]; the single
+// stroke identifies nothing, with the reason.
 #[test]
 fn one_recording_identifies_its_settle_with_honest_intervals() {
     let dir = tempfile::tempdir().unwrap();
     let db = soils(dir.path());
     let k_eq = KC / B + KPHI;
-    let (mut covered, mut values) = ([0; 2], Vec::new());
+    let (mut covered, mut values, mut z2) = ([0; 2], Vec::new(), [0.0; 2]);
     for seed in 1..=12 {
         let rec = record(dir.path(), &db, None, seed);
         let v = identify(&db, &[rec]);
         let (k, n) = (identified(&v, "plate", "k_eq"), identified(&v, "plate", "n"));
         covered[0] += covers(k, k_eq) as usize;
         covered[1] += covers(n, N) as usize;
+        z2[0] += ((k.0 - k_eq) / k.1).powi(2) / 12.0;
+        z2[1] += ((n.0 - N) / n.1).powi(2) / 12.0;
         values.push(n.0);
         assert!(v["shear"].is_null());
         let notes = v["rig"]["notes"].to_string();
@@ -238,6 +244,10 @@ fn one_recording_identifies_its_settle_with_honest_intervals() {
     values.dedup();
     assert_eq!(values.len(), 12, "the seeds gave equal estimates: {values:?}");
     assert!(covered.iter().all(|&c| c >= 10), "covered {covered:?} of 12");
+    // Not only not too narrow: not too wide either (intervals ten times too wide would cover
+    // every time). The settle's model error is common to the seeds, so the binomial odds
+    // above are a guide, not a bound.
+    assert!(z2.iter().all(|&m| (0.3..=2.0).contains(&m)), "mean z² {z2:?}");
 }
 
 // Bad input: a truncated recording, a recording without --analogue, recordings with plate

@@ -111,10 +111,18 @@ impl Rig {
         }
         let urdf = attached(&replay, &file, ".urdf", "URDF")?.1.to_string();
         let mut rig = Rig::new(file, resolved, seed, urdf, capture)?;
+        // Of the readings, not the bytes: a recovered or re-chunked copy is the same run.
         rig.digest = {
             use std::hash::{Hash, Hasher};
             let mut h = std::collections::hash_map::DefaultHasher::new();
-            bytes.hash(&mut h);
+            for w in &rig.capture.wrench {
+                [w.t, w.force.x, w.force.y, w.force.z]
+                    .map(f64::to_bits)
+                    .hash(&mut h);
+            }
+            for m in &rig.capture.markers {
+                [m.0, m.1, m.2].map(f64::to_bits).hash(&mut h);
+            }
             h.finish()
         };
         Ok(rig)
@@ -178,11 +186,15 @@ impl Rig {
         let (mut sinkage, mut force) = (Vec::new(), Vec::new());
         // Each frame with the F/T reading nearest in time, within half the F/T's period (the
         // readings are in time order).
-        let period = c
+        // The median gap: robust to a repeated stamp or jitter; no pairing without two readings.
+        let mut gaps: Vec<f64> = c
             .wrench
             .windows(2)
             .map(|w| w[1].t - w[0].t)
-            .fold(f64::INFINITY, f64::min);
+            .filter(|g| *g > 0.0)
+            .collect();
+        gaps.sort_by(f64::total_cmp);
+        let period = gaps.get(gaps.len() / 2).copied().unwrap_or(0.0);
         let mut next = 0;
         for &(t, _, z) in c.markers.iter().filter(|p| p.0 < end) {
             while next + 1 < c.wrench.len() && c.wrench[next + 1].t <= t {
@@ -379,7 +391,7 @@ pub fn strokes(
 }
 
 /// Why the strokes' windows do not give K.
-const K_NOT_SEEN: &str = "eq. 7 mobilises Ho over j = i x along the foot, the testbed's soil over each node's own slip, i times the stroke so far, so by the window the thrust is nearly saturated at any slip and LPTPT's K fitted there does not follow the soil's (d ln K_fit / d ln K = -0.12 on SAFER-1 in viking-vl1); K needs the force against shear displacement at the stroke's start";
+const K_NOT_SEEN: &str = "eq. 7 mobilises Ho over j = i x along the foot, the testbed's soil over each node's own slip, i times the stroke so far, so by the window the thrust is nearly saturated at any slip: when K was fitted there (commit 91b31b3), its binding function's sensitivity was -0.12 on SAFER-1 in viking-vl1, the fit not following the soil's K; K needs the force against shear displacement at the stroke's start";
 
 /// The analogue's K at the foot's area (Godbole–Alcock) [m].
 fn godbole_k(s: &Soil, area: f64) -> f64 {
@@ -573,10 +585,11 @@ const JACOBIAN_STEP: f64 = 0.01;
 /// Identifies the soil of `rigs`, corrected for the bias of the closed-form fit by indirect
 /// inference (Gouriéroux, Monfort & Renault 1993): the closed-form fit θ̂ of the recordings
 /// is the auxiliary estimate, its binding function b(θ) the same fit of the recordings'
-/// scenarios run again at soil θ (same seed), and θ̃ solves b(θ̃) = θ̂ (Newton's method, the
-/// Jacobian J = ∂b/∂θ by finite differences). Its covariance is J⁻¹ Σ̂ J⁻ᵀ, Σ̂ the closed-form
-/// fit's: a parameter the fit does not respond to (a column of J near zero) gets the large
-/// error it deserves. `meta.analogue` supplies what the recordings do not identify.
+/// scenarios run again at soil θ ([`SIMULATIONS`] noise seeds of their own), and θ̃ solves
+/// b(θ̃) = θ̂ (Newton's method, J = ∂b/∂θ by finite differences); its covariance is
+/// (1 + 1/S) J⁻¹ Σ̂ J⁻ᵀ, Σ̂ the closed-form fit's. A parameter the fit does not follow fails the
+/// correction, and then no estimate is reported as identified. `meta.analogue` supplies what
+/// the recordings do not identify.
 pub fn identify(rigs: &[Rig], meta: &RecordMeta, opt: &Options) -> anyhow::Result<Identified> {
     let Some(analogue) = meta.analogue else {
         bail!(
@@ -699,7 +712,7 @@ struct Solved {
     theta: Vec<f64>,
     cov: Option<DMatrix<f64>>,
     sensitivity: Vec<f64>,
-    /// The components solved for (the others held at the analogue's value).
+    /// The components solved for (the others held by construction: the strokes' K).
     free: Vec<bool>,
     /// max |θ̂ − b(θ̃)| over them, in standard errors.
     misfit: f64,
@@ -842,9 +855,8 @@ impl<'a> Binding<'a> {
     }
 
     /// Newton's method on u(b(θ(u))) = u(θ̂), in the coordinates u ([`Coords`]) in which the
-    /// binding function is nearly linear, each step halved until it fits better. Components
-    /// the fit does not respond to (∂u(b)ₖ/∂uₖ < [`MIN_SENSITIVITY`] at θ̂) are held at the
-    /// analogue's value and left out of the solve.
+    /// binding function is nearly linear, each step halved until it fits better. A fitted
+    /// component the fit does not follow (∂u(b)ₖ/∂uₖ < [`MIN_SENSITIVITY`] at θ̂) is an error.
     fn solve(&self) -> anyhow::Result<Solved> {
         let c = &self.coords;
         let d = self.theta.len();

@@ -290,7 +290,9 @@ impl Estimator {
             self.encoder.add(t, r.encoder);
             self.relative.add(t, base.x - c.x);
         }
-        if t - self.last_update < DECORRELATION_S {
+        // An update's frames are all after the last update's (none counted twice).
+        let fresh = self.recent.first().is_some_and(|p| p.0 > self.last_update);
+        if t - self.last_update < DECORRELATION_S || !fresh {
             return None;
         }
         let updated = if t < self.rig.settle_end {
@@ -415,6 +417,9 @@ impl Estimator {
             (self.leg_force(tau, load + dw, slip, z) - self.leg_force(tau, load - dw, slip, z)) / (2.0 * dw);
         let dh_dz =
             (self.leg_force(tau, load, slip, z + dz) - self.leg_force(tau, load, slip, z - dz)) / (2.0 * dz);
+        if !(dh_dw.is_finite() && dh_dz.is_finite()) {
+            return false;
+        }
         let rig = &self.rig;
         let var = rig.ft_noise.powi(2)
             + (dh_dw * rig.ft_noise).powi(2)
@@ -494,6 +499,8 @@ impl Estimator {
         bekker_soil(&mut s, &[k_eq, x[1]], self.rig.b);
         let k = godbole(&s, self.rig.area);
         shear_soil(&mut s, &[x[2], k], self.rig.sigma_ref, self.rig.area);
+        // A τ_max below σ_ref tan φ is a cohesionless soil of that φ (as the record writes it).
+        s.cohesion = s.cohesion.max(0.0);
         s
     }
 
@@ -536,7 +543,12 @@ impl Estimator {
         });
         (
             a,
-            g.dot(&(self.p * g)).max(0.0).sqrt(),
+            // A refused soil on either side leaves the thrust's spread unknown: UNDECIDED.
+            if g.iter().all(|v| v.is_finite()) {
+                g.dot(&(self.p * g)).max(0.0).sqrt()
+            } else {
+                f64::INFINITY
+            },
             spec.required(self.spec.slope),
         )
     }

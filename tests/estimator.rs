@@ -15,37 +15,10 @@ use testbed_sim::sim::scenario::{ResolvedScenario, Scenario};
 
 const URDF: &str = include_str!("../urdf/testbed.urdf");
 
-/// The truth: viking-vl1's φ, δ, c_a, K and density with these.
-const KC: f64 = 1400.0;
-const KPHI: f64 = 1.2e6;
-const N: f64 = 1.1;
-const COHESION: f64 = 1000.0;
+use common::truth::{COHESION, KC, KPHI, N};
 
 fn soils() -> SoilDb {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/soils.toml")).unwrap();
-    let truth = format!(
-        r#"
-[[soil]]
-id = "est-truth"
-name = "Synthetic truth of tests/estimator.rs"
-body = "mars"
-kind = "simulant"
-class = "mars-drift"
-confidence = "assumption"
-source = "assumption: synthetic soil, viking-vl1 with other kc, kphi, n and c"
-cohesion_pa = {COHESION:?}
-friction_angle_deg = 18.0
-bulk_density_kg_m3 = 1150.0
-kc = {KC:?}
-kphi = {KPHI:?}
-n = {N:?}
-shear_modulus_k_m = 0.018
-k_ref_plate_area_m2 = 0.01
-soil_tool_friction_deg = 0.0
-adhesion_pa = {COHESION:?}
-"#
-    );
-    SoilDb::parse("soils.toml", &(text + &truth)).unwrap()
+    SoilDb::parse("soils.toml", &common::truth::soils_toml("est-truth")).unwrap()
 }
 
 /// `scenarios/estimator_driven.toml` on the truth soil at `slip`, seed `seed`.

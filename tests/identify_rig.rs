@@ -7,6 +7,8 @@
 //! Econometrics 8); "drawbar pull alone leaves cohesion unidentified" is Hutangkabodee et al.,
 //! ICRA 2006.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -16,41 +18,14 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_testbed-sim"))
 }
 
-/// The truth: k_c, k_φ, n, c; φ, density, K, δ and c_a are viking-vl1's.
-const KC: f64 = 1400.0;
-const KPHI: f64 = 1.2e6;
-const N: f64 = 1.1;
-const COHESION: f64 = 1000.0;
-const PHI_DEG: f64 = 18.0;
+use common::truth::{COHESION, KC, KPHI, N, PHI_DEG};
+
 /// SAFER-1's foot: 10 mm × 12.5 mm, b = 10 mm.
 const B: f64 = 0.010;
 
 fn soils(dir: &Path) -> PathBuf {
-    let record = format!(
-        r#"
-[[soil]]
-id = "rig-truth"
-name = "Synthetic truth of tests/identify_rig.rs"
-body = "mars"
-kind = "simulant"
-class = "mars-drift"
-confidence = "assumption"
-source = "assumption: synthetic soil, viking-vl1 with other kc, kphi, n and c"
-cohesion_pa = {COHESION:?}
-friction_angle_deg = {PHI_DEG:?}
-bulk_density_kg_m3 = 1150.0
-kc = {KC:?}
-kphi = {KPHI:?}
-n = {N:?}
-shear_modulus_k_m = 0.018
-k_ref_plate_area_m2 = 0.01
-soil_tool_friction_deg = 0.0
-adhesion_pa = {COHESION:?}
-"#
-    );
     let path = dir.join("soils.toml");
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/soils.toml")).unwrap();
-    std::fs::write(&path, text + &record).unwrap();
+    std::fs::write(&path, common::truth::soils_toml("rig-truth")).unwrap();
     path
 }
 

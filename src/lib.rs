@@ -1,5 +1,7 @@
 //! testbed-sim: traction of walking rovers on deformable soil.
 //!
+//! - [`terramech`], [`data`], [`analysis`], [`rng`]: re-exported from the `testbed-model`
+//!   crate (`model/`), which has no simulator in its dependencies.
 //! - [`terramech`]: the LPTPT analytic model, pure and engine-free (SI, radians inside).
 //! - [`data`]: the soil and vehicle databases (TOML with sources), loaded with errors that
 //!   name the file, line and field. Degrees and millimetres are converted here, at the edge.
@@ -15,15 +17,14 @@
 //! - [`cli`]: the `testbed-sim` command line.
 #![warn(missing_docs)]
 
-pub mod analysis;
 pub mod cli;
-pub mod data;
 pub mod identify;
 pub mod names;
 pub mod output;
 pub mod plot;
-pub mod rng;
 pub mod sim;
-pub mod terramech;
 pub mod validation;
 pub mod viewer;
+
+// The analytic model (crate `testbed-model`), at the paths it has always had here.
+pub use testbed_model::{analysis, data, rng, terramech};

@@ -19,13 +19,13 @@ pub use soils::{DEFAULT_ADHESION_OVER_COHESION, DEFAULT_DELTA_OVER_PHI, NUMERIC_
 pub use vehicles::{VehicleDb, VehicleRecord};
 
 /// The built-in soil database text (`assets/soils.toml`).
-pub const BUILTIN_SOILS: &str = include_str!("../../assets/soils.toml");
+pub const BUILTIN_SOILS: &str = include_str!("../../../assets/soils.toml");
 /// The built-in vehicle database text (`assets/vehicles.toml`).
-pub const BUILTIN_VEHICLES: &str = include_str!("../../assets/vehicles.toml");
+pub const BUILTIN_VEHICLES: &str = include_str!("../../../assets/vehicles.toml");
 
 /// A database file's name and text: errors that point at its lines, and the checks every
 /// record shares. The soil and vehicle loaders are built on it.
-pub(crate) struct FileText<'a> {
+pub struct FileText<'a> {
     /// The file, as errors name it.
     pub file: &'a str,
     /// Its text.
@@ -99,7 +99,7 @@ impl<'a> FileText<'a> {
 pub const CONFIDENCE_TAGS: [&str; 4] = ["verified", "secondary", "unverified", "assumption"];
 
 /// 1-based line number of byte `offset` in `text`.
-pub(crate) fn line_of(text: &str, offset: usize) -> usize {
+pub fn line_of(text: &str, offset: usize) -> usize {
     text.as_bytes()[..offset.min(text.len())]
         .iter()
         .filter(|&&b| b == b'\n')

@@ -56,7 +56,7 @@ fn fmt_value(v: f64) -> String {
 }
 
 /// Checks that `value` is finite and lies in `[lo, hi]` (either bound may be open).
-pub(crate) fn check_range(
+pub fn check_range(
     field: &str,
     value: f64,
     lo: f64,
@@ -84,11 +84,11 @@ pub(crate) fn check_range(
 }
 
 /// Checks that `value` is finite and strictly positive.
-pub(crate) fn check_positive(field: &str, value: f64) -> Result<(), ParamError> {
+pub fn check_positive(field: &str, value: f64) -> Result<(), ParamError> {
     check_range(field, value, 0.0, true, f64::INFINITY, true)
 }
 
 /// Checks that `value` is finite and non-negative.
-pub(crate) fn check_non_negative(field: &str, value: f64) -> Result<(), ParamError> {
+pub fn check_non_negative(field: &str, value: f64) -> Result<(), ParamError> {
     check_range(field, value, 0.0, false, f64::INFINITY, true)
 }

@@ -11,7 +11,7 @@
 //!   into the soil under the leg servo's load, a plate test with one plate, the foot. Its
 //!   normal load and sinkage give k_eq = k_c/b + k_φ and n ([`super::plate`]); feet of
 //!   different sizes in several recordings separate k_c from k_φ.
-//! - **The stroke**: over the window where the leg is within [`WINDOW_DEG`] of vertical (the
+//! - **The stroke**: over the window where the leg is within [`STROKE_WINDOW_DEG`] of vertical (the
 //!   validation's window, where the emergent rake agrees with the model's 90°), the slip from
 //!   the encoder and the motion capture, the load, the sinkage and the horizontal force. One
 //!   point per recording; over recordings at several slips LPTPT's whole leg force
@@ -44,11 +44,8 @@ use crate::sim::replay::Replay;
 use crate::sim::run::run;
 use crate::sim::scenario::{ResolvedScenario, Scenario};
 use crate::terramech::{LegModel, Soil};
+use crate::validation::STROKE_WINDOW_DEG;
 use crate::validation::capture::{Capture, CaptureRecorder, Window, masses};
-
-/// The stroke window: the leg within this angle of vertical [deg] (the default validation
-/// suite's `window_start_deg`/`window_end_deg`).
-pub const WINDOW_DEG: f64 = 2.0;
 
 /// One recording, read.
 pub struct Rig {
@@ -64,8 +61,24 @@ pub struct Rig {
     pub capture: Capture,
     /// The foot's weight along the bin's normal [N] (the F/T sensor is above the foot).
     pub foot_weight: f64,
-    /// A hash of the file's bytes (the same recording given twice is refused).
+    /// A hash of the readings (the same recording given twice is refused; a recovered or
+    /// re-chunked copy of it too).
     digest: u64,
+}
+
+/// A hash of the F/T readings and the markers.
+fn digest(c: &Capture) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    for w in &c.wrench {
+        [w.t, w.force.x, w.force.y, w.force.z]
+            .map(f64::to_bits)
+            .hash(&mut h);
+    }
+    for m in &c.markers {
+        [m.0, m.1, m.2].map(f64::to_bits).hash(&mut h);
+    }
+    h.finish()
 }
 
 /// The attachment of `replay` whose name ends in `ext`, as text.
@@ -110,22 +123,7 @@ impl Rig {
             capture.decode(&m.channel.topic, &m.data)?;
         }
         let urdf = attached(&replay, &file, ".urdf", "URDF")?.1.to_string();
-        let mut rig = Rig::new(file, resolved, seed, urdf, capture)?;
-        // Of the readings, not the bytes: a recovered or re-chunked copy is the same run.
-        rig.digest = {
-            use std::hash::{Hash, Hasher};
-            let mut h = std::collections::hash_map::DefaultHasher::new();
-            for w in &rig.capture.wrench {
-                [w.t, w.force.x, w.force.y, w.force.z]
-                    .map(f64::to_bits)
-                    .hash(&mut h);
-            }
-            for m in &rig.capture.markers {
-                [m.0, m.1, m.2].map(f64::to_bits).hash(&mut h);
-            }
-            h.finish()
-        };
-        Ok(rig)
+        Rig::new(file, resolved, seed, urdf, capture)
     }
 
     fn new(
@@ -140,12 +138,12 @@ impl Rig {
             .foot;
         Ok(Rig {
             foot_weight: foot * resolved.gravity * resolved.tilt.cos(),
+            digest: digest(&capture),
             file,
             resolved,
             seed,
             urdf,
             capture,
-            digest: 0,
         })
     }
 
@@ -164,15 +162,6 @@ impl Rig {
         Rig::new(self.file.clone(), r, seed, self.urdf.clone(), rec.capture)
     }
 
-    /// When the settle ends [s]: the carriage's release or the hip's first move.
-    fn settle_end(&self) -> f64 {
-        self.resolved
-            .scenario
-            .carriage
-            .release_s
-            .min(self.resolved.hip.hold)
-    }
-
     /// The settle as a plate trial: the foot's sinkage from the motion capture and its normal
     /// load (F/T sensor plus the foot's weight) at each motion-capture frame, from the first
     /// frame with the whole sole in the soil to the end of the settle. The sole leans with the
@@ -180,13 +169,12 @@ impl Rig {
     /// below that depth is the foot a plate.
     pub fn settle(&self) -> PlateTrial {
         let c = &self.capture;
-        let end = self.settle_end();
+        let end = self.resolved.settle_end();
         let foot = &self.resolved.contact.leg.foot;
-        let whole = 0.5 * foot.length() * self.resolved.hip.start.sin().abs();
+        let whole = self.resolved.whole_sole_depth();
         let (mut sinkage, mut force) = (Vec::new(), Vec::new());
-        // Each frame with the F/T reading nearest in time, within half the F/T's period (the
-        // readings are in time order).
-        // The median gap: robust to a repeated stamp or jitter; no pairing without two readings.
+        // Each frame with the F/T reading nearest in time (the readings are in time order),
+        // within half their median gap (robust to a repeated stamp or jitter).
         let mut gaps: Vec<f64> = c
             .wrench
             .windows(2)
@@ -225,20 +213,17 @@ impl Rig {
         }
     }
 
-    /// The first stroke's window: the hip within [`WINDOW_DEG`] of vertical.
+    /// The first stroke's window: the hip within [`STROKE_WINDOW_DEG`] of vertical.
     pub fn window(&self) -> anyhow::Result<Window> {
         let h = &self.resolved.hip;
-        let w = WINDOW_DEG.to_radians();
-        let (lo, hi) = (h.start.min(h.end), h.start.max(h.end));
-        if !(lo <= -w && hi >= w) {
+        let Some((t0, t1)) = self.resolved.vertical_window(STROKE_WINDOW_DEG.to_radians()) else {
             bail!(
-                "{}: the hip sweeps {:.1} to {:.1} deg, so the leg is never within ±{WINDOW_DEG} deg of vertical (where the stroke is measured)",
+                "{}: the hip sweeps {:.1} to {:.1} deg, so the leg is never within ±{STROKE_WINDOW_DEG} deg of vertical (where the stroke is measured)",
                 self.file,
                 h.start.to_degrees(),
                 h.end.to_degrees()
             );
-        }
-        let (t0, t1) = (h.time_at(-w).min(h.time_at(w)), h.time_at(-w).max(h.time_at(w)));
+        };
         let release = self.resolved.scenario.carriage.release_s;
         if t0 < release {
             bail!(
@@ -271,8 +256,8 @@ pub struct StrokePoint {
     pub validated_domain: bool,
 }
 
-/// LPTPT's leg force at each stroke point, as a function of θ = [τ_ref, tan φ, K] (or
-/// [τ_ref, K] with the analogue's φ); K at the foot's area.
+/// LPTPT's leg force at each stroke point, as a function of θ = [τ_ref, tan φ] (or [τ_max]
+/// with the analogue's φ); K held at the analogue's, on the first recording's foot.
 struct StrokeCurve<'a> {
     points: &'a [StrokePoint],
     /// Each recording's scenario (its foot, gravity, stepping angle).
@@ -340,7 +325,8 @@ impl Curve for StrokeCurve<'_> {
     }
 }
 
-/// What the strokes of a set of recordings identify; K at the first recording's foot.
+/// What the strokes of a set of recordings identify (K held at the analogue's, on the first
+/// recording's foot).
 pub fn strokes(
     points: &[StrokePoint],
     rigs: &[&ResolvedScenario],
@@ -350,7 +336,7 @@ pub fn strokes(
     let slips = distinct(points.iter().map(|p| p.slip), 0.02);
     if slips.len() < 2 || points.len() < 3 {
         bail!(
-            "{} stroke(s) at {} distinct slip(s): K and tau_max need strokes at three or more recordings with two or more clearly different slips (as drawbar pull alone leaves cohesion unidentified, Hutangkabodee et al. 2006)",
+            "{} stroke(s) at {} distinct slip(s): tau_max needs strokes at three or more recordings with two or more clearly different slips (as drawbar pull alone leaves cohesion unidentified, Hutangkabodee et al. 2006)",
             points.len(),
             slips.len()
         );
@@ -371,7 +357,7 @@ pub fn strokes(
         analogue,
         area,
         sigma_ref,
-        k: godbole_k(analogue, area),
+        k: analogue.shear_modulus_at(area),
         split: span >= opt.min_span,
     };
     let start = |c: &StrokeCurve| {
@@ -387,43 +373,35 @@ pub fn strokes(
         curve.split = false;
         fit = fit::huber_fit(&curve, &start(&curve), false)?;
     }
-    Ok(stroke_result(fit, &curve, stresses, area, opt))
+    Ok(stroke_result(fit, &curve, stresses, opt))
 }
 
 /// Why the strokes' windows do not give K.
 const K_NOT_SEEN: &str = "eq. 7 mobilises Ho over j = i x along the foot, the testbed's soil over each node's own slip, i times the stroke so far, so by the window the thrust is nearly saturated at any slip: when K was fitted there (commit 91b31b3), its binding function's sensitivity was -0.12 on SAFER-1 in viking-vl1, the fit not following the soil's K; K needs the force against shear displacement at the stroke's start";
 
-/// The analogue's K at the foot's area (Godbole–Alcock) [m].
-fn godbole_k(s: &Soil, area: f64) -> f64 {
-    crate::terramech::godbole_alcock::scaled_shear_modulus(s.shear_modulus_ref, s.shear_ref_area, area)
+/// Refuses K among a stroke fit's `parameters`: its zero variance is the hold's, not data.
+fn hold_k(parameters: &mut [Estimate]) {
+    for e in parameters.iter_mut().filter(|e| e.name == "shear_modulus_k_m") {
+        *e = e.clone().refuse(format!(
+            "not identified from the strokes' windows, held at the analogue's on this foot: {K_NOT_SEEN}"
+        ));
+    }
 }
 
 /// The stroke fit as a shear result: θ with the held K appended (zero variance), K's
 /// estimate refused with the reason.
-fn stroke_result(
-    mut fit: Fit,
-    curve: &StrokeCurve,
-    stresses: Vec<f64>,
-    area: f64,
-    opt: &Options,
-) -> ShearResult {
+fn stroke_result(mut fit: Fit, curve: &StrokeCurve, stresses: Vec<f64>, opt: &Options) -> ShearResult {
     let d = fit.theta.len();
     fit.theta.push(curve.k);
     fit.cov = fit.cov.map(|c| c.resize(d + 1, d + 1, 0.0));
     let (mut parameters, correlation) =
         super::shear::estimates(&fit, &stresses, curve.sigma_ref, curve.split, opt);
-    for e in parameters.iter_mut().filter(|e| e.name == "shear_modulus_k_m") {
-        *e = e.clone().refuse(format!(
-            "not identified from the strokes' windows, held at the analogue's {} m on this foot: {}",
-            super::short(curve.k),
-            K_NOT_SEEN
-        ));
-    }
+    hold_k(&mut parameters);
     ShearResult {
         parameters,
         sigma_ref_pa: curve.sigma_ref,
         normal_stresses_pa: stresses,
-        plate_area_m2: area,
+        plate_area_m2: curve.area,
         correlation,
         residuals: ResidualStats::of(&fit, "N"),
         offsets_pa: Vec::new(),
@@ -597,7 +575,7 @@ pub fn identify(rigs: &[Rig], meta: &RecordMeta, opt: &Options) -> anyhow::Resul
         );
     };
     for (k, a) in rigs.iter().enumerate() {
-        if let Some(b) = rigs[..k].iter().find(|b| b.digest != 0 && b.digest == a.digest) {
+        if let Some(b) = rigs[..k].iter().find(|b| b.digest == a.digest) {
             bail!(
                 "{} and {} are the same recording: counting it twice would halve its errors' variance by a lie",
                 b.file,
@@ -619,8 +597,8 @@ pub fn identify(rigs: &[Rig], meta: &RecordMeta, opt: &Options) -> anyhow::Resul
     })
 }
 
-/// `raw` at the binding function's root: the fits' θ and covariance replaced, each bias in
-/// its estimate's reason, the strokes' K refused again (its zero variance is not data).
+/// `raw` at the binding function's root: the fits' θ and covariance replaced (which judges
+/// the estimates afresh), each bias in its estimate's reason, the strokes' K held again.
 fn corrected(raw: &Identified, solved: Solved, names: &[String], np: usize, opt: &Options) -> Identified {
     let Solved {
         theta,
@@ -634,12 +612,8 @@ fn corrected(raw: &Identified, solved: Solved, names: &[String], np: usize, opt:
     cur.plate = cur.plate.map(|p| p.with_fit(theta[..np].to_vec(), cp, opt));
     cur.shear = cur.shear.map(|s| s.with_fit(theta[np..].to_vec(), cs, opt));
     let mut cur = annotated(raw, cur);
-    for s in cur.shear.iter_mut() {
-        for e in s.parameters.iter_mut().filter(|e| e.name == "shear_modulus_k_m") {
-            *e = e.clone().refuse(format!(
-                "not identified from the strokes' windows, held at the analogue's: {K_NOT_SEEN}"
-            ));
-        }
+    if let Some(s) = cur.shear.as_mut() {
+        hold_k(&mut s.parameters);
     }
     if let Some(r) = cur.rig.as_mut() {
         r.sensitivity = (0..names.len())
@@ -864,13 +838,13 @@ impl<'a> Binding<'a> {
         // A component the fit holds by construction (zero variance: the strokes' K) is left
         // out; every other must have a standard error and be followed by the fit.
         let free: Vec<bool> = (0..d).map(|k| self.sd[k] != 0.0).collect();
+        let names = self.names();
         if let Some(k) = (0..d).find(|&k| free[k] && !self.sd[k].is_finite()) {
-            bail!("the closed-form fit gives {} no standard error", self.names()[k]);
+            bail!("the closed-form fit gives {} no standard error", names[k]);
         }
         let mut u = target.clone();
         let mut b = self.eval(&self.theta)?;
         let j0 = self.jacobian(&u, &c.to_u(&b), &free)?;
-        let names = self.names();
         let unseen: Vec<String> = (0..d)
             .filter(|&k| free[k] && j0[(k, k)] < MIN_SENSITIVITY)
             .map(|k| format!("{} (d u_fit / d u_soil = {:.3})", names[k], j0[(k, k)]))
@@ -886,9 +860,7 @@ impl<'a> Binding<'a> {
         for _ in 0..BIAS_ITERATIONS {
             let bu = c.to_u(&b);
             if self.misfit(&b, &free) < BIAS_TOLERANCE {
-                let j = self.jacobian(&u, &bu, &free)?;
-                let misfit = self.misfit(&b, &free);
-                return Ok(self.solved(c.from_u(&u), &j, free, misfit));
+                return self.root(&u, &b, free);
             }
             let r = nalgebra::DVector::from_fn(d, |k, _| if free[k] { target[k] - bu[k] } else { 0.0 });
             let step = decoupled(&j, &free)
@@ -912,9 +884,7 @@ impl<'a> Binding<'a> {
                     // The fit's robust weights switch as the soil moves: b(θ) has steps of
                     // a few hundredths of a standard error, below which Newton stalls.
                     _ if lambda < 1.0 / 32.0 && self.misfit(&b, &free) < STALL_TOLERANCE => {
-                        let j = self.jacobian(&u, &bu, &free)?;
-                        let misfit = self.misfit(&b, &free);
-                        return Ok(self.solved(c.from_u(&u), &j, free, misfit));
+                        return self.root(&u, &b, free);
                     }
                     _ if lambda < 1.0 / 32.0 => bail!(
                         "Newton's method on the binding function stalled at a misfit of {:.3} standard errors",
@@ -928,6 +898,14 @@ impl<'a> Binding<'a> {
             "Newton's method on the binding function did not converge in {BIAS_ITERATIONS} steps (misfit {:.3} standard errors)",
             self.misfit(&b, &free)
         )
+    }
+
+    /// The solution at `u` (where b is `b`): J afresh there for the covariance.
+    fn root(&self, u: &[f64], b: &[f64], free: Vec<bool>) -> anyhow::Result<Solved> {
+        let c = &self.coords;
+        let j = self.jacobian(u, &c.to_u(b), &free)?;
+        let misfit = self.misfit(b, &free);
+        Ok(self.solved(c.from_u(u), &j, free, misfit))
     }
 
     /// θ̃ with its covariance (1 + 1/S) J_θ⁻¹ Σ̂ J_θ⁻ᵀ, J_θ = ∂b/∂θ from the u-space Jacobian

@@ -20,7 +20,7 @@
 //! - **Settle** (before the carriage's release and the hip's sweep), once the whole leaning
 //!   sole is in the soil: p = W/A = k_eq zⁿ + c_r ż, z the foot's sinkage and ż its speed from
 //!   the last [`SPEED_FRAMES`] motion-capture frames.
-//! - **Push**, while the leg is within [`WINDOW_DEG`] of vertical: the horizontal soil force
+//! - **Push**, while the leg is within [`STROKE_WINDOW_DEG`] of vertical: the horizontal soil force
 //!   is LPTPT's Ho + Fd + Fa + Ff at the measured load, sinkage and slip (1 − V/Vt from the
 //!   encoder and the motion capture since the window opened) with c = τ_max − σ_ref tan φ,
 //!   φ, K, δ and c_a the prior soil's; only inside the validation's G3 domain (slip ≥ 0.7,
@@ -41,12 +41,11 @@ use super::testbed::Testbed;
 use crate::analysis::assess::{AssessSpec, Statistic};
 use crate::identify::{Z95, bekker_soil, shear_soil};
 use crate::terramech::{Gait, LegModel, ModelOptions, Soil, Vehicle};
+use crate::validation::STROKE_WINDOW_DEG;
+use crate::validation::capture::{RunningSlope, slope};
 
 /// The parameters, in state order, as the estimate names them.
 pub const NAMES: [&str; 3] = ["k_eq", "n", "tau_max_pa"];
-
-/// The push window: the leg within this angle of vertical [deg] (the validation's).
-pub const WINDOW_DEG: f64 = 2.0;
 
 /// Motion-capture frames the sinking speed is fitted over.
 pub const SPEED_FRAMES: usize = 10;
@@ -152,20 +151,16 @@ impl Rig {
     pub fn of(resolved: &super::scenario::ResolvedScenario, tb: &Testbed) -> Rig {
         let c = &resolved.contact;
         let foot = &c.leg.foot;
-        let h = &resolved.hip;
-        let w = WINDOW_DEG.to_radians();
-        let (a, b) = (h.time_at(-w), h.time_at(w));
+        let release = resolved.scenario.carriage.release_s;
         Rig {
             area: foot.area(),
             b: foot.bekker_b(),
-            whole_sole: 0.5 * foot.length() * h.start.sin().abs(),
-            settle_end: resolved.scenario.carriage.release_s.min(h.hold),
+            whole_sole: resolved.whole_sole_depth(),
+            settle_end: resolved.settle_end(),
             // The window only after release, and only if the sweep passes vertical.
-            window: if h.start.min(h.end) <= -w && h.start.max(h.end) >= w {
-                (a.min(b).max(resolved.scenario.carriage.release_s), a.max(b))
-            } else {
-                (f64::INFINITY, f64::INFINITY)
-            },
+            window: resolved
+                .vertical_window(STROKE_WINDOW_DEG.to_radians())
+                .map_or((f64::INFINITY, f64::INFINITY), |(a, b)| (a.max(release), b)),
             foot_weight: tb.foot_mass() * resolved.gravity * resolved.tilt.cos(),
             ft_noise: resolved.sensors.ft_force_noise,
             mocap_noise: resolved.sensors.mocap_noise,
@@ -197,34 +192,9 @@ pub struct Estimator {
     /// The last motion-capture frames: (t, sinkage z, normal load).
     recent: Vec<(f64, f64, f64)>,
     /// Running sums of the push window: (t, encoder x) and (t, foot − carriage x).
-    encoder: Slope,
-    relative: Slope,
+    encoder: RunningSlope,
+    relative: RunningSlope,
     last_update: f64,
-}
-
-/// A running least-squares slope of (t, y).
-#[derive(Debug, Clone, Copy, Default)]
-struct Slope {
-    n: f64,
-    st: f64,
-    sy: f64,
-    stt: f64,
-    sty: f64,
-}
-
-impl Slope {
-    fn add(&mut self, t: f64, y: f64) {
-        self.n += 1.0;
-        self.st += t;
-        self.sy += y;
-        self.stt += t * t;
-        self.sty += t * y;
-    }
-
-    fn value(&self) -> Option<f64> {
-        let d = self.n * self.stt - self.st * self.st;
-        (self.n >= 5.0 && d > 0.0).then(|| (self.n * self.sty - self.st * self.sy) / d)
-    }
 }
 
 impl Estimator {
@@ -254,8 +224,8 @@ impl Estimator {
             z_ref,
             ln_z_ref,
             recent: Vec::with_capacity(SPEED_FRAMES + 1),
-            encoder: Slope::default(),
-            relative: Slope::default(),
+            encoder: RunningSlope::default(),
+            relative: RunningSlope::default(),
             last_update: f64::NEG_INFINITY,
         }
     }
@@ -316,11 +286,7 @@ impl Estimator {
         let frames = self.recent.len() as f64;
         let mean = |f: fn(&(f64, f64, f64)) -> f64| self.recent.iter().map(f).sum::<f64>() / frames;
         let (z, load, tc) = (mean(|p| p.1), mean(|p| p.2), mean(|p| p.0));
-        let speed = {
-            let mut s = Slope::default();
-            self.recent.iter().for_each(|&(t, z, _)| s.add(t, z));
-            s.value()
-        };
+        let speed = slope(self.recent.iter().map(|&(t, z, _)| (t, z)));
         let rig = &self.rig;
         let deep = z > rig.whole_sole + 3.0 * rig.mocap_noise;
         let (Some(zdot), true) = (speed, self.recent.len() == SPEED_FRAMES && deep && load > 0.0) else {
@@ -390,6 +356,10 @@ impl Estimator {
 
     /// The push window's update; false until the slip is measured.
     fn push(&mut self, force: DVec3, load: f64, z: f64) -> bool {
+        // The slip wants five frames of the window at least.
+        if self.encoder.count() < 5 {
+            return false;
+        }
         let (Some(v), Some(vt)) = (self.encoder.value(), self.relative.value().map(|v| -v)) else {
             return false;
         };
@@ -436,7 +406,7 @@ impl Estimator {
     fn leg_force(&self, tau: f64, load: f64, slip: f64, z: f64) -> f64 {
         let rig = &self.rig;
         let mut s = self.spec.prior.clone();
-        let k = godbole(&s, rig.area);
+        let k = s.shear_modulus_at(rig.area);
         shear_soil(&mut s, &[tau, k], rig.sigma_ref, rig.area);
         match LegModel::new(
             &s,
@@ -497,7 +467,7 @@ impl Estimator {
         let mut s = self.spec.prior.clone();
         let k_eq = (x[0] - x[1] * self.ln_z_ref).exp();
         bekker_soil(&mut s, &[k_eq, x[1]], self.rig.b);
-        let k = godbole(&s, self.rig.area);
+        let k = s.shear_modulus_at(self.rig.area);
         shear_soil(&mut s, &[x[2], k], self.rig.sigma_ref, self.rig.area);
         // A τ_max below σ_ref tan φ is a cohesionless soil of that φ (as the record writes it).
         s.cohesion = s.cohesion.max(0.0);
@@ -552,8 +522,4 @@ impl Estimator {
             spec.required(self.spec.slope),
         )
     }
-}
-
-fn godbole(s: &Soil, area: f64) -> f64 {
-    crate::terramech::godbole_alcock::scaled_shear_modulus(s.shear_modulus_ref, s.shear_ref_area, area)
 }

@@ -504,6 +504,26 @@ pub struct ResolvedScenario {
 }
 
 impl ResolvedScenario {
+    /// When the foot's settle ends [s]: the carriage's release or the hip's first move.
+    pub fn settle_end(&self) -> f64 {
+        self.scenario.carriage.release_s.min(self.hip.hold)
+    }
+
+    /// The foot centre's sinkage below which its whole sole is in the soil [m]: the sole leans
+    /// with the leg at the hip's start angle θ, its edge ½ l sin θ below its centre.
+    pub fn whole_sole_depth(&self) -> f64 {
+        0.5 * self.contact.leg.foot.length() * self.hip.start.sin().abs()
+    }
+
+    /// When the sweep has the leg within `angle` [rad] of vertical: (t0, t1) [s], `None` if
+    /// it never passes vertical.
+    pub fn vertical_window(&self, angle: f64) -> Option<(f64, f64)> {
+        let h = &self.hip;
+        let passes = h.start.min(h.end) <= -angle && h.start.max(h.end) >= angle;
+        let (a, b) = (h.time_at(-angle), h.time_at(angle));
+        passes.then(|| (a.min(b), a.max(b)))
+    }
+
     /// The testbed's configuration with the rail joint `carriage_height` [m] above the soil.
     pub fn testbed_config(&self, carriage_height: f64) -> TestbedConfig {
         TestbedConfig {

@@ -116,16 +116,42 @@ impl Recorder for CaptureRecorder {
 
 /// Least-squares slope of (t, y) pairs [y per s]; `None` with fewer than two distinct times.
 pub fn slope(points: impl Iterator<Item = (f64, f64)>) -> Option<f64> {
-    let (mut n, mut st, mut sy, mut stt, mut sty) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for (t, y) in points {
-        n += 1.0;
-        st += t;
-        sy += y;
-        stt += t * t;
-        sty += t * y;
+    let mut s = RunningSlope::default();
+    points.for_each(|(t, y)| s.add(t, y));
+    s.value()
+}
+
+/// The sums of a least-squares slope of (t, y), kept as the points come (the on-line
+/// estimator's stroke window).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunningSlope {
+    n: f64,
+    st: f64,
+    sy: f64,
+    stt: f64,
+    sty: f64,
+}
+
+impl RunningSlope {
+    /// Adds a point.
+    pub fn add(&mut self, t: f64, y: f64) {
+        self.n += 1.0;
+        self.st += t;
+        self.sy += y;
+        self.stt += t * t;
+        self.sty += t * y;
     }
-    let d = n * stt - st * st;
-    (n >= 2.0 && d > 0.0).then(|| (n * sty - st * sy) / d)
+
+    /// Points added.
+    pub fn count(&self) -> usize {
+        self.n as usize
+    }
+
+    /// The slope [y per s]; `None` with fewer than two distinct times.
+    pub fn value(&self) -> Option<f64> {
+        let d = self.n * self.stt - self.st * self.st;
+        (self.n >= 2.0 && d > 0.0).then(|| (self.n * self.sty - self.st * self.sy) / d)
+    }
 }
 
 /// Least-squares fit of y = y₀ + v t + ½ a t²; returns a [y per s²].

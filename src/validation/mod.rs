@@ -746,6 +746,11 @@ struct CurveSpec<'a> {
 /// `scenarios/validation/default.toml`), on a soil with δ = 0.
 pub const FORCE_DOMAIN_MIN_SLIP: f64 = 0.7;
 
+/// The default suite's stroke window: the leg within this angle of vertical [deg]
+/// (`stroke.window_start_deg` and `window_end_deg`), where the emergent rake agrees with the
+/// model's 90°; identify and the on-line estimator measure their strokes there.
+pub const STROKE_WINDOW_DEG: f64 = 2.0;
+
 /// Whether a stroke at `slip` on `soil` is inside the default suite's G3 domain. The suite
 /// gates viking-vl1 and viking-vl2 with its two feet; other δ = 0 soils and feet are an
 /// extrapolation of it (the reason it holds, δ = 0 making the wedge's vertical reaction vanish

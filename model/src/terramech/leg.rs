@@ -9,7 +9,6 @@
 
 use super::error::{ParamError, check_non_negative, check_positive, check_range};
 use super::foot::LegGeometry;
-use super::godbole_alcock;
 use super::janosi_hanamoto;
 use super::rankine::{self, Active};
 use super::reece::{self, Draught, DraughtInput, DraughtModel};
@@ -122,7 +121,7 @@ pub fn evaluate_leg(
     let gamma = soil.unit_weight(state.gravity);
 
     // Ho: Mohr–Coulomb + Janosi–Hanamoto over the foot base, K scaled to the foot (eqs. 3–7).
-    let k = godbole_alcock::scaled_shear_modulus(soil.shear_modulus_ref, soil.shear_ref_area, foot.area());
+    let k = soil.shear_modulus_at(foot.area());
     let ho = janosi_hanamoto::foot_thrust(
         foot,
         soil.cohesion,

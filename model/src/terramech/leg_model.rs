@@ -11,9 +11,7 @@
 use super::error::ParamError;
 use super::janosi_hanamoto::{self, mobilised_fraction};
 use super::reece::{self, DraughtInput, DraughtModel, PlanarWedge};
-use super::{
-    FootShape, LegForces, LegGeometry, LegState, ModelOptions, Soil, godbole_alcock, rankine, side_friction,
-};
+use super::{FootShape, LegForces, LegGeometry, LegState, ModelOptions, Soil, rankine, side_friction};
 
 /// The prepared model of one leg (constant; evaluate with [`LegModel::forces`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -67,11 +65,7 @@ impl LegModel {
             stepping_angle,
             options: *options,
             gamma: soil.unit_weight(gravity),
-            k: godbole_alcock::scaled_shear_modulus(
-                soil.shear_modulus_ref,
-                soil.shear_ref_area,
-                leg.foot.area(),
-            ),
+            k: soil.shear_modulus_at(leg.foot.area()),
             tan_phi: soil.friction_angle.tan(),
             wedge: match options.draught {
                 DraughtModel::Planar2d => {

@@ -94,4 +94,10 @@ impl Soil {
     pub fn unit_weight(&self, g: f64) -> f64 {
         self.bulk_density * g
     }
+
+    /// K on a plate or foot of `area` [m²]: the reference K scaled by Godbole–Alcock (paper
+    /// eq. 4) [m].
+    pub fn shear_modulus_at(&self, area: f64) -> f64 {
+        super::godbole_alcock::scaled_shear_modulus(self.shear_modulus_ref, self.shear_ref_area, area)
+    }
 }

@@ -53,7 +53,7 @@ mod height_field;
 mod node;
 
 use crate::terramech::error::{ParamError, check_non_negative, check_positive, check_range};
-use crate::terramech::{FootShape, LegGeometry, ModelOptions, Soil, bekker, godbole_alcock};
+use crate::terramech::{FootShape, LegGeometry, ModelOptions, Soil, bekker};
 
 use super::math::{DMat3, DQuat, DVec3};
 pub use face::{FaceState, MIN_WEDGE_DEG, Passive, RakeTable};
@@ -154,11 +154,7 @@ impl ContactModel {
 
     /// K scaled to the foot [m] (Godbole–Alcock).
     pub fn shear_modulus(&self) -> f64 {
-        godbole_alcock::scaled_shear_modulus(
-            self.soil.shear_modulus_ref,
-            self.soil.shear_ref_area,
-            self.leg.foot.area(),
-        )
+        self.soil.shear_modulus_at(self.leg.foot.area())
     }
 
     /// The laws prepared for [`step`]; errors where the leg has no failure wedge at α = 20°.

@@ -27,4 +27,4 @@ pub mod validation;
 pub mod viewer;
 
 // The analytic model (crate `testbed-model`), at the paths it has always had here.
-pub use testbed_model::{analysis, data, rng, terramech};
+pub use testbed_model::{analysis, data, query, report, rng, terramech};

@@ -732,7 +732,7 @@ fn grid_rows_equal_predict() {
     }
     let o = cli(&["grid", "--soil", "viking-vl1", "--slip-steps", "1"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--slip-steps = 1"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("slip_steps = 1"));
 }
 
 // Bounded work (issue 16): a run of more steps than --max-steps (default 2 000 000, which

@@ -6,11 +6,16 @@
 //! - [`data`]: the soil and vehicle databases (TOML with sources), loaded with errors that
 //!   name the file, line and field. Degrees and millimetres are converted here, at the edge.
 //! - [`analysis`]: sweeps, soil-population bounds, Monte-Carlo percentiles, go/no-go.
+//! - [`query`]: the questions as users spell them (ids, names, degrees, mm), checked once for
+//!   the command line and the Python package alike.
+//! - [`report`]: the answers as serialisable structures (the CLI's JSON, Python's dicts).
 //! - [`rng`]: the seeded random streams that the Monte-Carlo analysis and the simulated
 //!   sensors' noise both draw from.
 #![warn(missing_docs)]
 
 pub mod analysis;
 pub mod data;
+pub mod query;
+pub mod report;
 pub mod rng;
 pub mod terramech;

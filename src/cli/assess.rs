@@ -107,7 +107,7 @@ pub(super) fn run(a: &AssessArgs) -> anyhow::Result<Output> {
     if let Some(z) = a.max_sinkage_mm {
         check_range("max_sinkage_mm", z, 0.0, true, f64::INFINITY, true)?;
     }
-    let alpha = super::stepping_angle_deg(a.stepping_angle_deg, &vrec.vehicle)?;
+    let alpha = crate::query::stepping_angle_deg(a.stepping_angle_deg, &vrec.vehicle)?;
     let (soils, statistic, statistic_name) = population(a, &records)?;
     let spec = AssessSpec {
         vehicle: &vrec.vehicle,

@@ -4,12 +4,8 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::{DbArgs, GravityArg, ModelArgs, PointBound, SoilSelection, resolve_gravity};
-use crate::analysis::grid::design_grids;
-use crate::analysis::sweep::linspace;
-use crate::data::{SoilRecord, VehicleRecord};
-use crate::terramech::error::check_range;
-use crate::terramech::{Conditions, Gait, Soil, Vehicle};
+use super::{DbArgs, GravityArg, ModelArgs, PointBound, SoilSelection};
+use crate::query::{GridPlan, GridQuery};
 
 /// Arguments of `grid`.
 #[derive(Debug, Clone, clap::Args)]
@@ -52,76 +48,40 @@ pub struct GridArgs {
 /// Runs `grid`.
 pub fn run(a: &GridArgs) -> anyhow::Result<String> {
     let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
-    let soil_recs = a.soils.select(&soils)?;
-    let vehicle_recs: Vec<_> = if a.vehicle.is_empty() {
-        vehicles.records.iter().collect()
-    } else {
-        a.vehicle
-            .iter()
-            .map(|id| vehicles.get(id).map_err(anyhow::Error::from))
-            .collect::<anyhow::Result<_>>()?
+    let query = GridQuery {
+        soils: a.soils.soil.clone(),
+        soil_class: a.soils.soil_class.clone(),
+        vehicles: a.vehicle.clone(),
+        gait: a.gait.clone(),
+        gravity: a.gravity.gravity.clone(),
+        slip_steps: a.slip_steps,
+        sinkage_max_mm: a.sinkage_max_mm,
+        sinkage_steps: a.sinkage_steps,
+        slope_deg: a.slope_deg,
+        options: a.model.options(),
     };
-    let gait: Gait = a
-        .gait
-        .parse()
-        .map_err(|e: String| anyhow::anyhow!("--gait: {e}"))?;
-    let (g, g_label) = resolve_gravity(&a.gravity, &soil_recs)?;
-    check_range("slope_deg", a.slope_deg, 0.0, false, 90.0, true)?;
-    for (name, n) in [("slip_steps", a.slip_steps), ("sinkage_steps", a.sinkage_steps)] {
-        if n < 2 {
-            anyhow::bail!("--{} = {n}: allowed an integer ≥ 2", name.replace('_', "-"));
-        }
-    }
+    let plan = query.plan(&soils, &vehicles)?;
     crate::output::refuse_existing([a.out.as_path()], a.overwrite.force)?;
-    let per_design = a.slip_steps as f64 * a.sinkage_max_mm.map_or(1.0, |_| a.sinkage_steps as f64);
-    let designs = (soil_recs.len() * vehicle_recs.len()) as f64;
-    a.bound.check("grid", per_design * designs)?;
-    let slips = linspace(0.0, 1.0, a.slip_steps);
-
-    let sinkages = match a.sinkage_max_mm {
-        Some(mm) => {
-            check_range("sinkage_max_mm", mm, 0.0, true, 1e4, false)?;
-            linspace(0.0, mm * 1e-3, a.sinkage_steps)
-        }
-        None => Vec::new(),
-    };
-    let cond = Conditions {
-        gravity: g,
-        gait,
-        slip: 0.0,
-        sinkage: None,
-        stepping_angle: 0.0, // each vehicle's own
-        slope: a.slope_deg.to_radians(),
-        surcharge: 0.0,
-    };
-    let soil_list: Vec<&Soil> = soil_recs.iter().map(|r| &r.soil).collect();
-    let vehicle_list: Vec<&Vehicle> = vehicle_recs.iter().map(|r| &r.vehicle).collect();
+    a.bound.check("grid", plan.points())?;
     let start = Instant::now();
-    let grids = design_grids(
-        &soil_list,
-        &vehicle_list,
-        &cond,
-        &slips,
-        &sinkages,
-        &a.model.options(),
-    )?;
+    let grids = plan.compute()?;
     let compute = start.elapsed().as_secs_f64();
     let points: usize = grids.iter().map(Vec::len).sum();
 
-    let best = crate::output::write_file(&a.out, |w| {
-        write_rows(w, &soil_recs, &vehicle_recs, gait, &slips, &sinkages, &grids)
-    })?;
+    let best = crate::output::write_file(&a.out, |w| write_rows(w, &plan, &grids))?;
     Ok(format!(
-        "grid: {} soils × {} vehicles × {} slips × {} = {points} points, gait {gait}, gravity {g_label}\n\
+        "grid: {} soils × {} vehicles × {} slips × {} = {points} points, gait {}, gravity {}\n\
          computed in {:.3} s ({:.1} M points/s); largest drawbar pull {:.3} N ({})\nwrote {}\n",
-        soil_recs.len(),
-        vehicle_recs.len(),
-        slips.len(),
-        if sinkages.is_empty() {
+        plan.soils.len(),
+        plan.vehicles.len(),
+        plan.slips.len(),
+        if plan.sinkages.is_empty() {
             "Lyasko sinkage".to_string()
         } else {
-            format!("{} sinkages", sinkages.len())
+            format!("{} sinkages", plan.sinkages.len())
         },
+        plan.gait,
+        plan.gravity.1,
         compute,
         points as f64 / compute.max(1e-9) / 1e6,
         best.0,
@@ -134,13 +94,11 @@ pub fn run(a: &GridArgs) -> anyhow::Result<String> {
 /// design and soil it belongs to.
 fn write_rows(
     w: &mut impl std::io::Write,
-    soils: &[&SoilRecord],
-    vehicles: &[&VehicleRecord],
-    gait: Gait,
-    slips: &[f64],
-    sinkages: &[f64],
+    plan: &GridPlan,
     grids: &[Vec<f64>],
 ) -> anyhow::Result<(f64, String)> {
+    let (soils, vehicles, gait) = (&plan.soils, &plan.vehicles, plan.gait);
+    let (slips, sinkages) = (&plan.slips, &plan.sinkages);
     writeln!(w, "soil,vehicle,gait,slip,sinkage_mm,drawbar_pull_n")?;
     let mut best = (f64::NEG_INFINITY, String::new());
     let designs = soils.iter().flat_map(|s| vehicles.iter().map(move |v| (s, v)));

@@ -10,7 +10,6 @@ mod grid;
 mod identify;
 mod list;
 mod predict;
-mod report;
 mod run;
 mod sweep;
 mod validate;
@@ -199,11 +198,11 @@ impl ModelArgs {
 pub struct VehicleArgs {
     /// Vehicle id (see `testbed-sim vehicles`).
     #[arg(long)]
-    vehicle: String,
+    pub(crate) vehicle: String,
     /// Gaits, comma-separated: wave (legs − 1 in stance), tripod (half the legs). Default: every
     /// gait of the vehicle (`predict` takes one, default the vehicle's first).
     #[arg(long, value_delimiter = ',')]
-    gait: Vec<String>,
+    pub(crate) gait: Vec<String>,
 }
 
 impl VehicleArgs {
@@ -214,7 +213,7 @@ impl VehicleArgs {
         db: &'a VehicleDb,
     ) -> anyhow::Result<(&'a crate::data::VehicleRecord, Vec<crate::terramech::Gait>)> {
         let vrec = db.get(&self.vehicle)?;
-        let gaits = sweep::parse_gaits(&self.gait, &vrec.id, &vrec.vehicle.gaits)?;
+        let gaits = crate::query::parse_gaits(&self.gait, &vrec.id, &vrec.vehicle.gaits)?;
         Ok((vrec, gaits))
     }
 }
@@ -224,7 +223,7 @@ impl VehicleArgs {
 pub struct GravityArg {
     /// Gravity: earth, mars, moon, or a value in m/s². Default: the soils' body.
     #[arg(long)]
-    gravity: Option<String>,
+    pub(crate) gravity: Option<String>,
 }
 
 /// `--soil` / `--soil-class`: several soils by id, or every member of a class.
@@ -232,16 +231,16 @@ pub struct GravityArg {
 pub struct SoilSelection {
     /// Soil ids (comma-separated or repeated); see `testbed-sim soils`.
     #[arg(long, value_delimiter = ',')]
-    soil: Vec<String>,
+    pub(crate) soil: Vec<String>,
     /// All the soils of a class instead (see `testbed-sim soils`).
     #[arg(long)]
-    soil_class: Option<String>,
+    pub(crate) soil_class: Option<String>,
 }
 
 impl SoilSelection {
     /// The selected records of `db`.
     pub(crate) fn select<'a>(&self, db: &'a SoilDb) -> anyhow::Result<Vec<&'a crate::data::SoilRecord>> {
-        select_soils(db, &self.soil, self.soil_class.as_deref())
+        crate::query::select_soils(db, &self.soil, self.soil_class.as_deref())
     }
 }
 
@@ -285,48 +284,12 @@ fn emit(text: &str) -> anyhow::Result<()> {
     }
 }
 
-/// The soils named by `--soil` (comma-separated or repeated) or by `--soil-class`.
-fn select_soils<'a>(
-    db: &'a SoilDb,
-    ids: &[String],
-    class: Option<&str>,
-) -> anyhow::Result<Vec<&'a crate::data::SoilRecord>> {
-    match (ids.is_empty(), class) {
-        (false, None) => ids
-            .iter()
-            .map(|id| db.get(id).map_err(anyhow::Error::from))
-            .collect(),
-        (true, Some(c)) => {
-            let members = db.class(c);
-            if members.is_empty() {
-                anyhow::bail!(
-                    "soil-class = '{c}' has no soils: allowed {}",
-                    db.classes().join(", ")
-                );
-            }
-            Ok(members)
-        }
-        (false, Some(_)) => anyhow::bail!("give --soil or --soil-class, not both"),
-        (true, None) => anyhow::bail!("give --soil ID (one or more) or --soil-class CLASS"),
-    }
-}
-
 /// `--gravity`, or the gravity of the soils' common body.
 pub(crate) fn resolve_gravity(
     arg: &GravityArg,
     soils: &[&crate::data::SoilRecord],
 ) -> anyhow::Result<(f64, String)> {
-    if let Some(s) = arg.gravity.as_deref() {
-        return Ok((predict::parse_gravity(s)?, s.to_string()));
-    }
-    let body = &soils[0].body;
-    if soils.iter().any(|r| &r.body != body) {
-        anyhow::bail!("the soils are on different bodies: give --gravity (earth, mars, moon or m/s²)");
-    }
-    match crate::data::body_gravity(body) {
-        Some(g) => Ok((g, format!("{body} (the soils' body)"))),
-        None => anyhow::bail!("soil body '{body}' has no gravity preset: give --gravity"),
-    }
+    crate::query::resolve_gravity(arg.gravity.as_deref(), soils)
 }
 
 /// A progress bar on a terminal (stderr), hidden otherwise or when `quiet`.
@@ -342,14 +305,4 @@ pub(crate) fn progress_bar(len: u64, quiet: bool) -> indicatif::ProgressBar {
         bar.set_style(style.progress_chars("=> "));
     }
     bar
-}
-
-/// `--stepping-angle-deg`, or the vehicle's default, checked against the model's range [deg].
-pub(crate) fn stepping_angle_deg(
-    arg: Option<f64>,
-    vehicle: &crate::terramech::Vehicle,
-) -> anyhow::Result<f64> {
-    let alpha = arg.unwrap_or(vehicle.stepping_angle.to_degrees());
-    crate::terramech::leg::check_stepping_angle_deg("stepping_angle_deg", alpha)?;
-    Ok(alpha)
 }

@@ -1,11 +1,7 @@
 //! `testbed-sim predict`: one vehicle, one soil, one operating point.
 
-use anyhow::Context;
-
-use super::report::PredictReport;
 use super::{DbArgs, Format, GravityArg, ModelArgs, VehicleArgs};
-use crate::terramech::error::check_range;
-use crate::terramech::{Conditions, predict};
+use crate::query::PredictQuery;
 
 /// Arguments of `predict`. Non-SI units (deg, mm) exist only here.
 #[derive(Debug, Clone, clap::Args)]
@@ -42,53 +38,20 @@ pub struct PredictArgs {
     db: DbArgs,
 }
 
-/// Parses `earth | mars | moon | <m/s²>` (see [`crate::data::parse_gravity`]).
-pub fn parse_gravity(s: &str) -> anyhow::Result<f64> {
-    crate::data::parse_gravity(s).map_err(|e| {
-        if e.value.is_nan() {
-            anyhow::anyhow!(
-                "gravity = '{s}' is not understood: allowed earth, mars, moon or a number in m/s² (> 0)"
-            )
-        } else {
-            e.into()
-        }
-    })
-}
-
 pub(super) fn run(a: &PredictArgs) -> anyhow::Result<String> {
-    let soils = a.db.soils()?;
-    let vehicles = a.db.vehicles()?;
-    let (vrec, gaits) = a.design.select(&vehicles)?;
-    let srec = soils.get(&a.soil)?;
-
-    // Edge conversions and range checks, each naming the flag's field.
-    check_range("slip", a.slip, 0.0, false, 1.0, false)?;
-    if let Some(z) = a.sinkage_mm {
-        check_range("sinkage_mm", z, 0.0, false, f64::INFINITY, true)?;
-    }
-    check_range("slope_deg", a.slope_deg, 0.0, false, 90.0, true)?;
-    check_range("surcharge_pa", a.surcharge_pa, 0.0, false, f64::INFINITY, true)?;
-    let stepping_angle_deg = super::stepping_angle_deg(a.stepping_angle_deg, &vrec.vehicle)?;
-    let (g, gravity_source) = super::resolve_gravity(&a.gravity, &[srec])?;
-    let gait = match gaits.as_slice() {
-        [gait] => *gait,
-        _ if a.design.gait.is_empty() => gaits[0],
-        _ => anyhow::bail!("gait = '{}': predict takes one gait", a.design.gait.join(",")),
-    };
-
-    let cond = Conditions {
-        gravity: g,
-        gait,
+    let query = PredictQuery {
+        vehicle: a.design.vehicle.clone(),
+        soil: a.soil.clone(),
+        gait: a.design.gait.clone(),
+        gravity: a.gravity.gravity.clone(),
         slip: a.slip,
-        sinkage: a.sinkage_mm.map(|mm| mm * 1e-3),
-        stepping_angle: stepping_angle_deg.to_radians(),
-        slope: a.slope_deg.to_radians(),
-        surcharge: a.surcharge_pa,
+        sinkage_mm: a.sinkage_mm,
+        stepping_angle_deg: a.stepping_angle_deg,
+        slope_deg: a.slope_deg,
+        surcharge_pa: a.surcharge_pa,
+        options: a.model.options(),
     };
-    let options = a.model.options();
-    let p = predict(&vrec.vehicle, &srec.soil, &cond, &options)
-        .with_context(|| format!("vehicle '{}' on soil '{}'", vrec.id, srec.id))?;
-    let report = PredictReport::new(vrec, srec, &cond, &options, &p, &gravity_source);
+    let report = query.answer(&a.db.soils()?, &a.db.vehicles()?)?;
     Ok(match a.format {
         Format::Json => serde_json::to_string_pretty(&report)? + "\n",
         Format::Csv => report.to_csv(),

@@ -6,12 +6,12 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 use serde::Serialize;
 
-use super::report::csv_table;
 use super::{
     DbArgs, GravityArg, ModelArgs, PointBound, SoilSelection, VehicleArgs, progress_bar, resolve_gravity,
 };
 use crate::analysis::sweep::{Axis, SweepPoint, SweepSpec, linspace};
 use crate::plot::{Chart, Series, Style, write_chart};
+use crate::report::csv_table;
 use crate::terramech::error::check_range;
 use crate::terramech::leg::MIN_STEPPING_ANGLE_DEG;
 use crate::terramech::{Conditions, Gait};
@@ -94,27 +94,6 @@ pub(crate) fn parse_axis(s: &str) -> anyhow::Result<Axis> {
             let names: Vec<&str> = Axis::NAMES.iter().map(|(n, _)| *n).collect();
             anyhow::anyhow!("axis = '{s}' is not an axis: allowed {}", names.join(", "))
         })
-}
-
-/// Parses `--gait` values against the vehicle's gaits (all of them when none is given).
-pub(crate) fn parse_gaits(names: &[String], vehicle_id: &str, allowed: &[Gait]) -> anyhow::Result<Vec<Gait>> {
-    if names.is_empty() {
-        return Ok(allowed.to_vec());
-    }
-    names
-        .iter()
-        .map(|n| {
-            let g: Gait = n.parse().map_err(anyhow::Error::msg)?;
-            if !allowed.contains(&g) {
-                let names: Vec<&str> = allowed.iter().map(|g| g.name()).collect();
-                bail!(
-                    "gait = '{g}' is not one of vehicle '{vehicle_id}''s gaits: allowed {}",
-                    names.join(", ")
-                );
-            }
-            Ok(g)
-        })
-        .collect()
 }
 
 /// One row of the sweep's CSV and JSON.
@@ -355,7 +334,7 @@ pub(super) fn run(a: &SweepArgs) -> anyhow::Result<String> {
         check_range("sinkage_mm", z, 0.0, false, f64::INFINITY, true)?;
     }
     check_range("slope_deg", a.slope_deg, 0.0, false, 90.0, true)?;
-    let alpha = super::stepping_angle_deg(a.stepping_angle_deg, &vrec.vehicle)?;
+    let alpha = crate::query::stepping_angle_deg(a.stepping_angle_deg, &vrec.vehicle)?;
 
     let (_, to_si) = axis_units(axis);
     // (--steps values are laid out even on the soil axis, which then uses one.)

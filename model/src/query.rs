@@ -1,0 +1,292 @@
+//! The model's questions as a user spells them — ids, gait and gravity names, degrees and
+//! millimetres — checked and converted in one place, so that the command line and the Python
+//! package refuse the same input with the same message and answer with the same numbers.
+
+use anyhow::{Context, bail};
+
+use crate::analysis::grid::design_grids;
+use crate::analysis::sweep::linspace;
+use crate::data::{SoilDb, SoilRecord, VehicleDb, VehicleRecord};
+use crate::report::PredictReport;
+use crate::terramech::error::check_range;
+use crate::terramech::leg::check_stepping_angle_deg;
+use crate::terramech::{Conditions, DraughtModel, Gait, ModelOptions, Soil, Vehicle, predict};
+
+/// Parses `earth | mars | moon | <m/s²>` (see [`crate::data::parse_gravity`]).
+pub fn parse_gravity(s: &str) -> anyhow::Result<f64> {
+    crate::data::parse_gravity(s).map_err(|e| {
+        if e.value.is_nan() {
+            anyhow::anyhow!(
+                "gravity = '{s}' is not understood: allowed earth, mars, moon or a number in m/s² (> 0)"
+            )
+        } else {
+            e.into()
+        }
+    })
+}
+
+/// The gravity asked for, or that of the soils' common body [m/s²], with where it came from.
+pub fn resolve_gravity(gravity: Option<&str>, soils: &[&SoilRecord]) -> anyhow::Result<(f64, String)> {
+    if let Some(s) = gravity {
+        return Ok((parse_gravity(s)?, s.to_string()));
+    }
+    let body = &soils[0].body;
+    if soils.iter().any(|r| &r.body != body) {
+        bail!("the soils are on different bodies: give --gravity (earth, mars, moon or m/s²)");
+    }
+    match crate::data::body_gravity(body) {
+        Some(g) => Ok((g, format!("{body} (the soils' body)"))),
+        None => bail!("soil body '{body}' has no gravity preset: give --gravity"),
+    }
+}
+
+/// The stepping angle asked for, or the vehicle's, checked against the model's range [deg].
+pub fn stepping_angle_deg(arg: Option<f64>, vehicle: &Vehicle) -> anyhow::Result<f64> {
+    let alpha = arg.unwrap_or(vehicle.stepping_angle.to_degrees());
+    check_stepping_angle_deg("stepping_angle_deg", alpha)?;
+    Ok(alpha)
+}
+
+/// The gaits named, each one the vehicle walks in; none named: all of the vehicle's.
+pub fn parse_gaits(names: &[String], vehicle_id: &str, allowed: &[Gait]) -> anyhow::Result<Vec<Gait>> {
+    if names.is_empty() {
+        return Ok(allowed.to_vec());
+    }
+    names
+        .iter()
+        .map(|n| {
+            let g: Gait = n.parse().map_err(anyhow::Error::msg)?;
+            if !allowed.contains(&g) {
+                let names: Vec<&str> = allowed.iter().map(|g| g.name()).collect();
+                bail!(
+                    "gait = '{g}' is not one of vehicle '{vehicle_id}''s gaits: allowed {}",
+                    names.join(", ")
+                );
+            }
+            Ok(g)
+        })
+        .collect()
+}
+
+/// The draught model named as on the command line (`mckyes-2d`, `mckyes-ali-3d`).
+pub fn parse_draught(name: &str) -> anyhow::Result<DraughtModel> {
+    [DraughtModel::Planar2d, DraughtModel::SideCrescent3d]
+        .into_iter()
+        .find(|m| m.name() == name)
+        .with_context(|| format!("draught = '{name}' is not known: allowed mckyes-2d, mckyes-ali-3d"))
+}
+
+/// The soils named (`--soil`), or every member of a class (`--soil-class`).
+pub fn select_soils<'a>(
+    db: &'a SoilDb,
+    ids: &[String],
+    class: Option<&str>,
+) -> anyhow::Result<Vec<&'a SoilRecord>> {
+    match (ids.is_empty(), class) {
+        (false, None) => ids
+            .iter()
+            .map(|id| db.get(id).map_err(anyhow::Error::from))
+            .collect(),
+        (true, Some(c)) => {
+            let members = db.class(c);
+            if members.is_empty() {
+                bail!(
+                    "soil-class = '{c}' has no soils: allowed {}",
+                    db.classes().join(", ")
+                );
+            }
+            Ok(members)
+        }
+        (false, Some(_)) => bail!("give --soil or --soil-class, not both"),
+        (true, None) => bail!("give --soil ID (one or more) or --soil-class CLASS"),
+    }
+}
+
+/// One `predict` question: one vehicle, one soil, one operating point.
+#[derive(Debug, Clone, Default)]
+pub struct PredictQuery {
+    /// Vehicle id.
+    pub vehicle: String,
+    /// Soil id.
+    pub soil: String,
+    /// At most one gait name; none: the vehicle's first.
+    pub gait: Vec<String>,
+    /// `earth | mars | moon | <m/s²>`; none: the soil's body.
+    pub gravity: Option<String>,
+    /// Slip ratio i = 1 − V/Vt, in [0, 1].
+    pub slip: f64,
+    /// Sinkage [mm]; none: the predicted (Bekker + Lyasko) slip sinkage.
+    pub sinkage_mm: Option<f64>,
+    /// Stepping angle from the horizontal [deg], in [20, 90]; none: the vehicle's.
+    pub stepping_angle_deg: Option<f64>,
+    /// Slope [deg], in [0, 90).
+    pub slope_deg: f64,
+    /// Surcharge on the soil surface [Pa], ≥ 0.
+    pub surcharge_pa: f64,
+    /// The draught's N-factors and the active force's tension zone.
+    pub options: ModelOptions,
+}
+
+impl PredictQuery {
+    /// Checks the question against the databases and answers it.
+    pub fn answer(&self, soils: &SoilDb, vehicles: &VehicleDb) -> anyhow::Result<PredictReport> {
+        let vrec = vehicles.get(&self.vehicle)?;
+        let gaits = parse_gaits(&self.gait, &vrec.id, &vrec.vehicle.gaits)?;
+        let srec = soils.get(&self.soil)?;
+        check_range("slip", self.slip, 0.0, false, 1.0, false)?;
+        if let Some(z) = self.sinkage_mm {
+            check_range("sinkage_mm", z, 0.0, false, f64::INFINITY, true)?;
+        }
+        check_range("slope_deg", self.slope_deg, 0.0, false, 90.0, true)?;
+        check_range("surcharge_pa", self.surcharge_pa, 0.0, false, f64::INFINITY, true)?;
+        let alpha_deg = stepping_angle_deg(self.stepping_angle_deg, &vrec.vehicle)?;
+        let (g, gravity_source) = resolve_gravity(self.gravity.as_deref(), &[srec])?;
+        let gait = match gaits.as_slice() {
+            [gait] => *gait,
+            _ if self.gait.is_empty() => gaits[0],
+            _ => bail!("gait = '{}': predict takes one gait", self.gait.join(",")),
+        };
+        let cond = Conditions {
+            gravity: g,
+            gait,
+            slip: self.slip,
+            sinkage: self.sinkage_mm.map(|mm| mm * 1e-3),
+            stepping_angle: alpha_deg.to_radians(),
+            slope: self.slope_deg.to_radians(),
+            surcharge: self.surcharge_pa,
+        };
+        let p = predict(&vrec.vehicle, &srec.soil, &cond, &self.options)
+            .with_context(|| format!("vehicle '{}' on soil '{}'", vrec.id, srec.id))?;
+        Ok(PredictReport::new(
+            vrec,
+            srec,
+            &cond,
+            &self.options,
+            &p,
+            &gravity_source,
+        ))
+    }
+}
+
+/// One `grid` question: drawbar pull of soils × vehicles over slip (× sinkage).
+#[derive(Debug, Clone, Default)]
+pub struct GridQuery {
+    /// Soil ids (or none, with `soil_class`).
+    pub soils: Vec<String>,
+    /// Every soil of this class instead.
+    pub soil_class: Option<String>,
+    /// Vehicle ids; none: every vehicle of the database.
+    pub vehicles: Vec<String>,
+    /// Gait name.
+    pub gait: String,
+    /// `earth | mars | moon | <m/s²>`; none: the soils' body.
+    pub gravity: Option<String>,
+    /// Slip values from 0 to 1, ≥ 2.
+    pub slip_steps: usize,
+    /// Largest sinkage [mm] of a grid from 0; none: each slip's Lyasko sinkage.
+    pub sinkage_max_mm: Option<f64>,
+    /// Sinkage values, ≥ 2 (with `sinkage_max_mm`).
+    pub sinkage_steps: usize,
+    /// Slope [deg], in [0, 90).
+    pub slope_deg: f64,
+    /// The draught's N-factors and the active force's tension zone.
+    pub options: ModelOptions,
+}
+
+/// A checked [`GridQuery`], ready to compute.
+#[derive(Debug)]
+pub struct GridPlan<'a> {
+    /// The soils, in the grid's order.
+    pub soils: Vec<&'a SoilRecord>,
+    /// The vehicles, in the grid's order.
+    pub vehicles: Vec<&'a VehicleRecord>,
+    /// The gait.
+    pub gait: Gait,
+    /// Gravity [m/s²] and where it came from.
+    pub gravity: (f64, String),
+    /// The slips.
+    pub slips: Vec<f64>,
+    /// The sinkages [m]; empty: each slip's Lyasko sinkage.
+    pub sinkages: Vec<f64>,
+    slope: f64,
+    options: ModelOptions,
+}
+
+impl GridQuery {
+    /// Checks the question against the databases.
+    pub fn plan<'a>(&self, soils: &'a SoilDb, vehicles: &'a VehicleDb) -> anyhow::Result<GridPlan<'a>> {
+        let soil_recs = select_soils(soils, &self.soils, self.soil_class.as_deref())?;
+        let vehicle_recs: Vec<_> = if self.vehicles.is_empty() {
+            vehicles.records.iter().collect()
+        } else {
+            let found = self
+                .vehicles
+                .iter()
+                .map(|id| vehicles.get(id).map_err(anyhow::Error::from));
+            found.collect::<anyhow::Result<_>>()?
+        };
+        let gait: Gait = self
+            .gait
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("gait: {e}"))?;
+        let gravity = resolve_gravity(self.gravity.as_deref(), &soil_recs)?;
+        check_range("slope_deg", self.slope_deg, 0.0, false, 90.0, true)?;
+        for (name, n) in [
+            ("slip_steps", self.slip_steps),
+            ("sinkage_steps", self.sinkage_steps),
+        ] {
+            if n < 2 {
+                bail!("{name} = {n}: allowed an integer ≥ 2");
+            }
+        }
+        let sinkages = match self.sinkage_max_mm {
+            Some(mm) => {
+                check_range("sinkage_max_mm", mm, 0.0, true, 1e4, false)?;
+                linspace(0.0, mm * 1e-3, self.sinkage_steps)
+            }
+            None => Vec::new(),
+        };
+        Ok(GridPlan {
+            soils: soil_recs,
+            vehicles: vehicle_recs,
+            gait,
+            gravity,
+            slips: linspace(0.0, 1.0, self.slip_steps),
+            sinkages,
+            slope: self.slope_deg.to_radians(),
+            options: self.options,
+        })
+    }
+}
+
+impl GridPlan<'_> {
+    /// The number of points the grid will compute.
+    pub fn points(&self) -> f64 {
+        let per_design = self.slips.len() * self.sinkages.len().max(1);
+        (per_design * self.soils.len() * self.vehicles.len()) as f64
+    }
+
+    /// Drawbar pull [N] per design (soil-major, then vehicle), each slip-major over the
+    /// sinkages (or one value per slip).
+    pub fn compute(&self) -> anyhow::Result<Vec<Vec<f64>>> {
+        let cond = Conditions {
+            gravity: self.gravity.0,
+            gait: self.gait,
+            slip: 0.0,
+            sinkage: None,
+            stepping_angle: 0.0, // each vehicle's own
+            slope: self.slope,
+            surcharge: 0.0,
+        };
+        let soils: Vec<&Soil> = self.soils.iter().map(|r| &r.soil).collect();
+        let vehicles: Vec<&Vehicle> = self.vehicles.iter().map(|r| &r.vehicle).collect();
+        Ok(design_grids(
+            &soils,
+            &vehicles,
+            &cond,
+            &self.slips,
+            &self.sinkages,
+            &self.options,
+        )?)
+    }
+}

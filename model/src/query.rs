@@ -102,6 +102,18 @@ pub fn select_soils<'a>(
     }
 }
 
+/// The soils of a class (`soils --class`), or all of them.
+pub fn soils_of_class<'a>(db: &'a SoilDb, class: Option<&str>) -> anyhow::Result<Vec<&'a SoilRecord>> {
+    let Some(c) = class else {
+        return Ok(db.records.iter().collect());
+    };
+    let members = db.class(c);
+    if members.is_empty() {
+        bail!("class = '{c}' has no soils: allowed {}", db.classes().join(", "));
+    }
+    Ok(members)
+}
+
 /// One `predict` question: one vehicle, one soil, one operating point.
 #[derive(Debug, Clone, Default)]
 pub struct PredictQuery {

@@ -30,16 +30,7 @@ pub struct ListVehiclesArgs {
 
 pub(super) fn run_soils(a: &ListSoilsArgs) -> anyhow::Result<String> {
     let db = a.db.soils()?;
-    let records: Vec<_> = match &a.class {
-        Some(c) => {
-            let r = db.class(c);
-            if r.is_empty() {
-                anyhow::bail!("class = '{c}' has no soils: allowed {}", db.classes().join(", "));
-            }
-            r
-        }
-        None => db.records.iter().collect(),
-    };
+    let records = crate::query::soils_of_class(&db, a.class.as_deref())?;
     let rows = soil_rows(&records);
     Ok(match a.format {
         Format::Json => serde_json::to_string_pretty(&rows)? + "\n",

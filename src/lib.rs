@@ -17,6 +17,7 @@
 //! - [`cli`]: the `testbed-sim` command line.
 #![warn(missing_docs)]
 
+pub mod campaign;
 pub mod cli;
 pub mod identify;
 pub mod names;

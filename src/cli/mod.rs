@@ -5,6 +5,7 @@
 //! recording is finished and readable).
 
 mod assess;
+mod campaign;
 mod figures;
 mod grid;
 mod identify;
@@ -57,6 +58,8 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Identify soil parameters from plate-sinkage and shear tests, with uncertainty and verdicts.
     Identify(identify::IdentifyArgs),
+    /// Many testbed runs over axes, soil draws and seeds, in parallel or sharded; CSV + Parquet.
+    Campaign(campaign::CampaignArgs),
 }
 
 /// What a command prints and the exit code it ends with.
@@ -260,6 +263,7 @@ pub fn main() -> ExitCode {
         Command::Assess(a) => assess::run(&a),
         Command::Validate(a) => validate::run(&a),
         Command::Identify(a) => identify::run(&a).map(Output::from),
+        Command::Campaign(a) => campaign::run(&a).map(Output::from),
     };
     match result.and_then(|out| emit(&out.text).map(|_| out.code)) {
         Ok(code) => ExitCode::from(code),

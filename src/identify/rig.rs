@@ -11,7 +11,7 @@
 //!   into the soil under the leg servo's load, a plate test with one plate, the foot. Its
 //!   normal load and sinkage give k_eq = k_c/b + k_φ and n ([`super::plate`]); feet of
 //!   different sizes in several recordings separate k_c from k_φ.
-//! - **The stroke**: over the window where the leg is within [`STROKE_WINDOW_DEG`] of vertical (the
+//! - **The stroke**: over the window where the leg is within [`STROKE_WINDOW_DEG`](crate::validation::STROKE_WINDOW_DEG) of vertical (the
 //!   validation's window, where the emergent rake agrees with the model's 90°), the slip from
 //!   the encoder and the motion capture, the load, the sinkage and the horizontal force. One
 //!   point per recording; over recordings at several slips LPTPT's whole leg force
@@ -44,7 +44,6 @@ use crate::sim::replay::Replay;
 use crate::sim::run::run;
 use crate::sim::scenario::{ResolvedScenario, Scenario};
 use crate::terramech::{LegModel, Soil};
-use crate::validation::STROKE_WINDOW_DEG;
 use crate::validation::capture::{Capture, CaptureRecorder, Window, masses};
 
 /// One recording, read.
@@ -213,25 +212,9 @@ impl Rig {
         }
     }
 
-    /// The first stroke's window: the hip within [`STROKE_WINDOW_DEG`] of vertical.
+    /// The first stroke's window: the hip within [`STROKE_WINDOW_DEG`](crate::validation::STROKE_WINDOW_DEG) of vertical.
     pub fn window(&self) -> anyhow::Result<Window> {
-        let h = &self.resolved.hip;
-        let Some((t0, t1)) = self.resolved.vertical_window(STROKE_WINDOW_DEG.to_radians()) else {
-            bail!(
-                "{}: the hip sweeps {:.1} to {:.1} deg, so the leg is never within ±{STROKE_WINDOW_DEG} deg of vertical (where the stroke is measured)",
-                self.file,
-                h.start.to_degrees(),
-                h.end.to_degrees()
-            );
-        };
-        let release = self.resolved.scenario.carriage.release_s;
-        if t0 < release {
-            bail!(
-                "{}: the leg passes vertical at {t0:.3} s, before the carriage's release at {release} s",
-                self.file
-            );
-        }
-        Window::between(&self.capture, t0, t1, self.foot_weight).with_context(|| self.file.clone())
+        Window::stroke(&self.capture, &self.resolved, self.foot_weight).with_context(|| self.file.clone())
     }
 }
 

@@ -6,6 +6,7 @@ use anyhow::Context;
 use crate::sim::math::{DQuat, DVec3};
 use crate::sim::msgs::{self, markers, topic};
 use crate::sim::record::Recorder;
+use crate::sim::scenario::ResolvedScenario;
 use crate::sim::sensors::foot_base_from_marker;
 use crate::sim::testbed::names;
 
@@ -325,6 +326,27 @@ pub struct Window {
 }
 
 impl Window {
+    /// The first stroke's window of a run of `r`: the hip within
+    /// [`super::STROKE_WINDOW_DEG`] of vertical, after the carriage's release.
+    pub fn stroke(c: &Capture, r: &ResolvedScenario, foot_weight: f64) -> anyhow::Result<Window> {
+        let deg = super::STROKE_WINDOW_DEG;
+        let h = &r.hip;
+        let Some((t0, t1)) = r.vertical_window(deg.to_radians()) else {
+            anyhow::bail!(
+                "the hip sweeps {:.1} to {:.1} deg, so the leg is never within ±{deg} deg of vertical (where the stroke is measured)",
+                h.start.to_degrees(),
+                h.end.to_degrees()
+            );
+        };
+        let release = r.scenario.carriage.release_s;
+        if t0 < release {
+            anyhow::bail!(
+                "the leg passes vertical at {t0:.3} s, before the carriage's release at {release} s"
+            );
+        }
+        Window::between(c, t0, t1, foot_weight)
+    }
+
     /// The window [t0, t1] [s] of `c`: the F/T sensor's mean force (the normal with the
     /// foot's weight along the bin's normal, `foot_weight` [N]), the encoder's and the
     /// markers' slopes, the markers' mean sinkage.

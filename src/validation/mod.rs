@@ -594,7 +594,7 @@ fn measure_static(
 }
 
 /// The model's leg state at the window's load and sinkage, at slip `slip`.
-pub(super) fn leg_state(w: &Window, r: &ResolvedScenario, slip: f64) -> LegState {
+pub fn leg_state(w: &Window, r: &ResolvedScenario, slip: f64) -> LegState {
     LegState {
         gravity: r.gravity,
         load: w.normal,

@@ -1,0 +1,326 @@
+//! Running a campaign: one run measured as the testbed's operator would (the first stroke's
+//! window of the sensors, LPTPT at the state measured there), and a shard's runs over the
+//! cores — one testbed model built per point and shared by its seeds, each run its own state.
+
+use std::collections::{BTreeMap, HashSet};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::{Context, bail};
+use rayon::prelude::*;
+
+use super::spec::{Campaign, Keep, RunId, Shard};
+use super::table::{Cell, Header, Manifest, OUTPUTS, Row, output, read_manifest};
+use crate::sim::record::{McapRecorder, Recorder, RecordingInfo};
+use crate::sim::run::{RunSummary, build, metadata, run_built, scenario_robot};
+use crate::sim::scenario::{ModeName, ResolvedScenario};
+use crate::sim::testbed::{Testbed, TestbedModel};
+use crate::terramech::{bekker, evaluate_leg, lyasko};
+use crate::validation::capture::{CaptureRecorder, Window, window_mean};
+
+/// The manifest's name in a shard's directory.
+pub const MANIFEST: &str = "manifest.jsonl";
+
+/// The directory of `shard` under a campaign's `out`: `out` itself for a whole campaign,
+/// `out/shard-K-of-N` for a slice.
+pub fn shard_dir(out: &Path, shard: Shard) -> PathBuf {
+    if shard == Shard::ALL {
+        out.to_path_buf()
+    } else {
+        out.join(format!("shard-{}-of-{}", shard.index, shard.count))
+    }
+}
+
+/// The manifest header of `c`'s `shard`.
+pub fn header(c: &Campaign, shard: Shard) -> Header {
+    Header {
+        campaign: c.name.clone(),
+        digest: c.digest.clone(),
+        shard: [shard.index, shard.count],
+        runs: c.runs(),
+        axes: c.axes.iter().map(|a| (a.key.clone(), a.numeric())).collect(),
+    }
+}
+
+/// What a shard's run did.
+#[derive(Debug)]
+pub struct ShardOutcome {
+    /// The header of its files.
+    pub header: Header,
+    /// Every row of the shard, sorted by run.
+    pub rows: Vec<Row>,
+    /// Runs done now.
+    pub ran: usize,
+    /// Runs found done in the manifest and not redone.
+    pub resumed: usize,
+}
+
+/// Runs the runs of `shard` not yet in its manifest under `dir` (`fresh`: start the
+/// manifest anew), `progress` called after each; returns the shard's rows.
+pub fn run_shard(
+    c: &Campaign,
+    shard: Shard,
+    dir: &Path,
+    urdf: &str,
+    fresh: bool,
+    progress: &(dyn Fn() + Sync),
+) -> anyhow::Result<ShardOutcome> {
+    let header = header(c, shard);
+    let (manifest, done) = Manifest::open(&dir.join(MANIFEST), &header, fresh)?;
+    let done: HashSet<u64> = done.iter().map(|r| r.run).collect();
+    let mut pending: BTreeMap<usize, Vec<RunId>> = BTreeMap::new();
+    for id in (0..c.runs()).filter(|&r| shard.holds(r) && !done.contains(&(r as u64))) {
+        let id = c.run_id(id);
+        pending.entry(id.point).or_default().push(id);
+    }
+    let ran: usize = pending.values().map(Vec::len).sum();
+    pending
+        .par_iter()
+        .try_for_each(|(&p, ids)| -> anyhow::Result<()> {
+            // One model per point, shared by its seeds; a point whose testbed cannot be built
+            // (unstable at its dt) stops each of its runs with the reason.
+            let built = build(&c.points[p], urdf).map(|tb| Built {
+                model: tb.model().clone(),
+                foot_mass: tb.foot_mass(),
+            });
+            ids.par_iter().try_for_each(|id| {
+                manifest.append(&run_row(c, *id, built.as_ref(), dir, urdf))?;
+                progress();
+                Ok(())
+            })
+        })?;
+    drop(manifest);
+    let (_, mut rows) = read_manifest(&dir.join(MANIFEST))?;
+    rows.sort_by_key(|r| r.run);
+    check_complete(&header, shard, &rows, &dir.join(MANIFEST))?;
+    Ok(ShardOutcome {
+        header,
+        rows,
+        ran,
+        resumed: done.len(),
+    })
+}
+
+/// Checks that `rows` are exactly `shard`'s runs, each once.
+pub fn check_complete(header: &Header, shard: Shard, rows: &[Row], file: &Path) -> anyhow::Result<()> {
+    let expected: Vec<u64> = (0..header.runs)
+        .filter(|&r| shard.holds(r))
+        .map(|r| r as u64)
+        .collect();
+    let found: Vec<u64> = rows.iter().map(|r| r.run).collect();
+    if found != expected {
+        let missing = expected.iter().filter(|r| !found.contains(r)).count();
+        bail!(
+            "{}: holds {} rows for the {} runs of shard {}/{} ({missing} missing, or some twice): run the shard again to finish it",
+            file.display(),
+            found.len(),
+            expected.len(),
+            shard.index,
+            shard.count
+        );
+    }
+    Ok(())
+}
+
+/// Run `id`'s row: its inputs, then what it measured, or why it stopped.
+/// A point's testbed model and its foot's mass [kg].
+struct Built {
+    model: Arc<TestbedModel>,
+    foot_mass: f64,
+}
+
+fn run_row(c: &Campaign, id: RunId, built: Result<&Built, &anyhow::Error>, dir: &Path, urdf: &str) -> Row {
+    let r = &c.points[id.point];
+    let (idx, draw) = c.coordinates(id.point);
+    let mut row = Row {
+        run: id.run as u64,
+        point: id.point as u64,
+        seed: c.seeds[id.seed],
+        axes: c
+            .axes
+            .iter()
+            .zip(&idx)
+            .map(|(a, &i)| Cell::of(&a.values[i]))
+            .collect(),
+        soil: c.draws.as_ref().map_or(r.soil_id.clone(), |d| d.class.clone()),
+        soil_draw: draw.map(|d| d as u64),
+        mode: mode_name(r.scenario.carriage.mode).into(),
+        status: "completed".into(),
+        reason: String::new(),
+        outputs: vec![None; OUTPUTS.len()],
+    };
+    set_soil(&mut row, r);
+    row.outputs[output("slip_set")] = r.slip;
+    let measured = built
+        .map_err(|e| anyhow::anyhow!("{e:#}"))
+        .and_then(|tb| simulate(c, id, tb, dir, urdf));
+    match measured {
+        Ok((summary, window)) => {
+            set_summary(&mut row, &summary);
+            match window.and_then(|(w, load_cell)| set_window(&mut row, r, &w, load_cell)) {
+                Ok(()) => {}
+                Err(e) => row.reason = format!("no stroke window: {e:#}"),
+            }
+        }
+        Err(e) => {
+            row.status = "stopped".into();
+            row.reason = format!("{e:#}");
+        }
+    }
+    row
+}
+
+/// One run from a fresh state on `tb`'s model: its summary, and its stroke window with the
+/// load cell's mean over it.
+fn simulate(
+    c: &Campaign,
+    id: RunId,
+    tb: &Built,
+    dir: &Path,
+    urdf: &str,
+) -> anyhow::Result<(RunSummary, anyhow::Result<(Window, f64)>)> {
+    let r = &c.points[id.point];
+    let seed = c.seeds[id.seed];
+    let mut capture = CaptureRecorder::default();
+    let mut mcap = match c.keep {
+        Keep::Summary => None,
+        Keep::Recordings => Some(recording(c, id, r, dir, urdf, seed)?),
+    };
+    let mut tee = Tee {
+        capture: &mut capture,
+        mcap: mcap.as_mut(),
+    };
+    let summary = run_built(
+        r,
+        Testbed::new(tb.model.clone()),
+        seed,
+        &mut tee,
+        &|_| {},
+        &|| false,
+    )?;
+    let foot_weight = tb.foot_mass * r.gravity * r.tilt.cos();
+    let window = Window::stroke(&capture.capture, r, foot_weight).map(|w| {
+        let (pull, _) = window_mean(&capture.capture.load_cell, |p| p.0, |p| p.1, w.t0, w.t1);
+        (w, pull)
+    });
+    Ok((summary, window))
+}
+
+/// The MCAP recorder of a kept run: `dir/runs/run-NNNNNN.mcap`, its point's scenario attached.
+fn recording(
+    c: &Campaign,
+    id: RunId,
+    r: &ResolvedScenario,
+    dir: &Path,
+    urdf: &str,
+    seed: u64,
+) -> anyhow::Result<McapRecorder> {
+    let runs = dir.join("runs");
+    std::fs::create_dir_all(&runs).with_context(|| format!("creating {}", runs.display()))?;
+    let info = RecordingInfo {
+        scenario: (
+            format!("{}-point-{}.toml", c.name, id.point),
+            c.texts[id.point].clone(),
+        ),
+        urdf: (
+            "testbed.urdf".into(),
+            urdf_rs::write_to_string(&scenario_robot(r, urdf)?)?,
+        ),
+        metadata: metadata(r, seed),
+    };
+    McapRecorder::create(&runs.join(format!("run-{:06}.mcap", id.run)), &info)
+}
+
+/// Records into memory and, for a kept run, to its MCAP.
+struct Tee<'a> {
+    capture: &'a mut CaptureRecorder,
+    mcap: Option<&'a mut McapRecorder>,
+}
+
+impl Recorder for Tee<'_> {
+    fn record(&mut self, topic: &'static str, t: f64, payload: &[u8]) -> anyhow::Result<()> {
+        self.capture.record(topic, t, payload)?;
+        match self.mcap.as_mut() {
+            Some(m) => m.record(topic, t, payload),
+            None => Ok(()),
+        }
+    }
+    fn finish(&mut self) -> anyhow::Result<()> {
+        self.capture.finish()?;
+        match self.mcap.as_mut() {
+            Some(m) => m.finish(),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The carriage mode's name, as the scenario spells it.
+fn mode_name(m: ModeName) -> &'static str {
+    match m {
+        ModeName::Free => "free",
+        ModeName::Driven => "driven",
+        ModeName::Braked => "braked",
+    }
+}
+
+/// The run's soil parameters (the record's, or the Monte-Carlo draw's).
+fn set_soil(row: &mut Row, r: &ResolvedScenario) {
+    let s = &r.contact.soil;
+    let values = [
+        ("soil_cohesion_pa", s.cohesion),
+        ("soil_friction_angle_deg", s.friction_angle.to_degrees()),
+        ("soil_bulk_density_kg_m3", s.bulk_density),
+        ("soil_kc", s.k_c),
+        ("soil_kphi", s.k_phi),
+        ("soil_n", s.n),
+        ("soil_shear_modulus_k_m", s.shear_modulus_ref),
+    ];
+    for (name, v) in values {
+        row.outputs[output(name)] = Some(v);
+    }
+}
+
+/// The whole run's values (ground truth and travel).
+fn set_summary(row: &mut Row, s: &RunSummary) {
+    for (name, v) in [
+        ("slip_soil", s.mean_slip),
+        ("max_sinkage_m", s.max_sinkage_m),
+        ("peak_horizontal_n", s.peak_horizontal_n),
+        ("carriage_travel_m", s.carriage_travel_m),
+    ] {
+        row.outputs[output(name)] = v.is_finite().then_some(v);
+    }
+}
+
+/// The stroke window's measurements and LPTPT at the state they describe.
+fn set_window(row: &mut Row, r: &ResolvedScenario, w: &Window, load_cell: f64) -> anyhow::Result<()> {
+    let model = &r.contact;
+    let state = crate::validation::leg_state(w, r, w.slip);
+    let e = evaluate_leg(&model.soil, &model.leg, &state, &model.options)?;
+    let (foot, soil) = (&model.leg.foot, &model.soil);
+    let z0 = bekker::static_sinkage(
+        state.load,
+        foot.area(),
+        foot.bekker_b(),
+        soil.k_c,
+        soil.k_phi,
+        soil.n,
+    );
+    let f = &e.forces;
+    for (name, v) in [
+        ("slip", w.slip),
+        ("sinkage_m", w.sinkage),
+        ("normal_n", w.normal),
+        ("force_x_n", w.fx),
+        ("load_cell_n", load_cell),
+        ("lptpt_force_n", f.total()),
+        ("lptpt_shear_ho_n", f.shear_ho),
+        ("lptpt_draught_fd_n", f.draught_fd),
+        ("lptpt_active_fa_n", f.active_fa),
+        ("lptpt_friction_ff_n", f.friction_ff),
+        ("lptpt_sinkage_m", lyasko::slip_sinkage(z0, state.slip)),
+    ] {
+        row.outputs[output(name)] = v.is_finite().then_some(v);
+    }
+    Ok(())
+}

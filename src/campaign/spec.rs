@@ -1,0 +1,415 @@
+//! The campaign file (TOML) and its expansion into runs.
+//!
+//! ```toml
+//! name = "driven_slip_load"
+//! base = "../scenarios/driven_level.toml"   # relative to this file
+//! keep = "summary"                          # or "recordings" (one MCAP per run)
+//! seeds = [1, 2]                            # default: the base scenario's seed
+//!
+//! [set]                                     # fixed changes to the base, dotted keys
+//! "sensors.ft_force_noise_n" = 0.002
+//!
+//! [[axis]]
+//! key = "carriage.slip"                     # any key of the scenario, dotted
+//! values = [0.2, 0.5, 0.8]
+//!
+//! [[axis]]
+//! key = "leg.load_n"
+//! from = 0.4
+//! to = 0.8
+//! steps = 3                                 # from, to inclusive
+//!
+//! [soil_class]                              # optional: Monte Carlo over a class
+//! class = "mars-drift"
+//! draws = 10
+//! seed = 7
+//! ```
+//!
+//! Every point's scenario is resolved when the campaign is loaded, so a bad value is an error
+//! naming the axis and the value before any run starts.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use serde::Deserialize;
+
+use crate::analysis::population::{Member, sample_soils};
+use crate::data::{DataError, FileText, SoilDb, VehicleDb};
+use crate::sim::scenario::{ResolvedScenario, Scenario};
+use crate::terramech::Soil;
+
+/// The most runs one campaign may hold (points × seeds).
+pub const MAX_RUNS: usize = 100_000;
+
+/// The campaign file as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CampaignFile {
+    name: String,
+    base: PathBuf,
+    #[serde(default)]
+    keep: Keep,
+    seeds: Option<Vec<u64>>,
+    #[serde(default)]
+    set: toml::Table,
+    #[serde(default, rename = "axis")]
+    axes: Vec<AxisSection>,
+    soil_class: Option<SoilClassSection>,
+}
+
+/// `[[axis]]`: a scenario key and its values, listed or as a range.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AxisSection {
+    key: String,
+    values: Option<Vec<toml::Value>>,
+    from: Option<f64>,
+    to: Option<f64>,
+    steps: Option<usize>,
+}
+
+/// `[soil_class]`: `draws` soils of `class`, each parameter uniform in its published range.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SoilClassSection {
+    class: String,
+    draws: usize,
+    #[serde(default)]
+    seed: u64,
+}
+
+/// What a campaign keeps of each run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Keep {
+    /// The summary row only.
+    #[default]
+    Summary,
+    /// The summary row and the run's MCAP recording.
+    Recordings,
+}
+
+/// One axis: a dotted scenario key and its values (numbers or text).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// The dotted key, e.g. `carriage.slip`.
+    pub key: String,
+    /// The values, in order.
+    pub values: Vec<toml::Value>,
+}
+
+impl Axis {
+    /// Whether every value is a number (a Float64 column; otherwise text).
+    pub fn numeric(&self) -> bool {
+        self.values.iter().all(|v| v.is_float() || v.is_integer())
+    }
+}
+
+/// The Monte-Carlo soils of a `[soil_class]`.
+#[derive(Debug, Clone)]
+pub struct Draws {
+    /// The class.
+    pub class: String,
+    /// The soils drawn, in draw order.
+    pub soils: Vec<Soil>,
+}
+
+/// A checked campaign.
+#[derive(Debug)]
+pub struct Campaign {
+    /// Its name.
+    pub name: String,
+    /// What each run keeps.
+    pub keep: Keep,
+    /// The axes, in file order.
+    pub axes: Vec<Axis>,
+    /// The soil draws, with a `[soil_class]`.
+    pub draws: Option<Draws>,
+    /// The seeds of every point.
+    pub seeds: Vec<u64>,
+    /// Every point's scenario, resolved (point order).
+    pub points: Vec<ResolvedScenario>,
+    /// Every point's scenario text (what a kept recording attaches).
+    pub texts: Vec<String>,
+    /// A digest of the campaign and base files: a manifest of another campaign is refused.
+    pub digest: String,
+}
+
+/// One run of a campaign.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunId {
+    /// Its index, in the campaign's order.
+    pub run: usize,
+    /// Its point.
+    pub point: usize,
+    /// Its seed's index.
+    pub seed: usize,
+}
+
+/// A slice of a campaign's runs: run r belongs to shard r mod count (the same on every
+/// machine, and each shard a mix of every axis value).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, from 1.
+    pub index: usize,
+    /// The number of shards.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole campaign.
+    pub const ALL: Shard = Shard { index: 1, count: 1 };
+
+    /// Parses `K/N` (1 ≤ K ≤ N).
+    pub fn parse(s: &str) -> anyhow::Result<Shard> {
+        let bad = || anyhow::anyhow!("shard = '{s}': allowed K/N with 1 ≤ K ≤ N (e.g. 3/16)");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Whether run `run` is this shard's.
+    pub fn holds(&self, run: usize) -> bool {
+        run % self.count == self.index - 1
+    }
+}
+
+impl Campaign {
+    /// Reads, checks and expands the campaign file at `path`.
+    pub fn load(path: &Path, soils: &SoilDb, vehicles: &VehicleDb) -> anyhow::Result<Campaign> {
+        let (file, text) = FileText::read(path, "campaign")?;
+        let spec: CampaignFile = FileText {
+            file: &file,
+            text: &text,
+        }
+        .parse()?;
+        crate::names::check_file_stem("name", &spec.name)?;
+        let base_path = path.parent().unwrap_or(Path::new("")).join(&spec.base);
+        let base_file = base_path.display().to_string();
+        let base_text = std::fs::read_to_string(&base_path).with_context(|| {
+            format!(
+                "{file}: base = '{}': cannot read {base_file}",
+                spec.base.display()
+            )
+        })?;
+        let mut base: toml::Table =
+            toml::from_str(&base_text).map_err(|e| DataError::from_toml(&base_file, &base_text, &e))?;
+        for (key, value) in &spec.set {
+            set_key(&mut base, key, value.clone()).with_context(|| format!("{file}: [set]"))?;
+        }
+        let axes = spec
+            .axes
+            .iter()
+            .map(axis)
+            .collect::<anyhow::Result<Vec<_>>>()
+            .with_context(|| file.clone())?;
+        let draws = spec
+            .soil_class
+            .as_ref()
+            .map(|c| soil_draws(c, soils, &axes))
+            .transpose()?;
+        let seeds = match &spec.seeds {
+            Some(s) if s.is_empty() => bail!("{file}: seeds = []: allowed one seed or more"),
+            Some(s) => s.clone(),
+            None => vec![Scenario::parse(&base_file, &base_text)?.seed],
+        };
+        let mut campaign = Campaign {
+            name: spec.name,
+            keep: spec.keep,
+            axes,
+            draws,
+            seeds,
+            points: Vec::new(),
+            texts: Vec::new(),
+            digest: digest(&[&text, &base_text]),
+        };
+        let runs = campaign.point_count().saturating_mul(campaign.seeds.len());
+        if runs > MAX_RUNS {
+            bail!("{file}: {runs} runs (points × seeds): allowed at most {MAX_RUNS}; split the campaign");
+        }
+        for p in 0..campaign.point_count() {
+            let (resolved, text) = campaign.resolve_point(p, &base, soils, vehicles)?;
+            campaign.points.push(resolved);
+            campaign.texts.push(text);
+        }
+        Ok(campaign)
+    }
+
+    /// The number of points: the axes' product, times the soil draws.
+    fn point_count(&self) -> usize {
+        let draws = self.draws.as_ref().map_or(1, |d| d.soils.len());
+        self.axes
+            .iter()
+            .fold(draws, |n, a| n.saturating_mul(a.values.len()))
+    }
+
+    /// The number of runs (points × seeds).
+    pub fn runs(&self) -> usize {
+        self.points.len() * self.seeds.len()
+    }
+
+    /// Run `run`'s point and seed.
+    pub fn run_id(&self, run: usize) -> RunId {
+        RunId {
+            run,
+            point: run / self.seeds.len(),
+            seed: run % self.seeds.len(),
+        }
+    }
+
+    /// Point `p`'s index along each axis (the first axis slowest) and its soil draw.
+    pub fn coordinates(&self, p: usize) -> (Vec<usize>, Option<usize>) {
+        let (mut rest, draw) = match &self.draws {
+            Some(d) => (p / d.soils.len(), Some(p % d.soils.len())),
+            None => (p, None),
+        };
+        let mut idx = vec![0; self.axes.len()];
+        for (k, a) in self.axes.iter().enumerate().rev() {
+            idx[k] = rest % a.values.len();
+            rest /= a.values.len();
+        }
+        (idx, draw)
+    }
+
+    /// Point `p`'s scenario: the base with the axes' values set, the drawn soil in place.
+    fn resolve_point(
+        &self,
+        p: usize,
+        base: &toml::Table,
+        soils: &SoilDb,
+        vehicles: &VehicleDb,
+    ) -> anyhow::Result<(ResolvedScenario, String)> {
+        let (idx, draw) = self.coordinates(p);
+        let mut table = base.clone();
+        let mut label = Vec::new();
+        for (a, &i) in self.axes.iter().zip(&idx) {
+            set_key(&mut table, &a.key, a.values[i].clone())?;
+            label.push(format!("{} = {}", a.key, a.values[i]));
+        }
+        if let Some(d) = &self.draws {
+            // The class's first member names the soil (its body's gravity); the draw replaces
+            // its parameters below.
+            set_key(
+                &mut table,
+                "soil.id",
+                toml::Value::String(soils.class(&d.class)[0].id.clone()),
+            )?;
+            label.push(format!("soil draw {}", draw.unwrap_or(0)));
+        }
+        let what = || format!("campaign {}, point {p} ({})", self.name, label.join(", "));
+        let text = toml::to_string(&table).with_context(what)?;
+        let scenario = Scenario::parse("<campaign point>", &text).with_context(what)?;
+        let mut resolved = scenario.resolve(soils, vehicles).with_context(what)?;
+        if let (Some(d), Some(k)) = (&self.draws, draw) {
+            resolved.contact.soil = d.soils[k].clone();
+        }
+        Ok((resolved, text))
+    }
+}
+
+/// An `[[axis]]` checked: a key, and values listed or a range.
+fn axis(a: &AxisSection) -> anyhow::Result<Axis> {
+    let key = &a.key;
+    if key.split('.').any(str::is_empty) {
+        bail!("axis key = '{key}': allowed a dotted scenario key such as carriage.slip");
+    }
+    if key == "seed" {
+        bail!("axis key = 'seed': give the seeds as `seeds = [...]`");
+    }
+    let values = match (&a.values, a.from, a.to, a.steps) {
+        (Some(v), None, None, None) if !v.is_empty() => v.clone(),
+        (Some(_), None, None, None) => bail!("axis {key}: values = []: allowed one value or more"),
+        (None, Some(from), Some(to), Some(steps)) => {
+            if !(from.is_finite() && to.is_finite()) || steps < 1 {
+                bail!(
+                    "axis {key}: from = {from}, to = {to}, steps = {steps}: allowed finite ends and steps ≥ 1"
+                );
+            }
+            let v = if steps == 1 {
+                vec![from]
+            } else {
+                crate::analysis::sweep::linspace(from, to, steps)
+            };
+            v.into_iter().map(toml::Value::Float).collect()
+        }
+        _ => bail!("axis {key}: give values = [...], or from, to and steps"),
+    };
+    for v in &values {
+        if !(v.is_float() || v.is_integer() || v.is_str() || v.is_bool()) {
+            bail!("axis {key}: value {v}: allowed numbers, text or true/false");
+        }
+    }
+    Ok(Axis {
+        key: key.clone(),
+        values,
+    })
+}
+
+/// The `[soil_class]` draws.
+fn soil_draws(c: &SoilClassSection, soils: &SoilDb, axes: &[Axis]) -> anyhow::Result<Draws> {
+    if axes.iter().any(|a| a.key == "soil.id") {
+        bail!("an axis on soil.id and a [soil_class] both choose the soil: give one");
+    }
+    let members = soils.class(&c.class);
+    if members.is_empty() {
+        bail!(
+            "soil_class.class = '{}' has no soils: allowed {}",
+            c.class,
+            soils.classes().join(", ")
+        );
+    }
+    if c.draws == 0 {
+        bail!("soil_class.draws = 0: allowed 1 or more");
+    }
+    let body = &members[0].body;
+    if let Some(m) = members.iter().find(|m| &m.body != body) {
+        bail!(
+            "soil_class.class = '{}' mixes bodies ({body}, {}): allowed a class on one body",
+            c.class,
+            m.body
+        );
+    }
+    let members: Vec<Member> = members.into_iter().map(Member::from).collect();
+    let drawn = sample_soils(&members, c.draws, c.seed);
+    for (k, s) in drawn.iter().enumerate() {
+        s.validate()
+            .with_context(|| format!("soil_class draw {k} of {}", c.class))?;
+    }
+    Ok(Draws {
+        class: c.class.clone(),
+        soils: drawn,
+    })
+}
+
+/// Sets the dotted `key` of `table` to `value`, making the tables on the way.
+fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> anyhow::Result<()> {
+    let (head, last) = key.rsplit_once('.').map_or((None, key), |(h, l)| (Some(h), l));
+    let mut t = table;
+    for part in head.into_iter().flat_map(|h| h.split('.')) {
+        let entry = t
+            .entry(part)
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = entry
+            .as_table_mut()
+            .with_context(|| format!("key = '{key}': '{part}' is a value of the scenario, not a section"))?;
+    }
+    t.insert(last.to_string(), value);
+    Ok(())
+}
+
+/// A 64-bit FNV-1a digest of the texts, in hex: what a manifest is checked against.
+fn digest(texts: &[&str]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for t in texts {
+        for b in t.bytes().chain([0xff]) {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    format!("{h:016x}")
+}

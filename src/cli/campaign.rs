@@ -1,0 +1,213 @@
+//! `testbed-sim campaign run | merge`: many testbed runs over axes, soil draws and seeds, on
+//! the cores of one machine or sharded over a Slurm job array (docs/campaign.sbatch).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+
+use super::run::TESTBED_URDF;
+use super::{DbArgs, progress_bar};
+use crate::campaign::exec::{MANIFEST, check_complete, run_shard, shard_dir};
+use crate::campaign::plots::write_plots;
+use crate::campaign::table::{Header, Row, csv, read_manifest, write_parquet};
+use crate::campaign::{Campaign, Shard};
+
+/// Arguments of `campaign`.
+#[derive(Debug, clap::Args)]
+pub struct CampaignArgs {
+    #[command(subcommand)]
+    command: CampaignCommand,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum CampaignCommand {
+    /// Run a campaign, or one shard of it; a run already in the shard's manifest is not redone.
+    Run(CampaignRunArgs),
+    /// Combine the shards of a campaign (OUT/shard-K-of-N) into one summary in OUT.
+    Merge(MergeArgs),
+}
+
+/// Arguments of `campaign run`.
+#[derive(Debug, clap::Args)]
+pub struct CampaignRunArgs {
+    /// Campaign file (see campaigns/).
+    campaign: PathBuf,
+    /// Output directory; default out/campaigns/<name>. A shard writes OUT/shard-K-of-N.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Run only shard K of N (run r belongs to shard r mod N + 1), e.g. 3/16.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Worker threads; default one per core.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print only the summary.
+    #[arg(long)]
+    quiet: bool,
+    /// Start the manifest anew (redo every run) instead of resuming it.
+    #[arg(long)]
+    force: bool,
+    #[command(flatten)]
+    db: DbArgs,
+}
+
+/// Arguments of `campaign merge`.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The campaign's output directory, holding its shard-K-of-N directories.
+    dir: PathBuf,
+    #[command(flatten)]
+    overwrite: super::OverwriteArgs,
+}
+
+pub(super) fn run(a: &CampaignArgs) -> anyhow::Result<String> {
+    match &a.command {
+        CampaignCommand::Run(r) => run_campaign(r),
+        CampaignCommand::Merge(m) => merge(m),
+    }
+}
+
+fn run_campaign(a: &CampaignRunArgs) -> anyhow::Result<String> {
+    let c = Campaign::load(&a.campaign, &a.db.soils()?, &a.db.vehicles()?)?;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(Shard::parse)
+        .transpose()?
+        .unwrap_or(Shard::ALL);
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out/campaigns").join(&c.name));
+    let dir = shard_dir(&out, shard);
+    let threads = match a.threads {
+        Some(0) => bail!("threads = 0: allowed 1 or more"),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let shard_runs = (0..c.runs()).filter(|&r| shard.holds(r)).count();
+    let bar = progress_bar(shard_runs as u64, a.quiet);
+    bar.set_message(c.name.clone());
+    let start = Instant::now();
+    let done = pool.install(|| run_shard(&c, shard, &dir, TESTBED_URDF, a.force, &|| bar.inc(1)))?;
+    let wall = start.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let files = write_summary(&done.header, &done.rows, &dir, shard == Shard::ALL)?;
+    let stopped = done.rows.iter().filter(|r| r.status != "completed").count();
+    Ok(format!(
+        "campaign {}: shard {}/{}: {} runs ({} now, {} resumed from {}), {stopped} stopped\n\
+         {} runs in {wall:.1} s on {threads} threads ({:.2} runs/s)\nwrote {}\n",
+        c.name,
+        shard.index,
+        shard.count,
+        done.rows.len(),
+        done.ran,
+        done.resumed,
+        dir.join(MANIFEST).display(),
+        done.ran,
+        done.ran as f64 / wall.max(1e-9),
+        files
+    ))
+}
+
+/// Writes `summary.csv` and `summary.parquet` in `dir`, and with `plots` the charts in
+/// `dir/plots`; returns what it wrote, for the summary line.
+fn write_summary(header: &Header, rows: &[Row], dir: &Path, plots: bool) -> anyhow::Result<String> {
+    crate::output::write(&dir.join("summary.csv"), csv(header, rows))?;
+    write_parquet(&dir.join("summary.parquet"), header, rows)?;
+    let mut wrote = format!("{}/summary.csv, summary.parquet", dir.display());
+    if plots {
+        let charts = write_plots(header, rows, &dir.join("plots"))?;
+        wrote.push_str(&format!(", {} charts in {}/plots", charts.len(), dir.display()));
+    }
+    Ok(wrote)
+}
+
+fn merge(a: &MergeArgs) -> anyhow::Result<String> {
+    let shards = shard_dirs(&a.dir)?;
+    let outputs = [a.dir.join("summary.csv"), a.dir.join("summary.parquet")];
+    crate::output::refuse_existing(outputs.iter().map(PathBuf::as_path), a.overwrite.force)?;
+    let mut header: Option<Header> = None;
+    let mut rows = Vec::new();
+    for (shard, dir) in &shards {
+        let file = dir.join(MANIFEST);
+        let (h, r) = read_manifest(&file)?;
+        if h.shard != [shard.index, shard.count] {
+            bail!(
+                "{}: its header is of shard {}/{}, not of its directory's",
+                file.display(),
+                h.shard[0],
+                h.shard[1]
+            );
+        }
+        if let Some(first) = &header
+            && !first.same_campaign(&h)
+        {
+            bail!(
+                "{}: of campaign '{}' (digest {}), not of the first shard's '{}' (digest {})",
+                file.display(),
+                h.campaign,
+                h.digest,
+                first.campaign,
+                first.digest
+            );
+        }
+        let mut r = r;
+        r.sort_by_key(|row| row.run);
+        check_complete(&h, *shard, &r, &file)?;
+        rows.extend(r);
+        header.get_or_insert(h);
+    }
+    let mut header = header.context("no shards")?;
+    header.shard = [1, 1];
+    rows.sort_by_key(|r| r.run);
+    let files = write_summary(&header, &rows, &a.dir, true)?;
+    Ok(format!(
+        "campaign {}: merged {} shards, {} runs\nwrote {files}\n",
+        header.campaign,
+        shards.len(),
+        rows.len()
+    ))
+}
+
+/// The shard directories under `dir`, all N of one count, in order.
+fn shard_dirs(dir: &Path) -> anyhow::Result<Vec<(Shard, PathBuf)>> {
+    let entries = std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))?;
+    let mut found = Vec::new();
+    for e in entries {
+        let e = e?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = name.strip_prefix("shard-") else {
+            continue;
+        };
+        let shard = rest.replace("-of-", "/");
+        found.push((
+            Shard::parse(&shard).with_context(|| format!("{}", e.path().display()))?,
+            e.path(),
+        ));
+    }
+    found.sort_by_key(|(s, _)| (s.count, s.index));
+    let Some(count) = found.first().map(|(s, _)| s.count) else {
+        bail!(
+            "{} holds no shard-K-of-N directories (from `campaign run --shard K/N --out {}`)",
+            dir.display(),
+            dir.display()
+        );
+    };
+    if found.iter().any(|(s, _)| s.count != count) {
+        bail!(
+            "{} holds shards of different counts N: merge one partition",
+            dir.display()
+        );
+    }
+    let have: Vec<usize> = found.iter().map(|(s, _)| s.index).collect();
+    if let Some(k) = (1..=count).find(|k| !have.contains(k)) {
+        bail!(
+            "{}: shard {k}/{count} is missing: run it (campaign run --shard {k}/{count}) before merging",
+            dir.display()
+        );
+    }
+    Ok(found)
+}

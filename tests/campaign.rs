@@ -1,0 +1,356 @@
+//! Campaigns (issue 17): sharding, merging and resuming give the same summary as one whole
+//! run; each row is what a single `testbed-sim run` of its point measures; the Monte-Carlo
+//! draws stay within the class's published ranges; bad campaign input is a clear error.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{cli, temp_dir};
+use testbed_sim::campaign::exec::{MANIFEST, run_shard};
+use testbed_sim::campaign::table::{OUTPUTS, output, read_manifest, read_parquet};
+use testbed_sim::campaign::{Campaign, Shard};
+use testbed_sim::data::{SoilDb, VehicleDb};
+use testbed_sim::sim::record::NullRecorder;
+
+const URDF: &str = include_str!("../urdf/testbed.urdf");
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+/// A 12-run campaign: 3 slips × 2 loads × 2 seeds, with sensor noise (so seeds differ).
+fn small_campaign(dir: &Path) -> PathBuf {
+    let text = format!(
+        r#"name = "small"
+base = "{}"
+seeds = [3, 4]
+
+[set]
+"sensors.ft_force_noise_n" = 0.002
+"sensors.mocap_noise_mm" = 0.05
+
+[[axis]]
+key = "carriage.slip"
+values = [0.2, 0.5, 0.8]
+
+[[axis]]
+key = "leg.load_n"
+from = 0.5
+to = 0.63
+steps = 2
+"#,
+        repo("scenarios/driven_level.toml").display()
+    );
+    let path = dir.join("small.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn run_cli(args: &[&str]) -> String {
+    let o = cli(args);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The issue's gate on sharding: N shards merged equal one unsharded campaign, byte for byte
+/// in the CSV and as equal tables in Parquet. Catches a partition that drops or repeats a
+/// run, a merge that orders rows by shard, a row that depends on its thread or shard.
+#[test]
+fn shards_merged_equal_the_whole_campaign() {
+    let tmp = temp_dir();
+    let file = small_campaign(tmp.path());
+    let (whole, sharded) = (tmp.path().join("whole"), tmp.path().join("sharded"));
+    let f = file.to_str().unwrap();
+    run_cli(&[
+        "campaign",
+        "run",
+        f,
+        "--out",
+        whole.to_str().unwrap(),
+        "--quiet",
+        "--threads",
+        "2",
+    ]);
+    for k in 1..=5 {
+        let shard = format!("{k}/5");
+        let out = run_cli(&[
+            "campaign",
+            "run",
+            f,
+            "--out",
+            sharded.to_str().unwrap(),
+            "--shard",
+            &shard,
+            "--threads",
+            "1",
+            "--quiet",
+        ]);
+        assert!(out.contains(&format!("shard {k}/5")), "{out}");
+    }
+    let merged = run_cli(&["campaign", "merge", sharded.to_str().unwrap()]);
+    assert!(merged.contains("merged 5 shards, 12 runs"), "{merged}");
+    let csv = |d: &Path| std::fs::read(d.join("summary.csv")).unwrap();
+    assert_eq!(csv(&whole), csv(&sharded));
+    let (a, b) = (
+        read_parquet(&whole.join("summary.parquet")).unwrap(),
+        read_parquet(&sharded.join("summary.parquet")).unwrap(),
+    );
+    assert_eq!(a, b);
+    assert_eq!(a.iter().map(|x| x.num_rows()).sum::<usize>(), 12);
+    assert_eq!(a[0].num_columns(), 3 + 2 + 5 + OUTPUTS.len());
+    // Every run completed, seeds differ (the noise), and the plots are there.
+    let text = String::from_utf8(csv(&whole)).unwrap();
+    assert_eq!(
+        text.lines().filter(|l| l.contains(",completed,")).count(),
+        12,
+        "{text}"
+    );
+    for stem in [
+        "carriage.slip_force",
+        "carriage.slip_sinkage",
+        "leg.load_n_force",
+        "leg.load_n_sinkage",
+    ] {
+        for ext in ["png", "svg"] {
+            assert!(
+                whole.join("plots").join(format!("{stem}.{ext}")).exists(),
+                "{stem}.{ext}"
+            );
+        }
+    }
+    // A merge of an incomplete partition is refused, naming the missing shard.
+    std::fs::remove_dir_all(sharded.join("shard-4-of-5")).unwrap();
+    let o = cli(&["campaign", "merge", sharded.to_str().unwrap(), "--force"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("shard 4/5 is missing"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// A pre-empted shard resumes: the runs in its manifest are not redone (a row marked in the
+/// manifest survives into the summary), a line torn by the kill is redone, and the summary
+/// then equals one uninterrupted run's. Catches a resume that redoes everything, or that
+/// trusts a torn line.
+#[test]
+fn a_killed_shard_resumes_without_redoing_its_runs() {
+    let tmp = temp_dir();
+    let file = small_campaign(tmp.path());
+    let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
+    let c = Campaign::load(&file, &soils, &vehicles).unwrap();
+    let (whole, resumed) = (tmp.path().join("whole"), tmp.path().join("resumed"));
+    let all = run_shard(&c, Shard::ALL, &whole, URDF, false, &|| {}).unwrap();
+    assert_eq!((all.ran, all.resumed, all.rows.len()), (12, 0, 12));
+
+    // The kill: 5 runs finished, a sixth half written; one finished row marked.
+    std::fs::create_dir_all(&resumed).unwrap();
+    let text = std::fs::read_to_string(whole.join(MANIFEST)).unwrap();
+    let mut lines: Vec<String> = text.lines().take(6).map(String::from).collect();
+    let marked = lines[2].replace(
+        "\"status\":\"completed\"",
+        "\"status\":\"completed\",\"reason\":\"MARK\"",
+    );
+    let marked = marked.replacen(",\"reason\":\"\"", "", 1);
+    lines[2] = marked;
+    let torn = &text.lines().nth(6).unwrap()[..40];
+    std::fs::write(resumed.join(MANIFEST), lines.join("\n") + "\n" + torn).unwrap();
+
+    let again = run_shard(&c, Shard::ALL, &resumed, URDF, false, &|| {}).unwrap();
+    assert_eq!((again.ran, again.resumed), (7, 5));
+    let marked_rows: Vec<_> = again.rows.iter().filter(|r| r.reason == "MARK").collect();
+    assert_eq!(marked_rows.len(), 1, "the finished run was redone");
+    let clean: Vec<_> = again
+        .rows
+        .iter()
+        .map(|r| {
+            let mut r = r.clone();
+            r.reason.clear();
+            r
+        })
+        .collect();
+    assert_eq!(clean, all.rows);
+    // The torn line is gone from the manifest: it reads back whole.
+    let (_, rows) = read_manifest(&resumed.join(MANIFEST)).unwrap();
+    assert_eq!(rows.len(), 12);
+}
+
+/// Each row is what one `run` of its point measures: the campaign's point scenario (base,
+/// [set], axis values) run on its own testbed with its seed gives the same peak force, travel
+/// and sinkage to the bit, although the campaign shares one model across the point's seeds.
+/// Catches an axis value set on the wrong key, a seed not passed, state leaking between runs
+/// that share a model.
+#[test]
+fn a_row_is_what_one_run_of_its_point_measures() {
+    let tmp = temp_dir();
+    let file = small_campaign(tmp.path());
+    let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
+    let c = Campaign::load(&file, &soils, &vehicles).unwrap();
+    let done = run_shard(&c, Shard::ALL, tmp.path(), URDF, false, &|| {}).unwrap();
+    for row in done.rows.iter().filter(|r| [0, 1, 7].contains(&r.run)) {
+        let id = c.run_id(row.run as usize);
+        let r = &c.points[id.point];
+        assert_eq!(r.scenario.carriage.slip, row.axes[0].as_number());
+        assert_eq!(Some(r.scenario.leg.load_n), row.axes[1].as_number());
+        let s = testbed_sim::sim::run::run(r, URDF, row.seed, &mut NullRecorder, &|_| {}, &|| false).unwrap();
+        let get = |n: &str| row.outputs[output(n)].unwrap();
+        assert_eq!(get("peak_horizontal_n"), s.peak_horizontal_n);
+        assert_eq!(get("carriage_travel_m"), s.carriage_travel_m);
+        assert_eq!(get("max_sinkage_m"), s.max_sinkage_m);
+        assert_eq!(get("slip_set"), r.slip.unwrap());
+        // LPTPT's force is the sum of its four parts (a consistency check of the columns).
+        let parts: f64 = [
+            "lptpt_shear_ho_n",
+            "lptpt_draught_fd_n",
+            "lptpt_active_fa_n",
+            "lptpt_friction_ff_n",
+        ]
+        .iter()
+        .map(|n| get(n))
+        .sum();
+        assert!((get("lptpt_force_n") - parts).abs() < 1e-12);
+    }
+    // The two seeds of a point see different noise, hence different sensor slips.
+    let slip = output("slip");
+    assert_ne!(done.rows[0].outputs[slip], done.rows[1].outputs[slip]);
+    assert_eq!(done.rows[0].point, done.rows[1].point);
+}
+
+/// The Monte-Carlo draws of a `[soil_class]`: reproducible from the seed, each parameter within
+/// the published range of some member of the class (analysis::population's rule).
+#[test]
+fn soil_class_draws_stay_in_the_published_ranges() {
+    let tmp = temp_dir();
+    let file = tmp.path().join("mc.toml");
+    let text = format!(
+        "name = \"mc\"\nbase = \"{}\"\n[soil_class]\nclass = \"mars-drift\"\ndraws = 12\nseed = 5\n",
+        repo("scenarios/braked_slope.toml").display()
+    );
+    std::fs::write(&file, text).unwrap();
+    let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
+    let a = Campaign::load(&file, &soils, &vehicles).unwrap();
+    let b = Campaign::load(&file, &soils, &vehicles).unwrap();
+    let draws = &a.draws.as_ref().unwrap().soils;
+    assert_eq!(draws, &b.draws.as_ref().unwrap().soils);
+    assert_eq!(a.runs(), 12);
+    let members = soils.class("mars-drift");
+    for (k, s) in draws.iter().enumerate() {
+        assert_eq!(a.points[k].contact.soil, *s, "draw {k} is not the simulated soil");
+        let phi = s.friction_angle.to_degrees();
+        let within = members.iter().any(|m| {
+            let [lo, hi] = m
+                .range
+                .get("friction_angle_deg")
+                .copied()
+                .unwrap_or([m.soil.friction_angle.to_degrees(); 2]);
+            (lo - 1e-9..=hi + 1e-9).contains(&phi)
+        });
+        assert!(within, "draw {k}: φ = {phi}° outside every member's range");
+    }
+    assert!(draws.windows(2).any(|w| w[0] != w[1]), "the draws are all alike");
+}
+
+/// Bad campaign input is an exit-2 error naming the field and what is allowed.
+#[test]
+fn bad_campaigns_are_clear_errors() {
+    let tmp = temp_dir();
+    let base = repo("scenarios/driven_level.toml");
+    let cases: &[(&str, &str)] = &[
+        ("[[axis]]\nkey = \"carriage.slipp\"\nvalues = [0.1]", "slipp"),
+        (
+            "[[axis]]\nkey = \"carriage.slip\"\nvalues = []",
+            "values = []: allowed one value or more",
+        ),
+        (
+            "[[axis]]\nkey = \"carriage.slip\"\nvalues = [1.5]",
+            "carriage.slip = 1.5",
+        ),
+        (
+            "[[axis]]\nkey = \"carriage.slip\"\nfrom = 0.1",
+            "give values = [...], or from, to and steps",
+        ),
+        (
+            "[[axis]]\nkey = \"duration_s.x\"\nvalues = [1]",
+            "'duration_s' is a value of the scenario, not a section",
+        ),
+        (
+            "[[axis]]\nkey = \"seed\"\nvalues = [1]",
+            "give the seeds as `seeds = [...]`",
+        ),
+        ("seeds = []", "seeds = []: allowed one seed or more"),
+        (
+            "[soil_class]\nclass = \"mud\"\ndraws = 3",
+            "soil_class.class = 'mud' has no soils",
+        ),
+        (
+            "[soil_class]\nclass = \"mars-drift\"\ndraws = 0",
+            "soil_class.draws = 0",
+        ),
+        ("colour = 3", "unknown field `colour`"),
+    ];
+    for (k, (extra, expect)) in cases.iter().enumerate() {
+        let file = tmp.path().join(format!("bad{k}.toml"));
+        std::fs::write(
+            &file,
+            format!("name = \"bad\"\nbase = \"{}\"\n{extra}\n", base.display()),
+        )
+        .unwrap();
+        let o = cli(&[
+            "campaign",
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            tmp.path().join("o").to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "case {k}: {err}");
+        assert!(err.contains(expect), "case {k}: expected '{expect}' in: {err}");
+        assert_eq!(err.lines().count(), 1, "case {k}: {err}");
+    }
+    let file = small_campaign(tmp.path());
+    for shard in ["0/3", "4/3", "a/b", "3"] {
+        let o = cli(&[
+            "campaign",
+            "run",
+            file.to_str().unwrap(),
+            "--shard",
+            shard,
+            "--out",
+            tmp.path().join("o").to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).contains(&format!("shard = '{shard}': allowed K/N")));
+    }
+    // The manifest of another campaign is refused, not appended to.
+    let out = tmp.path().join("shared");
+    run_cli(&[
+        "campaign",
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let other = tmp.path().join("other.toml");
+    std::fs::write(
+        &other,
+        std::fs::read_to_string(&file)
+            .unwrap()
+            .replace("[0.2, 0.5, 0.8]", "[0.3]"),
+    )
+    .unwrap();
+    let o = cli(&[
+        "campaign",
+        "run",
+        other.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is the manifest of campaign 'small'"));
+}

@@ -8,7 +8,8 @@
 #   sbatch --dependency=afterok:"$jobid" --wrap "testbed-sim campaign merge $OUT"
 #
 # The merged OUT/summary.csv is byte for byte the one an unsharded run writes, and
-# OUT/summary.parquet the same table (tests/campaign.rs checks both).
+# OUT/summary.parquet the same table (tests/campaign.rs checks both). N must be 2 or more:
+# a 1-shard campaign writes OUT itself, with nothing to merge.
 #SBATCH --job-name=testbed-campaign
 #SBATCH --array=1-16
 #SBATCH --cpus-per-task=4
@@ -20,9 +21,11 @@ set -euo pipefail
 
 CAMPAIGN="${CAMPAIGN:-campaigns/driven_slip_load.toml}"
 OUT="${OUT:-out/campaigns/driven_slip_load}"
-# The array's size, also where SLURM_ARRAY_TASK_COUNT is missing (Slurm < 18.08).
-N="${SLURM_ARRAY_TASK_COUNT:-$((SLURM_ARRAY_TASK_MAX - SLURM_ARRAY_TASK_MIN + 1))}"
-K="$((SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN + 1))"
+# The partition is fixed: N is the campaign's shard count, not the size of this submission,
+# so re-submitting only failed tasks (sbatch --array=3,7 docs/campaign.sbatch) runs exactly
+# shards 3/N and 7/N again. Keep --array=1-N above equal to SHARDS.
+N="${SHARDS:-16}"
+K="$SLURM_ARRAY_TASK_ID"
 
 testbed-sim campaign run "$CAMPAIGN" --out "$OUT" --shard "$K/$N" \
   --threads "${SLURM_CPUS_PER_TASK:-1}" --quiet

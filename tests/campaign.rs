@@ -11,6 +11,7 @@ use testbed_sim::campaign::exec::{MANIFEST, run_shard};
 use testbed_sim::campaign::table::{OUTPUTS, output, read_manifest, read_parquet};
 use testbed_sim::campaign::{Campaign, Shard};
 use testbed_sim::data::{SoilDb, VehicleDb};
+use testbed_sim::identify::rig::Rig;
 use testbed_sim::sim::record::NullRecorder;
 
 const URDF: &str = include_str!("../urdf/testbed.urdf");
@@ -123,6 +124,18 @@ fn shards_merged_equal_the_whole_campaign() {
             );
         }
     }
+    // A copy of a shard under another name would merge its rows twice: refused.
+    let copy = sharded.join("shard-01-of-5");
+    std::fs::create_dir_all(&copy).unwrap();
+    std::fs::copy(sharded.join("shard-1-of-5").join(MANIFEST), copy.join(MANIFEST)).unwrap();
+    let o = cli(&["campaign", "merge", sharded.to_str().unwrap(), "--force"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("not a shard directory"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    std::fs::remove_dir_all(&copy).unwrap();
     // A merge of an incomplete partition is refused, naming the missing shard.
     std::fs::remove_dir_all(sharded.join("shard-4-of-5")).unwrap();
     let o = cli(&["campaign", "merge", sharded.to_str().unwrap(), "--force"]);
@@ -176,33 +189,80 @@ fn a_killed_shard_resumes_without_redoing_its_runs() {
         .collect();
     assert_eq!(clean, all.rows);
     // The torn line is gone from the manifest: it reads back whole.
-    let (_, rows) = read_manifest(&resumed.join(MANIFEST)).unwrap();
+    let (_, rows) = read_manifest(&resumed.join(MANIFEST), None).unwrap();
     assert_eq!(rows.len(), 12);
+    // A row given twice alike is read once; twice differently, or a row of another shard, is
+    // an error that says how to recover (catches a check_complete or a reader that lets
+    // duplicates through).
+    let path = resumed.join(MANIFEST);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let second = text.lines().nth(2).unwrap().to_string();
+    std::fs::write(&path, format!("{text}{second}\n")).unwrap();
+    assert_eq!(read_manifest(&path, None).unwrap().1.len(), 12);
+    std::fs::write(
+        &path,
+        format!("{text}{}\n", second.replace("\"seed\":", "\"seed\":9")),
+    )
+    .unwrap();
+    let err = format!("{:#}", read_manifest(&path, None).unwrap_err());
+    assert!(
+        err.contains("in the manifest twice, differently") && err.contains("--force"),
+        "{err}"
+    );
+    let header = read_manifest(&whole.join(MANIFEST), None).unwrap().0;
+    let err = format!(
+        "{:#}",
+        read_manifest(&whole.join(MANIFEST), Some(Shard { index: 2, count: 3 })).unwrap_err()
+    );
+    assert!(err.contains("is not a row of shard 2/3"), "{err}");
+    let rows = &all.rows[..11];
+    let err = format!(
+        "{:#}",
+        testbed_sim::campaign::exec::check_complete(&header, Shard::ALL, rows, &path).unwrap_err()
+    );
+    assert!(err.contains("holds 11 rows for the 12 runs"), "{err}");
 }
 
-/// Each row is what one `run` of its point measures: the campaign's point scenario (base,
-/// [set], axis values) run on its own testbed with its seed gives the same peak force, travel
-/// and sinkage to the bit, although the campaign shares one model across the point's seeds.
-/// Catches an axis value set on the wrong key, a seed not passed, state leaking between runs
-/// that share a model.
+/// Each row is what its recording says (a consistency check against an independent reader:
+/// identify's `Rig`, which decodes the kept MCAP, re-resolves its attached scenario text and
+/// takes the foot's weight from its attached URDF): the sensor slip, normal load and force of
+/// the stroke window to the bit, and the ground truth against a fresh `run` of the point's
+/// text. Catches an axis value set on the wrong key, a seed not passed (the sensors' slip
+/// depends on the seed's noise), a wrong foot weight, state leaking between the runs that
+/// share a point's model, a recording left unfinished.
 #[test]
-fn a_row_is_what_one_run_of_its_point_measures() {
+fn a_row_is_what_its_recording_says() {
     let tmp = temp_dir();
     let file = small_campaign(tmp.path());
+    let text = std::fs::read_to_string(&file)
+        .unwrap()
+        .replace("seeds = [3, 4]", "seeds = [3, 4]\nkeep = \"recordings\"");
+    std::fs::write(&file, text).unwrap();
     let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
     let c = Campaign::load(&file, &soils, &vehicles).unwrap();
     let done = run_shard(&c, Shard::ALL, tmp.path(), URDF, false, &|| {}).unwrap();
-    for row in done.rows.iter().filter(|r| [0, 1, 7].contains(&r.run)) {
-        let id = c.run_id(row.run as usize);
-        let r = &c.points[id.point];
-        assert_eq!(r.scenario.carriage.slip, row.axes[0].as_number());
-        assert_eq!(Some(r.scenario.leg.load_n), row.axes[1].as_number());
-        let s = testbed_sim::sim::run::run(r, URDF, row.seed, &mut NullRecorder, &|_| {}, &|| false).unwrap();
+    for row in &done.rows {
+        let rec = tmp.path().join("runs").join(format!("run-{:06}.mcap", row.run));
+        let rig = Rig::read(&rec, &soils, &vehicles).unwrap();
+        let w = rig.window().unwrap();
         let get = |n: &str| row.outputs[output(n)].unwrap();
+        assert_eq!(
+            (get("slip"), get("normal_n"), get("force_x_n")),
+            (w.slip, w.normal, w.fx),
+            "run {}",
+            row.run
+        );
+        assert_eq!(get("sinkage_m"), w.sinkage);
+        assert_eq!(rig.seed, row.seed);
+        assert_eq!(row.mode, "driven");
+        let r = &rig.resolved;
+        assert_eq!(r.slip, row.outputs[output("slip_set")]);
+        assert_eq!(Some(r.scenario.leg.load_n), row.axes[1].as_number());
+        assert_eq!(get("soil_cohesion_pa"), r.contact.soil.cohesion);
+        assert_eq!(get("soil_n"), r.contact.soil.n);
+        let s = testbed_sim::sim::run::run(r, URDF, row.seed, &mut NullRecorder, &|_| {}, &|| false).unwrap();
         assert_eq!(get("peak_horizontal_n"), s.peak_horizontal_n);
         assert_eq!(get("carriage_travel_m"), s.carriage_travel_m);
-        assert_eq!(get("max_sinkage_m"), s.max_sinkage_m);
-        assert_eq!(get("slip_set"), r.slip.unwrap());
         // LPTPT's force is the sum of its four parts (a consistency check of the columns).
         let parts: f64 = [
             "lptpt_shear_ho_n",
@@ -214,11 +274,50 @@ fn a_row_is_what_one_run_of_its_point_measures() {
         .map(|n| get(n))
         .sum();
         assert!((get("lptpt_force_n") - parts).abs() < 1e-12);
+        assert!(
+            !tmp.path()
+                .join("runs")
+                .join(format!("run-{:06}.partial.mcap", row.run))
+                .exists()
+        );
     }
     // The two seeds of a point see different noise, hence different sensor slips.
     let slip = output("slip");
-    assert_ne!(done.rows[0].outputs[slip], done.rows[1].outputs[slip]);
     assert_eq!(done.rows[0].point, done.rows[1].point);
+    assert_ne!(done.rows[0].outputs[slip], done.rows[1].outputs[slip]);
+}
+
+/// A Monte-Carlo campaign simulates and predicts with each drawn soil: the row's soil columns
+/// are the draw's, and LPTPT differs between draws. Catches the draw not put in place or
+/// LPTPT evaluated on the class's first member.
+#[test]
+fn a_soil_class_campaign_uses_its_draws() {
+    let tmp = temp_dir();
+    let file = tmp.path().join("mc.toml");
+    let text = format!(
+        "name = \"mc\"\nbase = \"{}\"\n[soil_class]\nclass = \"mars-drift\"\ndraws = 4\nseed = 2\n",
+        repo("scenarios/braked_slope.toml").display()
+    );
+    std::fs::write(&file, text).unwrap();
+    let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
+    let c = Campaign::load(&file, &soils, &vehicles).unwrap();
+    let done = run_shard(&c, Shard::ALL, tmp.path(), URDF, false, &|| {}).unwrap();
+    let draws = &c.draws.as_ref().unwrap().soils;
+    for (row, soil) in done.rows.iter().zip(draws) {
+        assert_eq!(row.soil, "mars-drift");
+        assert_eq!(row.outputs[output("soil_cohesion_pa")], Some(soil.cohesion));
+        assert_eq!(
+            row.outputs[output("soil_friction_angle_deg")],
+            Some(soil.friction_angle.to_degrees())
+        );
+        assert_eq!(row.status, "completed", "{}", row.reason);
+    }
+    let lptpt: Vec<_> = done
+        .rows
+        .iter()
+        .map(|r| r.outputs[output("lptpt_force_n")])
+        .collect();
+    assert!(lptpt.windows(2).any(|w| w[0] != w[1]), "{lptpt:?}");
 }
 
 /// The Monte-Carlo draws of a `[soil_class]`: reproducible from the seed, each parameter within
@@ -292,6 +391,41 @@ fn bad_campaigns_are_clear_errors() {
             "soil_class.draws = 0",
         ),
         ("colour = 3", "unknown field `colour`"),
+        (
+            "[[axis]]\nkey = \"foot.length_mm\"\nvalues = [5, 10]",
+            "axis foot.length_mm: values 5 and 10 give the same run",
+        ),
+        (
+            "[[axis]]\nkey = \"carriage.brake_force_n\"\nvalues = [0.1, 0.2]",
+            "give the same run",
+        ),
+        (
+            "[[axis]]\nkey = \"leg.load_n\"\nvalues = [0.5]\n[[axis]]\nkey = \"leg.load_n\"\nvalues = [0.6]",
+            "key leg.load_n is given twice",
+        ),
+        (
+            "[set]\n\"leg.load_n\" = 0.5\n[[axis]]\nkey = \"leg.load_n\"\nvalues = [0.6]",
+            "key leg.load_n is given twice",
+        ),
+        (
+            "[[axis]]\nkey = \"leg.load_n\"\nvalues = [nan]",
+            "a value is not finite",
+        ),
+        ("[set]\nseed = 7", "give the seeds as `seeds = [...]`"),
+        ("seeds = [1, 1]", "seeds: 1 is given twice"),
+        (
+            "keep = \"recordings\"\n[soil_class]\nclass = \"mars-drift\"\ndraws = 2",
+            "keep = \"recordings\" with a [soil_class]",
+        ),
+        (
+            "[set]\n\"soil.id\" = \"mpf-drift\"\n[soil_class]\nclass = \"mars-drift\"\ndraws = 2",
+            "key soil.id with a [soil_class]",
+        ),
+        ("duration_s = 1e9", "unknown field `duration_s`"),
+        (
+            "[set]\nduration_s = 1e6",
+            "steps (duration_s / dt_s) exceed the bound",
+        ),
     ];
     for (k, (extra, expect)) in cases.iter().enumerate() {
         let file = tmp.path().join(format!("bad{k}.toml"));

@@ -114,6 +114,26 @@ pub fn soils_of_class<'a>(db: &'a SoilDb, class: Option<&str>) -> anyhow::Result
     Ok(members)
 }
 
+/// A count for a message: whole below 10¹², else in scientific notation.
+pub fn count(n: f64) -> String {
+    if n < 1e12 {
+        format!("{n:.0}")
+    } else {
+        format!("{n:.3e}")
+    }
+}
+
+/// The error for `what`'s `n` `unit` over `bound`, saying how to allow them with `flag` when
+/// any value of it can.
+pub fn over_bound(what: &str, n: f64, unit: &str, bound: u64, flag: &str) -> anyhow::Error {
+    let allow = if n <= u64::MAX as f64 {
+        format!("pass {flag} {} (or more) to allow them", count(n))
+    } else {
+        format!("no {flag} can allow that many; do less")
+    };
+    anyhow::anyhow!("{what}: {} {unit} exceed the bound of {bound}; {allow}", count(n))
+}
+
 /// One `predict` question: one vehicle, one soil, one operating point.
 #[derive(Debug, Clone, Default)]
 pub struct PredictQuery {
@@ -203,6 +223,8 @@ pub struct GridQuery {
     pub slope_deg: f64,
     /// The draught's N-factors and the active force's tension zone.
     pub options: ModelOptions,
+    /// The most points the grid may hold (checked before anything is allocated).
+    pub max_points: u64,
 }
 
 /// A checked [`GridQuery`], ready to compute.
@@ -251,6 +273,18 @@ impl GridQuery {
                 bail!("{name} = {n}: allowed an integer ≥ 2");
             }
         }
+        let per_design =
+            self.slip_steps as f64 * self.sinkage_max_mm.map_or(1.0, |_| self.sinkage_steps as f64);
+        let points = per_design * (soil_recs.len() * vehicle_recs.len()) as f64;
+        if points > self.max_points as f64 {
+            return Err(over_bound(
+                "grid",
+                points,
+                "points",
+                self.max_points,
+                "--max-points",
+            ));
+        }
         let sinkages = match self.sinkage_max_mm {
             Some(mm) => {
                 check_range("sinkage_max_mm", mm, 0.0, true, 1e4, false)?;
@@ -272,12 +306,6 @@ impl GridQuery {
 }
 
 impl GridPlan<'_> {
-    /// The number of points the grid will compute.
-    pub fn points(&self) -> f64 {
-        let per_design = self.slips.len() * self.sinkages.len().max(1);
-        (per_design * self.soils.len() * self.vehicles.len()) as f64
-    }
-
     /// Drawbar pull [N] per design (soil-major, then vehicle), each slip-major over the
     /// sinkages (or one value per slip).
     pub fn compute(&self) -> anyhow::Result<Vec<Vec<f64>>> {

@@ -119,7 +119,7 @@ type GridTuple = (
 #[pyfunction]
 #[pyo3(signature = (soils, soil_class=None, vehicles=Vec::new(), gait="wave".to_string(),
     gravity=None, slip_steps=101, sinkage_max_mm=None, sinkage_steps=101, slope_deg=0.0,
-    draught="mckyes-2d", active_tension=true, max_points=10_000_000, soils_file=None,
+    draught="mckyes-2d", active_tension=true, max_points=2_000_000, soils_file=None,
     vehicles_file=None))]
 #[allow(clippy::too_many_arguments)] // Python's keyword arguments, one per CLI flag
 fn grid_native(
@@ -149,15 +149,10 @@ fn grid_native(
         sinkage_steps,
         slope_deg,
         options: options(draught, active_tension)?,
+        max_points,
     };
     with_dbs(soils_file, vehicles_file, |s, v| {
         let plan = query.plan(s, v)?;
-        if plan.points() > max_points as f64 {
-            anyhow::bail!(
-                "grid of {} points is more than max_points = {max_points}",
-                plan.points()
-            );
-        }
         let flat = plan.compute()?.concat();
         Ok((
             plan.soils.iter().map(|r| r.id.clone()).collect(),

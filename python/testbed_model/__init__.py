@@ -92,7 +92,7 @@ def grid(
     slope_deg: float = 0.0,
     draught: str = "mckyes-2d",
     active_tension: bool = True,
-    max_points: int = 10_000_000,
+    max_points: int = 2_000_000,
     soils_file: Optional[PathLike] = None,
     vehicles_file: Optional[PathLike] = None,
 ) -> dict[str, Any]:
@@ -109,7 +109,7 @@ def grid(
             Lyasko sinkage.
         sinkage_steps: sinkage values (≥ 2), with ``sinkage_max_mm``.
         slope_deg: slope [deg], in [0, 90).
-        max_points: refuse a grid larger than this.
+        max_points: refuse a grid of more points than this (the CLI's --max-points).
 
     Returns:
         ``soil`` and ``vehicle`` (lists of ids), ``gait``, ``gravity_m_s2``,

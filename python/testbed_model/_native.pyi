@@ -34,7 +34,7 @@ def grid_native(
     slope_deg: float = 0.0,
     draught: str = "mckyes-2d",
     active_tension: bool = True,
-    max_points: int = 10_000_000,
+    max_points: int = 2_000_000,
     soils_file: Optional[str] = None,
     vehicles_file: Optional[str] = None,
 ) -> tuple[list[str], list[str], str, float, str, list[float], list[float], list[float]]: ...

@@ -177,8 +177,10 @@ def test_grid_agrees_with_predict() -> None:
 def test_bad_grids_are_errors() -> None:
     with pytest.raises(tm.ModelError, match="slip_steps = 1: allowed an integer ≥ 2"):
         tm.grid("viking-vl1", slip_steps=1)
-    with pytest.raises(tm.ModelError, match="more than max_points = 100"):
+    with pytest.raises(tm.ModelError) as err:
         tm.grid("viking-vl1", max_points=100)
+    out = cli("grid", "--soil", "viking-vl1", "--max-points", "100", "--out", "/dev/null", check=False)
+    assert out.returncode == 2 and out.stderr.strip() == f"error: {err.value}"
     with pytest.raises(tm.ModelError, match="give --soil or --soil-class, not both"):
         tm.grid("viking-vl1", soil_class="mars-drift")
 

@@ -16,7 +16,7 @@ use crate::sim::run::{RunSummary, build, metadata, run_built, scenario_robot};
 use crate::sim::scenario::{ModeName, ResolvedScenario};
 use crate::sim::testbed::{Testbed, TestbedModel};
 use crate::terramech::{bekker, evaluate_leg, lyasko};
-use crate::validation::capture::{CaptureRecorder, Window, window_mean};
+use crate::validation::capture::{Capture, CaptureRecorder, Window, window_mean};
 
 /// The manifest's name in a shard's directory.
 pub const MANIFEST: &str = "manifest.jsonl";
@@ -84,13 +84,13 @@ pub fn run_shard(
                 foot_mass: tb.foot_mass(),
             });
             ids.par_iter().try_for_each(|id| {
-                manifest.append(&run_row(c, *id, built.as_ref(), dir, urdf))?;
+                manifest.append(&run_row(c, *id, built.as_ref(), dir, urdf)?)?;
                 progress();
                 Ok(())
             })
         })?;
     drop(manifest);
-    let (_, mut rows) = read_manifest(&dir.join(MANIFEST))?;
+    let (_, mut rows) = read_manifest(&dir.join(MANIFEST), Some(shard))?;
     rows.sort_by_key(|r| r.run);
     check_complete(&header, shard, &rows, &dir.join(MANIFEST))?;
     Ok(ShardOutcome {
@@ -122,14 +122,22 @@ pub fn check_complete(header: &Header, shard: Shard, rows: &[Row], file: &Path) 
     Ok(())
 }
 
-/// Run `id`'s row: its inputs, then what it measured, or why it stopped.
 /// A point's testbed model and its foot's mass [kg].
 struct Built {
     model: Arc<TestbedModel>,
     foot_mass: f64,
 }
 
-fn run_row(c: &Campaign, id: RunId, built: Result<&Built, &anyhow::Error>, dir: &Path, urdf: &str) -> Row {
+/// Run `id`'s row: its inputs, then what it measured, or why it stopped. A run that fails is
+/// a row (`stopped`); failing to create a kept recording stops the shard instead, so that the
+/// run is redone when the disk is fixed.
+fn run_row(
+    c: &Campaign,
+    id: RunId,
+    built: Result<&Built, &anyhow::Error>,
+    dir: &Path,
+    urdf: &str,
+) -> anyhow::Result<Row> {
     let r = &c.points[id.point];
     let (idx, draw) = c.coordinates(id.point);
     let mut row = Row {
@@ -151,15 +159,19 @@ fn run_row(c: &Campaign, id: RunId, built: Result<&Built, &anyhow::Error>, dir: 
     };
     set_soil(&mut row, r);
     row.outputs[output("slip_set")] = r.slip;
+    let mut mcap = match c.keep {
+        Keep::Summary => None,
+        Keep::Recordings => Some(recording(c, id, r, dir, urdf)?),
+    };
     let measured = built
         .map_err(|e| anyhow::anyhow!("{e:#}"))
-        .and_then(|tb| simulate(c, id, tb, dir, urdf));
+        .and_then(|tb| simulate(c, id, tb, mcap.as_mut()));
     match measured {
-        Ok((summary, window)) => {
+        Ok((summary, capture)) => {
             set_summary(&mut row, &summary);
-            match window.and_then(|(w, load_cell)| set_window(&mut row, r, &w, load_cell)) {
-                Ok(()) => {}
-                Err(e) => row.reason = format!("no stroke window: {e:#}"),
+            let foot_weight = built.map_or(0.0, |b| b.foot_mass) * r.gravity * r.tilt.cos();
+            if let Err(e) = set_window(&mut row, r, &capture, foot_weight) {
+                row.reason = format!("{e:#}");
             }
         }
         Err(e) => {
@@ -167,43 +179,32 @@ fn run_row(c: &Campaign, id: RunId, built: Result<&Built, &anyhow::Error>, dir: 
             row.reason = format!("{e:#}");
         }
     }
-    row
+    Ok(row)
 }
 
-/// One run from a fresh state on `tb`'s model: its summary, and its stroke window with the
-/// load cell's mean over it.
+/// One run from a fresh state on `tb`'s model, recorded into memory (and into `mcap`): its
+/// summary and its sensors' readings.
 fn simulate(
     c: &Campaign,
     id: RunId,
     tb: &Built,
-    dir: &Path,
-    urdf: &str,
-) -> anyhow::Result<(RunSummary, anyhow::Result<(Window, f64)>)> {
+    mcap: Option<&mut McapRecorder>,
+) -> anyhow::Result<(RunSummary, Capture)> {
     let r = &c.points[id.point];
-    let seed = c.seeds[id.seed];
     let mut capture = CaptureRecorder::default();
-    let mut mcap = match c.keep {
-        Keep::Summary => None,
-        Keep::Recordings => Some(recording(c, id, r, dir, urdf, seed)?),
-    };
     let mut tee = Tee {
         capture: &mut capture,
-        mcap: mcap.as_mut(),
+        mcap,
     };
     let summary = run_built(
         r,
         Testbed::new(tb.model.clone()),
-        seed,
+        c.seeds[id.seed],
         &mut tee,
         &|_| {},
         &|| false,
     )?;
-    let foot_weight = tb.foot_mass * r.gravity * r.tilt.cos();
-    let window = Window::stroke(&capture.capture, r, foot_weight).map(|w| {
-        let (pull, _) = window_mean(&capture.capture.load_cell, |p| p.0, |p| p.1, w.t0, w.t1);
-        (w, pull)
-    });
-    Ok((summary, window))
+    Ok((summary, capture.capture))
 }
 
 /// The MCAP recorder of a kept run: `dir/runs/run-NNNNNN.mcap`, its point's scenario attached.
@@ -213,7 +214,6 @@ fn recording(
     r: &ResolvedScenario,
     dir: &Path,
     urdf: &str,
-    seed: u64,
 ) -> anyhow::Result<McapRecorder> {
     let runs = dir.join("runs");
     std::fs::create_dir_all(&runs).with_context(|| format!("creating {}", runs.display()))?;
@@ -226,7 +226,7 @@ fn recording(
             "testbed.urdf".into(),
             urdf_rs::write_to_string(&scenario_robot(r, urdf)?)?,
         ),
-        metadata: metadata(r, seed),
+        metadata: metadata(r, c.seeds[id.seed]),
     };
     McapRecorder::create(&runs.join(format!("run-{:06}.mcap", id.run)), &info)
 }
@@ -274,6 +274,9 @@ fn set_soil(row: &mut Row, r: &ResolvedScenario) {
         ("soil_kphi", s.k_phi),
         ("soil_n", s.n),
         ("soil_shear_modulus_k_m", s.shear_modulus_ref),
+        ("soil_k_ref_plate_area_m2", s.shear_ref_area),
+        ("soil_tool_friction_deg", s.soil_tool_friction.to_degrees()),
+        ("soil_adhesion_pa", s.adhesion),
     ];
     for (name, v) in values {
         row.outputs[output(name)] = Some(v);
@@ -292,11 +295,27 @@ fn set_summary(row: &mut Row, s: &RunSummary) {
     }
 }
 
-/// The stroke window's measurements and LPTPT at the state they describe.
-fn set_window(row: &mut Row, r: &ResolvedScenario, w: &Window, load_cell: f64) -> anyhow::Result<()> {
+/// The stroke window's measurements, then LPTPT at the state they describe (at the measured
+/// slip clamped to [0, 1], `lptpt_slip`: a carriage sliding back has a slip above 1).
+fn set_window(row: &mut Row, r: &ResolvedScenario, c: &Capture, foot_weight: f64) -> anyhow::Result<()> {
+    let w = Window::stroke(c, r, foot_weight).context("no stroke window")?;
+    // The load cell reads the brake's or drive's force on the carriage; the leg's pull on the
+    // carriage is its opposite.
+    let (tow, _) = window_mean(&c.tow, |p| p.0, |p| p.1, w.t0, w.t1);
+    let put = |row: &mut Row, name: &str, v: f64| row.outputs[output(name)] = v.is_finite().then_some(v);
+    for (name, v) in [
+        ("slip", w.slip),
+        ("sinkage_m", w.sinkage),
+        ("normal_n", w.normal),
+        ("force_x_n", w.fx),
+        ("load_cell_pull_n", -tow),
+    ] {
+        put(row, name, v);
+    }
     let model = &r.contact;
-    let state = crate::validation::leg_state(w, r, w.slip);
-    let e = evaluate_leg(&model.soil, &model.leg, &state, &model.options)?;
+    let state = crate::validation::leg_state(&w, r, w.slip);
+    let e = evaluate_leg(&model.soil, &model.leg, &state, &model.options)
+        .context("LPTPT at the window's state")?;
     let (foot, soil) = (&model.leg.foot, &model.soil);
     let z0 = bekker::static_sinkage(
         state.load,
@@ -308,11 +327,7 @@ fn set_window(row: &mut Row, r: &ResolvedScenario, w: &Window, load_cell: f64) -
     );
     let f = &e.forces;
     for (name, v) in [
-        ("slip", w.slip),
-        ("sinkage_m", w.sinkage),
-        ("normal_n", w.normal),
-        ("force_x_n", w.fx),
-        ("load_cell_n", load_cell),
+        ("lptpt_slip", state.slip),
         ("lptpt_force_n", f.total()),
         ("lptpt_shear_ho_n", f.shear_ho),
         ("lptpt_draught_fd_n", f.draught_fd),
@@ -320,7 +335,7 @@ fn set_window(row: &mut Row, r: &ResolvedScenario, w: &Window, load_cell: f64) -
         ("lptpt_friction_ff_n", f.friction_ff),
         ("lptpt_sinkage_m", lyasko::slip_sinkage(z0, state.slip)),
     ] {
-        row.outputs[output(name)] = v.is_finite().then_some(v);
+        put(row, name, v);
     }
     Ok(())
 }

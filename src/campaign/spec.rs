@@ -190,35 +190,25 @@ impl Campaign {
         }
         .parse()?;
         crate::names::check_file_stem("name", &spec.name)?;
-        let base_path = path.parent().unwrap_or(Path::new("")).join(&spec.base);
-        let base_file = base_path.display().to_string();
-        let base_text = std::fs::read_to_string(&base_path).with_context(|| {
-            format!(
-                "{file}: base = '{}': cannot read {base_file}",
-                spec.base.display()
-            )
-        })?;
-        let mut base: toml::Table =
-            toml::from_str(&base_text).map_err(|e| DataError::from_toml(&base_file, &base_text, &e))?;
-        for (key, value) in &spec.set {
-            set_key(&mut base, key, value.clone()).with_context(|| format!("{file}: [set]"))?;
-        }
         let axes = spec
             .axes
             .iter()
             .map(axis)
             .collect::<anyhow::Result<Vec<_>>>()
             .with_context(|| file.clone())?;
+        check_keys(&spec, &axes).with_context(|| file.clone())?;
+        let (base, base_text) = read_base(path, &spec).with_context(|| file.clone())?;
         let draws = spec
             .soil_class
             .as_ref()
             .map(|c| soil_draws(c, soils, &axes))
             .transpose()?;
-        let seeds = match &spec.seeds {
-            Some(s) if s.is_empty() => bail!("{file}: seeds = []: allowed one seed or more"),
-            Some(s) => s.clone(),
-            None => vec![Scenario::parse(&base_file, &base_text)?.seed],
-        };
+        if draws.is_some() && spec.keep == Keep::Recordings {
+            bail!(
+                "{file}: keep = \"recordings\" with a [soil_class]: a drawn soil is in no database, so its recording could not be resolved or re-simulated; keep the summary"
+            );
+        }
+        let seeds = seeds(&spec, &base).with_context(|| file.clone())?;
         let mut campaign = Campaign {
             name: spec.name,
             keep: spec.keep,
@@ -227,18 +217,67 @@ impl Campaign {
             seeds,
             points: Vec::new(),
             texts: Vec::new(),
-            digest: digest(&[&text, &base_text]),
+            digest: String::new(),
         };
         let runs = campaign.point_count().saturating_mul(campaign.seeds.len());
         if runs > MAX_RUNS {
             bail!("{file}: {runs} runs (points × seeds): allowed at most {MAX_RUNS}; split the campaign");
         }
+        let mut prints = Vec::with_capacity(campaign.point_count());
         for p in 0..campaign.point_count() {
             let (resolved, text) = campaign.resolve_point(p, &base, soils, vehicles)?;
+            prints.push(fingerprint(&resolved));
             campaign.points.push(resolved);
             campaign.texts.push(text);
         }
+        campaign
+            .check_axes_matter(&prints)
+            .with_context(|| file.clone())?;
+        // The files, the tool and its columns, and every point as resolved (so a shard run on
+        // other databases is another campaign).
+        let mut parts: Vec<&str> = vec![&text, &base_text, env!("CARGO_PKG_VERSION")];
+        parts.extend(super::table::OUTPUTS.iter().map(|(n, _)| *n));
+        parts.extend(prints.iter().map(String::as_str));
+        campaign.digest = digest(&parts);
         Ok(campaign)
+    }
+
+    /// Refuses an axis whose values all give the same run: a key the base scenario ignores
+    /// (a foot size under a vehicle's foot, a brake force on a driven carriage).
+    fn check_axes_matter(&self, prints: &[String]) -> anyhow::Result<()> {
+        for (k, a) in self.axes.iter().enumerate() {
+            let along: Vec<&String> = (0..a.values.len())
+                .map(|i| {
+                    let mut idx = vec![0; self.axes.len()];
+                    idx[k] = i;
+                    &prints[self.point_of(&idx, self.draws.as_ref().map(|_| 0))]
+                })
+                .collect();
+            for i in 1..along.len() {
+                if let Some(j) = (0..i).find(|&j| along[j] == along[i]) {
+                    bail!(
+                        "axis {}: values {} and {} give the same run: the base scenario does not use this key (e.g. a foot size under foot.vehicle, a brake force on a driven carriage)",
+                        a.key,
+                        a.values[j],
+                        a.values[i]
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The point at axis indices `idx` and soil draw `draw` ([`Campaign::coordinates`]'s inverse).
+    fn point_of(&self, idx: &[usize], draw: Option<usize>) -> usize {
+        let p = self
+            .axes
+            .iter()
+            .zip(idx)
+            .fold(0, |p, (a, &i)| p * a.values.len() + i);
+        match &self.draws {
+            Some(d) => p * d.soils.len() + draw.unwrap_or(0),
+            None => p,
+        }
     }
 
     /// The number of points: the axes' product, times the soil draws.
@@ -306,8 +345,18 @@ impl Campaign {
         let text = toml::to_string(&table).with_context(what)?;
         let scenario = Scenario::parse("<campaign point>", &text).with_context(what)?;
         let mut resolved = scenario.resolve(soils, vehicles).with_context(what)?;
+        let steps = (resolved.scenario.duration_s / resolved.scenario.dt_s).round();
+        if steps > crate::sim::run::DEFAULT_MAX_STEPS as f64 {
+            bail!(
+                "{}: {} steps (duration_s / dt_s) exceed the bound of {} a run may take",
+                what(),
+                crate::query::count(steps),
+                crate::sim::run::DEFAULT_MAX_STEPS
+            );
+        }
         if let (Some(d), Some(k)) = (&self.draws, draw) {
             resolved.contact.soil = d.soils[k].clone();
+            resolved.soil_id = format!("{} draw {k}", d.class);
         }
         Ok((resolved, text))
     }
@@ -319,10 +368,10 @@ fn axis(a: &AxisSection) -> anyhow::Result<Axis> {
     if key.split('.').any(str::is_empty) {
         bail!("axis key = '{key}': allowed a dotted scenario key such as carriage.slip");
     }
-    if key == "seed" {
-        bail!("axis key = 'seed': give the seeds as `seeds = [...]`");
-    }
     let values = match (&a.values, a.from, a.to, a.steps) {
+        (Some(v), None, None, None) if v.iter().any(|x| x.as_float().is_some_and(|f| !f.is_finite())) => {
+            bail!("axis {key}: a value is not finite: allowed finite numbers, text or true/false")
+        }
         (Some(v), None, None, None) if !v.is_empty() => v.clone(),
         (Some(_), None, None, None) => bail!("axis {key}: values = []: allowed one value or more"),
         (None, Some(from), Some(to), Some(steps)) => {
@@ -349,6 +398,94 @@ fn axis(a: &AxisSection) -> anyhow::Result<Axis> {
         key: key.clone(),
         values,
     })
+}
+
+/// The base scenario as a table, with `[set]` applied, and its text.
+fn read_base(path: &Path, spec: &CampaignFile) -> anyhow::Result<(toml::Table, String)> {
+    let base_path = path.parent().unwrap_or(Path::new("")).join(&spec.base);
+    let base_file = base_path.display().to_string();
+    let base_text = std::fs::read_to_string(&base_path)
+        .with_context(|| format!("base = '{}': cannot read {base_file}", spec.base.display()))?;
+    let mut base: toml::Table =
+        toml::from_str(&base_text).map_err(|e| DataError::from_toml(&base_file, &base_text, &e))?;
+    for (key, value) in &spec.set {
+        set_key(&mut base, key, value.clone()).context("[set]")?;
+    }
+    Ok((base, base_text))
+}
+
+/// The seeds: given (distinct), or the base scenario's (after `[set]`; 1 by default).
+fn seeds(spec: &CampaignFile, base: &toml::Table) -> anyhow::Result<Vec<u64>> {
+    let seeds = match &spec.seeds {
+        Some(s) if s.is_empty() => bail!("seeds = []: allowed one seed or more"),
+        Some(s) => s.clone(),
+        None => {
+            let seed = base.get("seed").map_or(Ok(1), |v| {
+                v.as_integer()
+                    .and_then(|i| u64::try_from(i).ok())
+                    .with_context(|| format!("seed = {v}: allowed an integer ≥ 0"))
+            })?;
+            vec![seed]
+        }
+    };
+    if let Some(d) = seeds
+        .iter()
+        .enumerate()
+        .find_map(|(k, x)| seeds[..k].contains(x).then_some(x))
+    {
+        bail!("seeds: {d} is given twice: allowed distinct seeds");
+    }
+    Ok(seeds)
+}
+
+/// Refuses a key given twice (two axes, or an axis and `[set]`) and the keys a campaign sets
+/// otherwise: the seed (`seeds`) and, with a `[soil_class]`, the soil.
+fn check_keys(spec: &CampaignFile, axes: &[Axis]) -> anyhow::Result<()> {
+    let set = spec.set.keys().map(String::as_str);
+    let keys: Vec<&str> = axes.iter().map(|a| a.key.as_str()).chain(set).collect();
+    for (k, key) in keys.iter().enumerate() {
+        if keys[..k].contains(key) {
+            bail!("key {key} is given twice (axes and [set]): allowed once");
+        }
+        if *key == "seed" {
+            bail!("key seed: give the seeds as `seeds = [...]`");
+        }
+        if spec.soil_class.is_some() && key.starts_with("soil.id") {
+            bail!("key {key} with a [soil_class]: the class's draws choose the soil");
+        }
+    }
+    Ok(())
+}
+
+/// What a run of `r` depends on: the resolved model and the scenario values the run reads
+/// directly, not the keys resolution ignored. Equal prints, equal runs.
+fn fingerprint(r: &ResolvedScenario) -> String {
+    let s = &r.scenario;
+    let direct = (
+        &s.soil,
+        s.carriage.release_s,
+        s.carriage.mode,
+        s.duration_s,
+        s.dt_s,
+        s.solver_iterations,
+        s.leg.load_n,
+    );
+    let model = (
+        &r.contact,
+        r.tilt,
+        r.gravity,
+        r.spring,
+        r.hip,
+        r.gait,
+        r.settle,
+        r.mode,
+        r.slip,
+        r.clearance,
+    );
+    format!(
+        "{direct:?} {model:?} {:?} {} {:?} {:?}",
+        r.sensors, r.soil_id, r.vehicle_id, r.estimator
+    )
 }
 
 /// The `[soil_class]` draws.

@@ -12,64 +12,40 @@ use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt64Array}
 use arrow_schema::{DataType, Field, Schema};
 use serde::{Deserialize, Serialize};
 
+use super::spec::Shard;
 use crate::report::csv_text;
 
 /// The measured and predicted columns of a row, in order, with what each holds (SI; the
 /// name carries the unit). Empty (null) where a run has no value.
+#[rustfmt::skip]
 pub const OUTPUTS: &[(&str, &str)] = &[
-    (
-        "slip_set",
-        "the driven carriage's slip set-point (an input); empty for free and braked runs",
-    ),
-    (
-        "slip",
-        "slip 1 − V/Vt over the stroke window from the sensors (encoder V, motion-capture Vt)",
-    ),
-    (
-        "slip_soil",
-        "mean slip while the foot was in the soil during the pushes (ground truth)",
-    ),
+    ("slip_set", "the driven carriage's slip set-point (an input); empty for free and braked runs"),
+    ("slip", "slip 1 − V/Vt over the stroke window from the sensors (encoder V, motion-capture Vt)"),
+    ("slip_soil", "mean slip while the foot was in the soil during the pushes (ground truth)"),
     ("sinkage_m", "sinkage over the stroke window (motion capture)"),
     ("max_sinkage_m", "largest sinkage of the run (ground truth)"),
-    (
-        "normal_n",
-        "normal load on the foot over the window (F/T sensor + the foot's weight)",
-    ),
-    (
-        "force_x_n",
-        "the soil's force on the foot along the rails over the window (F/T sensor)",
-    ),
-    (
-        "peak_horizontal_n",
-        "largest |horizontal soil force| on the foot in the run (ground truth)",
-    ),
-    (
-        "load_cell_n",
-        "the carriage's load cell over the window: brake or drive force + bearing friction",
-    ),
+    ("normal_n", "normal load on the foot over the window (F/T sensor + the foot's weight)"),
+    ("force_x_n", "the force on the foot along the rails over the window (F/T sensor: the soil's, and on a tilted bin the foot's weight along the slope)"),
+    ("peak_horizontal_n", "largest |horizontal soil force| on the foot in the run (ground truth)"),
+    ("load_cell_pull_n", "the carriage's load cell over the window as the leg's pull on the carriage: minus the brake's or drive's force on it"),
     ("carriage_travel_m", "carriage travel over the run"),
-    (
-        "lptpt_force_n",
-        "LPTPT's soil force per leg Ho + Fd + Fa + Ff at the window's slip, sinkage and load",
-    ),
+    ("lptpt_slip", "the slip LPTPT is evaluated at: the window's, clamped to [0, 1]"),
+    ("lptpt_force_n", "LPTPT's soil force per leg Ho + Fd + Fa + Ff at lptpt_slip and the window's sinkage and load"),
     ("lptpt_shear_ho_n", "LPTPT's shear thrust Ho at that state"),
     ("lptpt_draught_fd_n", "LPTPT's draught Fd at that state"),
     ("lptpt_active_fa_n", "LPTPT's active force Fa at that state"),
     ("lptpt_friction_ff_n", "LPTPT's side friction Ff at that state"),
-    (
-        "lptpt_sinkage_m",
-        "LPTPT's Bekker + Lyasko slip sinkage at the window's load and slip",
-    ),
+    ("lptpt_sinkage_m", "LPTPT's Bekker + Lyasko slip sinkage at the window's load and lptpt_slip"),
     ("soil_cohesion_pa", "the run's soil: cohesion c"),
     ("soil_friction_angle_deg", "friction angle φ"),
     ("soil_bulk_density_kg_m3", "bulk density ρ"),
     ("soil_kc", "Bekker k_c [N/m^(n+1)]"),
     ("soil_kphi", "Bekker k_φ [N/m^(n+2)]"),
     ("soil_n", "Bekker n"),
-    (
-        "soil_shear_modulus_k_m",
-        "Janosi–Hanamoto K on its reference plate",
-    ),
+    ("soil_shear_modulus_k_m", "Janosi–Hanamoto K on its reference plate"),
+    ("soil_k_ref_plate_area_m2", "the area of that plate"),
+    ("soil_tool_friction_deg", "soil–leg friction angle δ"),
+    ("soil_adhesion_pa", "soil–leg adhesion c_a"),
 ];
 
 /// The index of output `name` in [`OUTPUTS`].
@@ -158,17 +134,24 @@ impl Header {
 }
 
 /// A manifest being appended to, one finished run per line (flushed as it comes, so a killed
-/// shard loses only its runs in flight).
+/// shard loses only its runs in flight). It holds an exclusive lock on `manifest.lock` beside
+/// it (released by the kernel when the process ends, however it ends): a second run on the
+/// same directory is refused instead of racing it.
 pub struct Manifest {
     file: Mutex<std::fs::File>,
+    _lock: std::fs::File,
 }
 
 impl Manifest {
     /// Opens `path` for `header`: an existing manifest of the same campaign and shard is
     /// continued (its rows are returned), one of another is refused; `fresh` starts anew.
     pub fn open(path: &Path, header: &Header, fresh: bool) -> anyhow::Result<(Manifest, Vec<Row>)> {
-        if path.exists() && !fresh {
-            let (found, rows) = read_manifest(path)?;
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        let lock = lock(&path.with_file_name("manifest.lock"))?;
+        let rows = if path.exists() && !fresh {
+            let (found, rows) = read_manifest(path, None)?;
             if found != *header {
                 bail!(
                     "{} is the manifest of campaign '{}' (digest {}, shard {}/{}), not of this one ('{}', digest {}, shard {}/{}): give another --out, or --force to start over",
@@ -183,34 +166,23 @@ impl Manifest {
                     header.shard[1]
                 );
             }
-            // A line torn by a kill is dropped from the file too, so appends start clean.
-            let text: String = std::iter::once(serde_json::to_string(header)?)
-                .chain(
-                    rows.iter()
-                        .map(serde_json::to_string)
-                        .collect::<Result<Vec<_>, _>>()?,
-                )
-                .map(|l| l + "\n")
-                .collect();
-            crate::output::write(path, text)?;
-            let file = std::fs::OpenOptions::new().append(true).open(path)?;
-            return Ok((
-                Manifest {
-                    file: Mutex::new(file),
-                },
-                rows,
-            ));
+            rows
+        } else {
+            Vec::new()
+        };
+        // Rewritten whole (a line torn by a kill dropped), so appends start clean.
+        let mut text = serde_json::to_string(header)? + "\n";
+        for r in &rows {
+            text += &(serde_json::to_string(r)? + "\n");
         }
-        if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        }
-        crate::output::write(path, serde_json::to_string(header)? + "\n")?;
+        crate::output::write(path, text)?;
         let file = std::fs::OpenOptions::new().append(true).open(path)?;
         Ok((
             Manifest {
                 file: Mutex::new(file),
+                _lock: lock,
             },
-            Vec::new(),
+            rows,
         ))
     }
 
@@ -227,23 +199,75 @@ impl Manifest {
     }
 }
 
-/// Reads a manifest: its header and rows. A last line cut short by a kill is dropped (that
-/// run is redone); any other unreadable line is an error naming it.
-pub fn read_manifest(path: &Path) -> anyhow::Result<(Header, Vec<Row>)> {
-    let file = std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let text = std::io::read_to_string(file).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut lines = text.split_inclusive('\n').enumerate();
+/// An exclusive advisory lock on `path` (created if needed), or an error if another process
+/// holds it.
+fn lock(path: &Path) -> anyhow::Result<std::fs::File> {
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(path)
+        .with_context(|| format!("creating {}", path.display()))?;
+    rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive).map_err(|_| {
+        anyhow::anyhow!(
+            "{} is held by another campaign run on this directory: wait for it to finish, or stop it",
+            path.display()
+        )
+    })?;
+    Ok(file)
+}
+
+/// Reads a manifest: its header and rows. A last line cut short by a kill (also inside a
+/// multi-byte character) is dropped, so that run is redone; a row given twice alike is kept
+/// once. Any other unreadable line, a row of another shard (`shard`, or the header's), a run
+/// out of range or of the wrong width, or two different rows of one run, is an error naming
+/// the line.
+pub fn read_manifest(path: &Path, shard: Option<Shard>) -> anyhow::Result<(Header, Vec<Row>)> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |k| k + 1);
+    let text = std::str::from_utf8(&bytes[..whole])
+        .with_context(|| format!("{}: not UTF-8 text", path.display()))?;
+    let mut lines = text.lines().enumerate();
     let (_, first) = lines
         .next()
         .with_context(|| format!("{}: empty manifest", path.display()))?;
     let header: Header = serde_json::from_str(first)
         .with_context(|| format!("{}:1: not a campaign manifest header", path.display()))?;
-    let mut rows = Vec::new();
+    let shard = shard.unwrap_or(Shard {
+        index: header.shard[0],
+        count: header.shard[1],
+    });
+    let mut rows: Vec<Row> = Vec::new();
+    let mut seen: std::collections::HashMap<u64, usize> = std::collections::HashMap::new();
     for (k, line) in lines {
-        match serde_json::from_str::<Row>(line) {
-            Ok(r) => rows.push(r),
-            Err(_) if !line.ends_with('\n') => break,
-            Err(e) => bail!("{}:{}: {e}", path.display(), k + 1),
+        let at = || format!("{}:{}", path.display(), k + 1);
+        let row: Row = serde_json::from_str(line).with_context(at)?;
+        let run = row.run as usize;
+        if run >= header.runs
+            || !shard.holds(run)
+            || row.axes.len() != header.axes.len()
+            || row.outputs.len() != OUTPUTS.len()
+        {
+            bail!(
+                "{}: run {run} is not a row of shard {}/{} of this campaign ({} runs, {} axes, {} outputs): run the shard with --force to start over",
+                at(),
+                shard.index,
+                shard.count,
+                header.runs,
+                header.axes.len(),
+                OUTPUTS.len()
+            );
+        }
+        match seen.get(&row.run) {
+            Some(&i) if rows[i] == row => {}
+            Some(_) => bail!(
+                "{}: run {run} is in the manifest twice, differently: run the shard with --force to start over",
+                at()
+            ),
+            None => {
+                seen.insert(row.run, rows.len());
+                rows.push(row);
+            }
         }
     }
     Ok((header, rows))

@@ -133,7 +133,7 @@ fn merge(a: &MergeArgs) -> anyhow::Result<String> {
     let mut rows = Vec::new();
     for (shard, dir) in &shards {
         let file = dir.join(MANIFEST);
-        let (h, r) = read_manifest(&file)?;
+        let (h, r) = read_manifest(&file, Some(*shard))?;
         if h.shard != [shard.index, shard.count] {
             bail!(
                 "{}: its header is of shard {}/{}, not of its directory's",
@@ -163,6 +163,7 @@ fn merge(a: &MergeArgs) -> anyhow::Result<String> {
     let mut header = header.context("no shards")?;
     header.shard = [1, 1];
     rows.sort_by_key(|r| r.run);
+    check_complete(&header, Shard::ALL, &rows, &a.dir)?;
     let files = write_summary(&header, &rows, &a.dir, true)?;
     Ok(format!(
         "campaign {}: merged {} shards, {} runs\nwrote {files}\n",
@@ -179,14 +180,23 @@ fn shard_dirs(dir: &Path) -> anyhow::Result<Vec<(Shard, PathBuf)>> {
     for e in entries {
         let e = e?;
         let name = e.file_name().to_string_lossy().into_owned();
-        let Some(rest) = name.strip_prefix("shard-") else {
+        let Some(rest) = name.strip_prefix("shard-").filter(|_| e.path().is_dir()) else {
             continue;
         };
-        let shard = rest.replace("-of-", "/");
-        found.push((
-            Shard::parse(&shard).with_context(|| format!("{}", e.path().display()))?,
-            e.path(),
-        ));
+        let shard =
+            Shard::parse(&rest.replace("-of-", "/")).with_context(|| format!("{}", e.path().display()))?;
+        // One directory per shard, under the name `campaign run` gives it (a copy such as
+        // shard-01-of-3 would merge its rows twice).
+        if shard_dir(dir, shard) != e.path() {
+            bail!(
+                "{}: not a shard directory of `campaign run` (its shard {}/{} is {}): remove it",
+                e.path().display(),
+                shard.index,
+                shard.count,
+                shard_dir(dir, shard).display()
+            );
+        }
+        found.push((shard, e.path()));
     }
     found.sort_by_key(|(s, _)| (s.count, s.index));
     let Some(count) = found.first().map(|(s, _)| s.count) else {

@@ -59,10 +59,10 @@ pub fn run(a: &GridArgs) -> anyhow::Result<String> {
         sinkage_steps: a.sinkage_steps,
         slope_deg: a.slope_deg,
         options: a.model.options(),
+        max_points: a.bound.max_points,
     };
     let plan = query.plan(&soils, &vehicles)?;
     crate::output::refuse_existing([a.out.as_path()], a.overwrite.force)?;
-    a.bound.check("grid", plan.points())?;
     let start = Instant::now();
     let grids = plan.compute()?;
     let compute = start.elapsed().as_secs_f64();

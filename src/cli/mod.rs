@@ -92,7 +92,7 @@ pub struct PointBound {
     /// Refuse more points than this (sweep values × soils × gaits; grid slips × sinkages ×
     /// soils × vehicles; Monte-Carlo samples). A sweep keeps about 2 kB per point.
     #[arg(long, value_name = "N", default_value_t = 2_000_000)]
-    max_points: u64,
+    pub(crate) max_points: u64,
 }
 
 impl PointBound {
@@ -105,25 +105,7 @@ impl PointBound {
     }
 }
 
-/// A count for a message: whole below 10¹², else in scientific notation.
-pub(crate) fn count(n: f64) -> String {
-    if n < 1e12 {
-        format!("{n:.0}")
-    } else {
-        format!("{n:.3e}")
-    }
-}
-
-/// The error for `what`'s `n` `unit` over `bound`, saying how to allow them with `flag` when
-/// any value of it can.
-pub(crate) fn over_bound(what: &str, n: f64, unit: &str, bound: u64, flag: &str) -> anyhow::Error {
-    let allow = if n <= u64::MAX as f64 {
-        format!("pass {flag} {} (or more) to allow them", count(n))
-    } else {
-        format!("no {flag} can allow that many; do less")
-    };
-    anyhow::anyhow!("{what}: {} {unit} exceed the bound of {bound}; {allow}", count(n))
-}
+pub(crate) use crate::query::{count, over_bound};
 
 /// `--force`: the one overwrite policy of every command (see [`crate::output`]).
 #[derive(Debug, Clone, Copy, clap::Args)]

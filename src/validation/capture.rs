@@ -28,6 +28,8 @@ pub struct Capture {
     pub encoder: Vec<(f64, f64)>,
     /// (t, load cell's tow force + the bearings' friction [N]): the carriage's resistance.
     pub load_cell: Vec<(f64, f64)>,
+    /// (t, the load cell's reading: the brake's or drive's force on the carriage [N]).
+    pub tow: Vec<(f64, f64)>,
     /// (t, foot base x − carriage marker x [m], foot base z [m]), the foot base from the foot
     /// marker, when both markers are visible.
     pub markers: Vec<(f64, f64, f64)>,
@@ -80,6 +82,7 @@ impl Capture {
                 let m: msgs::LoadCell = msgs::decode(payload)?;
                 let total = m.tow_force_n + m.bearing_friction_n;
                 self.load_cell.push((m.header.stamp.secs(), total));
+                self.tow.push((m.header.stamp.secs(), m.tow_force_n));
             }
             topic::MOCAP => {
                 let m: msgs::MocapMarkers = msgs::decode(payload)?;

@@ -5,7 +5,8 @@
 # stopped: the runs in its manifest are not redone. When every task has finished, merge:
 #
 #   jobid=$(sbatch --parsable docs/campaign.sbatch)
-#   sbatch --dependency=afterok:"$jobid" --wrap "testbed-sim campaign merge $OUT"
+#   OUT=out/campaigns/driven_slip_load   # the same OUT as below, set in this shell
+#   sbatch --dependency=afterok:"$jobid" --wrap "testbed-sim campaign merge '$OUT'"
 #
 # The merged OUT/summary.csv is byte for byte the one an unsharded run writes, and
 # OUT/summary.parquet the same table (tests/campaign.rs checks both). N must be 2 or more:

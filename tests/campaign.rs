@@ -12,7 +12,8 @@ use testbed_sim::campaign::table::{OUTPUTS, output, read_manifest, read_parquet}
 use testbed_sim::campaign::{Campaign, Shard};
 use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::identify::rig::Rig;
-use testbed_sim::sim::record::NullRecorder;
+use testbed_sim::terramech::evaluate_leg;
+use testbed_sim::validation::capture::{CaptureRecorder, Window};
 
 const URDF: &str = include_str!("../urdf/testbed.urdf");
 
@@ -260,7 +261,13 @@ fn a_row_is_what_its_recording_says() {
         assert_eq!(Some(r.scenario.leg.load_n), row.axes[1].as_number());
         assert_eq!(get("soil_cohesion_pa"), r.contact.soil.cohesion);
         assert_eq!(get("soil_n"), r.contact.soil.n);
-        let s = testbed_sim::sim::run::run(r, URDF, row.seed, &mut NullRecorder, &|_| {}, &|| false).unwrap();
+        let mut fresh = CaptureRecorder::default();
+        let s = testbed_sim::sim::run::run(r, URDF, row.seed, &mut fresh, &|_| {}, &|| false).unwrap();
+        // The run of the row's own seed gives the row's sensor slip (a permuted seed would not).
+        assert_eq!(
+            Window::stroke(&fresh.capture, r, rig.foot_weight).unwrap().slip,
+            get("slip")
+        );
         assert_eq!(get("peak_horizontal_n"), s.peak_horizontal_n);
         assert_eq!(get("carriage_travel_m"), s.carriage_travel_m);
         // LPTPT's force is the sum of its four parts (a consistency check of the columns).
@@ -312,12 +319,29 @@ fn a_soil_class_campaign_uses_its_draws() {
         );
         assert_eq!(row.status, "completed", "{}", row.reason);
     }
-    let lptpt: Vec<_> = done
-        .rows
-        .iter()
-        .map(|r| r.outputs[output("lptpt_force_n")])
-        .collect();
-    assert!(lptpt.windows(2).any(|w| w[0] != w[1]), "{lptpt:?}");
+    // LPTPT at each row's measured state with its own draw, not with the class's first member.
+    let first = &soils.class("mars-drift")[0].soil;
+    let mut differs = false;
+    for (row, (p, soil)) in done.rows.iter().zip(c.points.iter().zip(draws)) {
+        let get = |n: &str| row.outputs[output(n)].unwrap();
+        let state = testbed_sim::terramech::LegState {
+            gravity: p.gravity,
+            load: get("normal_n"),
+            slip: get("lptpt_slip"),
+            sinkage: get("sinkage_m").max(0.0),
+            stepping_angle: p.contact.stepping_angle,
+            surcharge: 0.0,
+        };
+        let with = |s| {
+            evaluate_leg(s, &p.contact.leg, &state, &p.contact.options)
+                .unwrap()
+                .forces
+                .total()
+        };
+        assert_eq!(get("lptpt_force_n"), with(soil));
+        differs |= with(first) != with(soil);
+    }
+    assert!(differs, "every draw predicts like the class's first member");
 }
 
 /// The Monte-Carlo draws of a `[soil_class]`: reproducible from the seed, each parameter within
@@ -426,6 +450,14 @@ fn bad_campaigns_are_clear_errors() {
             "[set]\nduration_s = 1e6",
             "steps (duration_s / dt_s) exceed the bound",
         ),
+        (
+            "[set.leg]\nload_n = 0.5\n[[axis]]\nkey = \"leg.load_n\"\nvalues = [0.6]",
+            "key leg.load_n is given twice",
+        ),
+        (
+            "[set.soil]\nid = \"mpf-drift\"\n[soil_class]\nclass = \"mars-drift\"\ndraws = 2",
+            "key soil.id with a [soil_class]",
+        ),
     ];
     for (k, (extra, expect)) in cases.iter().enumerate() {
         let file = tmp.path().join(format!("bad{k}.toml"));
@@ -487,4 +519,40 @@ fn bad_campaigns_are_clear_errors() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("is the manifest of campaign 'small'"));
+}
+
+/// `[set]` as a table sets its leaves, not the whole section (`[set.sensors]` keeps the base's
+/// other sensor settings); an axis that matters for some values of another axis passes in any
+/// order of the values (a brake force with a mode axis).
+#[test]
+fn set_tables_and_conditional_axes() {
+    let tmp = temp_dir();
+    let base = repo("scenarios/braked_slope.toml");
+    let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
+    let load = |extra: &str| {
+        let file = tmp.path().join("c.toml");
+        std::fs::write(
+            &file,
+            format!("name = \"c\"\nbase = \"{}\"\n{extra}\n", base.display()),
+        )
+        .unwrap();
+        Campaign::load(&file, &soils, &vehicles)
+    };
+    let table = load("[set.sensors]\nft_force_noise_n = 0.004").unwrap();
+    let dotted = load("[set]\n\"sensors.ft_force_noise_n\" = 0.004").unwrap();
+    assert_eq!(
+        format!("{:?}", table.points[0].sensors),
+        format!("{:?}", dotted.points[0].sensors)
+    );
+    assert_ne!(
+        table.points[0].sensors.mocap_noise, 0.0,
+        "the base's mocap noise was dropped"
+    );
+    for modes in ["[\"driven\", \"braked\"]", "[\"braked\", \"driven\"]"] {
+        let extra = format!(
+            "[set]\n\"carriage.slip\" = 0.5\n[[axis]]\nkey = \"carriage.mode\"\nvalues = {modes}\n[[axis]]\nkey = \"carriage.brake_force_n\"\nvalues = [0.1, 0.2]"
+        );
+        let c = load(&extra).unwrap_or_else(|e| panic!("{modes}: {e:#}"));
+        assert_eq!(c.runs(), 4);
+    }
 }

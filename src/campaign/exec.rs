@@ -159,9 +159,9 @@ fn run_row(
     };
     set_soil(&mut row, r);
     row.outputs[output("slip_set")] = r.slip;
-    let mut mcap = match c.keep {
-        Keep::Summary => None,
-        Keep::Recordings => Some(recording(c, id, r, dir, urdf)?),
+    let mut mcap = match (c.keep, built) {
+        (Keep::Recordings, Ok(_)) => Some(recording(c, id, r, dir, urdf)?),
+        _ => None,
     };
     let measured = built
         .map_err(|e| anyhow::anyhow!("{e:#}"))
@@ -174,6 +174,8 @@ fn run_row(
                 row.reason = format!("{e:#}");
             }
         }
+        // The disk, not the run: stop the shard, so that the run is redone on resume.
+        Err(e) if e.chain().any(|c| c.is::<RecordingFailed>()) => return Err(e),
         Err(e) => {
             row.status = "stopped".into();
             row.reason = format!("{e:#}");
@@ -181,6 +183,18 @@ fn run_row(
     }
     Ok(row)
 }
+
+/// Writing a kept recording failed (a full disk, say): an error of the machine, not of the run.
+#[derive(Debug)]
+struct RecordingFailed(anyhow::Error);
+
+impl std::fmt::Display for RecordingFailed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "writing the run's recording: {:#}", self.0)
+    }
+}
+
+impl std::error::Error for RecordingFailed {}
 
 /// One run from a fresh state on `tb`'s model, recorded into memory (and into `mcap`): its
 /// summary and its sensors' readings.
@@ -241,14 +255,14 @@ impl Recorder for Tee<'_> {
     fn record(&mut self, topic: &'static str, t: f64, payload: &[u8]) -> anyhow::Result<()> {
         self.capture.record(topic, t, payload)?;
         match self.mcap.as_mut() {
-            Some(m) => m.record(topic, t, payload),
+            Some(m) => m.record(topic, t, payload).map_err(|e| RecordingFailed(e).into()),
             None => Ok(()),
         }
     }
     fn finish(&mut self) -> anyhow::Result<()> {
         self.capture.finish()?;
         match self.mcap.as_mut() {
-            Some(m) => m.finish(),
+            Some(m) => m.finish().map_err(|e| RecordingFailed(e).into()),
             None => Ok(()),
         }
     }
@@ -308,12 +322,13 @@ fn set_window(row: &mut Row, r: &ResolvedScenario, c: &Capture, foot_weight: f64
         ("sinkage_m", w.sinkage),
         ("normal_n", w.normal),
         ("force_x_n", w.fx),
-        ("load_cell_pull_n", -tow),
+        ("load_cell_pull_n", 0.0 - tow),
     ] {
         put(row, name, v);
     }
     let model = &r.contact;
     let state = crate::validation::leg_state(&w, r, w.slip);
+    put(row, "lptpt_slip", state.slip);
     let e = evaluate_leg(&model.soil, &model.leg, &state, &model.options)
         .context("LPTPT at the window's state")?;
     let (foot, soil) = (&model.leg.foot, &model.soil);
@@ -327,7 +342,6 @@ fn set_window(row: &mut Row, r: &ResolvedScenario, c: &Capture, foot_weight: f64
     );
     let f = &e.forces;
     for (name, v) in [
-        ("lptpt_slip", state.slip),
         ("lptpt_force_n", f.total()),
         ("lptpt_shear_ho_n", f.shear_ho),
         ("lptpt_draught_fd_n", f.draught_fd),

@@ -226,7 +226,7 @@ impl Campaign {
         let mut prints = Vec::with_capacity(campaign.point_count());
         for p in 0..campaign.point_count() {
             let (resolved, text) = campaign.resolve_point(p, &base, soils, vehicles)?;
-            prints.push(fingerprint(&resolved));
+            prints.push(fnv(FNV_OFFSET, fingerprint(&resolved).as_bytes()));
             campaign.points.push(resolved);
             campaign.texts.push(text);
         }
@@ -237,22 +237,26 @@ impl Campaign {
         // other databases is another campaign).
         let mut parts: Vec<&str> = vec![&text, &base_text, env!("CARGO_PKG_VERSION")];
         parts.extend(super::table::OUTPUTS.iter().map(|(n, _)| *n));
-        parts.extend(prints.iter().map(String::as_str));
+        let hashes: Vec<String> = prints.iter().map(|h| format!("{h:016x}")).collect();
+        parts.extend(hashes.iter().map(String::as_str));
         campaign.digest = digest(&parts);
         Ok(campaign)
     }
 
-    /// Refuses an axis whose values all give the same run: a key the base scenario ignores
-    /// (a foot size under a vehicle's foot, a brake force on a driven carriage).
-    fn check_axes_matter(&self, prints: &[String]) -> anyhow::Result<()> {
+    /// Refuses an axis two of whose values give the same run at every value of the other
+    /// axes: a key the base scenario ignores (a foot size under a vehicle's foot, a brake force
+    /// on a driven carriage). An axis that matters for some values of another (a slip with a
+    /// mode axis) passes.
+    fn check_axes_matter(&self, hashes: &[u64]) -> anyhow::Result<()> {
         for (k, a) in self.axes.iter().enumerate() {
-            let along: Vec<&String> = (0..a.values.len())
-                .map(|i| {
-                    let mut idx = vec![0; self.axes.len()];
-                    idx[k] = i;
-                    &prints[self.point_of(&idx, self.draws.as_ref().map(|_| 0))]
-                })
-                .collect();
+            // Per value, the hash of its points' prints in point order: the other axes run
+            // through the same order for every value, so equal hashes mean equal runs
+            // everywhere.
+            let mut along = vec![FNV_OFFSET; a.values.len()];
+            for (p, h) in hashes.iter().enumerate() {
+                let v = self.coordinates(p).0[k];
+                along[v] = fnv(along[v], &h.to_le_bytes());
+            }
             for i in 1..along.len() {
                 if let Some(j) = (0..i).find(|&j| along[j] == along[i]) {
                     bail!(
@@ -265,19 +269,6 @@ impl Campaign {
             }
         }
         Ok(())
-    }
-
-    /// The point at axis indices `idx` and soil draw `draw` ([`Campaign::coordinates`]'s inverse).
-    fn point_of(&self, idx: &[usize], draw: Option<usize>) -> usize {
-        let p = self
-            .axes
-            .iter()
-            .zip(idx)
-            .fold(0, |p, (a, &i)| p * a.values.len() + i);
-        match &self.draws {
-            Some(d) => p * d.soils.len() + draw.unwrap_or(0),
-            None => p,
-        }
     }
 
     /// The number of points: the axes' product, times the soil draws.
@@ -408,8 +399,8 @@ fn read_base(path: &Path, spec: &CampaignFile) -> anyhow::Result<(toml::Table, S
         .with_context(|| format!("base = '{}': cannot read {base_file}", spec.base.display()))?;
     let mut base: toml::Table =
         toml::from_str(&base_text).map_err(|e| DataError::from_toml(&base_file, &base_text, &e))?;
-    for (key, value) in &spec.set {
-        set_key(&mut base, key, value.clone()).context("[set]")?;
+    for (key, value) in leaves(&spec.set, "") {
+        set_key(&mut base, &key, value).context("[set]")?;
     }
     Ok((base, base_text))
 }
@@ -441,7 +432,8 @@ fn seeds(spec: &CampaignFile, base: &toml::Table) -> anyhow::Result<Vec<u64>> {
 /// Refuses a key given twice (two axes, or an axis and `[set]`) and the keys a campaign sets
 /// otherwise: the seed (`seeds`) and, with a `[soil_class]`, the soil.
 fn check_keys(spec: &CampaignFile, axes: &[Axis]) -> anyhow::Result<()> {
-    let set = spec.set.keys().map(String::as_str);
+    let set = leaves(&spec.set, "");
+    let set = set.iter().map(|(k, _)| k.as_str());
     let keys: Vec<&str> = axes.iter().map(|a| a.key.as_str()).chain(set).collect();
     for (k, key) in keys.iter().enumerate() {
         if keys[..k].contains(key) {
@@ -457,12 +449,31 @@ fn check_keys(spec: &CampaignFile, axes: &[Axis]) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The values of `table` under their dotted keys: `[set.sensors] pot_noise_mm = 0` is
+/// `sensors.pot_noise_mm`, one key among the base's others, not a section replacing its own.
+fn leaves(table: &toml::Table, prefix: &str) -> Vec<(String, toml::Value)> {
+    let mut out = Vec::new();
+    for (k, v) in table {
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            toml::Value::Table(t) => out.extend(leaves(t, &key)),
+            other => out.push((key, other.clone())),
+        }
+    }
+    out
+}
+
 /// What a run of `r` depends on: the resolved model and the scenario values the run reads
 /// directly, not the keys resolution ignored. Equal prints, equal runs.
 fn fingerprint(r: &ResolvedScenario) -> String {
     let s = &r.scenario;
+    let bin = (s.soil.bin_length_m, s.soil.bin_width_m, s.soil.bin_depth_m);
     let direct = (
-        &s.soil,
+        bin,
         s.carriage.release_s,
         s.carriage.mode,
         s.duration_s,
@@ -540,13 +551,21 @@ fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> anyhow::Re
     Ok(())
 }
 
-/// A 64-bit FNV-1a digest of the texts, in hex: what a manifest is checked against.
+/// FNV-1a's start.
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// `h` with `bytes` folded in (64-bit FNV-1a).
+fn fnv(h: u64, bytes: &[u8]) -> u64 {
+    bytes
+        .iter()
+        .fold(h, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// A 64-bit FNV-1a digest of the texts, each ended by 0xff, in hex: what a manifest is
+/// checked against.
 fn digest(texts: &[&str]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for t in texts {
-        for b in t.bytes().chain([0xff]) {
-            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-        }
-    }
+    let h = texts
+        .iter()
+        .fold(FNV_OFFSET, |h, t| fnv(fnv(h, t.as_bytes()), &[0xff]));
     format!("{h:016x}")
 }

@@ -208,13 +208,18 @@ fn lock(path: &Path) -> anyhow::Result<std::fs::File> {
         .write(true)
         .open(path)
         .with_context(|| format!("creating {}", path.display()))?;
-    rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive).map_err(|_| {
-        anyhow::anyhow!(
+    match rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive) {
+        Ok(()) => Ok(file),
+        Err(e) if e == rustix::io::Errno::WOULDBLOCK => bail!(
             "{} is held by another campaign run on this directory: wait for it to finish, or stop it",
             path.display()
-        )
-    })?;
-    Ok(file)
+        ),
+        // E.g. a cluster filesystem mounted without locks (ENOLCK, ENOSYS).
+        Err(e) => bail!(
+            "cannot lock {} ({e}): this filesystem has no file locks; give --out a local or lock-capable directory",
+            path.display()
+        ),
+    }
 }
 
 /// Reads a manifest: its header and rows. A last line cut short by a kill (also inside a

@@ -31,6 +31,7 @@ seeds = [3, 4]
 [set]
 "sensors.ft_force_noise_n" = 0.002
 "sensors.mocap_noise_mm" = 0.05
+"soil.tilt_deg" = 5.0
 
 [[axis]]
 key = "carriage.slip"
@@ -221,7 +222,10 @@ fn a_killed_shard_resumes_without_redoing_its_runs() {
         "{:#}",
         testbed_sim::campaign::exec::check_complete(&header, Shard::ALL, rows, &path).unwrap_err()
     );
-    assert!(err.contains("holds 11 rows for the 12 runs"), "{err}");
+    assert!(
+        err.contains("holds 11 rows for the 12 runs of shard 1/1 (1 missing"),
+        "{err}"
+    );
 }
 
 /// Each row is what its recording says (a consistency check against an independent reader:
@@ -286,6 +290,24 @@ fn a_row_is_what_its_recording_says() {
                 .join("runs")
                 .join(format!("run-{:06}.partial.mcap", row.run))
                 .exists()
+        );
+    }
+    // Momentum along the rails at constant driven speed, over the window: the load cell's
+    // pull balances the soil's force on the foot (F/T) less the weight of everything on the
+    // rails along the 5° slope and the bearings' friction. Catches a pull of the wrong sign
+    // or scale, a slope ignored.
+    let m = testbed_sim::validation::capture::masses(URDF).unwrap();
+    for row in &done.rows {
+        let r = &c.points[row.point as usize];
+        let (pull, fx) = (
+            row.outputs[output("load_cell_pull_n")].unwrap(),
+            row.outputs[output("force_x_n")].unwrap(),
+        );
+        let expected = fx - m.moving * r.gravity * r.tilt.sin() - m.bearing_friction;
+        assert!(
+            (pull - expected).abs() < 0.03,
+            "run {}: pull {pull} N, balance {expected} N",
+            row.run
         );
     }
     // The two seeds of a point see different noise, hence different sensor slips.
@@ -555,4 +577,31 @@ fn set_tables_and_conditional_axes() {
         let c = load(&extra).unwrap_or_else(|e| panic!("{modes}: {e:#}"));
         assert_eq!(c.runs(), 4);
     }
+}
+
+/// A point whose testbed cannot be built (the soil's elastic column unstable at dt) is a
+/// `stopped` row with the reason, and the campaign goes on with the others; with
+/// `keep = "recordings"` no recording is left for it.
+#[test]
+fn an_unbuildable_point_is_a_stopped_row() {
+    let tmp = temp_dir();
+    let file = tmp.path().join("c.toml");
+    let text = format!(
+        "name = \"c\"\nbase = \"{}\"\nkeep = \"recordings\"\n[[axis]]\nkey = \"soil.elastic_modulus_pa_m\"\nvalues = [5e7, 1e12]\n",
+        repo("scenarios/driven_level.toml").display()
+    );
+    std::fs::write(&file, text).unwrap();
+    let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
+    let c = Campaign::load(&file, &soils, &vehicles).unwrap();
+    let done = run_shard(&c, Shard::ALL, tmp.path(), URDF, false, &|| {}).unwrap();
+    assert_eq!(done.rows[0].status, "completed", "{}", done.rows[0].reason);
+    assert_eq!(done.rows[1].status, "stopped");
+    assert!(
+        done.rows[1].reason.contains("soil.elastic_modulus_pa_m"),
+        "{}",
+        done.rows[1].reason
+    );
+    assert!(done.rows[1].outputs[output("force_x_n")].is_none());
+    assert!(tmp.path().join("runs/run-000000.mcap").exists());
+    assert!(!tmp.path().join("runs/run-000001.mcap").exists());
 }

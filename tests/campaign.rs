@@ -106,6 +106,14 @@ fn shards_merged_equal_the_whole_campaign() {
     assert_eq!(a, b);
     assert_eq!(a.iter().map(|x| x.num_rows()).sum::<usize>(), 12);
     assert_eq!(a[0].num_columns(), 3 + 2 + 5 + OUTPUTS.len());
+    // Numbers are numbers in the Parquet (a reader gets floats, not text), ids are text.
+    let schema = a[0].schema();
+    let ty = |n: &str| schema.field_with_name(n).unwrap().data_type().to_string();
+    assert_eq!(
+        (ty("carriage.slip"), ty("leg.load_n"), ty("force_x_n")),
+        ("Float64".into(), "Float64".into(), "Float64".into())
+    );
+    assert_eq!((ty("soil"), ty("run")), ("Utf8".into(), "UInt64".into()));
     // Every run completed, seeds differ (the noise), and the plots are there.
     let text = String::from_utf8(csv(&whole)).unwrap();
     assert_eq!(
@@ -211,6 +219,11 @@ fn a_killed_shard_resumes_without_redoing_its_runs() {
         err.contains("in the manifest twice, differently") && err.contains("--force"),
         "{err}"
     );
+    let mut narrow: serde_json::Value = serde_json::from_str(&second).unwrap();
+    narrow["outputs"].as_array_mut().unwrap().pop();
+    std::fs::write(&path, format!("{text}{narrow}\n")).unwrap();
+    let err = format!("{:#}", read_manifest(&path, None).unwrap_err());
+    assert!(err.contains("is not a row of shard 1/1"), "{err}");
     let header = read_manifest(&whole.join(MANIFEST), None).unwrap().0;
     let err = format!(
         "{:#}",
@@ -406,6 +419,10 @@ fn bad_campaigns_are_clear_errors() {
     let tmp = temp_dir();
     let base = repo("scenarios/driven_level.toml");
     let cases: &[(&str, &str)] = &[
+        (
+            "[[axis]]\nkey = \"leg.load_n\"\nfrom = 0.4\nto = 0.8\nsteps = 400\n[[axis]]\nkey = \"carriage.slip\"\nfrom = 0.1\nto = 0.9\nsteps = 400",
+            "160000 runs (points × seeds): allowed at most 100000",
+        ),
         ("[[axis]]\nkey = \"carriage.slipp\"\nvalues = [0.1]", "slipp"),
         (
             "[[axis]]\nkey = \"carriage.slip\"\nvalues = []",

@@ -87,16 +87,7 @@ pub fn select_soils<'a>(
             .iter()
             .map(|id| db.get(id).map_err(anyhow::Error::from))
             .collect(),
-        (true, Some(c)) => {
-            let members = db.class(c);
-            if members.is_empty() {
-                bail!(
-                    "soil-class = '{c}' has no soils: allowed {}",
-                    db.classes().join(", ")
-                );
-            }
-            Ok(members)
-        }
+        (true, Some(c)) => class_members(db, "soil-class", c),
         (false, Some(_)) => bail!("give --soil or --soil-class, not both"),
         (true, None) => bail!("give --soil ID (one or more) or --soil-class CLASS"),
     }
@@ -104,12 +95,20 @@ pub fn select_soils<'a>(
 
 /// The soils of a class (`soils --class`), or all of them.
 pub fn soils_of_class<'a>(db: &'a SoilDb, class: Option<&str>) -> anyhow::Result<Vec<&'a SoilRecord>> {
-    let Some(c) = class else {
-        return Ok(db.records.iter().collect());
-    };
-    let members = db.class(c);
+    match class {
+        Some(c) => class_members(db, "class", c),
+        None => Ok(db.records.iter().collect()),
+    }
+}
+
+/// The members of soil class `class`, given as `field`; none is an error naming the classes.
+pub fn class_members<'a>(db: &'a SoilDb, field: &str, class: &str) -> anyhow::Result<Vec<&'a SoilRecord>> {
+    let members = db.class(class);
     if members.is_empty() {
-        bail!("class = '{c}' has no soils: allowed {}", db.classes().join(", "));
+        bail!(
+            "{field} = '{class}' has no soils: allowed {}",
+            db.classes().join(", ")
+        );
     }
     Ok(members)
 }

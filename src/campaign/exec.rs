@@ -13,7 +13,7 @@ use super::spec::{Campaign, Keep, RunId, Shard};
 use super::table::{Cell, Header, Manifest, OUTPUTS, Row, output, read_manifest};
 use crate::sim::record::{McapRecorder, Recorder, RecordingInfo};
 use crate::sim::run::{RunSummary, build, metadata, run_built, scenario_robot};
-use crate::sim::scenario::{ModeName, ResolvedScenario};
+use crate::sim::scenario::ResolvedScenario;
 use crate::sim::testbed::{Testbed, TestbedModel};
 use crate::terramech::{bekker, evaluate_leg, lyasko};
 use crate::validation::capture::{Capture, CaptureRecorder, Window, window_mean};
@@ -109,7 +109,8 @@ pub fn check_complete(header: &Header, shard: Shard, rows: &[Row], file: &Path) 
         .collect();
     let found: Vec<u64> = rows.iter().map(|r| r.run).collect();
     if found != expected {
-        let missing = expected.iter().filter(|r| !found.contains(r)).count();
+        let have: HashSet<&u64> = found.iter().collect();
+        let missing = expected.iter().filter(|r| !have.contains(r)).count();
         bail!(
             "{}: holds {} rows for the {} runs of shard {}/{} ({missing} missing, or some twice): run the shard again to finish it",
             file.display(),
@@ -152,7 +153,7 @@ fn run_row(
             .collect(),
         soil: c.draws.as_ref().map_or(r.soil_id.clone(), |d| d.class.clone()),
         soil_draw: draw.map(|d| d as u64),
-        mode: mode_name(r.scenario.carriage.mode).into(),
+        mode: r.mode.name().into(),
         status: "completed".into(),
         reason: String::new(),
         outputs: vec![None; OUTPUTS.len()],
@@ -265,15 +266,6 @@ impl Recorder for Tee<'_> {
             Some(m) => m.finish().map_err(|e| RecordingFailed(e).into()),
             None => Ok(()),
         }
-    }
-}
-
-/// The carriage mode's name, as the scenario spells it.
-fn mode_name(m: ModeName) -> &'static str {
-    match m {
-        ModeName::Free => "free",
-        ModeName::Driven => "driven",
-        ModeName::Braked => "braked",
     }
 }
 

@@ -504,14 +504,7 @@ fn soil_draws(c: &SoilClassSection, soils: &SoilDb, axes: &[Axis]) -> anyhow::Re
     if axes.iter().any(|a| a.key == "soil.id") {
         bail!("an axis on soil.id and a [soil_class] both choose the soil: give one");
     }
-    let members = soils.class(&c.class);
-    if members.is_empty() {
-        bail!(
-            "soil_class.class = '{}' has no soils: allowed {}",
-            c.class,
-            soils.classes().join(", ")
-        );
-    }
+    let members = crate::query::class_members(soils, "soil_class.class", &c.class)?;
     if c.draws == 0 {
         bail!("soil_class.draws = 0: allowed 1 or more");
     }

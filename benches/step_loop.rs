@@ -10,8 +10,9 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use testbed_sim::data::{SoilDb, VehicleDb};
+use testbed_sim::identify::online::Online;
 use testbed_sim::sim::record::{McapRecorder, NullRecorder, Recorder, RecordingInfo};
-use testbed_sim::sim::run::{metadata, run};
+use testbed_sim::sim::run::{build, metadata, run, run_built};
 use testbed_sim::sim::scenario::Scenario;
 
 const URDF: &str = include_str!("../urdf/testbed.urdf");
@@ -41,8 +42,20 @@ fn step_loop(c: &mut Criterion) {
         .unwrap()
         .resolve(&SoilDb::builtin(), &VehicleDb::builtin())
         .unwrap();
+    let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
+    let online = Online {
+        soils: &soils,
+        vehicles: &vehicles,
+    };
     group.bench_function("no_recording_with_estimator", |b| {
-        b.iter(|| run(&estimating, URDF, 1, &mut NullRecorder, &|_| {}, &|| false).unwrap())
+        b.iter(|| {
+            let tb = build(&estimating, URDF).unwrap();
+            let mut est = online.estimator(&estimating, &tb).unwrap().unwrap();
+            run_built(&estimating, tb, 1, &mut NullRecorder, &mut est, &|_| {}, &|| {
+                false
+            })
+            .unwrap()
+        })
     });
     // Every message built, none written: what the recording costs the step loop itself.
     struct BuildOnly;

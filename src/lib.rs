@@ -12,6 +12,8 @@
 //! - [`rng`]: the seeded random streams that the Monte-Carlo analysis and the simulated
 //!   sensors' noise both draw from (below both, so neither depends on the other).
 //! - [`sim`]: the simulated single-leg testbed (rapier3d), scenarios, sensors, MCAP.
+//! - [`readings`]: a run's sensor readings decoded from its recorded messages, the stroke
+//!   window and force domain, and the statistics that validation, identify and campaigns share.
 //! - [`validation`]: the simulated testbed checked against the analytic model (CI gate).
 //! - [`viewer`]: recordings as rich Rerun recordings.
 //! - [`cli`]: the `testbed-sim` command line.
@@ -23,6 +25,7 @@ pub mod identify;
 pub mod names;
 pub mod output;
 pub mod plot;
+pub mod readings;
 pub mod sim;
 pub mod validation;
 pub mod viewer;

@@ -12,8 +12,9 @@ use testbed_sim::campaign::table::{OUTPUTS, output, read_manifest, read_parquet}
 use testbed_sim::campaign::{Campaign, Shard};
 use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::identify::rig::Rig;
+use testbed_sim::readings::{CaptureRecorder, Window};
+use testbed_sim::sim::observe::NoObservers;
 use testbed_sim::terramech::evaluate_leg;
-use testbed_sim::validation::capture::{CaptureRecorder, Window};
 
 const URDF: &str = include_str!("../urdf/testbed.urdf");
 
@@ -166,9 +167,9 @@ fn a_killed_shard_resumes_without_redoing_its_runs() {
     let tmp = temp_dir();
     let file = small_campaign(tmp.path());
     let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
-    let c = Campaign::load(&file, &soils, &vehicles).unwrap();
+    let c = Campaign::load(&file, &soils, &vehicles, &NoObservers).unwrap();
     let (whole, resumed) = (tmp.path().join("whole"), tmp.path().join("resumed"));
-    let all = run_shard(&c, Shard::ALL, &whole, URDF, false, &|| {}).unwrap();
+    let all = run_shard(&c, Shard::ALL, &whole, URDF, false, &NoObservers, &|| {}).unwrap();
     assert_eq!((all.ran, all.resumed, all.rows.len()), (12, 0, 12));
 
     // The kill: 5 runs finished, a sixth half written; one finished row marked.
@@ -184,7 +185,7 @@ fn a_killed_shard_resumes_without_redoing_its_runs() {
     let torn = &text.lines().nth(6).unwrap()[..40];
     std::fs::write(resumed.join(MANIFEST), lines.join("\n") + "\n" + torn).unwrap();
 
-    let again = run_shard(&c, Shard::ALL, &resumed, URDF, false, &|| {}).unwrap();
+    let again = run_shard(&c, Shard::ALL, &resumed, URDF, false, &NoObservers, &|| {}).unwrap();
     assert_eq!((again.ran, again.resumed), (7, 5));
     let marked_rows: Vec<_> = again.rows.iter().filter(|r| r.reason == "MARK").collect();
     assert_eq!(marked_rows.len(), 1, "the finished run was redone");
@@ -257,8 +258,8 @@ fn a_row_is_what_its_recording_says() {
         .replace("seeds = [3, 4]", "seeds = [3, 4]\nkeep = \"recordings\"");
     std::fs::write(&file, text).unwrap();
     let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
-    let c = Campaign::load(&file, &soils, &vehicles).unwrap();
-    let done = run_shard(&c, Shard::ALL, tmp.path(), URDF, false, &|| {}).unwrap();
+    let c = Campaign::load(&file, &soils, &vehicles, &NoObservers).unwrap();
+    let done = run_shard(&c, Shard::ALL, tmp.path(), URDF, false, &NoObservers, &|| {}).unwrap();
     for row in &done.rows {
         let rec = tmp.path().join("runs").join(format!("run-{:06}.mcap", row.run));
         let rig = Rig::read(&rec, &soils, &vehicles).unwrap();
@@ -309,7 +310,7 @@ fn a_row_is_what_its_recording_says() {
     // pull balances the soil's force on the foot (F/T) less the weight of everything on the
     // rails along the 5° slope and the bearings' friction. Catches a pull of the wrong sign
     // or scale, a slope ignored.
-    let m = testbed_sim::validation::capture::masses(URDF).unwrap();
+    let m = testbed_sim::readings::masses(URDF).unwrap();
     for row in &done.rows {
         let r = &c.points[row.point as usize];
         let (pull, fx) = (
@@ -342,8 +343,8 @@ fn a_soil_class_campaign_uses_its_draws() {
     );
     std::fs::write(&file, text).unwrap();
     let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
-    let c = Campaign::load(&file, &soils, &vehicles).unwrap();
-    let done = run_shard(&c, Shard::ALL, tmp.path(), URDF, false, &|| {}).unwrap();
+    let c = Campaign::load(&file, &soils, &vehicles, &NoObservers).unwrap();
+    let done = run_shard(&c, Shard::ALL, tmp.path(), URDF, false, &NoObservers, &|| {}).unwrap();
     let draws = &c.draws.as_ref().unwrap().soils;
     for (row, soil) in done.rows.iter().zip(draws) {
         assert_eq!(row.soil, "mars-drift");
@@ -391,8 +392,8 @@ fn soil_class_draws_stay_in_the_published_ranges() {
     );
     std::fs::write(&file, text).unwrap();
     let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
-    let a = Campaign::load(&file, &soils, &vehicles).unwrap();
-    let b = Campaign::load(&file, &soils, &vehicles).unwrap();
+    let a = Campaign::load(&file, &soils, &vehicles, &NoObservers).unwrap();
+    let b = Campaign::load(&file, &soils, &vehicles, &NoObservers).unwrap();
     let draws = &a.draws.as_ref().unwrap().soils;
     assert_eq!(draws, &b.draws.as_ref().unwrap().soils);
     assert_eq!(a.runs(), 12);
@@ -575,7 +576,7 @@ fn set_tables_and_conditional_axes() {
             format!("name = \"c\"\nbase = \"{}\"\n{extra}\n", base.display()),
         )
         .unwrap();
-        Campaign::load(&file, &soils, &vehicles)
+        Campaign::load(&file, &soils, &vehicles, &NoObservers)
     };
     let table = load("[set.sensors]\nft_force_noise_n = 0.004").unwrap();
     let dotted = load("[set]\n\"sensors.ft_force_noise_n\" = 0.004").unwrap();
@@ -609,8 +610,8 @@ fn an_unbuildable_point_is_a_stopped_row() {
     );
     std::fs::write(&file, text).unwrap();
     let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
-    let c = Campaign::load(&file, &soils, &vehicles).unwrap();
-    let done = run_shard(&c, Shard::ALL, tmp.path(), URDF, false, &|| {}).unwrap();
+    let c = Campaign::load(&file, &soils, &vehicles, &NoObservers).unwrap();
+    let done = run_shard(&c, Shard::ALL, tmp.path(), URDF, false, &NoObservers, &|| {}).unwrap();
     assert_eq!(done.rows[0].status, "completed", "{}", done.rows[0].reason);
     assert_eq!(done.rows[1].status, "stopped");
     assert!(

@@ -8,9 +8,10 @@
 mod common;
 
 use testbed_sim::data::{SoilDb, VehicleDb};
+use testbed_sim::identify::online::{Estimator, EstimatorSpec, Rig};
 use testbed_sim::sim::msgs::{self, SoilEstimate, topic};
 use testbed_sim::sim::record::Recorder;
-use testbed_sim::sim::run::run;
+use testbed_sim::sim::run::{build, run_built};
 use testbed_sim::sim::scenario::{ResolvedScenario, Scenario};
 
 const URDF: &str = include_str!("../urdf/testbed.urdf");
@@ -56,9 +57,22 @@ impl Recorder for Estimates {
     }
 }
 
-fn estimates(r: &ResolvedScenario, seed: u64) -> Vec<(f64, Vec<f64>, Vec<f64>, String, Vec<bool>)> {
+type Published = Vec<(f64, Vec<f64>, Vec<f64>, String, Vec<bool>)>;
+
+fn estimates(r: &ResolvedScenario, seed: u64) -> Published {
+    estimates_with(r, seed, |_| {})
+}
+
+/// The estimates of a run of `r` whose `[estimator]`, resolved, is changed by `edit`.
+fn estimates_with(r: &ResolvedScenario, seed: u64, edit: impl FnOnce(&mut EstimatorSpec)) -> Published {
+    let mut spec = EstimatorSpec::of(r, &soils(), &VehicleDb::builtin())
+        .unwrap()
+        .unwrap();
+    edit(&mut spec);
+    let tb = build(r, URDF).unwrap();
+    let mut estimator = Estimator::new(spec, Rig::of(r, &tb));
     let mut rec = Estimates::default();
-    run(r, URDF, seed, &mut rec, &|_| {}, &|| false).unwrap();
+    run_built(r, tb, seed, &mut rec, &mut estimator, &|_| {}, &|| false).unwrap();
     rec.0
 }
 
@@ -131,9 +145,8 @@ fn tau_max_is_not_estimated_outside_the_validated_domain() {
 // not reported as identified (the prior is not data).
 #[test]
 fn a_held_parameter_is_not_identified() {
-    let mut r = scenario(0.8, 1);
-    r.estimator.as_mut().unwrap().prior_sigma[2] = 0.0;
-    let last = estimates(&r, 1).pop().unwrap();
+    let r = scenario(0.8, 1);
+    let last = estimates_with(&r, 1, |s| s.prior_sigma[2] = 0.0).pop().unwrap();
     assert_eq!((last.1[2], last.2[2]), (6500.0, 0.0));
     assert_eq!(last.4, [true, true, false]);
 }

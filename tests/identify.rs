@@ -7,8 +7,9 @@
 //! (Identification).
 
 use testbed_sim::data::SoilDb;
+use testbed_sim::identify::Identified;
 use testbed_sim::identify::plate::{self, Options};
-use testbed_sim::identify::record::{Identified, RecordMeta, soil_record};
+use testbed_sim::identify::record::{RecordMeta, soil_record};
 use testbed_sim::identify::synthetic::{PlateCampaign, ShearCampaign, plate_csv, shear_csv};
 use testbed_sim::identify::table::Table;
 use testbed_sim::identify::{Estimate, shear};

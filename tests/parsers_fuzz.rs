@@ -7,6 +7,7 @@
 use proptest::prelude::*;
 
 use testbed_sim::data::{SoilDb, VehicleDb};
+use testbed_sim::identify::online::EstimatorSpec;
 use testbed_sim::sim::scenario::Scenario;
 use testbed_sim::sim::testbed::{TestbedConfig, TestbedModel};
 use testbed_sim::validation::Suite;
@@ -60,7 +61,10 @@ proptest! {
     fn a_damaged_scenario_is_a_value_or_an_error(e in edits()) {
         let text = damaged(SCENARIO, &e);
         if let Ok(s) = Scenario::parse("fuzz.toml", &text) {
-            let _ = s.resolve(&SoilDb::builtin(), &VehicleDb::builtin());
+            // Its [estimator] too, as `run` resolves it.
+            if let Ok(r) = s.resolve(&SoilDb::builtin(), &VehicleDb::builtin()) {
+                let _ = EstimatorSpec::of(&r, &SoilDb::builtin(), &VehicleDb::builtin());
+            }
         }
     }
 

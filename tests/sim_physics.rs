@@ -165,7 +165,7 @@ fn soil_config(load: f64) -> (TestbedConfig, ContactModel) {
         node_spacing: 5e-4,
         shear_stiffness_ratio: 10.0,
         excavation: DEFAULT_EXCAVATION,
-        mutation: None,
+        edits: testbed_sim::sim::soil_contact::LawEdits::NONE,
     };
     let mut cfg = config(CarriageMode::Braked { force: 100.0 }, 0.0);
     cfg.gravity = gravity::MARS;

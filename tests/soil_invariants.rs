@@ -8,8 +8,8 @@ use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::sim::math::{DQuat, DVec3};
 use testbed_sim::sim::run::{CarriageControl, build};
 use testbed_sim::sim::scenario::{ResolvedScenario, Scenario};
-use testbed_sim::sim::soil_contact::SimMutation;
 use testbed_sim::sim::testbed::{CarriageMode, Testbed, names};
+use testbed_sim::validation::SimMutation;
 
 const URDF: &str = include_str!("../urdf/testbed.urdf");
 
@@ -77,7 +77,7 @@ fn passivity(resolved: &ResolvedScenario, extra: impl Fn(&mut Testbed, f64)) -> 
             outside += f0.dot(w.point - p0) + m0.dot((q * q0.inverse()).to_scaled_axis());
         }
         last = Some((w.point, q, w.force, w.moment));
-        let (c, totals) = (w.contact, tb.soil_state.totals);
+        let (c, totals) = (w.contact, tb.soil_state.feet[0].totals);
         if c.dissipation + c.slack < e.worst_step {
             e.worst_at = format!("t {:.3} s: {c:?}", tb.time);
         }
@@ -85,7 +85,7 @@ fn passivity(resolved: &ResolvedScenario, extra: impl Fn(&mut Testbed, f64)) -> 
         e.worst_total = e.worst_total.max(totals.work + c.elastic_energy - totals.slack);
         (e.dissipation, e.slack) = (totals.dissipation, totals.slack);
     }
-    e.bookkeeping = (outside - tb.soil_state.totals.work).abs();
+    e.bookkeeping = (outside - tb.soil_state.feet[0].totals.work).abs();
     e
 }
 
@@ -166,7 +166,7 @@ fn the_soil_is_passive_over_reversals_holds_and_coasting() {
 #[test]
 fn the_passivity_check_catches_a_shear_along_the_motion() {
     let mut r = scenario("scenarios/braked_slope.toml", &[]);
-    r.contact.mutation = Some(SimMutation::ShearAlongMotion);
+    r.contact.edits = SimMutation::ShearAlongMotion.edits();
     let e = passivity(&r, |_, _| {});
     eprintln!("mutated: {e:?}");
     assert!(e.worst_step < -1e-6, "the mutation went unseen: {e:?}");

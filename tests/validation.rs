@@ -429,16 +429,16 @@ fn validate_runs_its_built_in_suite_outside_the_checkout() {
 }
 
 // A consistency check: the on-line estimator updates τ_max only inside G3's domain, and
-// identify marks the strokes inside it, through `validation::FORCE_DOMAIN_MIN_SLIP`; both
-// measure their strokes in `validation::STROKE_WINDOW_DEG`. They are the default suite's
+// identify marks the strokes inside it, through `readings::FORCE_DOMAIN_MIN_SLIP`; both
+// measure their strokes in `readings::STROKE_WINDOW_DEG`. They are the default suite's
 // `tolerances.force_domain_min_slip` and `stroke.window_start_deg`/`window_end_deg`.
 #[test]
 fn the_validation_constants_are_the_default_suites() {
     let text = std::fs::read_to_string("scenarios/validation/default.toml").unwrap();
     let v: toml::Table = toml::from_str(&text).unwrap();
     let min = v["tolerances"]["force_domain_min_slip"].as_float().unwrap();
-    assert_eq!(min, testbed_sim::validation::FORCE_DOMAIN_MIN_SLIP);
-    let w = testbed_sim::validation::STROKE_WINDOW_DEG;
+    assert_eq!(min, testbed_sim::readings::FORCE_DOMAIN_MIN_SLIP);
+    let w = testbed_sim::readings::STROKE_WINDOW_DEG;
     assert_eq!(v["stroke"]["window_start_deg"].as_float(), Some(-w));
     assert_eq!(v["stroke"]["window_end_deg"].as_float(), Some(w));
 }

@@ -9,14 +9,16 @@ use std::sync::Arc;
 use anyhow::{Context, bail};
 use rayon::prelude::*;
 
-use super::spec::{Campaign, Keep, RunId, Shard};
+use super::shard::Shard;
+use super::spec::{Campaign, Keep, RunId};
 use super::table::{Cell, Header, Manifest, OUTPUTS, Row, output, read_manifest};
+use crate::readings::{Capture, CaptureRecorder, Window, leg_state, window_mean};
+use crate::sim::observe::Observers;
 use crate::sim::record::{McapRecorder, Recorder, RecordingInfo};
 use crate::sim::run::{RunSummary, build, metadata, run_built, scenario_robot};
 use crate::sim::scenario::ResolvedScenario;
 use crate::sim::testbed::{Testbed, TestbedModel};
 use crate::terramech::{bekker, evaluate_leg, lyasko};
-use crate::validation::capture::{Capture, CaptureRecorder, Window, window_mean};
 
 /// The manifest's name in a shard's directory.
 pub const MANIFEST: &str = "manifest.jsonl";
@@ -63,6 +65,7 @@ pub fn run_shard(
     dir: &Path,
     urdf: &str,
     fresh: bool,
+    observers: &dyn Observers,
     progress: &(dyn Fn() + Sync),
 ) -> anyhow::Result<ShardOutcome> {
     let header = header(c, shard);
@@ -84,7 +87,7 @@ pub fn run_shard(
                 foot_mass: tb.foot_mass(),
             });
             ids.par_iter().try_for_each(|id| {
-                manifest.append(&run_row(c, *id, built.as_ref(), dir, urdf)?)?;
+                manifest.append(&run_row(c, *id, built.as_ref(), dir, urdf, observers)?)?;
                 progress();
                 Ok(())
             })
@@ -138,6 +141,7 @@ fn run_row(
     built: Result<&Built, &anyhow::Error>,
     dir: &Path,
     urdf: &str,
+    observers: &dyn Observers,
 ) -> anyhow::Result<Row> {
     let r = &c.points[id.point];
     let (idx, draw) = c.coordinates(id.point);
@@ -166,11 +170,11 @@ fn run_row(
     };
     let measured = built
         .map_err(|e| anyhow::anyhow!("{e:#}"))
-        .and_then(|tb| simulate(c, id, tb, mcap.as_mut()));
+        .and_then(|tb| simulate(c, id, tb, mcap.as_mut(), observers));
     match measured {
         Ok((summary, capture)) => {
             set_summary(&mut row, &summary);
-            let foot_weight = built.map_or(0.0, |b| b.foot_mass) * r.gravity * r.tilt.cos();
+            let foot_weight = r.foot_weight(built.map_or(0.0, |b| b.foot_mass));
             if let Err(e) = set_window(&mut row, r, &capture, foot_weight) {
                 row.reason = format!("{e:#}");
             }
@@ -204,8 +208,11 @@ fn simulate(
     id: RunId,
     tb: &Built,
     mcap: Option<&mut McapRecorder>,
+    observers: &dyn Observers,
 ) -> anyhow::Result<(RunSummary, Capture)> {
     let r = &c.points[id.point];
+    let tb = Testbed::new(tb.model.clone());
+    let mut observer = observers.make(r, &tb)?;
     let mut capture = CaptureRecorder::default();
     let mut tee = Tee {
         capture: &mut capture,
@@ -213,9 +220,10 @@ fn simulate(
     };
     let summary = run_built(
         r,
-        Testbed::new(tb.model.clone()),
+        tb,
         c.seeds[id.seed],
         &mut tee,
+        observer.as_mut(),
         &|_| {},
         &|| false,
     )?;
@@ -319,7 +327,7 @@ fn set_window(row: &mut Row, r: &ResolvedScenario, c: &Capture, foot_weight: f64
         put(row, name, v);
     }
     let model = &r.contact;
-    let state = crate::validation::leg_state(&w, r, w.slip);
+    let state = leg_state(&w, r, w.slip);
     put(row, "lptpt_slip", state.slip);
     let e = evaluate_leg(&model.soil, &model.leg, &state, &model.options)
         .context("LPTPT at the window's state")?;

@@ -5,6 +5,7 @@
 //!
 //! - [`spec`]: the campaign file, checked and expanded into runs (a fixed order: axes in file
 //!   order, the first slowest, then the soil draw, then the seed).
+//! - [`shard`]: the slices a campaign is split into.
 //! - [`table`]: one summary row per run, its columns, the manifest, CSV and Parquet.
 //! - [`exec`]: one run measured (the stroke window of the sensors, LPTPT at its state), and a
 //!   shard's runs over the cores.
@@ -12,8 +13,10 @@
 
 pub mod exec;
 pub mod plots;
+pub mod shard;
 pub mod spec;
 pub mod table;
 
-pub use spec::{Campaign, Shard};
+pub use shard::Shard;
+pub use spec::Campaign;
 pub use table::Row;

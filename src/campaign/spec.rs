@@ -35,6 +35,7 @@ use serde::Deserialize;
 
 use crate::analysis::population::{Member, sample_soils};
 use crate::data::{DataError, FileText, SoilDb, VehicleDb};
+use crate::sim::observe::Observers;
 use crate::sim::scenario::{ResolvedScenario, Scenario};
 use crate::terramech::Soil;
 
@@ -146,43 +147,15 @@ pub struct RunId {
     pub seed: usize,
 }
 
-/// A slice of a campaign's runs: run r belongs to shard r mod count (the same on every
-/// machine, and each shard a mix of every axis value).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Shard {
-    /// This shard, from 1.
-    pub index: usize,
-    /// The number of shards.
-    pub count: usize,
-}
-
-impl Shard {
-    /// The whole campaign.
-    pub const ALL: Shard = Shard { index: 1, count: 1 };
-
-    /// Parses `K/N` (1 ≤ K ≤ N).
-    pub fn parse(s: &str) -> anyhow::Result<Shard> {
-        let bad = || anyhow::anyhow!("shard = '{s}': allowed K/N with 1 ≤ K ≤ N (e.g. 3/16)");
-        let (k, n) = s.split_once('/').ok_or_else(bad)?;
-        let (index, count) = (
-            k.trim().parse().map_err(|_| bad())?,
-            n.trim().parse().map_err(|_| bad())?,
-        );
-        if index == 0 || index > count {
-            return Err(bad());
-        }
-        Ok(Shard { index, count })
-    }
-
-    /// Whether run `run` is this shard's.
-    pub fn holds(&self, run: usize) -> bool {
-        run % self.count == self.index - 1
-    }
-}
-
 impl Campaign {
     /// Reads, checks and expands the campaign file at `path`.
-    pub fn load(path: &Path, soils: &SoilDb, vehicles: &VehicleDb) -> anyhow::Result<Campaign> {
+    /// `observers` checks each point for what its runs' observers read.
+    pub fn load(
+        path: &Path,
+        soils: &SoilDb,
+        vehicles: &VehicleDb,
+        observers: &dyn Observers,
+    ) -> anyhow::Result<Campaign> {
         let (file, text) = FileText::read(path, "campaign")?;
         let spec: CampaignFile = FileText {
             file: &file,
@@ -225,7 +198,7 @@ impl Campaign {
         }
         let mut prints = Vec::with_capacity(campaign.point_count());
         for p in 0..campaign.point_count() {
-            let (resolved, text) = campaign.resolve_point(p, &base, soils, vehicles)?;
+            let (resolved, text) = campaign.resolve_point(p, &base, soils, vehicles, observers)?;
             prints.push(fnv(FNV_OFFSET, fingerprint(&resolved).as_bytes()));
             campaign.points.push(resolved);
             campaign.texts.push(text);
@@ -314,6 +287,7 @@ impl Campaign {
         base: &toml::Table,
         soils: &SoilDb,
         vehicles: &VehicleDb,
+        observers: &dyn Observers,
     ) -> anyhow::Result<(ResolvedScenario, String)> {
         let (idx, draw) = self.coordinates(p);
         let mut table = base.clone();
@@ -336,6 +310,7 @@ impl Campaign {
         let text = toml::to_string(&table).with_context(what)?;
         let scenario = Scenario::parse("<campaign point>", &text).with_context(what)?;
         let mut resolved = scenario.resolve(soils, vehicles).with_context(what)?;
+        observers.check(&resolved).with_context(what)?;
         let steps = (resolved.scenario.duration_s / resolved.scenario.dt_s).round();
         if steps > crate::sim::run::DEFAULT_MAX_STEPS as f64 {
             bail!(

@@ -12,7 +12,7 @@ use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt64Array}
 use arrow_schema::{DataType, Field, Schema};
 use serde::{Deserialize, Serialize};
 
-use super::spec::Shard;
+use super::shard::Shard;
 use crate::report::csv_text;
 
 /// The measured and predicted columns of a row, in order, with what each holds (SI; the

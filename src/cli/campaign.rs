@@ -12,6 +12,7 @@ use crate::campaign::exec::{MANIFEST, check_complete, run_shard, shard_dir};
 use crate::campaign::plots::write_plots;
 use crate::campaign::table::{Header, Row, csv, read_manifest, write_parquet};
 use crate::campaign::{Campaign, Shard};
+use crate::identify::online::Online;
 
 /// Arguments of `campaign`.
 #[derive(Debug, clap::Args)]
@@ -69,7 +70,13 @@ pub(super) fn run(a: &CampaignArgs) -> anyhow::Result<String> {
 }
 
 fn run_campaign(a: &CampaignRunArgs) -> anyhow::Result<String> {
-    let c = Campaign::load(&a.campaign, &a.db.soils()?, &a.db.vehicles()?)?;
+    let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
+    // A base scenario's [estimator] runs in each of its runs, as under `run`.
+    let online = Online {
+        soils: &soils,
+        vehicles: &vehicles,
+    };
+    let c = Campaign::load(&a.campaign, &soils, &vehicles, &online)?;
     let shard = a
         .shard
         .as_deref()
@@ -91,7 +98,7 @@ fn run_campaign(a: &CampaignRunArgs) -> anyhow::Result<String> {
     let bar = progress_bar(shard_runs as u64, a.quiet);
     bar.set_message(c.name.clone());
     let start = Instant::now();
-    let done = pool.install(|| run_shard(&c, shard, &dir, TESTBED_URDF, a.force, &|| bar.inc(1)))?;
+    let done = pool.install(|| run_shard(&c, shard, &dir, TESTBED_URDF, a.force, &online, &|| bar.inc(1)))?;
     let wall = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let files = write_summary(&done.header, &done.rows, &dir, shard == Shard::ALL)?;

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 
-use crate::identify::record::{Identified, RecordMeta, samples, soil_record};
+use crate::identify::Identified;
+use crate::identify::record::{RecordMeta, samples, soil_record};
 use crate::identify::rig::Rig;
 use crate::identify::table::Table;
 use crate::identify::{plate, shear};

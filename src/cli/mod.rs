@@ -105,7 +105,7 @@ impl PointBound {
     }
 }
 
-pub(crate) use crate::query::{count, over_bound};
+pub(crate) use crate::query::over_bound;
 
 /// `--force`: the one overwrite policy of every command (see [`crate::output`]).
 #[derive(Debug, Clone, Copy, clap::Args)]

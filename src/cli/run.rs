@@ -6,6 +6,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 
 use super::{DbArgs, progress_bar};
+use crate::identify::online::{Estimate, Estimator, EstimatorSpec, NAMES, Rig};
+use crate::sim::observe::StepObserver;
 use crate::sim::record::{McapRecorder, NullRecorder, Recorder, RecordingInfo};
 use crate::sim::run::{RunSummary, StrokeSummary, metadata, run_built};
 
@@ -49,29 +51,16 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
     let text =
         std::fs::read_to_string(&a.scenario).with_context(|| format!("cannot read scenario {file}"))?;
     let scenario = Scenario::parse(&file, &text)?;
+    let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
     let resolved = scenario
-        .resolve(&a.db.soils()?, &a.db.vehicles()?)
+        .resolve(&soils, &vehicles)
         .with_context(|| format!("scenario {file}"))?;
-    let sc = &resolved.scenario;
-    let steps = sc.duration_s / sc.dt_s;
-    if steps.round() > a.max_steps as f64 {
-        let d = sc.duration_s;
-        let d = if d < 1e12 {
-            format!("{d}")
-        } else {
-            format!("{d:.3e}")
-        };
-        let what = format!("duration_s / dt_s = {d} s / {} s", sc.dt_s);
-        return Err(super::over_bound(
-            &what,
-            steps.round(),
-            "steps",
-            a.max_steps,
-            "--max-steps",
-        ));
-    }
+    // The `[estimator]` is checked with the rest of the scenario, before anything runs.
+    let spec = EstimatorSpec::of(&resolved, &soils, &vehicles).with_context(|| format!("scenario {file}"))?;
+    check_steps(&resolved.scenario, a.max_steps)?;
     // The testbed is built (and its stability at dt checked) before any file is created.
     let tb = crate::sim::run::build(&resolved, TESTBED_URDF)?;
+    let mut estimator = spec.map(|s| Estimator::new(s, Rig::of(&resolved, &tb)));
     let seed = a.seed.unwrap_or(resolved.scenario.seed);
 
     let out = a
@@ -96,7 +85,11 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
     }
     let stop = || interrupted.load(std::sync::atomic::Ordering::SeqCst);
     let progress = |n| bar.inc(n);
-    let result = run_built(&resolved, tb, seed, recorder.as_mut(), &progress, &stop);
+    let observer: &mut dyn StepObserver = match &mut estimator {
+        Some(e) => e,
+        None => &mut (),
+    };
+    let result = run_built(&resolved, tb, seed, recorder.as_mut(), observer, &progress, &stop);
     bar.finish_and_clear();
     recorder.finish()?;
     let s = result?;
@@ -115,8 +108,30 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
     Ok(format!(
         "{}: {recording}\n{}{rrd_line}",
         resolved.scenario.name,
-        summary_text(&s)
+        summary_text(&s, estimator.as_ref().and_then(Estimator::last))
     ))
+}
+
+/// An error if the scenario's `duration_s / dt_s` steps exceed `max_steps` (`--max-steps`).
+fn check_steps(sc: &Scenario, max_steps: u64) -> anyhow::Result<()> {
+    let steps = sc.duration_s / sc.dt_s;
+    if steps.round() > max_steps as f64 {
+        let d = sc.duration_s;
+        let d = if d < 1e12 {
+            format!("{d}")
+        } else {
+            format!("{d:.3e}")
+        };
+        let what = format!("duration_s / dt_s = {d} s / {} s", sc.dt_s);
+        return Err(super::over_bound(
+            &what,
+            steps.round(),
+            "steps",
+            max_steps,
+            "--max-steps",
+        ));
+    }
+    Ok(())
 }
 
 /// The recorder of a run: nothing with `--no-record`, else a new MCAP file at `out` (an
@@ -159,8 +174,9 @@ fn recorder(
     Ok(Box::new(McapRecorder::create(out, &info)?))
 }
 
-/// The run's summary lines: time, slip, sinkage, force, travel.
-fn summary_text(s: &RunSummary) -> String {
+/// The run's summary lines: time, slip, sinkage, force, travel, and the on-line estimator's
+/// last estimate `estimate`.
+fn summary_text(s: &RunSummary, estimate: Option<&Estimate>) -> String {
     let mut t = String::new();
     let _ = writeln!(
         t,
@@ -198,8 +214,8 @@ fn summary_text(s: &RunSummary) -> String {
             s.swing_contact_steps
         );
     }
-    if let Some(e) = &s.estimate {
-        let values: Vec<String> = crate::sim::estimator::NAMES
+    if let Some(e) = estimate {
+        let values: Vec<String> = NAMES
             .iter()
             .enumerate()
             .map(|(k, n)| {

@@ -10,8 +10,12 @@
 //! cohesion of a dry sand). A parameter the data cannot separate from another (one plate
 //! size, one normal stress) is not identifiable whatever its interval; the combination the
 //! data do pin is reported instead.
+//!
+//! [`online`] is the on-line estimator that a run's `[estimator]` puts in the loop: it
+//! observes the run through the simulator's `StepObserver`.
 
 pub mod fit;
+pub mod online;
 pub mod plate;
 pub mod plots;
 pub mod record;
@@ -36,8 +40,7 @@ pub fn stderr(var: Option<f64>) -> f64 {
     }
 }
 
-/// The 97.5 % normal quantile: a 95 % interval is ±1.96 standard errors.
-pub const Z95: f64 = 1.959_963_984_540_054;
+pub use crate::readings::Z95;
 
 /// One identified quantity, in the units of the soil database.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -280,4 +283,18 @@ pub fn shear_soil(s: &mut Soil, th: &[f64], sigma_ref: f64, area: f64) {
     s.cohesion = c;
     s.shear_modulus_ref = th[th.len() - 1];
     s.shear_ref_area = area;
+}
+
+/// Everything identified from one set of files.
+#[derive(Debug, Clone, Serialize)]
+pub struct Identified {
+    /// The input files.
+    pub files: Vec<String>,
+    /// From the plate tests.
+    pub plate: Option<plate::PlateResult>,
+    /// From the shear tests (or the recordings' strokes).
+    pub shear: Option<shear::ShearResult>,
+    /// From recordings: their strokes, what was left out and the bias corrected.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rig: Option<rig::RigReport>,
 }

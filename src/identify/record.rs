@@ -10,26 +10,9 @@ use std::fmt::Write;
 
 use anyhow::bail;
 use nalgebra::DMatrix;
-use serde::Serialize;
 
-use super::plate::PlateResult;
-use super::shear::ShearResult;
-use super::{Estimate, short};
+use super::{Estimate, Identified, short};
 use crate::data::SoilRecord;
-
-/// Everything identified from one set of files.
-#[derive(Debug, Clone, Serialize)]
-pub struct Identified {
-    /// The input files.
-    pub files: Vec<String>,
-    /// From the plate tests.
-    pub plate: Option<PlateResult>,
-    /// From the shear tests (or the recordings' strokes).
-    pub shear: Option<ShearResult>,
-    /// From recordings: their strokes, what was left out and the bias corrected.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub rig: Option<super::rig::RigReport>,
-}
 
 /// What the record says about itself (flags of `identify`).
 #[derive(Debug, Clone)]

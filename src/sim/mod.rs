@@ -8,12 +8,13 @@
 //! - [`msgs`]: every recorded message, declared once (schema, encoder, decoder); [`cdr`] the
 //!   wire format, [`record`] the MCAP writer.
 //! - [`sensors`]: F/T sensor, potentiometer, motion capture, encoder: rates and seeded noise.
-//! - [`scenario`]: scenario files (TOML) resolved into SI; [`run`]: the run loop.
+//! - [`scenario`]: scenario files (TOML) resolved into SI; [`run`]: the run loop;
+//!   [`observe`]: the trait through which user code (an on-line estimator) sees each step.
 
 pub mod cdr;
-pub mod estimator;
 pub mod math;
 pub mod msgs;
+pub mod observe;
 pub mod record;
 pub mod replay;
 pub mod run;

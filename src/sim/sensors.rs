@@ -97,9 +97,21 @@ pub struct SensorSpec {
     pub encoder_resolution: f64,
 }
 
+/// The leg's orientation this step, as a rig's joint encoders give it through the leg's
+/// kinematics (noise-free: the encoders' resolution is far below the other sensors' noise).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kinematics {
+    /// The foot link's orientation in the bin frame.
+    pub foot_rotation: DQuat,
+    /// The F/T sensor link's orientation in the bin frame.
+    pub ft_rotation: DQuat,
+}
+
 /// What the sensors read at one step; a sensor that is not due this step reads `None`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Readings {
+    /// Simulated time after the step [s].
+    pub t: f64,
     /// The encoder's carriage position [m] (every step).
     pub encoder: f64,
     /// The carriage and foot markers (in that order), with noise; occluded below the surface.
@@ -112,6 +124,8 @@ pub struct Readings {
     pub load_cell: Option<f64>,
     /// Whether the ground-truth poses are due.
     pub tf_due: bool,
+    /// The leg's kinematics (every step when all sensors are read).
+    pub kinematics: Option<Kinematics>,
 }
 
 /// The sampling state of a run's sensors: their rates and noise streams.
@@ -162,14 +176,19 @@ impl Sensors {
             self.load_cell_noise
                 .add(tb.load_cell().tow, self.spec.load_cell_noise)
         });
+        let kinematics = all.then(|| Kinematics {
+            foot_rotation: tb.foot_rotation(),
+            ft_rotation: tb.ft_sensor_rotation(),
+        });
         Readings {
+            t: tb.time,
             encoder,
             mocap,
             ft,
             pot_compression,
             load_cell,
-
             tf_due: all && self.tf.due(k),
+            kinematics,
         }
     }
 

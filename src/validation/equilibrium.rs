@@ -19,11 +19,10 @@
 
 use serde::Serialize;
 
-use super::capture::{CaptureRecorder, acceleration};
 use super::suite::EquilibriumRun;
-use super::{Masses, Suite, leg_state, model_soil, window_mean};
+use super::{Suite, model_soil};
 use crate::data::SoilDb;
-use crate::sim::run::run;
+use crate::readings::{Masses, acceleration, capture_run, leg_state, window_mean};
 use crate::sim::scenario::ResolvedScenario;
 use crate::terramech::evaluate_leg;
 
@@ -95,10 +94,9 @@ pub(super) fn measure(
     m: Masses,
     soils: &SoilDb,
 ) -> anyhow::Result<EquilibriumCheck> {
-    let mut rec = CaptureRecorder::default();
-    run(r, urdf, suite.seed, &mut rec, &|_| {}, &|| false)?;
-    let c = &rec.capture;
-    let w = super::suite_window(suite, c, m.foot * r.gravity * r.tilt.cos())?;
+    let (_, c) = capture_run(r, urdf, suite.seed)?;
+    let c = &c;
+    let w = super::measure::suite_window(suite, c, r.foot_weight(m.foot))?;
     let inside: Vec<(f64, f64)> = c
         .encoder
         .iter()

@@ -50,239 +50,21 @@
 
 mod face;
 mod height_field;
+mod model;
 mod node;
+mod state;
 
-use crate::terramech::error::{ParamError, check_non_negative, check_positive, check_range};
-use crate::terramech::{FootShape, LegGeometry, ModelOptions, Soil, bekker};
+use crate::terramech::FootShape;
 
 use super::math::{DMat3, DQuat, DVec3};
 pub use face::{FaceState, MIN_WEDGE_DEG, Passive, RakeTable};
 pub use height_field::{HeightField, Node};
+pub use model::{ContactLaws, ContactModel, LawEdits, check_ratio_and_rate, static_sinkage};
 pub use node::{NodeLaws, NodeStress};
+pub use state::{EnergyTotals, FootContact, FootId, SoilState};
 
 /// κ of the shear excavation: the root of κ / (1 − e^(−κ)) = 2 (see the module docs).
 pub const DEFAULT_EXCAVATION: f64 = 1.593_624_260_040_040_6;
-
-/// A deliberate error in the simulated soil only, for the validation's discrimination gate
-/// (G4): the validation must fail with each one.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SimMutation {
-    /// K not scaled to the foot (Godbole–Alcock left out).
-    UnscaledShearModulus,
-    /// Bekker n × 1.1.
-    BekkerExponent,
-    /// The rake angle + 10°.
-    RakePlus10,
-    /// Janosi–Hanamoto's exponential replaced by a linear ramp to the same K.
-    LinearShear,
-    /// The nodes' shear pushing the sole along its motion instead of against it (the flaw of
-    /// the soil before the height field): what the passivity gate (G1) must catch.
-    ShearAlongMotion,
-}
-
-impl SimMutation {
-    /// Every mutation, with the name `validate --mutate` takes.
-    pub const ALL: [(SimMutation, &'static str); 5] = [
-        (SimMutation::UnscaledShearModulus, "unscaled_shear_modulus"),
-        (SimMutation::BekkerExponent, "bekker_exponent"),
-        (SimMutation::RakePlus10, "rake_plus_10"),
-        (SimMutation::LinearShear, "linear_shear"),
-        (SimMutation::ShearAlongMotion, "shear_along_motion"),
-    ];
-
-    /// The mutation named `name` ([`SimMutation::ALL`]).
-    pub fn parse(name: &str) -> Option<SimMutation> {
-        SimMutation::ALL.iter().find(|(_, n)| *n == name).map(|(m, _)| *m)
-    }
-}
-
-/// Checks a bristle stiffness ratio, in [1, 1000] (below 1 the bristle would be softer than
-/// Janosi–Hanamoto's initial slope and could return energy), and an excavation rate, in
-/// [0, 100]; each `(field, value)`.
-pub fn check_ratio_and_rate(ratio: (&str, f64), rate: (&str, f64)) -> Result<(), ParamError> {
-    check_range(ratio.0, ratio.1, 1.0, false, 1e3, false)?;
-    check_range(rate.0, rate.1, 0.0, false, 100.0, false)
-}
-
-/// The constants of the coupling for one foot.
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct ContactModel {
-    /// The soil.
-    pub soil: Soil,
-    /// Foot and shank.
-    pub leg: LegGeometry,
-    /// Gravity magnitude [m/s²] (unit weight of the soil).
-    pub gravity: f64,
-    /// The vehicle's stepping angle [rad]: the analytic model's α, for comparisons only (the
-    /// simulated face uses the leg's rake each step).
-    pub stepping_angle: f64,
-    /// Analytic-model options.
-    pub options: ModelOptions,
-    /// Elastic unloading modulus K_e [Pa/m], > 0 (Chrono SCM's default is 5e7).
-    pub elastic_modulus: f64,
-    /// Normal damping c_n [Pa·s/m], ≥ 0, on the contact area.
-    pub damping: f64,
-    /// Mobilisation length j_m of the face's passive forces [m], > 0.
-    pub mobilisation_length: f64,
-    /// Node spacing h [m], > 0 and at most a quarter of the foot's smaller dimension.
-    pub node_spacing: f64,
-    /// Bristle stiffness over Janosi–Hanamoto's initial slope τ_max/K, r_s ≥ 1.
-    pub shear_stiffness_ratio: f64,
-    /// Shear excavation rate κ, ≥ 0 (0: no slip sinkage).
-    pub excavation: f64,
-    /// A deliberate error for the G4 self-test (`None` in every real run).
-    pub mutation: Option<SimMutation>,
-}
-
-impl ContactModel {
-    /// Checks the coupling's own constants (the soil and leg have their own `validate`).
-    pub fn validate(&self) -> Result<(), ParamError> {
-        self.soil.validate()?;
-        self.leg.validate()?;
-        check_positive("elastic_modulus_pa_m", self.elastic_modulus)?;
-        check_non_negative("soil_damping_pa_s_m", self.damping)?;
-        check_positive("mobilisation_length_m", self.mobilisation_length)?;
-        let b = self.leg.foot.bekker_b();
-        check_range("node_spacing_m", self.node_spacing, 0.0, true, b / 4.0, false)?;
-        check_ratio_and_rate(
-            ("shear_stiffness_ratio", self.shear_stiffness_ratio),
-            ("excavation_rate", self.excavation),
-        )
-    }
-
-    /// K scaled to the foot [m] (Godbole–Alcock).
-    pub fn shear_modulus(&self) -> f64 {
-        self.soil.shear_modulus_at(self.leg.foot.area())
-    }
-
-    /// The laws prepared for [`step`]; errors where the leg has no failure wedge at α = 20°.
-    pub fn laws(&self) -> Result<ContactLaws, ParamError> {
-        let s = &self.soil;
-        let m = self.mutation;
-        let n = if m == Some(SimMutation::BekkerExponent) {
-            1.1 * s.n
-        } else {
-            s.n
-        };
-        let shear_k = match m {
-            Some(SimMutation::UnscaledShearModulus) => s.shear_modulus_ref,
-            _ => self.shear_modulus(),
-        };
-        Ok(ContactLaws {
-            nodes: NodeLaws {
-                bekker_k: s.k_c / self.leg.foot.bekker_b() + s.k_phi,
-                bekker_n: n,
-                elastic_modulus: self.elastic_modulus,
-                cohesion: s.cohesion,
-                tan_phi: s.friction_angle.tan(),
-                shear_k,
-                stiffness_ratio: self.shear_stiffness_ratio,
-                excavation: self.excavation / self.leg.foot.length(),
-                linear_shear: m == Some(SimMutation::LinearShear),
-                shear_sign: if m == Some(SimMutation::ShearAlongMotion) {
-                    -1.0
-                } else {
-                    1.0
-                },
-            },
-            faces: RakeTable::new(s, &self.leg, self.gravity, &self.options)?,
-            rake_offset: if m == Some(SimMutation::RakePlus10) {
-                10f64.to_radians()
-            } else {
-                0.0
-            },
-            foot: self.leg.foot,
-            spacing: self.node_spacing,
-            damping: self.damping,
-            mobilisation: self.mobilisation_length,
-        })
-    }
-
-    /// A bin of untouched soil for this model.
-    pub fn fresh_soil(&self) -> ContactState {
-        ContactState {
-            field: HeightField::new(self.node_spacing),
-            ..ContactState::default()
-        }
-    }
-}
-
-/// The coupling's laws, prepared once per run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ContactLaws {
-    /// What each node applies.
-    pub nodes: NodeLaws,
-    /// The face's passive forces by rake angle.
-    pub faces: RakeTable,
-    /// Added to the rake (G4's mutation) [rad].
-    rake_offset: f64,
-    foot: FootShape,
-    spacing: f64,
-    damping: f64,
-    mobilisation: f64,
-}
-
-/// The soil's memory and the contact's state: per run, cloned with the simulation state.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ContactState {
-    /// The nodes.
-    pub field: HeightField,
-    /// The face element.
-    pub face: FaceState,
-    /// Steps taken (node stamps count them).
-    pub step: u64,
-    /// The foot's pose at the last step, to measure its displacement.
-    pub last_pose: Option<(DVec3, DQuat)>,
-    /// The wrench applied since the last step: force [N] and moment about the foot base [N·m].
-    pub last_wrench: (DVec3, DVec3),
-    /// The sinking speed at the last step [m/s].
-    pub last_sinking_speed: f64,
-    /// The contact area at the last step [m²].
-    pub last_contact_area: f64,
-    /// The elastic store at the last step [J].
-    pub elastic_energy: f64,
-    /// Whether the foot touches the soil.
-    pub in_contact: bool,
-    /// Stances begun.
-    pub stances: u32,
-    /// The foot's slip displacement along X during this stance [m] (relative to the bin).
-    pub stance_shear_displacement: f64,
-    /// Totals since the start: work of the soil on the foot, dissipation, ε [J].
-    pub totals: EnergyTotals,
-}
-
-impl Default for ContactState {
-    fn default() -> Self {
-        ContactState {
-            field: HeightField::new(1e-3),
-            face: FaceState::default(),
-            step: 0,
-            last_pose: None,
-            last_wrench: (DVec3::ZERO, DVec3::ZERO),
-            last_sinking_speed: 0.0,
-            last_contact_area: 0.0,
-
-            elastic_energy: 0.0,
-            in_contact: false,
-            stances: 0,
-            stance_shear_displacement: 0.0,
-            totals: EnergyTotals::default(),
-        }
-    }
-}
-
-/// Energy totals of the soil since the start of a run [J].
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct EnergyTotals {
-    /// Work of the soil on the foot.
-    pub work: f64,
-    /// Dissipated: −work − ΔE_el.
-    pub dissipation: f64,
-    /// Σ ε, the explicit coupling's bound.
-    pub slack: f64,
-}
 
 /// The foot this step, in the bin frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -363,7 +145,7 @@ struct Motion {
 }
 
 impl Motion {
-    fn new(state: &ContactState, input: &ContactInput) -> Motion {
+    fn new(state: &FootContact, input: &ContactInput) -> Motion {
         let (p0, q0) = state.last_pose.unwrap_or((input.base, input.rotation));
         let m = DMat3::from_quat(q0 * input.rotation.inverse());
         Motion {
@@ -391,13 +173,14 @@ struct NodeSum {
     slack: f64,
 }
 
-/// Advances the contact one step and returns the soil's wrench on the foot.
-pub fn step(laws: &ContactLaws, state: &mut ContactState, input: &ContactInput) -> ContactForce {
-    state.step += 1;
+/// Advances foot `foot`'s contact one step (after [`SoilState::tick`]) and returns the soil's
+/// wrench on it; `laws` are that foot's.
+pub fn step(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, input: &ContactInput) -> ContactForce {
+    let (field, stamp, state) = (&mut soil.field, soil.step, &mut soil.feet[foot.0]);
     let motion = Motion::new(state, input);
     let (f0, m0) = state.last_wrench;
     let work = f0.dot(motion.base) + m0.dot(motion.rotation);
-    let mut sum = nodes_under_sole(laws, state, input, &motion);
+    let mut sum = nodes_under_sole(laws, field, stamp, input, &motion);
     let dt = input.dt;
     let sinking = -motion.base.z / dt;
     let damper = (laws.damping * sum.area * sinking).max(-sum.normal);
@@ -414,7 +197,7 @@ pub fn step(laws: &ContactLaws, state: &mut ContactState, input: &ContactInput) 
     sum.slack += 0.25 * laws.damping * damped_area * dt * d_speed * d_speed;
     sum.force += DVec3::Z * damper;
 
-    let face = face_force(laws, state, input, &motion, sum.normal);
+    let face = face_force(laws, field, state, input, &motion, sum.normal);
     add_force(&mut sum, input.base, face.point, face.force);
 
     let energy = sum.energy + face.energy;
@@ -533,7 +316,8 @@ impl SoleMap {
 
 fn nodes_under_sole(
     laws: &ContactLaws,
-    state: &mut ContactState,
+    field: &mut HeightField,
+    stamp: u64,
     input: &ContactInput,
     motion: &Motion,
 ) -> NodeSum {
@@ -544,9 +328,8 @@ fn nodes_under_sole(
     let p = input.base;
     let map = SoleMap::new(input, motion);
     let (is, js) = footprint(laws, input);
-    let stamp = state.step;
     let mut sum = NodeSum::default();
-    state.field.for_each_mut(is, js, |x, y, node| {
+    field.for_each_mut(is, js, |x, y, node| {
         let (dx, dy) = (x - p.x, y - p.y);
         let zs = p.z + map.z[0] * dx + map.z[1] * dy;
         let u = map.u[0] * dx + map.u[1] * dy;
@@ -610,7 +393,8 @@ struct Face {
 
 fn face_force(
     laws: &ContactLaws,
-    state: &mut ContactState,
+    field: &HeightField,
+    state: &mut FootContact,
     input: &ContactInput,
     motion: &Motion,
     load: f64,
@@ -622,7 +406,6 @@ fn face_force(
         FootShape::Rectangle { length, .. } => 0.5 * length * ex.x.abs(),
         FootShape::Circle { radius } => radius,
     };
-    let field = &state.field;
     let d = input.leg_axis;
     // The face a soil force of sign s acts on: the rear one (s > 0) pushes the foot forward.
     let edge = |s: f64| {
@@ -664,17 +447,4 @@ fn face_force(
         energy: out.energy,
         slack: out.slack,
     }
-}
-
-/// Bekker static sinkage of `load` on this foot, for tests and reports.
-pub fn static_sinkage(model: &ContactModel, load: f64) -> f64 {
-    let f: &FootShape = &model.leg.foot;
-    bekker::static_sinkage(
-        load,
-        f.area(),
-        f.bekker_b(),
-        model.soil.k_c,
-        model.soil.k_phi,
-        model.soil.n,
-    )
 }

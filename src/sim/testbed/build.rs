@@ -6,13 +6,14 @@ use std::collections::HashMap;
 use anyhow::{Context, bail};
 use rapier3d::prelude::*;
 
+use super::Foot;
 use super::carriage;
 use super::{
     COULOMB_GAIN, JointId, JointInfo, Link, LinkId, Named, TestbedConfig, TestbedModel, hip_gains, names,
     set_joint_spring,
 };
 use crate::sim::math::{DQuat, DVec3, fvec};
-use crate::sim::soil_contact::ContactState;
+use crate::sim::soil_contact::SoilState;
 
 fn vec3(v: &urdf_rs::Vec3) -> DVec3 {
     DVec3::from_array(v.0)
@@ -528,17 +529,25 @@ impl TestbedModel {
         let soil = config
             .contact
             .as_ref()
-            .map_or_else(ContactState::default, |c| c.fresh_soil());
+            .map_or_else(SoilState::default, |c| c.fresh_soil());
+        let foot_base = links[named.foot.0].1.offset + foot_base_offset(robot);
+        // The rig's one foot; a robot with more lists each of its feet here.
+        let feet = laws.into_iter().map(|laws| Foot {
+            link: named.foot,
+            base: foot_base,
+            toward: named.hip_link,
+            laws,
+        });
         set_joint_spring(&mut world, spring, JointAxis::LinX, config.spring.stiffness, 0.0);
         let (mass, dt) = (moving_mass(&world, &links), config.dt);
         Ok(TestbedModel {
-            foot_base: links[named.foot.0].1.offset + foot_base_offset(robot),
+            foot_base,
+            feet: feet.collect(),
             forced,
             links,
             joints,
             named,
             config,
-            laws,
             bearing_friction,
             carriage_gains: carriage::gains(mass, dt),
             moving_mass: mass,

@@ -32,17 +32,26 @@
 //! model error, so that it does not shrink as if those errors averaged out. The estimate is
 //! conditional on the prior soil's φ, δ, c_a and K and on the rate coefficient.
 
+//!
+//! - this file: the filter; [`spec`]: the `[estimator]` section and what it resolves to;
+//!   [`observer`]: the filter in the run loop, through the simulator's `StepObserver`.
+
+mod observer;
+mod spec;
+
 use nalgebra::{SMatrix, SVector};
 
-use super::math::DVec3;
-use super::msgs::markers;
-use super::sensors::{Readings, foot_base_from_marker};
-use super::testbed::Testbed;
+use super::{bekker_soil, shear_soil};
 use crate::analysis::assess::{AssessSpec, Statistic};
-use crate::identify::{Z95, bekker_soil, shear_soil};
-use crate::terramech::{Gait, LegModel, ModelOptions, Soil, Vehicle};
-use crate::validation::STROKE_WINDOW_DEG;
-use crate::validation::capture::{RunningSlope, slope};
+use crate::readings::{RunningSlope, STROKE_WINDOW_DEG, Z95, in_force_domain, slope};
+use crate::sim::math::DVec3;
+use crate::sim::msgs::markers;
+use crate::sim::scenario::ResolvedScenario;
+use crate::sim::sensors::{Readings, foot_base_from_marker};
+use crate::sim::testbed::Testbed;
+use crate::terramech::{LegModel, ModelOptions, Soil};
+pub use observer::Online;
+pub use spec::{EstimatorSection, EstimatorSpec};
 
 /// The parameters, in state order, as the estimate names them.
 pub const NAMES: [&str; 3] = ["k_eq", "n", "tau_max_pa"];
@@ -59,35 +68,6 @@ const ITERATIONS: usize = 4;
 
 type V3 = SVector<f64, 3>;
 type M3 = SMatrix<f64, 3, 3>;
-
-/// What the `[estimator]` section asks for, resolved.
-#[derive(Debug, Clone)]
-pub struct EstimatorSpec {
-    /// The prior soil's id and soil: the prior mean, and every value not estimated.
-    pub prior_id: String,
-    /// See `prior_id`.
-    pub prior: Soil,
-    /// Prior means of k_eq, n and τ_max where given (else the prior soil's).
-    pub prior_mean: [Option<f64>; 3],
-    /// Prior σ of ln k_eq, of n and of ln τ_max.
-    pub prior_sigma: [f64; 3],
-    /// The soil's rate coefficient c_r [Pa·s/m] (known; see the module docs).
-    pub rate: f64,
-    /// Relative model error added to each update's noise.
-    pub model_error: f64,
-    /// The vehicle of the GO/NO-GO, its id.
-    pub vehicle_id: String,
-    /// See `vehicle_id`.
-    pub vehicle: Vehicle,
-    /// The slope [rad] and the gait.
-    pub slope: f64,
-    /// See `slope`.
-    pub gait: Gait,
-    /// Required thrust margin (≥ 1) and the largest acceptable slip.
-    pub margin: f64,
-    /// See `margin`.
-    pub max_slip: f64,
-}
 
 /// One published estimate.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -148,7 +128,7 @@ pub struct Rig {
 
 impl Rig {
     /// The constants of `resolved`'s run on the testbed `tb` built from it.
-    pub fn of(resolved: &super::scenario::ResolvedScenario, tb: &Testbed) -> Rig {
+    pub fn of(resolved: &ResolvedScenario, tb: &Testbed) -> Rig {
         let c = &resolved.contact;
         let foot = &c.leg.foot;
         let release = resolved.scenario.carriage.release_s;
@@ -161,7 +141,7 @@ impl Rig {
             window: resolved
                 .vertical_window(STROKE_WINDOW_DEG.to_radians())
                 .map_or((f64::INFINITY, f64::INFINITY), |(a, b)| (a.max(release), b)),
-            foot_weight: tb.foot_mass() * resolved.gravity * resolved.tilt.cos(),
+            foot_weight: resolved.foot_weight(tb.foot_mass()),
             ft_noise: resolved.sensors.ft_force_noise,
             mocap_noise: resolved.sensors.mocap_noise,
             leg: c.leg,
@@ -195,6 +175,8 @@ pub struct Estimator {
     encoder: RunningSlope,
     relative: RunningSlope,
     last_update: f64,
+    /// The last estimate published.
+    last: Option<Estimate>,
 }
 
 impl Estimator {
@@ -227,6 +209,7 @@ impl Estimator {
             encoder: RunningSlope::default(),
             relative: RunningSlope::default(),
             last_update: f64::NEG_INFINITY,
+            last: None,
         }
     }
 
@@ -235,10 +218,15 @@ impl Estimator {
         &self.spec
     }
 
+    /// The last estimate published, if the filter has updated.
+    pub fn last(&self) -> Option<&Estimate> {
+        self.last.as_ref()
+    }
+
     /// Takes the step's readings; returns the estimate when the filter updated.
-    pub fn update(&mut self, tb: &Testbed, r: &Readings) -> Option<Estimate> {
-        let t = tb.time;
-        let (Some([carriage, foot]), Some((force, _))) = (r.mocap, r.ft) else {
+    pub fn update(&mut self, r: &Readings) -> Option<Estimate> {
+        let t = r.t;
+        let (Some([carriage, foot]), Some((force, _)), Some(kin)) = (r.mocap, r.ft, r.kinematics) else {
             return None;
         };
         debug_assert_eq!((carriage.name, foot.name), (markers::CARRIAGE, markers::FOOT));
@@ -247,8 +235,8 @@ impl Estimator {
         };
         // The leg's kinematics give the sensor's and the foot's orientation (here the links'
         // poses, as a rig's joint encoders would); the motion capture the foot's position.
-        let base = foot_base_from_marker(f, tb.foot_rotation());
-        let bin = tb.ft_sensor_rotation() * force;
+        let base = foot_base_from_marker(f, kin.foot_rotation);
+        let bin = kin.ft_rotation * force;
         let z = -base.z;
         let load = bin.z + self.rig.foot_weight;
         self.recent.push((t, z, load));
@@ -369,7 +357,7 @@ impl Estimator {
         let slip = (1.0 - v / vt).clamp(0.0, 1.0);
         // Only where the validation shows LPTPT and the emergent soil agree; elsewhere the
         // closed form is misspecified (10–26 % off at lower slips) and would bias τ_max.
-        if !crate::validation::in_force_domain(slip, &self.spec.prior) {
+        if !in_force_domain(slip, &self.spec.prior) {
             return false;
         }
         let tau = self.x[2];

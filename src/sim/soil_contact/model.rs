@@ -1,0 +1,165 @@
+//! The coupling's constants: the soil and foot a run simulates ([`ContactModel`]), the neutral
+//! edits of its laws, and the laws prepared once per run for one foot ([`ContactLaws`]).
+
+use super::face::RakeTable;
+use super::node::NodeLaws;
+use super::state::SoilState;
+use crate::terramech::error::{ParamError, check_non_negative, check_positive, check_range};
+use crate::terramech::{FootShape, LegGeometry, ModelOptions, Soil, bekker};
+
+/// Edits of the simulated soil's laws, neutral by default ([`LawEdits::NONE`]): data the
+/// soil applies without knowing why. The validation's self-tests (G4) use them to write a
+/// wrong law into the simulated soil alone and see a gate fail; no real run sets them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LawEdits {
+    /// Bekker's n is multiplied by this (1: the soil's).
+    pub bekker_n_factor: f64,
+    /// K at the soil's reference plate, not scaled to the foot (Godbole–Alcock left out).
+    pub unscaled_shear_modulus: bool,
+    /// Janosi–Hanamoto's exponential replaced by a linear ramp to the same K.
+    pub linear_shear: bool,
+    /// The nodes' shear against the sole's motion (1) or along it (−1).
+    pub shear_sign: f64,
+    /// Added to the leg's rake [rad].
+    pub rake_offset: f64,
+}
+
+impl LawEdits {
+    /// The laws as the soil gives them.
+    pub const NONE: LawEdits = LawEdits {
+        bekker_n_factor: 1.0,
+        unscaled_shear_modulus: false,
+        linear_shear: false,
+        shear_sign: 1.0,
+        rake_offset: 0.0,
+    };
+}
+
+impl Default for LawEdits {
+    fn default() -> Self {
+        LawEdits::NONE
+    }
+}
+
+/// Checks a bristle stiffness ratio, in [1, 1000] (below 1 the bristle would be softer than
+/// Janosi–Hanamoto's initial slope and could return energy), and an excavation rate, in
+/// [0, 100]; each `(field, value)`.
+pub fn check_ratio_and_rate(ratio: (&str, f64), rate: (&str, f64)) -> Result<(), ParamError> {
+    check_range(ratio.0, ratio.1, 1.0, false, 1e3, false)?;
+    check_range(rate.0, rate.1, 0.0, false, 100.0, false)
+}
+
+/// The constants of the coupling for one foot.
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactModel {
+    /// The soil.
+    pub soil: Soil,
+    /// Foot and shank.
+    pub leg: LegGeometry,
+    /// Gravity magnitude [m/s²] (unit weight of the soil).
+    pub gravity: f64,
+    /// The vehicle's stepping angle [rad]: the analytic model's α, for comparisons only (the
+    /// simulated face uses the leg's rake each step).
+    pub stepping_angle: f64,
+    /// Analytic-model options.
+    pub options: ModelOptions,
+    /// Elastic unloading modulus K_e [Pa/m], > 0 (Chrono SCM's default is 5e7).
+    pub elastic_modulus: f64,
+    /// Normal damping c_n [Pa·s/m], ≥ 0, on the contact area.
+    pub damping: f64,
+    /// Mobilisation length j_m of the face's passive forces [m], > 0.
+    pub mobilisation_length: f64,
+    /// Node spacing h [m], > 0 and at most a quarter of the foot's smaller dimension.
+    pub node_spacing: f64,
+    /// Bristle stiffness over Janosi–Hanamoto's initial slope τ_max/K, r_s ≥ 1.
+    pub shear_stiffness_ratio: f64,
+    /// Shear excavation rate κ, ≥ 0 (0: no slip sinkage).
+    pub excavation: f64,
+    /// Edits of the laws ([`LawEdits::NONE`] in every real run).
+    pub edits: LawEdits,
+}
+
+impl ContactModel {
+    /// Checks the coupling's own constants (the soil and leg have their own `validate`).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.soil.validate()?;
+        self.leg.validate()?;
+        check_positive("elastic_modulus_pa_m", self.elastic_modulus)?;
+        check_non_negative("soil_damping_pa_s_m", self.damping)?;
+        check_positive("mobilisation_length_m", self.mobilisation_length)?;
+        let b = self.leg.foot.bekker_b();
+        check_range("node_spacing_m", self.node_spacing, 0.0, true, b / 4.0, false)?;
+        check_ratio_and_rate(
+            ("shear_stiffness_ratio", self.shear_stiffness_ratio),
+            ("excavation_rate", self.excavation),
+        )
+    }
+
+    /// K scaled to the foot [m] (Godbole–Alcock).
+    pub fn shear_modulus(&self) -> f64 {
+        self.soil.shear_modulus_at(self.leg.foot.area())
+    }
+
+    /// The laws prepared for [`step`]; errors where the leg has no failure wedge at α = 20°.
+    pub fn laws(&self) -> Result<ContactLaws, ParamError> {
+        let (s, e) = (&self.soil, self.edits);
+        let shear_k = match e.unscaled_shear_modulus {
+            true => s.shear_modulus_ref,
+            false => self.shear_modulus(),
+        };
+        Ok(ContactLaws {
+            nodes: NodeLaws {
+                bekker_k: s.k_c / self.leg.foot.bekker_b() + s.k_phi,
+                bekker_n: s.n * e.bekker_n_factor,
+                elastic_modulus: self.elastic_modulus,
+                cohesion: s.cohesion,
+                tan_phi: s.friction_angle.tan(),
+                shear_k,
+                stiffness_ratio: self.shear_stiffness_ratio,
+                excavation: self.excavation / self.leg.foot.length(),
+                linear_shear: e.linear_shear,
+                shear_sign: e.shear_sign,
+            },
+            faces: RakeTable::new(s, &self.leg, self.gravity, &self.options)?,
+            rake_offset: e.rake_offset,
+            foot: self.leg.foot,
+            spacing: self.node_spacing,
+            damping: self.damping,
+            mobilisation: self.mobilisation_length,
+        })
+    }
+
+    /// A bin of untouched soil for this model's one foot.
+    pub fn fresh_soil(&self) -> SoilState {
+        SoilState::new(self.node_spacing, 1)
+    }
+}
+
+/// The coupling's laws, prepared once per run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactLaws {
+    /// What each node applies.
+    pub nodes: NodeLaws,
+    /// The face's passive forces by rake angle.
+    pub faces: RakeTable,
+    /// Added to the rake ([`LawEdits::rake_offset`]) [rad].
+    pub(super) rake_offset: f64,
+    pub(super) foot: FootShape,
+    pub(super) spacing: f64,
+    pub(super) damping: f64,
+    pub(super) mobilisation: f64,
+}
+
+/// Bekker static sinkage of `load` on this foot, for tests and reports.
+pub fn static_sinkage(model: &ContactModel, load: f64) -> f64 {
+    let f: &FootShape = &model.leg.foot;
+    bekker::static_sinkage(
+        load,
+        f.area(),
+        f.bekker_b(),
+        model.soil.k_c,
+        model.soil.k_phi,
+        model.soil.n,
+    )
+}

@@ -1,0 +1,167 @@
+//! One run of the suite measured from its readings: a static press, a driven stroke, the
+//! carriage's dynamics with the leg lifted.
+
+use serde::Serialize;
+
+use super::suite::DynamicsRun;
+use super::{DynamicsCheck, DynamicsKind, StrokePoint, Suite, model_soil};
+use crate::data::SoilDb;
+use crate::readings::{Capture, Masses, Window, acceleration, capture_run, leg_state, slope, window_mean};
+use crate::sim::scenario::ResolvedScenario;
+use crate::sim::testbed::CarriageMode;
+use crate::terramech::{bekker, evaluate_leg, lyasko};
+
+/// The static press of one soil and foot: sinkage and load at the end of the settle.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct StaticPoint {
+    /// Sinkage from motion capture over the last 50 ms [m].
+    pub sinkage_m: f64,
+    /// The F/T sensor's load plus the foot's weight [N].
+    pub normal_n: f64,
+    /// Bekker's z₀ at that load [m].
+    pub bekker_m: f64,
+}
+
+/// Runs a static press: the sole flat and loading slowly along the Bekker curve, so the
+/// sinkage is z₀ at the load of the moment (less the damper's share).
+pub(super) fn measure_static(
+    suite: &Suite,
+    r: &ResolvedScenario,
+    urdf: &str,
+    m: Masses,
+    soils: &SoilDb,
+) -> anyhow::Result<StaticPoint> {
+    let (_, c) = capture_run(r, urdf, suite.seed)?;
+    let t1 = suite.stroke.settle_s;
+    let t0 = t1 - 0.05;
+    let (base_z, n) = window_mean(&c.markers, |p| p.0, |p| p.2, t0, t1);
+    let (fz, _) = window_mean(&c.wrench, |w| w.t, |w| w.force[2], t0, t1);
+    let window = c.markers.iter().filter(|p| (t0..=t1).contains(&p.0));
+    let Some(rise) = slope(window.map(|p| (p.0, p.2))) else {
+        anyhow::bail!("no motion-capture samples in the last 50 ms of the static press");
+    };
+    let (soil, foot) = (model_soil(soils, r)?, &r.contact.leg.foot);
+    let _ = n;
+    // The sole carries the load less what the contact's damper takes at the sinking speed
+    // (the simulation's regulariser, c_n A ż: a known difference, measured here).
+    let normal = fz + m.foot * r.gravity + r.contact.damping * foot.area() * rise;
+    Ok(StaticPoint {
+        sinkage_m: -base_z,
+        normal_n: normal,
+        bekker_m: bekker::static_sinkage(normal, foot.area(), foot.bekker_b(), soil.k_c, soil.k_phi, soil.n),
+    })
+}
+
+/// The suite's window of `c` (the hip between `window_start_deg` and `window_end_deg`).
+pub(super) fn suite_window(suite: &Suite, c: &Capture, foot_weight: f64) -> anyhow::Result<Window> {
+    let t0 = suite.time_at_hip(suite.stroke.window_start_deg);
+    let t1 = suite.time_at_hip(suite.stroke.window_end_deg);
+    Window::between(c, t0, t1, foot_weight)
+}
+
+pub(super) fn measure_stroke(
+    suite: &Suite,
+    r: &ResolvedScenario,
+    urdf: &str,
+    m: Masses,
+    slip_set: f64,
+    soils: &SoilDb,
+) -> anyhow::Result<StrokePoint> {
+    let (summary, capture) = capture_run(r, urdf, suite.seed)?;
+    let w = suite_window(suite, &capture, r.foot_weight(m.foot))?;
+    let model = &r.contact;
+    // The model's soil is the record's, whatever perturbation the simulated soil carries.
+    let soil = model_soil(soils, r)?;
+    let state = leg_state(&w, r, w.slip);
+    let e = evaluate_leg(soil, &model.leg, &state, &model.options)?;
+    let foot = &model.leg.foot;
+    let (normal, slip, sinkage) = (w.normal, w.slip, w.sinkage);
+    let z0 = bekker::static_sinkage(normal, foot.area(), foot.bekker_b(), soil.k_c, soil.k_phi, soil.n);
+    Ok(StrokePoint {
+        slip_set,
+        slip,
+        carriage_speed_m_s: w.v,
+        stroke_speed_m_s: w.vt,
+        normal_n: normal,
+        // The sensor reads the foot's push on it, which is the soil's force on the foot; the
+        // soil resists the backward slip, so it is forward (+x) on a slipping foot.
+        force_n: w.fx,
+
+        predicted_force_n: e.forces.total(),
+        predicted_components_n: [
+            e.forces.shear_ho,
+            e.forces.draught_fd,
+            e.forces.active_fa,
+            e.forces.friction_ff,
+        ],
+        sinkage_m: sinkage,
+        predicted_sinkage_m: lyasko::slip_sinkage(z0, state.slip),
+        static_sinkage_m: z0,
+        samples: w.samples,
+        wall_s: summary.wall_s,
+    })
+}
+
+pub(super) fn measure_dynamics(
+    suite: &Suite,
+    d: &DynamicsRun,
+    braked: bool,
+    r: &ResolvedScenario,
+    urdf: &str,
+    m: Masses,
+) -> anyhow::Result<DynamicsCheck> {
+    let (_, capture) = capture_run(r, urdf, suite.seed)?;
+    let enc = &capture.encoder;
+    let (g, theta) = (r.gravity, r.tilt);
+    let pull = m.moving * g * theta.sin(); // downhill along −x for θ > 0
+    let resist = m.bearing_friction
+        + match r.mode {
+            CarriageMode::Braked { force } => force,
+            _ => 0.0,
+        };
+    let tol = &suite.tolerances;
+    if resist >= pull.abs() {
+        // Held (by the brake, or by bearing friction on a shallow tilt): compare travel.
+        let travel = enc.iter().map(|p| p.1.abs()).fold(0.0, f64::max) * 1e3;
+        return Ok(DynamicsCheck {
+            name: d.name.clone(),
+            kind: if braked {
+                DynamicsKind::BrakedHold
+            } else {
+                DynamicsKind::FreeHold
+            },
+            quantity: "largest carriage travel [mm]".into(),
+            measured: travel,
+            expected: 0.0,
+            error: travel,
+            tolerance: tol.hold_travel_mm,
+            pass: travel <= tol.hold_travel_mm,
+            formula: format!(
+                "held: F_brake + F_bearing = {resist:.4} N ≥ M g sin θ = {:.4} N",
+                pull.abs()
+            ),
+        });
+    }
+    // Slipping: pull > resist, so the expected acceleration is non-zero.
+    let expected = -(pull.abs() - resist) * pull.signum() / m.moving;
+    let measured = acceleration(enc).unwrap_or(f64::NAN);
+    let error = measured / expected - 1.0;
+    Ok(DynamicsCheck {
+        name: d.name.clone(),
+        kind: if braked {
+            DynamicsKind::BrakedSlip
+        } else {
+            DynamicsKind::Free
+        },
+        quantity: "carriage acceleration [m/s²]".into(),
+        measured,
+        expected,
+        error,
+        tolerance: tol.acceleration,
+        pass: error.abs() <= tol.acceleration,
+        formula: format!(
+            "a = −sign(θ) (M g |sin θ| − F_brake − F_bearing) / M, M = {:.4} kg, F_bearing = {:.3} N",
+            m.moving, m.bearing_friction
+        ),
+    })
+}

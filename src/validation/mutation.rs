@@ -1,0 +1,68 @@
+//! G4's named self-tests: each a wrong law written into the simulated soil alone (as
+//! [`LawEdits`], which the soil applies without knowing their names), with which `validate`
+//! must fail.
+
+use crate::sim::soil_contact::LawEdits;
+
+/// A deliberate error in the simulated soil only, for the validation's discrimination gate
+/// (G4): the validation must fail with each one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SimMutation {
+    /// K not scaled to the foot (Godbole–Alcock left out).
+    UnscaledShearModulus,
+    /// Bekker n × 1.1.
+    BekkerExponent,
+    /// The rake angle + 10°.
+    RakePlus10,
+    /// Janosi–Hanamoto's exponential replaced by a linear ramp to the same K.
+    LinearShear,
+    /// The nodes' shear pushing the sole along its motion instead of against it (the flaw of
+    /// the soil before the height field): what the passivity gate (G1) must catch.
+    ShearAlongMotion,
+}
+
+impl SimMutation {
+    /// Every mutation, with the name `validate --mutate` takes.
+    pub const ALL: [(SimMutation, &'static str); 5] = [
+        (SimMutation::UnscaledShearModulus, "unscaled_shear_modulus"),
+        (SimMutation::BekkerExponent, "bekker_exponent"),
+        (SimMutation::RakePlus10, "rake_plus_10"),
+        (SimMutation::LinearShear, "linear_shear"),
+        (SimMutation::ShearAlongMotion, "shear_along_motion"),
+    ];
+
+    /// The mutation named `name` ([`SimMutation::ALL`]).
+    pub fn parse(name: &str) -> Option<SimMutation> {
+        SimMutation::ALL.iter().find(|(_, n)| *n == name).map(|(m, _)| *m)
+    }
+}
+
+impl SimMutation {
+    /// The edit of the soil's laws this mutation makes.
+    pub fn edits(self) -> LawEdits {
+        let none = LawEdits::NONE;
+        match self {
+            SimMutation::UnscaledShearModulus => LawEdits {
+                unscaled_shear_modulus: true,
+                ..none
+            },
+            SimMutation::BekkerExponent => LawEdits {
+                bekker_n_factor: 1.1,
+                ..none
+            },
+            SimMutation::RakePlus10 => LawEdits {
+                rake_offset: 10f64.to_radians(),
+                ..none
+            },
+            SimMutation::LinearShear => LawEdits {
+                linear_shear: true,
+                ..none
+            },
+            SimMutation::ShearAlongMotion => LawEdits {
+                shear_sign: -1.0,
+                ..none
+            },
+        }
+    }
+}

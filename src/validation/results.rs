@@ -1,0 +1,312 @@
+//! What a suite's run reports: each stroke point, curve and dynamics check, the self-test it
+//! ran under, and the whole result with its failures.
+
+use serde::Serialize;
+
+use super::curves::{Line, errors};
+use super::{EquilibriumCheck, SimMutation, Tolerances};
+use crate::terramech::Soil;
+
+/// A soil parameter that [`Perturbation`] can scale.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SoilField {
+    /// Cohesion c.
+    Cohesion,
+    /// Friction angle φ.
+    FrictionAngle,
+    /// Shear deformation modulus K.
+    ShearModulus,
+    /// Bekker k_c.
+    KC,
+    /// Bekker k_φ.
+    KPhi,
+}
+
+impl SoilField {
+    /// The names `--perturb` accepts.
+    pub const NAMES: [&str; 5] = ["cohesion", "friction_angle", "shear_modulus", "k_c", "k_phi"];
+
+    /// Parses one of [`SoilField::NAMES`].
+    pub fn parse(s: &str) -> Option<SoilField> {
+        Some(match s {
+            "cohesion" => SoilField::Cohesion,
+            "friction_angle" => SoilField::FrictionAngle,
+            "shear_modulus" => SoilField::ShearModulus,
+            "k_c" => SoilField::KC,
+            "k_phi" => SoilField::KPhi,
+            _ => return None,
+        })
+    }
+}
+
+/// Scales one parameter of the *simulated* soil only, leaving the model's: a self-test showing
+/// that the gate notices a soil that differs from its record.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Perturbation {
+    /// Which parameter.
+    pub field: SoilField,
+    /// Factor applied to it, > 0.
+    pub factor: f64,
+}
+
+impl Perturbation {
+    pub(super) fn apply(&self, soil: &mut Soil) {
+        let p = match self.field {
+            SoilField::Cohesion => &mut soil.cohesion,
+            SoilField::FrictionAngle => &mut soil.friction_angle,
+            SoilField::ShearModulus => &mut soil.shear_modulus_ref,
+            SoilField::KC => &mut soil.k_c,
+            SoilField::KPhi => &mut soil.k_phi,
+        };
+        *p *= self.factor;
+    }
+}
+
+/// A deliberate change of the simulation only, for the gates' self-tests: a perturbed soil
+/// parameter, and/or a mutated law (G4).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct SelfTest {
+    /// A soil parameter of the simulated soil scaled.
+    pub perturbation: Option<Perturbation>,
+    /// A law of the simulated soil changed.
+    pub mutation: Option<SimMutation>,
+}
+
+/// What a curve compares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CurveKind {
+    /// Horizontal force against slip: F/T sensor against Ho + Fd + Fa + Ff.
+    ForceSlip,
+    /// Sinkage against slip: motion capture against z₀ (1 + i)/(1 − 0.5 i).
+    SlipSinkage,
+    /// Sinkage at the end of the settle (slip 0): motion capture against Bekker's z₀ at the
+    /// F/T sensor's load.
+    StaticSinkage,
+}
+
+impl CurveKind {
+    /// Short name used in file names and messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            CurveKind::ForceSlip => "force-slip",
+            CurveKind::SlipSinkage => "slip-sinkage",
+            CurveKind::StaticSinkage => "static-sinkage",
+        }
+    }
+}
+
+/// One driven stroke, measured and predicted.
+#[derive(Debug, Clone, Serialize)]
+pub struct StrokePoint {
+    /// Carriage slip set-point.
+    pub slip_set: f64,
+    /// Slip measured from the encoder and motion capture, 1 − V/Vt.
+    pub slip: f64,
+    /// Carriage speed V [m/s] and the foot's stroke speed Vt [m/s], measured.
+    pub carriage_speed_m_s: f64,
+    /// Stroke speed Vt [m/s].
+    pub stroke_speed_m_s: f64,
+    /// Normal load from the F/T sensor plus the foot's weight [N].
+    pub normal_n: f64,
+    /// Horizontal force from the F/T sensor [N] (on the foot, opposing its slip: positive).
+    pub force_n: f64,
+    /// LPTPT force at the measured slip, sinkage and load [N].
+    pub predicted_force_n: f64,
+    /// The prediction's components Ho, Fd, Fa, Ff [N].
+    pub predicted_components_n: [f64; 4],
+    /// Sinkage from motion capture [m].
+    pub sinkage_m: f64,
+    /// z₀ (1 + i)/(1 − 0.5 i) at the measured load and slip [m].
+    pub predicted_sinkage_m: f64,
+    /// Bekker static sinkage z₀ at the measured load [m].
+    pub static_sinkage_m: f64,
+    /// Samples averaged (F/T, motion capture).
+    pub samples: [usize; 2],
+    /// Wall-clock time of the run [s].
+    pub wall_s: f64,
+}
+
+/// One compared point of a curve.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct CurvePoint {
+    /// Measured slip.
+    pub slip: f64,
+    /// Measured value (N or m).
+    pub measured: f64,
+    /// Predicted value (N or m).
+    pub predicted: f64,
+    /// (measured − predicted) / predicted.
+    pub error: f64,
+    /// Inside G3's domain: the curve's verdict counts it.
+    pub gated: bool,
+}
+
+/// A curve of one soil and foot, with its verdict.
+#[derive(Debug, Clone, Serialize)]
+pub struct Curve {
+    /// What is compared.
+    pub kind: CurveKind,
+    /// Soil id.
+    pub soil: String,
+    /// Foot name.
+    pub foot: String,
+    /// The compared points, by slip.
+    pub points: Vec<CurvePoint>,
+    /// The analytic curve at the foot's nominal load over slip (for the plot): (slip, value).
+    pub model_line: Vec<(f64, f64)>,
+    /// RMS relative error.
+    pub rms_error: f64,
+    /// Largest |relative error|.
+    pub worst_error: f64,
+    /// The tolerances applied (RMS, worst).
+    pub tolerance: [f64; 2],
+    /// Whether both are within tolerance.
+    pub pass: bool,
+}
+
+impl CurvePoint {
+    /// A point, its relative error computed.
+    pub(super) fn new(slip: f64, measured: f64, predicted: f64, gated: bool) -> CurvePoint {
+        CurvePoint {
+            slip,
+            measured,
+            predicted,
+            error: measured / predicted - 1.0,
+            gated,
+        }
+    }
+}
+
+impl Curve {
+    /// A curve of `points`, judged on its gated ones against `tolerance` (RMS, worst).
+    pub(super) fn judged(
+        kind: CurveKind,
+        soil: &str,
+        foot: &str,
+        points: Vec<CurvePoint>,
+        model_line: Line,
+        tolerance: [f64; 2],
+    ) -> Curve {
+        let (rms, worst) = errors(&points);
+        Curve {
+            kind,
+            soil: soil.to_string(),
+            foot: foot.to_string(),
+            points,
+            model_line,
+            rms_error: rms,
+            worst_error: worst,
+            tolerance,
+            pass: rms <= tolerance[0] && worst <= tolerance[1],
+        }
+    }
+
+    /// `soil / foot / kind`, the curve's name in messages.
+    pub fn label(&self) -> String {
+        format!("{} / {} / {}", self.soil, self.foot, self.kind.name())
+    }
+}
+
+/// What a free or braked run checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DynamicsKind {
+    /// A free carriage accelerating downhill.
+    Free,
+    /// A free carriage that bearing friction holds.
+    FreeHold,
+    /// A braked carriage that the brake holds.
+    BrakedHold,
+    /// A braked carriage slipping downhill.
+    BrakedSlip,
+}
+
+impl DynamicsKind {
+    /// As in the report: `free`, `free-hold`, `braked-hold` or `braked-slip`.
+    pub fn name(self) -> &'static str {
+        match self {
+            DynamicsKind::Free => "free",
+            DynamicsKind::FreeHold => "free-hold",
+            DynamicsKind::BrakedHold => "braked-hold",
+            DynamicsKind::BrakedSlip => "braked-slip",
+        }
+    }
+
+    /// A held carriage, whose check is its travel rather than its acceleration.
+    pub fn is_hold(self) -> bool {
+        matches!(self, DynamicsKind::FreeHold | DynamicsKind::BrakedHold)
+    }
+}
+
+/// A free or braked run against closed-form dynamics.
+#[derive(Debug, Clone, Serialize)]
+pub struct DynamicsCheck {
+    /// Run name.
+    pub name: String,
+    /// What it checks.
+    pub kind: DynamicsKind,
+    /// What is compared, with its unit.
+    pub quantity: String,
+    /// Measured from the encoder.
+    pub measured: f64,
+    /// Closed form.
+    pub expected: f64,
+    /// Relative error (acceleration) or travel [mm] (hold).
+    pub error: f64,
+    /// Tolerance on `error`.
+    pub tolerance: f64,
+    /// Within tolerance.
+    pub pass: bool,
+    /// The closed form used.
+    pub formula: String,
+}
+
+/// The suite's outcome.
+#[derive(Debug, Clone, Serialize)]
+pub struct SuiteResult {
+    /// Suite name.
+    pub suite: String,
+    /// The simulation's deliberate change, if any.
+    pub self_test: SelfTest,
+    /// Tolerances used.
+    #[serde(skip)]
+    pub tolerances: Option<Tolerances>,
+    /// Every stroke: (soil, foot, point).
+    pub strokes: Vec<(String, String, StrokePoint)>,
+    /// Force/slip and slip/sinkage curves.
+    pub curves: Vec<Curve>,
+    /// Free and braked runs.
+    pub dynamics: Vec<DynamicsCheck>,
+    /// Strokes with a free or braked carriage against LPTPT's equilibrium slip.
+    pub equilibria: Vec<EquilibriumCheck>,
+    /// The generated scenario files: (file name, text).
+    #[serde(skip)]
+    pub scenarios: Vec<(String, String)>,
+    /// Wall-clock time of the whole suite [s].
+    pub wall_s: f64,
+    /// Every curve and run within tolerance.
+    pub pass: bool,
+}
+
+impl SuiteResult {
+    /// The names of the curves and runs outside tolerance.
+    pub fn failures(&self) -> Vec<String> {
+        let mut f: Vec<String> = self
+            .curves
+            .iter()
+            .filter(|c| !c.pass)
+            .map(|c| c.label())
+            .collect();
+        f.extend(
+            self.dynamics
+                .iter()
+                .filter(|d| !d.pass)
+                .map(|d| format!("{} ({})", d.name, d.kind.name())),
+        );
+        let equilibria = self.equilibria.iter().filter(|e| !e.pass);
+        f.extend(equilibria.map(|e| format!("{} (equilibrium)", e.name)));
+        f
+    }
+}

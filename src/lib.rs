@@ -11,7 +11,8 @@
 //! - [`plot`]: PNG and SVG line charts (plotters).
 //! - [`rng`]: the seeded random streams that the Monte-Carlo analysis and the simulated
 //!   sensors' noise both draw from (below both, so neither depends on the other).
-//! - [`sim`]: the simulated single-leg testbed (rapier3d), scenarios, sensors, MCAP.
+//! - [`sim`], [`readings`], [`names`], [`output`]: re-exported from the `testbed-simulator`
+//!   crate (`simulator/`): the simulated single-leg testbed (rapier3d), scenarios, sensors, MCAP.
 //! - [`readings`]: a run's sensor readings decoded from its recorded messages, the stroke
 //!   window and force domain, and the statistics that validation, identify and campaigns share.
 //! - [`validation`]: the simulated testbed checked against the analytic model (CI gate).
@@ -22,13 +23,12 @@
 pub mod campaign;
 pub mod cli;
 pub mod identify;
-pub mod names;
-pub mod output;
 pub mod plot;
-pub mod readings;
-pub mod sim;
 pub mod validation;
 pub mod viewer;
 
 // The analytic model (crate `testbed-model`), at the paths it has always had here.
 pub use testbed_model::{analysis, data, query, report, rng, terramech};
+// The simulator and its readings (crate `testbed-simulator`, which cannot import the layers
+// above it), at the same paths.
+pub use testbed_simulator::{names, output, readings, sim};

@@ -1,5 +1,6 @@
-//! The layering, as a test: every `crate::` and `super::` path in `src/` is an edge between
-//! the crate's top-level modules, and none may point up a layer, across the siblings of the
+//! The layering, as a test: every `crate::` and `super::` path in `src/` and in the
+//! simulator's crate (`simulator/src/`, which cannot import this crate at all) is an edge
+//! between the top-level modules, and none may point up a layer, across the siblings of the
 //! gates, fitters and campaigns, or round a cycle; inside a folder, no two files may import
 //! each other round a cycle either (a file may use its folder's `mod.rs`).
 //!
@@ -300,8 +301,9 @@ fn folder_cycles(edges: &[(Vec<String>, Vec<String>)]) -> Vec<String> {
 
 #[test]
 fn no_import_runs_up_a_layer_across_siblings_or_round_a_cycle() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let e = edges(&src);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut e = edges(&root.join("src"));
+    e.extend(edges(&root.join("simulator/src")));
     assert!(
         e.len() > 100,
         "only {} paths found: the parser is broken",

@@ -258,8 +258,8 @@ mod tests {
     // SAFER-1's foot: a modulus 2 % under it builds, 2 % over it is refused by name.
     #[test]
     fn the_soil_stiffness_bound_sits_at_the_explicit_limit() {
-        let text = include_str!("../../../scenarios/braked_slope.toml");
-        let urdf = include_str!("../../../urdf/testbed.urdf");
+        let text = include_str!("../../../../scenarios/braked_slope.toml");
+        let urdf = include_str!("../../../../urdf/testbed.urdf");
         let mut r = Scenario::parse("braked_slope.toml", text)
             .unwrap()
             .resolve(&SoilDb::builtin(), &VehicleDb::builtin())
@@ -283,10 +283,10 @@ mod tests {
     // from it, so the foot is thrown here by hand).
     #[test]
     fn a_diverging_foot_is_reported_as_a_divergence() {
-        let text = include_str!("../../../scenarios/braked_slope.toml");
+        let text = include_str!("../../../../scenarios/braked_slope.toml");
         let s = Scenario::parse("braked_slope.toml", text).unwrap();
         let r = s.resolve(&SoilDb::builtin(), &VehicleDb::builtin()).unwrap();
-        let mut tb = build(&r, include_str!("../../../urdf/testbed.urdf")).unwrap();
+        let mut tb = build(&r, include_str!("../../../../urdf/testbed.urdf")).unwrap();
         for _ in 0..10 {
             tb.step();
         }

@@ -639,7 +639,7 @@ mod tests {
     // of topics and types: a consistency check that the list is this module's.
     #[test]
     fn the_python_recording_check_expects_these_topics() {
-        let py = include_str!("../../.ci/check_recording.py");
+        let py = include_str!("../../../.ci/check_recording.py");
         let block = |name: &str| {
             let b = &py[py.find(name).unwrap()..];
             b[..b.find('}').unwrap()].to_string()

@@ -12,9 +12,9 @@
 //! - [`rng`]: the seeded random streams that the Monte-Carlo analysis and the simulated
 //!   sensors' noise both draw from (below both, so neither depends on the other).
 //! - [`sim`], [`readings`], [`names`], [`output`]: re-exported from the `testbed-simulator`
-//!   crate (`simulator/`): the simulated single-leg testbed (rapier3d), scenarios, sensors, MCAP.
-//! - [`readings`]: a run's sensor readings decoded from its recorded messages, the stroke
-//!   window and force domain, and the statistics that validation, identify and campaigns share.
+//!   crate (`simulator/`): the simulated single-leg testbed (rapier3d), scenarios, sensors,
+//!   MCAP; a run's readings decoded from its recorded messages, the stroke window and force
+//!   domain, and the statistics that validation, identify and campaigns share.
 //! - [`validation`]: the simulated testbed checked against the analytic model (CI gate).
 //! - [`viewer`]: recordings as rich Rerun recordings.
 //! - [`cli`]: the `testbed-sim` command line.

@@ -188,6 +188,13 @@ fn bad_estimator_sections_are_clear_errors() {
             "slope_deg = 30.0\nprior_k_log_sigma = 0.0",
             "estimator.prior_k_log_sigma",
         ),
+        // The section's own shape, with the file's line, as the rest of the scenario's.
+        ("slope_deg = 30.0", "slope_deg = \"x\"", "bad.toml:49: field slope_deg"),
+        (
+            "slope_deg = 30.0",
+            "slope_deg = 30.0\nbogus = 1",
+            "bad.toml:50: unknown field `bogus`",
+        ),
     ];
     for (from, to, want) in cases {
         assert!(base.contains(from), "{from}");

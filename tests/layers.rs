@@ -56,7 +56,9 @@ fn code_only(text: &str) -> String {
                 i = end;
             }
             b'r' if (b.get(i + 1) == Some(&b'"') || b.get(i + 1) == Some(&b'#'))
-                && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_')) =>
+                && (i == 0
+                    || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_')
+                    || (b[i - 1] == b'b' && (i == 1 || !b[i - 2].is_ascii_alphanumeric()))) =>
             {
                 let hashes = b[i + 1..].iter().take_while(|&&c| c == b'#').count();
                 if b.get(i + 1 + hashes) != Some(&b'"') {
@@ -119,7 +121,9 @@ fn ident_at(code: &str, at: usize) -> Option<&str> {
 }
 
 /// Every module path a file's code names: `crate::a::b`, `super::a` (resolved against the
-/// file's module), the first names of a `crate::{a, b::c}` group.
+/// file's module), each path of a `crate::{a, b::{c, d as e}, *}` tree. Paths are resolved
+/// against the file's module, not an inline `mod m { … }` inside it (a `super::` there is read
+/// one level too high: within the same top-level module for the files of this project).
 fn targets(module: &[String], code: &str) -> Vec<Vec<String>> {
     let mut found = Vec::new();
     let bytes = code.as_bytes();
@@ -144,32 +148,56 @@ fn targets(module: &[String], code: &str) -> Vec<Vec<String>> {
                 break;
             }
         }
-        if code[i..].starts_with('{') {
-            for name in code[i + 1..].split('}').next().unwrap_or("").split(',') {
-                let name = name.trim().split("::").next().unwrap_or("").trim();
-                if !name.is_empty() && name != "self" {
-                    let mut t = base.clone();
-                    t.push(name.to_string());
-                    found.push(t);
-                }
-            }
-        } else if let Some(name) = ident_at(code, i) {
-            let mut t = base;
-            let mut j = i + name.len();
-            t.push(name.to_string());
-            while code[j..].starts_with("::") {
-                match ident_at(code, j + 2) {
-                    Some(n) if n.chars().next().is_some_and(|c| c.is_ascii_lowercase()) => {
-                        t.push(n.to_string());
-                        j += 2 + n.len();
-                    }
-                    _ => break,
-                }
-            }
-            found.push(t);
-        }
+        tree(code, i, base, &mut found);
     }
     found
+}
+
+fn skip_space(code: &str, i: usize) -> usize {
+    i + code[i..].len() - code[i..].trim_start().len()
+}
+
+/// The paths of the use tree at `code[i..]` under `base`, into `out`; returns where it ends.
+fn tree(code: &str, i: usize, base: Vec<String>, out: &mut Vec<Vec<String>>) -> usize {
+    let mut i = skip_space(code, i);
+    if code[i..].starts_with('{') {
+        i += 1;
+        loop {
+            i = skip_space(code, i);
+            if i >= code.len() || code[i..].starts_with('}') {
+                return i + 1;
+            }
+            let end = tree(code, i, base.clone(), out);
+            i = skip_space(code, end.max(i + 1));
+            if code[i..].starts_with(',') {
+                i += 1;
+            }
+        }
+    }
+    match ident_at(code, i) {
+        Some("self") | None => {
+            out.push(base);
+            i
+        }
+        Some(name) => {
+            let mut t = base;
+            t.push(name.to_string());
+            let j = i + name.len();
+            if code[j..].starts_with("::") {
+                return tree(code, j + 2, t, out);
+            }
+            out.push(t);
+            // `a as b` names a; the b is no path.
+            let k = skip_space(code, j);
+            match code[k..].strip_prefix("as") {
+                Some(rest) if rest.starts_with(char::is_whitespace) => {
+                    let r = skip_space(code, k + 2);
+                    r + ident_at(code, r).map_or(0, str::len)
+                }
+                _ => j,
+            }
+        }
+    }
 }
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -264,6 +292,9 @@ fn top_level_faults(edges: &[(Vec<String>, Vec<String>)]) -> Vec<String> {
             (None, _) => faults.push(format!(
                 "the top-level module {a} has no layer in tests/layers.rs"
             )),
+            (Some(_), None) => faults.push(format!(
+                "{file} imports {b}, which is no top-level module with a layer in tests/layers.rs"
+            )),
             _ => {}
         }
     }
@@ -275,19 +306,19 @@ fn top_level_faults(edges: &[(Vec<String>, Vec<String>)]) -> Vec<String> {
     faults
 }
 
-/// Cycles among the files of one folder (edges to the folder's own `mod.rs`, which declares
-/// them, left out).
-fn folder_cycles(edges: &[(Vec<String>, Vec<String>)]) -> Vec<String> {
+/// Cycles among the files and subfolders of one folder: an import from `a/x/y.rs` of `a/z`
+/// is the edge x → z in `a/`. Only modules (`modules`: files and folders) are nodes, so an item
+/// of the folder's `mod.rs` is none, and edges from and to the folder's own `mod.rs` (which
+/// declares the others) are left out.
+fn folder_cycles(edges: &[(Vec<String>, Vec<String>)], modules: &BTreeSet<Vec<String>>) -> Vec<String> {
     let mut by_folder: BTreeMap<Vec<String>, BTreeSet<(String, String)>> = BTreeMap::new();
     for (from, to) in edges {
-        if from.len() < 2 || to.len() < from.len() {
+        let c = from.iter().zip(to).take_while(|(a, b)| a == b).count();
+        if c >= from.len() || c >= to.len() || !modules.contains(&to[..=c].to_vec()) {
             continue;
         }
-        let folder = &from[..from.len() - 1];
-        if to[..folder.len()] == *folder && to[folder.len()] != from[from.len() - 1] {
-            let e = (from[folder.len()].clone(), to[folder.len()].clone());
-            by_folder.entry(folder.to_vec()).or_default().insert(e);
-        }
+        let e = (from[c].clone(), to[c].clone());
+        by_folder.entry(from[..c].to_vec()).or_default().insert(e);
     }
     let mut faults = Vec::new();
     for (folder, es) in by_folder {
@@ -310,8 +341,20 @@ fn no_import_runs_up_a_layer_across_siblings_or_round_a_cycle() {
         e.len()
     );
     let mut faults = top_level_faults(&e);
-    faults.extend(folder_cycles(&e));
+    faults.extend(folder_cycles(&e, &modules(&e)));
     assert!(faults.is_empty(), "{}", faults.join("\n"));
+}
+
+/// The modules that import something: every file of the tree, as module paths, and the
+/// folders above them.
+fn modules(edges: &[(Vec<String>, Vec<String>)]) -> BTreeSet<Vec<String>> {
+    let mut out = BTreeSet::new();
+    for (from, _) in edges {
+        for k in 1..=from.len() {
+            out.insert(from[..k].to_vec());
+        }
+    }
+    out
 }
 
 /// The edges of a made-up tree of (file, text) pairs.
@@ -354,14 +397,47 @@ fn the_check_fails_on_each_fault_it_names() {
         ("identify/rig.rs", "use super::record::{Identified, RecordMeta};"),
         ("identify/record.rs", "pub rig: Option<super::rig::RigReport>,"),
     ]);
-    assert_eq!(folder_cycles(&folder), ["a cycle in identify/: record ↔ rig"]);
-    let grouped = edges_of(&[("sim/run.rs", "use crate::{readings::Capture, names};")]);
-    assert!(top_level_faults(&grouped)[0].contains("readings"));
+    assert_eq!(
+        folder_cycles(&folder, &modules(&folder)),
+        ["a cycle in identify/: record ↔ rig"]
+    );
+    // A cycle through a subfolder's file (rig/strokes.rs and record.rs), and none from an
+    // item of a folder's mod.rs that a file shares its name with.
+    let deeper = edges_of(&[
+        (
+            "identify/rig/strokes.rs",
+            "use crate::identify::record::RecordMeta;",
+        ),
+        ("identify/record.rs", "use super::rig::RigReport;"),
+    ]);
+    assert_eq!(
+        folder_cycles(&deeper, &modules(&deeper)),
+        ["a cycle in identify/: record ↔ rig"]
+    );
+    let item = edges_of(&[
+        ("identify/plate.rs", "super::stderr(v)"),
+        ("identify/stderr_user.rs", "use super::plate::x;"),
+    ]);
+    assert!(folder_cycles(&item, &modules(&item)).is_empty());
+    // Groups, nested and renamed, and globs.
+    let grouped = edges_of(&[(
+        "sim/run.rs",
+        "use crate::{sim::{math::{DVec3, DQuat}, msgs}, readings as r, names::*};",
+    )]);
+    let f = top_level_faults(&grouped);
+    assert!(
+        f.len() == 1 && f[0].contains("imports readings, a higher layer"),
+        "{f:?}"
+    );
+    let nested = edges_of(&[("sim/run.rs", "use crate::{sim::{a, b}, validation::X};")]);
+    assert!(top_level_faults(&nested)[0].contains("imports validation"));
     let quiet = edges_of(&[(
         "sim/run.rs",
-        "// crate::cli::x\n/// [`x`](crate::validation::y)\nlet s = \"crate::cli::z\"; let r = r#\"crate::cli\"#;",
+        "// crate::cli::x\n/// [`x`](crate::validation::y)\nlet s = \"crate::cli::z\"; let r = r#\"crate::cli\"#; let b = br\"crate::cli\";",
     )]);
     assert!(quiet.is_empty(), "{quiet:?}");
     let unknown = edges_of(&[("newmod/a.rs", "use crate::sim::run;")]);
     assert!(top_level_faults(&unknown)[0].contains("has no layer"));
+    let nowhere = edges_of(&[("sim/a.rs", "use crate::simulation::run;")]);
+    assert!(top_level_faults(&nowhere)[0].contains("no top-level module"));
 }

@@ -8,6 +8,7 @@ use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::sim::math::{DQuat, DVec3};
 use testbed_sim::sim::run::{CarriageControl, build};
 use testbed_sim::sim::scenario::{ResolvedScenario, Scenario};
+use testbed_sim::sim::soil_contact::{self, ContactInput, ContactLaws, FootId, SoilState};
 use testbed_sim::sim::testbed::{CarriageMode, Testbed, names};
 use testbed_sim::validation::SimMutation;
 
@@ -276,4 +277,78 @@ fn the_shear_stiffness_ratio_matters_little() {
             "{file}: {f:?}"
         );
     }
+}
+
+/// A flat sole pressed to `depth` [m] below the undisturbed surface at `x` [m] and held: the
+/// poses of `steps` steps (down at 10 mm/s from 2 mm above).
+fn press(x: f64, depth: f64, dt: f64) -> Vec<ContactInput> {
+    let start = 2e-3;
+    let n = ((start + depth) / (0.01 * dt)).ceil() as usize;
+    (0..=n + 50)
+        .map(|k| ContactInput {
+            base: DVec3::new(x, 0.0, start - (k.min(n) as f64 / n as f64) * (start + depth)),
+            rotation: DQuat::IDENTITY,
+            leg_axis: DVec3::Z,
+            dt,
+        })
+        .collect()
+}
+
+/// The normal forces of foot `foot` of `soil` over the poses (a tick of the bin per step).
+fn normals(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, poses: &[ContactInput]) -> Vec<f64> {
+    poses
+        .iter()
+        .map(|p| {
+            soil.tick();
+            soil_contact::step(laws, soil, foot, p).normal()
+        })
+        .collect()
+}
+
+// More than one foot on the one height field (the soil keyed by foot): a second foot that
+// presses into the first one's footprint, shallower than the first went, finds no soil there
+// (its nodes were sunk by the first), while on untouched soil the same press carries load;
+// two feet pressing apart at the same time feel exactly what each would alone on a bin of its
+// own. A soil state per foot (each its own field) fails the first check; a shared per-foot
+// state (one face, one last pose) fails the second.
+#[test]
+fn feet_share_the_height_field_and_keep_their_own_contact() {
+    let r = scenario("scenarios/braked_level.toml", &[]);
+    let laws = r.contact.laws().unwrap();
+    let dt = r.scenario.dt_s;
+    let spacing = r.contact.node_spacing;
+    let deep = press(0.0, 4e-3, dt);
+    let shallow = press(0.0, 2e-3, dt);
+    let mut two = SoilState::new(spacing, 2);
+    let first = normals(&laws, &mut two, FootId(0), &deep);
+    assert!(
+        *first.last().unwrap() > 0.1,
+        "the first foot carries nothing: {:?}",
+        first.last()
+    );
+    let into = normals(&laws, &mut two, FootId(1), &shallow);
+    let fresh = normals(&laws, &mut SoilState::new(spacing, 1), FootId(0), &shallow);
+    assert!(*fresh.last().unwrap() > 0.05, "{:?}", fresh.last());
+    assert_eq!(
+        *into.last().unwrap(),
+        0.0,
+        "the footprint was not seen: {:?}",
+        into.last()
+    );
+    // Apart, at once: foot 0 at x = 0, foot 1 at x = 0.1 m, one tick a step for both.
+    let (a, b) = (press(0.0, 3e-3, dt), press(0.1, 2e-3, dt));
+    let mut both = SoilState::new(spacing, 2);
+    let mut together = Vec::new();
+    for (pa, pb) in a.iter().zip(&b) {
+        both.tick();
+        let fa = soil_contact::step(&laws, &mut both, FootId(0), pa);
+        let fb = soil_contact::step(&laws, &mut both, FootId(1), pb);
+        together.push((fa.normal(), fb.normal(), fa.elastic_energy, fb.elastic_energy));
+    }
+    let alone_a = normals(&laws, &mut SoilState::new(spacing, 1), FootId(0), &a);
+    let alone_b = normals(&laws, &mut SoilState::new(spacing, 1), FootId(0), &b);
+    for (k, t) in together.iter().enumerate() {
+        assert_eq!((t.0, t.1), (alone_a[k], alone_b[k]), "step {k}");
+    }
+    assert_ne!(both.foot(FootId(0)).totals, both.foot(FootId(1)).totals);
 }

@@ -198,8 +198,9 @@ impl Campaign {
         }
         let mut prints = Vec::with_capacity(campaign.point_count());
         for p in 0..campaign.point_count() {
-            let (resolved, text) = campaign.resolve_point(p, &base, soils, vehicles, observers)?;
-            prints.push(fnv(FNV_OFFSET, fingerprint(&resolved).as_bytes()));
+            let (resolved, text, observed) = campaign.resolve_point(p, &base, soils, vehicles, observers)?;
+            let print = fingerprint(&resolved) + &observed;
+            prints.push(fnv(FNV_OFFSET, print.as_bytes()));
             campaign.points.push(resolved);
             campaign.texts.push(text);
         }
@@ -280,7 +281,8 @@ impl Campaign {
         (idx, draw)
     }
 
-    /// Point `p`'s scenario: the base with the axes' values set, the drawn soil in place.
+    /// Point `p`'s scenario: the base with the axes' values set, the drawn soil in place; its
+    /// text, and what `observers` will do in its runs.
     fn resolve_point(
         &self,
         p: usize,
@@ -288,7 +290,7 @@ impl Campaign {
         soils: &SoilDb,
         vehicles: &VehicleDb,
         observers: &dyn Observers,
-    ) -> anyhow::Result<(ResolvedScenario, String)> {
+    ) -> anyhow::Result<(ResolvedScenario, String, String)> {
         let (idx, draw) = self.coordinates(p);
         let mut table = base.clone();
         let mut label = Vec::new();
@@ -310,7 +312,7 @@ impl Campaign {
         let text = toml::to_string(&table).with_context(what)?;
         let scenario = Scenario::parse("<campaign point>", &text).with_context(what)?;
         let mut resolved = scenario.resolve(soils, vehicles).with_context(what)?;
-        observers.check(&resolved).with_context(what)?;
+        let observed = observers.check(&resolved).with_context(what)?;
         let steps = (resolved.scenario.duration_s / resolved.scenario.dt_s).round();
         if steps > crate::sim::run::DEFAULT_MAX_STEPS as f64 {
             bail!(
@@ -324,7 +326,7 @@ impl Campaign {
             resolved.contact.soil = d.soils[k].clone();
             resolved.soil_id = format!("{} draw {k}", d.class);
         }
-        Ok((resolved, text))
+        Ok((resolved, text, observed))
     }
 }
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 
 use super::{DbArgs, progress_bar};
-use crate::identify::online::{Estimate, Estimator, EstimatorSpec, NAMES, Rig};
+use crate::identify::online::{Estimate, Estimator, EstimatorSpec, NAMES};
 use crate::sim::observe::StepObserver;
 use crate::sim::record::{McapRecorder, NullRecorder, Recorder, RecordingInfo};
 use crate::sim::run::{RunSummary, StrokeSummary, metadata, run_built};
@@ -51,6 +51,7 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
     let text =
         std::fs::read_to_string(&a.scenario).with_context(|| format!("cannot read scenario {file}"))?;
     let scenario = Scenario::parse(&file, &text)?;
+    crate::identify::online::check_section(&file, &text)?;
     let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
     let resolved = scenario
         .resolve(&soils, &vehicles)
@@ -60,7 +61,7 @@ pub(super) fn run(a: &RunArgs) -> anyhow::Result<String> {
     check_steps(&resolved.scenario, a.max_steps)?;
     // The testbed is built (and its stability at dt checked) before any file is created.
     let tb = crate::sim::run::build(&resolved, TESTBED_URDF)?;
-    let mut estimator = spec.map(|s| Estimator::new(s, Rig::of(&resolved, &tb)));
+    let mut estimator = spec.map(|s| Estimator::for_run(s, &resolved, &tb));
     let seed = a.seed.unwrap_or(resolved.scenario.seed);
 
     let out = a

@@ -36,9 +36,7 @@ impl SimMutation {
     pub fn parse(name: &str) -> Option<SimMutation> {
         SimMutation::ALL.iter().find(|(_, n)| *n == name).map(|(m, _)| *m)
     }
-}
 
-impl SimMutation {
     /// The edit of the soil's laws this mutation makes.
     pub fn edits(self) -> LawEdits {
         let none = LawEdits::NONE;

@@ -44,6 +44,17 @@ impl<'a> FileText<'a> {
         Ok((file, text))
     }
 
+    /// Reads the `kind` file at `path` and parses it with `parse`, which takes the file's name
+    /// and text (what every database's `load` does).
+    pub fn load<T>(
+        path: &std::path::Path,
+        kind: &str,
+        parse: impl FnOnce(&str, &str) -> Result<T, DataError>,
+    ) -> Result<T, DataError> {
+        let (file, text) = FileText::read(path, kind)?;
+        parse(&file, &text)
+    }
+
     /// Deserialises the whole file; a TOML error names its line and key.
     pub fn parse<T: serde::de::DeserializeOwned>(&self) -> Result<T, DataError> {
         toml::from_str(self.text).map_err(|e| DataError::from_toml(self.file, self.text, &e))

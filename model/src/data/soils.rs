@@ -115,8 +115,7 @@ impl SoilDb {
 
     /// Reads a soil file from disk.
     pub fn load(path: &std::path::Path) -> Result<SoilDb, DataError> {
-        let (file, text) = FileText::read(path, "soil")?;
-        SoilDb::parse(&file, &text)
+        FileText::load(path, "soil", SoilDb::parse)
     }
 
     /// Parses and validates soil-file text; `file` names it in errors.

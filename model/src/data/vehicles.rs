@@ -88,8 +88,7 @@ impl VehicleDb {
 
     /// Reads a vehicle file from disk.
     pub fn load(path: &std::path::Path) -> Result<VehicleDb, DataError> {
-        let (file, text) = FileText::read(path, "vehicle")?;
-        VehicleDb::parse(&file, &text)
+        FileText::load(path, "vehicle", VehicleDb::parse)
     }
 
     /// Parses and validates vehicle-file text; `file` names it in errors.

@@ -58,8 +58,10 @@ impl<'a> Outbox<'a> {
 /// command line) hands a campaign its runs' observers without the campaign knowing what they
 /// are. Shared by the campaign's worker threads.
 pub trait Observers: Sync {
-    /// Checks what of `resolved` the observers read, before any run (an error names the field).
-    fn check(&self, resolved: &ResolvedScenario) -> anyhow::Result<()>;
+    /// Checks what of `resolved` the observers read, before any run (an error names the
+    /// field), and describes what they will do with it, as resolved (what a campaign's digest
+    /// covers besides the scenario: equal descriptions, equal observers).
+    fn check(&self, resolved: &ResolvedScenario) -> anyhow::Result<String>;
     /// The observer of one run of `resolved` on `tb`.
     fn make(&self, resolved: &ResolvedScenario, tb: &Testbed) -> anyhow::Result<Box<dyn StepObserver>>;
 }
@@ -68,8 +70,8 @@ pub trait Observers: Sync {
 pub struct NoObservers;
 
 impl Observers for NoObservers {
-    fn check(&self, _: &ResolvedScenario) -> anyhow::Result<()> {
-        Ok(())
+    fn check(&self, _: &ResolvedScenario) -> anyhow::Result<String> {
+        Ok(String::new())
     }
     fn make(&self, _: &ResolvedScenario, _: &Testbed) -> anyhow::Result<Box<dyn StepObserver>> {
         Ok(Box::new(()))

@@ -51,7 +51,7 @@ use crate::sim::sensors::{Readings, foot_base_from_marker};
 use crate::sim::testbed::Testbed;
 use crate::terramech::{LegModel, ModelOptions, Soil};
 pub use observer::Online;
-pub use spec::{EstimatorSection, EstimatorSpec};
+pub use spec::{EstimatorSection, EstimatorSpec, check_section};
 
 /// The parameters, in state order, as the estimate names them.
 pub const NAMES: [&str; 3] = ["k_eq", "n", "tau_max_pa"];
@@ -216,6 +216,12 @@ impl Estimator {
     /// What the filter was configured with.
     pub fn spec(&self) -> &EstimatorSpec {
         &self.spec
+    }
+
+    /// The filter of `spec` at its prior, for a run of `resolved` on the testbed `tb` built
+    /// from it.
+    pub fn for_run(spec: EstimatorSpec, resolved: &ResolvedScenario, tb: &Testbed) -> Estimator {
+        Estimator::new(spec, Rig::of(resolved, tb))
     }
 
     /// The last estimate published, if the filter has updated.

@@ -2,7 +2,7 @@
 //! [`StepObserver`] and records its estimates on `/testbed/estimate`; [`Online`] makes one
 //! for each run whose scenario asks for it.
 
-use super::{Estimate, Estimator, EstimatorSpec, NAMES, Rig};
+use super::{Estimate, Estimator, EstimatorSpec, NAMES};
 use crate::data::{SoilDb, VehicleDb};
 use crate::sim::msgs::{self, Header, SOIL_BIN_FRAME};
 use crate::sim::observe::{Observers, Outbox, StepObserver};
@@ -65,13 +65,14 @@ impl Online<'_> {
     /// The estimator of a run of `resolved` on `tb`, if its scenario has one.
     pub fn estimator(&self, resolved: &ResolvedScenario, tb: &Testbed) -> anyhow::Result<Option<Estimator>> {
         let spec = EstimatorSpec::of(resolved, self.soils, self.vehicles)?;
-        Ok(spec.map(|s| Estimator::new(s, Rig::of(resolved, tb))))
+        Ok(spec.map(|s| Estimator::for_run(s, resolved, tb)))
     }
 }
 
 impl Observers for Online<'_> {
-    fn check(&self, resolved: &ResolvedScenario) -> anyhow::Result<()> {
-        EstimatorSpec::of(resolved, self.soils, self.vehicles).map(|_| ())
+    fn check(&self, resolved: &ResolvedScenario) -> anyhow::Result<String> {
+        let spec = EstimatorSpec::of(resolved, self.soils, self.vehicles)?;
+        Ok(spec.map_or_else(String::new, |s| format!("{s:?}")))
     }
 
     fn make(&self, resolved: &ResolvedScenario, tb: &Testbed) -> anyhow::Result<Box<dyn StepObserver>> {

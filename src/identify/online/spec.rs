@@ -4,7 +4,7 @@ use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
 use super::NAMES;
-use crate::data::{SoilDb, VehicleDb};
+use crate::data::{DataError, SoilDb, VehicleDb};
 use crate::sim::scenario::ResolvedScenario;
 use crate::terramech::error::{check_non_negative, check_positive, check_range};
 use crate::terramech::{Gait, Soil, Vehicle};
@@ -38,7 +38,7 @@ pub struct EstimatorSpec {
     pub max_slip: f64,
 }
 
-/// `[estimator]`: the on-line soil estimator ([`Estimator`]) and its live GO/NO-GO.
+/// `[estimator]`: the on-line soil estimator ([`Estimator`](super::Estimator)) and its live GO/NO-GO.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct EstimatorSection {
@@ -179,8 +179,30 @@ impl EstimatorSpec {
         };
         let section: EstimatorSection = toml::Value::Table(table.clone())
             .try_into()
-            .map_err(|e: toml::de::Error| anyhow::anyhow!("estimator: {}", e.message()))?;
+            .map_err(|e: toml::de::Error| anyhow::anyhow!("estimator: {}", one_line(&e.to_string())))?;
         let damping = resolved.scenario.soil.damping_pa_s_m;
         section.resolve(soils, vehicles, damping).map(Some)
     }
+}
+
+/// The `[estimator]` section's own errors (an unknown key, a wrong type) in the scenario
+/// file's text, with its file and line, as the rest of the scenario's are reported: what
+/// `run` checks when it parses the file, before anything is resolved.
+pub fn check_section(file: &str, text: &str) -> Result<(), DataError> {
+    #[derive(Deserialize)]
+    struct Only {
+        #[serde(default)]
+        #[allow(dead_code)]
+        estimator: Option<EstimatorSection>,
+        #[serde(flatten)]
+        _rest: toml::Table,
+    }
+    toml::from_str::<Only>(text)
+        .map(|_| ())
+        .map_err(|e| DataError::from_toml(file, text, &e))
+}
+
+/// A message on one line (toml's errors span several).
+fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
 }

@@ -157,7 +157,6 @@ impl Rig {
     pub fn simulate(&self, soil: &Soil, seed: u64) -> anyhow::Result<Rig> {
         let mut r = self.resolved.clone();
         r.contact.soil = soil.clone();
-        r.estimator = None;
         let (_, capture) = capture_run(&r, &self.urdf, seed).with_context(|| {
             format!(
                 "{}: running its scenario again with the identified soil",

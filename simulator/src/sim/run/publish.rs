@@ -124,7 +124,12 @@ fn height_field_msg<'a>(header: Header<'a>, tb: &Testbed) -> msgs::SoilHeightFie
 
 fn soil_contact_msg<'a>(header: Header<'a>, tb: &Testbed, w: &SoilWrench) -> msgs::SoilContact<'a> {
     let c = &w.contact;
-    let totals = &tb.soil_state.feet[0].totals;
+    // The rig's foot: the first (a run without soil has no foot on it, and zero totals).
+    let totals = tb
+        .soil_state
+        .feet
+        .first()
+        .map_or_else(Default::default, |f| f.totals);
     msgs::SoilContact {
         header,
         sinkage_m: c.sinkage,

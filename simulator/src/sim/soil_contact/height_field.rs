@@ -20,9 +20,13 @@ pub struct Node {
     pub path: f64,
     /// The elastic shear stiffness the bristle had last step [Pa/m] (0: none yet).
     pub stiffness: f64,
-    /// The step after the node's last contact (0: never touched); a node whose stamp is not
-    /// the current step has left contact since, and its shear state restarts.
+    /// The bin's step at the node's last contact (0: never touched); a node whose stamp is
+    /// not the previous step's has left contact since, and its shear state restarts.
     pub stamp: u64,
+    /// The foot ([`FootId`](super::FootId)'s index) whose sole the node carried at its last
+    /// contact: a node one foot leaves and another takes restarts its shear, and in one step a
+    /// node carries one foot (the first to reach it).
+    pub foot: usize,
 }
 
 /// The grid: node (i, j) sits at (i h, j h) in the bin frame.

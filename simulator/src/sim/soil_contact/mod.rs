@@ -177,10 +177,15 @@ struct NodeSum {
 /// wrench on it; `laws` are that foot's.
 pub fn step(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, input: &ContactInput) -> ContactForce {
     let (field, stamp, state) = (&mut soil.field, soil.step, &mut soil.feet[foot.0]);
+    debug_assert_eq!(
+        laws.spacing,
+        field.spacing(),
+        "a foot's laws are for another field"
+    );
     let motion = Motion::new(state, input);
     let (f0, m0) = state.last_wrench;
     let work = f0.dot(motion.base) + m0.dot(motion.rotation);
-    let mut sum = nodes_under_sole(laws, field, stamp, input, &motion);
+    let mut sum = nodes_under_sole(laws, field, (stamp, foot.0), input, &motion);
     let dt = input.dt;
     let sinking = -motion.base.z / dt;
     let damper = (laws.damping * sum.area * sinking).max(-sum.normal);
@@ -317,7 +322,7 @@ impl SoleMap {
 fn nodes_under_sole(
     laws: &ContactLaws,
     field: &mut HeightField,
-    stamp: u64,
+    (stamp, foot): (u64, usize),
     input: &ContactInput,
     motion: &Motion,
 ) -> NodeSum {
@@ -336,8 +341,12 @@ fn nodes_under_sole(
         let v = map.v[0] * dx + map.v[1] * dy;
         let (share, inside) = coverage(laws.foot, u, v, hu, hv);
         let z = -zs;
+        if node.stamp == stamp && node.foot != foot {
+            // Another foot carries this node this step.
+            return;
+        }
         if share <= 0.0 || z <= node.plastic {
-            if node.stamp + 1 == stamp {
+            if node.stamp + 1 == stamp && node.foot == foot {
                 // Leaving contact this step: its last force worked on a displacement that
                 // took it past separation, at most (K_e Δz² + G Δx²)/2 beyond what it stored.
                 let dp = map.d0 + map.d[0] * dx + map.d[1] * dy;
@@ -348,12 +357,13 @@ fn nodes_under_sole(
             }
             return;
         }
-        if node.stamp + 1 != stamp {
+        if node.stamp + 1 != stamp || node.foot != foot {
             // A node the edge is still short of starts its path when the edge reaches its
             // centre, as the soil there does: the shear is then second-order in h.
             node::reset_shear(node, inside.min(0.0));
         }
         node.stamp = stamp;
+        node.foot = foot;
         let dp = map.d0 + map.d[0] * dx + map.d[1] * dy;
         // The node's compression changes by the sole's motion along its normal (a point
         // sliding along a tilted sole moves up or down with it).

@@ -101,7 +101,7 @@ impl ContactModel {
         self.soil.shear_modulus_at(self.leg.foot.area())
     }
 
-    /// The laws prepared for [`step`]; errors where the leg has no failure wedge at α = 20°.
+    /// The laws prepared for [`step`](super::step); errors where the leg has no failure wedge at α = 20°.
     pub fn laws(&self) -> Result<ContactLaws, ParamError> {
         let (s, e) = (&self.soil, self.edits);
         let shear_k = match e.unscaled_shear_modulus {
@@ -130,7 +130,7 @@ impl ContactModel {
         })
     }
 
-    /// A bin of untouched soil for this model's one foot.
+    /// A bin of untouched soil for one foot of this model.
     pub fn fresh_soil(&self) -> SoilState {
         SoilState::new(self.node_spacing, 1)
     }

@@ -506,16 +506,32 @@ impl TestbedModel {
             config.hip.map_or(0.0, |h| h.start),
         );
 
-        // The bodies `step` applies forces to: the spring joint's (its preload) and the foot's.
+        let foot_base = links[named.foot.0].1.offset + foot_base_offset(robot);
+        // The rig's one foot; a robot with more lists each of its feet here.
+        let feet: Vec<Foot> = laws
+            .into_iter()
+            .map(|laws| Foot {
+                link: named.foot,
+                base: foot_base,
+                toward: named.hip_link,
+                laws,
+            })
+            .collect();
+        // The bodies `step` applies forces to: the spring joint's (its preload), the rig's
+        // foot's, the carriage's (brake, drive, bearings) and every foot's (the soil).
         let mut forced: Vec<RigidBodyHandle> = Vec::new();
         let spring = &joints[named.spring.0].1;
         let carriage_body = links[named.carriage.0].1.body;
+        let feet_bodies = feet.iter().map(|f| links[f.link.0].1.body);
         for h in [
             spring.parent,
             spring.child,
             links[named.foot.0].1.body,
             carriage_body,
-        ] {
+        ]
+        .into_iter()
+        .chain(feet_bodies)
+        {
             if world.bodies[h].is_dynamic() && !forced.contains(&h) {
                 forced.push(h);
             }
@@ -526,23 +542,16 @@ impl TestbedModel {
             .find(|j| j.name == names::RAIL)
             .and_then(|j| j.dynamics.as_ref())
             .map_or(0.0, |d| d.friction);
+        // One height field under every foot, at the soil's node spacing.
         let soil = config
             .contact
             .as_ref()
-            .map_or_else(SoilState::default, |c| c.fresh_soil());
-        let foot_base = links[named.foot.0].1.offset + foot_base_offset(robot);
-        // The rig's one foot; a robot with more lists each of its feet here.
-        let feet = laws.into_iter().map(|laws| Foot {
-            link: named.foot,
-            base: foot_base,
-            toward: named.hip_link,
-            laws,
-        });
+            .map_or_else(SoilState::default, |c| SoilState::new(c.node_spacing, feet.len()));
         set_joint_spring(&mut world, spring, JointAxis::LinX, config.spring.stiffness, 0.0);
         let (mass, dt) = (moving_mass(&world, &links), config.dt);
         Ok(TestbedModel {
             foot_base,
-            feet: feet.collect(),
+            feet,
             forced,
             links,
             joints,

@@ -176,4 +176,9 @@ impl TestbedModel {
             .map(|(_, l)| l.mass)
             .sum()
     }
+
+    /// The feet on the soil, in [`FootId`](crate::sim::soil_contact::FootId) order.
+    pub fn feet(&self) -> &[Foot] {
+        &self.feet
+    }
 }

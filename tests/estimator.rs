@@ -189,7 +189,11 @@ fn bad_estimator_sections_are_clear_errors() {
             "estimator.prior_k_log_sigma",
         ),
         // The section's own shape, with the file's line, as the rest of the scenario's.
-        ("slope_deg = 30.0", "slope_deg = \"x\"", "bad.toml:49: field slope_deg"),
+        (
+            "slope_deg = 30.0",
+            "slope_deg = \"x\"",
+            "bad.toml:49: field slope_deg",
+        ),
         (
             "slope_deg = 30.0",
             "slope_deg = 30.0\nbogus = 1",

@@ -517,25 +517,8 @@ impl TestbedModel {
                 laws,
             })
             .collect();
-        // The bodies `step` applies forces to: the spring joint's (its preload), the rig's
-        // foot's, the carriage's (brake, drive, bearings) and every foot's (the soil).
-        let mut forced: Vec<RigidBodyHandle> = Vec::new();
+        let forced = forced_bodies(&world, &links, &joints, named, &feet);
         let spring = &joints[named.spring.0].1;
-        let carriage_body = links[named.carriage.0].1.body;
-        let feet_bodies = feet.iter().map(|f| links[f.link.0].1.body);
-        for h in [
-            spring.parent,
-            spring.child,
-            links[named.foot.0].1.body,
-            carriage_body,
-        ]
-        .into_iter()
-        .chain(feet_bodies)
-        {
-            if world.bodies[h].is_dynamic() && !forced.contains(&h) {
-                forced.push(h);
-            }
-        }
         let bearing_friction = robot
             .joints
             .iter()
@@ -564,4 +547,30 @@ impl TestbedModel {
             initial_soil: soil,
         })
     }
+}
+
+/// The bodies `step` applies forces to, each once: the spring joint's (its preload), the rig's
+/// foot's, the carriage's (brake, drive, bearings) and every foot's (the soil).
+fn forced_bodies(
+    world: &PhysicsWorld,
+    links: &[(String, Link)],
+    joints: &[(String, JointInfo)],
+    named: Named,
+    feet: &[Foot],
+) -> Vec<RigidBodyHandle> {
+    let spring = &joints[named.spring.0].1;
+    let feet_bodies = feet.iter().map(|f| links[f.link.0].1.body);
+    let rig = [
+        spring.parent,
+        spring.child,
+        links[named.foot.0].1.body,
+        links[named.carriage.0].1.body,
+    ];
+    let mut forced: Vec<RigidBodyHandle> = Vec::new();
+    for h in rig.into_iter().chain(feet_bodies) {
+        if world.bodies[h].is_dynamic() && !forced.contains(&h) {
+            forced.push(h);
+        }
+    }
+    forced
 }

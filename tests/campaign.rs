@@ -11,6 +11,7 @@ use testbed_sim::campaign::exec::{MANIFEST, run_shard};
 use testbed_sim::campaign::table::{OUTPUTS, output, read_manifest, read_parquet};
 use testbed_sim::campaign::{Campaign, Shard};
 use testbed_sim::data::{SoilDb, VehicleDb};
+use testbed_sim::identify::online::Online;
 use testbed_sim::identify::rig::Rig;
 use testbed_sim::readings::{CaptureRecorder, Window};
 use testbed_sim::sim::observe::NoObservers;
@@ -622,4 +623,52 @@ fn an_unbuildable_point_is_a_stopped_row() {
     assert!(done.rows[1].outputs[output("force_x_n")].is_none());
     assert!(tmp.path().join("runs/run-000000.mcap").exists());
     assert!(!tmp.path().join("runs/run-000001.mcap").exists());
+}
+
+// A campaign's digest covers its runs' observers as resolved, not only the scenario's text:
+// over a base with an [estimator], the digest changes when the database gives the
+// estimator's GO/NO-GO vehicle another mass (nothing else of the runs reads it), and differs
+// from the same campaign run without observers. A bad [estimator] is refused at load, naming
+// the point and the field.
+#[test]
+fn the_digest_covers_the_runs_observers() {
+    let tmp = temp_dir();
+    let file = tmp.path().join("est.toml");
+    let text = format!(
+        "name = \"est\"\nbase = \"{}\"\n[[axis]]\nkey = \"carriage.slip\"\nvalues = [0.7, 0.9]\n",
+        repo("scenarios/estimator_driven.toml").display()
+    );
+    std::fs::write(&file, &text).unwrap();
+    let soils = SoilDb::builtin();
+    let vehicles = VehicleDb::builtin();
+    let vtext = std::fs::read_to_string(repo("assets/vehicles.toml")).unwrap();
+    assert_eq!(vtext.matches("mass_kg = 0.85").count(), 1, "SAFER-1's mass moved");
+    let heavier = VehicleDb::parse("v.toml", &vtext.replace("mass_kg = 0.85", "mass_kg = 0.95")).unwrap();
+    let digest = |v: &VehicleDb| {
+        let online = Online {
+            soils: &soils,
+            vehicles: v,
+        };
+        Campaign::load(&file, &soils, v, &online).unwrap().digest
+    };
+    let plain = Campaign::load(&file, &soils, &vehicles, &NoObservers)
+        .unwrap()
+        .digest;
+    assert_ne!(digest(&vehicles), digest(&heavier));
+    assert_ne!(digest(&vehicles), plain);
+    assert_eq!(digest(&vehicles), digest(&vehicles));
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(&bad, text + "[set]\n\"estimator.slope_deg\" = 95.0\n").unwrap();
+    let online = Online {
+        soils: &soils,
+        vehicles: &vehicles,
+    };
+    let err = format!(
+        "{:#}",
+        Campaign::load(&bad, &soils, &vehicles, &online).unwrap_err()
+    );
+    assert!(
+        err.contains("point 0") && err.contains("estimator.slope_deg"),
+        "{err}"
+    );
 }

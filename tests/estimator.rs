@@ -10,7 +10,7 @@ mod common;
 use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::identify::online::{Estimator, EstimatorSpec, Rig};
 use testbed_sim::sim::msgs::{self, SoilEstimate, topic};
-use testbed_sim::sim::record::Recorder;
+use testbed_sim::sim::record::{NullRecorder, Recorder};
 use testbed_sim::sim::run::{build, run_built};
 use testbed_sim::sim::scenario::{ResolvedScenario, Scenario};
 
@@ -127,6 +127,26 @@ fn the_estimate_converges_to_the_soil_that_made_it() {
         "mean z² {z2:?}"
     );
     assert!(z2[2] < 1.0, "mean z² {z2:?}");
+}
+
+// The estimator reads every sensor whether or not the run is recorded: a run with nothing
+// kept (NullRecorder, as `run --no-record`) ends with the last estimate the recorded run
+// published. An observer that did not ask for the F/T readings would see none and never
+// update.
+#[test]
+fn the_estimate_does_not_depend_on_recording() {
+    let r = scenario(0.8, 3);
+    let recorded = estimates(&r, 3).pop().unwrap();
+    let spec = EstimatorSpec::of(&r, &soils(), &VehicleDb::builtin())
+        .unwrap()
+        .unwrap();
+    let tb = build(&r, URDF).unwrap();
+    let mut estimator = Estimator::for_run(spec, &r, &tb);
+    run_built(&r, tb, 3, &mut NullRecorder, &mut estimator, &|_| {}, &|| false).unwrap();
+    let last = estimator.last().expect("no estimate without a recording");
+    assert_eq!(last.values.to_vec(), recorded.1);
+    assert_eq!(last.sigmas.to_vec(), recorded.2);
+    assert_eq!(last.verdict, recorded.3);
 }
 
 // At slip 0.3 (outside G3's domain, where LPTPT is 10–26 % off the emergent soil) the stroke

@@ -30,6 +30,10 @@ fn plates() -> PlateCampaign {
         points: 20,
         noise_n: 2.0,
         messy: false,
+        z_min_m: 0.0,
+        relative_noise: 0.0,
+        gain_error: 0.0,
+        unload_rows: 0,
     }
 }
 
@@ -922,4 +926,124 @@ fn the_charted_law_is_the_fitted_one() {
             "point {i}"
         );
     }
+}
+
+/// Issue 28's campaign: discs of 50, 100 and 200 mm, two trials each, 60 loading rows from
+/// 0.5 to 30 mm (logged from the first load step: the first row is already loaded), force
+/// noise 3 % of the force, no zero offset, an unloading tail of 8 rows; Viking Lander 1 drift's
+/// k_c 1400, k_φ 820 000 with n 0.7. Returns, for n and k_φ over `seeds`, the coverage of the
+/// 95 % intervals and the mean standardized error (estimate − truth) / stderr.
+fn proportional_campaign(opt: &Options, seeds: u64) -> [(f64, f64); 2] {
+    let c = PlateCampaign {
+        kc: 1400.0,
+        kphi: 820_000.0,
+        n: 0.7,
+        diameters_m: vec![0.05, 0.10, 0.20],
+        trials_per_plate: 2,
+        z_max_m: 0.03,
+        points: 59,
+        noise_n: 0.0,
+        messy: false,
+        z_min_m: 0.0005,
+        relative_noise: 0.03,
+        gain_error: 0.0,
+        unload_rows: 8,
+    };
+    let mut acc = [(0.0, 0.0); 2];
+    for seed in 0..seeds {
+        let t = Table::parse("synthetic.csv", plate_csv(&c, seed).as_bytes()).unwrap();
+        let r = plate::identify(&plate::read(&t).unwrap(), opt).unwrap();
+        assert!(
+            r.trials
+                .iter()
+                .all(|t| t.loading_points == 60 && t.other_points == 8)
+        );
+        for (k, (name, truth)) in [("n", c.n), ("kphi", c.kphi)].into_iter().enumerate() {
+            let e = get(&r.parameters, name);
+            acc[k].0 += covers(e, truth) as u8 as f64 / seeds as f64;
+            acc[k].1 += (e.value.unwrap() - truth) / e.stderr.unwrap() / seeds as f64;
+        }
+    }
+    acc
+}
+
+// The sinkage datum (issue 28): the reported bias on proportional-noise campaigns was the
+// re-zeroing of each trial on its first row, taken as the plate resting unloaded on the
+// surface. With --sinkage-datum as-given, 200 seeds, n and k_φ are unbiased (mean
+// standardized error within ±0.3; measured −0.03 to −0.06) with and without offsets, and
+// covered 92–98 % of the time with offsets (measured 94.5 %, 92.5 %); re-zeroed, n is covered
+// under half the time with a mean error below −2 σ (measured 0 %, −7.5 σ over 50 seeds; the
+// issue: 0 %, −6.4). Catches a datum that is ignored or a shift applied to the as-given
+// sinkages. Without offsets the coverage is 90.5 % (asserted ≥ 88 %): the unweighted Huber
+// fit's sandwich under-covers a little on errors this heteroscedastic; the noise model the
+// data choose (the rest of issue 28) is what should bring it to 92–98 %.
+#[test]
+fn the_sinkage_datum_removes_the_bias_on_proportional_noise() {
+    let as_given = Options {
+        datum: plate::Datum::AsGiven,
+        offsets: false,
+        ..Options::default()
+    };
+    for (k, (coverage, z)) in proportional_campaign(&as_given, 200).into_iter().enumerate() {
+        eprintln!("as given, no offsets, parameter {k}: coverage {coverage:.3}, mean z {z:+.2}");
+        assert!(coverage >= 0.88, "parameter {k}: coverage {coverage}");
+        assert!(z.abs() < 0.3, "parameter {k}: mean standardized error {z}");
+    }
+    let with_offsets = Options {
+        offsets: true,
+        ..as_given
+    };
+    for (k, (coverage, z)) in proportional_campaign(&with_offsets, 200).into_iter().enumerate() {
+        eprintln!("as given, offsets, parameter {k}: coverage {coverage:.3}, mean z {z:+.2}");
+        assert!(
+            (0.92..=0.98).contains(&coverage),
+            "parameter {k}: coverage {coverage}"
+        );
+        assert!(z.abs() < 0.3, "parameter {k}: mean standardized error {z}");
+    }
+    let rezeroed = Options {
+        datum: plate::Datum::FirstRow,
+        ..as_given
+    };
+    let [(n_coverage, n_z), _] = proportional_campaign(&rezeroed, 50);
+    eprintln!("re-zeroed, no offsets: n coverage {n_coverage:.3}, mean z {n_z:+.2}");
+    assert!(
+        n_coverage < 0.5 && n_z < -2.0,
+        "n coverage {n_coverage}, mean z {n_z}"
+    );
+}
+
+// The command line: tared plate data (--no-offsets) whose trials start loaded are flagged
+// when read with the first-row datum, not when read as given; a bad datum is refused.
+#[test]
+fn a_loaded_first_row_is_flagged_on_tared_data() {
+    let c = PlateCampaign {
+        diameters_m: vec![0.05, 0.10],
+        z_min_m: 0.0005,
+        relative_noise: 0.03,
+        noise_n: 0.0,
+        ..plates()
+    };
+    let dir = common::temp_dir();
+    let file = dir.path().join("loaded.csv");
+    std::fs::write(&file, plate_csv(&c, 1)).unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["identify", "--plate", file.to_str().unwrap(), "--no-offsets"];
+        args.extend(["--density-kg-m3", "1500", "--id", "x", "--format", "json"]);
+        args.extend(extra);
+        common::cli(&args)
+    };
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("starts loaded") && err.contains("--sinkage-datum as-given"),
+        "{err}"
+    );
+    let o = run(&["--sinkage-datum", "as-given"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("starts loaded"));
+    let o = run(&["--sinkage-datum", "surface"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("first-row"));
 }

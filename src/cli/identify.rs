@@ -70,6 +70,11 @@ pub struct IdentifyArgs {
     /// Do not fit a zero offset per trial (for data already tared).
     #[arg(long)]
     no_offsets: bool,
+    /// Where the plate tests' sinkages are measured from: `first-row` (each trial's first row
+    /// is the plate resting unloaded on the surface: a transducer's zero is removed) or
+    /// `as-given` (depth below the undisturbed surface; the first row may be loaded).
+    #[arg(long, value_enum, default_value_t = SinkageDatum::FirstRow)]
+    sinkage_datum: SinkageDatum,
     #[arg(long, value_enum, default_value_t = IdentifyFormat::Toml)]
     format: IdentifyFormat,
     /// Also write charts of the data, the fit and the residuals (PNG and SVG) into DIR.
@@ -150,6 +155,10 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
     let opt = plate::Options {
         min_span: a.min_span,
         offsets: !a.no_offsets,
+        datum: match a.sinkage_datum {
+            SinkageDatum::FirstRow => plate::Datum::FirstRow,
+            SinkageDatum::AsGiven => plate::Datum::AsGiven,
+        },
     };
     let db = a.db.soils()?;
     let analogue = a.analogue.as_deref().map(|id| db.get(id)).transpose()?;
@@ -181,6 +190,9 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
         Some(dir) => plots(&ident, dir, a.overwrite.force)?,
         None => String::new(),
     };
+    if let (Some(p), false, plate::Datum::FirstRow) = (&ident.plate, opt.offsets, opt.datum) {
+        notes.push_str(&loaded_first_rows(p));
+    }
     if let Some(path) = &a.samples {
         crate::output::write(path, samples(&ident, &meta, a.samples_count, a.seed)?)?;
         notes.push_str(&format!(
@@ -203,6 +215,37 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
             Ok(text)
         }
     }
+}
+
+/// Where the sinkages of plate tests are measured from (`--sinkage-datum`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum SinkageDatum {
+    /// Each trial's first row: the plate resting unloaded on the surface.
+    FirstRow,
+    /// As given: the depth below the undisturbed surface.
+    AsGiven,
+}
+
+/// A warning line per tared trial (no offsets fitted) whose first row, taken as the plate
+/// resting unloaded on the surface, carries a load: more than 1 % of the trial's largest
+/// force and more than twice the fit's robust scale (so that noise about a true zero is not
+/// flagged). The sinkages are then likely depths below the surface, and re-zeroing them on
+/// that row biases n.
+fn loaded_first_rows(p: &plate::PlateResult) -> String {
+    let mut out = String::new();
+    for (k, t) in p.trials.iter().enumerate() {
+        let forces = p.points.iter().filter(|q| q.0 == k).map(|q| q.2);
+        let first = p.points.iter().find(|q| q.0 == k).map_or(0.0, |q| q.2);
+        let peak = forces.fold(0.0, f64::max);
+        if peak > 0.0 && first > 0.01 * peak && first > 2.0 * p.residuals.robust_scale {
+            out.push_str(&format!(
+                "  warning: trial `{}` starts loaded ({first:.4} N, {:.1} % of its largest force) but its first row is taken as the plate resting on the surface: if the sinkages are depths below the undisturbed surface, give --sinkage-datum as-given\n",
+                t.trial,
+                100.0 * first / peak
+            ));
+        }
+    }
+    out
 }
 
 /// Writes the charts into `dir`; returns a line per file.

@@ -106,12 +106,31 @@ pub fn read(table: &Table) -> anyhow::Result<Vec<PlateTrial>> {
     Ok(trials)
 }
 
-/// A trial's virgin-loading rows: (sinkage from its first row [m], force [N]). The first row
-/// (z = 0, where the law gives 0) is kept: it measures the trial's zero offset.
-pub fn loading_branch(t: &PlateTrial) -> Vec<(f64, f64)> {
-    let z0 = t.sinkage[0];
-    let mut max = 0.0;
-    let mut out = vec![(0.0, t.force[0])];
+/// Where a trial's sinkages are measured from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Datum {
+    /// The trial's first row: the plate rests unloaded on the surface there (z = 0, where the
+    /// law gives no force), and a transducer's zero is removed.
+    #[default]
+    FirstRow,
+    /// As given: the depth below the undisturbed surface, the first row possibly already
+    /// loaded (a campaign logged from its first load step). Re-zeroing such data on its first
+    /// row shifts every sinkage by the first one and biases n (by +0.04 with offsets, −0.04
+    /// without, on plates of 50–200 mm loaded from 0.5 mm: tests/identify.rs).
+    AsGiven,
+}
+
+/// A trial's virgin-loading rows: (sinkage [m], force [N]), the rows whose sinkage exceeds
+/// every earlier one, measured from `datum`. The first row is kept: with the first-row datum
+/// (z = 0, where the law gives 0) it measures the trial's zero offset.
+pub fn loading_branch(t: &PlateTrial, datum: Datum) -> Vec<(f64, f64)> {
+    let z0 = match datum {
+        Datum::FirstRow => t.sinkage[0],
+        Datum::AsGiven => 0.0,
+    };
+    let mut max = t.sinkage[0] - z0;
+    let mut out = vec![(max, t.force[0])];
     for (&z, &f) in t.sinkage.iter().zip(&t.force).skip(1) {
         let z = z - z0;
         if z > max {
@@ -214,6 +233,8 @@ pub struct Options {
     pub min_span: f64,
     /// Fit a zero offset per trial.
     pub offsets: bool,
+    /// Where the sinkages are measured from.
+    pub datum: Datum,
 }
 
 impl Default for Options {
@@ -221,6 +242,7 @@ impl Default for Options {
         Options {
             min_span: 1.5,
             offsets: true,
+            datum: Datum::FirstRow,
         }
     }
 }
@@ -233,7 +255,7 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
         let branch = if t.all_loading {
             t.sinkage.iter().copied().zip(t.force.iter().copied()).collect()
         } else {
-            loading_branch(t)
+            loading_branch(t, opt.datum)
         };
         if branch.len() < 3 {
             bail!(

@@ -30,6 +30,18 @@ pub struct PlateCampaign {
     /// Messy data: a tare and a transducer zero per trial, a hold every fifth row, an
     /// unload–reload cycle half way, and 2 % one-sided outliers of +20 noise σ.
     pub messy: bool,
+    /// The first row's sinkage below the undisturbed surface [m]: 0, a trial starts with the
+    /// plate resting on it; more, it is logged from its first load step (the sinkages are
+    /// depths below the surface, `--sinkage-datum as-given`).
+    pub z_min_m: f64,
+    /// Force noise proportional to the force, as a fraction of it (a load cell's calibration
+    /// scatter, the soil's), on top of `noise_n`.
+    pub relative_noise: f64,
+    /// The load cell's gain error: every force reads (1 + this) × the true one.
+    pub gain_error: f64,
+    /// Rows of an unloading tail after the deepest sinkage, on the elastic rebound line down
+    /// to zero force at 90 % of it (rows the loading branch leaves out).
+    pub unload_rows: usize,
 }
 
 /// A shear campaign at several normal stresses.
@@ -71,7 +83,17 @@ pub fn plate_csv(c: &PlateCampaign, seed: u64) -> String {
                 (0.0, 0.0)
             };
             for (z, f) in plate_path(c, &force) {
-                let f = f + tare + c.noise_n * noise.standard() + outlier(c.messy, c.noise_n, &mut noise);
+                // The relative noise draws its own sample only when asked for, so campaigns
+                // without it keep their noise stream (and the shipped samples their bytes).
+                let scatter = match c.relative_noise {
+                    0.0 => 0.0,
+                    r => r * f * noise.standard(),
+                };
+                let f = f * (1.0 + c.gain_error)
+                    + scatter
+                    + tare
+                    + c.noise_n * noise.standard()
+                    + outlier(c.messy, c.noise_n, &mut noise);
                 let _ = writeln!(out, "p{trial},{d},{:.7},{f:.4}", z + zero);
             }
         }
@@ -94,7 +116,7 @@ fn outlier(messy: bool, sigma: f64, noise: &mut Noise) -> f64 {
 fn plate_path(c: &PlateCampaign, force: &dyn Fn(f64) -> f64) -> Vec<(f64, f64)> {
     let mut path = Vec::new();
     for k in 0..=c.points {
-        let z = c.z_max_m * k as f64 / c.points as f64;
+        let z = c.z_min_m + (c.z_max_m - c.z_min_m) * k as f64 / c.points as f64;
         path.push((z, force(z)));
         if !c.messy {
             continue;
@@ -108,6 +130,11 @@ fn plate_path(c: &PlateCampaign, force: &dyn Fn(f64) -> f64) -> Vec<(f64, f64)> 
             let mid = 0.5 * (z + back);
             path.extend([(mid, rebound(mid)), (back, 0.0), (mid, rebound(mid))]);
         }
+    }
+    let (z, top) = (c.z_max_m, force(c.z_max_m));
+    for k in 1..=c.unload_rows {
+        let y = z - 0.1 * z * k as f64 / c.unload_rows as f64;
+        path.push((y, top * (y - 0.9 * z) / (0.1 * z)));
     }
     path
 }
@@ -164,6 +191,10 @@ pub fn sample_plate() -> (PlateCampaign, u64) {
         points: 24,
         noise_n: 2.0,
         messy: true,
+        z_min_m: 0.0,
+        relative_noise: 0.0,
+        gain_error: 0.0,
+        unload_rows: 0,
     };
     (c, 2026)
 }

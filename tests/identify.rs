@@ -8,6 +8,7 @@
 
 use testbed_sim::data::SoilDb;
 use testbed_sim::identify::Identified;
+use testbed_sim::identify::fit;
 use testbed_sim::identify::plate::{self, Options};
 use testbed_sim::identify::record::{RecordMeta, soil_record};
 use testbed_sim::identify::synthetic::{PlateCampaign, ShearCampaign, plate_csv, shear_csv};
@@ -1046,4 +1047,75 @@ fn a_loaded_first_row_is_flagged_on_tared_data() {
     let o = run(&["--sinkage-datum", "surface"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("first-row"));
+}
+
+// The error model (issue 28, item 1): on the proportional-noise campaign read as given, 200
+// seeds, the reweighted fit (--noise proportional, or auto with p estimated) covers n and
+// k_φ 92–98 % of the time with and without offsets (measured 92.0–96.0 %), its mean
+// standardized error within ±0.2 (measured ±0.01), within ±0.1 over 1000 seeds; auto
+// estimates p near 0 on additive noise (the Gaussian campaign of the coverage test above;
+// measured mean 0.04). Catches weights that are not squared, a scale taken on the raw
+// residuals, or a sandwich without the spreads (the unweighted fit covers 90.5 % here).
+#[test]
+fn the_noise_model_covers_proportional_noise() {
+    for noise in [fit::Noise::Proportional, fit::Noise::Auto] {
+        for offsets in [false, true] {
+            let opt = Options {
+                datum: plate::Datum::AsGiven,
+                offsets,
+                noise,
+                ..Options::default()
+            };
+            for (k, (coverage, z)) in proportional_campaign(&opt, 200).into_iter().enumerate() {
+                eprintln!(
+                    "{noise:?}, offsets {offsets}, parameter {k}: coverage {coverage:.3}, mean z {z:+.2}"
+                );
+                assert!(
+                    (0.92..=0.98).contains(&coverage),
+                    "{noise:?} {offsets} {k}: coverage {coverage}"
+                );
+                assert!(
+                    z.abs() < 0.2,
+                    "{noise:?} {offsets} {k}: mean standardized error {z}"
+                );
+            }
+        }
+    }
+    // The issue's bar for the bias: within ±0.1 standard errors over 1000 seeds.
+    let auto_as_given = Options {
+        datum: plate::Datum::AsGiven,
+        offsets: false,
+        noise: fit::Noise::Auto,
+        ..Options::default()
+    };
+    for (k, (coverage, z)) in proportional_campaign(&auto_as_given, 1000)
+        .into_iter()
+        .enumerate()
+    {
+        eprintln!("Auto, 1000 seeds, parameter {k}: coverage {coverage:.3}, mean z {z:+.3}");
+        assert!(
+            z.abs() < 0.1,
+            "parameter {k}: mean standardized error {z} over 1000 seeds"
+        );
+    }
+    let auto = Options {
+        noise: fit::Noise::Auto,
+        ..Options::default()
+    };
+    let powers: Vec<f64> = (0..20)
+        .map(|seed| {
+            plate_fit_with(&plates(), seed, &auto)
+                .residuals
+                .noise_power
+                .unwrap()
+        })
+        .collect();
+    let mean = powers.iter().sum::<f64>() / powers.len() as f64;
+    eprintln!("auto p on additive noise: mean {mean:.3}");
+    assert!(mean < 0.25, "p on additive noise: {powers:?}");
+}
+
+fn plate_fit_with(c: &PlateCampaign, seed: u64, opt: &Options) -> plate::PlateResult {
+    let t = Table::parse("synthetic.csv", plate_csv(c, seed).as_bytes()).unwrap();
+    plate::identify(&plate::read(&t).unwrap(), opt).unwrap()
 }

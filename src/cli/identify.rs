@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 
 use crate::identify::Identified;
+use crate::identify::fit::Noise;
 use crate::identify::record::{RecordMeta, samples, soil_record};
 use crate::identify::rig::Rig;
 use crate::identify::table::Table;
@@ -75,6 +76,11 @@ pub struct IdentifyArgs {
     /// `as-given` (depth below the undisturbed surface; the first row may be loaded).
     #[arg(long, value_enum, default_value_t = SinkageDatum::FirstRow)]
     sinkage_datum: SinkageDatum,
+    /// The errors' model: `additive` (the same spread everywhere), `proportional` (a spread
+    /// proportional to the force or stress), `auto` (σ ∝ |f|^p, p estimated from the
+    /// residuals and reported as residuals.noise_power).
+    #[arg(long, value_enum, default_value_t = NoiseArg::Additive)]
+    noise: NoiseArg,
     #[arg(long, value_enum, default_value_t = IdentifyFormat::Toml)]
     format: IdentifyFormat,
     /// Also write charts of the data, the fit and the residuals (PNG and SVG) into DIR.
@@ -159,6 +165,11 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
             SinkageDatum::FirstRow => plate::Datum::FirstRow,
             SinkageDatum::AsGiven => plate::Datum::AsGiven,
         },
+        noise: match a.noise {
+            NoiseArg::Additive => Noise::Additive,
+            NoiseArg::Proportional => Noise::Proportional,
+            NoiseArg::Auto => Noise::Auto,
+        },
     };
     let db = a.db.soils()?;
     let analogue = a.analogue.as_deref().map(|id| db.get(id)).transpose()?;
@@ -215,6 +226,17 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
             Ok(text)
         }
     }
+}
+
+/// The errors' model (`--noise`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum NoiseArg {
+    /// The same spread at every point.
+    Additive,
+    /// A spread proportional to the force (shear stress).
+    Proportional,
+    /// σ ∝ |f|^p, p estimated from the residuals.
+    Auto,
 }
 
 /// Where the sinkages of plate tests are measured from (`--sinkage-datum`).

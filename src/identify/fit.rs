@@ -14,11 +14,38 @@
 //!
 //! `o_trial` is an optional constant per trial (a load cell's tare, a zero offset): nuisance
 //! parameters fitted with θ and left out of what is reported.
+//!
+//! **The error model** ([`Noise`]): the errors' spread may grow with the observed quantity,
+//! σᵢ ∝ vᵢ = (max(|fᵢ|, f_floor) / f_ref)^p — additive p = 0 (the default), proportional p = 1
+//! (a load cell's calibration scatter, the soil's), or p estimated from the residuals
+//! (`auto`). The fit is then iteratively reweighted (Carroll & Ruppert, *Transformation and
+//! Weighting in Regression*, 1988, ch. 2): the Huber loss and its scale act on the
+//! standardized residuals rᵢ / vᵢ with vᵢ at the last fit's values, and the sandwich takes gᵢ / vᵢ.
+//! p is the Theil–Sen slope of the binned medians of ln|rᵢ| against ln|fᵢ| (for any symmetric
+//! error law E ln|r| = ln σ + a constant), clamped to [0, 1.5].
 
 use nalgebra::{DMatrix, DVector};
 
 /// Huber's tuning constant: 95 % efficiency at the normal distribution.
 pub const HUBER_C: f64 = 1.345;
+
+/// How the errors' spread grows with the observed quantity (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Noise {
+    /// The same spread at every point (p = 0).
+    #[default]
+    Additive,
+    /// A spread proportional to the value (p = 1).
+    Proportional,
+    /// p estimated from the residuals.
+    Auto,
+}
+
+/// Reweighting passes of a non-additive error model (p settles in two or three).
+const NOISE_PASSES: usize = 4;
+/// Bins of the fitted values in which p's medians are taken.
+const POWER_BINS: usize = 20;
 
 /// A curve to fit: n points, each with an observed value, a trial, and the model's value and
 /// gradient at any θ.
@@ -55,6 +82,26 @@ pub struct Fit {
     pub downweighted: usize,
     /// Levenberg–Marquardt iterations taken.
     pub iterations: usize,
+    /// The error model's exponent p (0: additive), and each point's relative spread vᵢ
+    /// (empty when additive: all 1).
+    pub power: f64,
+    /// See `power`.
+    pub spread: Vec<f64>,
+}
+
+impl Fit {
+    /// The residuals over their points' relative spreads (the raw residuals when additive):
+    /// what the loss and the robust scale see.
+    pub fn standardized(&self) -> Vec<f64> {
+        standardize(&self.residuals, &self.spread)
+    }
+}
+
+fn standardize(r: &[f64], spread: &[f64]) -> Vec<f64> {
+    if spread.is_empty() {
+        return r.to_vec();
+    }
+    r.iter().zip(spread).map(|(r, v)| r / v).collect()
 }
 
 /// Why a fit failed.
@@ -73,8 +120,101 @@ pub enum FitError {
     NotFinite,
 }
 
-/// Fits `curve` from `theta0`, with per-trial offsets when `offsets` is true.
+/// Fits `curve` from `theta0`, with per-trial offsets when `offsets` is true, additive errors.
 pub fn huber_fit(curve: &dyn Curve, theta0: &[f64], offsets: bool) -> Result<Fit, FitError> {
+    huber_fit_noise(curve, theta0, offsets, Noise::Additive)
+}
+
+/// [`huber_fit`] under the error model `noise`: additive is one fit; otherwise the fit is
+/// reweighted [`NOISE_PASSES`] times, each at the spreads of the last (and, `auto`, its p).
+pub fn huber_fit_noise(
+    curve: &dyn Curve,
+    theta0: &[f64],
+    offsets: bool,
+    noise: Noise,
+) -> Result<Fit, FitError> {
+    let mut fit = weighted_fit(curve, theta0, offsets, &[])?;
+    if noise == Noise::Additive {
+        return Ok(fit);
+    }
+    for _ in 0..NOISE_PASSES {
+        let power = match noise {
+            Noise::Proportional => 1.0,
+            _ => estimate_power(curve, &fit),
+        };
+        let spread = spreads(curve, &fit.theta, power);
+        let theta = fit.theta.clone();
+        fit = weighted_fit(curve, &theta, offsets, &spread)?;
+        fit.power = power;
+    }
+    Ok(fit)
+}
+
+/// Each point's relative spread vᵢ = (max(|fᵢ|, f_floor) / f_ref)^p at θ: f_ref the median
+/// |fᵢ|, f_floor the 5 % quantile (at least 10⁻³ of the largest), so that the points near
+/// zero force do not take all the weight.
+fn spreads(curve: &dyn Curve, theta: &[f64], power: f64) -> Vec<f64> {
+    let mut g = vec![0.0; curve.dim()];
+    let f: Vec<f64> = (0..curve.count())
+        .map(|i| curve.model(theta, i, &mut g).abs())
+        .collect();
+    let mut sorted = f.clone();
+    sorted.sort_by(f64::total_cmp);
+    let top = sorted.last().copied().unwrap_or(0.0);
+    let floor = sorted[sorted.len() / 20].max(1e-3 * top).max(f64::MIN_POSITIVE);
+    let reference = sorted[sorted.len() / 2].max(floor);
+    f.iter()
+        .map(|&v| (v.max(floor) / reference).powf(power))
+        .collect()
+}
+
+/// p from `fit`'s raw residuals: the Theil–Sen slope of the medians of ln|rᵢ| against those
+/// of ln|fᵢ| over [`POWER_BINS`] bins of equal count in |fᵢ|, clamped to [0, 1.5]; 0 when the
+/// data span too little force to tell.
+pub fn estimate_power(curve: &dyn Curve, fit: &Fit) -> f64 {
+    let mut g = vec![0.0; curve.dim()];
+    let mut pts: Vec<(f64, f64)> = (0..curve.count())
+        .filter_map(|i| {
+            let f = curve.model(&fit.theta, i, &mut g).abs();
+            let r = fit.residuals[i].abs();
+            (f > 0.0 && r > 0.0).then(|| (f.ln(), r.ln()))
+        })
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let per = pts.len() / POWER_BINS;
+    if per < 3 {
+        return 0.0;
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let bins: Vec<(f64, f64)> = pts
+        .chunks(per)
+        .filter(|c| c.len() == per)
+        .map(|c| {
+            (
+                median(c.iter().map(|p| p.0).collect()),
+                median(c.iter().map(|p| p.1).collect()),
+            )
+        })
+        .collect();
+    let mut slopes = Vec::new();
+    for (i, a) in bins.iter().enumerate() {
+        for b in &bins[i + 1..] {
+            if b.0 - a.0 > 1e-9 {
+                slopes.push((b.1 - a.1) / (b.0 - a.0));
+            }
+        }
+    }
+    if slopes.is_empty() {
+        return 0.0;
+    }
+    median(slopes).clamp(0.0, 1.5)
+}
+
+/// One fit at fixed relative spreads `spread` (empty: all 1).
+fn weighted_fit(curve: &dyn Curve, theta0: &[f64], offsets: bool, spread: &[f64]) -> Result<Fit, FitError> {
     let trials = if offsets { curve.trials() } else { 0 };
     let n = curve.count();
     if n <= curve.dim() + trials {
@@ -90,16 +230,21 @@ pub fn huber_fit(curve: &dyn Curve, theta0: &[f64], offsets: bool) -> Result<Fit
     let mut scale = f64::INFINITY; // plain least squares first
     let mut iterations = 0;
     for _ in 0..MAX_SCALE_PASSES {
-        iterations += minimise(curve, &mut x, scale)?;
-        let new_scale = robust_scale(&residuals(curve, &x));
+        iterations += minimise(curve, &mut x, scale, spread)?;
+        let new_scale = robust_scale(&standardize(&residuals(curve, &x), spread));
         let settled = (new_scale - scale).abs() <= 1e-4 * new_scale;
         scale = new_scale;
         if settled {
             break;
         }
     }
-    iterations += minimise(curve, &mut x, scale)?;
-    Ok(finish(curve, x, scale, iterations))
+    iterations += minimise(curve, &mut x, scale, spread)?;
+    Ok(finish(curve, x, scale, iterations, spread))
+}
+
+/// Point `i`'s relative spread (1 when additive).
+fn spread_of(spread: &[f64], i: usize) -> f64 {
+    spread.get(i).copied().unwrap_or(1.0)
 }
 
 /// Re-estimations of the robust scale (it settles in a handful on any data seen).
@@ -192,10 +337,21 @@ impl Arrow {
 /// The residuals, covariance and counts at the optimum `x`. The sandwich's θ block is
 /// S⁻¹ (Σ ψ(rᵢ)² hᵢhᵢᵀ) S⁻¹ with hᵢ = gθᵢ − to_t/oo_t: the rows of A⁻¹ that θ takes, so
 /// the offsets are marginalised exactly.
-fn finish(curve: &dyn Curve, x: Params, scale: f64, iterations: usize) -> Fit {
-    let r = residuals(curve, &x);
+fn finish(curve: &dyn Curve, x: Params, scale: f64, iterations: usize, spread: &[f64]) -> Fit {
+    let raw = residuals(curve, &x);
+    let r = standardize(&raw, spread);
     let cut = HUBER_C * scale;
-    let a = Arrow::build(curve, &x, &|i| (if r[i].abs() <= cut { 1.0 } else { 0.0 }, 0.0));
+    let v = |i: usize| spread_of(spread, i);
+    let a = Arrow::build(curve, &x, &|i| {
+        (
+            if r[i].abs() <= cut {
+                1.0 / (v(i) * v(i))
+            } else {
+                0.0
+            },
+            0.0,
+        )
+    });
     let d = curve.dim();
     let cov = a.schur(0.0).and_then(|(s, oo)| {
         let s_inv = inverse_scaled(&s)?;
@@ -207,7 +363,7 @@ fn finish(curve: &dyn Curve, x: Params, scale: f64, iterations: usize) -> Fit {
                 let t = curve.trial(i);
                 h.axpy(-1.0 / oo[t], &a.to.column(t), 1.0);
             }
-            b.ger(psi(ri, cut).powi(2), &h, &h, 1.0);
+            b.ger((psi(ri, cut) / v(i)).powi(2), &h, &h, 1.0);
         }
         let (n, p) = (r.len() as f64, (d + x.offsets.len()) as f64);
         Some(&s_inv * b * &s_inv * (n / (n - p)))
@@ -217,27 +373,38 @@ fn finish(curve: &dyn Curve, x: Params, scale: f64, iterations: usize) -> Fit {
         offsets: x.offsets.iter().copied().collect(),
         cov,
         downweighted: r.iter().filter(|v| v.abs() > cut).count(),
-        residuals: r,
+        residuals: raw,
         scale,
         iterations,
+        power: 0.0,
+        spread: spread.to_vec(),
     }
 }
 
 /// Levenberg–Marquardt on the Huber loss at a fixed scale (∞: least squares), by IRLS steps
 /// (W = ψ(r)/r); returns the iterations taken. Marquardt's scaling (damping on diag JᵀWJ)
 /// makes it indifferent to the parameters' units (k_φ ~ 10⁶, n ~ 1).
-fn minimise(curve: &dyn Curve, x: &mut Params, scale: f64) -> Result<usize, FitError> {
+fn minimise(curve: &dyn Curve, x: &mut Params, scale: f64, spread: &[f64]) -> Result<usize, FitError> {
     let cut = HUBER_C * scale;
-    let mut cost = loss(&residuals(curve, x), cut);
+    let loss_at = |x: &Params| loss(&standardize(&residuals(curve, x), spread), cut);
+    let mut cost = loss_at(x);
     if !cost.is_finite() {
         return Err(FitError::NotFinite);
     }
     let mut lambda = 1e-3;
     for it in 0..MAX_ITERATIONS {
-        let r = residuals(curve, x);
+        let raw = residuals(curve, x);
+        let r = standardize(&raw, spread);
+        // Huber's weight on the standardized residual, over the spread squared: the IRLS
+        // step of Σ ρ(rᵢ / vᵢ) in the raw residuals (vᵢ = 1 when additive).
         let weight = |i: usize| {
             let w = if r[i].abs() <= cut { 1.0 } else { cut / r[i].abs() };
-            (w, w * r[i])
+            let w = if spread.is_empty() {
+                w
+            } else {
+                w / (spread[i] * spread[i])
+            };
+            (w, w * raw[i])
         };
         let a = Arrow::build(curve, x, &weight);
         let mut improved = false;
@@ -250,7 +417,7 @@ fn minimise(curve: &dyn Curve, x: &mut Params, scale: f64) -> Result<usize, FitE
                 theta: &x.theta + step.theta,
                 offsets: &x.offsets + step.offsets,
             };
-            let c = loss(&residuals(curve, &trial), cut);
+            let c = loss_at(&trial);
             if c.is_finite() && c <= cost {
                 improved = (cost - c) > 1e-14 * cost.max(1e-300);
                 *x = trial;

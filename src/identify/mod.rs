@@ -189,19 +189,25 @@ pub struct ResidualStats {
     pub beyond_4_scales: usize,
     /// The unit of the residuals.
     pub unit: String,
+    /// The error model's exponent p, σᵢ ∝ |fᵢ|^p, when it is not additive (`--noise`); the
+    /// robust scale and the counts are then of the standardized residuals.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_power: Option<f64>,
 }
 
 impl ResidualStats {
     /// The statistics of `fit`'s residuals, in `unit`.
     pub fn of(fit: &fit::Fit, unit: &str) -> ResidualStats {
         let r = &fit.residuals;
+        let e = fit.standardized();
         ResidualStats {
             points: r.len(),
             rms: (r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64).sqrt(),
             robust_scale: fit.scale,
             downweighted: fit.downweighted,
-            beyond_4_scales: r.iter().filter(|v| v.abs() > 4.0 * fit.scale).count(),
+            beyond_4_scales: e.iter().filter(|v| v.abs() > 4.0 * fit.scale).count(),
             unit: unit.into(),
+            noise_power: (!fit.spread.is_empty()).then_some(fit.power),
         }
     }
 }

@@ -235,6 +235,8 @@ pub struct Options {
     pub offsets: bool,
     /// Where the sinkages are measured from.
     pub datum: Datum,
+    /// How the errors' spread grows with the force (shear stress).
+    pub noise: fit::Noise,
 }
 
 impl Default for Options {
@@ -243,6 +245,7 @@ impl Default for Options {
             min_span: 1.5,
             offsets: true,
             datum: Datum::FirstRow,
+            noise: fit::Noise::Additive,
         }
     }
 }
@@ -285,11 +288,11 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
         split: sizes.len() > 1,
         b_ref,
     };
-    let mut fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
+    let mut fit = fit::huber_fit_noise(&curve, &start(&curve), opt.offsets, opt.noise)?;
     if curve.split && fit.cov.is_none() {
         // Sizes so close that the split is singular: fit what the data pin.
         curve.split = false;
-        fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
+        fit = fit::huber_fit_noise(&curve, &start(&curve), opt.offsets, opt.noise)?;
     }
     for (s, o) in summaries
         .iter_mut()

@@ -174,10 +174,10 @@ pub fn identify(trials: &[ShearTrial], area: f64, opt: &Options) -> anyhow::Resu
         split: stresses.len() > 1,
         sigma_ref,
     };
-    let mut fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
+    let mut fit = fit::huber_fit_noise(&curve, &start(&curve), opt.offsets, opt.noise)?;
     if curve.split && fit.cov.is_none() {
         curve.split = false;
-        fit = fit::huber_fit(&curve, &start(&curve), opt.offsets)?;
+        fit = fit::huber_fit_noise(&curve, &start(&curve), opt.offsets, opt.noise)?;
     }
     let (parameters, correlation) = estimates(&fit, &stresses, sigma_ref, curve.split, opt);
     Ok(ShearResult {

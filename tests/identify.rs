@@ -265,6 +265,7 @@ fn meta(analogue: Option<&testbed_sim::data::SoilRecord>) -> RecordMeta<'_> {
         confidence: "unverified".into(),
         density: Some(1500.0),
         analogue,
+        accept_lack_of_fit: false,
     }
 }
 
@@ -1118,4 +1119,115 @@ fn the_noise_model_covers_proportional_noise() {
 fn plate_fit_with(c: &PlateCampaign, seed: u64, opt: &Options) -> plate::PlateResult {
     let t = Table::parse("synthetic.csv", plate_csv(c, seed).as_bytes()).unwrap();
     plate::identify(&plate::read(&t).unwrap(), opt).unwrap()
+}
+
+// The lack-of-fit verdict (issue 28, item 2): a campaign no positive k_c, k_φ can describe
+// (k_c < 0: the smaller plate needs less pressure than the larger at equal sinkage, as in
+// the public campaign the issue describes) is flagged with its evidence in at least 45 of 50
+// seeds, and the record is refused (accepted, its negative k_c is still not a soil; a
+// verdict on a fit that is a soil is written with the verdict at the record's head); a campaign that obeys the law (the coverage test's, 200
+// seeds) is flagged in at most 10 % of them (each pair is tested two-sided at 95 % against
+// an interval the truth lies inside). Catches a test of the wrong side, a ratio taken the
+// wrong way round, or no test.
+#[test]
+fn a_law_the_data_contradict_gets_the_lack_of_fit_verdict() {
+    let bad = PlateCampaign {
+        kc: -20_000.0,
+        kphi: 820_000.0,
+        ..plates()
+    };
+    let flagged = (0..50)
+        .filter(|&s| !plate_fit(&bad, s).misordered.is_empty())
+        .count();
+    assert!(flagged >= 45, "flagged {flagged} of 50");
+    let r = plate_fit(&bad, 1);
+    let m = r.misordered[0].clone();
+    assert!(m.ratio < 1.0 && m.allowed[0] == 1.0, "{m:?}");
+    assert!(m.describe().contains("times the pressure"), "{}", m.describe());
+    let ident = Identified {
+        files: vec!["bad.csv".into()],
+        plate: Some(r),
+        shear: None,
+        rig: None,
+    };
+    let err = soil_record(&ident, &meta(None)).unwrap_err().to_string();
+    assert!(
+        err.contains("does not describe") && err.contains("--accept-lack-of-fit"),
+        "{err}"
+    );
+    let accepted = RecordMeta {
+        accept_lack_of_fit: true,
+        ..meta(None)
+    };
+    // Accepted, a contradiction that drove k_c below zero is still not a soil.
+    let err = soil_record(&ident, &accepted).unwrap_err().to_string();
+    assert!(err.contains("not a soil"), "{err}");
+    // A verdict on a fit that stays a soil: refused, or written with the verdict at its head.
+    let mut good = plate_fit(&plates(), 1);
+    assert!(good.misordered.is_empty());
+    good.misordered.push(m.clone());
+    let ident = Identified {
+        plate: Some(good),
+        ..ident
+    };
+    let db = SoilDb::builtin();
+    let lrv = db.get("lunar-lrv-soil").unwrap();
+    let err = soil_record(&ident, &meta(Some(lrv))).unwrap_err().to_string();
+    assert!(err.contains("does not describe"), "{err}");
+    let accepted = RecordMeta {
+        accept_lack_of_fit: true,
+        ..meta(Some(lrv))
+    };
+    let record = soil_record(&ident, &accepted).unwrap();
+    assert!(record.starts_with("# LACK OF FIT, accepted"), "{record}");
+    let alarms = (0..200)
+        .filter(|&s| !plate_fit(&plates(), s).misordered.is_empty())
+        .count();
+    eprintln!("false alarms: {alarms} of 200; flagged: {flagged} of 50");
+    assert!(alarms <= 20, "false alarms {alarms} of 200");
+}
+
+// The real campaign shipped with its source (assets/samples/kls1_plate_lim2021.csv, KLS-1
+// digitized from Lim, Le & Bahati 2021): read --unordered, every point is used (202 rows),
+// and the largest plate needs the highest pressure, which only a negative k_c gives (the
+// authors' fit has k_c = −44 kN/m^(n+1)): the verdict says so and no record is written; the
+// fit, accepted, is not a soil either.
+#[test]
+fn the_kls1_campaign_gets_the_ordering_verdict() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let file = format!("{root}/assets/samples/kls1_plate_lim2021.csv");
+    let base = [
+        "identify",
+        "--plate",
+        &file,
+        "--unordered",
+        "--no-offsets",
+        "--noise",
+        "auto",
+        "--density-kg-m3",
+        "1602",
+        "--id",
+        "kls-1",
+    ];
+    let o = cli(&[&base[..], &["--format", "json"]].concat());
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let trials = v["plate"]["trials"].as_array().unwrap();
+    let used: u64 = trials.iter().map(|t| t["loading_points"].as_u64().unwrap()).sum();
+    assert_eq!(used, 202);
+    let mis = v["plate"]["misordered"].as_array().unwrap();
+    assert!(!mis.is_empty(), "{v}");
+    assert!(mis.iter().all(|m| m["ratio"].as_f64().unwrap() < 1.0), "{mis:?}");
+    let o = cli(&base);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("does not describe") && err.contains("plate needs"),
+        "{err}"
+    );
+    // Accepted, the fit it leads to is still not a soil: k_c < 0, as the authors' own.
+    let o = cli(&[&base[..], &["--accept-lack-of-fit"]].concat());
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("kc = -") && err.contains("not a soil"), "{err}");
 }

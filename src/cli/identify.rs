@@ -74,8 +74,17 @@ pub struct IdentifyArgs {
     /// Where the plate tests' sinkages are measured from: `first-row` (each trial's first row
     /// is the plate resting unloaded on the surface: a transducer's zero is removed) or
     /// `as-given` (depth below the undisturbed surface; the first row may be loaded).
-    #[arg(long, value_enum, default_value_t = SinkageDatum::FirstRow)]
-    sinkage_datum: SinkageDatum,
+    /// Default `first-row`; `as-given` with `--unordered`.
+    #[arg(long, value_enum)]
+    sinkage_datum: Option<SinkageDatum>,
+    /// Every row of a plate trial is on its loading branch, at its sinkage as given: points
+    /// digitized from a figure, or sorted, whose order is not the order acquired.
+    #[arg(long)]
+    unordered: bool,
+    /// Write the record even when the law does not describe the data (plate sizes whose
+    /// pressures at equal sinkage no positive k_c, k_phi give); the verdict heads it.
+    #[arg(long)]
+    accept_lack_of_fit: bool,
     /// The errors' model: `additive` (the same spread everywhere), `proportional` (a spread
     /// proportional to the force or stress), `auto` (σ ∝ |f|^p, p estimated from the
     /// residuals and reported as residuals.noise_power).
@@ -153,6 +162,7 @@ fn record_meta<'a>(a: &IdentifyArgs, analogue: Option<&'a crate::data::SoilRecor
         confidence: a.confidence.clone(),
         density: a.density_kg_m3,
         analogue,
+        accept_lack_of_fit: a.accept_lack_of_fit,
     }
 }
 
@@ -161,10 +171,18 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
     let opt = plate::Options {
         min_span: a.min_span,
         offsets: !a.no_offsets,
-        datum: match a.sinkage_datum {
-            SinkageDatum::FirstRow => plate::Datum::FirstRow,
-            SinkageDatum::AsGiven => plate::Datum::AsGiven,
+        datum: match (a.sinkage_datum, a.unordered) {
+            (Some(SinkageDatum::AsGiven) | None, true) | (Some(SinkageDatum::AsGiven), false) => {
+                plate::Datum::AsGiven
+            }
+            (Some(SinkageDatum::FirstRow), true) => {
+                bail!(
+                    "--sinkage-datum first-row with --unordered: unordered rows have no first row to measure from"
+                )
+            }
+            (Some(SinkageDatum::FirstRow) | None, false) => plate::Datum::FirstRow,
         },
+        unordered: a.unordered,
         noise: match a.noise {
             NoiseArg::Additive => Noise::Additive,
             NoiseArg::Proportional => Noise::Proportional,

@@ -223,6 +223,102 @@ pub struct PlateResult {
     /// (trial, z, F) of the fitted points, for plots.
     #[serde(skip)]
     pub points: Vec<(usize, f64, f64)>,
+    /// Pairs of plate sizes whose pressures at equal sinkage no positive k_c, k_φ can give
+    /// (the lack-of-fit verdict: no record is written unless it is accepted).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub misordered: Vec<Misordered>,
+}
+
+/// Two plate sizes whose pressures at one sinkage are out of the order Bekker's law allows:
+/// with k_c, k_φ ≥ 0, p(b₁)/p(b₂) = (k_c/b₁ + k_φ)/(k_c/b₂ + k_φ) lies in [1, b₂/b₁] for b₁ < b₂
+/// (the smaller plate needs at least the larger one's pressure, at most b₂/b₁ times it).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Misordered {
+    /// The smaller and the larger plate's b [m].
+    pub b_small_m: f64,
+    /// See `b_small_m`.
+    pub b_large_m: f64,
+    /// The sinkage compared at: the geometric middle of the sinkages both plates reached [m].
+    pub sinkage_m: f64,
+    /// p(b_small) / p(b_large) at equal sinkage, at the fit's exponent n.
+    pub ratio: f64,
+    /// Its standard error (delta method over the two sizes' amplitudes).
+    pub ratio_stderr: f64,
+    /// What the law allows: [1, b_large / b_small].
+    pub allowed: [f64; 2],
+}
+
+impl Misordered {
+    /// The evidence, in a line.
+    pub fn describe(&self) -> String {
+        format!(
+            "at {:.1} mm of sinkage the {:.1} mm plate needs {:.3} ± {:.3} times the pressure of the {:.1} mm plate; Bekker's law with k_c, k_φ ≥ 0 allows {:.3} to {:.3}",
+            self.sinkage_m * 1e3,
+            self.b_small_m * 1e3,
+            self.ratio,
+            1.96 * self.ratio_stderr,
+            self.b_large_m * 1e3,
+            self.allowed[0],
+            self.allowed[1]
+        )
+    }
+}
+
+/// The pairs of plate sizes of `points` ((b, z, p), tared) whose pressures at equal sinkage are
+/// out of Bekker's order by more than 1.96 standard errors. At the fit's exponent `n` each
+/// size's pressure is a_b zⁿ, a_b by least squares over its points (its standard error from
+/// their scatter about it), so the ratio of two sizes' pressures is a_small / a_large at every
+/// sinkage; it is reported at the geometric middle of the sinkages both reached.
+fn misordered(points: &[(f64, f64, f64)], sizes: &[f64], n: f64) -> Vec<Misordered> {
+    let fits: Vec<Option<(f64, f64, [f64; 2])>> = sizes
+        .iter()
+        .map(|&b| {
+            let pts: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|p| (p.0 - b).abs() <= 1e-9 * b && p.1 > 0.0)
+                .map(|p| (p.1, p.2))
+                .collect();
+            if pts.len() < 3 {
+                return None;
+            }
+            let szz: f64 = pts.iter().map(|p| p.0.powf(2.0 * n)).sum();
+            let a = pts.iter().map(|p| p.1 * p.0.powf(n)).sum::<f64>() / szz;
+            let s2 =
+                pts.iter().map(|p| (p.1 - a * p.0.powf(n)).powi(2)).sum::<f64>() / (pts.len() - 1) as f64;
+            let lo = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+            let hi = pts.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
+            (a > 0.0 && szz > 0.0).then(|| (a, (s2 / szz).sqrt(), [lo, hi]))
+        })
+        .collect();
+    let mut out = Vec::new();
+    for i in 0..sizes.len() {
+        for j in i + 1..sizes.len() {
+            let (Some(fi), Some(fj)) = (fits[i], fits[j]) else {
+                continue;
+            };
+            let ((small, fs), (large, fl)) = if sizes[i] < sizes[j] {
+                ((i, fi), (j, fj))
+            } else {
+                ((j, fj), (i, fi))
+            };
+            let ratio = fs.0 / fl.0;
+            // Delta method on a ratio of independent estimates.
+            let se = ratio * ((fs.1 / fs.0).powi(2) + (fl.1 / fl.0).powi(2)).sqrt();
+            let allowed = [1.0, sizes[large] / sizes[small]];
+            if ratio + 1.96 * se < allowed[0] || ratio - 1.96 * se > allowed[1] {
+                let (lo, hi) = (fs.2[0].max(fl.2[0]), fs.2[1].min(fl.2[1]));
+                out.push(Misordered {
+                    b_small_m: sizes[small],
+                    b_large_m: sizes[large],
+                    sinkage_m: (lo * hi).sqrt(),
+                    ratio,
+                    ratio_stderr: se,
+                    allowed,
+                });
+            }
+        }
+    }
+    out
 }
 
 /// Options of the identification.
@@ -237,6 +333,9 @@ pub struct Options {
     pub datum: Datum,
     /// How the errors' spread grows with the force (shear stress).
     pub noise: fit::Noise,
+    /// Every row of a trial is on its loading branch, at its sinkage as given (digitized or
+    /// pre-sorted data, whose order is not the order acquired).
+    pub unordered: bool,
 }
 
 impl Default for Options {
@@ -246,6 +345,7 @@ impl Default for Options {
             offsets: true,
             datum: Datum::FirstRow,
             noise: fit::Noise::Additive,
+            unordered: false,
         }
     }
 }
@@ -255,7 +355,7 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
     let mut points = Vec::new();
     let mut summaries = Vec::new();
     for (k, t) in trials.iter().enumerate() {
-        let branch = if t.all_loading {
+        let branch = if t.all_loading || opt.unordered {
             t.sinkage.iter().copied().zip(t.force.iter().copied()).collect()
         } else {
             loading_branch(t, opt.datum)
@@ -301,8 +401,16 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
         s.offset_n = *o;
     }
     let (parameters, correlation) = estimates(&fit, &sizes, b_ref, opt);
+    // The pressures at equal sinkage, tared by the fitted offsets.
+    let offset = |k: usize| fit.offsets.get(k).copied().unwrap_or(0.0);
+    let pressures: Vec<(f64, f64, f64)> = curve
+        .points
+        .iter()
+        .map(|&(k, b, a, z, f)| (b, z, (f - offset(k)) / a))
+        .collect();
     Ok(PlateResult {
         parameters,
+        misordered: misordered(&pressures, &sizes, fit.theta[fit.theta.len() - 1]),
         b_ref_m: b_ref,
         plate_b_m: sizes,
         correlation,

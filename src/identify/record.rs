@@ -33,6 +33,9 @@ pub struct RecordMeta<'a> {
     pub density: Option<f64>,
     /// The soil that supplies what the data do not identify.
     pub analogue: Option<&'a SoilRecord>,
+    /// Write the record even when the law does not describe the data (`--accept-lack-of-fit`):
+    /// its verdict then heads the record.
+    pub accept_lack_of_fit: bool,
 }
 
 /// One field of the record: its value, range and where it comes from.
@@ -77,6 +80,15 @@ impl Identified {
         self.estimates().find(|e| e.name == name)
     }
 
+    /// The evidence that the law does not describe the data: plate sizes whose pressures at
+    /// equal sinkage no positive moduli give.
+    pub fn lack_of_fit(&self) -> Vec<String> {
+        self.plate
+            .iter()
+            .flat_map(|p| p.misordered.iter().map(|m| m.describe()))
+            .collect()
+    }
+
     /// The verdicts that make the fit not a soil (a negative modulus, φ ≤ 0, …), as lines.
     pub fn not_a_soil(&self) -> Vec<String> {
         self.estimates()
@@ -98,7 +110,19 @@ pub fn soil_record(ident: &Identified, meta: &RecordMeta) -> anyhow::Result<Stri
 /// The record's fields, in the order of assets/soils.toml; an error if the fit is not a soil
 /// or a field has no source.
 fn record_fields(ident: &Identified, meta: &RecordMeta) -> anyhow::Result<Vec<Field>> {
-    let negative = ident.not_a_soil();
+    let (unfit, negative) = (ident.lack_of_fit(), ident.not_a_soil());
+    if !unfit.is_empty() && !meta.accept_lack_of_fit {
+        // The fit's own verdicts follow the evidence: a contradicted law is usually fitted
+        // with a negative modulus.
+        let also = match negative.is_empty() {
+            true => String::new(),
+            false => format!("\nand the fit is not a soil:\n  {}", negative.join("\n  ")),
+        };
+        bail!(
+            "Bekker's law does not describe these plate tests, so no record is written (--accept-lack-of-fit writes it with this verdict when the fit is a soil):\n  {}{also}",
+            unfit.join("\n  ")
+        );
+    }
     if !negative.is_empty() {
         bail!(
             "the fit is not a soil, so no record is written:\n  {}",
@@ -243,8 +267,13 @@ fn a_soil(key: &str, v: f64) -> bool {
 
 /// Every estimate as a comment line: value, 95 % interval, verdict and reason.
 fn verdicts(ident: &Identified) -> String {
-    let mut t =
-        String::from("# What the data identify (value +/- 95 % interval half-width: verdict, reason):\n");
+    let mut t = String::new();
+    for line in ident.lack_of_fit() {
+        t.push_str(&format!(
+            "# LACK OF FIT, accepted: Bekker's law does not describe these data: {line}\n"
+        ));
+    }
+    t.push_str("# What the data identify (value +/- 95 % interval half-width: verdict, reason):\n");
     for e in ident.estimates() {
         let value = match (e.value, e.interval()) {
             (Some(v), Some([lo, hi])) => format!("{} +/- {} {}", short(v), short(0.5 * (hi - lo)), e.unit),

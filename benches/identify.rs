@@ -86,6 +86,7 @@ fn identify_recordings(c: &mut Criterion) {
         confidence: "unverified".into(),
         density: None,
         analogue: Some(analogue),
+        accept_lack_of_fit: false,
     };
     let opt = plate::Options::default();
     let mut group = c.benchmark_group("identify_recording");

@@ -936,21 +936,7 @@ fn the_charted_law_is_the_fitted_one() {
 /// k_c 1400, k_φ 820 000 with n 0.7. Returns, for n and k_φ over `seeds`, the coverage of the
 /// 95 % intervals and the mean standardized error (estimate − truth) / stderr.
 fn proportional_campaign(opt: &Options, seeds: u64) -> [(f64, f64); 2] {
-    let c = PlateCampaign {
-        kc: 1400.0,
-        kphi: 820_000.0,
-        n: 0.7,
-        diameters_m: vec![0.05, 0.10, 0.20],
-        trials_per_plate: 2,
-        z_max_m: 0.03,
-        points: 59,
-        noise_n: 0.0,
-        messy: false,
-        z_min_m: 0.0005,
-        relative_noise: 0.03,
-        gain_error: 0.0,
-        unload_rows: 8,
-    };
+    let c = issue_campaign();
     let mut acc = [(0.0, 0.0); 2];
     for seed in 0..seeds {
         let t = Table::parse("synthetic.csv", plate_csv(&c, seed).as_bytes()).unwrap();
@@ -967,6 +953,25 @@ fn proportional_campaign(opt: &Options, seeds: u64) -> [(f64, f64); 2] {
         }
     }
     acc
+}
+
+/// The campaign of [`proportional_campaign`].
+fn issue_campaign() -> PlateCampaign {
+    PlateCampaign {
+        kc: 1400.0,
+        kphi: 820_000.0,
+        n: 0.7,
+        diameters_m: vec![0.05, 0.10, 0.20],
+        trials_per_plate: 2,
+        z_max_m: 0.03,
+        points: 59,
+        noise_n: 0.0,
+        messy: false,
+        z_min_m: 0.0005,
+        relative_noise: 0.03,
+        gain_error: 0.0,
+        unload_rows: 8,
+    }
 }
 
 // The sinkage datum (issue 28): the reported bias on proportional-noise campaigns was the
@@ -1099,6 +1104,18 @@ fn the_noise_model_covers_proportional_noise() {
             "parameter {k}: mean standardized error {z} over 1000 seeds"
         );
     }
+    // auto finds p near 1 on the proportional campaign (20 seeds).
+    let p: f64 = (0..20)
+        .map(|seed| {
+            plate_fit_with(&issue_campaign(), seed, &auto_as_given)
+                .residuals
+                .noise_power
+                .unwrap()
+        })
+        .sum::<f64>()
+        / 20.0;
+    eprintln!("auto p on proportional noise: mean {p:.3}");
+    assert!((0.8..=1.2).contains(&p), "p on proportional noise: {p}");
     let auto = Options {
         noise: fit::Noise::Auto,
         ..Options::default()
@@ -1180,6 +1197,24 @@ fn a_law_the_data_contradict_gets_the_lack_of_fit_verdict() {
     };
     let record = soil_record(&ident, &accepted).unwrap();
     assert!(record.starts_with("# LACK OF FIT, accepted"), "{record}");
+    // On the boundary (k_c = 0: equal pressures at equal sinkage, the ratio 1), with 3 %
+    // proportional noise read as given: each pair's false alarm is 2.5 %/3 by construction,
+    // so about 2.5 % a campaign at most; at most 8 % of 200.
+    let edge = PlateCampaign {
+        kc: 0.0,
+        ..issue_campaign()
+    };
+    let as_given = Options {
+        datum: plate::Datum::AsGiven,
+        offsets: false,
+        noise: fit::Noise::Auto,
+        ..Options::default()
+    };
+    let edge_alarms = (0..200)
+        .filter(|&s| !plate_fit_with(&edge, s, &as_given).misordered.is_empty())
+        .count();
+    eprintln!("false alarms at k_c = 0: {edge_alarms} of 200");
+    assert!(edge_alarms <= 16, "false alarms at k_c = 0: {edge_alarms} of 200");
     let alarms = (0..200)
         .filter(|&s| !plate_fit(&plates(), s).misordered.is_empty())
         .count();

@@ -219,7 +219,10 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
         Some(dir) => plots(&ident, dir, a.overwrite.force)?,
         None => String::new(),
     };
-    if let (Some(p), false, plate::Datum::FirstRow) = (&ident.plate, opt.offsets, opt.datum) {
+    let plate_files = a.recording.is_empty();
+    if let (Some(p), false, plate::Datum::FirstRow, true) =
+        (&ident.plate, opt.offsets, opt.datum, plate_files)
+    {
         notes.push_str(&loaded_first_rows(p));
     }
     if let Some(path) = &a.samples {
@@ -275,9 +278,12 @@ fn loaded_first_rows(p: &plate::PlateResult) -> String {
     let mut out = String::new();
     for (k, t) in p.trials.iter().enumerate() {
         let forces = p.points.iter().filter(|q| q.0 == k).map(|q| q.2);
-        let first = p.points.iter().find(|q| q.0 == k).map_or(0.0, |q| q.2);
+        let at = p.points.iter().position(|q| q.0 == k);
+        let first = at.map_or(0.0, |i| p.points[i].2);
+        // The first row's own noise: the robust scale times its relative spread (1 additive).
+        let spread = at.and_then(|i| p.fit.spread.get(i)).copied().unwrap_or(1.0);
         let peak = forces.fold(0.0, f64::max);
-        if peak > 0.0 && first > 0.01 * peak && first > 2.0 * p.residuals.robust_scale {
+        if peak > 0.0 && first > 0.01 * peak && first > 2.0 * p.residuals.robust_scale * spread {
             out.push_str(&format!(
                 "  warning: trial `{}` starts loaded ({first:.4} N, {:.1} % of its largest force) but its first row is taken as the plate resting on the surface: if the sinkages are depths below the undisturbed surface, give --sinkage-datum as-given\n",
                 t.trial,

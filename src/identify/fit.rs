@@ -151,17 +151,22 @@ pub fn huber_fit_noise(
 }
 
 /// Each point's relative spread vᵢ = (max(|fᵢ|, f_floor) / f_ref)^p at θ: f_ref the median
-/// |fᵢ|, f_floor the 5 % quantile (at least 10⁻³ of the largest), so that the points near
-/// zero force do not take all the weight.
+/// non-zero |fᵢ|, f_floor their 5 % quantile (at least 10⁻³ of the largest), so that the
+/// points near zero force do not take all the weight.
 fn spreads(curve: &dyn Curve, theta: &[f64], power: f64) -> Vec<f64> {
     let mut g = vec![0.0; curve.dim()];
     let f: Vec<f64> = (0..curve.count())
         .map(|i| curve.model(theta, i, &mut g).abs())
         .collect();
-    let mut sorted = f.clone();
+    // The quantiles of the non-zero values: rows at zero force (a first row at z = 0, a shear
+    // test's start) would otherwise pull the floor to nothing and take all the weight.
+    let mut sorted: Vec<f64> = f.iter().copied().filter(|&v| v > 0.0).collect();
     sorted.sort_by(f64::total_cmp);
-    let top = sorted.last().copied().unwrap_or(0.0);
-    let floor = sorted[sorted.len() / 20].max(1e-3 * top).max(f64::MIN_POSITIVE);
+    if sorted.is_empty() {
+        return vec![1.0; f.len()];
+    }
+    let top = sorted[sorted.len() - 1];
+    let floor = sorted[sorted.len() / 20].max(1e-3 * top);
     let reference = sorted[sorted.len() / 2].max(floor);
     f.iter()
         .map(|&v| (v.max(floor) / reference).powf(power))

@@ -264,8 +264,57 @@ impl Misordered {
     }
 }
 
+/// The standard normal's `p` quantile (Acklam's rational approximation, |error| < 1.2e-9).
+fn normal_quantile(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969683028665376e1,
+        2.209460984245205e2,
+        -2.759285104469687e2,
+        1.383577518672690e2,
+        -3.066479806614716e1,
+        2.506628277459239,
+    ];
+    const B: [f64; 5] = [
+        -5.447609879822406e1,
+        1.615858368580409e2,
+        -1.556989798598866e2,
+        6.680131188771972e1,
+        -1.328068155288572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784894002430293e-3,
+        -3.223964580411365e-1,
+        -2.400758277161838,
+        -2.549732539343734,
+        4.374664141464968,
+        2.938163982698783,
+    ];
+    const D: [f64; 4] = [
+        7.784695709041462e-3,
+        3.224671290700398e-1,
+        2.445134137142996,
+        3.754408661907416,
+    ];
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    if p < 0.02425 {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - 0.02425 {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    }
+}
+
 /// The pairs of plate sizes of `points` ((b, z, p), tared) whose pressures at equal sinkage are
-/// out of Bekker's order by more than 1.96 standard errors. At the fit's exponent `n` each
+/// out of Bekker's order, each pair tested two-sided at 95 % with a Bonferroni correction over
+/// the pairs, the standard errors heteroscedasticity-consistent (the rows within a trial are
+/// taken as independent: a trial's serial correlation is not in them). At the fit's exponent `n` each
 /// size's pressure is a_b zⁿ, a_b by least squares over its points (its standard error from
 /// their scatter about it), so the ratio of two sizes' pressures is a_small / a_large at every
 /// sinkage; it is reported at the geometric middle of the sinkages both reached.
@@ -283,13 +332,22 @@ fn misordered(points: &[(f64, f64, f64)], sizes: &[f64], n: f64) -> Vec<Misorder
             }
             let szz: f64 = pts.iter().map(|p| p.0.powf(2.0 * n)).sum();
             let a = pts.iter().map(|p| p.1 * p.0.powf(n)).sum::<f64>() / szz;
-            let s2 =
-                pts.iter().map(|p| (p.1 - a * p.0.powf(n)).powi(2)).sum::<f64>() / (pts.len() - 1) as f64;
+            // White's heteroscedasticity-consistent variance of a (the errors grow with the
+            // force), with the n/(n − 1) correction.
+            let m = pts.len() as f64;
+            let meat: f64 = pts
+                .iter()
+                .map(|p| (p.0.powf(n) * (p.1 - a * p.0.powf(n))).powi(2))
+                .sum();
+            let var = meat / (szz * szz) * m / (m - 1.0);
             let lo = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
             let hi = pts.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
-            (a > 0.0 && szz > 0.0).then(|| (a, (s2 / szz).sqrt(), [lo, hi]))
+            (a > 0.0 && szz > 0.0).then(|| (a, var.sqrt(), [lo, hi]))
         })
         .collect();
+    // Two-sided at 95 % over all the pairs (Bonferroni).
+    let pairs = sizes.len() * sizes.len().saturating_sub(1) / 2;
+    let z = normal_quantile(1.0 - 0.025 / pairs.max(1) as f64);
     let mut out = Vec::new();
     for i in 0..sizes.len() {
         for j in i + 1..sizes.len() {
@@ -305,7 +363,7 @@ fn misordered(points: &[(f64, f64, f64)], sizes: &[f64], n: f64) -> Vec<Misorder
             // Delta method on a ratio of independent estimates.
             let se = ratio * ((fs.1 / fs.0).powi(2) + (fl.1 / fl.0).powi(2)).sqrt();
             let allowed = [1.0, sizes[large] / sizes[small]];
-            if ratio + 1.96 * se < allowed[0] || ratio - 1.96 * se > allowed[1] {
+            if ratio + z * se < allowed[0] || ratio - z * se > allowed[1] {
                 let (lo, hi) = (fs.2[0].max(fl.2[0]), fs.2[1].min(fl.2[1]));
                 out.push(Misordered {
                     b_small_m: sizes[small],

@@ -166,9 +166,9 @@ fn record_meta<'a>(a: &IdentifyArgs, analogue: Option<&'a crate::data::SoilRecor
     }
 }
 
-pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
-    check_args(a)?;
-    let opt = plate::Options {
+/// The fit's options from the flags.
+fn plate_options(a: &IdentifyArgs) -> anyhow::Result<plate::Options> {
+    Ok(plate::Options {
         min_span: a.min_span,
         offsets: !a.no_offsets,
         datum: match (a.sinkage_datum, a.unordered) {
@@ -188,7 +188,12 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
             NoiseArg::Proportional => Noise::Proportional,
             NoiseArg::Auto => Noise::Auto,
         },
-    };
+    })
+}
+
+pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
+    check_args(a)?;
+    let opt = plate_options(a)?;
     let db = a.db.soils()?;
     let analogue = a.analogue.as_deref().map(|id| db.get(id)).transpose()?;
     let meta = record_meta(a, analogue);

@@ -16,6 +16,7 @@
 
 pub mod fit;
 pub mod online;
+pub mod ordering;
 pub mod plate;
 pub mod plots;
 pub mod record;

@@ -66,6 +66,8 @@ pub struct Chart {
     pub markers: Vec<(f64, String)>,
     /// Category names for x = 0, 1, 2, … (a sweep over soils).
     pub x_categories: Option<Vec<String>>,
+    /// Lines of text under the plot, in red (verdicts: a law the data contradict).
+    pub notes: Vec<String>,
 }
 
 const SIZE: (u32, u32) = (1100, 720);
@@ -106,6 +108,25 @@ pub fn write_chart(chart: &Chart, stem: &Path) -> anyhow::Result<Vec<PathBuf>> {
     commit(&png_tmp, &png)?;
     commit(&svg_tmp, &svg)?;
     Ok(vec![png, svg])
+}
+
+/// `notes` as lines of at most `width` characters, broken at spaces.
+fn wrap(notes: &[String], width: usize) -> Vec<String> {
+    let mut out = Vec::new();
+    for note in notes {
+        let mut line = String::new();
+        for word in note.split(' ') {
+            if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
+                out.push(std::mem::take(&mut line));
+                line.push_str("    ");
+            } else if !line.is_empty() {
+                line.push(' ');
+            }
+            line.push_str(word);
+        }
+        out.push(line);
+    }
+    out
 }
 
 /// The data range with 5 % padding (and a unit span if flat).
@@ -192,6 +213,18 @@ fn draw<DB: DrawingBackend>(
     chart: &Chart,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
+    let lines = wrap(&chart.notes, 135);
+    let root = if lines.is_empty() {
+        root.clone()
+    } else {
+        let (plot, text) = root.split_vertically(SIZE.1 as i32 - 10 - 20 * lines.len() as i32);
+        let style = ("sans-serif", 15).into_font().color(&RGBColor(190, 0, 0));
+        for (k, line) in lines.iter().enumerate() {
+            text.draw(&Text::new(line.clone(), (20, 20 * k as i32), style.clone()))?;
+        }
+        plot
+    };
+    let root = &root;
     let ((x0, x1), (y0, y1)) = axis_ranges(chart);
     let mut c = ChartBuilder::on(root)
         .caption(&chart.title, ("sans-serif", 26))

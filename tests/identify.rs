@@ -1266,3 +1266,194 @@ fn the_kls1_campaign_gets_the_ordering_verdict() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("kc = -") && err.contains("not a soil"), "{err}");
 }
+
+/// A fit of `c`'s campaign at `seed` with each trial edited first by `edit(trial, index)`.
+fn plate_fit_edited(
+    c: &PlateCampaign,
+    seed: u64,
+    opt: &Options,
+    edit: &dyn Fn(&mut plate::PlateTrial, usize),
+) -> plate::PlateResult {
+    let t = Table::parse("synthetic.csv", plate_csv(c, seed).as_bytes()).unwrap();
+    let mut trials = plate::read(&t).unwrap();
+    for (k, trial) in trials.iter_mut().enumerate() {
+        edit(trial, k);
+    }
+    plate::identify(&trials, opt).unwrap()
+}
+
+/// A standard normal deviate from (seed, k), for edits the generator does not make.
+fn deviate(seed: u64, k: usize) -> f64 {
+    let mut s = (seed ^ 0x9e37_79b9_7f4a_7c15).wrapping_mul(k as u64 * 2 + 1);
+    let mut u = [0.0; 2];
+    for v in &mut u {
+        s ^= s >> 33;
+        s = s.wrapping_mul(0xff51_afd7_ed55_8ccd);
+        s ^= s >> 33;
+        *v = ((s >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+    }
+    (-2.0 * u[0].ln()).sqrt() * (std::f64::consts::TAU * u[1]).cos()
+}
+
+fn rejected(r: &plate::PlateResult) -> bool {
+    r.lack_of_fit.as_ref().is_some_and(|l| l.rejected)
+}
+
+// The trial-level lack-of-fit F-tests (issue 28, item 2). False alarms on campaigns that obey
+// the law, over the coverage seeds (about 5 % at the 95 % level; at most 10 % of 200 asserted):
+// additive noise (the coverage test's campaign, offsets fitted: measured 10 of 200),
+// proportional noise (the issue's campaign, auto, no offsets: 14), the same with a load-cell
+// gain that differs from trial to trial by 5 % (one σ; a row-level test would take it for
+// lack of fit: 9), and the shear coverage campaign (13). Caught: an exponent 0.1 larger on the
+// largest plate (n that depends on the plate's size; 50 of 50 on both campaigns, asserted
+// ≥ 45), and a peak before the residual stress at the highest normal stress (a dense soil's
+// hump, which Janosi–Hanamoto has not; 50 of 50). Catches a test of the wrong tail, degrees of
+// freedom at row level, or summaries that ignore the group.
+#[test]
+fn the_lack_of_fit_test_takes_the_trial_as_the_replicate() {
+    let auto = Options {
+        datum: plate::Datum::AsGiven,
+        offsets: false,
+        noise: fit::Noise::Auto,
+        ..Options::default()
+    };
+    let additive = (0..200).filter(|&s| rejected(&plate_fit(&plates(), s))).count();
+    let proportional = (0..200)
+        .filter(|&s| rejected(&plate_fit_with(&issue_campaign(), s, &auto)))
+        .count();
+    let gains = |s: u64| {
+        move |t: &mut plate::PlateTrial, k: usize| {
+            let g = 1.0 + 0.05 * deviate(s, k);
+            t.force.iter_mut().for_each(|f| *f *= g);
+        }
+    };
+    let gained = (0..200)
+        .filter(|&s| rejected(&plate_fit_edited(&issue_campaign(), s, &auto, &gains(s))))
+        .count();
+    eprintln!("false alarms of 200: additive {additive}, proportional {proportional}, gains {gained}");
+    for alarms in [additive, proportional, gained] {
+        assert!(alarms <= 20, "{alarms} false alarms of 200");
+    }
+    // An exponent 0.1 larger on the largest plate (n depends on the plate's size).
+    let steeper = |t: &mut plate::PlateTrial, _k: usize| {
+        if t.b > 0.07 {
+            for (f, z) in t.force.iter_mut().zip(&t.sinkage) {
+                *f *= (z.max(1e-4) / 0.005).powf(0.1);
+            }
+        }
+    };
+    let caught = (0..50)
+        .filter(|&s| rejected(&plate_fit_edited(&issue_campaign(), s, &auto, &steeper)))
+        .count();
+    let caught_additive = (0..50)
+        .filter(|&s| rejected(&plate_fit_edited(&plates(), s, &Options::default(), &steeper)))
+        .count();
+    eprintln!(
+        "n + 0.1 on the largest plate, caught of 50: proportional {caught}, additive {caught_additive}"
+    );
+    assert!(
+        caught >= 45 && caught_additive >= 45,
+        "{caught}, {caught_additive}"
+    );
+    let r = plate_fit_edited(&issue_campaign(), 1, &auto, &steeper);
+    let l = r.lack_of_fit.as_ref().unwrap();
+    assert_eq!((l.groups, l.trials), (3, 6));
+    assert!(
+        l.tests.iter().any(|t| t.summary == "tilt" && t.dof == [2, 3]),
+        "{l:?}"
+    );
+    let [chart, _] = testbed_sim::identify::plots::plate_charts(&r);
+    assert!(
+        chart
+            .notes
+            .iter()
+            .any(|n| n.starts_with("LACK OF FIT") && n.contains("tilt")),
+        "{:?}",
+        chart.notes
+    );
+    let ident = Identified {
+        files: vec!["steeper.csv".into()],
+        plate: Some(r),
+        shear: None,
+        rig: None,
+    };
+    let err = soil_record(&ident, &meta(None)).unwrap_err().to_string();
+    assert!(
+        err.contains("lack-of-fit test") && err.contains("tilt F(2, 3)"),
+        "{err}"
+    );
+    let shear_alarms = (0..200)
+        .filter(|&s| {
+            shear_fit(&shears(), s)
+                .lack_of_fit
+                .as_ref()
+                .is_some_and(|l| l.rejected)
+        })
+        .count();
+    // A peak before the residual stress (a dense soil's hump, which Janosi–Hanamoto has
+    // not) at the highest normal stress.
+    let humped = |seed: u64| {
+        let t = Table::parse("synthetic.csv", shear_csv(&shears(), seed).as_bytes()).unwrap();
+        let mut trials = shear::read(&t).unwrap();
+        for t in &mut trials {
+            for row in t.rows.iter_mut().filter(|r| r.0 > 8000.0) {
+                let u = row.1 / 0.02;
+                row.2 *= 1.0 + 0.2 * u * (1.0 - u).exp();
+            }
+        }
+        shear::identify(&trials, 0.01, &Options::default()).unwrap()
+    };
+    let humps = (0..50)
+        .filter(|&s| humped(s).lack_of_fit.as_ref().is_some_and(|l| l.rejected))
+        .count();
+    eprintln!("shear: false alarms {shear_alarms} of 200, humps caught {humps} of 50");
+    assert!(shear_alarms <= 20 && humps >= 45, "{shear_alarms}, {humps}");
+}
+
+// A fitted zero offset larger than 10 % of its trial's range of force is flagged, in the
+// result, the record's head and the charts, not silently absorbed (issue 28, item 2): a tare of
+// 20 % of one trial's largest force is named; the clean campaign has none over 10 % (its
+// largest measured 1.4 %). Catches a flag never raised, or raised against the wrong trial.
+#[test]
+fn a_large_zero_offset_is_flagged() {
+    let tare = |t: &mut plate::PlateTrial, k: usize| {
+        if k == 3 {
+            let top = t.force.iter().copied().fold(0.0, f64::max);
+            t.force.iter_mut().for_each(|f| *f += 0.2 * top);
+        }
+    };
+    let clean = plate_fit(&plates(), 1);
+    let largest = clean.trials.iter().map(|t| t.offset_fraction).fold(0.0, f64::max);
+    eprintln!("largest offset fraction, clean: {largest:.3}");
+    assert!(largest < 0.1, "{largest}");
+    let r = plate_fit_edited(&plates(), 1, &Options::default(), &tare);
+    let flagged: Vec<&str> = r
+        .trials
+        .iter()
+        .filter(|t| t.offset_fraction > 0.1)
+        .map(|t| t.trial.as_str())
+        .collect();
+    assert_eq!(flagged, [r.trials[3].trial.as_str()]);
+    assert!(
+        (r.trials[3].offset_fraction - 0.2).abs() < 0.03,
+        "{}",
+        r.trials[3].offset_fraction
+    );
+    let [chart, _] = testbed_sim::identify::plots::plate_charts(&r);
+    assert!(
+        chart
+            .notes
+            .iter()
+            .any(|n| n.contains("WARNING") && n.contains(&r.trials[3].trial))
+    );
+    let ident = Identified {
+        files: vec!["tared.csv".into()],
+        plate: Some(r),
+        shear: None,
+        rig: None,
+    };
+    let db = SoilDb::builtin();
+    let lrv = db.get("lunar-lrv-soil").unwrap();
+    let record = soil_record(&ident, &meta(Some(lrv))).unwrap();
+    assert!(record.starts_with("# WARNING: trial"), "{record}");
+}

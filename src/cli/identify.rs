@@ -82,7 +82,8 @@ pub struct IdentifyArgs {
     #[arg(long)]
     unordered: bool,
     /// Write the record even when the law does not describe the data (plate sizes whose
-    /// pressures at equal sinkage no positive k_c, k_phi give); the verdict heads it.
+    /// pressures at equal sinkage no positive k_c, k_phi give, or the trial-level lack-of-fit
+    /// F-test where trials repeat a plate size or a normal stress); the verdict heads it.
     #[arg(long)]
     accept_lack_of_fit: bool,
     /// The errors' model: `additive` (the same spread everywhere), `proportional` (a spread
@@ -224,6 +225,9 @@ pub(super) fn run(a: &IdentifyArgs) -> anyhow::Result<String> {
         Some(dir) => plots(&ident, dir, a.overwrite.force)?,
         None => String::new(),
     };
+    for line in ident.offset_warnings() {
+        notes.push_str(&format!("warning: {line}\n"));
+    }
     let plate_files = a.recording.is_empty();
     if let (Some(p), false, plate::Datum::FirstRow, true) =
         (&ident.plate, opt.offsets, opt.datum, plate_files)

@@ -15,6 +15,7 @@
 //! observes the run through the simulator's `StepObserver`.
 
 pub mod fit;
+pub mod lack_of_fit;
 pub mod online;
 pub mod ordering;
 pub mod plate;
@@ -240,6 +241,40 @@ impl Correlation {
         let j = self.names.iter().position(|n| n == b)?;
         Some(self.matrix[i][j])
     }
+}
+
+/// A fitted zero offset larger than this fraction of its trial's range of force (stress) is
+/// flagged: an offset that size is a tare or a contact point the data should show, not
+/// something to absorb silently (issue 28).
+pub const OFFSET_FLAG_FRACTION: f64 = 0.1;
+
+/// The range (largest − smallest) of `v`; 0 when empty.
+pub fn range(v: impl IntoIterator<Item = f64>) -> f64 {
+    let (lo, hi) = v
+        .into_iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+            (l.min(x), h.max(x))
+        });
+    if hi >= lo { hi - lo } else { 0.0 }
+}
+
+/// The warnings of offsets larger than [`OFFSET_FLAG_FRACTION`] of their trial's range:
+/// (trial, offset, its fraction, unit).
+pub fn offset_warnings<'a>(
+    offsets: impl IntoIterator<Item = (&'a str, f64, f64)>,
+    unit: &str,
+) -> Vec<String> {
+    offsets
+        .into_iter()
+        .filter(|o| !(o.2 <= OFFSET_FLAG_FRACTION))
+        .map(|(trial, offset, fraction)| {
+            format!(
+                "trial `{trial}`: its fitted zero offset, {offset:.4} {unit}, is {:.0} % of the trial's range (more than {:.0} %): a tare, or a first contact, that large should be checked, not absorbed",
+                100.0 * fraction,
+                100.0 * OFFSET_FLAG_FRACTION
+            )
+        })
+        .collect()
 }
 
 /// The distinct values of `v` (within a relative `tol`), sorted.

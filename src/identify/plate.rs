@@ -20,6 +20,7 @@ use anyhow::bail;
 use serde::Serialize;
 
 use super::fit::{self, Curve, Fit};
+use super::lack_of_fit::{self, LackOfFit};
 use super::ordering;
 use super::table::Table;
 use super::{Correlation, Estimate, ResidualStats, distinct, stderr};
@@ -201,6 +202,9 @@ pub struct TrialSummary {
     pub other_points: usize,
     /// The fitted zero offset [N].
     pub offset_n: f64,
+    /// Its size over the range of the trial's fitted forces; above
+    /// [`OFFSET_FLAG_FRACTION`](super::OFFSET_FLAG_FRACTION) it is flagged.
+    pub offset_fraction: f64,
 }
 
 /// The identification from plate tests.
@@ -228,6 +232,9 @@ pub struct PlateResult {
     /// (the lack-of-fit verdict: no record is written unless it is accepted).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub misordered: Vec<ordering::Misordered>,
+    /// The trial-level lack-of-fit F-tests, where trials repeat a plate size (`None`
+    /// without repeats).
+    pub lack_of_fit: Option<LackOfFit>,
 }
 
 /// Options of the identification.
@@ -286,6 +293,7 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
             loading_points: branch.len(),
             other_points: t.sinkage.len() - branch.len(),
             offset_n: 0.0,
+            offset_fraction: super::range(branch.iter().map(|p| p.1)),
         });
         points.extend(branch.into_iter().map(|(z, f)| (k, t.b, t.area, z, f)));
     }
@@ -308,6 +316,7 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
         .zip(fit.offsets.iter().chain(std::iter::repeat(&0.0)))
     {
         s.offset_n = *o;
+        s.offset_fraction = o.abs() / s.offset_fraction;
     }
     let (parameters, correlation) = estimates(&fit, &sizes, b_ref, opt);
     // The pressures at equal sinkage, tared by the fitted offsets.
@@ -317,9 +326,15 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
         .iter()
         .map(|&(k, b, a, z, f)| (b, z, (f - offset(k)) / a))
         .collect();
+    let group = |b: f64| sizes.iter().position(|s| (s - b).abs() <= 1e-9 * b);
+    let rows = lack_of_fit::rows(&fit, |i| {
+        let p = &curve.points[i];
+        Some((p.0, group(p.1)?, p.3))
+    });
     Ok(PlateResult {
         parameters,
         misordered: ordering::misordered(&pressures, &sizes, fit.theta[fit.theta.len() - 1]),
+        lack_of_fit: lack_of_fit::tests(&rows, if curve.split { 2 } else { 1 }, opt.offsets),
         b_ref_m: b_ref,
         plate_b_m: sizes,
         correlation,

@@ -48,7 +48,30 @@ pub fn plate_charts(r: &PlateResult) -> [Chart; 2] {
             style: Style::LineIn(g),
         });
     }
+    data.notes = plate_verdict(r);
     [data, res]
+}
+
+/// The lack-of-fit verdict and the flagged offsets of a plate fit, as chart notes.
+fn plate_verdict(r: &PlateResult) -> Vec<String> {
+    let mut notes: Vec<String> = r
+        .misordered
+        .iter()
+        .map(|m| format!("LACK OF FIT: {}", m.describe()))
+        .collect();
+    if let Some(line) = r.lack_of_fit.as_ref().and_then(|l| l.describe("plate sizes")) {
+        notes.push(format!("LACK OF FIT: {line}"));
+    }
+    let offsets = r
+        .trials
+        .iter()
+        .map(|t| (t.trial.as_str(), t.offset_n, t.offset_fraction));
+    notes.extend(
+        super::offset_warnings(offsets, "N")
+            .into_iter()
+            .map(|w| format!("WARNING: {w}")),
+    );
+    notes
 }
 
 /// Shear stress against displacement and the residuals, one series per normal stress.
@@ -92,5 +115,9 @@ pub fn shear_charts(r: &ShearResult) -> [Chart; 2] {
             style: Style::LineIn(g),
         });
     }
+    let verdict = r.lack_of_fit.as_ref().and_then(|l| l.describe("normal stresses"));
+    data.notes = verdict.map(|l| format!("LACK OF FIT: {l}")).into_iter().collect();
+    data.notes
+        .extend(r.offset_warnings.iter().map(|w| format!("WARNING: {w}")));
     [data, res]
 }

@@ -81,11 +81,35 @@ impl Identified {
     }
 
     /// The evidence that the law does not describe the data: plate sizes whose pressures at
-    /// equal sinkage no positive moduli give.
+    /// equal sinkage no positive moduli give, and the trial-level F-tests that reject it.
     pub fn lack_of_fit(&self) -> Vec<String> {
-        self.plate
+        let ordering = self
+            .plate
             .iter()
-            .flat_map(|p| p.misordered.iter().map(|m| m.describe()))
+            .flat_map(|p| p.misordered.iter().map(|m| m.describe()));
+        let plate = self
+            .plate
+            .iter()
+            .filter_map(|p| p.lack_of_fit.as_ref()?.describe("plate sizes"));
+        let shear = self
+            .shear
+            .iter()
+            .filter_map(|s| s.lack_of_fit.as_ref()?.describe("normal stresses"));
+        ordering.chain(plate).chain(shear).collect()
+    }
+
+    /// The fitted zero offsets larger than [`OFFSET_FLAG_FRACTION`](super::OFFSET_FLAG_FRACTION)
+    /// of their trial's range, as lines.
+    pub fn offset_warnings(&self) -> Vec<String> {
+        let plate = self.plate.iter().flat_map(|p| {
+            let trials = p.trials.iter();
+            super::offset_warnings(
+                trials.map(|t| (t.trial.as_str(), t.offset_n, t.offset_fraction)),
+                "N",
+            )
+        });
+        plate
+            .chain(self.shear.iter().flat_map(|s| s.offset_warnings.clone()))
             .collect()
     }
 
@@ -119,7 +143,7 @@ fn record_fields(ident: &Identified, meta: &RecordMeta) -> anyhow::Result<Vec<Fi
             false => format!("\nand the fit is not a soil:\n  {}", negative.join("\n  ")),
         };
         bail!(
-            "Bekker's law does not describe these plate tests, so no record is written (--accept-lack-of-fit writes it with this verdict when the fit is a soil):\n  {}{also}",
+            "the fitted law does not describe these tests, so no record is written (--accept-lack-of-fit writes it with this verdict when the fit is a soil):\n  {}{also}",
             unfit.join("\n  ")
         );
     }
@@ -270,8 +294,11 @@ fn verdicts(ident: &Identified) -> String {
     let mut t = String::new();
     for line in ident.lack_of_fit() {
         t.push_str(&format!(
-            "# LACK OF FIT, accepted: Bekker's law does not describe these data: {line}\n"
+            "# LACK OF FIT, accepted: the fitted law does not describe these data: {line}\n"
         ));
+    }
+    for line in ident.offset_warnings() {
+        let _ = writeln!(t, "# WARNING: {line}");
     }
     t.push_str("# What the data identify (value +/- 95 % interval half-width: verdict, reason):\n");
     for e in ident.estimates() {

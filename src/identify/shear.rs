@@ -14,6 +14,7 @@ use anyhow::bail;
 use serde::Serialize;
 
 use super::fit::{self, Curve, Fit};
+use super::lack_of_fit::{self, LackOfFit};
 use super::plate::Options;
 use super::table::Table;
 use super::{Correlation, Estimate, ResidualStats, distinct, stderr};
@@ -140,12 +141,19 @@ pub struct ShearResult {
     pub residuals: ResidualStats,
     /// The fitted zero offset of each trial [Pa].
     pub offsets_pa: Vec<(String, f64)>,
+    /// The offsets larger than [`OFFSET_FLAG_FRACTION`](super::OFFSET_FLAG_FRACTION) of their
+    /// trial's range of shear stress.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub offset_warnings: Vec<String>,
     /// The fit, for plots.
     #[serde(skip)]
     pub fit: Fit,
     /// (trial, σ, j, τ) of the fitted points, for plots.
     #[serde(skip)]
     pub points: Vec<(usize, f64, f64, f64)>,
+    /// The trial-level lack-of-fit F-tests, where trials repeat a normal stress (`None`
+    /// without repeats).
+    pub lack_of_fit: Option<LackOfFit>,
 }
 
 /// Identifies c, φ and K from `trials` on a plate of `area` [m²].
@@ -180,7 +188,26 @@ pub fn identify(trials: &[ShearTrial], area: f64, opt: &Options) -> anyhow::Resu
         fit = fit::huber_fit_noise(&curve, &start(&curve), opt.offsets, opt.noise)?;
     }
     let (parameters, correlation) = estimates(&fit, &stresses, sigma_ref, curve.split, opt);
+    let group = |k: usize| stresses.iter().position(|s| (s - sigmas[k]).abs() <= 0.02 * s);
+    let rows = lack_of_fit::rows(&fit, |i| {
+        let p = &curve.points[i];
+        Some((p.0, group(p.0)?, p.2))
+    });
+    let ranges: Vec<f64> = trials
+        .iter()
+        .map(|t| super::range(loading_branch(t).iter().map(|p| p.2)))
+        .collect();
+    let offset_warnings = super::offset_warnings(
+        trials
+            .iter()
+            .zip(&fit.offsets)
+            .zip(&ranges)
+            .map(|((t, o), r)| (t.id.as_str(), *o, o.abs() / r)),
+        "Pa",
+    );
     Ok(ShearResult {
+        offset_warnings,
+        lack_of_fit: lack_of_fit::tests(&rows, if curve.split { 2 } else { 1 }, opt.offsets),
         parameters,
         sigma_ref_pa: sigma_ref,
         normal_stresses_pa: stresses,

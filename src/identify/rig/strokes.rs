@@ -136,10 +136,10 @@ pub fn strokes(
             vec![tau]
         }
     };
-    let mut fit = crate::identify::fit::huber_fit(&curve, &start(&curve), false)?;
+    let mut fit = crate::identify::fit::huber_fit_noise(&curve, &start(&curve), false, opt.noise)?;
     if curve.split && fit.cov.is_none() {
         curve.split = false;
-        fit = crate::identify::fit::huber_fit(&curve, &start(&curve), false)?;
+        fit = crate::identify::fit::huber_fit_noise(&curve, &start(&curve), false, opt.noise)?;
     }
     Ok(stroke_result(fit, &curve, stresses, opt))
 }
@@ -170,7 +170,16 @@ pub(super) fn stroke_result(
     let (mut parameters, correlation) =
         crate::identify::shear::estimates(&fit, &stresses, curve.sigma_ref, curve.split, opt);
     hold_k(&mut parameters);
+    // A recording is a trial; its strokes at one normal stress its rows, against slip.
+    let stress = |p: &StrokePoint| p.normal_n / curve.rigs[p.rig].contact.leg.foot.area();
+    let group = |p: &StrokePoint| stresses.iter().position(|s| (s - stress(p)).abs() <= 0.02 * s);
+    let rows = crate::identify::lack_of_fit::rows(&fit, |i| {
+        let p = &curve.points[i];
+        Some((p.rig, group(p)?, p.slip))
+    });
+    let lack_of_fit = crate::identify::lack_of_fit::tests(&rows, if curve.split { 2 } else { 1 }, false);
     ShearResult {
+        lack_of_fit,
         parameters,
         sigma_ref_pa: curve.sigma_ref,
         normal_stresses_pa: stresses,
@@ -178,6 +187,7 @@ pub(super) fn stroke_result(
         correlation,
         residuals: ResidualStats::of(&fit, "N"),
         offsets_pa: Vec::new(),
+        offset_warnings: Vec::new(),
         points: curve
             .points
             .iter()

@@ -72,29 +72,29 @@ fn covers(e: &Estimate, truth: f64) -> bool {
     lo <= truth && truth <= hi
 }
 
-/// The stated 95 % intervals contain the truth in 91–98 % of 200 seeded campaigns (the
-/// issue's coverage requirement). Catches a covariance that ignores the data's scatter, a
-/// missing square root, or intervals of ±1 σ (68 %).
+/// The stated 95 % intervals contain the truth in 92–98 % of 500 seeded campaigns (issue 28's
+/// bar), with the default additive model and with `auto` (measured 93.8–95.2 % and
+/// 93.8–95.0 %; the plain sandwich with n/(n − p) had k_eq at 92.0 %, n 92.4 %, auto 91.0 %),
+/// the mean standardized error within ±0.1. Catches a covariance that ignores the data's
+/// scatter, a missing square root, or intervals of ±1 σ (68 %).
 #[test]
 fn plate_intervals_cover_the_truth_about_95_percent_of_the_time() {
-    let c = plates();
-    let mut hits = [0usize; 4];
-    for seed in 0..200 {
-        let r = plate_fit(&c, seed);
-        let k_eq = c.kc / r.b_ref_m + c.kphi;
-        let truths = [("kc", c.kc), ("kphi", c.kphi), ("n", c.n), ("k_eq", k_eq)];
-        for (k, (name, truth)) in truths.iter().enumerate() {
-            let e = get(&r.parameters, name);
-            assert!(e.identifiable, "seed {seed}: {name}: {}", e.reason);
-            hits[k] += covers(e, *truth) as usize;
+    for noise in [fit::Noise::Additive, fit::Noise::Auto] {
+        let opt = Options {
+            noise,
+            ..Options::default()
+        };
+        let c = coverage(&plates(), &opt, 500);
+        eprintln!("{noise:?}: 500 seeds (hits, mean z) of kc, kphi, n, k_eq: {c:?}");
+        for (k, (hits, z)) in c.into_iter().enumerate() {
+            assert!((460..=490).contains(&hits), "{noise:?} {k}: {hits} of 500");
+            assert!(z.abs() < 0.1, "{noise:?} {k}: mean standardized error {z}");
         }
     }
-    eprintln!("plate coverage of kc, kphi, n, k_eq over 200 seeds: {hits:?}");
-    for h in hits {
-        assert!(
-            (182..=196).contains(&h),
-            "coverage {h}/200 outside 91-98 %: {hits:?}"
-        );
+    let r = plate_fit(&plates(), 0);
+    for name in ["kc", "kphi", "n", "k_eq"] {
+        let e = get(&r.parameters, name);
+        assert!(e.identifiable, "{name}: {}", e.reason);
     }
 }
 
@@ -128,7 +128,8 @@ fn shear_intervals_cover_the_truth_about_95_percent_of_the_time() {
 
 /// Messy data (tares and transducer zeros per trial, holds, an unload–reload cycle on the
 /// rebound line, 2 % one-sided outliers at +20 σ), 200 seeds: the robust fit of the loading
-/// branch still holds the truth in ≥ 90 % of its 95 % intervals (measured 1122/1200 = 93.5 %).
+/// branch still holds the truth in ≥ 90 % of its 95 % intervals (measured 1140/1200 = 95.0 %;
+/// 1122 before the HC3 covariance).
 /// A least-squares fit (biased by the outliers) or one that kept the rebound rows would not.
 #[test]
 fn messy_campaigns_are_recovered_within_their_intervals() {
@@ -1055,13 +1056,14 @@ fn a_loaded_first_row_is_flagged_on_tared_data() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("first-row"));
 }
 
-// The error model (issue 28, item 1): on the proportional-noise campaign read as given, 200
-// seeds, the reweighted fit (--noise proportional, or auto with p estimated) covers n and
-// k_φ 92–98 % of the time with and without offsets (measured 92.0–96.0 %), its mean
-// standardized error within ±0.2 (measured ±0.01), within ±0.1 over 1000 seeds; auto
-// estimates p near 0 on additive noise (the Gaussian campaign of the coverage test above;
-// measured mean 0.04). Catches weights that are not squared, a scale taken on the raw
-// residuals, or a sandwich without the spreads (the unweighted fit covers 90.5 % here).
+// The error model (issue 28, item 1): on the proportional-noise campaign read as given, 500
+// seeds, the reweighted fit (--noise proportional, or auto with p estimated) covers every
+// parameter (k_c, k_φ, n, k_eq) 92–98 % of the time with and without offsets (measured
+// 93.6–97.4 %: HC3; the plain sandwich 93.6–96.0 %), its mean standardized error within ±0.1
+// (measured −0.05 to −0.01), also over 1000 seeds; auto estimates p near 0 on additive noise
+// (the Gaussian campaign of the coverage test above; measured mean 0.04). Catches weights
+// that are not squared, a scale taken on the raw residuals, or a sandwich without the
+// spreads (the unweighted fit covers 90.5 % here).
 #[test]
 fn the_noise_model_covers_proportional_noise() {
     for noise in [fit::Noise::Proportional, fit::Noise::Auto] {
@@ -1072,16 +1074,15 @@ fn the_noise_model_covers_proportional_noise() {
                 noise,
                 ..Options::default()
             };
-            for (k, (coverage, z)) in proportional_campaign(&opt, 200).into_iter().enumerate() {
-                eprintln!(
-                    "{noise:?}, offsets {offsets}, parameter {k}: coverage {coverage:.3}, mean z {z:+.2}"
+            let c = coverage(&issue_campaign(), &opt, 500);
+            eprintln!("{noise:?}, offsets {offsets}, 500 seeds (hits, mean z) of kc, kphi, n, k_eq: {c:?}");
+            for (k, (hits, z)) in c.into_iter().enumerate() {
+                assert!(
+                    (460..=490).contains(&hits),
+                    "{noise:?} {offsets} {k}: {hits} of 500"
                 );
                 assert!(
-                    (0.92..=0.98).contains(&coverage),
-                    "{noise:?} {offsets} {k}: coverage {coverage}"
-                );
-                assert!(
-                    z.abs() < 0.2,
+                    z.abs() < 0.1,
                     "{noise:?} {offsets} {k}: mean standardized error {z}"
                 );
             }
@@ -1456,4 +1457,23 @@ fn a_large_zero_offset_is_flagged() {
     let lrv = db.get("lunar-lrv-soil").unwrap();
     let record = soil_record(&ident, &meta(Some(lrv))).unwrap();
     assert!(record.starts_with("# WARNING: trial"), "{record}");
+}
+
+/// Over `seeds` campaigns of `c` read with `opt`: per parameter (k_c, k_φ, n, k_eq) the
+/// coverage of the 95 % intervals and the mean standardized error.
+fn coverage(c: &PlateCampaign, opt: &Options, seeds: u64) -> [(usize, f64); 4] {
+    let mut acc = [(0, 0.0); 4];
+    for seed in 0..seeds {
+        let r = plate_fit_with(c, seed, opt);
+        let k_eq = c.kc / r.b_ref_m + c.kphi;
+        for (k, (name, truth)) in [("kc", c.kc), ("kphi", c.kphi), ("n", c.n), ("k_eq", k_eq)]
+            .into_iter()
+            .enumerate()
+        {
+            let e = get(&r.parameters, name);
+            acc[k].0 += covers(e, truth) as usize;
+            acc[k].1 += (e.value.unwrap() - truth) / e.stderr.unwrap() / seeds as f64;
+        }
+    }
+    acc
 }

@@ -3,12 +3,14 @@
 //!
 //! ```text
 //! minimise Σ ρ(rᵢ / s),   rᵢ = yᵢ − f(θ, xᵢ) − o_trial(i),   ρ Huber with c = 1.345
-//! Cov(θ) = n/(n−p) · A⁻¹ B A⁻¹,   A = Σ ψ'(rᵢ) gᵢ gᵢᵀ,   B = Σ ψ(rᵢ)² gᵢ gᵢᵀ
+//! Cov(θ) = A⁻¹ B A⁻¹,   A = Σ ψ'(rᵢ) gᵢ gᵢᵀ,   B = Σ ψ(rᵢ)² / (1 − hᵢᵢ)² gᵢ gᵢᵀ
 //! ```
 //! s is the residuals' robust scale (1.4826 × the median absolute residual), re-estimated
 //! until it settles; gᵢ = ∂f/∂θ at point i; ψ(r) = r inside ±c s and ±c s outside. With
 //! Gaussian errors and no outliers ψ(r) = r almost everywhere and the sandwich is White's
-//! heteroscedasticity-consistent covariance (HC0 with the n/(n−p) correction); A⁻¹ alone,
+//! heteroscedasticity-consistent covariance, here in its HC3 form (each term over (1 − hᵢᵢ)²,
+//! hᵢᵢ the point's leverage: MacKinnon & White, J. Econometrics 29, 1985; Long & Ervin, Am.
+//! Stat. 54, 2000, recommend it below a few hundred points); A⁻¹ alone,
 //! scaled by s², would be the Gauss–Newton covariance the robust loss no longer justifies
 //! (Huber 1967; Huber & Ronchetti, *Robust Statistics*, 2009, §7.6).
 //!
@@ -368,10 +370,20 @@ fn finish(curve: &dyn Curve, x: Params, scale: f64, iterations: usize, spread: &
                 let t = curve.trial(i);
                 h.axpy(-1.0 / oo[t], &a.to.column(t), 1.0);
             }
-            b.ger((psi(ri, cut) / v(i)).powi(2), &h, &h, 1.0);
+            // HC3 (MacKinnon & White 1985): each point's term over (1 − hᵢᵢ)², hᵢᵢ its
+            // leverage in (θ, offsets), the offsets' block eliminated as in the Schur
+            // complement. The plain sandwich with n/(n − p) covered k_eq 92.0 % and n 92.4 %
+            // of 500 Gaussian campaigns; HC3 94.2 %, 94.6 % (tests/identify.rs).
+            let w = if ri.abs() <= cut { 1.0 / (v(i) * v(i)) } else { 0.0 };
+            let own = if oo.is_empty() {
+                0.0
+            } else {
+                1.0 / oo[curve.trial(i)]
+            };
+            let leverage = (w * (h.dot(&(&s_inv * &h)) + own)).min(0.99);
+            b.ger((psi(ri, cut) / v(i) / (1.0 - leverage)).powi(2), &h, &h, 1.0);
         }
-        let (n, p) = (r.len() as f64, (d + x.offsets.len()) as f64);
-        Some(&s_inv * b * &s_inv * (n / (n - p)))
+        Some(&s_inv * b * &s_inv)
     });
     Fit {
         theta: x.theta.iter().copied().collect(),

@@ -110,6 +110,9 @@ pub fn write_chart(chart: &Chart, stem: &Path) -> anyhow::Result<Vec<PathBuf>> {
     Ok(vec![png, svg])
 }
 
+/// The most lines of notes drawn under a chart (the plot keeps 480 of its 720 px).
+const MAX_NOTE_LINES: usize = 12;
+
 /// `notes` as lines of at most `width` characters, broken at spaces.
 fn wrap(notes: &[String], width: usize) -> Vec<String> {
     let mut out = Vec::new();
@@ -213,7 +216,12 @@ fn draw<DB: DrawingBackend>(
     chart: &Chart,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
-    let lines = wrap(&chart.notes, 135);
+    let mut lines = wrap(&chart.notes, 135);
+    if lines.len() > MAX_NOTE_LINES {
+        let more = lines.len() - (MAX_NOTE_LINES - 1);
+        lines.truncate(MAX_NOTE_LINES - 1);
+        lines.push(format!("... and {more} more lines (the report has them all)"));
+    }
     let root = if lines.is_empty() {
         root.clone()
     } else {

@@ -73,9 +73,10 @@ fn covers(e: &Estimate, truth: f64) -> bool {
 }
 
 /// The stated 95 % intervals contain the truth in 92–98 % of 500 seeded campaigns (issue 28's
-/// bar), with the default additive model and with `auto` (measured 93.8–95.2 % and
-/// 93.8–95.0 %; the plain sandwich with n/(n − p) had k_eq at 92.0 %, n 92.4 %, auto 91.0 %),
-/// the mean standardized error within ±0.1. Catches a covariance that ignores the data's
+/// bar; asserted 92.4–98 %, so that the plain sandwich's 92.0 % fails), with the default
+/// additive model and with `auto` (measured 94.2–95.2 % and 93.8–95.0 %; the plain sandwich
+/// with n/(n − p) had k_eq at 92.0 %, n 92.4 %, auto 91.0 %), the mean standardized error
+/// within ±0.1. Catches a covariance that ignores the data's
 /// scatter, a missing square root, or intervals of ±1 σ (68 %).
 #[test]
 fn plate_intervals_cover_the_truth_about_95_percent_of_the_time() {
@@ -87,7 +88,7 @@ fn plate_intervals_cover_the_truth_about_95_percent_of_the_time() {
         let c = coverage(&plates(), &opt, 500);
         eprintln!("{noise:?}: 500 seeds (hits, mean z) of kc, kphi, n, k_eq: {c:?}");
         for (k, (hits, z)) in c.into_iter().enumerate() {
-            assert!((460..=490).contains(&hits), "{noise:?} {k}: {hits} of 500");
+            assert!((462..=490).contains(&hits), "{noise:?} {k}: {hits} of 500");
             assert!(z.abs() < 0.1, "{noise:?} {k}: mean standardized error {z}");
         }
     }
@@ -1059,7 +1060,7 @@ fn a_loaded_first_row_is_flagged_on_tared_data() {
 // The error model (issue 28, item 1): on the proportional-noise campaign read as given, 500
 // seeds, the reweighted fit (--noise proportional, or auto with p estimated) covers every
 // parameter (k_c, k_φ, n, k_eq) 92–98 % of the time with and without offsets (measured
-// 93.6–97.4 %: HC3; the plain sandwich 93.6–96.0 %), its mean standardized error within ±0.1
+// 93.8–97.4 %: HC3; the plain sandwich 93.6–96.0 %), its mean standardized error within ±0.1
 // (measured −0.05 to −0.01), also over 1000 seeds; auto estimates p near 0 on additive noise
 // (the Gaussian campaign of the coverage test above; measured mean 0.04). Catches weights
 // that are not squared, a scale taken on the raw residuals, or a sandwich without the

@@ -342,8 +342,8 @@ impl Arrow {
 }
 
 /// The residuals, covariance and counts at the optimum `x`. The sandwich's θ block is
-/// S⁻¹ (Σ ψ(rᵢ)² hᵢhᵢᵀ) S⁻¹ with hᵢ = gθᵢ − to_t/oo_t: the rows of A⁻¹ that θ takes, so
-/// the offsets are marginalised exactly.
+/// S⁻¹ (Σ (ψ(rᵢ)/vᵢ)² / (1 − hᵢᵢ)² hᵢhᵢᵀ) S⁻¹ with hᵢ = gθᵢ − to_t/oo_t (the rows of A⁻¹
+/// that θ takes, so the offsets are marginalised exactly) and hᵢᵢ the point's leverage (HC3).
 fn finish(curve: &dyn Curve, x: Params, scale: f64, iterations: usize, spread: &[f64]) -> Fit {
     let raw = residuals(curve, &x);
     let r = standardize(&raw, spread);

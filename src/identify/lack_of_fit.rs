@@ -11,8 +11,12 @@
 //! - level: G − 2 degrees of freedom when the law's two moduli (k_c, k_φ; c, φ) are fitted to
 //!   the groups' levels, G − 1 with one; not tested when every trial has its own zero offset,
 //!   which takes its level;
-//! - tilt: G − 1 (one exponent n, one modulus K for every group);
-//! - curvature: G (the law has no parameter for it).
+//! - tilt: G − 1 (mostly the exponent n, or the modulus K, shared by every group);
+//! - curvature: G (none of the law's parameters is mainly a curvature; n moves it a little,
+//!   which makes this test somewhat conservative).
+//!
+//! These counts are the approximate number of directions the law's parameters take out of
+//! each summary, not an exact projection.
 //!
 //! F = (Σ_g n_g m̄_g² / q) / (Σ_g Σ_t (m_t − m̄_g)² / (N − G)) against F(q, N − G), with N
 //! trials in G groups; the verdict is at 95 % over the tests made (Bonferroni). The law's
@@ -160,53 +164,56 @@ fn f_test(used: &[(usize, [f64; 3])], m: usize, q: usize, dof: usize) -> Option<
     })
 }
 
+/// The fewest rows of a trial in its group's shared range, and the narrowest shared range
+/// (largest x over smallest) a tilt and a curvature are taken over.
+const MIN_ROWS: usize = 4;
+const MIN_SPAN: f64 = 1.5;
+
 /// Trial `t`'s group and its level, tilt and curvature over the range of ln x its group
-/// shares (the largest of the trials' smallest x to the smallest of their largest); `None`
-/// with fewer than 4 rows there, or rows at fewer than 3 distinct x.
+/// shares, u = (ln x − middle) / half-width in [−1, 1] so that every group's summaries are on
+/// one scale; `None` with fewer than [`MIN_ROWS`] rows there, rows at fewer than 3 distinct
+/// x, or a shared range narrower than [`MIN_SPAN`].
 fn summary(rows: &[Row], t: usize) -> Option<(usize, [f64; 3])> {
     let group = rows.iter().find(|r| r.trial == t)?.group;
-    let (lo, hi) = shared_range(rows, group);
+    let (lo, hi) = shared_range(rows, group)?;
+    let (mid, half) = (0.5 * (lo.ln() + hi.ln()), 0.5 * (hi.ln() - lo.ln()));
     let pts: Vec<(f64, f64)> = rows
         .iter()
         .filter(|r| r.trial == t && r.x >= lo && r.x <= hi)
-        .map(|r| (r.x.ln() - 0.5 * (lo.ln() + hi.ln()), r.r))
+        .map(|r| ((r.x.ln() - mid) / half, r.r))
         .collect();
-    if pts.len() < 4 {
+    let mut xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    if pts.len() < MIN_ROWS || xs.len() < 3 {
         return None;
     }
     quadratic(&pts).map(|c| (group, c))
 }
 
-/// The range of x every trial of `group` reached.
-fn shared_range(rows: &[Row], group: usize) -> (f64, f64) {
-    let trials: Vec<usize> = {
-        let mut t: Vec<usize> = rows
-            .iter()
-            .filter(|r| r.group == group)
-            .map(|r| r.trial)
-            .collect();
-        t.sort_unstable();
-        t.dedup();
-        t
-    };
-    let extreme = |t: usize, pick: fn(f64, f64) -> f64, start: f64| {
-        rows.iter()
-            .filter(|r| r.trial == t)
-            .map(|r| r.x)
-            .fold(start, pick)
-    };
-    let lo = trials
+/// The range of x every trial of `group` with at least [`MIN_ROWS`] rows reached (a short
+/// trial, left out, does not narrow it); `None` when narrower than [`MIN_SPAN`].
+fn shared_range(rows: &[Row], group: usize) -> Option<(f64, f64)> {
+    let mut trials: Vec<usize> = rows
         .iter()
-        .map(|&t| extreme(t, f64::min, f64::INFINITY))
-        .fold(0.0, f64::max);
-    let hi = trials
-        .iter()
-        .map(|&t| extreme(t, f64::max, 0.0))
-        .fold(f64::INFINITY, f64::min);
-    (lo, hi)
+        .filter(|r| r.group == group)
+        .map(|r| r.trial)
+        .collect();
+    trials.sort_unstable();
+    trials.dedup();
+    let (mut lo, mut hi) = (0.0f64, f64::INFINITY);
+    for t in trials {
+        let x: Vec<f64> = rows.iter().filter(|r| r.trial == t).map(|r| r.x).collect();
+        if x.len() >= MIN_ROWS {
+            lo = lo.max(x.iter().copied().fold(f64::INFINITY, f64::min));
+            hi = hi.min(x.iter().copied().fold(0.0, f64::max));
+        }
+    }
+    (lo > 0.0 && hi >= MIN_SPAN * lo && hi.is_finite()).then_some((lo, hi))
 }
 
-/// Least squares of r on (1, u, u²): the coefficients, `None` when singular.
+/// Least squares of r on (1, u, u²), u in [−1, 1]: the coefficients, `None` when the normal
+/// matrix is ill-conditioned (its smallest eigenvalue under 10⁻⁸ of its largest).
 fn quadratic(pts: &[(f64, f64)]) -> Option<[f64; 3]> {
     let mut a = nalgebra::Matrix3::<f64>::zeros();
     let mut y = nalgebra::Vector3::<f64>::zeros();
@@ -214,6 +221,10 @@ fn quadratic(pts: &[(f64, f64)]) -> Option<[f64; 3]> {
         let basis = nalgebra::Vector3::new(1.0, u, u * u);
         a += basis * basis.transpose();
         y += basis * r;
+    }
+    let eig = a.symmetric_eigenvalues();
+    if !(eig.min() > 1e-8 * eig.max()) {
+        return None;
     }
     let c = a.try_inverse()? * y;
     c.iter().all(|v| v.is_finite()).then(|| [c[0], c[1], c[2]])
@@ -254,6 +265,11 @@ mod tests {
     }
 
     fn campaign(shift: f64, seed: u64) -> Vec<Row> {
+        curved(shift, 0.0, seed)
+    }
+
+    /// As `campaign`, with `bend` × (ln x − the middle)² added to every group.
+    fn curved(shift: f64, bend: f64, seed: u64) -> Vec<Row> {
         // Three groups, three trials each, 12 rows from x = 1 mm to 30 mm; residuals of unit
         // noise plus a trial effect, and `shift` added to group 2's tilt.
         let mut s = seed
@@ -276,26 +292,32 @@ mod tests {
                 } else {
                     0.0
                 };
+                let u = (x / 0.0055).ln();
                 rows.push(Row {
                     trial,
                     group,
                     x,
-                    r: effect + tilt + 0.3 * noise(),
+                    r: effect + tilt + bend * u * u + 0.3 * noise(),
                 });
             }
         }
         rows
     }
 
-    /// A tilt in one group is rejected; none is not (over 200 seeds, about 5 % at most).
-    /// Catches a between-group sum taken about the grand mean (a common tilt would hide), or
-    /// a test of the wrong tail.
+    /// A tilt in one group is rejected, and a curvature common to every group (which no law
+    /// parameter takes); neither is not (at most 10 % of 200 seeds). Catches a between-group
+    /// sum taken about the grand mean (the common curvature would hide), or a test of the
+    /// wrong tail.
     #[test]
     fn a_group_with_its_own_tilt_is_rejected() {
         let rejected = (0..50)
             .filter(|&s| tests(&campaign(0.3, s), 0, false).unwrap().rejected)
             .count();
         assert!(rejected >= 45, "{rejected} of 50");
+        let bent = (0..50)
+            .filter(|&s| tests(&curved(0.0, 0.15, s), 0, false).unwrap().rejected)
+            .count();
+        assert!(bent >= 45, "{bent} of 50");
         let alarms = (0..200)
             .filter(|&s| tests(&campaign(0.0, s), 0, false).unwrap().rejected)
             .count();

@@ -258,6 +258,16 @@ pub fn range(v: impl IntoIterator<Item = f64>) -> f64 {
     if hi >= lo { hi - lo } else { 0.0 }
 }
 
+/// |offset| / range: 0 for no offset, infinite for an offset on a trial whose fitted law does
+/// not change.
+pub fn fraction(offset: f64, range: f64) -> f64 {
+    match (offset == 0.0, range > 0.0) {
+        (true, _) => 0.0,
+        (false, true) => offset.abs() / range,
+        (false, false) => f64::INFINITY,
+    }
+}
+
 /// The warnings of offsets larger than [`OFFSET_FLAG_FRACTION`] of their trial's range:
 /// (trial, offset, its fraction, unit).
 pub fn offset_warnings<'a>(
@@ -266,7 +276,7 @@ pub fn offset_warnings<'a>(
 ) -> Vec<String> {
     offsets
         .into_iter()
-        .filter(|o| !(o.2 <= OFFSET_FLAG_FRACTION))
+        .filter(|o| o.2 > OFFSET_FLAG_FRACTION)
         .map(|(trial, offset, fraction)| {
             format!(
                 "trial `{trial}`: its fitted zero offset, {offset:.4} {unit}, is {:.0} % of the trial's range (more than {:.0} %): a tare, or a first contact, that large should be checked, not absorbed",

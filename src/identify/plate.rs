@@ -202,7 +202,7 @@ pub struct TrialSummary {
     pub other_points: usize,
     /// The fitted zero offset [N].
     pub offset_n: f64,
-    /// Its size over the range of the trial's fitted forces; above
+    /// Its size over the range of the fitted law's force over the trial's rows; above
     /// [`OFFSET_FLAG_FRACTION`](super::OFFSET_FLAG_FRACTION) it is flagged.
     pub offset_fraction: f64,
 }
@@ -293,7 +293,7 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
             loading_points: branch.len(),
             other_points: t.sinkage.len() - branch.len(),
             offset_n: 0.0,
-            offset_fraction: super::range(branch.iter().map(|p| p.1)),
+            offset_fraction: 0.0,
         });
         points.extend(branch.into_iter().map(|(z, f)| (k, t.b, t.area, z, f)));
     }
@@ -316,7 +316,12 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
         .zip(fit.offsets.iter().chain(std::iter::repeat(&0.0)))
     {
         s.offset_n = *o;
-        s.offset_fraction = o.abs() / s.offset_fraction;
+    }
+    for (k, s) in summaries.iter_mut().enumerate() {
+        // Against the range of the fitted law over the trial (outliers do not widen it).
+        let of = curve.points.iter().zip(&fit.residuals).filter(|(p, _)| p.0 == k);
+        let law = super::range(of.map(|(p, r)| p.4 - r - s.offset_n));
+        s.offset_fraction = super::fraction(s.offset_n, law);
     }
     let (parameters, correlation) = estimates(&fit, &sizes, b_ref, opt);
     // The pressures at equal sinkage, tared by the fitted offsets.

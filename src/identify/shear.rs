@@ -188,21 +188,26 @@ pub fn identify(trials: &[ShearTrial], area: f64, opt: &Options) -> anyhow::Resu
         fit = fit::huber_fit_noise(&curve, &start(&curve), opt.offsets, opt.noise)?;
     }
     let (parameters, correlation) = estimates(&fit, &stresses, sigma_ref, curve.split, opt);
-    let group = |k: usize| stresses.iter().position(|s| (s - sigmas[k]).abs() <= 0.02 * s);
+    // The cluster `distinct` put the trial in: the largest representative not above it (each
+    // is its cluster's smallest member).
+    let group = |k: usize| stresses.iter().rposition(|s| *s <= sigmas[k]);
     let rows = lack_of_fit::rows(&fit, |i| {
         let p = &curve.points[i];
         Some((p.0, group(p.0)?, p.2))
     });
-    let ranges: Vec<f64> = trials
-        .iter()
-        .map(|t| super::range(loading_branch(t).iter().map(|p| p.2)))
+    // Each trial's range of the fitted law (outliers do not widen it).
+    let ranges: Vec<f64> = (0..trials.len())
+        .map(|k| {
+            let of = curve.points.iter().zip(&fit.residuals).filter(|(p, _)| p.0 == k);
+            super::range(of.map(|(p, r)| p.3 - r - fit.offsets.get(k).copied().unwrap_or(0.0)))
+        })
         .collect();
     let offset_warnings = super::offset_warnings(
         trials
             .iter()
             .zip(&fit.offsets)
             .zip(&ranges)
-            .map(|((t, o), r)| (t.id.as_str(), *o, o.abs() / r)),
+            .map(|((t, o), r)| (t.id.as_str(), *o, super::fraction(*o, *r))),
         "Pa",
     );
     Ok(ShearResult {

@@ -170,16 +170,9 @@ pub(super) fn stroke_result(
     let (mut parameters, correlation) =
         crate::identify::shear::estimates(&fit, &stresses, curve.sigma_ref, curve.split, opt);
     hold_k(&mut parameters);
-    // A recording is a trial; its strokes at one normal stress its rows, against slip.
-    let stress = |p: &StrokePoint| p.normal_n / curve.rigs[p.rig].contact.leg.foot.area();
-    let group = |p: &StrokePoint| stresses.iter().position(|s| (s - stress(p)).abs() <= 0.02 * s);
-    let rows = crate::identify::lack_of_fit::rows(&fit, |i| {
-        let p = &curve.points[i];
-        Some((p.rig, group(p)?, p.slip))
-    });
-    let lack_of_fit = crate::identify::lack_of_fit::tests(&rows, if curve.split { 2 } else { 1 }, false);
     ShearResult {
-        lack_of_fit,
+        // A recording gives one stroke point: no trial has the rows a trial-level test needs.
+        lack_of_fit: None,
         parameters,
         sigma_ref_pa: curve.sigma_ref,
         normal_stresses_pa: stresses,

@@ -334,6 +334,19 @@ mod tests {
         assert!(r.tests.iter().all(|t| t.summary != "level"));
     }
 
+    /// A group whose trials are all too short is left out of G and of the degrees of
+    /// freedom; its trials are counted as left out.
+    #[test]
+    fn a_group_without_usable_trials_is_not_counted() {
+        let rows: Vec<Row> = campaign(0.0, 2)
+            .into_iter()
+            .filter(|r| r.group != 1 || r.x < 0.002)
+            .collect();
+        let r = tests(&rows, 0, false).unwrap();
+        assert_eq!((r.groups, r.trials, r.trials_left_out), (2, 6, 3));
+        assert_eq!(r.tests[0].dof, [2, 4]);
+    }
+
     /// One trial per group gives no pure error: no test.
     #[test]
     fn no_repeats_no_test() {

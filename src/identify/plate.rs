@@ -311,18 +311,7 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
         curve.split = false;
         fit = fit::huber_fit_noise(&curve, &start(&curve), opt.offsets, opt.noise)?;
     }
-    for (s, o) in summaries
-        .iter_mut()
-        .zip(fit.offsets.iter().chain(std::iter::repeat(&0.0)))
-    {
-        s.offset_n = *o;
-    }
-    for (k, s) in summaries.iter_mut().enumerate() {
-        // Against the range of the fitted law over the trial (outliers do not widen it).
-        let of = curve.points.iter().zip(&fit.residuals).filter(|(p, _)| p.0 == k);
-        let law = super::range(of.map(|(p, r)| p.4 - r - s.offset_n));
-        s.offset_fraction = super::fraction(s.offset_n, law);
-    }
+    set_offsets(&mut summaries, &curve, &fit);
     let (parameters, correlation) = estimates(&fit, &sizes, b_ref, opt);
     // The pressures at equal sinkage, tared by the fitted offsets.
     let offset = |k: usize| fit.offsets.get(k).copied().unwrap_or(0.0);
@@ -348,6 +337,17 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
         points: curve.points.iter().map(|p| (p.0, p.3, p.4)).collect(),
         fit,
     })
+}
+
+/// Each trial's fitted offset, and its size against the range of the fitted law over the
+/// trial (outliers do not widen it).
+fn set_offsets(summaries: &mut [TrialSummary], curve: &PlateCurve, fit: &Fit) {
+    for (k, s) in summaries.iter_mut().enumerate() {
+        s.offset_n = fit.offsets.get(k).copied().unwrap_or(0.0);
+        let of = curve.points.iter().zip(&fit.residuals).filter(|(p, _)| p.0 == k);
+        let law = super::range(of.map(|(p, r)| p.4 - r - s.offset_n));
+        s.offset_fraction = super::fraction(s.offset_n, law);
+    }
 }
 
 /// Starting values: n from a log–log line through every point of positive sinkage and force,

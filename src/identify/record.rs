@@ -70,58 +70,6 @@ fn unit(len: usize, k: usize) -> Vec<f64> {
     (0..len).map(|i| if i == k { 1.0 } else { 0.0 }).collect()
 }
 
-impl Identified {
-    fn estimates(&self) -> impl Iterator<Item = &Estimate> {
-        let p = self.plate.iter().flat_map(|r| &r.parameters);
-        p.chain(self.shear.iter().flat_map(|r| &r.parameters))
-    }
-
-    fn estimate(&self, name: &str) -> Option<&Estimate> {
-        self.estimates().find(|e| e.name == name)
-    }
-
-    /// The evidence that the law does not describe the data: plate sizes whose pressures at
-    /// equal sinkage no positive moduli give, and the trial-level F-tests that reject it.
-    pub fn lack_of_fit(&self) -> Vec<String> {
-        let ordering = self
-            .plate
-            .iter()
-            .flat_map(|p| p.misordered.iter().map(|m| m.describe()));
-        let plate = self
-            .plate
-            .iter()
-            .filter_map(|p| p.lack_of_fit.as_ref()?.describe("plate sizes"));
-        let shear = self
-            .shear
-            .iter()
-            .filter_map(|s| s.lack_of_fit.as_ref()?.describe("normal stresses"));
-        ordering.chain(plate).chain(shear).collect()
-    }
-
-    /// The fitted zero offsets larger than [`OFFSET_FLAG_FRACTION`](super::OFFSET_FLAG_FRACTION)
-    /// of their trial's range, as lines.
-    pub fn offset_warnings(&self) -> Vec<String> {
-        let plate = self.plate.iter().flat_map(|p| {
-            let trials = p.trials.iter();
-            super::offset_warnings(
-                trials.map(|t| (t.trial.as_str(), t.offset_n, t.offset_fraction)),
-                "N",
-            )
-        });
-        plate
-            .chain(self.shear.iter().flat_map(|s| s.offset_warnings.clone()))
-            .collect()
-    }
-
-    /// The verdicts that make the fit not a soil (a negative modulus, φ ≤ 0, …), as lines.
-    pub fn not_a_soil(&self) -> Vec<String> {
-        self.estimates()
-            .filter(|e| e.reason.contains(super::NOT_A_SOIL))
-            .map(|e| format!("{}: {}", e.name, e.reason))
-            .collect()
-    }
-}
-
 /// The record as `soils.toml` text, checked by parsing it back.
 pub fn soil_record(ident: &Identified, meta: &RecordMeta) -> anyhow::Result<String> {
     let fields = record_fields(ident, meta)?;

@@ -63,6 +63,16 @@ fn shear_fit(c: &ShearCampaign, seed: u64) -> shear::ShearResult {
     shear::identify(&shear::read(&t).unwrap(), 0.01, &Options::default()).unwrap()
 }
 
+/// An identification from plate tests alone, read from `file`.
+fn plate_only(file: &str, r: plate::PlateResult) -> Identified {
+    Identified {
+        files: vec![file.into()],
+        plate: Some(r),
+        shear: None,
+        rig: None,
+    }
+}
+
 fn get<'a>(p: &'a [Estimate], name: &str) -> &'a Estimate {
     p.iter().find(|e| e.name == name).unwrap()
 }
@@ -246,12 +256,7 @@ fn a_fit_needing_a_negative_modulus_is_not_written_as_a_soil() {
     let r = plate_fit(&c, 4);
     let kc = get(&r.parameters, "kc");
     assert!(!kc.identifiable && kc.reason.contains("not a soil"), "{kc:?}");
-    let ident = Identified {
-        files: vec!["neg.csv".into()],
-        plate: Some(r),
-        shear: None,
-        rig: None,
-    };
+    let ident = plate_only("neg.csv", r);
     let db = SoilDb::builtin();
     let err = soil_record(&ident, &meta(Some(db.get("lunar-lrv-soil").unwrap()))).unwrap_err();
     assert!(err.to_string().contains("not a soil"), "{err}");
@@ -309,12 +314,7 @@ fn the_record_reads_back_as_a_soil_with_its_ranges_and_analogues() {
         6,
     );
     let k_eq = get(&one.parameters, "k_eq").value.unwrap();
-    let ident = Identified {
-        files: vec!["p.csv".into()],
-        plate: Some(one),
-        shear: None,
-        rig: None,
-    };
+    let ident = plate_only("p.csv", one);
     let lrv = db.get("lunar-lrv-soil").unwrap();
     let rec = SoilDb::parse("o.toml", &soil_record(&ident, &meta(Some(lrv))).unwrap())
         .unwrap()
@@ -1163,12 +1163,7 @@ fn a_law_the_data_contradict_gets_the_lack_of_fit_verdict() {
     let m = r.misordered[0].clone();
     assert!(m.ratio < 1.0 && m.allowed[0] == 1.0, "{m:?}");
     assert!(m.describe().contains("times the pressure"), "{}", m.describe());
-    let ident = Identified {
-        files: vec!["bad.csv".into()],
-        plate: Some(r),
-        shear: None,
-        rig: None,
-    };
+    let ident = plate_only("bad.csv", r);
     let err = soil_record(&ident, &meta(None)).unwrap_err().to_string();
     assert!(
         err.contains("does not describe") && err.contains("--accept-lack-of-fit"),
@@ -1373,12 +1368,7 @@ fn the_lack_of_fit_test_takes_the_trial_as_the_replicate() {
         "{:?}",
         chart.notes
     );
-    let ident = Identified {
-        files: vec!["steeper.csv".into()],
-        plate: Some(r),
-        shear: None,
-        rig: None,
-    };
+    let ident = plate_only("steeper.csv", r);
     let err = soil_record(&ident, &meta(None)).unwrap_err().to_string();
     assert!(
         err.contains("lack-of-fit test") && err.contains("tilt F(2, 3)"),
@@ -1448,12 +1438,7 @@ fn a_large_zero_offset_is_flagged() {
             .iter()
             .any(|n| n.contains("WARNING") && n.contains(&r.trials[3].trial))
     );
-    let ident = Identified {
-        files: vec!["tared.csv".into()],
-        plate: Some(r),
-        shear: None,
-        rig: None,
-    };
+    let ident = plate_only("tared.csv", r);
     let db = SoilDb::builtin();
     let lrv = db.get("lunar-lrv-soil").unwrap();
     let record = soil_record(&ident, &meta(Some(lrv))).unwrap();

@@ -382,13 +382,7 @@ impl Identified {
     /// The fitted zero offsets larger than [`OFFSET_FLAG_FRACTION`]
     /// of their trial's range, as lines.
     pub fn offset_warnings(&self) -> Vec<String> {
-        let plate = self.plate.iter().flat_map(|p| {
-            let trials = p.trials.iter();
-            offset_warnings(
-                trials.map(|t| (t.trial.as_str(), t.offset_n, t.offset_fraction)),
-                "N",
-            )
-        });
+        let plate = self.plate.iter().flat_map(|p| p.offset_warnings());
         plate
             .chain(self.shear.iter().flat_map(|s| s.offset_warnings.clone()))
             .collect()

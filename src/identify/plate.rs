@@ -500,6 +500,16 @@ impl PlateResult {
         self
     }
 
+    /// The trials' fitted offsets larger than [`OFFSET_FLAG_FRACTION`](super::OFFSET_FLAG_FRACTION)
+    /// of the range their fitted law spans, as lines.
+    pub fn offset_warnings(&self) -> Vec<String> {
+        let trials = self.trials.iter();
+        super::offset_warnings(
+            trials.map(|t| (t.trial.as_str(), t.offset_n, t.offset_fraction)),
+            "N",
+        )
+    }
+
     /// The fitted law's force [N] on a plate of width `b` [m] and area `area` [m²] at sinkage
     /// `z` [m] (offsets excluded).
     pub fn model_force(&self, b: f64, area: f64, z: f64) -> f64 {

@@ -62,15 +62,7 @@ fn plate_verdict(r: &PlateResult) -> Vec<String> {
     if let Some(line) = r.lack_of_fit.as_ref().and_then(|l| l.describe("plate sizes")) {
         notes.push(format!("LACK OF FIT: {line}"));
     }
-    let offsets = r
-        .trials
-        .iter()
-        .map(|t| (t.trial.as_str(), t.offset_n, t.offset_fraction));
-    notes.extend(
-        super::offset_warnings(offsets, "N")
-            .into_iter()
-            .map(|w| format!("WARNING: {w}")),
-    );
+    notes.extend(r.offset_warnings().into_iter().map(|w| format!("WARNING: {w}")));
     notes
 }
 

@@ -395,7 +395,7 @@ fn leaving_the_bin_stops_the_run_and_keeps_the_recording() {
 // The rig's end stops stop a run (issue 14): a carriage on the end of its rails, or a leg at
 // the end of its travel, measures the rig, not the soil. In a long bin, the gait walking at
 // slip 0.24 (brake 0.9 N) takes the carriage to the end of its 0.5 m of rail in ten strokes;
-// at 1.0 N the foot digs itself in at slip 1 until the leg's 40 mm of travel run out.
+// at 1.2 N the foot digs itself in at slip 1 until the leg's 40 mm of travel run out.
 
 #[test]
 fn reaching_an_end_stop_stops_the_run() {
@@ -410,7 +410,7 @@ fn reaching_an_end_stop_stops_the_run() {
         ),
         (
             "leg",
-            gait.clone(),
+            gait.replace("brake_force_n = 1.0", "brake_force_n = 1.2"),
             "the leg reached the end of its travel",
             "joint 'leg_spring' at +0.0399 m",
         ),

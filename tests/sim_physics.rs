@@ -165,6 +165,9 @@ fn soil_config(load: f64) -> (TestbedConfig, ContactModel) {
         node_spacing: 5e-4,
         shear_stiffness_ratio: 10.0,
         excavation: DEFAULT_EXCAVATION,
+        // The flat-surface limit (the swept soil compacted), as every scenario's default.
+        bulldozing_flow: 0.0,
+        repose_angle: 30f64.to_radians(),
         edits: testbed_sim::sim::soil_contact::LawEdits::NONE,
     };
     let mut cfg = config(CarriageMode::Braked { force: 100.0 }, 0.0);

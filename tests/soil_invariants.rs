@@ -352,3 +352,43 @@ fn feet_share_the_height_field_and_keep_their_own_contact() {
     }
     assert_ne!(both.foot(FootId(0)).totals, both.foot(FootId(1)).totals);
 }
+
+// Soil is moved, not deleted (issue 26): over a press, a stroke and the gait scenario, every
+// scenario moving its swept soil on (the default flow 1), the field's change of volume
+// Σ (pile − s_p) h² is minus the volume compacted Σ (s_p − displaced) h², to 1e-9 of the soil
+// moved: what the sole and the face take from one node goes onto another, and erosion only
+// passes it between nodes. Would catch a deposit lost or doubled, an erosion step that takes
+// more than it gives, a moved volume booked to the wrong node. At flow 0 nothing is moved.
+#[test]
+fn the_soil_moved_is_the_soil_taken_and_only_compaction_changes_the_volume() {
+    for (file, seconds) in [
+        ("scenarios/braked_level.toml", 1.0),
+        ("scenarios/braked_slope.toml", 4.0),
+        ("scenarios/gait_braked_level.toml", 6.0),
+    ] {
+        for flow in [1.0, 0.4, 0.0] {
+            let r = scenario(file, &[("soil.bulldozing_flow", flow.into())]);
+            let mut tb = build(&r, URDF).unwrap();
+            let steps = (seconds / r.scenario.dt_s).round() as usize;
+            for _ in 0..steps {
+                tb.step();
+            }
+            let v = tb.soil_state.field.volumes();
+            let tag = format!("{file}, flow {flow}");
+            if flow == 0.0 {
+                assert_eq!((v.deposited, v.removed, v.moved_abs), (0.0, 0.0, 0.0), "{tag}");
+                assert!(v.compacted() > 0.0, "{tag}: {v:?}");
+                continue;
+            }
+            assert!(v.removed > 1e-9, "{tag}: nothing moved: {v:?}");
+            assert!(v.compacted() > 0.0, "{tag}: {v:?}");
+            let scale = v.moved_abs.max(v.removed);
+            assert!(
+                (v.change + v.compacted()).abs() <= 1e-9 * scale,
+                "{tag}: ΔV {} vs −compacted {} (scale {scale})",
+                v.change,
+                -v.compacted()
+            );
+        }
+    }
+}

@@ -186,8 +186,11 @@ fn a_soil_unlike_its_record_fails_the_gate_and_names_the_curve() {
     assert!(stdout.contains("Cohesion × 2"), "{stdout}");
 
     // A simulated K (the shear deformation modulus) four times its record mobilises Ho over
-    // a longer slip: the force at slip ≥ 0.5 falls 6-10 % below LPTPT's. (Halving it, as the
-    // old gate could see, moves only the low-slip points, outside G3's domain.)
+    // a longer slip: the held foot's pull (i = 1) falls below LPTPT's H(1) by more than 6 %;
+    // the force/slip points at slip ≥ 0.7 fall 6-7.5 % below it on the default suite (the
+    // simulated shank carries no active force, which lifts VL1's curves by about 3 %: on this
+    // small suite's SAFER-1 curve the worst point lands at 5.97 %, inside the tolerance).
+    // (Halving K, as the old gate could see, moves only the low-slip points.)
     let tmp = common::temp_dir();
     let dir = tmp.path().to_path_buf();
     let suite = dir.join("small.toml");
@@ -200,7 +203,8 @@ fn a_soil_unlike_its_record_fails_the_gate_and_names_the_curve() {
         "--quiet",
     ]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("viking-vl1 / safer-1 / force-slip"));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("held_slope_vl1 (equilibrium)"), "{stderr}");
 }
 
 // G2, regression: `--bless` writes the suite's baseline next to it; an unchanged simulator then
@@ -283,10 +287,12 @@ fn g3_fails_with_the_shear_along_the_motion() {
     assert!(stderr.contains("held_slope_vl1 (equilibrium)"), "{stderr}");
 }
 
-// G4: Janosi–Hanamoto's exponential replaced by a linear ramp to the same K. The force/slip
-// curves do not see it (in their domain both laws are saturated); the moving equilibrium on
-// VL2 does, through its slip: the carriage that settles at 0.86 near the thrust's plateau
-// settles at 0.58 with the ramp, out of the domain the suite declares for it.
+// G4: Janosi–Hanamoto's exponential replaced by a linear ramp to the same K. The moving
+// equilibrium on VL2 sees it through its slip: the carriage that settles near the thrust's
+// plateau (0.76) settles at 0.42 with the ramp, out of the domain the suite declares for it.
+// The force/slip curves barely do (in their domain both laws are nearly saturated): VL1's
+// worst points move from 4.1 % to 6.9 % over LPTPT, just past the 6 % tolerance, which is
+// not a margin to rely on, so only the equilibrium is asserted.
 #[test]
 fn g3_fails_with_a_linear_shear_law() {
     let (code, stderr) = mutated("linear_shear");
@@ -294,7 +300,6 @@ fn g3_fails_with_a_linear_shear_law() {
     // (G2's baseline diff names the moved curves; G3's verdict names what failed.)
     let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
     assert!(verdict.contains("braked_slope_vl2 (equilibrium)"), "{stderr}");
-    assert!(!verdict.contains("force-slip"), "{stderr}");
 }
 
 // G4: the face's rake angle 10° too steep: the draught rises 10-15 % at high slip; the held
@@ -305,6 +310,32 @@ fn g3_fails_with_the_rake_angle_off_by_10_degrees() {
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
     assert!(stderr.contains("held_slope_vl2 (equilibrium)"), "{stderr}");
+}
+
+// G4: the flanks without friction (Jáky's at-rest friction and the adhesion left out of the
+// face's element laws alone): the force at slip ≥ 0.7 falls 15-22 % under LPTPT on both gated
+// soils (Ff is a fifth of SAFER-1's force on VL1), and the held foot pulls 23 % less than H(1).
+#[test]
+fn g3_fails_with_the_flanks_without_friction() {
+    let (code, stderr) = mutated("no_flank_friction");
+    assert_eq!(code, Some(1), "{stderr}");
+    let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
+    assert!(verdict.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
+    assert!(verdict.contains("held_slope_vl1 (equilibrium)"), "{stderr}");
+}
+
+// G4: the face's failure wedge twice as heavy. At the gated soils' depth (8 mm, c ≈ 1.6 kPa
+// against γ z ≈ 45 Pa) the weight term is a small part of the draught: the force/slip curves
+// move by 0.5 %, and only VL2's moving equilibrium sees it, settling at slip 0.675 instead of
+// 0.755, out of the gated domain (slip ≥ 0.7) by a thin margin. The weight term is gated with
+// margin nowhere (the cohesionless soils, where it dominates, are reported, not gated): a gap
+// in the gates, named here rather than hidden.
+#[test]
+fn g3_fails_with_the_wedge_twice_as_heavy() {
+    let (code, stderr) = mutated("wedge_weight_x2");
+    assert_eq!(code, Some(1), "{stderr}");
+    let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
+    assert!(verdict.contains("braked_slope_vl2 (equilibrium)"), "{stderr}");
 }
 
 #[test]

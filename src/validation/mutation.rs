@@ -20,16 +20,22 @@ pub enum SimMutation {
     /// The nodes' shear pushing the sole along its motion instead of against it (the flaw of
     /// the soil before the height field): what the passivity gate (G1) must catch.
     ShearAlongMotion,
+    /// The face's failure wedge twice as heavy (its law's γ doubled, the sole's untouched).
+    WedgeWeight,
+    /// The flanks without friction (Jáky's at-rest friction and adhesion left out).
+    NoFlankFriction,
 }
 
 impl SimMutation {
     /// Every mutation, with the name `validate --mutate` takes.
-    pub const ALL: [(SimMutation, &'static str); 5] = [
+    pub const ALL: [(SimMutation, &'static str); 7] = [
         (SimMutation::UnscaledShearModulus, "unscaled_shear_modulus"),
         (SimMutation::BekkerExponent, "bekker_exponent"),
         (SimMutation::RakePlus10, "rake_plus_10"),
         (SimMutation::LinearShear, "linear_shear"),
         (SimMutation::ShearAlongMotion, "shear_along_motion"),
+        (SimMutation::WedgeWeight, "wedge_weight_x2"),
+        (SimMutation::NoFlankFriction, "no_flank_friction"),
     ];
 
     /// The mutation named `name` ([`SimMutation::ALL`]).
@@ -59,6 +65,14 @@ impl SimMutation {
             },
             SimMutation::ShearAlongMotion => LawEdits {
                 shear_sign: -1.0,
+                ..none
+            },
+            SimMutation::WedgeWeight => LawEdits {
+                wedge_weight_factor: 2.0,
+                ..none
+            },
+            SimMutation::NoFlankFriction => LawEdits {
+                no_flank_friction: true,
                 ..none
             },
         }

@@ -105,14 +105,14 @@ impl Publisher {
 /// Simulated time between height-field messages [s]: footprints change at a stroke's pace.
 const HEIGHT_FIELD_PERIOD: f64 = 0.1;
 
-/// The nodes below the undisturbed surface, sorted by position (the field's storage order is
+/// The nodes off the undisturbed surface (footprints and piles), sorted by position (the field's storage order is
 /// a hash map's, and a recording must not depend on it).
 fn height_field_msg<'a>(header: Header<'a>, tb: &Testbed) -> msgs::SoilHeightField<'a> {
     let field = &tb.soil_state.field;
     let mut nodes: Vec<DVec3> = field
         .nodes()
-        .filter(|(_, _, n)| n.plastic > 0.0)
-        .map(|(x, y, n)| DVec3::new(x, y, -n.plastic))
+        .filter(|(_, _, n)| n.plastic > 0.0 || n.pile != 0.0)
+        .map(|(x, y, n)| DVec3::new(x, y, n.pile - n.plastic))
         .collect();
     nodes.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     msgs::SoilHeightField {

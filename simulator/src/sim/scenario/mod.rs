@@ -102,6 +102,16 @@ pub struct SoilSection {
     /// Shear excavation rate κ (slip sinkage), in [0, 100]; 0 turns slip sinkage off.
     #[serde(default = "default_excavation")]
     pub excavation_rate: f64,
+    /// The fraction of what the sole's leading edge sweeps that the face moves on (bulldozing),
+    /// in [0, 1]; the rest is compacted. Default 0: the swept soil is compacted, the surface
+    /// ahead stays flat (the berm's shape still depends on the erosion's numerics, see
+    /// `soil_contact::bulldozing`; `scenarios/validation/moved_soil.toml` reports flow 1).
+    #[serde(default)]
+    pub bulldozing_flow: f64,
+    /// Angle of repose the moved soil erodes to [deg], in (0, 90); default: the soil's friction
+    /// angle φ (an assumption: loose dry granular soil stands at about φ; Plescia 1998 gives
+    /// 34.2° against φ = 36.6° for the Pathfinder soil).
+    pub repose_angle_deg: Option<f64>,
 }
 fn default_bin_length() -> f64 {
     1.0

@@ -127,6 +127,11 @@ impl Scenario {
             node_spacing: self.soil.node_spacing_mm * 1e-3,
             shear_stiffness_ratio: self.soil.shear_stiffness_ratio,
             excavation: self.soil.excavation_rate,
+            bulldozing_flow: self.soil.bulldozing_flow,
+            repose_angle: self
+                .soil
+                .repose_angle_deg
+                .map_or(srec.soil.friction_angle, f64::to_radians),
             edits: soil_contact::LawEdits::NONE,
         };
         let quarter_mm = 250.0 * leg.foot.bekker_b();
@@ -199,6 +204,17 @@ impl SoilSection {
             ("soil.shear_stiffness_ratio", self.shear_stiffness_ratio),
             ("soil.excavation_rate", self.excavation_rate),
         )?;
+        check_range(
+            "soil.bulldozing_flow",
+            self.bulldozing_flow,
+            0.0,
+            false,
+            1.0,
+            false,
+        )?;
+        if let Some(a) = self.repose_angle_deg {
+            check_range("soil.repose_angle_deg", a, 0.0, true, 90.0, true)?;
+        }
 
         Ok(g)
     }

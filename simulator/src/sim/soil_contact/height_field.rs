@@ -9,8 +9,15 @@ const TILE: i64 = 16;
 /// One soil node: a vertical column of the bin at a grid point.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Node {
-    /// Plastic sinkage s_p: depth of the node's surface below the undisturbed one [m], ≥ 0.
+    /// Plastic sinkage s_p: depth of the node's surface below its reference [m], ≥ 0.
     pub plastic: f64,
+    /// Soil moved onto the node (bulldozed, eroded; negative: moved off) [m]: it raises the
+    /// node's reference, from which its sinkage counts, as Chrono SCM's bulldozing raises a
+    /// node's initial level. The surface is at `pile − plastic`.
+    pub pile: f64,
+    /// The part of `plastic` moved to other nodes, not compacted: swept by the face or
+    /// excavated by shearing, times the flow factor [m].
+    pub displaced: f64,
     /// Soil removed from under the contact by shearing, e [m], ≥ 0: the Bekker yield acts on
     /// the column z − e.
     pub excavated: f64,
@@ -27,6 +34,26 @@ pub struct Node {
     /// contact: a node one foot leaves and another takes restarts its shear, and in one step a
     /// node carries one foot (the first to reach it).
     pub foot: usize,
+}
+
+/// The field's volume balance [m³] ([`HeightField::volumes`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Volumes {
+    /// Σ (pile − s_p) h²: the field's change of volume.
+    pub change: f64,
+    /// Σ pile h²: the soil moved onto nodes, net.
+    pub deposited: f64,
+    /// Σ displaced h²: the soil taken from under the sole to be moved.
+    pub removed: f64,
+    /// Σ |pile| h², a scale for the balance's rounding.
+    pub moved_abs: f64,
+}
+
+impl Volumes {
+    /// The volume compacted: the plastic sinkage not moved, Σ (s_p − displaced) h².
+    pub fn compacted(&self) -> f64 {
+        self.deposited - self.change - self.removed
+    }
 }
 
 /// The grid: node (i, j) sits at (i h, j h) in the bin frame.
@@ -61,10 +88,55 @@ impl HeightField {
         Some(&t[index(i, j)])
     }
 
-    /// The plastic sinkage at the node nearest to (x, y) [m] (0 where untouched).
-    pub fn plastic_at(&self, x: f64, y: f64) -> f64 {
-        let (i, j) = self.nearest(x, y);
-        self.get(i, j).map_or(0.0, |n| n.plastic)
+    /// The node at (i, j), its tile created if need be.
+    pub fn get_mut(&mut self, i: i64, j: i64) -> &mut Node {
+        let t = self
+            .tiles
+            .entry((i.div_euclid(TILE), j.div_euclid(TILE)))
+            .or_insert_with(|| vec![Node::default(); (TILE * TILE) as usize].into());
+        &mut t[index(i, j)]
+    }
+
+    /// The volume balance of the field [m³]: its change of volume Σ (pile − s_p) h², the soil
+    /// moved onto nodes Σ pile h² and the soil taken to move it, Σ displaced h² (equal, but for
+    /// rounding, when nothing is lost or created).
+    pub fn volumes(&self) -> Volumes {
+        let a = self.spacing * self.spacing;
+        let mut v = Volumes::default();
+        for (_, _, n) in self.nodes() {
+            v.change += (n.pile - n.plastic) * a;
+            v.deposited += n.pile * a;
+            v.removed += n.displaced * a;
+            v.moved_abs += n.pile.abs() * a;
+        }
+        v
+    }
+
+    /// The height of the soil's surface at node (i, j) above the undisturbed one [m].
+    pub fn surface(&self, i: i64, j: i64) -> f64 {
+        self.get(i, j).map_or(0.0, |n| n.pile - n.plastic)
+    }
+
+    /// The surface heights of `out.len()` nodes of row j from node `i` on, `step` (±1) apart.
+    pub fn surface_row(&self, j: i64, i: i64, step: i64, out: &mut [f64]) {
+        let tj = j.div_euclid(TILE);
+        let mut cached: Option<(i64, Option<&Box<[Node]>>)> = None;
+        for (k, v) in out.iter_mut().enumerate() {
+            let ik = i + step * k as i64;
+            let ti = ik.div_euclid(TILE);
+            let tile = match cached {
+                Some((t, tile)) if t == ti => tile,
+                _ => {
+                    let tile = self.tiles.get(&(ti, tj));
+                    cached = Some((ti, tile));
+                    tile
+                }
+            };
+            *v = tile.map_or(0.0, |t| {
+                let n = &t[index(ik, j)];
+                n.pile - n.plastic
+            });
+        }
     }
 
     /// The grid indices nearest to (x, y).
@@ -129,9 +201,13 @@ mod tests {
         f.for_each_mut(-20..=-18, 3..=4, |_, _, n| n.plastic = 0.002);
         assert_eq!(f.stored_nodes(), 256, "one tile");
         f.for_each_mut(30..=31, 3..=4, |_, _, n| n.plastic += 0.001);
-        assert_eq!(f.plastic_at(-0.019, 0.004), 0.002);
-        assert_eq!(f.plastic_at(0.031, 0.003), 0.001);
-        assert_eq!(f.plastic_at(0.0, 0.0), 0.0, "untouched");
+        let at = |x: f64, y: f64| {
+            let (i, j) = f.nearest(x, y);
+            -f.surface(i, j)
+        };
+        assert_eq!(at(-0.019, 0.004), 0.002);
+        assert_eq!(at(0.031, 0.003), 0.001);
+        assert_eq!(at(0.0, 0.0), 0.0, "untouched");
         let touched: Vec<_> = f.nodes().filter(|(_, _, n)| n.plastic > 0.0).collect();
         assert_eq!(touched.len(), 10);
         for (x, y, n) in touched {

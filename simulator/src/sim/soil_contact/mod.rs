@@ -23,8 +23,12 @@
 //!   so slip enters only through i S / l and z(i) saturates near that ratio once the foot has
 //!   slid a foot length (i ≳ 0.2 in the default suite), where Lyasko keeps rising (3.45 at
 //!   i = 0.9). The validation reports the emergent z(i) against Lyasko; it does not gate it.
-//! - **Face** ([`face`]): Fd + Fa + Ff at the rake angle of the leg this step and the depth of
-//!   the leading edge below the local (deformed) surface ahead of it.
+//! - **Face** ([`face`]): the leading face strip by strip across its width, each strip's
+//!   passive force from a trial-wedge search over the deformed surface ahead of it
+//!   ([`wedge`]: Coulomb's wedge with McKyes' force balance), and the flanks' at-rest friction
+//!   row by row at their own depth; one elasto-plastic element mobilises their sum. No
+//!   leg-level closed form of `model/` is evaluated here: its Reece/McKyes, Rankine and side
+//!   friction are what the tests compare with on a flat surface.
 //!
 //! The wrench is the sum of the node forces where they act (the centre of pressure follows),
 //! the foot-level normal damping at the foot base centre, and the face force one third of
@@ -48,17 +52,20 @@
 //!
 //! The rig is planar (rail X, hip pitch, leg axis): shear acts along X only.
 
+mod bulldozing;
 mod face;
 mod height_field;
 mod model;
 mod node;
 mod state;
+mod wedge;
 
 use crate::terramech::FootShape;
 
 use super::math::{DMat3, DQuat, DVec3};
-pub use face::{FaceState, MIN_WEDGE_DEG, Passive, RakeTable};
-pub use height_field::{HeightField, Node};
+pub use bulldozing::{EROSION_EVERY, Sweep};
+pub use face::{FaceLaws, FaceState, MIN_WEDGE_DEG, Passive, SolePose};
+pub use height_field::{HeightField, Node, Volumes};
 pub use model::{ContactLaws, ContactModel, LawEdits, check_ratio_and_rate, static_sinkage};
 pub use node::{NodeLaws, NodeStress};
 pub use state::{EnergyTotals, FootContact, FootId, SoilState};
@@ -185,7 +192,8 @@ pub fn step(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, input: &Cont
     let motion = Motion::new(state, input);
     let (f0, m0) = state.last_wrench;
     let work = f0.dot(motion.base) + m0.dot(motion.rotation);
-    let mut sum = nodes_under_sole(laws, field, (stamp, foot.0), input, &motion);
+    let mut sum = nodes_under_sole(laws, field, (stamp, foot.0), input, &motion, &mut state.sweep);
+    move_soil(laws, field, stamp, input, &state.sweep, sum.nodes > 0);
     let dt = input.dt;
     let sinking = -motion.base.z / dt;
     let damper = (laws.damping * sum.area * sinking).max(-sum.normal);
@@ -202,7 +210,7 @@ pub fn step(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, input: &Cont
     sum.slack += 0.25 * laws.damping * damped_area * dt * d_speed * d_speed;
     sum.force += DVec3::Z * damper;
 
-    let face = face_force(laws, field, state, input, &motion, sum.normal);
+    let face = face_force(laws, field, state, input, &motion);
     add_force(&mut sum, input.base, face.point, face.force);
 
     let energy = sum.energy + face.energy;
@@ -250,24 +258,57 @@ pub fn step(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, input: &Cont
     }
 }
 
+/// Puts down what the sole swept this step and erodes the foot's neighbourhood (every step
+/// while it sweeps, one step in [`EROSION_EVERY`] while it only touches).
+fn move_soil(
+    laws: &ContactLaws,
+    field: &mut HeightField,
+    stamp: u64,
+    input: &ContactInput,
+    sweep: &Sweep,
+    touching: bool,
+) {
+    let p = input.base;
+    let hx = footprint_half_extents(laws, input).0;
+    sweep.deposit(field, stamp, p.x, |y| match laws.foot {
+        FootShape::Rectangle { .. } => hx,
+        // Clear of a disc's radial ramp (half a spacing wide).
+        FootShape::Circle { radius } => ((radius + laws.spacing).powi(2) - (y - p.y).powi(2))
+            .max(0.0)
+            .sqrt(),
+    });
+    // While soil is being put down the pile is relaxed every step (a deposit is one node's
+    // worth, a spike the face would read as depth); then one step in EROSION_EVERY.
+    // Without a flow nothing is ever put down, and only moved soil erodes.
+    if laws.flow > 0.0 && touching && (sweep.total() > 0.0 || stamp % EROSION_EVERY == 0) {
+        let (is, js) = footprint(laws, input);
+        bulldozing::erode(field, stamp, &is, &js, laws.tan_repose);
+    }
+}
+
 fn add_force(sum: &mut NodeSum, base: DVec3, point: DVec3, f: DVec3) {
     sum.force += f;
     sum.moment += (point - base).cross(f);
 }
 
-/// The sole's footprint: half extents in the bin plane [m] and the node index ranges.
-fn footprint(
-    laws: &ContactLaws,
-    input: &ContactInput,
-) -> (std::ops::RangeInclusive<i64>, std::ops::RangeInclusive<i64>) {
+/// The sole's half extents in the bin plane [m].
+fn footprint_half_extents(laws: &ContactLaws, input: &ContactInput) -> (f64, f64) {
     let (ex, ey) = (input.rotation * DVec3::X, input.rotation * DVec3::Y);
-    let (hx, hy) = match laws.foot {
+    match laws.foot {
         FootShape::Rectangle { length, width } => (
             0.5 * (ex.x.abs() * length + ey.x.abs() * width),
             0.5 * (ex.y.abs() * length + ey.y.abs() * width),
         ),
         FootShape::Circle { radius } => (radius, radius),
-    };
+    }
+}
+
+/// The node index ranges the sole's footprint covers.
+fn footprint(
+    laws: &ContactLaws,
+    input: &ContactInput,
+) -> (std::ops::RangeInclusive<i64>, std::ops::RangeInclusive<i64>) {
+    let (hx, hy) = footprint_half_extents(laws, input);
     let h = laws.spacing;
     let p = input.base;
     let lo = |c: f64, e: f64| ((c - e) / h - 0.5).floor() as i64;
@@ -319,76 +360,117 @@ impl SoleMap {
     }
 }
 
+/// What every node of one foot's step needs.
+struct SoleStep<'a> {
+    laws: &'a ContactLaws,
+    stamp: u64,
+    foot: usize,
+    p: DVec3,
+    frame: [DVec3; 3],
+    cell: (f64, f64),
+    map: SoleMap,
+}
+
 fn nodes_under_sole(
     laws: &ContactLaws,
     field: &mut HeightField,
     (stamp, foot): (u64, usize),
     input: &ContactInput,
     motion: &Motion,
+    sweep: &mut Sweep,
 ) -> NodeSum {
     let q = input.rotation;
     let (ex, ey, n) = (q * DVec3::X, q * DVec3::Y, q * DVec3::Z);
     let h = laws.spacing;
-    let (hu, hv) = (h / ex.x.abs().max(0.1), h / ey.y.abs().max(0.1));
-    let p = input.base;
-    let map = SoleMap::new(input, motion);
+    let ctx = SoleStep {
+        laws,
+        stamp,
+        foot,
+        p: input.base,
+        frame: [ex, ey, n],
+        cell: (h / ex.x.abs().max(0.1), h / ey.y.abs().max(0.1)),
+        map: SoleMap::new(input, motion),
+    };
     let (is, js) = footprint(laws, input);
+    sweep.start(&js);
     let mut sum = NodeSum::default();
-    field.for_each_mut(is, js, |x, y, node| {
-        let (dx, dy) = (x - p.x, y - p.y);
-        let zs = p.z + map.z[0] * dx + map.z[1] * dy;
-        let u = map.u[0] * dx + map.u[1] * dy;
-        let v = map.v[0] * dx + map.v[1] * dy;
-        let (share, inside) = coverage(laws.foot, u, v, hu, hv);
-        let z = -zs;
-        if node.stamp == stamp && node.foot != foot {
-            // Another foot carries this node this step.
-            return;
-        }
-        if share <= 0.0 || z <= node.plastic {
-            if node.stamp + 1 == stamp && node.foot == foot {
-                // Leaving contact this step: its last force worked on a displacement that
-                // took it past separation, at most (K_e Δz² + G Δx²)/2 beyond what it stored.
-                let dp = map.d0 + map.d[0] * dx + map.d[1] * dy;
-                let (dzn, g) = (dp.dot(n) / n.z, node.stiffness);
-                let before = coverage(laws.foot, u + dp.dot(ex), v + dp.dot(ey), hu, hv).0;
-                let bound = 0.5 * (laws.nodes.elastic_modulus * dzn * dzn + g * dp.x * dp.x);
-                sum.slack += before * h * h * bound;
-            }
-            return;
-        }
-        if node.stamp + 1 != stamp || node.foot != foot {
-            // A node the edge is still short of starts its path when the edge reaches its
-            // centre, as the soil there does: the shear is then second-order in h.
-            node::reset_shear(node, inside.min(0.0));
-        }
-        node.stamp = stamp;
-        node.foot = foot;
-        let dp = map.d0 + map.d[0] * dx + map.d[1] * dy;
-        // The node's compression changes by the sole's motion along its normal (a point
-        // sliding along a tilted sole moves up or down with it).
-        let s = laws.nodes.update(node, z, dp.x, dp.dot(n) / n.z);
-        let area = share * h * h;
-        // The node's share a step ago, the sole then being `dp` back from where it is.
-        let (u0, v0) = (u + dp.dot(ex), v + dp.dot(ey));
-        let grown = share - coverage(laws.foot, u0, v0, hu, hv).0;
-        sum.slack += grown.max(0.0) * h * h * s.energy;
-        // The pressure acts normal to the sole (σ over the projected area vertically), so that
-        // its work is the node's change of compression; the shear acts along the rails.
-        let pressure = s.sigma * area / n.z * n;
-        let f = DVec3::new(s.tau * area, 0.0, 0.0) + pressure;
-        add_force(&mut sum, p, DVec3::new(x, y, zs), f);
-        sum.shear += s.tau * area;
-        sum.tilt += pressure.x;
-        sum.normal += f.z;
-        sum.moment_x += x * f.z;
-        sum.area += area;
-        sum.nodes += 1;
-        sum.plastic = sum.plastic.max(node.plastic);
-        sum.energy += s.energy * area;
-        sum.slack += s.slack * area;
-    });
+    field.for_each_mut(is, js, |x, y, node| node_step(&ctx, x, y, node, &mut sum, sweep));
     sum
+}
+
+/// One node under (or leaving) the sole this step.
+fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, sweep: &mut Sweep) {
+    let (laws, map, p, [ex, ey, n]) = (c.laws, &c.map, c.p, c.frame);
+    let ((hu, hv), h) = (c.cell, laws.spacing);
+    let (dx, dy) = (x - p.x, y - p.y);
+    let zs = p.z + map.z[0] * dx + map.z[1] * dy;
+    let u = map.u[0] * dx + map.u[1] * dy;
+    let v = map.v[0] * dx + map.v[1] * dy;
+    let (share, inside) = coverage(laws.foot, u, v, hu, hv);
+    if node.stamp == c.stamp && node.foot != c.foot {
+        // Another foot carries this node this step.
+        return;
+    }
+    let dp = map.d0 + map.d[0] * dx + map.d[1] * dy;
+    // The node's share a step ago, the sole then being `dp` back from where it is.
+    let (u0, v0) = (u + dp.dot(ex), v + dp.dot(ey));
+    let grown = share - coverage(laws.foot, u0, v0, hu, hv).0;
+    let row = (y / h).round() as i64;
+    let above = node.pile.min(node.pile - node.plastic - zs);
+    if grown > 0.0 && above > 0.0 {
+        // The moving edge meets soil moved here before, above the sole: loose, it is pushed
+        // on, not pressed.
+        node.pile -= sweep.add(row, dp.x, above);
+    }
+    // The node's sinkage counts from its reference, raised by the soil moved onto it.
+    let z = node.pile - zs;
+    if share <= 0.0 || z <= node.plastic {
+        if node.stamp + 1 == c.stamp && node.foot == c.foot {
+            // Leaving contact this step: its last force worked on a displacement that
+            // took it past separation, at most (K_e Δz² + G Δx²)/2 beyond what it stored.
+            let (dzn, g) = (dp.dot(n) / n.z, node.stiffness);
+            let before = coverage(laws.foot, u0, v0, hu, hv).0;
+            let bound = 0.5 * (laws.nodes.elastic_modulus * dzn * dzn + g * dp.x * dp.x);
+            sum.slack += before * h * h * bound;
+        }
+        return;
+    }
+    if node.stamp + 1 != c.stamp || node.foot != c.foot {
+        // A node the edge is still short of starts its path when the edge reaches its
+        // centre, as the soil there does: the shear is then second-order in h.
+        node::reset_shear(node, inside.min(0.0));
+    }
+    node.stamp = c.stamp;
+    node.foot = c.foot;
+    let (plastic, excavated) = (node.plastic, node.excavated);
+    // The node's compression changes by the sole's motion along its normal (a point
+    // sliding along a tilted sole moves up or down with it).
+    let s = laws.nodes.update(node, z, dp.x, dp.dot(n) / n.z);
+    // Entering under the moving edge, the node's yield is the face pushing its soil on;
+    // what shearing excavates is carried along the sole's slip.
+    let swept = if grown > 0.0 {
+        (node.plastic - plastic).max(0.0)
+    } else {
+        0.0
+    };
+    let moved = laws.flow * (swept + node.excavated - excavated);
+    node.displaced += sweep.add(row, dp.x, moved.min(node.plastic - node.displaced));
+    let area = share * h * h;
+    sum.slack += grown.max(0.0) * h * h * s.energy;
+    // The pressure acts normal to the sole (σ over the projected area vertically), so that
+    // its work is the node's change of compression; the shear acts along the rails.
+    let pressure = s.sigma * area / n.z * n;
+    let f = DVec3::new(s.tau * area, 0.0, 0.0) + pressure;
+    add_force(sum, p, DVec3::new(x, y, zs), f);
+    sum.shear += s.tau * area;
+    sum.tilt += pressure.x;
+    sum.normal += f.z;
+    sum.moment_x += x * f.z;
+    sum.area += area;
+    sum.nodes += 1;
+    sum.plastic = sum.plastic.max(node.plastic - node.pile);
+    sum.energy += s.energy * area;
+    sum.slack += s.slack * area;
 }
 
 /// The face element's force and where it acts.
@@ -407,53 +489,49 @@ fn face_force(
     state: &mut FootContact,
     input: &ContactInput,
     motion: &Motion,
-    load: f64,
 ) -> Face {
     let p = input.base;
     let q = input.rotation;
     let (ex, n) = (q * DVec3::X, q * DVec3::Z);
-    let half = match laws.foot {
-        FootShape::Rectangle { length, .. } => 0.5 * length * ex.x.abs(),
-        FootShape::Circle { radius } => radius,
+    let sole = SolePose {
+        base: p,
+        slope: [-n.x / n.z, -n.y / n.z],
+        half_length: match laws.foot {
+            FootShape::Rectangle { length, .. } => 0.5 * length * ex.x.abs(),
+            FootShape::Circle { radius } => radius,
+        },
     };
     let d = input.leg_axis;
-    // The face a soil force of sign s acts on: the rear one (s > 0) pushes the foot forward.
+    // The rear face (s > 0) pushes the foot forward; its leading edge under the foot's centre.
     let edge = |s: f64| {
-        let x = p.x - s * half;
-        let z = p.z - n.x * (x - p.x) / n.z;
-        let ahead = field.plastic_at(x - s * laws.spacing, p.y);
-        (x, z, (-z - ahead).max(0.0))
+        let x = p.x - s * sole.half_length;
+        (x, sole.z(x, p.y))
     };
-    let geometry = |s: f64| (d.z.atan2(s * d.x) + laws.rake_offset, edge(s).2);
-    let capacity = |rake: f64, depth: f64| laws.faces.passive(rake, depth, load);
-    let incline = |p: &Passive| {
-        let total = p.total();
-        if total > 0.0 {
-            -p.fd / total * laws.faces.cot_rake_delta(p.rake)
-        } else {
-            0.0
-        }
+    let capacity = |s: f64| {
+        laws.faces
+            .passive(field, &sole, s, d.z.atan2(s * d.x) + laws.rake_offset)
     };
     // The element moves with the point its force acts at, on the face it loads.
     let s0 = state.face.loaded_side(motion.base.x);
-    let (x0, z0, depth0) = edge(s0);
-    let p0 = DVec3::new(x0, p.y, z0 + depth0 / 3.0);
+    let (x0, z0) = edge(s0);
+    let p0 = DVec3::new(x0, p.y, z0 + state.face_depth / 3.0);
     let dp = p0 - (motion.m * p0 + motion.t);
-    let out = state
-        .face
-        .update((dp.x, dp.z), laws.mobilisation, geometry, capacity, incline);
+    let out = state.face.update((dp.x, dp.z), laws.mobilisation, capacity);
     let side = if out.x != 0.0 { out.x.signum() } else { 1.0 };
-    let (x, z, _) = edge(side);
+    let (x, z) = edge(side);
+    let depth = out.passive.depth;
+    state.face_depth = depth;
     Face {
         force: DVec3::new(out.x, 0.0, out.z),
-        point: DVec3::new(x, p.y, z + out.depth / 3.0),
+        point: DVec3::new(x, p.y, z + depth / 3.0),
         passive: Passive {
             fd: side * out.passive.fd,
             fa: side * out.passive.fa,
             ff: side * out.passive.ff,
-            rake: if out.depth > 0.0 { out.passive.rake } else { 0.0 },
+            rake: if depth > 0.0 { out.passive.rake } else { 0.0 },
+            ..out.passive
         },
-        depth: out.depth,
+        depth,
         energy: out.energy,
         slack: out.slack,
     }

@@ -1,7 +1,7 @@
 //! The coupling's constants: the soil and foot a run simulates ([`ContactModel`]), the neutral
 //! edits of its laws, and the laws prepared once per run for one foot ([`ContactLaws`]).
 
-use super::face::RakeTable;
+use super::face::FaceLaws;
 use super::node::NodeLaws;
 use super::state::SoilState;
 use crate::terramech::error::{ParamError, check_non_negative, check_positive, check_range};
@@ -22,6 +22,10 @@ pub struct LawEdits {
     pub shear_sign: f64,
     /// Added to the leg's rake [rad].
     pub rake_offset: f64,
+    /// The face's wedge weighs this many times the soil's unit weight (1: the soil's).
+    pub wedge_weight_factor: f64,
+    /// The flanks carry no friction.
+    pub no_flank_friction: bool,
 }
 
 impl LawEdits {
@@ -32,6 +36,8 @@ impl LawEdits {
         linear_shear: false,
         shear_sign: 1.0,
         rake_offset: 0.0,
+        wedge_weight_factor: 1.0,
+        no_flank_friction: false,
     };
 }
 
@@ -76,6 +82,10 @@ pub struct ContactModel {
     pub shear_stiffness_ratio: f64,
     /// Shear excavation rate κ, ≥ 0 (0: no slip sinkage).
     pub excavation: f64,
+    /// The fraction of the swept soil the face moves on, in [0, 1] ([`bulldozing`](super::bulldozing)).
+    pub bulldozing_flow: f64,
+    /// The angle of repose the moved soil erodes to [rad], in (0, π/2).
+    pub repose_angle: f64,
     /// Edits of the laws ([`LawEdits::NONE`] in every real run).
     pub edits: LawEdits,
 }
@@ -93,6 +103,15 @@ impl ContactModel {
         check_ratio_and_rate(
             ("shear_stiffness_ratio", self.shear_stiffness_ratio),
             ("excavation_rate", self.excavation),
+        )?;
+        check_range("bulldozing_flow", self.bulldozing_flow, 0.0, false, 1.0, false)?;
+        check_range(
+            "repose_angle_rad",
+            self.repose_angle,
+            0.0,
+            true,
+            std::f64::consts::FRAC_PI_2,
+            true,
         )
     }
 
@@ -121,8 +140,11 @@ impl ContactModel {
                 linear_shear: e.linear_shear,
                 shear_sign: e.shear_sign,
             },
-            faces: RakeTable::new(s, &self.leg, self.gravity, &self.options)?,
+            faces: FaceLaws::new(s, &self.leg, self.gravity)?
+                .edited(e.wedge_weight_factor, e.no_flank_friction),
             rake_offset: e.rake_offset,
+            flow: self.bulldozing_flow,
+            tan_repose: self.repose_angle.tan(),
             foot: self.leg.foot,
             spacing: self.node_spacing,
             damping: self.damping,
@@ -141,10 +163,14 @@ impl ContactModel {
 pub struct ContactLaws {
     /// What each node applies.
     pub nodes: NodeLaws,
-    /// The face's passive forces by rake angle.
-    pub faces: RakeTable,
+    /// The face's element laws.
+    pub faces: FaceLaws,
     /// Added to the rake ([`LawEdits::rake_offset`]) [rad].
     pub(super) rake_offset: f64,
+    /// The fraction of the swept soil moved on.
+    pub(super) flow: f64,
+    /// tan θ_r of the erosion.
+    pub(super) tan_repose: f64,
     pub(super) foot: FootShape,
     pub(super) spacing: f64,
     pub(super) damping: f64,

@@ -2,6 +2,7 @@
 //! steps into another's footprint finds it), the bin's clock, and each foot's own contact
 //! state, addressed by [`FootId`]. Cloned with the simulation state (a checkpoint).
 
+use super::bulldozing::Sweep;
 use super::face::FaceState;
 use super::height_field::HeightField;
 use crate::sim::math::{DQuat, DVec3};
@@ -54,6 +55,10 @@ impl Default for SoilState {
 pub struct FootContact {
     /// The face element.
     pub face: FaceState,
+    /// The face's depth last step [m]: where its force acted, a third of it above the edge.
+    pub face_depth: f64,
+    /// The soil the foot moves this step (a buffer kept between steps).
+    pub sweep: Sweep,
     /// The foot's pose at the last step, to measure its displacement.
     pub last_pose: Option<(DVec3, DQuat)>,
     /// The wrench applied since the last step: force [N] and moment about the foot base [N·m].
@@ -78,6 +83,8 @@ impl Default for FootContact {
     fn default() -> Self {
         FootContact {
             face: FaceState::default(),
+            face_depth: 0.0,
+            sweep: Sweep::default(),
             last_pose: None,
             last_wrench: (DVec3::ZERO, DVec3::ZERO),
             last_sinking_speed: 0.0,

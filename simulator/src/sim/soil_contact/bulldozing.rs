@@ -106,17 +106,18 @@ pub fn erode(
     let (nx, ny) = ((i1 - i0 + 1) as usize, (j1 - j0 + 1) as usize);
     let (mut surface, mut free) = (vec![0.0; nx * ny], vec![false; nx * ny]);
     let mut loose = vec![0.0; nx * ny];
-    let at = |x: f64, y: f64, h: f64| {
-        (((x / h).round() as i64 - i0) as usize) * ny + ((y / h).round() as i64 - j0) as usize
-    };
+    let at = |i: i64, j: i64| (i - i0) as usize * ny + (j - j0) as usize;
     let h = field.spacing();
-    field.for_each_mut(i0..=i1, j0..=j1, |x, y, n| {
-        let k = at(x, y, h);
+    field.for_each_node_mut(i0..=i1, j0..=j1, |i, j, n| {
+        let k = at(i, j);
         surface[k] = n.pile - n.plastic;
         // Not a node a sole carries or carried last step (its stored energy would change).
         free[k] = n.stamp == 0 || n.stamp + 1 < stamp;
         loose[k] = n.pile.max(0.0);
     });
+    if loose.iter().all(|&l| l == 0.0) {
+        return;
+    }
     let mut moved = vec![0.0; nx * ny];
     let limit = h * tan_repose;
     for _ in 0..EROSION_PASSES {
@@ -129,6 +130,10 @@ pub fn erode(
                 .into_iter()
                 .flatten()
             {
+                if loose[a] == 0.0 && loose[b] == 0.0 {
+                    // Neither has moved soil to give.
+                    continue;
+                }
                 let d = surface[a] - surface[b];
                 let (high, low) = if d > 0.0 { (a, b) } else { (b, a) };
                 if free[b] && d.abs() > limit && loose[high] > 0.0 {
@@ -143,5 +148,78 @@ pub fn erode(
             }
         }
     }
-    field.for_each_mut(i0..=i1, j0..=j1, |x, y, n| n.pile += moved[at(x, y, h)]);
+    field.for_each_node_mut(i0..=i1, j0..=j1, |i, j, n| n.pile += moved[at(i, j)]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A field of untouched nodes around the origin at 1 mm.
+    fn field() -> HeightField {
+        let mut f = HeightField::new(1e-3);
+        f.for_each_mut(-20..=20, -20..=20, |_, _, _| {});
+        f
+    }
+
+    fn total_pile(f: &HeightField) -> f64 {
+        f.nodes().map(|(_, _, n)| n.pile).sum()
+    }
+
+    // A row's soil goes onto the first node beyond the sole along the motion, never onto a
+    // node a sole carries this step or carried the last (it is carried on past them).
+    #[test]
+    fn soil_lands_beyond_the_sole_along_the_motion() {
+        let mut f = field();
+        let mut s = Sweep::default();
+        s.start(&(0..=1));
+        assert_eq!(s.add(0, -1e-4, 0.002), 0.002);
+        assert_eq!(s.add(1, 2e-4, 0.001), 0.001);
+        assert_eq!(s.add(1, 0.0, 0.5), 0.0, "no motion along X, nothing moved");
+        // Row 1's first node beyond +5.3 mm (at 6 mm) is busy (stamped last step): the next
+        // takes it.
+        f.get_mut(6, 1).stamp = 9;
+        s.deposit(&mut f, 10, 0.0, |_| 0.0053);
+        assert_eq!(f.get(-6, 0).unwrap().pile, 0.002);
+        assert_eq!(
+            (f.get(6, 1).unwrap().pile, f.get(7, 1).unwrap().pile),
+            (0.0, 0.001)
+        );
+        assert!((total_pile(&f) - 0.003).abs() < 1e-18);
+    }
+
+    // Erosion passes loose soil between free nodes and nothing else: Σ pile is kept to
+    // rounding, a column of moved soil spreads until no free neighbours differ by much more
+    // than the angle of repose allows, the bin's own soil (a footprint's wall, no pile) stays,
+    // and a node a sole carries neither gives nor takes.
+    #[test]
+    fn erosion_moves_only_loose_soil_and_keeps_its_volume() {
+        let mut f = field();
+        f.get_mut(0, 0).pile = 0.01;
+        f.get_mut(5, 0).plastic = 0.01; // a footprint: native soil, 10 mm down
+        f.get_mut(0, 3).stamp = 50; // under a sole this step
+        for step in 0..200 {
+            erode(&mut f, 50 + step, &(0..=0), &(0..=0), 0.6);
+            f.get_mut(0, 3).stamp = 51 + step;
+        }
+        assert!((total_pile(&f) - 0.01).abs() < 1e-15, "{}", total_pile(&f));
+        assert_eq!(f.get(0, 3).unwrap().pile, 0.0, "a carried node takes nothing");
+        let surface = |i: i64, j: i64| f.surface(i, j);
+        assert!(surface(0, 0) < 0.004, "the column spread: {}", surface(0, 0));
+        for i in -6..=6 {
+            for j in -6..=6 {
+                for (a, b) in [((i, j), (i + 1, j)), ((i, j), (i, j + 1))] {
+                    let free = |(x, y): (i64, i64)| (x, y) != (0, 3) && (x, y) != (5, 0);
+                    if free(a) && free(b) {
+                        let d = (surface(a.0, a.1) - surface(b.0, b.1)).abs();
+                        assert!(d < 1e-3 * 0.6 * 1.5, "{a:?}-{b:?}: {d}");
+                    }
+                }
+            }
+        }
+        // The footprint's wall stands: its node gave nothing (it had no loose soil) and only
+        // moved soil has flowed into it.
+        assert!(f.get(5, 0).unwrap().pile >= 0.0);
+        assert_eq!(f.get(5, 0).unwrap().plastic, 0.01);
+    }
 }

@@ -428,8 +428,9 @@ mod tests {
                     let model = LegModel::new(&s, &l, g, deg.to_radians(), &ModelOptions::default()).unwrap();
                     let want = model.forces(1.0, 0.0, z, 0.0);
                     let field = HeightField::new(1e-3);
-                    let got = laws.passive(&field, &level(&l, z), 1.0, deg.to_radians());
-                    let tag = format!("{soil_id}, {}, {deg}°, z {z}", l.foot.name());
+                    let side = if z < 0.005 { -1.0 } else { 1.0 };
+                    let got = laws.passive(&field, &level(&l, z), side, deg.to_radians());
+                    let tag = format!("{soil_id}, {}, {deg}°, z {z}, side {side}", l.foot.name());
                     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
                     assert!(
                         rel(got.fd, want.draught_fd) < 1e-6,
@@ -447,6 +448,35 @@ mod tests {
                     let cot = 1.0 / (deg.to_radians() + s.soil_tool_friction).tan();
                     assert!(rel(got.vertical, -got.fd * cot) < 1e-9, "{tag}: vertical");
                 }
+            }
+        }
+    }
+
+    // A pitched sole: each face's strips are as deep as its own edge. Sloping down towards −X,
+    // the rear face (s > 0) is the deeper by the slope times half the length, the front one
+    // the shallower, each Reece at its own depth; a sole pitched the other way swaps them.
+    #[test]
+    fn each_face_is_as_deep_as_its_own_edge() {
+        let (s, l, g) = (soil("viking-vl1"), leg("safer-1"), gravity::MARS);
+        let laws = FaceLaws::new(&s, &l, g).unwrap();
+        let model = LegModel::new(&s, &l, g, FRAC_PI_2, &ModelOptions::default()).unwrap();
+        let field = HeightField::new(0.5e-3);
+        let (z, slope) = (0.008, 0.1);
+        for sign in [1.0, -1.0] {
+            let sole = SolePose {
+                slope: [sign * slope, 0.0],
+                ..level(&l, z)
+            };
+            for side in [1.0, -1.0] {
+                let edge = z + sign * side * slope * sole.half_length;
+                let want = model.forces(1.0, 0.0, edge, 0.0).draught_fd;
+                let got = laws.passive(&field, &sole, side, FRAC_PI_2);
+                assert!(
+                    (got.fd / want - 1.0).abs() < 1e-6,
+                    "pitch {sign}, side {side}: {} vs {want} at {edge}",
+                    got.fd
+                );
+                assert!((got.depth - edge).abs() < 1e-12);
             }
         }
     }

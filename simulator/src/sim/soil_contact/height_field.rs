@@ -3,6 +3,9 @@
 
 use std::collections::HashMap;
 
+/// The tiles' hasher: fast and with a fixed seed (a run must not depend on a random one).
+type Tiles = HashMap<(i64, i64), Box<[Node]>, foldhash::fast::FixedState>;
+
 /// Nodes per tile side.
 const TILE: i64 = 16;
 
@@ -60,7 +63,7 @@ impl Volumes {
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeightField {
     spacing: f64,
-    tiles: HashMap<(i64, i64), Box<[Node]>>,
+    tiles: Tiles,
 }
 
 impl HeightField {
@@ -68,7 +71,7 @@ impl HeightField {
     pub fn new(spacing: f64) -> HeightField {
         HeightField {
             spacing,
-            tiles: HashMap::new(),
+            tiles: Tiles::default(),
         }
     }
 
@@ -155,6 +158,16 @@ impl HeightField {
         mut f: impl FnMut(f64, f64, &mut Node),
     ) {
         let h = self.spacing;
+        self.for_each_node_mut(is, js, |i, j, n| f(i as f64 * h, j as f64 * h, n));
+    }
+
+    /// Calls `f(i, j, node)` for every node with i in `is`, j in `js`, creating tiles as needed.
+    pub fn for_each_node_mut(
+        &mut self,
+        is: std::ops::RangeInclusive<i64>,
+        js: std::ops::RangeInclusive<i64>,
+        mut f: impl FnMut(i64, i64, &mut Node),
+    ) {
         let (i0, i1, j0, j1) = (*is.start(), *is.end(), *js.start(), *js.end());
         for ti in i0.div_euclid(TILE)..=i1.div_euclid(TILE) {
             for tj in j0.div_euclid(TILE)..=j1.div_euclid(TILE) {
@@ -166,7 +179,7 @@ impl HeightField {
                 let (jlo, jhi) = ((tj * TILE).max(j0), (tj * TILE + TILE - 1).min(j1));
                 for i in ilo..=ihi {
                     for j in jlo..=jhi {
-                        f(i as f64 * h, j as f64 * h, &mut tile[index(i, j)]);
+                        f(i, j, &mut tile[index(i, j)]);
                     }
                 }
             }

@@ -398,7 +398,9 @@ fn nodes_under_sole(
     sum
 }
 
-/// One node under (or leaving) the sole this step.
+/// One node under (or leaving) the sole this step (inlined into the field's loop, as the
+/// closure it replaced was: a call per node costs a quarter of the nodes' instructions).
+#[inline(always)]
 fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, sweep: &mut Sweep) {
     let (laws, map, p, [ex, ey, n]) = (c.laws, &c.map, c.p, c.frame);
     let ((hu, hv), h) = (c.cell, laws.spacing);
@@ -414,10 +416,10 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
     let dp = map.d0 + map.d[0] * dx + map.d[1] * dy;
     // The node's share a step ago, the sole then being `dp` back from where it is.
     let (u0, v0) = (u + dp.dot(ex), v + dp.dot(ey));
-    let grown = share - coverage(laws.foot, u0, v0, hu, hv).0;
+    let grown = || share - coverage(laws.foot, u0, v0, hu, hv).0;
     let row = (y / h).round() as i64;
     let above = node.pile.min(node.pile - node.plastic - zs);
-    if grown > 0.0 && above > 0.0 {
+    if above > 0.0 && share > 0.0 && grown() > 0.0 {
         // The moving edge meets soil moved here before, above the sole: loose, it is pushed
         // on, not pressed.
         node.pile -= sweep.add(row, dp.x, above);
@@ -442,6 +444,7 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
     }
     node.stamp = c.stamp;
     node.foot = c.foot;
+    let grown = grown();
     let (plastic, excavated) = (node.plastic, node.excavated);
     // The node's compression changes by the sole's motion along its normal (a point
     // sliding along a tilted sole moves up or down with it).

@@ -64,10 +64,11 @@ pub struct WedgeForce {
 }
 
 /// Grid points bracketing β* before the golden-section refinement.
-const GRID: usize = 16;
-/// Golden-section steps: the bracket shrinks to 0.618¹⁶ ≈ 5e-4 of a grid cell, so P, flat at
-/// its minimum, is found to about 1e-9 relative.
-const GOLDEN: usize = 16;
+const GRID: usize = 12;
+/// Golden-section steps: the bracket (two grid cells, 0.26 rad at most) shrinks to
+/// 0.618¹³ ≈ 2e-3 of itself, 5e-4 rad, so P, flat at its minimum, is found to about 1e-7
+/// relative (the flat-surface test holds it to McKyes' closed form at that).
+const GOLDEN: usize = 13;
 
 impl Profile<'_> {
     /// ∫₀^ξe (H − ξ t) dξ and ξ_e, for the rupture plane of slope t = tan β > 0.
@@ -212,6 +213,40 @@ mod tests {
             adhesion: ca,
             phi: phi.to_radians(),
             delta: delta.to_radians(),
+        }
+    }
+
+    proptest::proptest! {
+        // Any surface, any admitted rake (past 90° too, over drops and piles): the passive
+        // force is finite and ≥ 0, and raising the surface beyond the face's top lowers no
+        // trial plane's force (the wedge's weight and its rupture length only grow, and P(β)
+        // grows with both: ∂P/∂W = (sin β + tan φ cos β)/det, ∂P/∂C = 1/det, det > 0).
+        #[test]
+        fn the_passive_force_is_non_negative_and_grows_with_the_surface(
+            heights in proptest::collection::vec(-0.02f64..0.03, 2..60),
+            bump in proptest::collection::vec(0.0f64..0.01, 60),
+            first in 0.0005f64..0.0015,
+            h0 in 0.0005f64..0.03,
+            rake in 20.0f64..101.0,
+            c in 0.0f64..2000.0,
+        ) {
+            let s = soil(c, 0.3 * c, 33.0, 15.0);
+            let face = WedgeFace::new(&s, rake.to_radians()).unwrap();
+            let mut low = heights.clone();
+            low[0] = h0;
+            let high: Vec<f64> = low.iter().zip(&bump).enumerate()
+                .map(|(k, (v, b))| if k == 0 { *v } else { v + b }).collect();
+            fn profile(first: f64, heights: &[f64]) -> Profile<'_> {
+                Profile { first, step: 1e-3, heights }
+            }
+            let p = face.passive(&profile(first, &low)).resultant;
+            proptest::prop_assert!(p.is_finite() && p >= 0.0, "{p}");
+            for k in 1..40 {
+                let beta = k as f64 / 40.0 * face.beta_hi;
+                let (a, b) = (face.trial(&profile(first, &low), beta), face.trial(&profile(first, &high), beta));
+                // (A trial the lower surface refuses, a wedge of negative weight, may become one.)
+                proptest::prop_assert!(!a.is_finite() || b >= a * (1.0 - 1e-12), "β {beta}: {b} < {a}");
+            }
         }
     }
 

@@ -77,6 +77,7 @@ pub(super) fn measure_stroke(
     let foot = &model.leg.foot;
     let (normal, slip, sinkage) = (w.normal, w.slip, w.sinkage);
     let z0 = bekker::static_sinkage(normal, foot.area(), foot.bekker_b(), soil.k_c, soil.k_phi, soil.n);
+    let soil_parts = mean_over(&capture.soil, w.t0, w.t1);
     Ok(StrokePoint {
         slip_set,
         slip,
@@ -94,12 +95,25 @@ pub(super) fn measure_stroke(
             e.forces.active_fa,
             e.forces.friction_ff,
         ],
+        simulated_components_n: [soil_parts[0], soil_parts[1], soil_parts[2], soil_parts[3]],
+        face_depth_m: soil_parts[4],
         sinkage_m: sinkage,
         predicted_sinkage_m: lyasko::slip_sinkage(z0, state.slip),
         static_sinkage_m: z0,
         samples: w.samples,
         wall_s: summary.wall_s,
     })
+}
+
+/// The mean of each of `series`' values over [t0, t1] (zeros if none falls there).
+fn mean_over<const N: usize>(series: &[(f64, [f64; N])], t0: f64, t1: f64) -> [f64; N] {
+    let mut sum = [0.0; N];
+    let mut n = 0usize;
+    for (_, v) in series.iter().filter(|(t, _)| (t0..=t1).contains(t)) {
+        sum.iter_mut().zip(v).for_each(|(s, x)| *s += x);
+        n += 1;
+    }
+    sum.map(|s| if n > 0 { s / n as f64 } else { 0.0 })
 }
 
 pub(super) fn measure_dynamics(

@@ -116,6 +116,11 @@ pub struct StrokePoint {
     pub predicted_force_n: f64,
     /// The prediction's components Ho, Fd, Fa, Ff [N].
     pub predicted_components_n: [f64; 4],
+    /// The simulated soil's own Ho, Fd, Fa, Ff over the window [N] (ground truth from
+    /// /testbed/soil/contact; the sole's tilt makes up the rest of the horizontal force).
+    pub simulated_components_n: [f64; 4],
+    /// The simulated face's depth below the surface ahead of it over the window [m].
+    pub face_depth_m: f64,
     /// Sinkage from motion capture [m].
     pub sinkage_m: f64,
     /// z₀ (1 + i)/(1 − 0.5 i) at the measured load and slip [m].

@@ -34,6 +34,9 @@ pub struct Capture {
     /// (t, foot base x − carriage marker x [m], foot base z [m]), the foot base from the foot
     /// marker, when both markers are visible.
     pub markers: Vec<(f64, f64, f64)>,
+    /// (t, the simulated soil's own split of its force: Ho, Fd, Fa, Ff [N], and the face's
+    /// depth [m]), from /testbed/soil/contact: ground truth no rig has, for the side-by-side.
+    pub soil: Vec<(f64, [f64; 5])>,
     /// The F/T sensor link's orientation (x, y, z, w) from the latest /tf.
     sensor_rotation: Option<DQuat>,
     /// F/T readings waiting for the /tf of their step.
@@ -74,6 +77,17 @@ impl Capture {
                         }
                     }
                 }
+            }
+            topic::SOIL_CONTACT => {
+                let m: msgs::SoilContact = msgs::decode(payload)?;
+                let parts = [
+                    m.shear_ho_n,
+                    m.draught_fd_n,
+                    m.active_fa_n,
+                    m.friction_ff_n,
+                    m.face_depth_m,
+                ];
+                self.soil.push((m.header.stamp.secs(), parts));
             }
             topic::CARRIAGE => {
                 let m: msgs::Carriage = msgs::decode(payload)?;

@@ -1,10 +1,13 @@
 //! Foot–soil contact: the soil as a height field of nodes fixed in the bin (after Chrono SCM,
-//! Krenn & Hirzinger), each applying LPTPT's laws to what the foot does to it, and the soil
-//! ahead of the foot's leading face as one elasto-plastic element. Nothing here is told the
-//! slip: the force/slip and slip/sinkage curves come out of the motion.
+//! Krenn & Hirzinger), each applying its element laws (Bekker, Mohr–Coulomb, Janosi–Hanamoto)
+//! to what the foot does to it, and the soil around the foot's sides as surface elements
+//! (trial wedges over the deformed surface, at-rest friction on the flanks) mobilised by one
+//! elasto-plastic element. Nothing here is told the slip: the force/slip and slip/sinkage
+//! curves come out of the motion. Soil the sole sweeps can be moved, not deleted
+//! ([`bulldozing`]).
 //!
 //! - **Nodes** ([`node`]): under the sole, each node has its own sinkage z (the sole's depth
-//!   below the undisturbed surface at the node), its own plastic sinkage (Bekker yield with
+//!   below the node's reference: the undisturbed surface raised by any soil moved onto it), its own plastic sinkage (Bekker yield with
 //!   SCM's elastic unloading, so footprints persist), its own Janosi–Hanamoto shear on an
 //!   elasto-plastic bristle driven by the sole's displacement over it, reset when the node
 //!   leaves contact. A sliding foot meets fresh nodes at its leading edge, so the shear

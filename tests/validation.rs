@@ -314,7 +314,8 @@ fn g3_fails_with_the_rake_angle_off_by_10_degrees() {
 
 // G4: the flanks without friction (Jáky's at-rest friction and the adhesion left out of the
 // face's element laws alone): the force at slip ≥ 0.7 falls 15-22 % under LPTPT on both gated
-// soils (Ff is a fifth of SAFER-1's force on VL1), and the held foot pulls 23 % less than H(1).
+// soils (Ff is a fifth of SAFER-1's force on VL1), the held foot pulls 23 % less than H(1),
+// and the face's flat-surface gate fails on every soil (6-33 % against 2 %).
 #[test]
 fn g3_fails_with_the_flanks_without_friction() {
     let (code, stderr) = mutated("no_flank_friction");
@@ -322,20 +323,35 @@ fn g3_fails_with_the_flanks_without_friction() {
     let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
     assert!(verdict.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
     assert!(verdict.contains("held_slope_vl1 (equilibrium)"), "{stderr}");
+    assert!(verdict.contains("lunar-lrv-soil / safer-1 / face"), "{stderr}");
 }
 
-// G4: the face's failure wedge twice as heavy. At the gated soils' depth (8 mm, c ≈ 1.6 kPa
-// against γ z ≈ 45 Pa) the weight term is a small part of the draught: the force/slip curves
-// move by 0.5 %, and only VL2's moving equilibrium sees it, settling at slip 0.675 instead of
-// 0.755, out of the gated domain (slip ≥ 0.7) by a thin margin. The weight term is gated with
-// margin nowhere (the cohesionless soils, where it dominates, are reported, not gated): a gap
-// in the gates, named here rather than hidden.
+// The face's flat-surface gate names the face, and only for a law of the face: the sole's
+// edits (K unscaled, the linear ramp) leave it under 0.6 % on every curve.
+#[test]
+fn the_face_gate_does_not_see_the_soles_laws() {
+    for name in ["unscaled_shear_modulus", "linear_shear"] {
+        let (code, stderr) = mutated(name);
+        assert_eq!(code, Some(1), "{name}: {stderr}");
+        let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
+        assert!(!verdict.contains("/ face"), "{name}: {stderr}");
+    }
+}
+
+// G4: the face's failure wedge twice as heavy. At the force-gated soils' depth (8 mm,
+// c ≈ 1.6 kPa against γ z ≈ 45 Pa) the weight term is a small part of the draught: their
+// force/slip curves move by 0.5 % and only VL2's moving equilibrium leaves its domain (slip
+// 0.676 against 0.7, thin). The face's flat-surface gate sees it where the weight dominates:
+// lunar-lrv-soil's face 10.4 % over Reece's (20 × 20 mm foot) and 6.6 % (SAFER-1), the dry
+// sand's 7.4 % and 4.6 %, against 2 %.
 #[test]
 fn g3_fails_with_the_wedge_twice_as_heavy() {
     let (code, stderr) = mutated("wedge_weight_x2");
     assert_eq!(code, Some(1), "{stderr}");
     let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
-    assert!(verdict.contains("braked_slope_vl2 (equilibrium)"), "{stderr}");
+    assert!(verdict.contains("lunar-lrv-soil / rect-20x20 / face"), "{stderr}");
+    assert!(verdict.contains("wong-dry-sand-lll / safer-1 / face"), "{stderr}");
+    assert!(!verdict.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
 }
 
 #[test]
@@ -351,6 +367,10 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
         (
             base.replace("force_rms = 0.06", "force_rms = -0.02"),
             "tolerances.force_rms",
+        ),
+        (
+            base.replace("face_flat = 0.02", "face_flat = -0.02"),
+            "tolerances.face_flat",
         ),
         (
             base.replace("force_domain_min_slip = 0.7", "force_domain_min_slip = 1.5"),

@@ -1,5 +1,6 @@
 //! A soil and foot's stroke points made into curves against the model: force/slip and
-//! slip/sinkage against LPTPT, the static press against Bekker, each with its errors.
+//! slip/sinkage against LPTPT, the face's Fd + Ff against LPTPT's (the flat-surface limit), the
+//! static press against Bekker, each with its errors.
 
 use super::{Curve, CurveKind, CurvePoint, StaticPoint, StrokePoint, Suite};
 use crate::data::SoilDb;
@@ -50,6 +51,9 @@ pub(super) fn curves_of(
     let (force_line, sink_line) = model_lines(soil, r, m)?;
     let listed = tol.force_domain_soils.iter().any(|s| s == soil_id);
     let in_domain = |p: &StrokePoint| listed && p.slip >= tol.force_domain_min_slip;
+    // The face in the flat-surface limit, at every stroke (its laws must reduce to Reece's and
+    // Jáky's there whatever the slip); Fa is left out, the simulated shank meeting no soil.
+    let (face_gated, face_tol) = (tol.face_flat.is_some(), tol.face_flat.unwrap_or(0.0));
 
     let specs = [
         CurveSpec {
@@ -59,6 +63,14 @@ pub(super) fn curves_of(
             gated: &in_domain,
             line: force_line,
             tolerance: [tol.force_rms, tol.force_worst],
+        },
+        CurveSpec {
+            kind: CurveKind::FaceFlat,
+            measured: |p| p.simulated_components_n[1] + p.simulated_components_n[3],
+            predicted: |p| p.predicted_components_n[1] + p.predicted_components_n[3],
+            gated: &|_| face_gated,
+            line: Vec::new(),
+            tolerance: [face_tol, face_tol],
         },
         CurveSpec {
             kind: CurveKind::SlipSinkage,

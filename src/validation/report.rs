@@ -157,10 +157,11 @@ fn chart(c: &Curve) -> Chart {
         CurveKind::ForceSlip => (1.0, "N", "horizontal force"),
         CurveKind::SlipSinkage => (1e3, "mm", "sinkage"),
         CurveKind::StaticSinkage => (1e3, "mm", "sinkage at the end of the settle"),
+        CurveKind::FaceFlat => (1.0, "N", "the face's Fd + Ff"),
     };
     let (model, predicted) = match c.kind {
         CurveKind::StaticSinkage => ("(none)", "Bekker z0 at the F/T sensor's load"),
-
+        CurveKind::FaceFlat => ("(none)", "LPTPT's Fd + Ff at the measured sinkage"),
         CurveKind::ForceSlip => (
             "LPTPT Ho + Fd + Fa + Ff at the nominal load and Lyasko sinkage",
             "LPTPT at the measured slip, sinkage and load",

@@ -84,6 +84,10 @@ pub enum CurveKind {
     /// Sinkage at the end of the settle (slip 0): motion capture against Bekker's z₀ at the
     /// F/T sensor's load.
     StaticSinkage,
+    /// The simulated face's Fd + Ff (its own element laws, from /testbed/soil/contact) against
+    /// LPTPT's at the measured sinkage: in the flat-surface limit the one must reduce to the
+    /// other (a consistency check of the face's laws and geometry, not a validation).
+    FaceFlat,
 }
 
 impl CurveKind {
@@ -93,6 +97,7 @@ impl CurveKind {
             CurveKind::ForceSlip => "force-slip",
             CurveKind::SlipSinkage => "slip-sinkage",
             CurveKind::StaticSinkage => "static-sinkage",
+            CurveKind::FaceFlat => "face",
         }
     }
 }

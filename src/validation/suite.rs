@@ -69,6 +69,10 @@ pub struct Tolerances {
     /// Relative error of the sinkage at the end of the settle (slip 0) against Bekker's at the
     /// measured load, > 0.
     pub static_sinkage: f64,
+    /// Largest relative error of the simulated face's Fd + Ff against LPTPT's at every stroke,
+    /// > 0: the flat-surface limit, for a suite whose soil is not moved (`bulldozing_flow` 0).
+    /// Absent: the face is reported, not gated.
+    pub face_flat: Option<f64>,
 
     /// Relative error of a free or slipping braked carriage's acceleration, > 0.
     pub acceleration: f64,
@@ -279,6 +283,9 @@ impl Suite {
             ("tolerances.hold_travel_mm", t.hold_travel_mm),
         ] {
             check_positive(name, v)?;
+        }
+        if let Some(f) = t.face_flat {
+            check_positive("tolerances.face_flat", f)?;
         }
         let domain = t.force_domain_min_slip;
         crate::terramech::error::check_range(

@@ -180,7 +180,7 @@ fn a_soil_unlike_its_record_fails_the_gate_and_names_the_curve() {
     assert!(stderr.contains("FAILED"), "{stderr}");
     assert!(stderr.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
     // G3's verdict names only force curves (G2's list of moved points follows it).
-    let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
+    let verdict = failed_line(&stderr);
     assert!(!verdict.contains("sinkage"), "{stderr}");
 
     assert!(stdout.contains("Cohesion × 2"), "{stdout}");
@@ -246,6 +246,12 @@ fn g2_fails_when_a_curve_moves_from_its_baseline() {
 }
 
 /// `validate --mutate NAME` on the default suite: its exit code and stderr.
+/// G3's verdict in `stderr`: the line naming what failed (G2's baseline diff names the moved
+/// curves besides).
+fn failed_line(stderr: &str) -> &str {
+    stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default()
+}
+
 fn mutated(name: &str) -> (Option<i32>, String) {
     let out = cli(&["validate", "--mutate", name, "--quiet"]);
     (
@@ -298,7 +304,7 @@ fn g3_fails_with_a_linear_shear_law() {
     let (code, stderr) = mutated("linear_shear");
     assert_eq!(code, Some(1), "{stderr}");
     // (G2's baseline diff names the moved curves; G3's verdict names what failed.)
-    let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
+    let verdict = failed_line(&stderr);
     assert!(verdict.contains("braked_slope_vl2 (equilibrium)"), "{stderr}");
 }
 
@@ -320,7 +326,7 @@ fn g3_fails_with_the_rake_angle_off_by_10_degrees() {
 fn g3_fails_with_the_flanks_without_friction() {
     let (code, stderr) = mutated("no_flank_friction");
     assert_eq!(code, Some(1), "{stderr}");
-    let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
+    let verdict = failed_line(&stderr);
     assert!(verdict.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
     assert!(verdict.contains("held_slope_vl1 (equilibrium)"), "{stderr}");
     assert!(verdict.contains("lunar-lrv-soil / safer-1 / face"), "{stderr}");
@@ -333,7 +339,7 @@ fn the_face_gate_does_not_see_the_soles_laws() {
     for name in ["unscaled_shear_modulus", "linear_shear"] {
         let (code, stderr) = mutated(name);
         assert_eq!(code, Some(1), "{name}: {stderr}");
-        let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
+        let verdict = failed_line(&stderr);
         assert!(!verdict.contains("/ face"), "{name}: {stderr}");
     }
 }
@@ -348,7 +354,7 @@ fn the_face_gate_does_not_see_the_soles_laws() {
 fn g3_fails_with_the_wedge_twice_as_heavy() {
     let (code, stderr) = mutated("wedge_weight_x2");
     assert_eq!(code, Some(1), "{stderr}");
-    let verdict = stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default();
+    let verdict = failed_line(&stderr);
     assert!(verdict.contains("lunar-lrv-soil / rect-20x20 / face"), "{stderr}");
     assert!(verdict.contains("wong-dry-sand-lll / safer-1 / face"), "{stderr}");
     assert!(!verdict.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");

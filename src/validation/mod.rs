@@ -28,6 +28,7 @@ mod measure;
 pub mod mutation;
 pub mod report;
 pub mod results;
+mod scenario_files;
 pub mod suite;
 
 use std::time::Instant;

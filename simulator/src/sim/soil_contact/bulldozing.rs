@@ -186,6 +186,19 @@ mod tests {
             (0.0, 0.001)
         );
         assert!((total_pile(&f) - 0.003).abs() < 1e-18);
+        // A node a sole left long ago is free again; the reach is the sole's at the row's y.
+        let mut s = Sweep::default();
+        s.start(&(3..=3));
+        s.add(3, 1e-4, 0.004);
+        f.get_mut(6, 3).stamp = 2;
+        s.deposit(&mut f, 10, 0.0, |y| {
+            if (y - 0.003).abs() < 1e-12 { 0.0053 } else { 0.0 }
+        });
+        assert_eq!(
+            f.get(6, 3).unwrap().pile,
+            0.004,
+            "stamped at step 2, free at step 10"
+        );
     }
 
     // Erosion passes loose soil between free nodes and nothing else: Σ pile is kept to

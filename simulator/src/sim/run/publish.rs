@@ -112,7 +112,7 @@ fn height_field_msg<'a>(header: Header<'a>, tb: &Testbed) -> msgs::SoilHeightFie
     let mut nodes: Vec<DVec3> = field
         .nodes()
         .filter(|(_, _, n)| n.plastic > 0.0 || n.pile != 0.0)
-        .map(|(x, y, n)| DVec3::new(x, y, n.pile - n.plastic))
+        .map(|(x, y, n)| DVec3::new(x, y, n.surface()))
         .collect();
     nodes.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     msgs::SoilHeightField {

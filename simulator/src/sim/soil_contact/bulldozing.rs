@@ -110,7 +110,7 @@ pub fn erode(
     let h = field.spacing();
     field.for_each_node_mut(i0..=i1, j0..=j1, |i, j, n| {
         let k = at(i, j);
-        surface[k] = n.pile - n.plastic;
+        surface[k] = n.surface();
         // Not a node a sole carries or carried last step (its stored energy would change).
         free[k] = n.stamp == 0 || n.stamp + 1 < stamp;
         loose[k] = n.pile.max(0.0);

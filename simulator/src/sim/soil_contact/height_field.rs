@@ -39,6 +39,13 @@ pub struct Node {
     pub foot: usize,
 }
 
+impl Node {
+    /// The height of the node's surface above the undisturbed one [m]: `pile − plastic`.
+    pub fn surface(&self) -> f64 {
+        self.pile - self.plastic
+    }
+}
+
 /// The field's volume balance [m³] ([`HeightField::volumes`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Volumes {
@@ -107,7 +114,7 @@ impl HeightField {
         let a = self.spacing * self.spacing;
         let mut v = Volumes::default();
         for (_, _, n) in self.nodes() {
-            v.change += (n.pile - n.plastic) * a;
+            v.change += n.surface() * a;
             v.deposited += n.pile * a;
             v.removed += n.displaced * a;
             v.moved_abs += n.pile.abs() * a;
@@ -117,7 +124,7 @@ impl HeightField {
 
     /// The height of the soil's surface at node (i, j) above the undisturbed one [m].
     pub fn surface(&self, i: i64, j: i64) -> f64 {
-        self.get(i, j).map_or(0.0, |n| n.pile - n.plastic)
+        self.get(i, j).map_or(0.0, Node::surface)
     }
 
     /// The surface heights of `out.len()` nodes of row j from node `i` on, `step` (±1) apart.
@@ -135,10 +142,7 @@ impl HeightField {
                     tile
                 }
             };
-            *v = tile.map_or(0.0, |t| {
-                let n = &t[index(ik, j)];
-                n.pile - n.plastic
-            });
+            *v = tile.map_or(0.0, |t| t[index(ik, j)].surface());
         }
     }
 

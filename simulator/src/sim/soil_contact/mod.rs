@@ -421,7 +421,7 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
     let (u0, v0) = (u + dp.dot(ex), v + dp.dot(ey));
     let grown = || share - coverage(laws.foot, u0, v0, hu, hv).0;
     let row = (y / h).round() as i64;
-    let above = node.pile.min(node.pile - node.plastic - zs);
+    let above = node.pile.min(node.surface() - zs);
     if above > 0.0 && share > 0.0 && grown() > 0.0 {
         // The moving edge meets soil moved here before, above the sole: loose, it is pushed
         // on, not pressed.

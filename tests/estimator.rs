@@ -162,13 +162,24 @@ fn tau_max_is_not_estimated_outside_the_validated_domain() {
 }
 
 // A parameter left out of `estimator.parameters` is held at the prior's mean with σ 0, and is
-// not reported as identified (the prior is not data).
+// not reported as identified (the prior is not data). Held at the soil's own τ_max, the
+// others are identified; held at the prior's (2 × the truth), the stroke's innovations say
+// the held value does not describe the data: lack of fit, nothing identified.
 #[test]
 fn a_held_parameter_is_not_identified() {
     let r = scenario(0.8, 1);
+    let tau = COHESION + 0.63 / 1.25e-4 * 18f64.to_radians().tan();
+    let last = estimates_with(&r, 1, |s| {
+        s.prior_sigma[2] = 0.0;
+        s.prior_mean[2] = Some(tau);
+    })
+    .pop()
+    .unwrap();
+    assert_eq!((last.1[2], last.2[2]), (tau, 0.0));
+    assert_eq!(last.4, [true, true, false]);
     let last = estimates_with(&r, 1, |s| s.prior_sigma[2] = 0.0).pop().unwrap();
     assert_eq!((last.1[2], last.2[2]), (6500.0, 0.0));
-    assert_eq!(last.4, [true, true, false]);
+    assert_eq!((last.3.as_str(), last.4), ("UNDECIDED", vec![false; 3]));
 }
 
 // Bad [estimator] sections: a clear error naming the field, exit 2.
@@ -229,4 +240,95 @@ fn bad_estimator_sections_are_clear_errors() {
         assert_eq!(o.status.code(), Some(2), "{want}: {err}");
         assert!(err.contains(want), "{want}: {err}");
     }
+}
+
+/// The last estimate of a run of `scenario(0.8, seed)` whose F/T noise has a part
+/// `fraction` proportional to the force, the filter told `told` of it and given the soil's
+/// rate coefficient times `rate`.
+fn last_estimate(seed: u64, fraction: f64, told: f64, rate: f64) -> testbed_sim::identify::online::Estimate {
+    let mut r = scenario(0.8, seed);
+    r.sensors.ft_force_noise_fraction = fraction;
+    let mut spec = EstimatorSpec::of(&r, &soils(), &VehicleDb::builtin())
+        .unwrap()
+        .unwrap();
+    spec.rate *= rate;
+    let tb = build(&r, URDF).unwrap();
+    let mut rig = Rig::of(&r, &tb);
+    rig.ft_noise_fraction = told;
+    let mut estimator = Estimator::new(spec, rig);
+    run_built(&r, tb, seed, &mut NullRecorder, &mut estimator, &|_| {}, &|| {
+        false
+    })
+    .unwrap();
+    estimator.last().unwrap().clone()
+}
+
+/// Over seeds 1..=`seeds` of [`last_estimate`]: how many 95 % intervals hold the truth, per
+/// parameter, and how many runs ended in lack of fit.
+fn coverage(seeds: u64, fraction: f64, told: f64, rate: f64) -> ([usize; 3], usize) {
+    let truth = [
+        KC / 0.01 + KPHI,
+        N,
+        COHESION + 0.63 / 1.25e-4 * 18f64.to_radians().tan(),
+    ];
+    let (mut covered, mut rejected) = ([0; 3], 0);
+    for seed in 1..=seeds {
+        let e = last_estimate(seed, fraction, told, rate);
+        for k in 0..3 {
+            covered[k] += covers(e.values[k], e.sigmas[k], truth[k]) as usize;
+        }
+        if e.lack_of_fit {
+            rejected += 1;
+            assert_eq!(
+                (e.verdict, e.identified),
+                ("UNDECIDED", [false; 3]),
+                "seed {seed}"
+            );
+        }
+    }
+    (covered, rejected)
+}
+
+// Issue 28, item 5: the 95 % intervals on both noise models, 200 seeds each (the scenario's
+// 2 mN F/T noise alone, and with 10 % of the force on top, the filter told of it). Measured:
+// k_eq / n / τ_max covered 179 / 195 / 200 and 174 / 196 / 200 of 200, no lack of fit.
+// n and τ_max cover (τ_max conservatively: its σ is the model error's floor). k_eq does not
+// reach 95 %: it is extrapolated to z = 1 m, so n's bias (−2.7 %, −0.67 σ) moves it by −17 %
+// (−1.0 σ). The bias grows with the leg's lean in the settle (noise-free: n +0.4 % at 3°,
+// −2.0 % at the scenario's 6°, −3.5 % at 9°; the settle's W/A falls 3 % to 6 % under k zⁿ as
+// z grows at 6°). Its cause in the emergent soil is not pinned down: neither the wedge's weight
+// nor the flanks' friction (each turned off) changes it. The bound below states the
+// shortfall; it does not excuse it.
+#[test]
+fn the_intervals_cover_on_both_noise_models() {
+    for (fraction, k_eq_min) in [(0.0, 170), (0.1, 165)] {
+        let (covered, rejected) = coverage(200, fraction, fraction, 1.0);
+        assert!(
+            covered[0] >= k_eq_min && covered[1] >= 184 && covered[2] >= 184,
+            "F/T noise fraction {fraction}: covered {covered:?} of 200"
+        );
+        assert!(
+            rejected <= 10,
+            "fraction {fraction}: {rejected} false alarms of 200"
+        );
+    }
+}
+
+// The lack-of-fit test on the innovations (20 seeds each; measured on 40). Under 30 % of the
+// force as F/T noise: the filter told of it covers τ_max in 40 of 40 with no lack of fit, and
+// one whose variance is taken at the reading rather than at the prediction (weighing low
+// readings up) covered it in 26 of 40 (τ_max −8 %); the filter not told of it rejects its own
+// model in 38 of 40; one given 10 × the soil's rate coefficient in 40 of 40 (its k_eq
+// −68 %). A rejected estimate names no parameter identified and gives no GO.
+#[test]
+fn the_innovations_reject_a_filter_whose_model_is_wrong() {
+    let (covered, rejected) = coverage(20, 0.3, 0.3, 1.0);
+    assert!(
+        covered[2] >= 18 && rejected <= 2,
+        "told: covered {covered:?}, rejected {rejected}"
+    );
+    let (_, rejected) = coverage(20, 0.3, 0.0, 1.0);
+    assert!(rejected >= 16, "not told: rejected {rejected} of 20");
+    let (_, rejected) = coverage(20, 0.0, 0.0, 10.0);
+    assert!(rejected >= 18, "rate x 10: rejected {rejected} of 20");
 }

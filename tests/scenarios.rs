@@ -62,7 +62,13 @@ fn variant(dir: &std::path::Path, tag: &str, from: &str, to: &str) -> std::path:
 
 #[test]
 fn bad_scenarios_are_clear_errors_before_the_run() {
-    let cases: [(&str, &str, &str, &[&str]); 28] = [
+    let cases: [(&str, &str, &str, &[&str]); 29] = [
+        (
+            "noise-fraction",
+            "ft_force_noise_n = 0.002",
+            "ft_force_noise_n = 0.002\nft_force_noise_fraction = 1.5",
+            &["sensors.ft_force_noise_fraction = 1.5", "[0, 1)"],
+        ),
         // Gains and stiffnesses the step cannot integrate at dt (issue 16): named before the
         // run, with the bound at this dt.
         (

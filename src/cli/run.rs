@@ -225,6 +225,19 @@ fn summary_text(s: &RunSummary, estimate: Option<&Estimate>) -> String {
             })
             .collect();
         let _ = writeln!(t, "  estimate (sensors only, 1σ): {}", values.join(", "));
+        let i = &e.innovations;
+        let _ = writeln!(
+            t,
+            "  innovations: chi2 {:.1} over {} updates (p = {:.3}): {}",
+            i.chi2,
+            i.count,
+            i.p_value(),
+            if e.lack_of_fit {
+                "LACK OF FIT, the filter's model does not describe the data: nothing identified"
+            } else {
+                "consistent with the filter's model"
+            }
+        );
         let _ = writeln!(
             t,
             "  live verdict: {} (available {:.3} N, 95 %: {:.3} to {:.3} N; required {:.3} N)",

@@ -470,8 +470,14 @@ ros_msg! {
         values: Vec<f64> = "float64[]",
         /// Their 1-sigma.
         sigmas: Vec<f64> = "float64[]",
-        /// Whether the data identify each (estimated, 95 % interval narrower than the value, sigma at most half the prior's).
+        /// Whether the data identify each (estimated, 95 % interval narrower than the value, sigma at most half the prior's, no lack of fit).
         identified: Vec<bool> = "bool[]",
+        /// The sum over the updates so far of innovation^2 / its predicted variance (chi-square with one degree of freedom per update when the filter's model describes the data).
+        innovation_chi2: f64 = "float64",
+        /// The updates summed.
+        innovation_count: u32 = "uint32",
+        /// Whether that sum exceeds its chi-square 95 % point: the law, its error model or the prior does not describe the data; the parameters are then not identified and the verdict is UNDECIDED.
+        lack_of_fit: bool = "bool",
         /// The soil's rate coefficient the settle was read with [Pa s/m] (known, not estimated).
         rate_pa_s_m: f64 = "float64",
         /// The normal stress tau_max is stated at [Pa].

@@ -77,6 +77,9 @@ pub struct SensorSpec {
     pub ft_rate_hz: f64,
     /// F/T force noise [N].
     pub ft_force_noise: f64,
+    /// F/T force noise proportional to the reading: 1σ per axis as a fraction of that axis's
+    /// force, in quadrature with `ft_force_noise`.
+    pub ft_force_noise_fraction: f64,
     /// F/T torque noise [N·m].
     pub ft_torque_noise: f64,
     /// F/T force bias in the sensor frame [N].
@@ -164,14 +167,13 @@ impl Sensors {
     pub fn sample(&mut self, tb: &Testbed, k: u64, all: bool) -> Readings {
         let encoder = encoder(tb.carriage_position(), self.spec.encoder_resolution);
         let mocap = self.mocap.due(k).then(|| self.markers(tb));
-        let s = &self.spec;
         let ft = (all && self.ft.due(k)).then(|| {
             let (f, t) = tb.ft_sensor();
-            let force = self.ft_noise.add3(f + s.ft_force_bias, s.ft_force_noise);
-            (force, self.ft_noise.add3(t, s.ft_torque_noise))
+            let force = self.ft_force(f + self.spec.ft_force_bias);
+            (force, self.ft_noise.add3(t, self.spec.ft_torque_noise))
         });
         let pot_compression =
-            (all && self.pot.due(k)).then(|| self.pot_noise.add(tb.leg_compression(), s.pot_noise));
+            (all && self.pot.due(k)).then(|| self.pot_noise.add(tb.leg_compression(), self.spec.pot_noise));
         let load_cell = (all && self.ft.due(k)).then(|| {
             self.load_cell_noise
                 .add(tb.load_cell().tow, self.spec.load_cell_noise)
@@ -190,6 +192,19 @@ impl Sensors {
             tf_due: all && self.tf.due(k),
             kinematics,
         }
+    }
+
+    /// The F/T force reading of the force `f` [N]: each axis with noise of its own σ, the
+    /// constant part and the part proportional to that axis's force in quadrature.
+    fn ft_force(&mut self, f: DVec3) -> DVec3 {
+        let (a, r) = (self.spec.ft_force_noise, self.spec.ft_force_noise_fraction);
+        if r == 0.0 {
+            return self.ft_noise.add3(f, a);
+        }
+        let sigma = |v: f64| a.hypot(r * v);
+        let x = self.ft_noise.add(f.x, sigma(f.x));
+        let y = self.ft_noise.add(f.y, sigma(f.y));
+        DVec3::new(x, y, self.ft_noise.add(f.z, sigma(f.z)))
     }
 
     /// The markers with noise, occluded below the soil surface.
@@ -252,6 +267,38 @@ mod tests {
             3.0 + 0.1 * twin.standard(),
         );
         assert_eq!(a.add3(v, 0.1), want);
+    }
+
+    // The F/T force's noise: each axis's σ is hypot(σ_a, r |f|) from the F/T stream, so an
+    // axis at zero force has σ_a only, and a reading 10 × larger has 10 × the proportional
+    // part; with r = 0 the reading is the additive one, sample for sample.
+    #[test]
+    fn the_proportional_noise_scales_with_each_axis() {
+        let spec = |r: f64| SensorSpec {
+            ft_rate_hz: 1000.0,
+            ft_force_noise: 0.01,
+            ft_force_noise_fraction: r,
+            ft_torque_noise: 0.0,
+            ft_force_bias: DVec3::ZERO,
+            load_cell_noise: 0.0,
+            pot_rate_hz: 1000.0,
+            pot_noise: 0.0,
+            mocap_rate_hz: 200.0,
+            mocap_noise: 0.0,
+            tf_rate_hz: 200.0,
+            encoder_resolution: 1e-5,
+        };
+        let mut s = Sensors::new(&spec(0.1), 1e-3, 7);
+        let mut twin = Noise::new(7, 1);
+        let f = DVec3::new(0.0, 1.0, -10.0);
+        let want = DVec3::new(
+            0.01 * twin.standard(),
+            1.0 + 0.01f64.hypot(0.1) * twin.standard(),
+            -10.0 + 0.01f64.hypot(1.0) * twin.standard(),
+        );
+        assert_eq!(s.ft_force(f), want);
+        let (mut plain, mut twin) = (Sensors::new(&spec(0.0), 1e-3, 7), Noise::new(7, 1));
+        assert_eq!(plain.ft_force(f), twin.add3(f, 0.01));
     }
 
     // 1 kHz at 1 ms is every step, 200 Hz every fifth, and a rate above 1/dt every step.

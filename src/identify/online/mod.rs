@@ -31,11 +31,18 @@
 //! added to the sensors' noise, and the relative σ of p_ref and of τ_max is kept at least the
 //! model error, so that it does not shrink as if those errors averaged out. The estimate is
 //! conditional on the prior soil's φ, δ, c_a and K and on the rate coefficient.
+//!
+//! The F/T noise the filter assumes is the sensors stage's: a constant σ and a part
+//! proportional to the force (`sensors.ft_force_noise_fraction`), in quadrature. Its
+//! innovations are tested against the variance it predicted for them ([`consistency`]): when
+//! they are too large for its model, the estimate is published with `lack_of_fit`, nothing is
+//! called identified and the verdict is UNDECIDED, as `identify` refuses a record.
 
 //!
 //! - this file: the filter; [`spec`]: the `[estimator]` section and what it resolves to;
 //!   [`observer`]: the filter in the run loop, through the simulator's `StepObserver`.
 
+mod consistency;
 mod observer;
 mod spec;
 
@@ -50,6 +57,7 @@ use crate::sim::scenario::ResolvedScenario;
 use crate::sim::sensors::{Readings, foot_base_from_marker};
 use crate::sim::testbed::Testbed;
 use crate::terramech::{LegModel, ModelOptions, Soil};
+pub use consistency::Innovations;
 pub use observer::Online;
 pub use spec::{EstimatorSection, EstimatorSpec, check_section};
 
@@ -77,8 +85,14 @@ pub struct Estimate {
     /// Their 1σ.
     pub sigmas: [f64; 3],
     /// Whether the data identify each: estimated, its 95 % interval narrower than its value
-    /// (as `identify`), and its σ at most half the prior's.
+    /// (as `identify`), its σ at most half the prior's, and the innovations not rejecting
+    /// the filter's model.
     pub identified: [bool; 3],
+    /// The innovations so far and whether they reject the filter's model
+    /// ([`consistency`]'s test at 95 %).
+    pub innovations: Innovations,
+    /// See `innovations`.
+    pub lack_of_fit: bool,
     /// σ_ref of τ_max [Pa] and the foot's Bekker b [m].
     pub sigma_ref: f64,
     /// See `sigma_ref`.
@@ -112,8 +126,11 @@ pub struct Rig {
     pub window: (f64, f64),
     /// The foot's weight along the bin's normal [N].
     pub foot_weight: f64,
-    /// σ of the F/T force [N] and of the motion capture [m].
+    /// σ of the F/T force [N], its part proportional to the force (a fraction), and σ of the
+    /// motion capture [m].
     pub ft_noise: f64,
+    /// See `ft_noise`.
+    pub ft_noise_fraction: f64,
     /// See `ft_noise`.
     pub mocap_noise: f64,
     /// The leg model of the push (the prior's soil; c replaced per evaluation).
@@ -143,6 +160,7 @@ impl Rig {
                 .map_or((f64::INFINITY, f64::INFINITY), |(a, b)| (a.max(release), b)),
             foot_weight: resolved.foot_weight(tb.foot_mass()),
             ft_noise: resolved.sensors.ft_force_noise,
+            ft_noise_fraction: resolved.sensors.ft_force_noise_fraction,
             mocap_noise: resolved.sensors.mocap_noise,
             leg: c.leg,
             gravity: c.gravity,
@@ -175,6 +193,7 @@ pub struct Estimator {
     encoder: RunningSlope,
     relative: RunningSlope,
     last_update: f64,
+    innovations: Innovations,
     /// The last estimate published.
     last: Option<Estimate>,
 }
@@ -209,6 +228,7 @@ impl Estimator {
             encoder: RunningSlope::default(),
             relative: RunningSlope::default(),
             last_update: f64::NEG_INFINITY,
+            innovations: Innovations::default(),
             last: None,
         }
     }
@@ -287,8 +307,9 @@ impl Estimator {
             return false;
         };
         let span: f64 = self.recent.iter().map(|p| (p.0 - tc).powi(2)).sum();
-        let (area, ft_noise, mocap_noise) = (rig.area, rig.ft_noise / frames.sqrt(), rig.mocap_noise);
-        let model_error = self.spec.model_error;
+        let (area, ft_noise, fraction) = (rig.area, rig.ft_noise, rig.ft_noise_fraction);
+        let foot_weight = rig.foot_weight;
+        let (mocap_noise, model_error) = (rig.mocap_noise, self.spec.model_error);
         let y = load / area;
         let sd_speed = mocap_noise / span.sqrt();
         let mocap_noise = mocap_noise / frames.sqrt();
@@ -296,12 +317,16 @@ impl Estimator {
         let rate = self.spec.rate;
         let model = |x: &V3| {
             let ps = (x[0] + x[1] * lz).exp();
-            // Noise: the F/T reading, the sinkage's (through dp/dz), the speed's and the model's.
-            let var = (ft_noise / area).powi(2)
+            let predicted = ps + rate * zdot;
+            // Noise: the F/T reading's (its proportional part at the predicted force: at the
+            // reading it would weigh low readings up, a bias), the sinkage's (through dp/dz),
+            // the speed's and the model's.
+            let ft = ft_noise.hypot(fraction * (predicted * area - foot_weight));
+            let var = (ft / area).powi(2) / frames
                 + (x[1] * ps / z * mocap_noise).powi(2)
                 + (rate * sd_speed).powi(2)
-                + (model_error * y).powi(2);
-            (ps + rate * zdot, V3::new(ps, ps * lz, 0.0), var)
+                + (model_error * predicted).powi(2);
+            (predicted, V3::new(ps, ps * lz, 0.0), var)
         };
         self.iterated(y, model);
         self.floor_variance(0, model_error * model_error);
@@ -329,13 +354,17 @@ impl Estimator {
         let (x0, p0) = (self.x, self.p);
         let mut x = x0;
         let mut gain = (V3::zeros(), V3::zeros(), 0.0);
-        for _ in 0..ITERATIONS {
+        for i in 0..ITERATIONS {
             let (h, jac, var) = model(&x);
             let ph = p0 * jac;
             let s = jac.dot(&ph) + var;
             if !(s > 0.0 && s.is_finite()) {
                 // Nothing to learn (a held parameter, noise-free and model-error-free).
                 return;
+            }
+            if i == 0 {
+                // At x = x⁻: the innovation and the variance the model predicts for it.
+                self.innovations.add(y - h, s);
             }
             let k = ph / s;
             x = x0 + k * (y - h - jac.dot(&(x0 - x)));
@@ -385,10 +414,15 @@ impl Estimator {
             return false;
         }
         let rig = &self.rig;
-        let var = rig.ft_noise.powi(2)
-            + (dh_dw * rig.ft_noise).powi(2)
+        // The proportional part at the predicted force, as in the settle.
+        let sd_x = rig.ft_noise.hypot(rig.ft_noise_fraction * h);
+        let sd_load = rig
+            .ft_noise
+            .hypot(rig.ft_noise_fraction * (load - rig.foot_weight));
+        let var = sd_x.powi(2)
+            + (dh_dw * sd_load).powi(2)
             + (dh_dz * rig.mocap_noise).powi(2)
-            + (self.spec.model_error * force.x).powi(2);
+            + (self.spec.model_error * h).powi(2);
         // Linear in τ_max (h's slope at the prior τ): one step is the update.
         self.iterated(force.x, |x| (h + dh * (x[2] - tau), V3::new(0.0, 0.0, dh), var));
         let floor = self.spec.model_error * self.x[2];
@@ -428,13 +462,17 @@ impl Estimator {
         // Identified by the data: estimated, its 95 % interval narrower than its value, and
         // its σ at most half the prior's (relative for k_eq and τ_max, as the prior's is).
         let relative = [sd_ln_k, sd(1), sd(2) / x[2].abs()];
+        let lack_of_fit = self.innovations.rejects();
         let identified = [0, 1, 2].map(|k| {
             let sd0 = self.prior_sd[k];
-            sd0 > 0.0 && Z95 * sigmas[k] < values[k].abs() && relative[k] <= 0.5 * sd0
+            sd0 > 0.0 && Z95 * sigmas[k] < values[k].abs() && relative[k] <= 0.5 * sd0 && !lack_of_fit
         });
         let (available, sd_available, required) = self.go_no_go();
         let (low, high) = (available - Z95 * sd_available, available + Z95 * sd_available);
-        let verdict = if low >= required {
+        let verdict = if lack_of_fit {
+            // The model the interval comes from does not describe the data.
+            "UNDECIDED"
+        } else if low >= required {
             "GO"
         } else if high < required {
             "NO-GO"
@@ -446,6 +484,8 @@ impl Estimator {
             values,
             sigmas,
             identified,
+            innovations: self.innovations,
+            lack_of_fit,
             sigma_ref: self.rig.sigma_ref,
             bekker_b: self.rig.b,
             verdict,

@@ -328,6 +328,11 @@ pub struct SensorSection {
     /// F/T force noise [N].
     #[serde(default)]
     pub ft_force_noise_n: f64,
+    /// F/T force noise proportional to the reading: each axis's 1σ as a fraction of that
+    /// axis's force (a load cell whose scatter grows with the load), in quadrature with
+    /// `ft_force_noise_n`; in [0, 1).
+    #[serde(default)]
+    pub ft_force_noise_fraction: f64,
     /// F/T torque noise [N·m].
     #[serde(default)]
     pub ft_torque_noise_n_m: f64,
@@ -372,6 +377,7 @@ impl Default for SensorSection {
         SensorSection {
             ft_rate_hz: default_ft_rate(),
             ft_force_noise_n: 0.0,
+            ft_force_noise_fraction: 0.0,
             ft_torque_noise_n_m: 0.0,
             ft_force_bias_n: [0.0; 3],
             load_cell_noise_n: 0.0,

@@ -383,6 +383,14 @@ impl SensorSection {
             check_non_negative(name, v)?;
         }
         check_positive("sensors.encoder_resolution_mm", self.encoder_resolution_mm)?;
+        check_range(
+            "sensors.ft_force_noise_fraction",
+            self.ft_force_noise_fraction,
+            0.0,
+            false,
+            1.0,
+            true,
+        )?;
         for (k, b) in self.ft_force_bias_n.iter().enumerate() {
             check_range(
                 &format!("sensors.ft_force_bias_n[{k}]"),
@@ -396,6 +404,7 @@ impl SensorSection {
         Ok(SensorSpec {
             ft_rate_hz: self.ft_rate_hz,
             ft_force_noise: self.ft_force_noise_n,
+            ft_force_noise_fraction: self.ft_force_noise_fraction,
             ft_torque_noise: self.ft_torque_noise_n_m,
             ft_force_bias: DVec3::from_array(self.ft_force_bias_n),
             load_cell_noise: self.load_cell_noise_n,

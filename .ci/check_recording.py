@@ -89,7 +89,7 @@ def main(path, expect_estimate=False):
                 assert all(math.isfinite(v) for v in decoded.values), decoded.values
                 assert all(s >= 0.0 for s in decoded.sigmas), decoded.sigmas
                 assert decoded.verdict in ("GO", "NO-GO", "UNDECIDED"), decoded.verdict
-                assert decoded.innovation_chi2 >= 0.0 and decoded.innovation_count > 0
+                assert decoded.innovation_chi2 >= 0.0 and math.isfinite(decoded.innovation_chi2)
                 assert not decoded.lack_of_fit or decoded.verdict == "UNDECIDED"
     for topic in list(EXPECTED) + (list(OPTIONAL) if expect_estimate else []):
         assert counts.get(topic, 0) > 0, f"no messages on {topic}"

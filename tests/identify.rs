@@ -35,6 +35,7 @@ fn plates() -> PlateCampaign {
         relative_noise: 0.0,
         gain_error: 0.0,
         unload_rows: 0,
+        sinkage_noise_m: 0.0,
     }
 }
 
@@ -478,6 +479,14 @@ fn bad_identification_input_is_a_clear_error() {
             assert!(err.contains(n), "{name}: `{n}` in {err}");
         }
     }
+    let p = write(&dir, "p.csv", &plate_csv(&plates(), 1));
+    let o = cli(&["identify", "--plate", &p, "--sinkage-sd-mm=-0.5"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("sinkage_sd_mm = -0.5") && err.contains("[0, 100]"),
+        "{err}"
+    );
     let s = write(&dir, "s.csv", &shear_csv(&shears(), 1));
     let o = cli(&["identify", "--shear", &s]);
     assert_eq!(o.status.code(), Some(2));
@@ -973,6 +982,7 @@ fn issue_campaign() -> PlateCampaign {
         relative_noise: 0.03,
         gain_error: 0.0,
         unload_rows: 8,
+        sinkage_noise_m: 0.0,
     }
 }
 
@@ -1462,4 +1472,53 @@ fn coverage(c: &PlateCampaign, opt: &Options, seeds: u64) -> [(usize, f64); 4] {
         }
     }
     acc
+}
+
+/// Over `seeds` of issue 28's campaign with sinkages read with error `sd` [m] (every row
+/// loading, no tail: `--unordered`, as-given datum, proportional noise, no offsets), fitted
+/// with `--sinkage-sd` `told` [m]: for n and k_φ the coverage and the mean standardized error.
+fn eiv_campaign(sd: f64, told: f64, seeds: u64) -> [(f64, f64); 2] {
+    let c = PlateCampaign {
+        unload_rows: 0,
+        sinkage_noise_m: sd,
+        ..issue_campaign()
+    };
+    let opt = Options {
+        datum: plate::Datum::AsGiven,
+        unordered: true,
+        offsets: false,
+        noise: testbed_sim::identify::fit::Noise::Proportional,
+        sinkage_sd: told,
+        ..Options::default()
+    };
+    let mut acc = [(0.0, 0.0); 2];
+    for seed in 0..seeds {
+        let r = plate_fit_with(&c, seed, &opt);
+        for (k, (name, truth)) in [("n", c.n), ("kphi", c.kphi)].into_iter().enumerate() {
+            let e = get(&r.parameters, name);
+            acc[k].0 += covers(e, truth) as u8 as f64 / seeds as f64;
+            acc[k].1 += (e.value.unwrap() - truth) / e.stderr.unwrap() / seeds as f64;
+        }
+    }
+    acc
+}
+
+// Errors in the sinkage (issue 28, item 4): issue 28's campaign with every sinkage read with
+// a 0.5 mm error (a digitized figure's). Fitted at the read sinkages, n and k_φ lean low
+// (200 seeds: mean standardized error −0.63 / −0.66, coverage 91 % / 91 %); the
+// errors-in-variables fit (`--sinkage-sd-mm 0.5`) takes that out (200 seeds: +0.11 / +0.10,
+// 95 % / 95 %). On exact sinkages told 0.5 mm it over-corrects, conservatively (+0.32 / +0.32,
+// 98 % / 97 %): functional ODR is not consistent in a nonlinear law. 60 seeds here (standard
+// error of a mean standardized error 0.13): catches a fit that ignores the option, and one
+// whose latent sinkages are not moved (both stay at the naive −0.6).
+#[test]
+fn errors_in_the_sinkage_are_taken_out_by_the_odr_fit() {
+    let naive = eiv_campaign(0.0005, 0.0, 60);
+    let odr = eiv_campaign(0.0005, 0.0005, 60);
+    for k in 0..2 {
+        eprintln!("parameter {k}: naive {:?}, odr {:?}", naive[k], odr[k]);
+        assert!(naive[k].1 < -0.3, "parameter {k}: naive {:?}", naive[k]);
+        assert!(odr[k].1.abs() < 0.35, "parameter {k}: odr {:?}", odr[k]);
+        assert!(odr[k].0 >= 0.88, "parameter {k}: odr {:?}", odr[k]);
+    }
 }

@@ -11,6 +11,7 @@ use crate::identify::record::{RecordMeta, samples, soil_record};
 use crate::identify::rig::Rig;
 use crate::identify::table::Table;
 use crate::identify::{plate, shear};
+use crate::terramech::error::check_range;
 
 /// What `identify` writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -91,6 +92,11 @@ pub struct IdentifyArgs {
     /// residuals and reported as residuals.noise_power).
     #[arg(long, value_enum, default_value_t = NoiseArg::Additive)]
     noise: NoiseArg,
+    /// The plate tests' sinkage reading error, 1σ [mm] (a digitized figure's, a transducer's):
+    /// above 0 the plate fit is errors-in-variables (orthogonal distance regression), which
+    /// takes out the bias a fit at the read sinkages has where the law curves over ±σ.
+    #[arg(long, default_value_t = 0.0)]
+    sinkage_sd_mm: f64,
     #[arg(long, value_enum, default_value_t = IdentifyFormat::Toml)]
     format: IdentifyFormat,
     /// Also write charts of the data, the fit and the residuals (PNG and SVG) into DIR.
@@ -184,6 +190,10 @@ fn plate_options(a: &IdentifyArgs) -> anyhow::Result<plate::Options> {
             (Some(SinkageDatum::FirstRow) | None, false) => plate::Datum::FirstRow,
         },
         unordered: a.unordered,
+        sinkage_sd: {
+            check_range("sinkage_sd_mm", a.sinkage_sd_mm, 0.0, false, 100.0, false)?;
+            a.sinkage_sd_mm * 1e-3
+        },
         noise: match a.noise {
             NoiseArg::Additive => Noise::Additive,
             NoiseArg::Proportional => Noise::Proportional,

@@ -254,6 +254,18 @@ fn spread_of(spread: &[f64], i: usize) -> f64 {
     spread.get(i).copied().unwrap_or(1.0)
 }
 
+/// The fit at fixed θ and offsets, its residuals and sandwich covariance taken with the
+/// relative spreads `spread` and robust scale `scale`: for an estimate made another way (the
+/// errors-in-variables fit's, [`super::errors_in_variables`]) whose points have the spreads
+/// given.
+pub fn at_spread(curve: &dyn Curve, theta: &[f64], offsets: &[f64], scale: f64, spread: &[f64]) -> Fit {
+    let x = Params {
+        theta: DVector::from_column_slice(theta),
+        offsets: DVector::from_column_slice(offsets),
+    };
+    finish(curve, x, scale, 0, spread)
+}
+
 /// Re-estimations of the robust scale (it settles in a handful on any data seen).
 const MAX_SCALE_PASSES: usize = 15;
 /// Levenberg–Marquardt iterations per scale.

@@ -14,6 +14,7 @@
 //! [`online`] is the on-line estimator that a run's `[estimator]` puts in the loop: it
 //! observes the run through the simulator's `StepObserver`.
 
+pub mod errors_in_variables;
 pub mod fit;
 pub mod lack_of_fit;
 pub mod online;

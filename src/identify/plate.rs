@@ -19,6 +19,7 @@
 use anyhow::bail;
 use serde::Serialize;
 
+use super::errors_in_variables::{XCurve, odr_fit};
 use super::fit::{self, Curve, Fit};
 use super::lack_of_fit::{self, LackOfFit};
 use super::ordering;
@@ -171,7 +172,19 @@ impl Curve for PlateCurve {
         self.points[i].4
     }
     fn model(&self, th: &[f64], i: usize, g: &mut [f64]) -> f64 {
-        let (_, b, a, z, _) = self.points[i];
+        self.model_x(th, i, self.points[i].3, g)
+    }
+}
+
+impl XCurve for PlateCurve {
+    fn x(&self, i: usize) -> f64 {
+        self.points[i].3
+    }
+    fn set_x(&mut self, i: usize, x: f64) {
+        self.points[i].3 = x;
+    }
+    fn model_x(&self, th: &[f64], i: usize, z: f64, g: &mut [f64]) -> f64 {
+        let (_, b, a, _, _) = self.points[i];
         let last = self.dim() - 1;
         let zn = if z > 0.0 { z.powf(th[last]) } else { 0.0 };
         let w = 1.0 / b - 1.0 / self.b_ref;
@@ -252,6 +265,9 @@ pub struct Options {
     /// Every row of a trial is on its loading branch, at its sinkage as given (digitized or
     /// pre-sorted data, whose order is not the order acquired).
     pub unordered: bool,
+    /// The sinkages' reading error, 1σ [m]: above 0, the fit is errors-in-variables
+    /// ([`super::errors_in_variables`]).
+    pub sinkage_sd: f64,
 }
 
 impl Default for Options {
@@ -262,6 +278,7 @@ impl Default for Options {
             datum: Datum::FirstRow,
             noise: fit::Noise::Additive,
             unordered: false,
+            sinkage_sd: 0.0,
         }
     }
 }
@@ -305,11 +322,11 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
         split: sizes.len() > 1,
         b_ref,
     };
-    let mut fit = fit::huber_fit_noise(&curve, &start(&curve), opt.offsets, opt.noise)?;
+    let mut fit = plate_fit(&mut curve, opt)?;
     if curve.split && fit.cov.is_none() {
         // Sizes so close that the split is singular: fit what the data pin.
         curve.split = false;
-        fit = fit::huber_fit_noise(&curve, &start(&curve), opt.offsets, opt.noise)?;
+        fit = plate_fit(&mut curve, opt)?;
     }
     set_offsets(&mut summaries, &curve, &fit);
     let (parameters, correlation) = estimates(&fit, &sizes, b_ref, opt);
@@ -337,6 +354,17 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
         points: curve.points.iter().map(|p| (p.0, p.3, p.4)).collect(),
         fit,
     })
+}
+
+/// The robust fit of `curve` under `opt`'s error model, errors-in-variables when the
+/// sinkages have a reading error.
+fn plate_fit(curve: &mut PlateCurve, opt: &Options) -> Result<Fit, fit::FitError> {
+    let theta0 = start(curve);
+    if opt.sinkage_sd > 0.0 {
+        odr_fit(curve, &theta0, opt.offsets, opt.noise, opt.sinkage_sd)
+    } else {
+        fit::huber_fit_noise(curve, &theta0, opt.offsets, opt.noise)
+    }
 }
 
 /// Each trial's fitted offset, and its size against the range of the fitted law over the

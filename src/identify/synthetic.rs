@@ -42,6 +42,9 @@ pub struct PlateCampaign {
     /// Rows of an unloading tail after the deepest sinkage, on the elastic rebound line down
     /// to zero force at 90 % of it (rows the loading branch leaves out).
     pub unload_rows: usize,
+    /// The sinkages' reading error, 1σ [m] (a digitized figure's, a transducer's): each row's
+    /// sinkage as written is its true one plus this times a standard normal.
+    pub sinkage_noise_m: f64,
 }
 
 /// A shear campaign at several normal stresses.
@@ -94,7 +97,12 @@ pub fn plate_csv(c: &PlateCampaign, seed: u64) -> String {
                     + tare
                     + c.noise_n * noise.standard()
                     + outlier(c.messy, c.noise_n, &mut noise);
-                let _ = writeln!(out, "p{trial},{d},{:.7},{f:.4}", z + zero);
+                // Drawn only when asked for, as the relative noise.
+                let read = match c.sinkage_noise_m {
+                    0.0 => 0.0,
+                    sd => sd * noise.standard(),
+                };
+                let _ = writeln!(out, "p{trial},{d},{:.7},{f:.4}", z + zero + read);
             }
         }
     }
@@ -195,6 +203,7 @@ pub fn sample_plate() -> (PlateCampaign, u64) {
         relative_noise: 0.0,
         gain_error: 0.0,
         unload_rows: 0,
+        sinkage_noise_m: 0.0,
     };
     (c, 2026)
 }

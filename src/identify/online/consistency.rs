@@ -9,9 +9,14 @@
 //! 95 % point says the law, the error model or the prior does not describe what the sensors
 //! saw: the estimate is then not called identified and the GO/NO-GO waits.
 //!
-//! The model error in R is shared by consecutive updates (the module docs of the filter), so
-//! the ν are not quite independent and the test is approximate: its false-alarm rate is
-//! measured (tests/estimator.rs), not assumed.
+//! **The sum is not χ²(m) here, and the test is conservative.** The filter counts its model
+//! error twice, in R at every update and in the floor it keeps under P (the model error is
+//! shared by consecutive updates and must not average out), so S runs above the innovations'
+//! variance: on `scenarios/estimator_driven.toml` Σ ν²/S / m is 0.2 (0.4 with 10 % proportional
+//! noise). It fired in none of 400 runs of a filter whose model is right, and it catches misfits
+//! larger than the model error (tests/estimator.rs): it is a guard against a gross misfit, not
+//! a calibrated 5 % test. Once it rejects it stays rejected for the run: the data seen contain
+//! the misfit whatever comes after, and a later GO would rest on it.
 
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
@@ -25,6 +30,8 @@ pub struct Innovations {
     pub chi2: f64,
     /// The updates summed.
     pub count: u32,
+    /// Whether the test has rejected at any update so far.
+    pub rejected: bool,
 }
 
 impl Innovations {
@@ -32,6 +39,7 @@ impl Innovations {
     pub fn add(&mut self, nu: f64, s: f64) {
         self.chi2 += nu * nu / s;
         self.count += 1;
+        self.rejected |= self.rejects();
     }
 
     /// P(χ²(m) ≥ Σ ν²/S); 1 before any update.
@@ -56,13 +64,22 @@ mod tests {
     // 1.3.6.7.4): a sum just under is kept, just over rejected.
     #[test]
     fn the_test_rejects_beyond_the_chi_square_point() {
-        let at = |chi2: f64, count: u32| Innovations { chi2, count };
+        let at = |chi2: f64, count: u32| Innovations {
+            chi2,
+            count,
+            rejected: false,
+        };
         assert!(!at(3.83, 1).rejects() && at(3.85, 1).rejects());
         assert!(!at(18.29, 10).rejects() && at(18.33, 10).rejects());
         assert_eq!(Innovations::default().p_value(), 1.0);
         let mut i = Innovations::default();
         i.add(2.0, 4.0);
         i.add(-3.0, 1.0);
-        assert_eq!((i.chi2, i.count), (10.0, 2));
+        assert_eq!((i.chi2, i.count, i.rejected), (10.0, 2, true));
+        // Latched: small innovations after a rejection do not clear it.
+        for _ in 0..20 {
+            i.add(0.0, 1.0);
+        }
+        assert!(!i.rejects() && i.rejected);
     }
 }

@@ -416,9 +416,9 @@ impl Estimator {
         let rig = &self.rig;
         // The proportional part at the predicted force, as in the settle.
         let sd_x = rig.ft_noise.hypot(rig.ft_noise_fraction * h);
-        let sd_load = rig
-            .ft_noise
-            .hypot(rig.ft_noise_fraction * (load - rig.foot_weight));
+        // The load's noise at the servo's set-point, not at this frame's reading.
+        let set_point = rig.sigma_ref * rig.area - rig.foot_weight;
+        let sd_load = rig.ft_noise.hypot(rig.ft_noise_fraction * set_point);
         let var = sd_x.powi(2)
             + (dh_dw * sd_load).powi(2)
             + (dh_dz * rig.mocap_noise).powi(2)
@@ -462,7 +462,7 @@ impl Estimator {
         // Identified by the data: estimated, its 95 % interval narrower than its value, and
         // its σ at most half the prior's (relative for k_eq and τ_max, as the prior's is).
         let relative = [sd_ln_k, sd(1), sd(2) / x[2].abs()];
-        let lack_of_fit = self.innovations.rejects();
+        let lack_of_fit = self.innovations.rejected;
         let identified = [0, 1, 2].map(|k| {
             let sd0 = self.prior_sd[k];
             sd0 > 0.0 && Z95 * sigmas[k] < values[k].abs() && relative[k] <= 0.5 * sd0 && !lack_of_fit

@@ -1511,6 +1511,20 @@ fn eiv_campaign(sd: f64, told: f64, seeds: u64) -> [(f64, f64); 2] {
 // 98 % / 97 %): functional ODR is not consistent in a nonlinear law. 60 seeds here (standard
 // error of a mean standardized error 0.13): catches a fit that ignores the option, and one
 // whose latent sinkages are not moved (both stay at the naive −0.6).
+// The 200-seed measurement the comment above and the README quote:
+// `cargo test --release --test identify -- --ignored --nocapture errors_in_the_sinkage_over`.
+#[test]
+#[ignore]
+fn errors_in_the_sinkage_over_200_seeds() {
+    for (sd, told) in [(0.0005, 0.0), (0.0005, 0.0005), (0.0, 0.0005)] {
+        let r = eiv_campaign(sd, told, 200);
+        eprintln!(
+            "read ±{sd} m, told {told} m: n coverage {:.3}, mean z {:+.2}; k_phi {:.3}, {:+.2}",
+            r[0].0, r[0].1, r[1].0, r[1].1
+        );
+    }
+}
+
 #[test]
 fn errors_in_the_sinkage_are_taken_out_by_the_odr_fit() {
     let naive = eiv_campaign(0.0005, 0.0, 60);

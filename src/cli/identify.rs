@@ -192,6 +192,15 @@ fn plate_options(a: &IdentifyArgs) -> anyhow::Result<plate::Options> {
         unordered: a.unordered,
         sinkage_sd: {
             check_range("sinkage_sd_mm", a.sinkage_sd_mm, 0.0, false, 100.0, false)?;
+            if a.sinkage_sd_mm > 0.0 && !a.unordered {
+                // Re-zeroed on a first row, the errors are differences sharing that row's;
+                // picked by the loading-branch rule, the rows read high are kept: neither is
+                // the independent reading error the fit models.
+                bail!(
+                    "--sinkage-sd-mm {} needs --unordered (every row at its sinkage as given, as digitized data are): the loading-branch rule and the first-row datum would select and correlate the sinkages' errors",
+                    a.sinkage_sd_mm
+                );
+            }
             a.sinkage_sd_mm * 1e-3
         },
         noise: match a.noise {

@@ -6,10 +6,14 @@
 //! minimise Σ ρ((yᵢ − o_t − f(θ, x̂ᵢ)) / σᵢ) + Σ ((xᵢ − x̂ᵢ) / σ_x)²   over θ, offsets, x̂
 //! ```
 //! by blocks: the x̂ᵢ, each on its own at fixed θ (one-dimensional, a golden-section search
-//! within ±6 σ_x of xᵢ), then θ and the offsets by the robust fit of [`fit`] at those x̂ᵢ;
-//! each block lowers the sum, so the passes converge to the joint optimum. A least-squares fit
-//! at the read xᵢ is biased where the law curves over ±σ_x (the points of small sinkage with
-//! n < 1): the latent x̂ᵢ take that error out.
+//! within ±6 σ_x of xᵢ, on the squared force misfit), then θ and the offsets by the robust fit
+//! of [`fit`] at those x̂ᵢ (its own Huber scale and, proportional, its own spreads). The two
+//! blocks do not minimise one objective exactly (squared misfit against Huber's), so this is a
+//! fixed-point iteration, not a proven descent: it stops when a pass moves θ by under 10⁻⁶ of
+//! itself or after [`PASSES`] (on the test campaign it usually takes them all: 0.6 s against
+//! 0.01 s). A fit at the read xᵢ is biased where the law curves over ±σ_x (small sinkages
+//! with n < 1); the latent x̂ᵢ take most of that error out (tests/identify.rs). A force
+//! outlier drags its x̂ᵢ to the ±6 σ_x bound: the x̂-step is not robust.
 //!
 //! The force's σᵢ = s vᵢ (vᵢ the error model's relative spread). s is not the projected
 //! residuals' scale, which the x̂ᵢ shrink (taking it would let s and the x̂ᵢ collapse onto

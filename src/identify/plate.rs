@@ -360,6 +360,9 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
 /// sinkages have a reading error.
 fn plate_fit(curve: &mut PlateCurve, opt: &Options) -> Result<Fit, fit::FitError> {
     let theta0 = start(curve);
+    if !(opt.sinkage_sd >= 0.0 && opt.sinkage_sd.is_finite()) {
+        return Err(fit::FitError::NotFinite);
+    }
     if opt.sinkage_sd > 0.0 {
         odr_fit(curve, &theta0, opt.offsets, opt.noise, opt.sinkage_sd)
     } else {

@@ -11,6 +11,7 @@ mod grid;
 mod identify;
 mod list;
 mod predict;
+mod rover;
 mod run;
 mod sweep;
 mod validate;
@@ -60,6 +61,9 @@ enum Command {
     Identify(identify::IdentifyArgs),
     /// Many testbed runs over axes, soil draws and seeds, in parallel or sharded; CSV + Parquet.
     Campaign(campaign::CampaignArgs),
+    /// The walking rover of a vehicle (today: its URDF).
+    #[command(subcommand)]
+    Rover(rover::RoverCommand),
 }
 
 /// What a command prints and the exit code it ends with.
@@ -246,6 +250,7 @@ pub fn main() -> ExitCode {
         Command::Validate(a) => validate::run(&a),
         Command::Identify(a) => identify::run(&a).map(Output::from),
         Command::Campaign(a) => campaign::run(&a).map(Output::from),
+        Command::Rover(c) => rover::run(&c).map(Output::from),
     };
     match result.and_then(|out| emit(&out.text).map(|_| out.code)) {
         Ok(code) => ExitCode::from(code),

@@ -9,12 +9,14 @@
 
 mod error;
 mod lookup;
+mod rover;
 mod soils;
 pub mod table1;
 mod vehicles;
 
 pub use error::DataError;
 pub use lookup::{LookupError, close_matches};
+pub use rover::{ROVER_ANALOGUE_FIELDS, Rover, RoverJoint, RoverLink};
 pub use soils::{DEFAULT_ADHESION_OVER_COHESION, DEFAULT_DELTA_OVER_PHI, NUMERIC_FIELDS, SoilDb, SoilRecord};
 pub use vehicles::{VehicleDb, VehicleRecord};
 

@@ -46,9 +46,11 @@ struct RawVehicle {
     notes: String,
     #[serde(default)]
     analogue: BTreeMap<String, String>,
+    #[serde(default)]
+    rover: Option<super::rover::RawRover>,
 }
 
-/// Fields a `[vehicle.analogue]` table may name.
+/// Fields a `[vehicle.analogue]` table may name (and [`super::rover::ROVER_ANALOGUE_FIELDS`]).
 const ANALOGUE_FIELDS: [&str; 5] = ["mass_kg", "legs", "foot", "leg_width_m", "stepping_angle_deg"];
 
 /// One reference vehicle: the model constants and where they come from.
@@ -68,6 +70,8 @@ pub struct VehicleRecord {
     pub analogue: BTreeMap<String, String>,
     /// The model constants.
     pub vehicle: Vehicle,
+    /// The walking body, for the rover commands (`None`: they refuse the vehicle).
+    pub rover: Option<super::rover::Rover>,
 }
 
 /// The vehicles of one file, in file order.
@@ -126,10 +130,12 @@ impl VehicleDb {
 
 /// One record, checked: analogue fields, leg count, foot, gaits and the model's domain.
 fn vehicle_record(src: &FileText, id: String, r: RawVehicle) -> Result<VehicleRecord, DataError> {
-    if let Some(k) = r.analogue.keys().find(|k| !ANALOGUE_FIELDS.contains(&k.as_str())) {
+    let known = |k: &str| ANALOGUE_FIELDS.contains(&k) || super::rover::ROVER_ANALOGUE_FIELDS.contains(&k);
+    if let Some(k) = r.analogue.keys().find(|k| !known(k)) {
         let message = format!(
-            "vehicle '{id}' analogue names unknown field '{k}': allowed {}",
-            ANALOGUE_FIELDS.join(", ")
+            "vehicle '{id}' analogue names unknown field '{k}': allowed {}, {}",
+            ANALOGUE_FIELDS.join(", "),
+            super::rover::ROVER_ANALOGUE_FIELDS.join(", ")
         );
         return Err(src.err(r.id.span(), message));
     }
@@ -162,6 +168,17 @@ fn vehicle_record(src: &FileText, id: String, r: RawVehicle) -> Result<VehicleRe
         };
         return Err(src.err(span, format!("vehicle '{id}' field {e}")));
     }
+    let rover = match r.rover {
+        Some(raw) => Some(super::rover::rover(
+            src,
+            &id,
+            raw,
+            vehicle.legs,
+            vehicle.mass,
+            &r.analogue,
+        )?),
+        None => None,
+    };
     Ok(VehicleRecord {
         id,
         name: r.name,
@@ -170,6 +187,7 @@ fn vehicle_record(src: &FileText, id: String, r: RawVehicle) -> Result<VehicleRe
         notes: r.notes,
         analogue: r.analogue,
         vehicle,
+        rover,
     })
 }
 

@@ -17,6 +17,7 @@ pub mod msgs;
 pub mod observe;
 pub mod record;
 pub mod replay;
+pub mod rover;
 pub mod run;
 pub mod scenario;
 pub mod sensors;

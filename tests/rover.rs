@@ -1,0 +1,132 @@
+//! The rover's description (issue 27): `[vehicle.rover]` in the vehicle database and
+//! `testbed-sim rover urdf`. (The walking rover itself is not built yet.)
+
+mod common;
+
+use testbed_sim::data::VehicleDb;
+
+const VEHICLES: &str = include_str!("../assets/vehicles.toml");
+
+// Bad rover sections are errors naming the vehicle, the field, the value and what is
+// allowed, with the file's line: a leg pair without a hip, a length that is not positive, a
+// joint range upside down, legs heavier than the vehicle, a value with neither source nor
+// stated assumption, a key that is not a field.
+#[test]
+fn bad_rover_sections_are_clear_errors() {
+    let cases = [
+        (
+            "hips_x_m = [0.06, 0.0, -0.06]",
+            "hips_x_m = [0.06, 0.0]",
+            "rover.hips_x_m has 2 finite values: allowed one per leg pair (3 for 6 legs)",
+        ),
+        (
+            "femur = { length_m = 0.0325",
+            "femur = { length_m = -0.0325",
+            "rover.femur.length_m = -0.0325: allowed a finite number > 0",
+        ),
+        (
+            "tibia = [0.0, 150.0] }\ntorque_limits_n_m = { coxa = 0.2",
+            "tibia = [150.0, 0.0] }\ntorque_limits_n_m = { coxa = 0.2",
+            "rover.joint_limits_deg.tibia = [150, 0]",
+        ),
+        (
+            "torque_limits_n_m = { coxa = 0.2,",
+            "torque_limits_n_m = { coxa = 0.0,",
+            "rover.torque_limits_n_m.coxa = 0",
+        ),
+        (
+            "foot_mass_kg = 0.003",
+            "foot_mass_kg = 0.2",
+            "leave the body -0.5900 kg of mass_kg = 0.85",
+        ),
+        (
+            "\"rover.hips\" = \"assumption: three hips",
+            "\"rover.hipz\" = \"assumption: three hips",
+            "analogue names unknown field 'rover.hipz'",
+        ),
+        (
+            "foot_mass_kg = 0.003",
+            "foot_mass_kg = 0.003\ngait = \"wave\"",
+            "unknown field `gait`",
+        ),
+    ];
+    for (from, to, want) in cases {
+        assert!(VEHICLES.contains(from), "{from}");
+        let err = VehicleDb::parse("vehicles.toml", &VEHICLES.replacen(from, to, 1))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(want), "{want}: {err}");
+        assert!(err.contains("vehicles.toml"), "{err}");
+    }
+    // Without the assumption and without a source: refused; with a source: accepted.
+    // SAFER-1's hips assumption taken out (the first record's line).
+    let line = VEHICLES
+        .lines()
+        .find(|l| l.starts_with("\"rover.hips\""))
+        .unwrap();
+    let without = VEHICLES.replacen(&format!("{line}\n"), "", 1);
+    assert!(without.len() < VEHICLES.len());
+    let err = VehicleDb::parse("vehicles.toml", &without)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("does not name `rover.hips`"), "{err}");
+    let sourced = without.replacen(
+        "foot_mass_kg = 0.003",
+        "foot_mass_kg = 0.003\nsource = \"a measured rover\"",
+        1,
+    );
+    assert!(VehicleDb::parse("vehicles.toml", &sourced).is_ok());
+}
+
+// The body's mass is what the legs leave: body + legs × leg = the vehicle's mass.
+#[test]
+fn the_masses_sum_to_the_vehicles() {
+    for r in VehicleDb::builtin().records.iter() {
+        if let Some(rover) = &r.rover {
+            let total = rover.body_mass + rover.legs() as f64 * rover.leg_mass();
+            assert!((total - r.vehicle.mass).abs() < 1e-12, "{}: {total}", r.id);
+            assert_eq!(rover.legs(), r.vehicle.legs as usize);
+        }
+    }
+}
+
+// `rover urdf`: stdout, or a file written atomically and not overwritten without --force; a
+// vehicle without a rover, or an unknown one, exits 2 naming it.
+#[test]
+fn rover_urdf_writes_or_refuses() {
+    let o = common::cli(&["rover", "urdf", "--vehicle", "safer-1"]);
+    assert_eq!(o.status.code(), Some(0));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let robot = urdf_rs::read_from_string(&text).unwrap();
+    assert_eq!(robot.joints.len(), 24);
+    let dir = common::temp_dir();
+    let out = dir.path().join("safer.urdf");
+    let o = common::cli(&[
+        "rover",
+        "urdf",
+        "--vehicle",
+        "safer-1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
+    let o = common::cli(&[
+        "rover",
+        "urdf",
+        "--vehicle",
+        "safer-1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    for (id, want) in [
+        ("dfki-scorpion", "vehicle 'dfki-scorpion' has no [vehicle.rover]"),
+        ("nope", "unknown vehicle 'nope'"),
+    ] {
+        let o = common::cli(&["rover", "urdf", "--vehicle", id]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(want), "{err}");
+    }
+}

@@ -1536,3 +1536,65 @@ fn errors_in_the_sinkage_are_taken_out_by_the_odr_fit() {
         assert!(odr[k].0 >= 0.88, "parameter {k}: odr {:?}", odr[k]);
     }
 }
+
+/// Over 400 seeds of two plates (50, 100 mm), one trial each, `points + 1` rows from 0 to 30
+/// mm, Gaussian noise `noise_n` [N], Bekker's n = `n` (k_φ set so that the force at 30 mm is
+/// the n = 1 campaign's): coverage and mean standardized error of n, k_φ, k_c.
+fn few_trials(n: f64, points: usize, noise_n: f64) -> ([f64; 3], [f64; 3]) {
+    let c = PlateCampaign {
+        n,
+        kphi: 820_000.0 * 0.03f64.powf(1.0 - n),
+        diameters_m: vec![0.05, 0.10],
+        trials_per_plate: 1,
+        points,
+        noise_n,
+        ..plates()
+    };
+    let (mut covered, mut z, seeds) = ([0.0; 3], [0.0; 3], 400);
+    for seed in 0..seeds {
+        let r = plate_fit(&c, seed);
+        for (k, (name, truth)) in [("n", c.n), ("kphi", c.kphi), ("kc", c.kc)]
+            .into_iter()
+            .enumerate()
+        {
+            let e = get(&r.parameters, name);
+            covered[k] += covers(e, truth) as u8 as f64 / seeds as f64;
+            z[k] += (e.value.unwrap() - truth) / e.stderr.unwrap() / seeds as f64;
+        }
+    }
+    (covered, z)
+}
+
+// Issue 28: where the curvature could make the Laplace (sandwich) interval poor. Few trials
+// (two plates, one trial each, 11 rows) with n at the ends of the soils' range, 400 seeds:
+// n / k_φ / k_c covered 98.7 / 95.7 / 95.5 % at n = 0.3 and 94.0 / 95.0 / 94.2 % at n = 1.8,
+// mean standardized errors within ±0.09. Where it does break down is measured below, not
+// gated: with 6 rows a trial and 10 N of noise at n = 1.8, k_φ is covered 92.7 % with a mean
+// standardized error of −0.44 and k_c 99.7 %: the interval is symmetric where the estimate's
+// distribution is not (a profile-likelihood interval is what that case needs; not built).
+#[test]
+fn few_trials_at_extreme_n_are_covered() {
+    for n in [0.3, 1.8] {
+        let (covered, z) = few_trials(n, 10, 2.0);
+        for k in 0..3 {
+            assert!(
+                (0.92..=0.99).contains(&covered[k]),
+                "n {n}, parameter {k}: coverage {covered:?}"
+            );
+            assert!(z[k].abs() < 0.15, "n {n}, parameter {k}: mean z {z:?}");
+        }
+    }
+}
+
+// The measurement of the comment above (`-- --ignored --nocapture few_trials_where`).
+#[test]
+#[ignore]
+fn few_trials_where_the_interval_breaks_down() {
+    for (n, points, noise_n) in [(0.3, 10, 2.0), (1.8, 10, 2.0), (0.3, 5, 10.0), (1.8, 5, 10.0)] {
+        let (covered, z) = few_trials(n, points, noise_n);
+        eprintln!(
+            "n {n}, {} rows a trial, noise {noise_n} N: coverage n / kphi / kc {covered:.3?}, mean z {z:+.2?}",
+            points + 1
+        );
+    }
+}

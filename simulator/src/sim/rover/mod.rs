@@ -2,11 +2,13 @@
 //!
 //! - this file: each leg's kinematics, forward and inverse, in the body frame (X forward, Y
 //!   left, Z up, origin at the body's centre);
-//! - [`urdf`]: the rover as a URDF, the same description the testbed is built from.
+//! - [`urdf`]: the rover as a URDF, the same description the testbed is built from;
+//! - [`gait`]: wave, ripple and tripod as foot paths in the body frame, and the static
+//!   stability margin they leave.
 //!
-//! Not yet here (issue 27, visibly unfinished): the rover in rapier, its gaits, joint servos,
+//! Not yet here (issue 27, visibly unfinished): the rover in rapier, its joint servos, the
 //! feet on the soil, the tether. What exists is what they will stand on: the leg geometry,
-//! checked both ways, and the URDF that `check_urdf` accepts.
+//! checked both ways, the URDF that `check_urdf` accepts, and the gaits' foot paths.
 //!
 //! A leg (see [`testbed_model::data::Rover`]): its hip at (x_h, y_h, 0); the coxa yaws by q₁
 //! from the leg's mounting direction (+90° on the left, −90° on the right: outward); the femur
@@ -18,6 +20,7 @@
 //! ```
 //! with c, f, t the coxa, femur and tibia lengths. The sole's centre is the tibia's end.
 
+pub mod gait;
 pub mod urdf;
 
 use std::f64::consts::FRAC_PI_2;
@@ -83,7 +86,7 @@ pub fn inverse(rover: &Rover, i: usize, p: DVec3) -> Result<[f64; 3], Unreachabl
     let cos_knee = ((d2 - f * f - t * t) / (2.0 * f * t)).clamp(-1.0, 1.0);
     let q3 = cos_knee.acos();
     // The femur's angle: the target's elevation plus the angle the bent tibia takes off it.
-    let q2 = z.atan2(r) + (t * q3.sin()).atan2(f + t * q3.cos());
+    let q2 = wrap(z.atan2(r) + (t * q3.sin()).atan2(f + t * q3.cos()));
     Ok([q1, q2, q3])
 }
 

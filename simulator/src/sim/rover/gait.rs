@@ -1,0 +1,270 @@
+//! The rover's gaits as foot paths in the body frame (issue 27), and the static stability
+//! margin they leave.
+//!
+//! A gait is a cycle of period T in which each leg is in stance for the duty factor β of it,
+//! starting at its own phase offset: wave (β = (n − 1)/n, one leg in swing at a time, back to
+//! front on one side, then the other), ripple (β = 2/3, six legs: a wave on each side, the
+//! sides half a cycle apart, so two legs swing at once, one a side), tripod (β = 1/2, alternate legs together). In stance the foot moves
+//! back in a straight line at the commanded body speed v; in swing it returns forward along a
+//! straight line lifted by h sin(π s), s the swing's phase. The stride is the stance's travel,
+//! S = v β T, centred on the leg's neutral foot position.
+//!
+//! The static stability margin: the distance from the body's centre of mass, projected on the
+//! ground, to the nearest edge of the convex hull of the feet in stance (negative outside it;
+//! Song & Waldron, *Machines that Walk*, 1989). The body's centre is taken as the centre of
+//! mass: the legs are symmetric about it, so their masses move it by less than a stride times
+//! the legs' share of the mass.
+
+use std::f64::consts::PI;
+
+use super::super::math::DVec3;
+
+/// The gaits a rover walks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RoverGait {
+    /// One leg in swing at a time: β = (n − 1)/n.
+    Wave,
+    /// Six legs: two in swing, one on each side: β = 2/3.
+    Ripple,
+    /// Alternate legs together: β = 1/2.
+    Tripod,
+}
+
+/// A gait laid out for a rover of `legs` legs (left front to back, then right).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitPlan {
+    /// Duty factor β.
+    pub duty: f64,
+    /// Each leg's phase offset in the cycle, in [0, 1): its stance starts there.
+    pub offsets: Vec<f64>,
+}
+
+impl GaitPlan {
+    /// `gait` for `legs` legs; an error naming what it needs when it has no layout for them.
+    pub fn new(gait: RoverGait, legs: usize) -> Result<GaitPlan, String> {
+        if legs < 4 || legs % 2 != 0 {
+            return Err(format!("a rover needs an even number of legs, 4 or more: {legs}"));
+        }
+        let per_side = legs / 2;
+        let n = legs as f64;
+        // The swing order of the wave: the left side back to front, then the right.
+        let wave_slot = |i: usize| {
+            let (side, k) = (i / per_side, i % per_side);
+            (side * per_side + (per_side - 1 - k)) as f64
+        };
+        Ok(match gait {
+            RoverGait::Wave => GaitPlan {
+                duty: (n - 1.0) / n,
+                // Leg in slot j swings over [j/n, (j+1)/n): its stance starts at (j+1)/n.
+                offsets: (0..legs).map(|i| ((wave_slot(i) + 1.0) / n).fract()).collect(),
+            },
+            RoverGait::Ripple => {
+                if legs != 6 {
+                    return Err(format!("the ripple gait is laid out for six legs, not {legs}"));
+                }
+                // Each side a wave of its three legs (swings a third of the cycle apart), the
+                // sides half a cycle apart: the two back (or front) legs never swing together.
+                // (Half a swing apart, tried first, lifts both back legs for a sixth of the
+                // cycle: a 3.2 mm margin on SAFER-1, under the tripod's.)
+                let slot =
+                    |i: usize| (per_side - 1 - i % per_side) as f64 / 3.0 + 0.5 * (i / per_side) as f64;
+                GaitPlan {
+                    duty: 2.0 / 3.0,
+                    offsets: (0..legs).map(|i| (slot(i) + 1.0 / 3.0).fract()).collect(),
+                }
+            }
+            RoverGait::Tripod => GaitPlan {
+                duty: 0.5,
+                // Left front with right middle with left back…: alternate legs along each side,
+                // the sides in opposition.
+                offsets: (0..legs)
+                    .map(|i| 0.5 * (((i % per_side) + i / per_side) % 2) as f64)
+                    .collect(),
+            },
+        })
+    }
+
+    /// Leg `i` at cycle phase `phase` (any real; the cycle repeats): in stance, and how far
+    /// through its stance or swing, in [0, 1).
+    pub fn leg(&self, i: usize, phase: f64) -> (bool, f64) {
+        let u = (phase - self.offsets[i]).rem_euclid(1.0);
+        if u < self.duty {
+            (true, u / self.duty)
+        } else {
+            (false, (u - self.duty) / (1.0 - self.duty))
+        }
+    }
+
+    /// The legs in stance at `phase`.
+    pub fn in_stance(&self, phase: f64) -> usize {
+        (0..self.offsets.len()).filter(|&i| self.leg(i, phase).0).count()
+    }
+
+    /// Leg `i`'s foot target in the body frame [m] at `phase`, for neutral position `neutral`,
+    /// stride `stride` [m] and swing lift `lift` [m].
+    pub fn foot(&self, i: usize, phase: f64, neutral: DVec3, stride: f64, lift: f64) -> DVec3 {
+        let (stance, s) = self.leg(i, phase);
+        if stance {
+            neutral + DVec3::new(0.5 * stride - stride * s, 0.0, 0.0)
+        } else {
+            neutral + DVec3::new(-0.5 * stride + stride * s, 0.0, lift * (PI * s).sin())
+        }
+    }
+}
+
+/// The static stability margin [m] of the feet `feet` (ground-plane x, y) about the origin:
+/// the distance to the nearest edge of their convex hull, negative when the origin is outside
+/// it or fewer than three feet stand.
+pub fn stability_margin(feet: &[[f64; 2]]) -> f64 {
+    let hull = convex_hull(feet);
+    if hull.len() < 3 {
+        return f64::NEG_INFINITY;
+    }
+    let mut margin = f64::INFINITY;
+    for k in 0..hull.len() {
+        let (a, b) = (hull[k], hull[(k + 1) % hull.len()]);
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        // Counter-clockwise hull: the origin's signed distance to the edge's left.
+        let d = (ex * (-a[1]) - ey * (-a[0])) / ex.hypot(ey);
+        margin = margin.min(d);
+    }
+    margin
+}
+
+/// The convex hull, counter-clockwise (Andrew's monotone chain).
+fn convex_hull(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut p = points.to_vec();
+    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    p.dedup();
+    if p.len() < 3 {
+        return p;
+    }
+    let cross =
+        |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * p.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let points: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
+        for &q in points {
+            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::rover::forward;
+    use proptest::prelude::*;
+    use std::f64::consts::FRAC_PI_2;
+    use testbed_model::data::VehicleDb;
+
+    // Away from the instants a leg changes over, the wave keeps n − 1 feet down, the ripple
+    // four of six, the tripod half: the count the paper's gait summation assumes.
+    #[test]
+    fn each_gait_keeps_its_legs_in_stance() {
+        for (gait, legs, want) in [
+            (RoverGait::Wave, 6, 5),
+            (RoverGait::Wave, 8, 7),
+            (RoverGait::Wave, 4, 3),
+            (RoverGait::Ripple, 6, 4),
+            (RoverGait::Tripod, 6, 3),
+            (RoverGait::Tripod, 4, 2),
+        ] {
+            let plan = GaitPlan::new(gait, legs).unwrap();
+            for k in 0..997 {
+                // Off the changeover instants (multiples of a twenty-fourth or an eighth).
+                let phase = (k as f64 + 0.37) / 997.0;
+                assert_eq!(plan.in_stance(phase), want, "{gait:?} {legs} legs at {phase}");
+            }
+        }
+        assert!(GaitPlan::new(RoverGait::Ripple, 8).is_err());
+        assert!(GaitPlan::new(RoverGait::Wave, 5).is_err());
+    }
+
+    // The tripod's stance sets: left front, right middle, left back, then the others.
+    #[test]
+    fn the_tripods_alternate() {
+        let plan = GaitPlan::new(RoverGait::Tripod, 6).unwrap();
+        let down: Vec<bool> = (0..6).map(|i| plan.leg(i, 0.25).0).collect();
+        assert_eq!(down, [true, false, true, false, true, false]);
+    }
+
+    proptest! {
+        // A foot in stance moves back at the body's speed (stride / stance time), and the path
+        // is continuous where stance and swing meet.
+        #[test]
+        fn stance_moves_back_at_the_body_speed(leg in 0usize..6, phase in 0.0f64..1.0) {
+            let plan = GaitPlan::new(RoverGait::Wave, 6).unwrap();
+            let (neutral, stride, lift) = (DVec3::new(0.1, 0.1, -0.07), 0.03, 0.02);
+            let h = 1e-7;
+            let (a, b) = (plan.foot(leg, phase, neutral, stride, lift), plan.foot(leg, phase + h, neutral, stride, lift));
+            if plan.leg(leg, phase).0 && plan.leg(leg, phase + h).0 {
+                // d x / d phase = −stride / duty: in time, −v.
+                prop_assert!(((b.x - a.x) / h + stride / plan.duty).abs() < 1e-5);
+                prop_assert!((b.z - a.z).abs() < 1e-12);
+            } else {
+                prop_assert!((b - a).length() < 1e-5, "jump {a} -> {b}");
+            }
+        }
+    }
+
+    // Gated for issue 27: SAFER-1 at its nominal posture (femur level, tibia down), walking a
+    // stride of a quarter of the leg's reach, keeps its centre inside the support polygon at
+    // every instant of each gait, and more feet down give more margin: measured worst margins
+    // wave 31.7 mm, ripple 26.1 mm, tripod 16.8 mm. Catches a ripple whose two sides swing half
+    // a swing apart (both back legs up together: 3.2 mm, under the tripod's).
+    #[test]
+    fn the_wave_and_the_ripple_are_statically_stable() {
+        let rover = VehicleDb::builtin()
+            .get("safer-1")
+            .unwrap()
+            .rover
+            .clone()
+            .unwrap();
+        let stride = 0.25 * (rover.links[1].length + rover.links[2].length);
+        let neutral: Vec<DVec3> = (0..6)
+            .map(|i| forward(&rover, i, [0.0, 0.0, FRAC_PI_2]))
+            .collect();
+        let mut margins = Vec::new();
+        for gait in [RoverGait::Wave, RoverGait::Ripple, RoverGait::Tripod] {
+            let plan = GaitPlan::new(gait, 6).unwrap();
+            let mut worst = f64::INFINITY;
+            for k in 0..1000 {
+                let phase = (k as f64 + 0.5) / 1000.0;
+                let feet: Vec<[f64; 2]> = (0..6)
+                    .filter(|&i| plan.leg(i, phase).0)
+                    .map(|i| {
+                        let p = plan.foot(i, phase, neutral[i], stride, 0.01);
+                        [p.x, p.y]
+                    })
+                    .collect();
+                worst = worst.min(stability_margin(&feet));
+            }
+            eprintln!("{gait:?}: worst static stability margin {:.1} mm", worst * 1e3);
+            assert!(worst > 0.0, "{gait:?}: margin {worst}");
+            margins.push(worst);
+        }
+        assert!(margins[0] > margins[1] && margins[1] > margins[2], "{margins:?}");
+    }
+
+    // The margin by hand: the unit square's centre is half a side from every edge; a point
+    // outside is negative; two feet give no polygon.
+    #[test]
+    fn the_margin_by_hand() {
+        let square = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
+        assert!((stability_margin(&square) - 1.0).abs() < 1e-12);
+        let shifted: Vec<[f64; 2]> = square.iter().map(|p| [p[0] + 1.5, p[1]]).collect();
+        assert!((stability_margin(&shifted) + 0.5).abs() < 1e-12);
+        assert_eq!(stability_margin(&square[..2]), f64::NEG_INFINITY);
+    }
+}

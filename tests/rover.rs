@@ -49,6 +49,11 @@ fn bad_rover_sections_are_clear_errors() {
             "foot_mass_kg = 0.003\ngait = \"wave\"",
             "unknown field `gait`",
         ),
+        (
+            "hips_x_m = [0.06, 0.0, -0.06]",
+            "hips_x_m = [-0.06, 0.0, 0.06]",
+            "allowed front to back",
+        ),
     ];
     for (from, to, want) in cases {
         assert!(VEHICLES.contains(from), "{from}");
@@ -56,7 +61,11 @@ fn bad_rover_sections_are_clear_errors() {
             .unwrap_err()
             .to_string();
         assert!(err.contains(want), "{want}: {err}");
-        assert!(err.contains("vehicles.toml"), "{err}");
+        let line = err.split("vehicles.toml:").nth(1);
+        assert!(
+            line.is_some_and(|r| r.starts_with(|c: char| c.is_ascii_digit())),
+            "no line: {err}"
+        );
     }
     // Without the assumption and without a source: refused; with a source: accepted.
     // SAFER-1's hips assumption taken out (the first record's line).
@@ -101,25 +110,32 @@ fn rover_urdf_writes_or_refuses() {
     assert_eq!(robot.joints.len(), 24);
     let dir = common::temp_dir();
     let out = dir.path().join("safer.urdf");
-    let o = common::cli(&[
-        "rover",
-        "urdf",
-        "--vehicle",
-        "safer-1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(0));
+    let write = || {
+        common::cli(&[
+            "rover",
+            "urdf",
+            "--vehicle",
+            "safer-1",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    assert_eq!(write().status.code(), Some(0));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
-    let o = common::cli(&[
+    // The second time the file exists: refused without --force.
+    let o = write();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    let forced = [
         "rover",
         "urdf",
         "--vehicle",
         "safer-1",
         "--out",
         out.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+        "--force",
+    ];
+    let o = common::cli(&forced);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     for (id, want) in [
         ("dfki-scorpion", "vehicle 'dfki-scorpion' has no [vehicle.rover]"),
         ("nope", "unknown vehicle 'nope'"),

@@ -3,7 +3,8 @@
 //! The body's mass is what the vehicle's `mass_kg` leaves after the legs, so the two agree.
 //!
 //! Leg frame (each leg's own, at its hip): X outward from the body's side at coxa 0, Z up.
-//! Coxa yaws about Z; femur and tibia pitch about the leg's Y, positive lifting the link's far
+//! Coxa yaws about +Z on both sides (a positive angle swings a left leg back, a right one
+//! forward); femur and tibia pitch about the leg's Y, positive lifting the link's far
 //! end (femur) or folding the tibia down under it. Every link lies along its frame's X at 0.
 
 use serde::Deserialize;
@@ -137,19 +138,7 @@ pub(super) fn rover(
         positive("body.height_m", &r.body.height_m)?,
     ];
     let hip_y = positive("hip_y_m", &r.hip_y_m)?;
-    let xs = r.hips_x_m.get_ref();
-    if 2 * xs.len() != legs as usize || xs.iter().any(|x| !x.is_finite()) {
-        let message = format!(
-            "vehicle '{id}' field rover.hips_x_m has {} finite values: allowed one per leg pair ({} for {legs} legs)",
-            xs.iter().filter(|x| x.is_finite()).count(),
-            legs / 2
-        );
-        return Err(src.err(r.hips_x_m.span(), message));
-    }
-    let hips = [hip_y, -hip_y]
-        .iter()
-        .flat_map(|&y| xs.iter().map(move |&x| [x, y]))
-        .collect();
+    let hips = hips(src, id, &r.hips_x_m, hip_y, legs)?;
     let mut links = [RoverLink {
         length: 0.0,
         mass: 0.0,
@@ -189,6 +178,36 @@ pub(super) fn rover(
         joints,
         source: r.source,
     })
+}
+
+/// The hips: `hips_x_m` front to back, one per leg pair, each at ±`hip_y` [m]; the left side's
+/// first.
+fn hips(
+    src: &FileText,
+    id: &str,
+    xs_spanned: &Spanned<Vec<f64>>,
+    hip_y: f64,
+    legs: u32,
+) -> Result<Vec<[f64; 2]>, DataError> {
+    let xs = xs_spanned.get_ref();
+    if xs.windows(2).any(|w| !(w[0] > w[1])) {
+        let message = format!(
+            "vehicle '{id}' field rover.hips_x_m = {xs:?}: allowed front to back, each hip behind the one before (the legs' names and the wave's order follow it)"
+        );
+        return Err(src.err(xs_spanned.span(), message));
+    }
+    if 2 * xs.len() != legs as usize || xs.iter().any(|x| !x.is_finite()) {
+        let message = format!(
+            "vehicle '{id}' field rover.hips_x_m has {} finite values: allowed one per leg pair ({} for {legs} legs)",
+            xs.iter().filter(|x| x.is_finite()).count(),
+            legs / 2
+        );
+        return Err(src.err(xs_spanned.span(), message));
+    }
+    Ok([hip_y, -hip_y]
+        .iter()
+        .flat_map(|&y| xs.iter().map(move |&x| [x, y]))
+        .collect())
 }
 
 /// The three joints: limits ordered within [−180°, 180°], torques > 0.

@@ -5,8 +5,11 @@
 //! starting at its own phase offset: wave (β = (n − 1)/n, one leg in swing at a time, back to
 //! front on one side, then the other), ripple (β = 2/3, six legs: a wave on each side, the
 //! sides half a cycle apart, so two legs swing at once, one a side), tripod (β = 1/2, alternate legs together). In stance the foot moves
-//! back in a straight line at the commanded body speed v; in swing it returns forward along a
-//! straight line lifted by h sin(π s), s the swing's phase. The stride is the stance's travel,
+//! back in a straight line at the commanded body speed v; in swing it returns forward on a
+//! cycloid, x = −S/2 + S (s − sin 2πs / 2π), lifted by h (1 − cos 2πs) / 2, s the swing's
+//! phase: it leaves and meets the ground with no velocity relative to the body, vertically
+//! or along travel (a straight-line swing lifted by h sin πs met the soil at 2 v forward in a
+//! tripod, 6 v in a wave, and a finite sink rate). The stride is the stance's travel,
 //! S = v β T, centred on the leg's neutral foot position.
 //!
 //! The static stability margin: the distance from the body's centre of mass, projected on the
@@ -107,14 +110,21 @@ impl GaitPlan {
         if stance {
             neutral + DVec3::new(0.5 * stride - stride * s, 0.0, 0.0)
         } else {
-            neutral + DVec3::new(-0.5 * stride + stride * s, 0.0, lift * (PI * s).sin())
+            let a = 2.0 * PI * s;
+            neutral
+                + DVec3::new(
+                    -0.5 * stride + stride * (s - a.sin() / (2.0 * PI)),
+                    0.0,
+                    0.5 * lift * (1.0 - a.cos()),
+                )
         }
     }
 }
 
 /// The static stability margin [m] of the feet `feet` (ground-plane x, y) about the origin:
-/// the distance to the nearest edge of their convex hull, negative when the origin is outside
-/// it or fewer than three feet stand.
+/// the distance to the nearest edge of their convex hull; outside it, the worst edge's signed
+/// distance (negative; not the Euclidean distance to the hull); −∞ for fewer than three feet
+/// or feet on one line.
 pub fn stability_margin(feet: &[[f64; 2]]) -> f64 {
     let hull = convex_hull(feet);
     if hull.len() < 3 {
@@ -199,12 +209,63 @@ mod tests {
         assert_eq!(down, [true, false, true, false, true, false]);
     }
 
+    // Where stance and swing meet the path is continuous and at rest relative to the body in
+    // swing's end (lift-off and touch-down), and the swing moves forward: every leg, every gait.
+    #[test]
+    fn the_path_is_continuous_where_stance_and_swing_meet() {
+        let (neutral, stride, lift, e) = (DVec3::new(0.1, 0.1, -0.07), 0.03, 0.02, 1e-9);
+        for gait in [RoverGait::Wave, RoverGait::Ripple, RoverGait::Tripod] {
+            let plan = GaitPlan::new(gait, 6).unwrap();
+            for i in 0..6 {
+                let (down, up) = (plan.offsets[i], plan.offsets[i] + plan.duty);
+                for at in [down, up] {
+                    let (a, b) = (
+                        plan.foot(i, at - e, neutral, stride, lift),
+                        plan.foot(i, at + e, neutral, stride, lift),
+                    );
+                    assert!((b - a).length() < 1e-6, "{gait:?} leg {i} at {at}: {a} -> {b}");
+                }
+                let (s0, s1) = (
+                    plan.foot(i, up + 0.3 * (1.0 - plan.duty), neutral, stride, lift),
+                    plan.foot(i, up + 0.31 * (1.0 - plan.duty), neutral, stride, lift),
+                );
+                assert!(
+                    s1.x > s0.x && s0.z > neutral.z,
+                    "{gait:?} leg {i}: swing {s0} -> {s1}"
+                );
+                let h = 1e-6;
+                let v = (plan.foot(i, up + h, neutral, stride, lift)
+                    - plan.foot(i, up, neutral, stride, lift))
+                    / h;
+                assert!(v.length() < 1e-3, "{gait:?} leg {i}: lift-off at {v}");
+            }
+        }
+    }
+
+    // The swing order: on each side the back leg first, then forward (wave and ripple).
+    #[test]
+    fn the_waves_run_back_to_front() {
+        for gait in [RoverGait::Wave, RoverGait::Ripple] {
+            let plan = GaitPlan::new(gait, 6).unwrap();
+            let swing = |i: usize| (plan.offsets[i] + plan.duty).rem_euclid(1.0);
+            for side in [0, 3] {
+                let (front, middle, back) = (swing(side), swing(side + 1), swing(side + 2));
+                // Cyclically: back, then middle, then front.
+                let after = |a: f64, b: f64| (b - a).rem_euclid(1.0);
+                assert!(
+                    after(back, middle) < after(back, front),
+                    "{gait:?} side {side}: {back} {middle} {front}"
+                );
+            }
+        }
+    }
+
     proptest! {
-        // A foot in stance moves back at the body's speed (stride / stance time), and the path
-        // is continuous where stance and swing meet.
+        // A foot in stance moves back at the body's speed (stride / stance time), in every gait.
         #[test]
-        fn stance_moves_back_at_the_body_speed(leg in 0usize..6, phase in 0.0f64..1.0) {
-            let plan = GaitPlan::new(RoverGait::Wave, 6).unwrap();
+        fn stance_moves_back_at_the_body_speed(leg in 0usize..6, phase in 0.0f64..1.0, g in 0usize..3) {
+            let gait = [RoverGait::Wave, RoverGait::Ripple, RoverGait::Tripod][g];
+            let plan = GaitPlan::new(gait, 6).unwrap();
             let (neutral, stride, lift) = (DVec3::new(0.1, 0.1, -0.07), 0.03, 0.02);
             let h = 1e-7;
             let (a, b) = (plan.foot(leg, phase, neutral, stride, lift), plan.foot(leg, phase + h, neutral, stride, lift));
@@ -212,8 +273,6 @@ mod tests {
                 // d x / d phase = −stride / duty: in time, −v.
                 prop_assert!(((b.x - a.x) / h + stride / plan.duty).abs() < 1e-5);
                 prop_assert!((b.z - a.z).abs() < 1e-12);
-            } else {
-                prop_assert!((b - a).length() < 1e-5, "jump {a} -> {b}");
             }
         }
     }

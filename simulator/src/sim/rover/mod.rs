@@ -2,7 +2,8 @@
 //!
 //! - this file: each leg's kinematics, forward and inverse, in the body frame (X forward, Y
 //!   left, Z up, origin at the body's centre);
-//! - [`urdf`]: the rover as a URDF, the same description the testbed is built from;
+//! - [`urdf`]: the rover as a URDF (the testbed's loader refuses its rotated joint origins;
+//!   the rover's own builder, not written yet, is to load it);
 //! - [`gait`]: wave, ripple and tripod as foot paths in the body frame, and the static
 //!   stability margin they leave.
 //!
@@ -11,7 +12,8 @@
 //! checked both ways, the URDF that `check_urdf` accepts, and the gaits' foot paths.
 //!
 //! A leg (see [`testbed_model::data::Rover`]): its hip at (x_h, y_h, 0); the coxa yaws by q₁
-//! from the leg's mounting direction (+90° on the left, −90° on the right: outward); the femur
+//! from the leg's mounting direction (+90° on the left, −90° on the right: outward; about +Z on
+//! both sides, so a positive q₁ swings a left leg back and a right leg forward); the femur
 //! pitches by q₂ (positive lifts its far end); the tibia by q₃ relative to the femur (positive
 //! folds it down). In the leg's vertical plane, at distance r from the hip axis and height z:
 //!
@@ -64,8 +66,8 @@ pub fn forward(rover: &Rover, i: usize, q: [f64; 3]) -> DVec3 {
     DVec3::new(hx + r * yaw.cos(), hy + r * yaw.sin(), z)
 }
 
-/// The joint angles [rad] that put leg `i`'s sole centre at `p` (body frame) [m], the knee
-/// above the foot (q₃ ≥ 0), the foot outboard of the coxa's axis, q₁ within ±180° of the
+/// The joint angles [rad] that put leg `i`'s sole centre at `p` (body frame) [m], the tibia
+/// folded down from the femur (q₃ ≥ 0), the foot outboard of the coxa's axis, q₁ within ±180° of the
 /// mounting direction. Joint limits are not
 /// applied here: the servo stage clamps and reports them.
 pub fn inverse(rover: &Rover, i: usize, p: DVec3) -> Result<[f64; 3], Unreachable> {

@@ -2,8 +2,11 @@
 //! the hip), a femur and a tibia (revolute about the leg's Y, with the signs of
 //! [`super::forward`]), and the foot fixed at the tibia's end, level and facing forward at
 //! the nominal posture (q = 0, 0, 90°: tibia straight down). Every link is a rod along its
-//! frame's X with its mass at mid-length; the foot is the vehicle's box or disc, its sole at
-//! the tibia's end. Limits and efforts are the record's.
+//! frame's X with its mass at mid-length, as thick as the vehicle's shank (`leg_width_m`), and
+//! has no collision geometry: the soil acts on the foot through the soil model, and contacts
+//! between neighbouring links would need filtering. The body and the foot (the vehicle's box
+//! or disc, its sole at the tibia's end) carry collision geometry. Limits and efforts are the
+//! record's.
 
 use std::f64::consts::FRAC_PI_2;
 use std::fmt::Write;
@@ -42,10 +45,10 @@ pub fn rover_urdf(record: &VehicleRecord) -> anyhow::Result<String> {
         s,
         // XML comments may not hold "--": the command is spelled without its flag.
         "<!-- {} ({}), written by testbed-sim rover urdf from the vehicle database. -->",
-        record.name.replace("--", "-"),
-        record.id.replace("--", "-")
+        comment_safe(&record.name),
+        comment_safe(&record.id)
     );
-    let _ = writeln!(s, "<robot name=\"{}\">", record.id);
+    let _ = writeln!(s, "<robot name=\"{}\">", attribute_safe(&record.id));
     let [l, w, h] = rover.body_size;
     let box_inertia = |m: f64, [a, b, c]: [f64; 3]| {
         [
@@ -65,14 +68,20 @@ pub fn rover_urdf(record: &VehicleRecord) -> anyhow::Result<String> {
         false,
     );
     for i in 0..rover.legs() {
-        leg(&mut s, rover, &record.vehicle.leg.foot, i);
+        leg(
+            &mut s,
+            rover,
+            &record.vehicle.leg.foot,
+            record.vehicle.leg.leg_width,
+            i,
+        );
     }
     let _ = writeln!(s, "</robot>");
     Ok(s)
 }
 
 /// Leg `i`: coxa, femur and tibia, each a revolute joint and a rod, then the foot.
-fn leg(s: &mut String, rover: &testbed_model::data::Rover, shape: &FootShape, i: usize) {
+fn leg(s: &mut String, rover: &testbed_model::data::Rover, shape: &FootShape, shank: f64, i: usize) {
     let names = ["coxa", "femur", "tibia"];
     let leg = leg_name(rover.legs(), i);
     let [hx, hy] = rover.hips[i];
@@ -100,14 +109,14 @@ fn leg(s: &mut String, rover: &testbed_model::data::Rover, shape: &FootShape, i:
             rpy,
             Some((axis, j.lower, j.upper, j.torque)),
         );
-        let rod = m * len * len / 12.0;
-        let r = 0.1 * len;
+        let r = 0.5 * shank;
+        let across = m * (3.0 * r * r + len * len) / 12.0;
         link(
             s,
             &child,
             m,
             DVec3::new(0.5 * len, 0.0, 0.0),
-            [1e-3 * rod, rod, rod],
+            [0.5 * m * r * r, across, across],
             &format!("<cylinder radius=\"{r}\" length=\"{len}\"/>"),
             DVec3::new(0.5 * len, 0.0, 0.0),
             true,
@@ -158,13 +167,36 @@ fn foot(
         }
     };
     let [a, b, c] = size;
-    let inertia = [
-        m * (b * b + c * c) / 12.0,
-        m * (a * a + c * c) / 12.0,
-        m * (a * a + b * b) / 12.0,
-    ];
+    let inertia = match *shape {
+        FootShape::Rectangle { .. } => [
+            m * (b * b + c * c) / 12.0,
+            m * (a * a + c * c) / 12.0,
+            m * (a * a + b * b) / 12.0,
+        ],
+        FootShape::Circle { radius } => {
+            let side = m * (3.0 * radius * radius + c * c) / 12.0;
+            [side, side, 0.5 * m * radius * radius]
+        }
+    };
     let centre = DVec3::new(0.0, 0.0, 0.5 * c);
     link(s, &name, m, centre, inertia, &geometry, centre, false);
+}
+
+/// `text` with no "--" (XML comments may not hold it) and no comment end.
+fn comment_safe(text: &str) -> String {
+    let mut t = text.replace('>', " ");
+    while t.contains("--") {
+        t = t.replace("--", "-");
+    }
+    t
+}
+
+/// `text` escaped for an XML attribute.
+fn attribute_safe(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// URDF's fixed-axis roll, pitch, yaw of `q` (q = Rz(yaw) Ry(pitch) Rx(roll)).
@@ -199,7 +231,12 @@ fn link(
         "    <inertial><origin xyz=\"{} {} {}\"/><mass value=\"{mass}\"/><inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{izz}\"/></inertial>",
         com.x, com.y, com.z
     );
-    for tag in ["visual", "collision"] {
+    let tags: &[&str] = if rod {
+        &["visual"]
+    } else {
+        &["visual", "collision"]
+    };
+    for tag in tags {
         let _ = writeln!(
             s,
             "    <{tag}><origin xyz=\"{} {} {}\" rpy=\"{rpy}\"/><geometry>{geometry}</geometry></{tag}>",
@@ -308,6 +345,13 @@ mod tests {
                 }
             }
         }
+    }
+
+    // Names that XML would refuse are made safe: no "--" in the comment, escaped attributes.
+    #[test]
+    fn names_are_made_xml_safe() {
+        assert_eq!(comment_safe("a---b -> c"), "a-b -  c");
+        assert_eq!(attribute_safe("a\"<&>"), "a&quot;&lt;&amp;&gt;");
     }
 
     // rpy is URDF's convention: the rotation rebuilt from it is the one taken apart.

@@ -110,31 +110,21 @@ fn rover_urdf_writes_or_refuses() {
     assert_eq!(robot.joints.len(), 24);
     let dir = common::temp_dir();
     let out = dir.path().join("safer.urdf");
-    let write = || {
-        common::cli(&[
-            "rover",
-            "urdf",
-            "--vehicle",
-            "safer-1",
-            "--out",
-            out.to_str().unwrap(),
-        ])
+    let path = out.to_str().unwrap();
+    let write = |force: &[&str]| {
+        let args = [
+            &["rover", "urdf", "--vehicle", "safer-1", "--out", path][..],
+            force,
+        ]
+        .concat();
+        common::cli(&args)
     };
-    assert_eq!(write().status.code(), Some(0));
+    assert_eq!(write(&[]).status.code(), Some(0));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
-    // The second time the file exists: refused without --force.
-    let o = write();
+    // The second time the file exists: refused without --force, written with it.
+    let o = write(&[]);
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
-    let forced = [
-        "rover",
-        "urdf",
-        "--vehicle",
-        "safer-1",
-        "--out",
-        out.to_str().unwrap(),
-        "--force",
-    ];
-    let o = common::cli(&forced);
+    let o = write(&["--force"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     for (id, want) in [
         ("dfki-scorpion", "vehicle 'dfki-scorpion' has no [vehicle.rover]"),

@@ -141,7 +141,8 @@ pub fn stability_margin(feet: &[[f64; 2]]) -> f64 {
     margin
 }
 
-/// The convex hull, counter-clockwise (Andrew's monotone chain).
+/// The convex hull, counter-clockwise (Andrew's monotone chain): the lower chain left to
+/// right, then the upper one right to left, each without its last point (the other's first).
 fn convex_hull(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
     let mut p = points.to_vec();
     p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
@@ -149,25 +150,25 @@ fn convex_hull(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
     if p.len() < 3 {
         return p;
     }
+    let mut hull = chain(p.iter().copied());
+    hull.extend(chain(p.iter().rev().copied()));
+    hull
+}
+
+/// One chain of the monotone-chain hull over `points` in order: only left turns kept, the
+/// last point dropped.
+fn chain(points: impl Iterator<Item = [f64; 2]>) -> Vec<[f64; 2]> {
     let cross =
         |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * p.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let points: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 {
-            Box::new(p.iter())
-        } else {
-            Box::new(p.iter().rev())
-        };
-        for &q in points {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
-                hull.pop();
-            }
-            hull.push(q);
+    let mut c: Vec<[f64; 2]> = Vec::new();
+    for q in points {
+        while c.len() >= 2 && cross(c[c.len() - 2], c[c.len() - 1], q) <= 0.0 {
+            c.pop();
         }
-        hull.pop();
+        c.push(q);
     }
-    hull
+    c.pop();
+    c
 }
 
 #[cfg(test)]

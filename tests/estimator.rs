@@ -277,7 +277,7 @@ fn coverage(seeds: u64, fraction: f64, told: f64, rate: f64) -> ([usize; 3], usi
         for k in 0..3 {
             covered[k] += covers(e.values[k], e.sigmas[k], truth[k]) as usize;
         }
-        if e.lack_of_fit {
+        if e.innovations.rejected {
             rejected += 1;
             assert_eq!(
                 (e.verdict, e.identified),

@@ -232,7 +232,7 @@ fn summary_text(s: &RunSummary, estimate: Option<&Estimate>) -> String {
             i.chi2,
             i.count,
             i.p_value(),
-            if e.lack_of_fit {
+            if e.innovations.rejected {
                 "LACK OF FIT, the filter's model does not describe the data: nothing identified"
             } else {
                 "consistent with the filter's model"

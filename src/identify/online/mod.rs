@@ -88,11 +88,9 @@ pub struct Estimate {
     /// (as `identify`), its σ at most half the prior's, and the innovations not rejecting
     /// the filter's model.
     pub identified: [bool; 3],
-    /// The innovations so far and whether they reject the filter's model
-    /// ([`consistency`]'s test at 95 %).
+    /// The innovations so far and whether they have rejected the filter's model
+    /// ([`consistency`]'s test at 95 %; `innovations.rejected` is the lack of fit).
     pub innovations: Innovations,
-    /// See `innovations`.
-    pub lack_of_fit: bool,
     /// σ_ref of τ_max [Pa] and the foot's Bekker b [m].
     pub sigma_ref: f64,
     /// See `sigma_ref`.
@@ -485,7 +483,6 @@ impl Estimator {
             sigmas,
             identified,
             innovations: self.innovations,
-            lack_of_fit,
             sigma_ref: self.rig.sigma_ref,
             bekker_b: self.rig.b,
             verdict,

@@ -22,7 +22,7 @@ impl Estimator {
             identified: e.identified.to_vec(),
             innovation_chi2: e.innovations.chi2,
             innovation_count: e.innovations.count,
-            lack_of_fit: e.lack_of_fit,
+            lack_of_fit: e.innovations.rejected,
             rate_pa_s_m: spec.rate,
             sigma_ref_pa: e.sigma_ref,
             bekker_b_m: e.bekker_b,

@@ -1,5 +1,5 @@
 //! The rover's description (issue 27): `[vehicle.rover]` in the vehicle database and
-//! `testbed-sim rover urdf`. (The walking rover itself is not built yet.)
+//! `testbed-sim rover urdf`. (The rover in rapier is tested in `rover_walk.rs`.)
 
 mod common;
 

@@ -23,3 +23,4 @@ pub mod scenario;
 pub mod sensors;
 pub mod soil_contact;
 pub mod testbed;
+pub mod world;

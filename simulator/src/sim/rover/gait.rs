@@ -5,12 +5,16 @@
 //! starting at its own phase offset: wave (β = (n − 1)/n, one leg in swing at a time, back to
 //! front on one side, then the other), ripple (β = 2/3, six legs: a wave on each side, the
 //! sides half a cycle apart, so two legs swing at once, one a side), tripod (β = 1/2, alternate legs together). In stance the foot moves
-//! back in a straight line at the commanded body speed v; in swing it returns forward on a
-//! cycloid, x = −S/2 + S (s − sin 2πs / 2π), lifted by h (1 − cos 2πs) / 2, s the swing's
-//! phase: it leaves and meets the ground with no velocity relative to the body, vertically
-//! or along travel (a straight-line swing lifted by h sin πs met the soil at 2 v forward in a
-//! tripod, 6 v in a wave, and a finite sink rate). The stride is the stance's travel,
-//! S = v β T, centred on the leg's neutral foot position.
+//! back in a straight line at the commanded body speed v; in swing it returns forward,
+//! x = −S/2 + S g(s) with g the cubic Hermite from 0 to 1 whose slope at both ends is the
+//! stance's, −(1 − β)/β (s the swing's phase; the tripod's path, at slope −1, overshoots ±S/2
+//! by 4.4 % of S), lifted by h (1 − cos 2πs) / 2. So the
+//! foot leaves and meets the ground at rest on the ground (moving back at v relative to the
+//! body, as in stance) and with no vertical speed: the path's velocity is continuous at both
+//! changeovers. (A cycloid in x, at rest relative to the body at its ends, was tried first:
+//! each lifting foot, still loaded, was dragged forward at v over the ground and the planted
+//! feet slid back against it; SAFER-1's wave on a rigid floor lost 11 % of its speed.) The
+//! stride is the stance's travel, S = v β T, centred on the leg's neutral foot position.
 //!
 //! The static stability margin: the distance from the body's centre of mass, projected on the
 //! ground, to the nearest edge of the convex hull of the feet in stance (negative outside it;
@@ -111,12 +115,11 @@ impl GaitPlan {
             neutral + DVec3::new(0.5 * stride - stride * s, 0.0, 0.0)
         } else {
             let a = 2.0 * PI * s;
-            neutral
-                + DVec3::new(
-                    -0.5 * stride + stride * (s - a.sin() / (2.0 * PI)),
-                    0.0,
-                    0.5 * lift * (1.0 - a.cos()),
-                )
+            // Hermite basis: h01 = s²(3 − 2s) from 0 to 1; h10 + h11 = s(1 − s)(1 − 2s) carries
+            // the two end slopes, both −a.
+            let slope = (1.0 - self.duty) / self.duty;
+            let g = s * s * (3.0 - 2.0 * s) - slope * s * (1.0 - s) * (1.0 - 2.0 * s);
+            neutral + DVec3::new(-0.5 * stride + stride * g, 0.0, 0.5 * lift * (1.0 - a.cos()))
         }
     }
 }
@@ -210,35 +213,40 @@ mod tests {
         assert_eq!(down, [true, false, true, false, true, false]);
     }
 
-    // Where stance and swing meet the path is continuous and at rest relative to the body in
-    // swing's end (lift-off and touch-down), and the swing moves forward: every leg, every gait.
+    // Where stance and swing meet, the path and its velocity are continuous (the foot at rest
+    // on the ground: moving back at the stance's rate relative to the body) and the foot has no
+    // vertical speed; mid-swing it moves forward and is lifted: every leg, every gait. Catches
+    // a swing at rest relative to the body at its ends (the cycloid tried first).
     #[test]
-    fn the_path_is_continuous_where_stance_and_swing_meet() {
+    fn the_path_and_its_velocity_are_continuous_where_stance_and_swing_meet() {
         let (neutral, stride, lift, e) = (DVec3::new(0.1, 0.1, -0.07), 0.03, 0.02, 1e-9);
         for gait in [RoverGait::Wave, RoverGait::Ripple, RoverGait::Tripod] {
             let plan = GaitPlan::new(gait, 6).unwrap();
+            let at = |i: usize, phase: f64| plan.foot(i, phase, neutral, stride, lift);
+            let stance_rate = -stride / plan.duty;
             for i in 0..6 {
                 let (down, up) = (plan.offsets[i], plan.offsets[i] + plan.duty);
-                for at in [down, up] {
-                    let (a, b) = (
-                        plan.foot(i, at - e, neutral, stride, lift),
-                        plan.foot(i, at + e, neutral, stride, lift),
-                    );
-                    assert!((b - a).length() < 1e-6, "{gait:?} leg {i} at {at}: {a} -> {b}");
+                for t in [down, up] {
+                    let (a, b) = (at(i, t - e), at(i, t + e));
+                    assert!((b - a).length() < 1e-6, "{gait:?} leg {i} at {t}: {a} -> {b}");
+                    let h = 1e-6;
+                    for v in [
+                        (at(i, t - 0.5 * e) - at(i, t - h)) / h,
+                        (at(i, t + h) - at(i, t + 0.5 * e)) / h,
+                    ] {
+                        assert!(
+                            (v.x - stance_rate).abs() < 1e-3 * stride / plan.duty,
+                            "{gait:?} leg {i} at {t}: {v}"
+                        );
+                        assert!(v.z.abs() < 1e-3, "{gait:?} leg {i} at {t}: {v}");
+                    }
                 }
-                let (s0, s1) = (
-                    plan.foot(i, up + 0.3 * (1.0 - plan.duty), neutral, stride, lift),
-                    plan.foot(i, up + 0.31 * (1.0 - plan.duty), neutral, stride, lift),
-                );
+                let mid = up + 0.5 * (1.0 - plan.duty);
+                let (s0, s1) = (at(i, mid), at(i, mid + 0.01 * (1.0 - plan.duty)));
                 assert!(
                     s1.x > s0.x && s0.z > neutral.z,
                     "{gait:?} leg {i}: swing {s0} -> {s1}"
                 );
-                let h = 1e-6;
-                let v = (plan.foot(i, up + h, neutral, stride, lift)
-                    - plan.foot(i, up, neutral, stride, lift))
-                    / h;
-                assert!(v.length() < 1e-3, "{gait:?} leg {i}: lift-off at {v}");
             }
         }
     }

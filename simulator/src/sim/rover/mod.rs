@@ -3,13 +3,15 @@
 //! - this file: each leg's kinematics, forward and inverse, in the body frame (X forward, Y
 //!   left, Z up, origin at the body's centre);
 //! - [`urdf`]: the rover as a URDF (the testbed's loader refuses its rotated joint origins;
-//!   the rover's own builder, not written yet, is to load it);
+//!   `build` loads it, taking its rotated frames);
 //! - [`gait`]: wave, ripple and tripod as foot paths in the body frame, and the static
-//!   stability margin they leave.
+//!   stability margin they leave;
+//! - [`config`]: a run's settings; `build`: the URDF into rapier ([`RoverModel`], built once);
+//!   [`walk`]: one run ([`RoverRun`]: the servos, the feet on the floor or the soil, the step).
 //!
-//! Not yet here (issue 27, visibly unfinished): the rover in rapier, its joint servos, the
-//! feet on the soil, the tether. What exists is what they will stand on: the leg geometry,
-//! checked both ways, the URDF that `check_urdf` accepts, and the gaits' foot paths.
+//! Not yet here (issue 27, visibly unfinished): the tether and drawbar pull, slopes' climb
+//! test, recording and view, scenarios and campaigns, the cost of transport, touch-down by load
+//! and a command to walk; the soil gives no shear across travel, so the rover drifts sideways.
 //!
 //! A leg (see [`testbed_model::data::Rover`]): its hip at (x_h, y_h, 0); the coxa yaws by q₁
 //! from the leg's mounting direction (+90° on the left, −90° on the right: outward; about +Z on
@@ -22,14 +24,149 @@
 //! ```
 //! with c, f, t the coxa, femur and tibia lengths. The sole's centre is the tibia's end.
 
+mod build;
+pub mod config;
 pub mod gait;
 pub mod urdf;
+pub mod walk;
 
 use std::f64::consts::FRAC_PI_2;
 
+use rapier3d::prelude::{ColliderHandle, MultibodyJointHandle, PhysicsWorld, RigidBodyHandle};
 use testbed_model::data::Rover;
 
 use super::math::DVec3;
+use super::soil_contact::{ContactLaws, SoilState};
+use build::Frame;
+pub use config::{Floor, RoverConfig};
+pub use walk::{FootReading, RoverRun};
+
+/// A link of the rover's model, looked up once by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct RoverLinkId(usize);
+
+/// A URDF link of the rover: the rigid body carrying it and its frame there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RoverPart {
+    body: RigidBodyHandle,
+    offset: Frame,
+    mass: f64,
+}
+
+/// Each joint's servo, coxa, femur, tibia: stiffness [N·m/rad] and damping [N·m·s/rad]. The
+/// damping is critical for a leg in stance, which moves its share of the body: the leg's own
+/// inertia about the joint plus the body's mass over the legs at the foot's lever (a swinging
+/// leg is then overdamped; damped on the leg alone, the stance servos rang and the feet
+/// scuffed). The motor saturates at the joint's torque limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoGains {
+    /// Stiffness per joint.
+    pub stiffness: [f64; 3],
+    /// Damping per joint.
+    pub damping: [f64; 3],
+    /// The leg's inertia about each joint at the nominal posture [kg·m²].
+    pub inertia: [f64; 3],
+    /// With the body's share at the foot [kg·m²].
+    pub stance_inertia: [f64; 3],
+}
+
+impl ServoGains {
+    /// The largest ω dt a servo may have: past it the implicit motor (rapier solves it as a soft
+    /// constraint, stable at any gain) no longer follows its own gains: it lags and damps more
+    /// than k and c say.
+    pub const MAX_OMEGA_DT: f64 = 0.5;
+
+    /// Gains that reach each joint's torque limit at an error of `saturation` [rad], critically
+    /// damped; an error naming dt when a servo is too fast for it.
+    fn for_rover(rover: &Rover, dt: f64, saturation: f64) -> anyhow::Result<ServoGains> {
+        let inertia = leg_inertia(rover);
+        let [c, f, t] = rover.links.map(|l| l.length);
+        let share = rover.body_mass / rover.legs() as f64;
+        let lever = [c + f, f.hypot(t), t];
+        let mut g = ServoGains {
+            stiffness: [0.0; 3],
+            damping: [0.0; 3],
+            inertia,
+            stance_inertia: std::array::from_fn(|k| inertia[k] + share * lever[k] * lever[k]),
+        };
+        for k in 0..3 {
+            let stiffness = rover.joints[k].torque / saturation;
+            let omega = (stiffness / inertia[k]).sqrt();
+            if omega * dt > Self::MAX_OMEGA_DT {
+                let joint = ["coxa", "femur", "tibia"][k];
+                anyhow::bail!(
+                    "dt_s = {dt}: the {joint} servo's ω = {omega:.0} rad/s gives ω dt = {:.2}; allowed ≤ {} (a smaller dt, or a larger servo_saturation_rad)",
+                    omega * dt,
+                    Self::MAX_OMEGA_DT
+                );
+            }
+            g.stiffness[k] = stiffness;
+            g.damping[k] = 2.0 * (stiffness * g.stance_inertia[k]).sqrt();
+        }
+        Ok(g)
+    }
+}
+
+/// One leg's inertia about its coxa, femur and tibia axes at the nominal posture (femur level,
+/// tibia vertical) [kg·m²]: rods for the links, the foot a point at the tibia's end.
+pub fn leg_inertia(rover: &Rover) -> [f64; 3] {
+    let [c, f, t] = rover.links.map(|l| l.length);
+    let [mc, mf, mt] = rover.links.map(|l| l.mass);
+    let mp = rover.foot_mass;
+    let r = c + f;
+    [
+        mc * c * c / 3.0 + mf * (c * c + c * f + f * f / 3.0) + (mt + mp) * r * r,
+        mf * f * f / 3.0 + mt * (f * f + t * t / 3.0) + mp * (f * f + t * t),
+        mt * t * t / 3.0 + mp * t * t,
+    ]
+}
+
+/// What never changes during a rover run: the rover, its gait, its bodies and joints as built,
+/// the feet's soil laws, the world at t = 0 (the mjModel of MuJoCo's split; [`RoverRun`] is
+/// the mjData).
+pub struct RoverModel {
+    /// The vehicle's id.
+    pub vehicle: String,
+    /// The rover.
+    pub rover: Rover,
+    /// The gait laid out for its legs.
+    pub plan: gait::GaitPlan,
+    config: RoverConfig,
+    /// Every URDF link by name, sorted ([`RoverLinkId`] indexes it).
+    links: Vec<(String, RoverPart)>,
+    base: RoverLinkId,
+    /// Per leg: the foot link and the tibia link (the leg's axis runs from the sole to the knee).
+    feet: Vec<(RoverLinkId, RoverLinkId)>,
+    /// Per leg: coxa, femur and tibia joints.
+    joints: Vec<[MultibodyJointHandle; 3]>,
+    /// On the rigid floor: its collider, the feet's (leg order) and the body's.
+    colliders: Option<(ColliderHandle, Vec<ColliderHandle>, ColliderHandle)>,
+    /// On the soil: every foot's laws (the feet are alike).
+    laws: Option<ContactLaws>,
+    /// The servos.
+    pub gains: ServoGains,
+    /// The vehicle's mass [kg].
+    pub mass: f64,
+    initial: PhysicsWorld,
+    initial_soil: SoilState,
+}
+
+impl RoverModel {
+    /// The settings.
+    pub fn config(&self) -> &RoverConfig {
+        &self.config
+    }
+
+    /// The names of the URDF links, sorted.
+    pub fn link_names(&self) -> impl Iterator<Item = &str> {
+        self.links.iter().map(|(n, _)| n.as_str())
+    }
+
+    /// The link named `name`.
+    pub fn link_id(&self, name: &str) -> Option<RoverLinkId> {
+        self.links.iter().position(|(n, _)| n == name).map(RoverLinkId)
+    }
+}
 
 /// Why a foot position cannot be reached.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]

@@ -21,6 +21,14 @@ use crate::sim::math::{DMat3, DQuat, DVec3};
 /// the pad's thickness only sets its inertia and drawing).
 const FOOT_THICKNESS: f64 = 0.25;
 
+/// The foot pad's thickness [m] for `shape` (its sole is the link's origin).
+pub fn foot_thickness(shape: &FootShape) -> f64 {
+    match *shape {
+        FootShape::Rectangle { length, .. } => FOOT_THICKNESS * length,
+        FootShape::Circle { radius } => FOOT_THICKNESS * 2.0 * radius,
+    }
+}
+
 /// The leg names: `l1`, `l2`, … front to back on the left, then `r1`, `r2`, …
 pub fn leg_name(legs: usize, i: usize) -> String {
     let per_side = legs / 2;
@@ -152,14 +160,14 @@ fn foot(
     let m = rover.foot_mass;
     let (geometry, size) = match *shape {
         FootShape::Rectangle { length, width } => {
-            let t = FOOT_THICKNESS * length;
+            let t = foot_thickness(shape);
             (
                 format!("<box size=\"{length} {width} {t}\"/>"),
                 [length, width, t],
             )
         }
         FootShape::Circle { radius } => {
-            let t = FOOT_THICKNESS * 2.0 * radius;
+            let t = foot_thickness(shape);
             (
                 format!("<cylinder radius=\"{radius}\" length=\"{t}\"/>"),
                 [2.0 * radius, 2.0 * radius, t],

@@ -123,24 +123,24 @@ fn default_bin_depth() -> f64 {
     0.15
 }
 fn default_elastic() -> f64 {
-    5e7
+    crate::sim::soil_contact::defaults::ELASTIC_MODULUS
 }
 fn default_damping() -> f64 {
-    8e4
+    crate::sim::soil_contact::defaults::DAMPING
 }
 fn default_mobilisation() -> f64 {
-    0.5
+    crate::sim::soil_contact::defaults::MOBILISATION_LENGTH * 1e3
 }
 /// 1.5 mm: halving it changes braked_slope's peak soil force by < 0.3 % (2 → 1 mm: 0.24 %,
 /// 1 → 0.5 mm: 0.08 %; `node_spacing_converges`).
 fn default_node_spacing() -> f64 {
-    1.5
+    crate::sim::soil_contact::defaults::NODE_SPACING * 1e3
 }
 /// 20: a reversed node unloads over a twentieth of K (soil unloads in shear far more stiffly
 /// than it loads; the monotonic curve is Janosi–Hanamoto's whatever the ratio, r_s ≥ 1).
 /// Halving and doubling it changes the peak forces by < 2 % (`shear_stiffness_ratio_matters_little`).
 fn default_stiffness_ratio() -> f64 {
-    20.0
+    crate::sim::soil_contact::defaults::SHEAR_STIFFNESS_RATIO
 }
 
 fn default_excavation() -> f64 {

@@ -69,7 +69,7 @@ use super::math::{DMat3, DQuat, DVec3};
 pub use bulldozing::{EROSION_EVERY, Sweep};
 pub use face::{FaceLaws, FaceState, MIN_WEDGE_DEG, Passive, SolePose};
 pub use height_field::{HeightField, Node, Volumes};
-pub use model::{ContactLaws, ContactModel, LawEdits, check_ratio_and_rate, static_sinkage};
+pub use model::{ContactLaws, ContactModel, LawEdits, check_ratio_and_rate, defaults, static_sinkage};
 pub use node::{NodeLaws, NodeStress};
 pub use state::{EnergyTotals, FootContact, FootId, SoilState};
 

@@ -90,7 +90,43 @@ pub struct ContactModel {
     pub edits: LawEdits,
 }
 
+/// The coupling's defaults, the scenario file's (`[soil]`; their reasons are given there).
+pub mod defaults {
+    /// Elastic unloading modulus [Pa/m] (Chrono SCM's default).
+    pub const ELASTIC_MODULUS: f64 = 5e7;
+    /// Normal contact damping [Pa·s/m].
+    pub const DAMPING: f64 = 8e4;
+    /// Mobilisation length of the face's passive forces [m].
+    pub const MOBILISATION_LENGTH: f64 = 0.5e-3;
+    /// Node spacing [m].
+    pub const NODE_SPACING: f64 = 1.5e-3;
+    /// Bristle stiffness ratio.
+    pub const SHEAR_STIFFNESS_RATIO: f64 = 20.0;
+}
+
 impl ContactModel {
+    /// `soil` under a foot `leg` at gravity `gravity` [m/s²], with the scenario file's defaults
+    /// for every constant of the coupling (repose at the soil's friction angle, no bulldozing).
+    pub fn with_defaults(soil: Soil, leg: LegGeometry, gravity: f64, stepping_angle: f64) -> ContactModel {
+        let repose_angle = soil.friction_angle;
+        ContactModel {
+            soil,
+            leg,
+            gravity,
+            stepping_angle,
+            options: ModelOptions::default(),
+            elastic_modulus: defaults::ELASTIC_MODULUS,
+            damping: defaults::DAMPING,
+            mobilisation_length: defaults::MOBILISATION_LENGTH,
+            node_spacing: defaults::NODE_SPACING,
+            shear_stiffness_ratio: defaults::SHEAR_STIFFNESS_RATIO,
+            excavation: super::DEFAULT_EXCAVATION,
+            bulldozing_flow: 0.0,
+            repose_angle,
+            edits: LawEdits::NONE,
+        }
+    }
+
     /// Checks the coupling's own constants (the soil and leg have their own `validate`).
     pub fn validate(&self) -> Result<(), ParamError> {
         self.soil.validate()?;

@@ -41,6 +41,7 @@ pub use model::*;
 
 use super::math::{DQuat, DVec3, dquat, dvec, fvec};
 use super::soil_contact::{self, ContactForce, ContactInput, ContactLaws, FootId, SoilState};
+use super::world::copy_world;
 
 /// One run of the testbed: the state a step changes, and the model it runs on.
 pub struct Testbed {
@@ -63,24 +64,6 @@ pub struct Testbed {
     pub last_wrench: SoilWrench,
     /// The F/T sensor's last reading (force, torque) in its frame.
     ft_reading: (DVec3, DVec3),
-}
-
-/// A copy of a world's state. rapier's pipelines are workspaces, rebuilt on the next step,
-/// so a fresh one continues the copy exactly as the original would (a test checks it).
-fn copy_world(w: &PhysicsWorld) -> PhysicsWorld {
-    PhysicsWorld {
-        gravity: w.gravity,
-        integration_parameters: w.integration_parameters,
-        islands: w.islands.clone(),
-        broad_phase: w.broad_phase.clone(),
-        narrow_phase: w.narrow_phase.clone(),
-        bodies: w.bodies.clone(),
-        colliders: w.colliders.clone(),
-        impulse_joints: w.impulse_joints.clone(),
-        multibody_joints: w.multibody_joints.clone(),
-        soft_bodies: w.soft_bodies.clone(),
-        ..PhysicsWorld::default()
-    }
 }
 
 impl Clone for Testbed {

@@ -1,0 +1,252 @@
+//! The rover in rapier (issue 27): built from its URDF, standing on the soil, walking on a
+//! rigid floor.
+
+use std::sync::Arc;
+
+use testbed_sim::data::{SoilDb, VehicleDb};
+use testbed_sim::sim::rover::gait::RoverGait;
+use testbed_sim::sim::rover::{Floor, RoverConfig, RoverModel, RoverRun};
+use testbed_sim::sim::soil_contact::ContactModel;
+
+const MARS: f64 = 3.71;
+
+fn config(id: &str, gait: RoverGait, floor: Floor, g: f64) -> RoverConfig {
+    let db = VehicleDb::builtin();
+    RoverConfig::for_rover(db.get(id).unwrap().rover.as_ref().unwrap(), gait, floor, g)
+}
+
+fn start(id: &str, c: RoverConfig) -> RoverRun {
+    let db = VehicleDb::builtin();
+    RoverRun::new(Arc::new(RoverModel::new(db.get(id).unwrap(), c).unwrap()))
+}
+
+fn soil(vehicle: &str, soil: &str, g: f64) -> Floor {
+    let db = VehicleDb::builtin();
+    let record = db.get(vehicle).unwrap();
+    let soils = SoilDb::builtin();
+    let s = soils.get(soil).unwrap().soil.clone();
+    Floor::Soil(ContactModel::with_defaults(
+        s,
+        record.vehicle.leg,
+        g,
+        record.vehicle.stepping_angle,
+    ))
+}
+
+// The built rover stands where the kinematics put it: every sole at its first target below
+// the body (rapier's forward kinematics of the URDF's rotated frames against
+// `rover::forward`), the soles on z = 0, the masses the vehicle's. Catches a joint frame
+// turned the wrong way, a coordinate of the wrong sign, a leg mounted on the wrong side.
+#[test]
+fn the_built_rover_stands_where_the_kinematics_put_it() {
+    for id in ["safer-1", "lptpt-hexapod-20kg"] {
+        let c = config(id, RoverGait::Tripod, Floor::Rigid { friction: 0.8 }, MARS);
+        let h = c.body_height;
+        let run = start(id, c);
+        let model = run.model();
+        let (com, _) = run.centre_of_mass();
+        assert!(com.z > 0.0 && com.z < h, "{id}: {com}");
+        let mass = run.mass();
+        assert!(
+            (mass - model.mass).abs() < 1e-5 * model.mass,
+            "{id}: rapier carries {mass} kg of {}",
+            model.mass
+        );
+        for i in 0..run.feet.len() {
+            let want = model.foot_target(i, 0.0, 0.0) + testbed_sim::sim::math::DVec3::new(0.0, 0.0, h);
+            let got = run.foot_position(i);
+            assert!((got - want).length() < 2e-6, "{id} leg {i}: {got} against {want}");
+            assert!(got.z.abs() < 2e-6, "{id} leg {i}: sole at {got}");
+        }
+    }
+}
+
+// Standing on the soil, the feet carry the rover: their normal forces sum to m g cos θ
+// within 1 % at every step of the last half second, on a level bin and tilted 10°; over that
+// half second the momentum balance closes (the impulse of the feet's forces and of gravity
+// against the change of the rover's momentum, within 0.5 % of m g cos θ times the time: the
+// soil's shear holds the downhill pull m g sin θ); and the height hold keeps the hips within
+// 0.1 mm of their height as the feet sink. Measured on viking-vl1 at Mars gravity: 4.4 mm of
+// sinkage level, 3.1 to 5.7 mm tilted (the downhill feet deeper). Catches the soil's force
+// applied with the wrong sign or not at all, gravity not turned with the bin, a height hold
+// that pushes the wrong way. (The point the force acts at is not tested here.)
+#[test]
+fn standing_on_the_soil_the_feet_carry_the_weight() {
+    use testbed_sim::sim::math::DVec3;
+    for tilt_deg in [0.0f64, 10.0] {
+        let theta = tilt_deg.to_radians();
+        let mut c = config(
+            "safer-1",
+            RoverGait::Wave,
+            soil("safer-1", "viking-vl1", MARS),
+            MARS,
+        );
+        c.speed = 0.0;
+        c.tilt = theta;
+        let (h, dt) = (c.body_height, c.dt);
+        let mut run = start("safer-1", c);
+        let m = run.model().mass;
+        let (w, gravity) = (
+            m * MARS,
+            DVec3::new(-MARS * theta.sin(), 0.0, -MARS * theta.cos()),
+        );
+        let (mut impulse, mut p0) = (DVec3::ZERO, DVec3::ZERO);
+        for k in 0..2500 {
+            if k == 2000 {
+                p0 = run.centre_of_mass().1;
+            }
+            run.step();
+            if k < 2000 {
+                continue;
+            }
+            let f: DVec3 = run.feet.iter().map(|f| f.force).sum();
+            impulse += (f + m * gravity) * dt;
+            let normal = f.z / (w * theta.cos());
+            assert!(
+                (normal - 1.0).abs() < 0.01,
+                "tilt {tilt_deg}: Σ Fz / (m g cos θ) = {normal} at {}",
+                run.time
+            );
+            let (p, _) = run.body_pose();
+            assert!(
+                (p.z - h).abs() < 1e-4,
+                "tilt {tilt_deg}: hips at {} against {h}",
+                p.z
+            );
+        }
+        let gap = (impulse - (run.centre_of_mass().1 - p0)) / (w * theta.cos() * 500.0 * dt);
+        let sinkage: Vec<f64> = run.feet.iter().map(|f| f.sinkage).collect();
+        eprintln!(
+            "tilt {tilt_deg}°: sinkage {sinkage:.4?} m, momentum balance gap {:.2e} of m g cos θ T",
+            gap.length()
+        );
+        assert!(gap.length() < 5e-3, "tilt {tilt_deg}: {gap}");
+        assert!(sinkage.iter().all(|&z| z > 1e-3), "{sinkage:?}");
+    }
+}
+
+// Standing on the rigid floor the feet's normal forces, read from rapier's contact impulses,
+// sum to m g within 1 % over the last half second (mean; step to step they scatter by a few
+// percent). Catches an impulse not divided by the step, or read with the wrong sign.
+#[test]
+fn standing_on_a_rigid_floor_the_contacts_carry_the_weight() {
+    let mut c = config("safer-1", RoverGait::Wave, Floor::Rigid { friction: 0.8 }, MARS);
+    c.speed = 0.0;
+    let mut run = start("safer-1", c);
+    let w = run.model().mass * MARS;
+    let mut sum = 0.0;
+    for k in 0..2500 {
+        run.step();
+        if k >= 2000 {
+            sum += run.feet.iter().map(|f| f.force.z).sum::<f64>() / 500.0;
+        }
+    }
+    eprintln!("rigid floor, standing: mean Σ Fz / (m g) = {:.5}", sum / w);
+    assert!((sum / w - 1.0).abs() < 0.01, "{}", sum / w);
+}
+
+// On a rigid floor the wave walks at its commanded speed (SAFER-1, μ = 0.8, Mars gravity):
+// over four whole cycles after a standing start, slip 1 − v / v* = −0.35 % (gated at ±6 %),
+// heading drift −0.06° (gated at 2°). Its n − 1 planned stance feet are not all loaded: with
+// each foot's load averaged over 10 ms, 5 feet carry the rover in 59 % of the steps, 4 in
+// 24 %, 3 in 2.4 %, 6 (touch-down overlapping lift-off) in 14 %. Five stiff position servos
+// on a rigid floor share the load indeterminately and one foot is often left unloaded;
+// touch-down by load and force-controlled stance (issue 27) are not built. Gated: at least 4
+// feet loaded in 95 % of the steps, never fewer than 3. Catches feet that slide back (the
+// pad feet tried first, scuffing round with the coxa's yaw, lost 11 % at μ = 0.8; with the
+// cycloid swing also tried first) and a gait that drops the body.
+#[test]
+fn on_a_rigid_floor_the_wave_walks_at_its_speed() {
+    let c = config("safer-1", RoverGait::Wave, Floor::Rigid { friction: 0.8 }, MARS);
+    let (speed, stand, period) = (c.speed, c.stand, c.period(5.0 / 6.0));
+    let mut run = start("safer-1", c);
+    let legs = run.feet.len();
+    let w = run.model().mass * MARS;
+    let (t0, t1) = (stand + period, stand + 5.0 * period);
+    let (mut x0, mut yaw0) = (0.0, 0.0);
+    let mut count = vec![0u64; legs + 1];
+    let mut mean = vec![0.0; legs];
+    while run.time < t1 {
+        run.step();
+        if run.time >= t0 && x0 == 0.0 {
+            x0 = run.body_pose().0.x;
+            yaw0 = run.body_attitude()[0];
+        }
+        // Each foot's load over the last 10 ms: rapier's contacts between the ball feet and
+        // the floor chatter step to step (a stance of five stiff legs on a rigid floor shares
+        // its load indeterminately).
+        for (m, f) in mean.iter_mut().zip(&run.feet) {
+            *m += (f.force.z - *m) / 10.0;
+        }
+        if run.time >= t0 {
+            count[mean.iter().filter(|&&m| m > 0.02 * w / legs as f64).count()] += 1;
+        }
+    }
+    let v = (run.body_pose().0.x - x0) / (t1 - t0);
+    let slip = 1.0 - v / speed;
+    let drift = (run.body_attitude()[0] - yaw0).to_degrees();
+    let steps: u64 = count.iter().sum();
+    eprintln!(
+        "wave on a rigid floor: slip {:.2} %, heading drift {drift:.2}°, loaded feet {count:?}",
+        100.0 * slip
+    );
+    assert!(slip.abs() < 0.06, "slip {slip}");
+    assert!(drift.abs() < 2.0, "drift {drift}°");
+    let four_or_more: u64 = count[legs - 2..].iter().sum();
+    assert!(four_or_more as f64 >= 0.95 * steps as f64, "{count:?}");
+    assert!(count[..legs - 3].iter().all(|&n| n == 0), "{count:?}");
+}
+
+// Determinism: two runs of one model give the same bits, on the soil and walking.
+#[test]
+fn a_rover_run_is_deterministic() {
+    let c = config(
+        "safer-1",
+        RoverGait::Tripod,
+        soil("safer-1", "viking-vl1", MARS),
+        MARS,
+    );
+    let db = VehicleDb::builtin();
+    let model = Arc::new(RoverModel::new(db.get("safer-1").unwrap(), c).unwrap());
+    let trace = |model: &Arc<RoverModel>| {
+        let mut run = RoverRun::new(model.clone());
+        let mut out = Vec::new();
+        for _ in 0..1500 {
+            run.step();
+            let (p, q) = run.body_pose();
+            out.extend([p.x, p.y, p.z, q.x, q.y, q.z, q.w].map(f64::to_bits));
+            out.extend(run.feet.iter().map(|f| f.force.z.to_bits()));
+        }
+        out
+    };
+    assert_eq!(trace(&model), trace(&model));
+}
+
+// Bad settings are errors naming the field, the value and what is allowed; a servo too fast
+// for the step names dt.
+#[test]
+fn bad_rover_settings_are_clear_errors() {
+    let db = VehicleDb::builtin();
+    let record = db.get("safer-1").unwrap();
+    let base = config("safer-1", RoverGait::Wave, Floor::Rigid { friction: 0.8 }, MARS);
+    let cases: [(fn(&mut RoverConfig), &str); 6] = [
+        (|c| c.speed = -0.01, "speed_m_s = -0.01"),
+        (|c| c.body_height = 0.5, "body_height_m = 0.5"),
+        (|c| c.floor = Floor::Rigid { friction: 0.0 }, "floor.friction = 0"),
+        (|c| c.dt = 0.02, "dt_s = 0.02"),
+        (|c| c.servo_saturation = 0.001, "dt_s = 0.001: the"),
+        (
+            |c| c.reach = 0.026 + 0.0325 + 0.9 * 0.068,
+            "first foot target is out of reach",
+        ),
+    ];
+    for (edit, want) in cases {
+        let mut c = base.clone();
+        edit(&mut c);
+        let err = RoverModel::new(record, c).err().expect(want).to_string();
+        assert!(err.contains(want), "{err} (want {want})");
+    }
+    let no_rover = db.records.iter().find(|r| r.rover.is_none()).unwrap();
+    let err = RoverModel::new(no_rover, base).err().unwrap().to_string();
+    assert!(err.contains("has no [vehicle.rover]"), "{err}");
+}

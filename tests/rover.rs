@@ -136,3 +136,72 @@ fn rover_urdf_writes_or_refuses() {
         assert!(err.contains(want), "{err}");
     }
 }
+
+// `rover dbp`: bad input is exit 2 naming the argument and the value, before any walking; a
+// short run writes its CSV (one row per level walked, LPTPT's column filled for the tripod).
+#[test]
+fn rover_dbp_refuses_bad_input_and_writes_its_csv() {
+    let base = ["rover", "dbp", "--vehicle", "safer-1", "--soil", "viking-vl1"];
+    for (extra, want) in [
+        (
+            &["--levels", "0.2,0.1"][..],
+            "--levels = [0.2, 0.1]: allowed rising",
+        ),
+        (&["--levels", "-0.1,0.1"][..], "drawbar level = -0.1"),
+        (
+            &["--speed-mm-s", "0"][..],
+            "--speed-mm-s = 0: allowed a speed > 0",
+        ),
+        (&["--measure-cycles", "0"][..], "measure_cycles = 0"),
+        (&["--soil", "nope"][..], "nope"),
+    ] {
+        let mut args = base.to_vec();
+        if extra[0] == "--soil" {
+            args.truncate(4);
+        }
+        args.extend_from_slice(extra);
+        let o = common::cli(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+    let o = common::cli(&[
+        "rover",
+        "dbp",
+        "--vehicle",
+        "dfki-scorpion",
+        "--soil",
+        "viking-vl1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("has no [vehicle.rover]"));
+    let dir = common::temp_dir();
+    let csv = dir.path().join("dbp.csv");
+    let mut args = base.to_vec();
+    let path = csv.to_str().unwrap();
+    args.extend_from_slice(&[
+        "--gait",
+        "tripod",
+        "--levels",
+        "0,0.1",
+        "--settle-cycles",
+        "0",
+        "--measure-cycles",
+        "1",
+        "--csv",
+        path,
+    ]);
+    let o = common::cli(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(rows.len(), 3, "{text}");
+    assert!(
+        rows[0].starts_with("pull_n,pull_over_weight,speed_m_s,slip"),
+        "{text}"
+    );
+    assert!(
+        rows[1..].iter().all(|r| !r.ends_with(',')),
+        "LPTPT's column is empty: {text}"
+    );
+}

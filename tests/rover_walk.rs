@@ -66,7 +66,8 @@ fn the_built_rover_stands_where_the_kinematics_put_it() {
 // half second the momentum balance closes (the impulse of the feet's forces and of gravity
 // against the change of the rover's momentum, within 0.5 % of m g cos θ times the time: the
 // soil's shear holds the downhill pull m g sin θ); and the height hold keeps the hips within
-// 0.1 mm of their height as the feet sink. Measured on viking-vl1 at Mars gravity: 4.4 mm of
+// 0.1 mm of their height as the feet sink, and the body within 0.1 mm of its place across
+// travel (before the sole's shear acted across travel it drifted 6 mm in 7 s). Measured on viking-vl1 at Mars gravity: 4.4 mm of
 // sinkage level, 3.1 to 5.7 mm tilted (the downhill feet deeper). Catches the soil's force
 // applied with the wrong sign or not at all, gravity not turned with the bin, a height hold
 // that pushes the wrong way. (The point the force acts at is not tested here.)
@@ -249,4 +250,67 @@ fn bad_rover_settings_are_clear_errors() {
     let no_rover = db.records.iter().find(|r| r.rover.is_none()).unwrap();
     let err = RoverModel::new(no_rover, base).err().unwrap().to_string();
     assert!(err.contains("has no [vehicle.rover]"), "{err}");
+}
+
+// The drawbar protocol on the soil (SAFER-1, tripod, viking-vl1, Mars gravity): each level's
+// pull is its fraction of the weight; at every level the rover still walks forward, the soil's
+// mean thrust on the feet balances the tether within 1 % of the weight (momentum over whole
+// cycles at a near-steady speed; measured within 1 mN, 0.03 %); the rover walks straight (its
+// sideways speed under 5 % of its forward speed, measured 1.2, 2.8 and 0.15 %: the sole's
+// shear holds the feet across travel); and the protocol stops after the first level at which
+// the rover goes backwards. Measured: forward at 0, 0.1 and 0.2 W (slip 0.43, 0.33, 0.33,
+// sinkage 12 to 14 mm), backwards at 0.3 W with the body in the soil (the feet dug to 30 mm);
+// LPTPT puts 1.6 W beside each forward point. Catches a tether pulling the wrong way or not
+// at all, a soil that gives no shear across travel (the rover ran sideways at up to 6 m/s
+// before the bristle was made two-dimensional), a protocol that does not stop.
+#[test]
+fn the_drawbar_protocol_on_the_soil() {
+    use testbed_sim::sim::rover::drawbar::{self, DrawbarProtocol};
+    let db = VehicleDb::builtin();
+    let record = db.get("safer-1").unwrap();
+    let c = config(
+        "safer-1",
+        RoverGait::Tripod,
+        soil("safer-1", "viking-vl1", MARS),
+        MARS,
+    );
+    let model = Arc::new(RoverModel::new(record, c).unwrap());
+    let levels = vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.5];
+    let protocol = DrawbarProtocol {
+        levels: levels.clone(),
+        settle_cycles: 1,
+        measure_cycles: 2,
+    };
+    let points = drawbar::measure(&model, &protocol).unwrap();
+    let w = model.mass * MARS;
+    for (p, l) in points.iter().zip(&levels) {
+        let dp = drawbar::lptpt(&model, record, p.slip, p.sinkage)
+            .unwrap()
+            .unwrap();
+        eprintln!(
+            "pull/W {:.2}: v {:.2} mm/s, slip {:.3}, sinkage {:.1} mm, soil thrust {:.3} N, sideways {:.3} mm/s | LPTPT {:.2} N",
+            p.fraction,
+            p.speed * 1e3,
+            p.slip,
+            p.sinkage * 1e3,
+            p.soil_thrust,
+            p.sideways_speed * 1e3,
+            dp
+        );
+        assert!((p.pull - l * w).abs() < 1e-12, "{p:?}");
+        if p.speed > 0.0 {
+            assert!((p.soil_thrust - p.pull).abs() < 0.01 * w, "{p:?}");
+            assert!(p.sideways_speed.abs() < 0.05 * p.speed, "{p:?}");
+        }
+    }
+    let last = points.last().unwrap();
+    assert!(last.speed < 0.0, "{last:?}");
+    assert!(
+        points[..points.len() - 1].iter().all(|p| p.speed > 0.0),
+        "{points:?}"
+    );
+    assert!(
+        points.len() < levels.len(),
+        "the protocol went on after the rover went back"
+    );
 }

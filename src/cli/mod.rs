@@ -61,7 +61,7 @@ enum Command {
     Identify(identify::IdentifyArgs),
     /// Many testbed runs over axes, soil draws and seeds, in parallel or sharded; CSV + Parquet.
     Campaign(campaign::CampaignArgs),
-    /// The walking rover of a vehicle (today: its URDF).
+    /// The walking rover of a vehicle: its URDF, its drawbar pull on a soil.
     #[command(subcommand)]
     Rover(rover::RoverCommand),
 }

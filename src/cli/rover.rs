@@ -1,16 +1,72 @@
-//! `testbed-sim rover`: the walking rover of a vehicle (issue 27). Today its description only:
-//! `rover urdf` writes the URDF the simulator will load; walking, the tether and `rover dbp`
-//! are not built yet.
+//! `testbed-sim rover`: the walking rover of a vehicle (issue 27). `rover urdf` writes the URDF
+//! the simulator loads; `rover dbp` walks it on a soil against a tether raised in levels and
+//! puts LPTPT's gait-summed drawbar pull beside each point.
 
+use std::fmt::Write;
 use std::path::PathBuf;
+use std::sync::Arc;
 
-use super::{DbArgs, OverwriteArgs};
+use super::{DbArgs, GravityArg, OverwriteArgs};
+use crate::sim::rover::drawbar::{self, DrawbarPoint, DrawbarProtocol};
+use crate::sim::rover::gait::RoverGait;
+use crate::sim::rover::{Floor, RoverConfig, RoverModel};
+use crate::sim::soil_contact::ContactModel;
 
 /// `rover` subcommands.
 #[derive(Debug, clap::Subcommand)]
 pub enum RoverCommand {
     /// Write the rover of a vehicle (its `[vehicle.rover]`) as a URDF.
     Urdf(UrdfArgs),
+    /// Drawbar pull: walk the rover on a soil against a tether raised in levels (the
+    /// simulated DP(slip) curve), beside LPTPT's gait-summed pull at the same slip and sinkage.
+    Dbp(DbpArgs),
+}
+
+/// `--gait` of the rover commands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RoverGaitArg {
+    /// One leg in swing at a time (duty (n − 1)/n).
+    Wave,
+    /// Six legs, two in swing, one a side (duty 2/3).
+    Ripple,
+    /// Alternate legs together (duty 1/2).
+    Tripod,
+}
+
+/// Arguments of `rover dbp`. Non-SI units (mm) exist only here.
+#[derive(Debug, Clone, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct DbpArgs {
+    /// Vehicle id (see `testbed-sim vehicles`); it needs a `[vehicle.rover]` section.
+    #[arg(long)]
+    vehicle: String,
+    /// Soil id (see `testbed-sim soils`).
+    #[arg(long)]
+    soil: String,
+    #[command(flatten)]
+    gravity: GravityArg,
+    /// The gait.
+    #[arg(long, value_enum, default_value_t = RoverGaitArg::Wave)]
+    gait: RoverGaitArg,
+    /// Tether pulls as fractions of the weight, rising (comma-separated).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5])]
+    levels: Vec<f64>,
+    /// Gait cycles walked at each level before measuring.
+    #[arg(long, default_value_t = 1)]
+    settle_cycles: u32,
+    /// Gait cycles measured at each level.
+    #[arg(long, default_value_t = 2)]
+    measure_cycles: u32,
+    /// Commanded body speed [mm/s]. Default: a tenth of the body's length per second.
+    #[arg(long, value_name = "MM_S")]
+    speed_mm_s: Option<f64>,
+    /// Write the points as CSV to FILE (atomically).
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    #[command(flatten)]
+    overwrite: OverwriteArgs,
+    #[command(flatten)]
+    db: DbArgs,
 }
 
 /// Arguments of `rover urdf`.
@@ -31,6 +87,7 @@ pub struct UrdfArgs {
 pub(super) fn run(c: &RoverCommand) -> anyhow::Result<String> {
     match c {
         RoverCommand::Urdf(a) => urdf(a),
+        RoverCommand::Dbp(a) => dbp(a),
     }
 }
 
@@ -46,4 +103,133 @@ fn urdf(a: &UrdfArgs) -> anyhow::Result<String> {
         }
         None => Ok(text),
     }
+}
+
+fn dbp(a: &DbpArgs) -> anyhow::Result<String> {
+    let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
+    let record = vehicles.get(&a.vehicle)?;
+    let Some(rover) = &record.rover else {
+        anyhow::bail!(
+            "vehicle '{}' has no [vehicle.rover] (body, hips, links, limits): the rover commands need it",
+            record.id
+        );
+    };
+    let srec = soils.get(&a.soil)?;
+    let (g, _) = crate::query::resolve_gravity(a.gravity.gravity.as_deref(), &[srec])?;
+    let contact = ContactModel::with_defaults(
+        srec.soil.clone(),
+        record.vehicle.leg,
+        g,
+        record.vehicle.stepping_angle,
+    );
+    let gait = match a.gait {
+        RoverGaitArg::Wave => RoverGait::Wave,
+        RoverGaitArg::Ripple => RoverGait::Ripple,
+        RoverGaitArg::Tripod => RoverGait::Tripod,
+    };
+    let mut config = RoverConfig::for_rover(rover, gait, Floor::Soil(contact), g);
+    if let Some(v) = a.speed_mm_s {
+        if !(v.is_finite() && v > 0.0) {
+            anyhow::bail!("--speed-mm-s = {v}: allowed a speed > 0");
+        }
+        config.speed = v * 1e-3;
+    }
+    if a.levels.windows(2).any(|w| w[1] <= w[0]) {
+        anyhow::bail!(
+            "--levels = {:?}: allowed rising fractions of the weight",
+            a.levels
+        );
+    }
+    if let Some(out) = &a.csv {
+        crate::output::refuse_existing([out.as_path()], a.overwrite.force)?;
+    }
+    let model = Arc::new(RoverModel::new(record, config)?);
+    let protocol = DrawbarProtocol {
+        levels: a.levels.clone(),
+        settle_cycles: a.settle_cycles,
+        measure_cycles: a.measure_cycles,
+    };
+    let points = drawbar::measure(&model, &protocol)?;
+    let mut lptpt = Vec::with_capacity(points.len());
+    for p in &points {
+        lptpt.push(drawbar::lptpt(&model, record, p.slip, p.sinkage)?);
+    }
+    if let Some(out) = &a.csv {
+        crate::output::write(out, dbp_csv(&points, &lptpt))?;
+    }
+    Ok(dbp_table(&model, &srec.id, &points, &lptpt))
+}
+
+/// The points as CSV (SI).
+fn dbp_csv(points: &[DrawbarPoint], lptpt: &[Option<f64>]) -> String {
+    let mut s = String::from(
+        "pull_n,pull_over_weight,speed_m_s,slip,sinkage_m,loaded_feet,soil_thrust_n,sideways_speed_m_s,body_contact_steps,lptpt_dp_n\n",
+    );
+    for (p, l) in points.iter().zip(lptpt) {
+        let l = l.map_or(String::new(), |v| format!("{v}"));
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{l}",
+            p.pull,
+            p.fraction,
+            p.speed,
+            p.slip,
+            p.sinkage,
+            p.loaded_feet,
+            p.soil_thrust,
+            p.sideways_speed,
+            p.body_contact_steps
+        );
+    }
+    s
+}
+
+/// The points as a table, with the run's conditions.
+fn dbp_table(model: &RoverModel, soil: &str, points: &[DrawbarPoint], lptpt: &[Option<f64>]) -> String {
+    let c = model.config();
+    let weight = model.mass * c.gravity * c.tilt.cos();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "rover {} on {soil}, {:?} gait, g = {:.2} m/s², weight {:.3} N, commanded {:.1} mm/s",
+        model.vehicle,
+        c.gait,
+        c.gravity,
+        weight,
+        c.speed * 1e3
+    );
+    let _ = writeln!(
+        s,
+        "{:>8} {:>8} {:>9} {:>7} {:>9} {:>6} {:>10} {:>11} {:>9}",
+        "pull/W", "pull N", "v mm/s", "slip", "sink mm", "feet", "thrust N", "LPTPT DP N", "LPTPT/W"
+    );
+    for (p, l) in points.iter().zip(lptpt) {
+        let (dp, ratio) = match l {
+            Some(v) => (format!("{v:.3}"), format!("{:.3}", v / weight)),
+            None => ("—".into(), "—".into()),
+        };
+        let _ = writeln!(
+            s,
+            "{:>8.3} {:>8.3} {:>9.2} {:>7.3} {:>9.2} {:>6.2} {:>10.3} {:>11} {:>9}{}",
+            p.fraction,
+            p.pull,
+            p.speed * 1e3,
+            p.slip,
+            p.sinkage * 1e3,
+            p.loaded_feet,
+            p.soil_thrust,
+            dp,
+            ratio,
+            if p.body_contact_steps > 0 {
+                "  body touched"
+            } else {
+                ""
+            }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "LPTPT: the legs in stance × one leg's Ho + Fd + Fa + Ff (signed) at the rover's slip and mean loaded-foot sinkage (gross); the tether measures the net pull. The ripple has no LPTPT gait (—)."
+    );
+    s
 }

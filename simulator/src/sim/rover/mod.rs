@@ -9,8 +9,9 @@
 //! - [`config`]: a run's settings; `build`: the URDF into rapier ([`RoverModel`], built once);
 //!   [`walk`]: one run ([`RoverRun`]: the servos, the feet on the floor or the soil, the step).
 //!
-//! Not yet here (issue 27, visibly unfinished): the tether and drawbar pull, slopes' climb
-//! test, recording and view, scenarios and campaigns, the cost of transport, touch-down by load
+//! - [`drawbar`]: the tether and the drawbar pull protocol, beside LPTPT's.
+//!
+//! Not yet here (issue 27, visibly unfinished): slopes' climb test, recording and view, scenarios and campaigns, the cost of transport, touch-down by load
 //! and a command to walk; the soil gives no shear across travel, so the rover drifts sideways.
 //!
 //! A leg (see [`testbed_model::data::Rover`]): its hip at (x_h, y_h, 0); the coxa yaws by q₁
@@ -26,6 +27,7 @@
 
 mod build;
 pub mod config;
+pub mod drawbar;
 pub mod gait;
 pub mod urdf;
 pub mod walk;

@@ -67,6 +67,9 @@ pub struct RoverRun {
     pub steps: u64,
     /// The stance legs' common extension Δ of the height hold [m].
     pub extension: f64,
+    /// The tether's pull on the body, backwards along −X [N] (its load cell reads it).
+    pub tether: f64,
+    applied_tether: f64,
     /// The lean of the attitude hold: extension per metre forward (P) and per metre left (−R).
     pub lean: [f64; 2],
     /// Each foot, last step.
@@ -163,6 +166,8 @@ impl RoverRun {
             steps: 0,
             extension: 0.0,
             lean: [0.0; 2],
+            tether: 0.0,
+            applied_tether: 0.0,
             feet: vec![FootReading::default(); legs],
             clamped: 0,
             unreachable: 0,
@@ -181,6 +186,7 @@ impl RoverRun {
         self.hold_height();
         self.servo_stage();
         self.soil_stage();
+        self.pull_tether();
         self.world.step();
         self.floor_readings();
         self.time += self.model.config.dt;
@@ -342,6 +348,19 @@ impl RoverRun {
                 );
             }
         }
+    }
+
+    /// The tether's pull at the body's centre, along −X (the bin's rails, not the body's
+    /// heading), set on the body when it changes (rapier keeps user forces until reset).
+    fn pull_tether(&mut self) {
+        if self.tether == self.applied_tether {
+            // (rapier keeps it; touching the body would mark it changed for nothing)
+            return;
+        }
+        let body = &mut self.world.bodies[self.model.part(self.model.base).body];
+        body.reset_forces(false);
+        body.add_force(fvec(DVec3::new(-self.tether, 0.0, 0.0)), false);
+        self.applied_tether = self.tether;
     }
 
     /// On the soil: each foot's contact on the one height field, its wrench on the foot's body.

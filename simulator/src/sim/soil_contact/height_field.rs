@@ -26,6 +26,8 @@ pub struct Node {
     pub excavated: f64,
     /// Shear stress of the node's bristle on the foot along X [Pa].
     pub tau: f64,
+    /// Along Y [Pa] (the bristle is a vector in the bin plane).
+    pub tau_y: f64,
     /// Shear path ∫|dj| since the sole's edge passed the node's centre [m] (< 0 before).
     pub path: f64,
     /// The elastic shear stiffness the bristle had last step [Pa/m] (0: none yet).

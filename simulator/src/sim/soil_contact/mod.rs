@@ -43,7 +43,7 @@
 //! the soil does on the foot over a step is that of the wrench applied during it on the foot's
 //! actual rigid displacement; the dissipation −W − ΔE_el is ≥ −ε, where ε is the explicit
 //! coupling's bound (the force is computed before rapier moves the foot): (K_e Δz² + G Δx²)/2
-//! per unit area of node (in contact or leaving it), k_f Δx²/2 for the face, c_n A dt Δż²/4 for
+//! per unit area of node (in contact or leaving it; Δx the node's displacement in the bin plane), k_f Δx²/2 for the face, c_n A dt Δż²/4 for
 //! the damper. Two further terms are **not** coupling errors and do not vanish with dt; they are
 //! booked in ε so that the gate tests the rest, and named here because they are the model's own
 //! energy sources: the elastic energy of the soil the sole's edge slides onto (a node's energy
@@ -53,7 +53,9 @@
 //! (first order in Δz: a foot chattering vertically could pump energy through it unseen).
 
 //!
-//! The rig is planar (rail X, hip pitch, leg axis): shear acts along X only.
+//! The rig is planar (rail X, hip pitch, leg axis): its sole's shear acts along X. The sole's
+//! nodes shear in the bin plane (a walking rover's feet are held across travel too); the face
+//! and flanks act along X only.
 
 mod bulldozing;
 mod face;
@@ -435,7 +437,7 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
             // took it past separation, at most (K_e Δz² + G Δx²)/2 beyond what it stored.
             let (dzn, g) = (dp.dot(n) / n.z, node.stiffness);
             let before = coverage(laws.foot, u0, v0, hu, hv).0;
-            let bound = 0.5 * (laws.nodes.elastic_modulus * dzn * dzn + g * dp.x * dp.x);
+            let bound = 0.5 * (laws.nodes.elastic_modulus * dzn * dzn + g * (dp.x * dp.x + dp.y * dp.y));
             sum.slack += before * h * h * bound;
         }
         return;
@@ -451,7 +453,7 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
     let (plastic, excavated) = (node.plastic, node.excavated);
     // The node's compression changes by the sole's motion along its normal (a point
     // sliding along a tilted sole moves up or down with it).
-    let s = laws.nodes.update(node, z, dp.x, dp.dot(n) / n.z);
+    let s = laws.nodes.update(node, z, [dp.x, dp.y], dp.dot(n) / n.z);
     // Entering under the moving edge, the node's yield is the face pushing its soil on;
     // what shearing excavates is carried along the sole's slip.
     let swept = if grown > 0.0 {
@@ -464,9 +466,9 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
     let area = share * h * h;
     sum.slack += grown.max(0.0) * h * h * s.energy;
     // The pressure acts normal to the sole (σ over the projected area vertically), so that
-    // its work is the node's change of compression; the shear acts along the rails.
+    // its work is the node's change of compression; the shear acts in the bin plane.
     let pressure = s.sigma * area / n.z * n;
-    let f = DVec3::new(s.tau * area, 0.0, 0.0) + pressure;
+    let f = DVec3::new(s.tau * area, s.tau_y * area, 0.0) + pressure;
     add_force(sum, p, DVec3::new(x, y, zs), f);
     sum.shear += s.tau * area;
     sum.tilt += pressure.x;

@@ -6,10 +6,13 @@
 //!              = K_e (z − s_p)                           otherwise (SCM elastic unloading/reloading)
 //! shear    τ_max = c + σ tan φ                           Mohr–Coulomb
 //!          G     = r_s τ_max / K                         bristle stiffness, r_s × JH's initial slope
-//!          τ*    = τ − G Δx                              elastic trial (Δx: sole over node)
+//!          τ*    = τ − G Δx                              elastic trial (Δx: sole over node, in the bin plane)
 //!          |τ|  ≤ τ_max (1 − e^(−p/K)),  p = ∫|dx|       Janosi–Hanamoto cap on the path p
 //! excavate Δe    = (κ / l) (z − e) Δj_p                  Δj_p: the bristle's plastic slip
 //! ```
+//! The bristle is a vector in the bin plane (X and Y), its cap on its magnitude (an isotropic
+//! Mohr–Coulomb): on the single-leg rig, which moves the sole along X only, it is the scalar
+//! law along X; a walking rover's feet are held across travel by it too.
 //! Under monotonic shearing the cap grows no faster than the bristle (r_s ≥ 1), so τ follows
 //! Janosi–Hanamoto exactly in the node's own displacement; on reversal τ unloads along G and
 //! re-mobilises at the cap in the other direction. The stored energy is σ²/(2K_e) + τ²/(2G)
@@ -52,9 +55,11 @@ pub struct NodeStress {
     pub sigma: f64,
     /// Shear stress on the sole along X [Pa].
     pub tau: f64,
+    /// Along Y [Pa].
+    pub tau_y: f64,
     /// Elastic energy stored [J/m²].
     pub energy: f64,
-    /// The explicit coupling's bound on energy created this step, (K_e Δz² + G Δx²)/2 [J/m²].
+    /// The explicit coupling's bound on energy created this step, (K_e Δz² + G |Δx|²)/2 [J/m²].
     pub slack: f64,
 }
 
@@ -73,9 +78,10 @@ impl NodeLaws {
     }
 
     /// Advances `node` with the sole at sinkage `z` [m] (below the undisturbed surface, above
-    /// the node's plastic surface) having moved `dx` along X and `dz` up [m] since last step.
-    /// A node whose shear state is stale (it left contact) must be reset by the caller.
-    pub fn update(&self, node: &mut Node, z: f64, dx: f64, dz: f64) -> NodeStress {
+    /// the node's plastic surface) having moved `d` = (Δx, Δy) in the bin plane and `dz` up [m]
+    /// since last step. A node whose shear state is stale (it left contact) must be reset by
+    /// the caller.
+    pub fn update(&self, node: &mut Node, z: f64, d: [f64; 2], dz: f64) -> NodeStress {
         let column = (z - node.excavated).max(0.0);
         let yield_stress = self.bekker_k * power(column, self.bekker_n);
         let trial = self.elastic_modulus * (z - node.plastic);
@@ -88,43 +94,52 @@ impl NodeLaws {
         let tau_max = self.cohesion + sigma * self.tan_phi;
         let g = self.stiffness_ratio * tau_max / self.shear_k;
         // The step's displacement loads the bristle at the stiffness it had (a fresh one at
-        // this step's), so the explicit coupling's error is G dx²/2 at that stiffness.
+        // this step's), so the explicit coupling's error is G |d|²/2 at that stiffness.
         let g_step = if node.stiffness > 0.0 { node.stiffness } else { g };
-        node.path += dx.abs();
+        // |d| without a square root where the sole moves along X only (the rig).
+        let step = if d[1] == 0.0 { d[0].abs() } else { d[0].hypot(d[1]) };
+        node.path += step;
         let cap = tau_max * self.mobilisation(node.path.max(0.0));
-        let tau_trial = node.tau - self.shear_sign * g_step * dx;
-        let mut plastic_slip = 0.0;
-        node.tau = if tau_trial.abs() > cap {
-            // Slip is at most the step's displacement (a cap that shrinks is not sliding).
-            let over = if g_step > 0.0 {
-                (tau_trial.abs() - cap) / g_step
-            } else {
-                dx.abs()
-            };
-            plastic_slip = over.min(dx.abs());
-            cap.copysign(tau_trial)
+        let trial = [
+            node.tau - self.shear_sign * g_step * d[0],
+            node.tau_y - self.shear_sign * g_step * d[1],
+        ];
+        let size = if trial[1] == 0.0 {
+            trial[0].abs()
         } else {
-            tau_trial
+            trial[0].hypot(trial[1])
+        };
+        let mut plastic_slip = 0.0;
+        [node.tau, node.tau_y] = if size > cap {
+            // Slip is at most the step's displacement (a cap that shrinks is not sliding).
+            let over = if g_step > 0.0 { (size - cap) / g_step } else { step };
+            plastic_slip = over.min(step);
+            if d[1] == 0.0 && trial[1] == 0.0 {
+                [cap.copysign(trial[0]), 0.0]
+            } else {
+                [trial[0] * cap / size, trial[1] * cap / size]
+            }
+        } else {
+            trial
         };
         if g < g_step {
             // The bristle keeps its elastic displacement τ/G as it softens, so its energy
             // G (τ/G)²/2 falls with G: a softer bristle cannot give back more than it took.
             node.tau *= g / g_step;
+            node.tau_y *= g / g_step;
         }
         node.stiffness = g;
         if node.path > 0.0 {
             node.excavated += self.excavation * column * plastic_slip.min(node.path);
         }
-        let shear_energy = if g > 0.0 {
-            node.tau * node.tau / (2.0 * g)
-        } else {
-            0.0
-        };
+        let tau2 = node.tau * node.tau + node.tau_y * node.tau_y;
+        let shear_energy = if g > 0.0 { tau2 / (2.0 * g) } else { 0.0 };
         NodeStress {
             sigma,
             tau: node.tau,
+            tau_y: node.tau_y,
             energy: sigma * sigma / (2.0 * self.elastic_modulus) + shear_energy,
-            slack: 0.5 * (self.elastic_modulus * dz * dz + g_step * dx * dx),
+            slack: 0.5 * (self.elastic_modulus * dz * dz + g_step * step * step),
         }
     }
 }
@@ -138,6 +153,7 @@ fn power(z: f64, n: f64) -> f64 {
 /// `path` ≤ 0 [m] (minus the distance the sole's edge still has to go to the node's centre).
 pub fn reset_shear(node: &mut Node, path: f64) {
     node.tau = 0.0;
+    node.tau_y = 0.0;
     node.path = path;
     node.stiffness = 0.0;
 }
@@ -169,11 +185,11 @@ mod tests {
         let (l, mut n) = (laws(), Node::default());
         for k in 1..=100 {
             let z = k as f64 * 1e-4;
-            let s = l.update(&mut n, z, 0.0, -1e-4);
+            let s = l.update(&mut n, z, [0.0, 0.0], -1e-4);
             assert!((s.sigma - 2e6 * z).abs() < 1e-9 * s.sigma, "{z}: {}", s.sigma);
         }
         // Unloading is elastic along K_e: 10 µm up drops σ by K_e × 10 µm.
-        let s = l.update(&mut n, 0.01 - 1e-5, 0.0, 1e-5);
+        let s = l.update(&mut n, 0.01 - 1e-5, [0.0, 0.0], 1e-5);
         assert!((s.sigma - (2e4 - 5e7 * 1e-5)).abs() < 1e-6, "{}", s.sigma);
     }
 
@@ -182,10 +198,10 @@ mod tests {
     #[test]
     fn monotonic_shear_follows_janosi_hanamoto() {
         let (l, mut n) = (laws(), Node::default());
-        l.update(&mut n, 0.005, 0.0, 0.0);
+        l.update(&mut n, 0.005, [0.0, 0.0], 0.0);
         let tau_max = 1000.0 + 1e4 * 0.5;
         for k in 1..=400 {
-            let s = l.update(&mut n, 0.005, 1e-5, 0.0);
+            let s = l.update(&mut n, 0.005, [1e-5, 0.0], 0.0);
             let jh = janosi_hanamoto::shear_stress(tau_max, k as f64 * 1e-5, 1e-3);
             assert!(
                 (-s.tau - jh).abs() < 1e-9 * tau_max,
@@ -196,26 +212,50 @@ mod tests {
         }
     }
 
+    // The bristle is isotropic in the bin plane: sheared along any direction at constant
+    // load, |τ| follows Janosi–Hanamoto in the path as along X, and τ points against the
+    // motion. Catches a Y component left out, or capped apart from X (|τ| up to √2 τ_max).
+    #[test]
+    fn shear_is_the_same_in_every_direction() {
+        let tau_max = 1000.0 + 1e4 * 0.5;
+        for angle in [0.0f64, 0.4, std::f64::consts::FRAC_PI_2, 2.5] {
+            let (l, mut n) = (laws(), Node::default());
+            l.update(&mut n, 0.005, [0.0, 0.0], 0.0);
+            let d = [1e-5 * angle.cos(), 1e-5 * angle.sin()];
+            for k in 1..=400 {
+                let s = l.update(&mut n, 0.005, d, 0.0);
+                let jh = janosi_hanamoto::shear_stress(tau_max, k as f64 * 1e-5, 1e-3);
+                let size = s.tau.hypot(s.tau_y);
+                assert!((size - jh).abs() < 1e-9 * tau_max, "{angle}: {size} vs {jh}");
+                let along = (s.tau * d[0] + s.tau_y * d[1]) / (size * 1e-5);
+                assert!(
+                    (along + 1.0).abs() < 1e-9,
+                    "{angle}: τ not against the motion: {along}"
+                );
+            }
+        }
+    }
+
     // A reversal unloads along G, then re-mobilises at the cap in the other direction.
     #[test]
     fn reversed_shear_unloads_elastically_then_remobilises() {
         let (l, mut n) = (laws(), Node::default());
-        l.update(&mut n, 0.005, 0.0, 0.0);
+        l.update(&mut n, 0.005, [0.0, 0.0], 0.0);
         for _ in 0..500 {
-            l.update(&mut n, 0.005, 1e-5, 0.0);
+            l.update(&mut n, 0.005, [1e-5, 0.0], 0.0);
         }
         let (tau0, g) = (n.tau, n.stiffness);
         assert!(
             (g - 10.0 * 6000.0 / 1e-3).abs() < 1e-6 * g,
             "G = r_s τ_max / K: {g}"
         );
-        let s = l.update(&mut n, 0.005, -1e-5, 0.0);
+        let s = l.update(&mut n, 0.005, [-1e-5, 0.0], 0.0);
         assert!(
             (s.tau - (tau0 + g * 1e-5)).abs() < 1e-9 * tau0.abs(),
             "elastic step back"
         );
         for _ in 0..500 {
-            l.update(&mut n, 0.005, -1e-5, 0.0);
+            l.update(&mut n, 0.005, [-1e-5, 0.0], 0.0);
         }
         let cap = 6000.0 * l.mobilisation(n.path);
         assert!((n.tau - cap).abs() < 1e-9 * cap, "{} vs {cap}", n.tau);
@@ -230,10 +270,10 @@ mod tests {
             ..laws()
         };
         let (mut n, mut work, mut slack) = (Node::default(), 0.0, 0.0);
-        let mut prev = l.update(&mut n, 0.005, 0.0, 0.0);
+        let mut prev = l.update(&mut n, 0.005, [0.0, 0.0], 0.0);
         for _ in 0..300 {
             work += prev.tau * 1e-5;
-            prev = l.update(&mut n, 0.005, 1e-5, 0.0);
+            prev = l.update(&mut n, 0.005, [1e-5, 0.0], 0.0);
             slack += prev.slack;
         }
         assert!(
@@ -249,7 +289,7 @@ mod tests {
     fn an_excavated_node_carries_bekker_on_what_is_left() {
         let (l, mut n) = (laws(), Node::default());
         n.excavated = 0.002;
-        let s = l.update(&mut n, 0.006, 0.0, -1e-4);
+        let s = l.update(&mut n, 0.006, [0.0, 0.0], -1e-4);
         assert!((s.sigma - 2e6 * 0.004).abs() < 1e-9, "{}", s.sigma);
     }
 
@@ -259,7 +299,7 @@ mod tests {
     #[test]
     fn a_fresh_node_loads_at_its_first_stiffness() {
         let (l, mut n) = (laws(), Node::default());
-        let s = l.update(&mut n, 0.005, 1e-7, 0.0);
+        let s = l.update(&mut n, 0.005, [1e-7, 0.0], 0.0);
         let cap = 6000.0 * l.mobilisation(1e-7);
         assert!(
             (s.tau + cap.min(10.0 * 6000.0 / 1e-3 * 1e-7)).abs() < 1e-9,
@@ -280,9 +320,9 @@ mod tests {
             ..laws()
         };
         let (mut n, z) = (Node::default(), 0.005);
-        l.update(&mut n, z, 0.0, 0.0);
+        l.update(&mut n, z, [0.0, 0.0], 0.0);
         for _ in 0..400 {
-            l.update(&mut n, z, 1e-5, 0.0);
+            l.update(&mut n, z, [1e-5, 0.0], 0.0);
         }
         let want = z * -(-0.4f64).exp_m1();
         assert!(
@@ -298,27 +338,27 @@ mod tests {
         // the node stores plus the coupling's bound Σ slack.
         #[test]
         fn a_node_never_returns_more_than_it_stored(
-            moves in proptest::collection::vec((-2e-4f64..2e-4, -1e-4f64..0.7e-4), 1..300),
+            moves in proptest::collection::vec((-2e-4f64..2e-4, -2e-4f64..2e-4, -1e-4f64..0.7e-4), 1..300),
             excavation in 0.0f64..200.0,
         ) {
             let l = NodeLaws { excavation, ..laws() };
             let mut n = Node::default();
             let (mut z, mut prev, mut work, mut slack) = (0.0, NodeStress::default(), 0.0, 0.0);
-            for (dx, dz) in moves {
+            for (dx, dy, dz) in moves {
                 let up = z - (z - dz).max(0.0);
                 // The force applied over this displacement is last step's.
-                work += prev.tau * dx + prev.sigma * up;
+                work += prev.tau * dx + prev.tau_y * dy + prev.sigma * up;
                 z -= up;
                 if z <= n.plastic {
                     // Leaving contact: the bound the contact step books for it.
-                    slack += 0.5 * (l.elastic_modulus * up * up + n.stiffness * dx * dx);
+                    slack += 0.5 * (l.elastic_modulus * up * up + n.stiffness * (dx * dx + dy * dy));
                     reset_shear(&mut n, 0.0);
                     prev = NodeStress::default();
                     prop_assert!(work <= slack + 1e-12, "after lift-off: {work} > {slack}");
                     continue;
                 }
 
-                prev = l.update(&mut n, z, dx, up);
+                prev = l.update(&mut n, z, [dx, dy], up);
                 slack += prev.slack;
                 // From an unloaded start, what the soil gave back plus what it still holds
                 // is at most the coupling's bound (Σ work ≤ −E_el + Σ ε).

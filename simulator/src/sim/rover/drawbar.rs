@@ -1,0 +1,153 @@
+//! Drawbar pull measured as a rig measures it (issue 27): a tether pulls the body backwards
+//! with a set force (its load cell reads it), raised in levels; at each level the rover walks
+//! for a few gait cycles, settling first, and its mean speed over whole cycles gives the slip
+//! i = 1 − v / v*; the pull stops rising once the speed turns negative (the protocol of
+//! Chrono's RoboSimian-on-SCM drawbar demo). Beside each point, LPTPT's drawbar pull at the same
+//! slip, with the sinkage the rover's stance feet actually reached: the gait-summed gross
+//! thrust of the paper (legs in stance × one leg's Ho + Fd + Fa + Ff, each signed as the model
+//! signs it: Fa, the active pressure on the shank, is negative).
+
+use std::sync::Arc;
+
+use testbed_model::data::VehicleRecord;
+use testbed_model::terramech::{self, Conditions, Gait};
+
+use super::config::Floor;
+use super::gait::RoverGait;
+use super::{RoverModel, RoverRun};
+
+/// The levels and how long each is held.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DrawbarProtocol {
+    /// Tether pulls as fractions of the weight m g cos θ, rising, each ≥ 0.
+    pub levels: Vec<f64>,
+    /// Gait cycles walked at each level before measuring, ≥ 0.
+    pub settle_cycles: u32,
+    /// Gait cycles measured at each level, ≥ 1.
+    pub measure_cycles: u32,
+}
+
+/// One level of the pull.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DrawbarPoint {
+    /// The tether's pull [N] (its load cell).
+    pub pull: f64,
+    /// Over the weight m g cos θ.
+    pub fraction: f64,
+    /// Mean body speed along X over the measured cycles [m/s].
+    pub speed: f64,
+    /// Slip 1 − v / v*.
+    pub slip: f64,
+    /// Mean sinkage of the loaded feet [m].
+    pub sinkage: f64,
+    /// Mean number of loaded feet.
+    pub loaded_feet: f64,
+    /// Mean horizontal soil force along X on all the feet, summed [N]: over whole cycles at a
+    /// steady speed it balances the tether (the swing feet's drag included).
+    pub soil_thrust: f64,
+    /// Mean sideways speed [m/s] (the soil gives no shear across travel: see the module docs
+    /// of [`super`]).
+    pub sideways_speed: f64,
+    /// Steps of the measured cycles in which the body touched the floor.
+    pub body_contact_steps: u64,
+}
+
+/// Walks `model` through the protocol on one run (one soil, its footprints kept from level to
+/// level); the points up to and including the first with a negative speed.
+pub fn measure(model: &Arc<RoverModel>, protocol: &DrawbarProtocol) -> anyhow::Result<Vec<DrawbarPoint>> {
+    let c = model.config();
+    if c.speed <= 0.0 {
+        anyhow::bail!(
+            "speed_m_s = {}: a drawbar pull needs a walking rover (> 0)",
+            c.speed
+        );
+    }
+    if protocol.measure_cycles == 0 {
+        anyhow::bail!("measure_cycles = 0: allowed ≥ 1");
+    }
+    if let Some(bad) = protocol.levels.iter().find(|l| !(l.is_finite() && **l >= 0.0)) {
+        anyhow::bail!("drawbar level = {bad}: allowed a fraction of the weight ≥ 0");
+    }
+    let weight = model.mass * c.gravity * c.tilt.cos();
+    let period = c.period(model.plan.duty);
+    let mut run = RoverRun::new(model.clone());
+    while run.time < c.stand {
+        run.step();
+    }
+    let mut points = Vec::new();
+    for &fraction in &protocol.levels {
+        run.tether = fraction * weight;
+        let settle_until = run.time + protocol.settle_cycles as f64 * period;
+        while run.time < settle_until {
+            run.step();
+        }
+        let point = measure_level(&mut run, period * protocol.measure_cycles as f64, weight);
+        let stop = point.speed < 0.0;
+        points.push(point);
+        if stop {
+            break;
+        }
+    }
+    Ok(points)
+}
+
+/// Walks `duration` [s] at the run's tether pull and averages what it measured.
+fn measure_level(run: &mut RoverRun, duration: f64, weight: f64) -> DrawbarPoint {
+    let threshold = 0.02 * weight / run.feet.len() as f64;
+    let (p0, t0) = (run.body_pose().0, run.time);
+    let (mut steps, mut sinkage, mut loaded, mut thrust, mut touching) = (0u64, 0.0, 0.0, 0.0, 0u64);
+    while run.time < t0 + duration - 0.5 * run.model().config().dt {
+        run.step();
+        steps += 1;
+        let feet: Vec<_> = run.feet.iter().filter(|f| f.loaded(threshold)).collect();
+        loaded += feet.len() as f64;
+        sinkage += feet.iter().map(|f| f.sinkage).sum::<f64>() / feet.len().max(1) as f64;
+        thrust += run.feet.iter().map(|f| f.force.x).sum::<f64>();
+        touching += run.body_touches() as u64;
+    }
+    let n = steps.max(1) as f64;
+    let (p1, elapsed) = (run.body_pose().0, run.time - t0);
+    let speed = (p1.x - p0.x) / elapsed;
+    DrawbarPoint {
+        pull: run.tether,
+        fraction: run.tether / weight,
+        speed,
+        slip: 1.0 - speed / run.model().config().speed,
+        sinkage: sinkage / n,
+        loaded_feet: loaded / n,
+        soil_thrust: thrust / n,
+        sideways_speed: (p1.y - p0.y) / elapsed,
+        body_contact_steps: touching,
+    }
+}
+
+/// LPTPT's drawbar pull [N] for `record` in `gait` at slip `slip` (clamped to [0, 1]) and
+/// sinkage `sinkage` [m], on the model's soil and gravity; `None` for a gait the model does
+/// not have (the ripple) or on the rigid floor.
+pub fn lptpt(
+    model: &RoverModel,
+    record: &VehicleRecord,
+    slip: f64,
+    sinkage: f64,
+) -> anyhow::Result<Option<f64>> {
+    let c = model.config();
+    let Floor::Soil(contact) = &c.floor else {
+        return Ok(None);
+    };
+    let gait = match c.gait {
+        RoverGait::Wave => Gait::Wave,
+        RoverGait::Tripod => Gait::Tripod,
+        RoverGait::Ripple => return Ok(None),
+    };
+    let cond = Conditions {
+        gravity: c.gravity,
+        gait,
+        slip: slip.clamp(0.0, 1.0),
+        sinkage: Some(sinkage.max(0.0)),
+        stepping_angle: record.vehicle.stepping_angle,
+        slope: c.tilt.abs(),
+        surcharge: 0.0,
+    };
+    let p = terramech::predict(&record.vehicle, &contact.soil, &cond, &contact.options)?;
+    Ok(Some(p.drawbar_pull))
+}

@@ -147,12 +147,19 @@ fn rover_dbp_refuses_bad_input_and_writes_its_csv() {
             &["--levels", "0.2,0.1"][..],
             "--levels = [0.2, 0.1]: allowed rising",
         ),
-        (&["--levels", "-0.1,0.1"][..], "drawbar level = -0.1"),
+        (
+            &["--levels", "-0.1,0.1"][..],
+            "--levels = [-0.1, 0.1]: allowed rising fractions",
+        ),
         (
             &["--speed-mm-s", "0"][..],
-            "--speed-mm-s = 0: allowed a speed > 0",
+            "--speed-mm-s = 0: allowed a speed in (0, 10000]",
         ),
-        (&["--measure-cycles", "0"][..], "measure_cycles = 0"),
+        (&["--measure-cycles", "0"][..], "--measure-cycles = 0"),
+        (
+            &["--csv", "/nonexistent/dir/dbp.csv"][..],
+            "its folder does not exist",
+        ),
         (&["--soil", "nope"][..], "nope"),
     ] {
         let mut args = base.to_vec();
@@ -197,11 +204,23 @@ fn rover_dbp_refuses_bad_input_and_writes_its_csv() {
     let rows: Vec<&str> = text.lines().collect();
     assert_eq!(rows.len(), 3, "{text}");
     assert!(
-        rows[0].starts_with("pull_n,pull_over_weight,speed_m_s,slip"),
+        rows[0].starts_with("vehicle,soil,gait,commanded_speed_m_s,pull_n"),
+        "{text}"
+    );
+    assert!(
+        rows[1..]
+            .iter()
+            .all(|r| r.starts_with("safer-1,viking-vl1,Tripod,0.016,")),
         "{text}"
     );
     assert!(
         rows[1..].iter().all(|r| !r.ends_with(',')),
         "LPTPT's column is empty: {text}"
     );
+    // The CSV exists now: refused without --force (before walking), written with it.
+    let o = common::cli(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    args.push("--force");
+    let o = common::cli(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
 }

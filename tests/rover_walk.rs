@@ -114,6 +114,11 @@ fn standing_on_the_soil_the_feet_carry_the_weight() {
                 "tilt {tilt_deg}: hips at {} against {h}",
                 p.z
             );
+            assert!(
+                p.y.abs() < 1e-4,
+                "tilt {tilt_deg}: the body drifted across travel to {}",
+                p.y
+            );
         }
         let gap = (impulse - (run.centre_of_mass().1 - p0)) / (w * theta.cos() * 500.0 * dt);
         let sinkage: Vec<f64> = run.feet.iter().map(|f| f.sinkage).collect();
@@ -253,16 +258,19 @@ fn bad_rover_settings_are_clear_errors() {
 }
 
 // The drawbar protocol on the soil (SAFER-1, tripod, viking-vl1, Mars gravity): each level's
-// pull is its fraction of the weight; at every level the rover still walks forward, the soil's
-// mean thrust on the feet balances the tether within 1 % of the weight (momentum over whole
-// cycles at a near-steady speed; measured within 1 mN, 0.03 %); the rover walks straight (its
-// sideways speed under 5 % of its forward speed, measured 1.2, 2.8 and 0.15 %: the sole's
-// shear holds the feet across travel); and the protocol stops after the first level at which
-// the rover goes backwards. Measured: forward at 0, 0.1 and 0.2 W (slip 0.43, 0.33, 0.33,
-// sinkage 12 to 14 mm), backwards at 0.3 W with the body in the soil (the feet dug to 30 mm);
-// LPTPT puts 1.6 W beside each forward point. Catches a tether pulling the wrong way or not
-// at all, a soil that gives no shear across travel (the rover ran sideways at up to 6 m/s
-// before the bristle was made two-dimensional), a protocol that does not stop.
+// pull is its fraction of the weight; at each forward level the soil's mean thrust on the feet
+// balances the tether within 1 % of the weight (Newton over whole cycles at a near-steady
+// speed: the tether and the feet are the only horizontal forces; measured within 1 mN), the
+// body stays out of the soil, and the rover walks straight (sideways speed under 5 % of its
+// forward speed, measured 1.2, 2.8 and 0.15 %: the sole's shear holds the feet across
+// travel); the protocol stops after the first level at which the rover goes backwards or its
+// body meets the soil (the body has no soil contact: such a point is not a measurement).
+// Measured: forward at 0, 0.1 and 0.2 W (slip 0.43, 0.33, 0.33, sinkage 12 to 14 mm);
+// at 0.3 W the feet dig to 30 mm, the body reaches the soil and the rover goes back. LPTPT's
+// gait-summed pull at the forward points is printed (1.6 W), not gated. Catches a tether
+// pulling the wrong way, doubled or not at all, a soil that gives no shear across travel (the
+// rover ran sideways at up to 6 m/s before the bristle was made two-dimensional), a protocol
+// that does not stop.
 #[test]
 fn the_drawbar_protocol_on_the_soil() {
     use testbed_sim::sim::rover::drawbar::{self, DrawbarProtocol};
@@ -298,19 +306,51 @@ fn the_drawbar_protocol_on_the_soil() {
             dp
         );
         assert!((p.pull - l * w).abs() < 1e-12, "{p:?}");
-        if p.speed > 0.0 {
+        if p.speed > 0.0 && p.body_contact_steps == 0 {
             assert!((p.soil_thrust - p.pull).abs() < 0.01 * w, "{p:?}");
             assert!(p.sideways_speed.abs() < 0.05 * p.speed, "{p:?}");
         }
     }
     let last = points.last().unwrap();
-    assert!(last.speed < 0.0, "{last:?}");
+    assert!(last.speed < 0.0 || last.body_contact_steps > 0, "{last:?}");
+    let forward = &points[..points.len() - 1];
+    assert!(forward.len() >= 2, "{points:?}");
     assert!(
-        points[..points.len() - 1].iter().all(|p| p.speed > 0.0),
+        forward.iter().all(|p| p.speed > 0.0 && p.body_contact_steps == 0),
         "{points:?}"
     );
     assert!(
         points.len() < levels.len(),
         "the protocol went on after the rover went back"
     );
+}
+
+// The soil stays passive under every foot of a walking rover (wave on viking-vl1, with the
+// sole's shear across travel): over the run, each foot's soil dissipates at least minus the
+// explicit coupling's bound, −W − ΔE_el ≥ −Σ ε, as on the single-leg rig, and dissipates
+// (measured: 0.02 to 0.05 J a foot over 4 s against bounds of 4 to 10 mJ). A check of the
+// bookkeeping on a real gait; which mutations of the sideways bristle it catches has not been
+// tried (the node-level proptest moves the sole in X and Y and is the sharper test).
+#[test]
+fn the_soil_stays_passive_under_every_foot() {
+    use testbed_sim::sim::soil_contact::FootId;
+    let c = config(
+        "safer-1",
+        RoverGait::Wave,
+        soil("safer-1", "viking-vl1", MARS),
+        MARS,
+    );
+    let mut run = start("safer-1", c);
+    for _ in 0..4000 {
+        run.step();
+    }
+    for k in 0..run.feet.len() {
+        let t = run.soil.foot(FootId(k)).totals;
+        eprintln!(
+            "foot {k}: work {:.3e} J, dissipation {:.3e} J, slack {:.3e} J",
+            t.work, t.dissipation, t.slack
+        );
+        assert!(t.dissipation > 0.0, "foot {k}: {t:?}");
+        assert!(t.dissipation >= -t.slack, "foot {k}: {t:?}");
+    }
 }

@@ -128,20 +128,9 @@ fn dbp(a: &DbpArgs) -> anyhow::Result<String> {
         RoverGaitArg::Tripod => RoverGait::Tripod,
     };
     let mut config = RoverConfig::for_rover(rover, gait, Floor::Soil(contact), g);
+    check_dbp(a)?;
     if let Some(v) = a.speed_mm_s {
-        if !(v.is_finite() && v > 0.0) {
-            anyhow::bail!("--speed-mm-s = {v}: allowed a speed > 0");
-        }
         config.speed = v * 1e-3;
-    }
-    if a.levels.windows(2).any(|w| w[1] <= w[0]) {
-        anyhow::bail!(
-            "--levels = {:?}: allowed rising fractions of the weight",
-            a.levels
-        );
-    }
-    if let Some(out) = &a.csv {
-        crate::output::refuse_existing([out.as_path()], a.overwrite.force)?;
     }
     let model = Arc::new(RoverModel::new(record, config)?);
     let protocol = DrawbarProtocol {
@@ -155,21 +144,52 @@ fn dbp(a: &DbpArgs) -> anyhow::Result<String> {
         lptpt.push(drawbar::lptpt(&model, record, p.slip, p.sinkage)?);
     }
     if let Some(out) = &a.csv {
-        crate::output::write(out, dbp_csv(&points, &lptpt))?;
+        crate::output::write(out, dbp_csv(&model, &srec.id, &points, &lptpt))?;
     }
     Ok(dbp_table(&model, &srec.id, &points, &lptpt))
 }
 
-/// The points as CSV (SI).
-fn dbp_csv(points: &[DrawbarPoint], lptpt: &[Option<f64>]) -> String {
+/// `rover dbp`'s arguments checked before any walking: exit 2 naming the argument.
+fn check_dbp(a: &DbpArgs) -> anyhow::Result<()> {
+    if let Some(v) = a.speed_mm_s
+        && !(v.is_finite() && v > 0.0 && v <= 1e4)
+    {
+        anyhow::bail!("--speed-mm-s = {v}: allowed a speed in (0, 10000]");
+    }
+    let rising = a.levels.windows(2).all(|w| w[1] > w[0]);
+    if a.levels.is_empty() || !rising || a.levels.iter().any(|l| !(l.is_finite() && *l >= 0.0)) {
+        anyhow::bail!(
+            "--levels = {:?}: allowed rising fractions of the weight, each ≥ 0",
+            a.levels
+        );
+    }
+    if a.measure_cycles == 0 {
+        anyhow::bail!("--measure-cycles = 0: allowed 1 or more");
+    }
+    if let Some(out) = &a.csv {
+        crate::output::refuse_existing([out.as_path()], a.overwrite.force)?;
+        let parent = out.parent().filter(|p| !p.as_os_str().is_empty());
+        if parent.is_some_and(|p| !p.is_dir()) {
+            anyhow::bail!("--csv {}: its folder does not exist", out.display());
+        }
+    }
+    Ok(())
+}
+
+/// The points as CSV (SI), each row with the run's vehicle, soil, gait and commanded speed.
+fn dbp_csv(model: &RoverModel, soil: &str, points: &[DrawbarPoint], lptpt: &[Option<f64>]) -> String {
+    let c = model.config();
     let mut s = String::from(
-        "pull_n,pull_over_weight,speed_m_s,slip,sinkage_m,loaded_feet,soil_thrust_n,sideways_speed_m_s,body_contact_steps,lptpt_dp_n\n",
+        "vehicle,soil,gait,commanded_speed_m_s,pull_n,pull_over_weight,speed_m_s,slip,sinkage_m,loaded_feet,soil_thrust_n,swing_drag_n,sideways_speed_m_s,body_contact_steps,lptpt_dp_n\n",
     );
     for (p, l) in points.iter().zip(lptpt) {
         let l = l.map_or(String::new(), |v| format!("{v}"));
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{l}",
+            "{},{soil},{:?},{},{},{},{},{},{},{},{},{},{},{},{l}",
+            model.vehicle,
+            c.gait,
+            c.speed,
             p.pull,
             p.fraction,
             p.speed,
@@ -177,6 +197,7 @@ fn dbp_csv(points: &[DrawbarPoint], lptpt: &[Option<f64>]) -> String {
             p.sinkage,
             p.loaded_feet,
             p.soil_thrust,
+            p.swing_drag,
             p.sideways_speed,
             p.body_contact_steps
         );

@@ -362,7 +362,10 @@ impl RoverModel {
             Floor::Soil(_) => None,
         };
         let (laws, soil) = match &config.floor {
-            Floor::Soil(model) => (Some(model.laws()?), SoilState::new(model.node_spacing, legs)),
+            Floor::Soil(model) => (
+                Some(model.laws()?.with_shear_across()),
+                SoilState::new(model.node_spacing, legs),
+            ),
             Floor::Rigid { .. } => (None, SoilState::default()),
         };
         let gains = ServoGains::for_rover(&rover, config.dt, config.servo_saturation)?;

@@ -2,7 +2,8 @@
 //! with a set force (its load cell reads it), raised in levels; at each level the rover walks
 //! for a few gait cycles, settling first, and its mean speed over whole cycles gives the slip
 //! i = 1 − v / v*; the pull stops rising once the speed turns negative (the protocol of
-//! Chrono's RoboSimian-on-SCM drawbar demo). Beside each point, LPTPT's drawbar pull at the same
+//! Chrono's RoboSimian-on-SCM drawbar demo), or once the body reaches the soil (the body has
+//! no soil contact: it would sink through, so such a level is reported and ends the curve). Beside each point, LPTPT's drawbar pull at the same
 //! slip, with the sinkage the rover's stance feet actually reached: the gait-summed gross
 //! thrust of the paper (legs in stance × one leg's Ho + Fd + Fa + Ff, each signed as the model
 //! signs it: Fa, the active pressure on the shank, is negative).
@@ -43,10 +44,12 @@ pub struct DrawbarPoint {
     /// Mean number of loaded feet.
     pub loaded_feet: f64,
     /// Mean horizontal soil force along X on all the feet, summed [N]: over whole cycles at a
-    /// steady speed it balances the tether (the swing feet's drag included).
+    /// steady speed it balances the tether.
     pub soil_thrust: f64,
-    /// Mean sideways speed [m/s] (the soil gives no shear across travel: see the module docs
-    /// of [`super`]).
+    /// The part of `soil_thrust` on the feet the gait has in swing [N] (their drag: negative
+    /// when it holds the rover back); LPTPT's gross pull is the rest's counterpart.
+    pub swing_drag: f64,
+    /// Mean sideways speed [m/s].
     pub sideways_speed: f64,
     /// Steps of the measured cycles in which the body touched the floor.
     pub body_contact_steps: u64,
@@ -82,7 +85,7 @@ pub fn measure(model: &Arc<RoverModel>, protocol: &DrawbarProtocol) -> anyhow::R
             run.step();
         }
         let point = measure_level(&mut run, period * protocol.measure_cycles as f64, weight);
-        let stop = point.speed < 0.0;
+        let stop = point.speed < 0.0 || point.body_contact_steps > 0;
         points.push(point);
         if stop {
             break;
@@ -96,6 +99,7 @@ fn measure_level(run: &mut RoverRun, duration: f64, weight: f64) -> DrawbarPoint
     let threshold = 0.02 * weight / run.feet.len() as f64;
     let (p0, t0) = (run.body_pose().0, run.time);
     let (mut steps, mut sinkage, mut loaded, mut thrust, mut touching) = (0u64, 0.0, 0.0, 0.0, 0u64);
+    let mut drag = 0.0;
     while run.time < t0 + duration - 0.5 * run.model().config().dt {
         run.step();
         steps += 1;
@@ -103,6 +107,12 @@ fn measure_level(run: &mut RoverRun, duration: f64, weight: f64) -> DrawbarPoint
         loaded += feet.len() as f64;
         sinkage += feet.iter().map(|f| f.sinkage).sum::<f64>() / feet.len().max(1) as f64;
         thrust += run.feet.iter().map(|f| f.force.x).sum::<f64>();
+        drag += run
+            .feet
+            .iter()
+            .filter(|f| !f.planned_stance)
+            .map(|f| f.force.x)
+            .sum::<f64>();
         touching += run.body_touches() as u64;
     }
     let n = steps.max(1) as f64;
@@ -116,14 +126,16 @@ fn measure_level(run: &mut RoverRun, duration: f64, weight: f64) -> DrawbarPoint
         sinkage: sinkage / n,
         loaded_feet: loaded / n,
         soil_thrust: thrust / n,
+        swing_drag: drag / n,
         sideways_speed: (p1.y - p0.y) / elapsed,
         body_contact_steps: touching,
     }
 }
 
 /// LPTPT's drawbar pull [N] for `record` in `gait` at slip `slip` (clamped to [0, 1]) and
-/// sinkage `sinkage` [m], on the model's soil and gravity; `None` for a gait the model does
-/// not have (the ripple) or on the rigid floor.
+/// sinkage `sinkage` [m], on the model's soil and gravity, at the vehicle's stepping angle
+/// (SAFER-1's 90°: the walking shank is not vertical through a stance, a mismatch not yet
+/// measured); `None` for a gait the model does not have (the ripple) or on the rigid floor.
 pub fn lptpt(
     model: &RoverModel,
     record: &VehicleRecord,

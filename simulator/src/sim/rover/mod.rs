@@ -11,8 +11,9 @@
 //!
 //! - [`drawbar`]: the tether and the drawbar pull protocol, beside LPTPT's.
 //!
-//! Not yet here (issue 27, visibly unfinished): slopes' climb test, recording and view, scenarios and campaigns, the cost of transport, touch-down by load
-//! and a command to walk; the soil gives no shear across travel, so the rover drifts sideways.
+//! Not yet here (issue 27, visibly unfinished): slopes' climb test, recording and view,
+//! scenarios and campaigns, the cost of transport, touch-down by load, the body's own soil
+//! contact, heading control.
 //!
 //! A leg (see [`testbed_model::data::Rover`]): its hip at (x_h, y_h, 0); the coxa yaws by q₁
 //! from the leg's mounting direction (+90° on the left, −90° on the right: outward; about +Z on

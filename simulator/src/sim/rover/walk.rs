@@ -15,12 +15,12 @@
 //! **Servos** are rapier's joint motors (force based, implicit), τ = k (q* − q) + c (q̇* − q̇),
 //! saturating at the joint's torque limit ([`super::ServoGains`]).
 //!
-//! **Feet.** On the rigid floor, rapier's contacts between the foot pads and the floor (the
-//! normal load read from the contact impulses). On the soil, [`soil_contact::step`] for each
-//! foot on the one height field (a foot that steps into an earlier footprint meets it), the
-//! wrench applied to the foot's body at the sole's centre. The soil's shear acts along the
-//! bin's X only (the testbed's planar law): across travel the soil gives no shear, and the
-//! rover walks along X.
+//! **Feet.** On the rigid floor, rapier's contacts between a ball under each sole and the
+//! floor (the normal load read from the contact impulses). On the soil, [`soil_contact::step`]
+//! for each foot on the one height field (a foot that steps into an earlier footprint meets
+//! it), the wrench applied to the foot's body at the sole's centre. The sole's shear acts in
+//! the bin plane; the face and flanks along X only. The body has no soil contact
+//! ([`RoverRun::body_touches`] reports it reaching the surface).
 
 use std::sync::Arc;
 

@@ -53,9 +53,11 @@
 //! (first order in Δz: a foot chattering vertically could pump energy through it unseen).
 
 //!
-//! The rig is planar (rail X, hip pitch, leg axis): its sole's shear acts along X. The sole's
-//! nodes shear in the bin plane (a walking rover's feet are held across travel too); the face
-//! and flanks act along X only.
+//! The rig is planar (rail X, hip pitch, leg axis): its sole's shear acts along X. A walking
+//! rover's sole nodes shear in the bin plane ([`ContactLaws::with_shear_across`]); the face
+//! and flanks act along X only, and soil the sole excavates or sweeps is carried along X only
+//! (by the sign of the node's X motion: excavated by a purely sideways slip it stays where it
+//! is, compacted), and κ's length is the foot's along X whatever the slip's direction.
 
 mod bulldozing;
 mod face;
@@ -98,7 +100,7 @@ pub struct ContactForce {
     pub force: DVec3,
     /// Moment on the foot about the foot base centre [N·m].
     pub moment: DVec3,
-    /// Ho: the nodes' shear [N].
+    /// Ho: the nodes' shear along X [N] (the force's Y part carries their shear across).
     pub shear_ho: f64,
     /// The horizontal part of the sole's pressure when the sole is tilted [N] (with Ho, Fd,
     /// Fa and Ff it makes the horizontal force).
@@ -437,7 +439,8 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
             // took it past separation, at most (K_e Δz² + G Δx²)/2 beyond what it stored.
             let (dzn, g) = (dp.dot(n) / n.z, node.stiffness);
             let before = coverage(laws.foot, u0, v0, hu, hv).0;
-            let bound = 0.5 * (laws.nodes.elastic_modulus * dzn * dzn + g * (dp.x * dp.x + dp.y * dp.y));
+            let dy = if laws.across { dp.y } else { 0.0 };
+            let bound = 0.5 * (laws.nodes.elastic_modulus * dzn * dzn + g * dp.x * dp.x + g * dy * dy);
             sum.slack += before * h * h * bound;
         }
         return;
@@ -453,7 +456,8 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
     let (plastic, excavated) = (node.plastic, node.excavated);
     // The node's compression changes by the sole's motion along its normal (a point
     // sliding along a tilted sole moves up or down with it).
-    let s = laws.nodes.update(node, z, [dp.x, dp.y], dp.dot(n) / n.z);
+    let slide = [dp.x, if laws.across { dp.y } else { 0.0 }];
+    let s = laws.nodes.update(node, z, slide, dp.dot(n) / n.z);
     // Entering under the moving edge, the node's yield is the face pushing its soil on;
     // what shearing excavates is carried along the sole's slip.
     let swept = if grown > 0.0 {

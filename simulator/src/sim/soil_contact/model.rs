@@ -185,6 +185,7 @@ impl ContactModel {
             spacing: self.node_spacing,
             damping: self.damping,
             mobilisation: self.mobilisation_length,
+            across: false,
         })
     }
 
@@ -211,6 +212,18 @@ pub struct ContactLaws {
     pub(super) spacing: f64,
     pub(super) damping: f64,
     pub(super) mobilisation: f64,
+    /// Whether the sole's nodes shear across travel (Y) as well as along it: off for the
+    /// single-leg rig, whose sole moves in the X–Z plane by construction (what its rapier
+    /// state gives across is rounding, and the second axis costs 45 % of the rig's step);
+    /// on for a walking rover ([`ContactLaws::with_shear_across`]).
+    pub(super) across: bool,
+}
+
+impl ContactLaws {
+    /// The same laws with the nodes shearing in the whole bin plane.
+    pub fn with_shear_across(self) -> ContactLaws {
+        ContactLaws { across: true, ..self }
+    }
 }
 
 /// Bekker static sinkage of `load` on this foot, for tests and reports.

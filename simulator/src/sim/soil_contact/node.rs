@@ -96,8 +96,13 @@ impl NodeLaws {
         // The step's displacement loads the bristle at the stiffness it had (a fresh one at
         // this step's), so the explicit coupling's error is G |d|²/2 at that stiffness.
         let g_step = if node.stiffness > 0.0 { node.stiffness } else { g };
-        // |d| without a square root where the sole moves along X only (the rig).
-        let step = if d[1] == 0.0 { d[0].abs() } else { d[0].hypot(d[1]) };
+        // |d| without a square root where the sole moves along X only; a plain root elsewhere
+        // (`hypot`'s overflow care is for lengths of another scale than micrometres).
+        let step = if d[1] == 0.0 {
+            d[0].abs()
+        } else {
+            (d[0] * d[0] + d[1] * d[1]).sqrt()
+        };
         node.path += step;
         let cap = tau_max * self.mobilisation(node.path.max(0.0));
         let trial = [
@@ -107,7 +112,7 @@ impl NodeLaws {
         let size = if trial[1] == 0.0 {
             trial[0].abs()
         } else {
-            trial[0].hypot(trial[1])
+            (trial[0] * trial[0] + trial[1] * trial[1]).sqrt()
         };
         let mut plastic_slip = 0.0;
         [node.tau, node.tau_y] = if size > cap {
@@ -236,6 +241,35 @@ mod tests {
         }
     }
 
+    // A bristle at its cap along X, then moved a little along Y, turns gradually: it loads
+    // elastically across (|τ_y| = G dy, capped with τ_x on the magnitude) instead of swinging
+    // to point against the new motion. Catches τ = −cap d̂ (passive, and isotropic along
+    // straight lines, but with no memory of the bristle's direction).
+    #[test]
+    fn a_bristle_turns_gradually() {
+        let (l, mut n) = (laws(), Node::default());
+        l.update(&mut n, 0.005, [0.0, 0.0], 0.0);
+        for _ in 0..500 {
+            l.update(&mut n, 0.005, [1e-5, 0.0], 0.0);
+        }
+        let (tx, g) = (n.tau, n.stiffness);
+        let s = l.update(&mut n, 0.005, [0.0, 1e-6], 0.0);
+        let cap = 6000.0 * l.mobilisation(n.path);
+        assert!(
+            (s.tau.hypot(s.tau_y) - cap).abs() < 1e-9 * cap,
+            "on the cap: {s:?}"
+        );
+        let want = [tx, -g * 1e-6];
+        let scale = cap / want[0].hypot(want[1]);
+        assert!(
+            (s.tau_y - want[1] * scale).abs() < 1e-9 * cap,
+            "τ_y = {} against {}",
+            s.tau_y,
+            want[1] * scale
+        );
+        assert!(s.tau_y.abs() < 0.2 * cap && s.tau.abs() > 0.9 * cap, "{s:?}");
+    }
+
     // A reversal unloads along G, then re-mobilises at the cap in the other direction.
     #[test]
     fn reversed_shear_unloads_elastically_then_remobilises() {
@@ -269,18 +303,21 @@ mod tests {
             shear_sign: -1.0,
             ..laws()
         };
-        let (mut n, mut work, mut slack) = (Node::default(), 0.0, 0.0);
-        let mut prev = l.update(&mut n, 0.005, [0.0, 0.0], 0.0);
-        for _ in 0..300 {
-            work += prev.tau * 1e-5;
-            prev = l.update(&mut n, 0.005, [1e-5, 0.0], 0.0);
-            slack += prev.slack;
+        // Along X, and along Y (the sideways bristle's part of the same check).
+        for d in [[1e-5, 0.0], [0.0, 1e-5]] {
+            let (mut n, mut work, mut slack) = (Node::default(), 0.0, 0.0);
+            let mut prev = l.update(&mut n, 0.005, [0.0, 0.0], 0.0);
+            for _ in 0..300 {
+                work += prev.tau * d[0] + prev.tau_y * d[1];
+                prev = l.update(&mut n, 0.005, d, 0.0);
+                slack += prev.slack;
+            }
+            assert!(
+                work + prev.energy > 10.0 * slack,
+                "{d:?}: {work} + {} vs {slack}",
+                prev.energy
+            );
         }
-        assert!(
-            work + prev.energy > 10.0 * slack,
-            "{work} + {} vs {slack}",
-            prev.energy
-        );
     }
 
     // Excavated soil is gone from under the sole: a node with e removed carries Bekker's

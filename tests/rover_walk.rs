@@ -292,9 +292,14 @@ fn the_drawbar_protocol_on_the_soil() {
     let points = drawbar::measure(&model, &protocol).unwrap();
     let w = model.mass * MARS;
     for (p, l) in points.iter().zip(&levels) {
-        let dp = drawbar::lptpt(&model, record, p.slip, p.sinkage)
+        let lptpt = drawbar::lptpt(&model, record, p.slip, p.sinkage)
             .unwrap()
             .unwrap();
+        let dp = lptpt.drawbar_pull;
+        eprintln!(
+            "  terms per stance foot {:?} against LPTPT's leg {:?}",
+            p.terms, lptpt.leg
+        );
         eprintln!(
             "pull/W {:.2}: v {:.2} mm/s, slip {:.3}, sinkage {:.1} mm, soil thrust {:.3} N, sideways {:.3} mm/s | LPTPT {:.2} N",
             p.fraction,

@@ -177,16 +177,29 @@ fn check_dbp(a: &DbpArgs) -> anyhow::Result<()> {
 }
 
 /// The points as CSV (SI), each row with the run's vehicle, soil, gait and commanded speed.
-fn dbp_csv(model: &RoverModel, soil: &str, points: &[DrawbarPoint], lptpt: &[Option<f64>]) -> String {
+fn dbp_csv(
+    model: &RoverModel,
+    soil: &str,
+    points: &[DrawbarPoint],
+    lptpt: &[Option<drawbar::Lptpt>],
+) -> String {
     let c = model.config();
     let mut s = String::from(
-        "vehicle,soil,gait,commanded_speed_m_s,pull_n,pull_over_weight,speed_m_s,slip,sinkage_m,loaded_feet,soil_thrust_n,swing_drag_n,sideways_speed_m_s,body_contact_steps,lptpt_dp_n\n",
+        "vehicle,soil,gait,commanded_speed_m_s,pull_n,pull_over_weight,speed_m_s,slip,sinkage_m,loaded_feet,soil_thrust_n,swing_drag_n,sideways_speed_m_s,body_contact_steps,\
+         sim_ho_n,sim_fd_n,sim_fa_n,sim_ff_n,sim_sole_tilt_n,lptpt_dp_n,lptpt_ho_n,lptpt_fd_n,lptpt_fa_n,lptpt_ff_n\n",
     );
     for (p, l) in points.iter().zip(lptpt) {
-        let l = l.map_or(String::new(), |v| format!("{v}"));
+        let t = p.terms;
+        let l = l.map_or(",,,,".into(), |v| {
+            let f = v.leg;
+            format!(
+                "{},{},{},{},{}",
+                v.drawbar_pull, f.shear_ho, f.draught_fd, f.active_fa, f.friction_ff
+            )
+        });
         let _ = writeln!(
             s,
-            "{},{soil},{:?},{},{},{},{},{},{},{},{},{},{},{},{l}",
+            "{},{soil},{:?},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{l}",
             model.vehicle,
             c.gait,
             c.speed,
@@ -199,14 +212,24 @@ fn dbp_csv(model: &RoverModel, soil: &str, points: &[DrawbarPoint], lptpt: &[Opt
             p.soil_thrust,
             p.swing_drag,
             p.sideways_speed,
-            p.body_contact_steps
+            p.body_contact_steps,
+            t.shear_ho,
+            t.draught_fd,
+            t.active_fa,
+            t.friction_ff,
+            t.sole_tilt
         );
     }
     s
 }
 
 /// The points as a table, with the run's conditions.
-fn dbp_table(model: &RoverModel, soil: &str, points: &[DrawbarPoint], lptpt: &[Option<f64>]) -> String {
+fn dbp_table(
+    model: &RoverModel,
+    soil: &str,
+    points: &[DrawbarPoint],
+    lptpt: &[Option<drawbar::Lptpt>],
+) -> String {
     let c = model.config();
     let weight = model.mass * c.gravity * c.tilt.cos();
     let mut s = String::new();
@@ -226,7 +249,10 @@ fn dbp_table(model: &RoverModel, soil: &str, points: &[DrawbarPoint], lptpt: &[O
     );
     for (p, l) in points.iter().zip(lptpt) {
         let (dp, ratio) = match l {
-            Some(v) => (format!("{v:.3}"), format!("{:.3}", v / weight)),
+            Some(v) => (
+                format!("{:.3}", v.drawbar_pull),
+                format!("{:.3}", v.drawbar_pull / weight),
+            ),
             None => ("—".into(), "—".into()),
         };
         let _ = writeln!(
@@ -252,5 +278,42 @@ fn dbp_table(model: &RoverModel, soil: &str, points: &[DrawbarPoint], lptpt: &[O
         s,
         "LPTPT: the legs in stance × one leg's Ho + Fd + Fa + Ff (signed) at the rover's slip and mean loaded-foot sinkage (gross); the tether measures the net pull. The ripple has no LPTPT gait (—)."
     );
+    s + &terms_table(points, lptpt)
+}
+
+/// One stance leg's horizontal force term by term [N]: the simulated mean over loaded stance
+/// feet, and LPTPT's leg at the same slip and sinkage.
+fn terms_table(points: &[DrawbarPoint], lptpt: &[Option<drawbar::Lptpt>]) -> String {
+    let mut s = String::from("\nper stance leg [N], simulated | LPTPT:\n");
+    let _ = writeln!(
+        s,
+        "{:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} | {:>7} {:>7} {:>7} {:>7} {:>7}",
+        "pull/W", "Ho", "Fd", "Fa", "Ff", "tilt", "sum", "Ho", "Fd", "Fa", "Ff", "sum"
+    );
+    for (p, l) in points.iter().zip(lptpt) {
+        let t = p.terms;
+        let model = l.map_or("—".to_string(), |v| {
+            let f = v.leg;
+            format!(
+                "{:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3}",
+                f.shear_ho,
+                f.draught_fd,
+                f.active_fa,
+                f.friction_ff,
+                f.total()
+            )
+        });
+        let _ = writeln!(
+            s,
+            "{:>8.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} | {model}",
+            p.fraction,
+            t.shear_ho,
+            t.draught_fd,
+            t.active_fa,
+            t.friction_ff,
+            t.sole_tilt,
+            t.total()
+        );
+    }
     s
 }

@@ -53,6 +53,54 @@ pub struct DrawbarPoint {
     pub sideways_speed: f64,
     /// Steps of the measured cycles in which the body touched the floor.
     pub body_contact_steps: u64,
+    /// The soil's force along X on a loaded stance foot, mean over foot-steps, in LPTPT's
+    /// terms [N]: Ho (the sole's shear), Fd, Fa, Ff (the face's, mobilised), and the sole's
+    /// pressure on its tilt.
+    pub terms: Terms,
+}
+
+/// One leg's horizontal force in LPTPT's terms [N].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Terms {
+    /// Ho.
+    pub shear_ho: f64,
+    /// Fd.
+    pub draught_fd: f64,
+    /// Fa.
+    pub active_fa: f64,
+    /// Ff.
+    pub friction_ff: f64,
+    /// The sole's pressure on its tilt (no LPTPT term: the paper's sole is level).
+    pub sole_tilt: f64,
+}
+
+impl Terms {
+    /// Their sum [N].
+    pub fn total(&self) -> f64 {
+        self.shear_ho + self.draught_fd + self.active_fa + self.friction_ff + self.sole_tilt
+    }
+
+    fn scaled(self, k: f64) -> Terms {
+        Terms {
+            shear_ho: k * self.shear_ho,
+            draught_fd: k * self.draught_fd,
+            active_fa: k * self.active_fa,
+            friction_ff: k * self.friction_ff,
+            sole_tilt: k * self.sole_tilt,
+        }
+    }
+}
+
+/// LPTPT beside one point: its drawbar pull and one stance leg's terms at the point's slip and
+/// sinkage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lptpt {
+    /// Drawbar pull: the legs in stance × one leg's force [N].
+    pub drawbar_pull: f64,
+    /// The legs in stance.
+    pub legs_in_stance: u32,
+    /// One leg's terms (`sole_tilt` 0).
+    pub leg: Terms,
 }
 
 /// Walks `model` through the protocol on one run (one soil, its footprints kept from level to
@@ -98,24 +146,12 @@ pub fn measure(model: &Arc<RoverModel>, protocol: &DrawbarProtocol) -> anyhow::R
 fn measure_level(run: &mut RoverRun, duration: f64, weight: f64) -> DrawbarPoint {
     let threshold = 0.02 * weight / run.feet.len() as f64;
     let (p0, t0) = (run.body_pose().0, run.time);
-    let (mut steps, mut sinkage, mut loaded, mut thrust, mut touching) = (0u64, 0.0, 0.0, 0.0, 0u64);
-    let mut drag = 0.0;
+    let mut sums = Sums::default();
     while run.time < t0 + duration - 0.5 * run.model().config().dt {
         run.step();
-        steps += 1;
-        let feet: Vec<_> = run.feet.iter().filter(|f| f.loaded(threshold)).collect();
-        loaded += feet.len() as f64;
-        sinkage += feet.iter().map(|f| f.sinkage).sum::<f64>() / feet.len().max(1) as f64;
-        thrust += run.feet.iter().map(|f| f.force.x).sum::<f64>();
-        drag += run
-            .feet
-            .iter()
-            .filter(|f| !f.planned_stance)
-            .map(|f| f.force.x)
-            .sum::<f64>();
-        touching += run.body_touches() as u64;
+        sums.add(run, threshold);
     }
-    let n = steps.max(1) as f64;
+    let n = sums.steps.max(1) as f64;
     let (p1, elapsed) = (run.body_pose().0, run.time - t0);
     let speed = (p1.x - p0.x) / elapsed;
     DrawbarPoint {
@@ -123,25 +159,63 @@ fn measure_level(run: &mut RoverRun, duration: f64, weight: f64) -> DrawbarPoint
         fraction: run.tether / weight,
         speed,
         slip: 1.0 - speed / run.model().config().speed,
-        sinkage: sinkage / n,
-        loaded_feet: loaded / n,
-        soil_thrust: thrust / n,
-        swing_drag: drag / n,
+        sinkage: sums.sinkage / n,
+        loaded_feet: sums.loaded / n,
+        soil_thrust: sums.thrust / n,
+        swing_drag: sums.drag / n,
         sideways_speed: (p1.y - p0.y) / elapsed,
-        body_contact_steps: touching,
+        body_contact_steps: sums.touching,
+        terms: sums.terms.scaled(1.0 / sums.stance.max(1) as f64),
     }
 }
 
-/// LPTPT's drawbar pull [N] for `record` in `gait` at slip `slip` (clamped to [0, 1]) and
-/// sinkage `sinkage` [m], on the model's soil and gravity, at the vehicle's stepping angle
-/// (SAFER-1's 90°: the walking shank is not vertical through a stance, a mismatch not yet
-/// measured); `None` for a gait the model does not have (the ripple) or on the rigid floor.
+/// What a level's steps add up.
+#[derive(Default)]
+struct Sums {
+    steps: u64,
+    sinkage: f64,
+    loaded: f64,
+    thrust: f64,
+    drag: f64,
+    touching: u64,
+    /// Over loaded stance feet, `stance` of them (foot-steps).
+    terms: Terms,
+    stance: u64,
+}
+
+impl Sums {
+    fn add(&mut self, run: &RoverRun, threshold: f64) {
+        self.steps += 1;
+        let feet: Vec<_> = run.feet.iter().filter(|f| f.loaded(threshold)).collect();
+        self.loaded += feet.len() as f64;
+        self.sinkage += feet.iter().map(|f| f.sinkage).sum::<f64>() / feet.len().max(1) as f64;
+        self.thrust += run.feet.iter().map(|f| f.force.x).sum::<f64>();
+        let swing = run.feet.iter().filter(|f| !f.planned_stance);
+        self.drag += swing.map(|f| f.force.x).sum::<f64>();
+        self.touching += run.body_touches() as u64;
+        for f in feet.iter().filter(|f| f.planned_stance) {
+            let c = &f.contact;
+            self.terms.shear_ho += c.shear_ho;
+            self.terms.draught_fd += c.draught_fd;
+            self.terms.active_fa += c.active_fa;
+            self.terms.friction_ff += c.friction_ff;
+            self.terms.sole_tilt += c.sole_tilt;
+            self.stance += 1;
+        }
+    }
+}
+
+/// LPTPT's drawbar pull and one leg's terms for `record` in `gait` at slip `slip` (clamped to
+/// [0, 1]) and sinkage `sinkage` [m], on the model's soil and gravity, at the vehicle's
+/// stepping angle (SAFER-1's 90°: the walking shank is not vertical through a stance, a
+/// mismatch not yet measured); `None` for a gait the model does not have (the ripple) or on
+/// the rigid floor.
 pub fn lptpt(
     model: &RoverModel,
     record: &VehicleRecord,
     slip: f64,
     sinkage: f64,
-) -> anyhow::Result<Option<f64>> {
+) -> anyhow::Result<Option<Lptpt>> {
     let c = model.config();
     let Floor::Soil(contact) = &c.floor else {
         return Ok(None);
@@ -161,5 +235,16 @@ pub fn lptpt(
         surcharge: 0.0,
     };
     let p = terramech::predict(&record.vehicle, &contact.soil, &cond, &contact.options)?;
-    Ok(Some(p.drawbar_pull))
+    let f = p.leg.forces;
+    Ok(Some(Lptpt {
+        drawbar_pull: p.drawbar_pull,
+        legs_in_stance: p.legs_in_stance,
+        leg: Terms {
+            shear_ho: f.shear_ho,
+            draught_fd: f.draught_fd,
+            active_fa: f.active_fa,
+            friction_ff: f.friction_ff,
+            sole_tilt: 0.0,
+        },
+    }))
 }

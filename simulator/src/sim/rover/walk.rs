@@ -29,7 +29,7 @@ use rapier3d::prelude::*;
 use super::gait::stability_margin;
 use super::{RoverLinkId, RoverModel, inverse, mounting_yaw};
 use crate::sim::math::{DQuat, DVec3, dquat, dvec, fvec};
-use crate::sim::soil_contact::{self, ContactInput, FootId, SoilState};
+use crate::sim::soil_contact::{self, ContactForce, ContactInput, FootId, SoilState};
 use crate::sim::world::copy_world;
 
 /// A foot this step.
@@ -44,6 +44,8 @@ pub struct FootReading {
     pub planned_stance: bool,
     /// Sinkage of the sole's centre below the undisturbed surface [m] (0 on the rigid floor).
     pub sinkage: f64,
+    /// On the soil: the contact's result this step (its Ho, Fd, Fa, Ff, face depth, …).
+    pub contact: ContactForce,
 }
 
 impl FootReading {
@@ -392,6 +394,7 @@ impl RoverRun {
             body.add_torque(fvec(c.moment), false);
             self.feet[k].force = c.force;
             self.feet[k].sinkage = c.sinkage;
+            self.feet[k].contact = c;
         }
     }
 

@@ -270,6 +270,32 @@ mod tests {
         assert!(s.tau_y.abs() < 0.2 * cap && s.tau.abs() > 0.9 * cap, "{s:?}");
     }
 
+    // A step that takes the bristle past its cap slips by the rest of the step only: a fresh
+    // node's bristle would carry G dx, the cap holds it at τ_max (1 − e^(−dx/K)), so it slips
+    // dx − cap / G, and the excavation removes (κ/l)(z − e) times that. Catches a plastic slip
+    // of the whole step (a guard or a division mutated: steady sliding, where the two agree,
+    // cannot tell them apart).
+    #[test]
+    fn a_step_past_the_cap_slips_by_the_rest() {
+        let l = NodeLaws {
+            excavation: 100.0,
+            ..laws()
+        };
+        let (mut n, z, dx) = (Node::default(), 0.005, 1e-5);
+        l.update(&mut n, z, [0.0, 0.0], 0.0);
+        l.update(&mut n, z, [dx, 0.0], 0.0);
+        let tau_max = 1000.0 + 1e4 * 0.5;
+        let (g, cap) = (10.0 * tau_max / 1e-3, tau_max * l.mobilisation(dx));
+        let slip = dx - cap / g;
+        assert!(slip > 0.5 * dx && slip < dx, "{slip}");
+        let want = 100.0 * z * slip;
+        assert!(
+            (n.excavated - want).abs() < 1e-9 * want,
+            "{} against {want}",
+            n.excavated
+        );
+    }
+
     // A reversal unloads along G, then re-mobilises at the cap in the other direction.
     #[test]
     fn reversed_shear_unloads_elastically_then_remobilises() {

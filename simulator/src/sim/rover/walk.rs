@@ -214,29 +214,26 @@ impl RoverRun {
         dvec(b.velocity_at_point(b.translation()))
     }
 
-    /// The rover's mass as rapier carries it [kg].
-    pub fn mass(&self) -> f64 {
+    /// The rover's rigid bodies, each once (links welded by fixed joints share one).
+    fn bodies(&self) -> Vec<&RigidBody> {
         let mut seen: Vec<RigidBodyHandle> = Vec::new();
-        let mut m = 0.0;
         for (_, part) in &self.model.links {
             if !seen.contains(&part.body) {
                 seen.push(part.body);
-                m += self.world.bodies[part.body].mass() as f64;
             }
         }
-        m
+        seen.into_iter().map(|h| &self.world.bodies[h]).collect()
+    }
+
+    /// The rover's mass as rapier carries it [kg].
+    pub fn mass(&self) -> f64 {
+        self.bodies().iter().map(|b| b.mass() as f64).sum()
     }
 
     /// The whole rover's centre of mass [m] and linear momentum [kg·m/s].
     pub fn centre_of_mass(&self) -> (DVec3, DVec3) {
         let (mut m, mut mc, mut p) = (0.0, DVec3::ZERO, DVec3::ZERO);
-        let mut seen: Vec<RigidBodyHandle> = Vec::new();
-        for (_, part) in &self.model.links {
-            if seen.contains(&part.body) {
-                continue;
-            }
-            seen.push(part.body);
-            let b = &self.world.bodies[part.body];
+        for b in self.bodies() {
             let (mass, com) = (b.mass() as f64, b.center_of_mass());
             m += mass;
             mc += mass * dvec(com);
@@ -402,10 +399,8 @@ impl RoverRun {
     fn floor_readings(&mut self) {
         let model = &*self.model;
         let phase = model.phase(self.time + model.config.dt);
-        for (k, &(foot, _)) in model.feet.iter().enumerate() {
-            let part = model.part(foot);
-            let body = &self.world.bodies[part.body];
-            self.feet[k].position = dvec(body.position().transform_point(fvec(part.offset.position)));
+        for k in 0..model.feet.len() {
+            self.feet[k].position = self.foot_position(k);
             self.feet[k].planned_stance = model.plan.leg(k, phase).0;
             if let Some((floor, feet, _)) = &model.colliders {
                 let pair = self.world.narrow_phase.contact_pair(*floor, feet[k]);

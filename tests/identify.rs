@@ -78,8 +78,10 @@ fn get<'a>(p: &'a [Estimate], name: &str) -> &'a Estimate {
     p.iter().find(|e| e.name == name).unwrap()
 }
 
+/// Whether `e`'s stated interval holds `truth` (a profile interval's open side holds
+/// everything beyond it).
 fn covers(e: &Estimate, truth: f64) -> bool {
-    let [lo, hi] = e.interval().unwrap();
+    let [lo, hi] = e.profile_interval.or(e.interval()).unwrap();
     lo <= truth && truth <= hi
 }
 
@@ -491,6 +493,60 @@ fn bad_identification_input_is_a_clear_error() {
     let o = cli(&["identify", "--shear", &s]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--shear-area-m2"));
+    let refused: [(&[&str], &str); 2] = [
+        (
+            &["--plate", &p, "--unordered", "--sinkage-sd-mm", "0.5"],
+            "--interval profile with --sinkage-sd-mm 0.5",
+        ),
+        (
+            &["--recording", "run.mcap"],
+            "--interval profile with --recording",
+        ),
+    ];
+    for (args, needle) in refused {
+        let o = cli(&[&["identify", "--interval", "profile"], args].concat());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(needle), "{err}");
+    }
+}
+
+// `--interval profile` states each quantity's profile interval (JSON `profile_interval`, the
+// record's verdict lines and its source), where the default states ±1.96 σ.
+#[test]
+fn identify_states_profile_intervals_when_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(&dir, "p.csv", &plate_csv(&plates(), 1));
+    let s = write(&dir, "s.csv", &shear_csv(&shears(), 1));
+    let both = ["--plate", &p, "--shear", &s, "--shear-area-m2", "0.01"];
+    let json = ["identify", "--interval", "profile", "--format", "json"];
+    let o = cli(&[&json[..], &both[..]].concat());
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let plate = j["plate"]["parameters"].as_array().unwrap();
+    for e in plate.iter().chain(j["shear"]["parameters"].as_array().unwrap()) {
+        let b = e["profile_interval"].as_array().unwrap();
+        let (lo, hi, v) = (
+            b[0].as_f64().unwrap(),
+            b[1].as_f64().unwrap(),
+            e["value"].as_f64().unwrap(),
+        );
+        assert!(lo < v && v < hi, "{e}");
+    }
+    let record = ["--interval", "profile", "--id", "mine", "--density-kg-m3", "1500"];
+    let o = cli(&[&["identify"][..], &both[..], &record[..]].concat());
+    let (record, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(
+        record.contains("profile-likelihood 95 % intervals"),
+        "{record}{err}"
+    );
+    assert!(record.contains("(95 % profile interval "), "{record}");
+    let o = cli(&["identify", "--plate", &p, "--format", "json"]);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(j["plate"]["parameters"][0].get("profile_interval").is_none());
 }
 
 /// The shipped samples (README, "Identify your soil") are what the generator writes from the
@@ -1539,8 +1595,9 @@ fn errors_in_the_sinkage_are_taken_out_by_the_odr_fit() {
 
 /// Over 400 seeds of two plates (50, 100 mm), one trial each, `points + 1` rows from 0 to 30
 /// mm, Gaussian noise `noise_n` [N], Bekker's n = `n` (k_φ set so that the force at 30 mm is
-/// the n = 1 campaign's): coverage and mean standardized error of n, k_φ, k_c.
-fn few_trials(n: f64, points: usize, noise_n: f64) -> ([f64; 3], [f64; 3]) {
+/// the n = 1 campaign's): coverage and mean standardized error of n, k_φ, k_c, with the
+/// intervals `interval`.
+fn few_trials(n: f64, points: usize, noise_n: f64, interval: plate::Interval) -> ([f64; 3], [f64; 3]) {
     let c = PlateCampaign {
         n,
         kphi: 820_000.0 * 0.03f64.powf(1.0 - n),
@@ -1551,8 +1608,12 @@ fn few_trials(n: f64, points: usize, noise_n: f64) -> ([f64; 3], [f64; 3]) {
         ..plates()
     };
     let (mut covered, mut z, seeds) = ([0.0; 3], [0.0; 3], 400);
+    let opt = Options {
+        interval,
+        ..Options::default()
+    };
     for seed in 0..seeds {
-        let r = plate_fit(&c, seed);
+        let r = plate_fit_with(&c, seed, &opt);
         for (k, (name, truth)) in [("n", c.n), ("kphi", c.kphi), ("kc", c.kc)]
             .into_iter()
             .enumerate()
@@ -1571,11 +1632,11 @@ fn few_trials(n: f64, points: usize, noise_n: f64) -> ([f64; 3], [f64; 3]) {
 // mean standardized errors within ±0.09. Where it does break down is measured below, not
 // gated: with 6 rows a trial and 10 N of noise at n = 1.8, k_φ is covered 92.7 % with a mean
 // standardized error of −0.44 and k_c 99.7 %: the interval is symmetric where the estimate's
-// distribution is not (a profile-likelihood interval is what that case needs; not built).
+// distribution is not (`--interval profile` covers it: below).
 #[test]
 fn few_trials_at_extreme_n_are_covered() {
     for n in [0.3, 1.8] {
-        let (covered, z) = few_trials(n, 10, 2.0);
+        let (covered, z) = few_trials(n, 10, 2.0, plate::Interval::Laplace);
         for k in 0..3 {
             assert!(
                 (0.92..=0.99).contains(&covered[k]),
@@ -1586,15 +1647,140 @@ fn few_trials_at_extreme_n_are_covered() {
     }
 }
 
-// The measurement of the comment above (`-- --ignored --nocapture few_trials_where`).
+// Where the sandwich breaks down (above: two plates of 6 rows, 10 N, n = 1.8; k_φ 92.7 %,
+// k_c 99.7 %), the profile likelihood's intervals (`--interval profile`) cover n / k_φ / k_c
+// in 96.2 / 95.2 / 94.0 % of 400 campaigns, and 94.5–96.2 % in the other three cases of
+// the measurement below. Catches the χ²₁ threshold in place of F₁,ν (3.84 against 5.59 at
+// ν = 7), the profile centred on the robust estimate rather than the likelihood's maximum,
+// and the offsets held at their fit.
+#[test]
+fn profile_intervals_cover_where_the_sandwich_breaks_down() {
+    let (covered, _) = few_trials(1.8, 5, 10.0, plate::Interval::Profile);
+    for k in 0..3 {
+        assert!(
+            (0.93..=0.975).contains(&covered[k]),
+            "parameter {k}: coverage {covered:?}"
+        );
+    }
+}
+
+// The measurement of the comments above (`-- --ignored --nocapture few_trials_where`).
 #[test]
 #[ignore]
 fn few_trials_where_the_interval_breaks_down() {
     for (n, points, noise_n) in [(0.3, 10, 2.0), (1.8, 10, 2.0), (0.3, 5, 10.0), (1.8, 5, 10.0)] {
-        let (covered, z) = few_trials(n, points, noise_n);
-        eprintln!(
-            "n {n}, {} rows a trial, noise {noise_n} N: coverage n / kphi / kc {covered:.3?}, mean z {z:+.2?}",
-            points + 1
+        for interval in [plate::Interval::Laplace, plate::Interval::Profile] {
+            let (covered, z) = few_trials(n, points, noise_n, interval);
+            eprintln!(
+                "n {n}, {} rows a trial, noise {noise_n} N, {interval:?}: coverage n / kphi / kc {covered:.3?}, mean z {z:+.2?}",
+                points + 1
+            );
+        }
+    }
+}
+
+// The profile intervals on the coverage campaigns (`-- --ignored --nocapture
+// profile_intervals_over`): the plate campaign of the coverage gate (additive, auto), issue
+// 28's proportional-noise campaign (told so), the shear campaign.
+#[test]
+#[ignore]
+fn profile_intervals_over_the_coverage_campaigns() {
+    let profile = Options {
+        interval: plate::Interval::Profile,
+        ..Options::default()
+    };
+    for noise in [fit::Noise::Additive, fit::Noise::Auto] {
+        let opt = Options { noise, ..profile };
+        let c = coverage(&plates(), &opt, 500);
+        eprintln!("plates, {noise:?}, profile: 500 seeds (hits, mean z) of kc, kphi, n, k_eq: {c:?}");
+    }
+    let opt = Options {
+        datum: plate::Datum::AsGiven,
+        noise: fit::Noise::Proportional,
+        ..profile
+    };
+    let c = proportional_campaign(&opt, 200);
+    eprintln!("issue 28's campaign, proportional, profile: 200 seeds (coverage, mean z) of n, kphi: {c:?}");
+    let c = shears();
+    let mut hits = [0usize; 4];
+    for seed in 0..200 {
+        let t = Table::parse("synthetic.csv", shear_csv(&c, seed).as_bytes()).unwrap();
+        let r = shear::identify(&shear::read(&t).unwrap(), 0.01, &profile).unwrap();
+        let tmax = c.c_pa + r.sigma_ref_pa * c.phi_deg.to_radians().tan();
+        let truths = [c.c_pa, c.phi_deg, c.k_m, tmax];
+        for (k, name) in [
+            "cohesion_pa",
+            "friction_angle_deg",
+            "shear_modulus_k_m",
+            "tau_max_pa",
+        ]
+        .iter()
+        .enumerate()
+        {
+            hits[k] += covers(get(&r.parameters, name), truths[k]) as usize;
+        }
+    }
+    eprintln!("shears, profile: 200 seeds, hits of c, phi, K, tau_max: {hits:?}");
+    let messy = PlateCampaign {
+        messy: true,
+        ..plates()
+    };
+    let (mut hits, mut outside) = ([0usize; 3], 0);
+    for seed in 0..200 {
+        let r = plate_fit_with(&messy, seed, &profile);
+        for (k, (name, truth)) in [("kc", messy.kc), ("kphi", messy.kphi), ("n", messy.n)]
+            .into_iter()
+            .enumerate()
+        {
+            let e = get(&r.parameters, name);
+            hits[k] += covers(e, truth) as usize;
+            outside += e.reason.contains("lies outside") as usize;
+        }
+    }
+    eprintln!(
+        "messy plates (2 % outliers at +20 σ), profile: 200 seeds, hits of kc, kphi, n: {hits:?}, robust value outside the interval {outside} times"
+    );
+}
+
+// A profile likelihood trusts its error model: told additive errors where the residuals grow
+// with the force (issue 28's proportional campaign), it is refused, naming the power (its
+// intervals held the truth in 78–82 % of 200 such campaigns before this check); on additive
+// data (the coverage campaign) it is not.
+#[test]
+fn an_additive_profile_is_refused_where_the_errors_grow_with_the_force() {
+    let opt = Options {
+        datum: plate::Datum::AsGiven,
+        interval: plate::Interval::Profile,
+        ..Options::default()
+    };
+    let t = Table::parse("synthetic.csv", plate_csv(&issue_campaign(), 3).as_bytes()).unwrap();
+    let err = plate::identify(&plate::read(&t).unwrap(), &opt)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("--noise additive") && err.contains("grows as |f|^"),
+        "{err}"
+    );
+    let told = Options {
+        noise: fit::Noise::Proportional,
+        ..opt
+    };
+    assert!(plate::identify(&plate::read(&t).unwrap(), &told).is_ok());
+    let r = plate_fit_with(
+        &plates(),
+        3,
+        &Options {
+            interval: plate::Interval::Profile,
+            ..Options::default()
+        },
+    );
+    for e in &r.parameters {
+        let ([lo, hi], v) = (e.profile_interval.unwrap(), e.value.unwrap());
+        assert!(
+            lo < v && v < hi && e.identifiable,
+            "{}: {v} in {lo}..{hi}: {}",
+            e.name,
+            e.reason
         );
     }
 }

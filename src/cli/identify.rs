@@ -97,6 +97,12 @@ pub struct IdentifyArgs {
     /// takes out the bias a fit at the read sinkages has where the law curves over ±σ.
     #[arg(long, default_value_t = 0.0)]
     sinkage_sd_mm: f64,
+    /// The 95 % intervals stated: `laplace` (±1.96 sandwich standard errors, robust to a
+    /// wrong error model) or `profile` (the profile likelihood's, asymmetric where the fit's
+    /// objective is: for few rows a trial or n near its bounds; it trusts `--noise`). Plate
+    /// and shear tests; the joint samples keep the sandwich's covariance.
+    #[arg(long, value_enum, default_value_t = IntervalArg::Laplace)]
+    interval: IntervalArg,
     #[arg(long, value_enum, default_value_t = IdentifyFormat::Toml)]
     format: IdentifyFormat,
     /// Also write charts of the data, the fit and the residuals (PNG and SVG) into DIR.
@@ -134,6 +140,17 @@ fn check_args(a: &IdentifyArgs) -> anyhow::Result<()> {
     if !a.recording.is_empty() && a.plot.is_some() {
         bail!(
             "--plot: charts of a recording's identification are not drawn yet (the bias-corrected law is not a fit of the recorded curve, and a chart of the two needs its own design); use --format json for the strokes, the bias and the sensitivities"
+        );
+    }
+    if a.interval == IntervalArg::Profile && !a.recording.is_empty() {
+        bail!(
+            "--interval profile with --recording: a recording's intervals come from its bias correction's re-simulations, not from one fit's objective; use --interval laplace"
+        );
+    }
+    if a.interval == IntervalArg::Profile && a.sinkage_sd_mm > 0.0 {
+        bail!(
+            "--interval profile with --sinkage-sd-mm {}: profile intervals of the errors-in-variables fit are not built (holding its latent sinkages would narrow them); use --interval laplace",
+            a.sinkage_sd_mm
         );
     }
     if !(a.min_span >= 1.0 && a.min_span.is_finite()) {
@@ -207,6 +224,10 @@ fn plate_options(a: &IdentifyArgs) -> anyhow::Result<plate::Options> {
             NoiseArg::Additive => Noise::Additive,
             NoiseArg::Proportional => Noise::Proportional,
             NoiseArg::Auto => Noise::Auto,
+        },
+        interval: match a.interval {
+            IntervalArg::Laplace => plate::Interval::Laplace,
+            IntervalArg::Profile => plate::Interval::Profile,
         },
     })
 }
@@ -286,6 +307,15 @@ enum NoiseArg {
     Proportional,
     /// σ ∝ |f|^p, p estimated from the residuals.
     Auto,
+}
+
+/// Which intervals are stated (`--interval`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum IntervalArg {
+    /// ±1.96 sandwich (HC3) standard errors.
+    Laplace,
+    /// The profile likelihood's.
+    Profile,
 }
 
 /// Where the sinkages of plate tests are measured from (`--sinkage-datum`).

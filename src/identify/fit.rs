@@ -266,6 +266,29 @@ pub fn at_spread(curve: &dyn Curve, theta: &[f64], offsets: &[f64], scale: f64, 
     finish(curve, x, scale, 0, spread)
 }
 
+/// The objective minimised from (θ₀, offsets₀) at a fixed `scale` (∞: least squares) and
+/// fixed relative spreads `spread` (a profile's fits, [`super::profile`]): θ, the offsets
+/// (as many as given; none, none fitted) and Σ ρ(rᵢ / vᵢ) there (½ Σ (rᵢ / vᵢ)² at ∞).
+pub fn minimise_fixed(
+    curve: &dyn Curve,
+    theta0: &[f64],
+    offsets0: &[f64],
+    scale: f64,
+    spread: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>, f64), FitError> {
+    let mut x = Params {
+        theta: DVector::from_column_slice(theta0),
+        offsets: DVector::from_column_slice(offsets0),
+    };
+    minimise(curve, &mut x, scale, spread)?;
+    let cost = loss(&standardize(&residuals(curve, &x), spread), HUBER_C * scale);
+    Ok((
+        x.theta.iter().copied().collect(),
+        x.offsets.iter().copied().collect(),
+        cost,
+    ))
+}
+
 /// Re-estimations of the robust scale (it settles in a handful on any data seen).
 const MAX_SCALE_PASSES: usize = 15;
 /// Levenberg–Marquardt iterations per scale.

@@ -7,7 +7,9 @@
 //! Identified means: the parameter's 95 % interval (±1.96 standard errors) is narrower than
 //! its value (the data fix its sign and its size to within a factor of about two), or
 //! narrower than 5 % of the scale the data set for it (a value pinned near zero, as the
-//! cohesion of a dry sand). A parameter the data cannot separate from another (one plate
+//! cohesion of a dry sand). With `--interval profile` ([`profile`]) the interval is the
+//! profile likelihood's, and the same rule reads: it excludes zero, or is narrower than 10 %
+//! of that scale, with both ends finite and the value inside it. A parameter the data cannot separate from another (one plate
 //! size, one normal stress) is not identifiable whatever its interval; the combination the
 //! data do pin is reported instead.
 //!
@@ -21,6 +23,7 @@ pub mod online;
 pub mod ordering;
 pub mod plate;
 pub mod plots;
+pub mod profile;
 pub mod record;
 pub mod rig;
 pub mod shear;
@@ -57,6 +60,11 @@ pub struct Estimate {
     pub value: Option<f64>,
     /// Its standard error (`None` where the data do not determine it).
     pub stderr: Option<f64>,
+    /// Its 95 % profile-likelihood interval [lo, hi] when asked for (`--interval profile`,
+    /// [`profile`]): the interval stated in place of ±1.96 σ; a side the data do not bound
+    /// at ±∞ (written as null).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile_interval: Option<[f64; 2]>,
     /// Whether the data identify it.
     pub identifiable: bool,
     /// Why (or why not), in words.
@@ -67,41 +75,69 @@ impl Estimate {
     /// A value with its standard error, judged by the rule of the module: identified when
     /// 1.96 σ < max(|value|, 0.05 `scale`); `scale` is 0 for a quantity that cannot be zero.
     pub fn judged(name: &str, unit: &str, value: f64, stderr: f64, scale: f64) -> Estimate {
-        let half = Z95 * stderr;
-        let (identifiable, reason) = if !half.is_finite() {
-            (
-                false,
-                "the data do not determine it (its standard error is not finite)".to_string(),
-            )
-        } else if half < value.abs() {
-            (
-                true,
-                format!("95 % interval ±{} is narrower than the value", short(half)),
-            )
-        } else if half < 0.05 * scale {
-            (
-                true,
-                format!(
-                    "pinned near zero: 95 % interval ±{} is under 5 % of the data's scale {}",
-                    short(half),
+        Estimate::judged_in(name, unit, value, stderr, None, scale)
+    }
+
+    /// [`Estimate::judged`], on the profile interval `profile` when there is one: identified
+    /// when it excludes zero (with ±1.96 σ, 1.96 σ < |value|) or is narrower than 10 % of
+    /// `scale`, both its ends are finite, and it holds the value (the robust fit's, which
+    /// outliers can put outside the likelihood's interval).
+    pub fn judged_in(
+        name: &str,
+        unit: &str,
+        value: f64,
+        stderr: f64,
+        profile: Option<[f64; 2]>,
+        scale: f64,
+    ) -> Estimate {
+        let [lo, hi] = profile.unwrap_or([value - Z95 * stderr, value + Z95 * stderr]);
+        let says = match profile {
+            Some(_) => format!("95 % profile interval [{}, {}]", short(lo), short(hi)),
+            None => format!("95 % interval ±{}", short(Z95 * stderr)),
+        };
+        let bounded = match profile {
+            Some(_) => lo.is_finite() && hi.is_finite(),
+            None => (Z95 * stderr).is_finite(),
+        };
+        let (identifiable, reason) = if !bounded {
+            let why = match profile {
+                Some(_) => format!("the data do not bound it: {says}"),
+                None => "the data do not determine it (its standard error is not finite)".into(),
+            };
+            (false, why)
+        } else if profile.is_some() && !(lo <= value && value <= hi) {
+            let why = format!(
+                "the robust fit's {} lies outside the Gaussian likelihood's {says}: outliers the likelihood does not model (see the residuals; --interval laplace is robust to them)",
+                short(value)
+            );
+            (false, why)
+        } else if lo > 0.0 || hi < 0.0 {
+            let why = match profile {
+                Some(_) => format!("{says} excludes zero"),
+                None => format!("{says} is narrower than the value"),
+            };
+            (true, why)
+        } else if hi - lo < 0.1 * scale {
+            let why = match profile {
+                Some(_) => format!(
+                    "pinned near zero: {says} is narrower than 10 % of the data's scale {}",
                     short(scale)
                 ),
-            )
-        } else {
-            (
-                false,
-                format!(
-                    "95 % interval ±{} is wider than the value {}",
-                    short(half),
-                    short(value)
+                None => format!(
+                    "pinned near zero: {says} is under 5 % of the data's scale {}",
+                    short(scale)
                 ),
-            )
+            };
+            (true, why)
+        } else {
+            (false, format!("{says} is wider than the value {}", short(value)))
         };
         Estimate {
             name: name.into(),
             unit: unit.into(),
             value: Some(value),
             stderr: Some(stderr),
+            profile_interval: profile,
             identifiable,
             reason,
         }
@@ -114,6 +150,7 @@ impl Estimate {
             unit: unit.into(),
             value: None,
             stderr: None,
+            profile_interval: None,
             identifiable: false,
             reason: why.into(),
         }
@@ -150,8 +187,12 @@ impl Estimate {
         }
     }
 
-    /// The 95 % interval, when there is one.
+    /// The 95 % interval, when there is one with finite ends: the profile interval when it
+    /// was asked for, else ±1.96 σ.
     pub fn interval(&self) -> Option<[f64; 2]> {
+        if let Some([lo, hi]) = self.profile_interval {
+            return (lo.is_finite() && hi.is_finite()).then_some([lo, hi]);
+        }
         let (v, s) = (self.value?, self.stderr?);
         s.is_finite().then_some([v - Z95 * s, v + Z95 * s])
     }

@@ -268,6 +268,20 @@ pub struct Options {
     /// The sinkages' reading error, 1σ [m]: above 0, the fit is errors-in-variables
     /// ([`super::errors_in_variables`]).
     pub sinkage_sd: f64,
+    /// Which 95 % intervals are stated.
+    pub interval: Interval,
+}
+
+/// Which 95 % intervals a fit states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Interval {
+    /// ±1.96 of the sandwich's (HC3) standard error: robust to a wrong error model, symmetric.
+    #[default]
+    Laplace,
+    /// The profile likelihood's ([`super::profile`]): follows the fit's objective where it is
+    /// not quadratic (few rows, n near its bounds), trusts the error model.
+    Profile,
 }
 
 impl Default for Options {
@@ -279,6 +293,7 @@ impl Default for Options {
             noise: fit::Noise::Additive,
             unordered: false,
             sinkage_sd: 0.0,
+            interval: Interval::Laplace,
         }
     }
 }
@@ -329,7 +344,8 @@ pub fn identify(trials: &[PlateTrial], opt: &Options) -> anyhow::Result<PlateRes
         fit = plate_fit(&mut curve, opt)?;
     }
     set_offsets(&mut summaries, &curve, &fit);
-    let (parameters, correlation) = estimates(&fit, &sizes, b_ref, opt);
+    let profiles = profiles(&curve, &fit, b_ref, opt)?;
+    let (parameters, correlation) = estimates(&fit, &sizes, b_ref, opt, &profiles);
     // The pressures at equal sinkage, tared by the fitted offsets.
     let offset = |k: usize| fit.offsets.get(k).copied().unwrap_or(0.0);
     let pressures: Vec<(f64, f64, f64)> = curve
@@ -368,6 +384,40 @@ fn plate_fit(curve: &mut PlateCurve, opt: &Options) -> Result<Fit, fit::FitError
     } else {
         fit::huber_fit_noise(curve, &theta0, opt.offsets, opt.noise)
     }
+}
+
+/// The rows c of the reported quantities cᵀθ: (k_c, k_φ, n, k_eq) of θ = [k_eq, k_c, n], or
+/// (k_eq, n) of θ = [k_eq, n].
+fn combinations(dim: usize, b_ref: f64) -> Vec<Vec<f64>> {
+    if dim == 3 {
+        let rows = [
+            [0.0, 1.0, 0.0],
+            [1.0, -1.0 / b_ref, 0.0],
+            [0.0, 0.0, 1.0],
+            [1.0, 0.0, 0.0],
+        ];
+        rows.iter().map(|r| r.to_vec()).collect()
+    } else {
+        vec![vec![1.0, 0.0], vec![0.0, 1.0]]
+    }
+}
+
+/// The profile intervals of [`combinations`] when `opt` asks for them (none otherwise).
+fn profiles(curve: &PlateCurve, fit: &Fit, b_ref: f64, opt: &Options) -> anyhow::Result<Vec<[f64; 2]>> {
+    if opt.interval == Interval::Laplace {
+        return Ok(Vec::new());
+    }
+    if opt.sinkage_sd > 0.0 {
+        bail!(
+            "profile intervals of an errors-in-variables fit are not built (its latent sinkages would be held at their fitted values, which narrows the interval); use the sandwich's"
+        );
+    }
+    super::profile::check_error_model(curve, fit, opt.noise)?;
+    let rows = combinations(fit.theta.len(), b_ref);
+    Ok(rows
+        .iter()
+        .map(|c| super::profile::interval(curve, fit, c))
+        .collect())
 }
 
 /// Each trial's fitted offset, and its size against the range of the fitted law over the
@@ -423,17 +473,30 @@ fn mm(b: f64) -> String {
 }
 
 /// The estimates of a fit of θ = [k_eq, k_c, n] (several sizes) or [k_eq, n] (one).
-fn estimates(fit: &Fit, sizes: &[f64], b_ref: f64, opt: &Options) -> (Vec<Estimate>, Option<Correlation>) {
+/// `profiles`: the profile intervals of [`combinations`], or empty.
+fn estimates(
+    fit: &Fit,
+    sizes: &[f64],
+    b_ref: f64,
+    opt: &Options,
+    profiles: &[[f64; 2]],
+) -> (Vec<Estimate>, Option<Correlation>) {
     if fit.theta.len() == 3 {
-        split_estimates(fit, sizes, b_ref, opt)
+        split_estimates(fit, sizes, b_ref, opt, profiles)
     } else {
-        one_size_estimates(fit, sizes, b_ref)
+        one_size_estimates(fit, sizes, b_ref, profiles)
     }
 }
 
 /// One plate size (or a split the data cannot make): k_eq and n; k_c and k_φ without values.
-fn one_size_estimates(fit: &Fit, sizes: &[f64], b_ref: f64) -> (Vec<Estimate>, Option<Correlation>) {
+fn one_size_estimates(
+    fit: &Fit,
+    sizes: &[f64],
+    b_ref: f64,
+    profiles: &[[f64; 2]],
+) -> (Vec<Estimate>, Option<Correlation>) {
     let th = &fit.theta;
+    let pr = |k: usize| profiles.get(k).copied();
     let sd = |k: usize| stderr(fit.cov.as_ref().map(|c| c[(k, k)]));
     let why = if sizes.len() == 1 {
         format!(
@@ -448,8 +511,8 @@ fn one_size_estimates(fit: &Fit, sizes: &[f64], b_ref: f64) -> (Vec<Estimate>, O
             mm(b_ref)
         )
     };
-    let k_eq = Estimate::judged("k_eq", "N/m^(n+2)", th[0], sd(0), 0.0).positive();
-    let n = Estimate::judged("n", "-", th[1], sd(1), 0.0).positive();
+    let k_eq = Estimate::judged_in("k_eq", "N/m^(n+2)", th[0], sd(0), pr(0), 0.0).positive();
+    let n = Estimate::judged_in("n", "-", th[1], sd(1), pr(1), 0.0).positive();
     let corr = fit.cov.as_ref().map(|c| Correlation::of(&["k_eq", "n"], c));
     let kc = Estimate::undetermined("kc", "N/m^(n+1)", &why);
     let kphi = Estimate::undetermined("kphi", "N/m^(n+2)", &why);
@@ -462,35 +525,21 @@ fn split_estimates(
     sizes: &[f64],
     b_ref: f64,
     opt: &Options,
+    profiles: &[[f64; 2]],
 ) -> (Vec<Estimate>, Option<Correlation>) {
     let th = &fit.theta;
     // (kc, kphi, n, k_eq) = L θ.
-    let l = nalgebra::DMatrix::from_row_slice(
-        4,
-        3,
-        &[
-            0.0,
-            1.0,
-            0.0, //
-            1.0,
-            -1.0 / b_ref,
-            0.0, //
-            0.0,
-            0.0,
-            1.0, //
-            1.0,
-            0.0,
-            0.0,
-        ],
-    );
+    let l = nalgebra::DMatrix::from_row_slice(4, 3, &combinations(3, b_ref).concat());
+    let pr = |k: usize| profiles.get(k).copied();
     let v = l.clone() * nalgebra::DVector::from_column_slice(th);
     let cov = fit.cov.as_ref().map(|c| &l * c * l.transpose());
     let sd = |k: usize| stderr(cov.as_ref().map(|c| c[(k, k)]));
     let k_eq = v[3];
-    let mut kc = Estimate::judged("kc", "N/m^(n+1)", v[0], sd(0), k_eq.abs() * b_ref).non_negative();
-    let mut kphi = Estimate::judged("kphi", "N/m^(n+2)", v[1], sd(1), k_eq.abs()).non_negative();
-    let n = Estimate::judged("n", "-", v[2], sd(2), 0.0).positive();
-    let k_eq = Estimate::judged("k_eq", "N/m^(n+2)", k_eq, sd(3), 0.0).positive();
+    let mut kc =
+        Estimate::judged_in("kc", "N/m^(n+1)", v[0], sd(0), pr(0), k_eq.abs() * b_ref).non_negative();
+    let mut kphi = Estimate::judged_in("kphi", "N/m^(n+2)", v[1], sd(1), pr(1), k_eq.abs()).non_negative();
+    let n = Estimate::judged_in("n", "-", v[2], sd(2), pr(2), 0.0).positive();
+    let k_eq = Estimate::judged_in("k_eq", "N/m^(n+2)", k_eq, sd(3), pr(3), 0.0).positive();
     let corr = cov.map(|c| Correlation::of(&["kc", "kphi", "n"], &c.view((0, 0), (3, 3)).into_owned()));
     let r = corr
         .as_ref()
@@ -525,7 +574,7 @@ impl PlateResult {
     ) -> PlateResult {
         self.fit.theta = theta;
         self.fit.cov = cov;
-        let (p, c) = estimates(&self.fit, &self.plate_b_m, self.b_ref_m, opt);
+        let (p, c) = estimates(&self.fit, &self.plate_b_m, self.b_ref_m, opt, &[]);
         self.parameters = p;
         self.correlation = c;
         self

@@ -73,7 +73,8 @@ fn unit(len: usize, k: usize) -> Vec<f64> {
 /// The record as `soils.toml` text, checked by parsing it back.
 pub fn soil_record(ident: &Identified, meta: &RecordMeta) -> anyhow::Result<String> {
     let fields = record_fields(ident, meta)?;
-    let text = verdicts(ident) + &render(&fields, meta, &ident.files.join(", "))?;
+    let profile = ident.estimates().any(|e| e.profile_interval.is_some());
+    let text = verdicts(ident) + &render(&fields, meta, &ident.files.join(", "), profile)?;
     crate::data::SoilDb::parse("identified record", &text)
         .map_err(|e| anyhow::anyhow!("the identified record does not validate: {e}"))?;
     Ok(text)
@@ -250,9 +251,20 @@ fn verdicts(ident: &Identified) -> String {
     }
     t.push_str("# What the data identify (value +/- 95 % interval half-width: verdict, reason):\n");
     for e in ident.estimates() {
-        let value = match (e.value, e.interval()) {
-            (Some(v), Some([lo, hi])) => format!("{} +/- {} {}", short(v), short(0.5 * (hi - lo)), e.unit),
-            (Some(v), None) => format!("{} {}", short(v), e.unit),
+        let value = match (e.value, e.interval(), e.profile_interval) {
+            (Some(v), _, Some([lo, hi])) => {
+                format!(
+                    "{} {} (95 % profile interval {} to {})",
+                    short(v),
+                    e.unit,
+                    short(lo),
+                    short(hi)
+                )
+            }
+            (Some(v), Some([lo, hi]), None) => {
+                format!("{} +/- {} {}", short(v), short(0.5 * (hi - lo)), e.unit)
+            }
+            (Some(v), None, None) => format!("{} {}", short(v), e.unit),
             _ => "-".into(),
         };
         let verdict = if e.identifiable {
@@ -498,7 +510,8 @@ fn interface_fields(fields: &[Field], a: &SoilRecord) -> Vec<Field> {
 }
 
 /// The record's text.
-fn render(fields: &[Field], meta: &RecordMeta, files: &str) -> anyhow::Result<String> {
+/// `profile`: the intervals are profile-likelihood ones.
+fn render(fields: &[Field], meta: &RecordMeta, files: &str, profile: bool) -> anyhow::Result<String> {
     let class = match (&meta.class, meta.analogue) {
         (Some(c), _) => c.clone(),
         (None, Some(a)) => a.class.clone(),
@@ -520,6 +533,8 @@ fn render(fields: &[Field], meta: &RecordMeta, files: &str) -> anyhow::Result<St
     let interface = fields.iter().any(|f| f.key == "soil_tool_friction_deg");
     let how = if interface {
         "Huber fits of the recordings, bias-corrected by re-simulating them (indirect inference)"
+    } else if profile {
+        "Huber fit, profile-likelihood 95 % intervals"
     } else {
         "Huber fit, sandwich 95 % intervals"
     };

@@ -187,7 +187,8 @@ pub fn identify(trials: &[ShearTrial], area: f64, opt: &Options) -> anyhow::Resu
         curve.split = false;
         fit = fit::huber_fit_noise(&curve, &start(&curve), opt.offsets, opt.noise)?;
     }
-    let (parameters, correlation) = estimates(&fit, &stresses, sigma_ref, curve.split, opt);
+    let profiles = profiles(&curve, &fit, opt)?;
+    let (parameters, correlation) = estimates(&fit, &stresses, sigma_ref, curve.split, opt, &profiles);
     // The cluster `distinct` put the trial in: the largest representative not above it (each
     // is its cluster's smallest member).
     let group = |k: usize| stresses.iter().rposition(|s| *s <= sigmas[k]);
@@ -261,6 +262,35 @@ fn start(c: &ShearCurve) -> Vec<f64> {
     vec![mt + tan * (c.sigma_ref - ms), tan, k]
 }
 
+/// The rows c of the profiled quantities cᵀθ: (c, tan φ, K, τ_max) of θ = [τ_ref, tan φ, K],
+/// or (K, τ_max) of θ = [τ_ref, K].
+fn combinations(split: bool, sigma_ref: f64) -> Vec<Vec<f64>> {
+    if split {
+        let rows = [
+            [1.0, -sigma_ref, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [1.0, 0.0, 0.0],
+        ];
+        rows.iter().map(|r| r.to_vec()).collect()
+    } else {
+        vec![vec![0.0, 1.0], vec![1.0, 0.0]]
+    }
+}
+
+/// The profile intervals of [`combinations`] when `opt` asks for them (none otherwise).
+fn profiles(curve: &ShearCurve, fit: &Fit, opt: &Options) -> anyhow::Result<Vec<[f64; 2]>> {
+    if opt.interval == super::plate::Interval::Laplace {
+        return Ok(Vec::new());
+    }
+    super::profile::check_error_model(curve, fit, opt.noise)?;
+    let rows = combinations(curve.split, curve.sigma_ref);
+    Ok(rows
+        .iter()
+        .map(|c| super::profile::interval(curve, fit, c))
+        .collect())
+}
+
 /// The estimates and their verdicts: c = τ_ref − σ_ref tan φ, φ = atan(tan φ), K, and
 /// τ_max(σ_ref) = τ_ref.
 pub(super) fn estimates(
@@ -269,12 +299,15 @@ pub(super) fn estimates(
     sigma_ref: f64,
     split: bool,
     opt: &Options,
+    profiles: &[[f64; 2]],
 ) -> (Vec<Estimate>, Option<Correlation>) {
     let th = &fit.theta;
     let last = th.len() - 1;
     let raw_sd = |k: usize| stderr(fit.cov.as_ref().map(|c| c[(k, k)]));
-    let k = Estimate::judged("shear_modulus_k_m", "m", th[last], raw_sd(last), 0.0).positive();
-    let tmax = Estimate::judged("tau_max_pa", "Pa", th[0], raw_sd(0), 0.0).positive();
+    // The profiles of (c, tan φ, K, τ_max), or of (K, τ_max).
+    let pr = |k: usize| profiles.get(if split { k } else { k - 2 }).copied();
+    let k = Estimate::judged_in("shear_modulus_k_m", "m", th[last], raw_sd(last), pr(2), 0.0).positive();
+    let tmax = Estimate::judged_in("tau_max_pa", "Pa", th[0], raw_sd(0), pr(3), 0.0).positive();
     if !split {
         let why = if stresses.len() == 1 {
             format!(
@@ -301,8 +334,10 @@ pub(super) fn estimates(
     let cohesion = th[0] - sigma_ref * th[1];
     let phi = th[1].atan().to_degrees();
     let sd_phi = (sd(1) / (1.0 + th[1] * th[1])).to_degrees();
-    let mut c = Estimate::judged("cohesion_pa", "Pa", cohesion, sd(0), th[0].abs()).non_negative();
-    let mut p = Estimate::judged("friction_angle_deg", "deg", phi, sd_phi, 0.0).positive();
+    let mut c = Estimate::judged_in("cohesion_pa", "Pa", cohesion, sd(0), pr(0), th[0].abs()).non_negative();
+    // φ's profile is tan φ's through atan: a profile interval is the same in any parametrization.
+    let phi_profile = pr(1).map(|b| b.map(|t| if t.is_finite() { t.atan().to_degrees() } else { t }));
+    let mut p = Estimate::judged_in("friction_angle_deg", "deg", phi, sd_phi, phi_profile, 0.0).positive();
     let corr = cov.map(|m| Correlation::of(&["cohesion_pa", "tan_phi", "shear_modulus_k_m"], &m));
     let r = corr
         .as_ref()
@@ -335,7 +370,14 @@ impl ShearResult {
         self.fit.theta = theta;
         self.fit.cov = cov;
         let split = self.fit.theta.len() == 3;
-        let (p, c) = estimates(&self.fit, &self.normal_stresses_pa, self.sigma_ref_pa, split, opt);
+        let (p, c) = estimates(
+            &self.fit,
+            &self.normal_stresses_pa,
+            self.sigma_ref_pa,
+            split,
+            opt,
+            &[],
+        );
         self.parameters = p;
         self.correlation = c;
         self

@@ -168,7 +168,7 @@ pub(super) fn stroke_result(
     fit.theta.push(curve.k);
     fit.cov = fit.cov.map(|c| c.resize(d + 1, d + 1, 0.0));
     let (mut parameters, correlation) =
-        crate::identify::shear::estimates(&fit, &stresses, curve.sigma_ref, curve.split, opt);
+        crate::identify::shear::estimates(&fit, &stresses, curve.sigma_ref, curve.split, opt, &[]);
     hold_k(&mut parameters);
     ShearResult {
         // A recording gives one stroke point: no trial has the rows a trial-level test needs.

@@ -1596,8 +1596,8 @@ fn errors_in_the_sinkage_are_taken_out_by_the_odr_fit() {
 /// Over 400 seeds of two plates (50, 100 mm), one trial each, `points + 1` rows from 0 to 30
 /// mm, Gaussian noise `noise_n` [N], Bekker's n = `n` (k_φ set so that the force at 30 mm is
 /// the n = 1 campaign's): coverage and mean standardized error of n, k_φ, k_c, with the
-/// intervals `interval`.
-fn few_trials(n: f64, points: usize, noise_n: f64, interval: plate::Interval) -> ([f64; 3], [f64; 3]) {
+/// intervals `interval`, and how many intervals had an open side.
+fn few_trials(n: f64, points: usize, noise_n: f64, interval: plate::Interval) -> ([f64; 3], [f64; 3], usize) {
     let c = PlateCampaign {
         n,
         kphi: 820_000.0 * 0.03f64.powf(1.0 - n),
@@ -1607,7 +1607,7 @@ fn few_trials(n: f64, points: usize, noise_n: f64, interval: plate::Interval) ->
         noise_n,
         ..plates()
     };
-    let (mut covered, mut z, seeds) = ([0.0; 3], [0.0; 3], 400);
+    let (mut covered, mut z, mut open, seeds) = ([0.0; 3], [0.0; 3], 0, 400);
     let opt = Options {
         interval,
         ..Options::default()
@@ -1621,9 +1621,12 @@ fn few_trials(n: f64, points: usize, noise_n: f64, interval: plate::Interval) ->
             let e = get(&r.parameters, name);
             covered[k] += covers(e, truth) as u8 as f64 / seeds as f64;
             z[k] += (e.value.unwrap() - truth) / e.stderr.unwrap() / seeds as f64;
+            open += e
+                .profile_interval
+                .is_some_and(|b| b.iter().any(|v| v.is_infinite())) as usize;
         }
     }
-    (covered, z)
+    (covered, z, open)
 }
 
 // Issue 28: where the curvature could make the Laplace (sandwich) interval poor. Few trials
@@ -1636,7 +1639,7 @@ fn few_trials(n: f64, points: usize, noise_n: f64, interval: plate::Interval) ->
 #[test]
 fn few_trials_at_extreme_n_are_covered() {
     for n in [0.3, 1.8] {
-        let (covered, z) = few_trials(n, 10, 2.0, plate::Interval::Laplace);
+        let (covered, z, _) = few_trials(n, 10, 2.0, plate::Interval::Laplace);
         for k in 0..3 {
             assert!(
                 (0.92..=0.99).contains(&covered[k]),
@@ -1650,12 +1653,13 @@ fn few_trials_at_extreme_n_are_covered() {
 // Where the sandwich breaks down (above: two plates of 6 rows, 10 N, n = 1.8; k_φ 92.7 %,
 // k_c 99.7 %), the profile likelihood's intervals (`--interval profile`) cover n / k_φ / k_c
 // in 96.2 / 95.2 / 94.0 % of 400 campaigns, and 94.5–96.2 % in the other three cases of
-// the measurement below. Catches the χ²₁ threshold in place of F₁,ν (3.84 against 5.59 at
-// ν = 7), the profile centred on the robust estimate rather than the likelihood's maximum,
-// and the offsets held at their fit.
+// the measurement below; no interval has an open side (which would count as covering).
+// Catches the χ²₁ threshold in place of F₁,ν (3.84 against 5.59 at ν = 7) and the offsets
+// held at their fit (the unit tests in src/identify/profile.rs catch finer errors).
 #[test]
 fn profile_intervals_cover_where_the_sandwich_breaks_down() {
-    let (covered, _) = few_trials(1.8, 5, 10.0, plate::Interval::Profile);
+    let (covered, _, open) = few_trials(1.8, 5, 10.0, plate::Interval::Profile);
+    assert_eq!(open, 0);
     for k in 0..3 {
         assert!(
             (0.93..=0.975).contains(&covered[k]),
@@ -1670,7 +1674,7 @@ fn profile_intervals_cover_where_the_sandwich_breaks_down() {
 fn few_trials_where_the_interval_breaks_down() {
     for (n, points, noise_n) in [(0.3, 10, 2.0), (1.8, 10, 2.0), (0.3, 5, 10.0), (1.8, 5, 10.0)] {
         for interval in [plate::Interval::Laplace, plate::Interval::Profile] {
-            let (covered, z) = few_trials(n, points, noise_n, interval);
+            let (covered, z, _) = few_trials(n, points, noise_n, interval);
             eprintln!(
                 "n {n}, {} rows a trial, noise {noise_n} N, {interval:?}: coverage n / kphi / kc {covered:.3?}, mean z {z:+.2?}",
                 points + 1
@@ -1783,4 +1787,61 @@ fn an_additive_profile_is_refused_where_the_errors_grow_with_the_force() {
             e.reason
         );
     }
+}
+
+// What `--interval profile`'s check of the error model stands on: the power `auto` estimates
+// on the coverage campaign's additive errors and on issue 28's proportional ones (measured
+// over 300 and 100 seeds: at most 0.22, at least 0.92), against the 0.5 it refuses above.
+#[test]
+fn the_noise_power_tells_additive_from_proportional_errors() {
+    let auto = Options {
+        noise: fit::Noise::Auto,
+        ..Options::default()
+    };
+    let additive = (0..50).map(|s| plate_fit_with(&plates(), s, &auto).fit.power);
+    let top = additive.fold(0.0, f64::max);
+    let as_given = Options {
+        datum: plate::Datum::AsGiven,
+        ..auto
+    };
+    let proportional = (0..50).map(|s| plate_fit_with(&issue_campaign(), s, &as_given).fit.power);
+    let bottom = proportional.fold(f64::INFINITY, f64::min);
+    assert!(
+        top < 0.35 && bottom > 0.75,
+        "additive up to {top}, proportional from {bottom}"
+    );
+}
+
+// One plate size (k_eq, n) and one normal stress (K, τ_max): the profile intervals of what
+// such data determine, each holding the truth on these seeds, and none of the quantities the
+// data cannot separate.
+#[test]
+fn profile_intervals_of_what_one_size_or_one_stress_determines() {
+    let profile = Options {
+        interval: plate::Interval::Profile,
+        ..Options::default()
+    };
+    let c = PlateCampaign {
+        diameters_m: vec![0.10],
+        ..plates()
+    };
+    let r = plate_fit_with(&c, 2, &profile);
+    let k_eq = c.kc / 0.05 + c.kphi;
+    for (name, truth) in [("k_eq", k_eq), ("n", c.n)] {
+        let e = get(&r.parameters, name);
+        assert!(covers(e, truth) && e.identifiable, "{name}: {e:?}");
+    }
+    assert!(get(&r.parameters, "kc").profile_interval.is_none());
+    let s = ShearCampaign {
+        normal_stresses_pa: vec![5000.0],
+        ..shears()
+    };
+    let t = Table::parse("synthetic.csv", shear_csv(&s, 2).as_bytes()).unwrap();
+    let r = shear::identify(&shear::read(&t).unwrap(), 0.01, &profile).unwrap();
+    let tmax = s.c_pa + r.sigma_ref_pa * s.phi_deg.to_radians().tan();
+    for (name, truth) in [("shear_modulus_k_m", s.k_m), ("tau_max_pa", tmax)] {
+        let e = get(&r.parameters, name);
+        assert!(covers(e, truth) && e.identifiable, "{name}: {e:?}");
+    }
+    assert!(get(&r.parameters, "cohesion_pa").profile_interval.is_none());
 }

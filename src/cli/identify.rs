@@ -98,9 +98,12 @@ pub struct IdentifyArgs {
     #[arg(long, default_value_t = 0.0)]
     sinkage_sd_mm: f64,
     /// The 95 % intervals stated: `laplace` (±1.96 sandwich standard errors, robust to a
-    /// wrong error model) or `profile` (the profile likelihood's, asymmetric where the fit's
-    /// objective is: for few rows a trial or n near its bounds; it trusts `--noise`). Plate
-    /// and shear tests; the joint samples keep the sandwich's covariance.
+    /// wrong error model and to outliers) or `profile` (the profile likelihood's: weighted
+    /// least squares at `--noise`'s spreads, asymmetric where that objective is; for few rows
+    /// a trial or few trials, where the sandwich's is poor; it trusts `--noise`). The value
+    /// stated stays the robust fit's; with `profile` it is identified when its interval lies
+    /// within a factor of two of it. Plate and shear tests; the joint samples keep the
+    /// sandwich's covariance.
     #[arg(long, value_enum, default_value_t = IntervalArg::Laplace)]
     interval: IntervalArg,
     #[arg(long, value_enum, default_value_t = IdentifyFormat::Toml)]

@@ -8,8 +8,9 @@
 //! its value (the data fix its sign and its size to within a factor of about two), or
 //! narrower than 5 % of the scale the data set for it (a value pinned near zero, as the
 //! cohesion of a dry sand). With `--interval profile` ([`profile`]) the interval is the
-//! profile likelihood's, and the same rule reads: it excludes zero, or is narrower than 10 %
-//! of that scale, with both ends finite and the value inside it. A parameter the data cannot separate from another (one plate
+//! profile likelihood's, and the same rule reads: it lies within a factor of two of the value
+//! (the symmetric rule's meaning), or is narrower than 10 % of that scale; both ends finite
+//! and the value inside it. A parameter the data cannot separate from another (one plate
 //! size, one normal stress) is not identifiable whatever its interval; the combination the
 //! data do pin is reported instead.
 //!
@@ -78,10 +79,8 @@ impl Estimate {
         Estimate::judged_in(name, unit, value, stderr, None, scale)
     }
 
-    /// [`Estimate::judged`], on the profile interval `profile` when there is one: identified
-    /// when it excludes zero (with ±1.96 σ, 1.96 σ < |value|) or is narrower than 10 % of
-    /// `scale`, both its ends are finite, and it holds the value (the robust fit's, which
-    /// outliers can put outside the likelihood's interval).
+    /// [`Estimate::judged`], on the profile interval `profile` when there is one (see
+    /// [`profile_verdict`]).
     pub fn judged_in(
         name: &str,
         unit: &str,
@@ -90,47 +89,9 @@ impl Estimate {
         profile: Option<[f64; 2]>,
         scale: f64,
     ) -> Estimate {
-        let [lo, hi] = profile.unwrap_or([value - Z95 * stderr, value + Z95 * stderr]);
-        let says = match profile {
-            Some(_) => format!("95 % profile interval [{}, {}]", short(lo), short(hi)),
-            None => format!("95 % interval ±{}", short(Z95 * stderr)),
-        };
-        let bounded = match profile {
-            Some(_) => lo.is_finite() && hi.is_finite(),
-            None => (Z95 * stderr).is_finite(),
-        };
-        let (identifiable, reason) = if !bounded {
-            let why = match profile {
-                Some(_) => format!("the data do not bound it: {says}"),
-                None => "the data do not determine it (its standard error is not finite)".into(),
-            };
-            (false, why)
-        } else if profile.is_some() && !(lo <= value && value <= hi) {
-            let why = format!(
-                "the robust fit's {} lies outside the Gaussian likelihood's {says}: outliers the likelihood does not model (see the residuals; --interval laplace is robust to them)",
-                short(value)
-            );
-            (false, why)
-        } else if lo > 0.0 || hi < 0.0 {
-            let why = match profile {
-                Some(_) => format!("{says} excludes zero"),
-                None => format!("{says} is narrower than the value"),
-            };
-            (true, why)
-        } else if hi - lo < 0.1 * scale {
-            let why = match profile {
-                Some(_) => format!(
-                    "pinned near zero: {says} is narrower than 10 % of the data's scale {}",
-                    short(scale)
-                ),
-                None => format!(
-                    "pinned near zero: {says} is under 5 % of the data's scale {}",
-                    short(scale)
-                ),
-            };
-            (true, why)
-        } else {
-            (false, format!("{says} is wider than the value {}", short(value)))
+        let (identifiable, reason) = match profile {
+            Some(bounds) => profile_verdict(value, bounds, scale),
+            None => laplace_verdict(value, stderr, scale),
         };
         Estimate {
             name: name.into(),
@@ -171,11 +132,16 @@ impl Estimate {
         }
     }
 
-    /// Refused as not a soil when its whole 95 % interval is below zero (k_c, k_φ, c); a
-    /// negative value whose interval reaches zero is consistent with zero.
+    /// Refused as not a soil when its value and its whole 95 % interval are below zero (k_c,
+    /// k_φ, c; a profile interval open below counts); a negative value whose interval reaches
+    /// zero is consistent with zero.
     pub fn non_negative(self) -> Estimate {
-        match (self.value, self.interval()) {
-            (Some(v), Some([_, hi])) if hi < 0.0 => {
+        let top = self
+            .profile_interval
+            .map(|[_, hi]| hi)
+            .or(self.interval().map(|[_, hi]| hi));
+        match (self.value, top) {
+            (Some(v), Some(hi)) if v < 0.0 && hi < 0.0 => {
                 let why = format!(
                     "the fit needs {} = {} < 0 (its 95 % interval lies below zero){NOT_A_SOIL}",
                     self.name,
@@ -202,6 +168,74 @@ impl Estimate {
         self.identifiable = false;
         self.reason = why;
         self
+    }
+}
+
+/// The rule of the module on ±1.96 σ: identified when 1.96 σ < max(|value|, 0.05 `scale`).
+fn laplace_verdict(value: f64, stderr: f64, scale: f64) -> (bool, String) {
+    let half = Z95 * stderr;
+    if !half.is_finite() {
+        (
+            false,
+            "the data do not determine it (its standard error is not finite)".to_string(),
+        )
+    } else if half < value.abs() {
+        (
+            true,
+            format!("95 % interval ±{} is narrower than the value", short(half)),
+        )
+    } else if half < 0.05 * scale {
+        (
+            true,
+            format!(
+                "pinned near zero: 95 % interval ±{} is under 5 % of the data's scale {}",
+                short(half),
+                short(scale)
+            ),
+        )
+    } else {
+        (
+            false,
+            format!(
+                "95 % interval ±{} is wider than the value {}",
+                short(half),
+                short(value)
+            ),
+        )
+    }
+}
+
+/// The rule of the module on a profile interval [lo, hi]: identified when it lies within
+/// (0, 2 value) (or (2 value, 0)): the data fix the sign and the size to a factor of two, as
+/// 1.96 σ < |value| does for a symmetric one; or when it is narrower than 10 % of `scale` (a
+/// value pinned near zero). Never with an open end, nor when it does not hold the value (the
+/// robust fit's, which outliers can put outside the likelihood's interval).
+fn profile_verdict(value: f64, [lo, hi]: [f64; 2], scale: f64) -> (bool, String) {
+    let says = format!("95 % profile interval [{}, {}]", short(lo), short(hi));
+    if !(lo.is_finite() && hi.is_finite()) {
+        (false, format!("the data do not bound it: {says}"))
+    } else if !(lo <= value && value <= hi) {
+        let why = format!(
+            "the robust fit's {} lies outside the least-squares likelihood's {says}: outliers the likelihood does not model (see the residuals; --interval laplace is robust to them)",
+            short(value)
+        );
+        (false, why)
+    } else if (lo > 0.0 && hi < 2.0 * value) || (hi < 0.0 && lo > 2.0 * value) {
+        (true, format!("{says} lies within a factor of two of the value"))
+    } else if hi - lo < 0.1 * scale {
+        let why = format!(
+            "pinned near zero: {says} is narrower than 10 % of the data's scale {}",
+            short(scale)
+        );
+        (true, why)
+    } else {
+        (
+            false,
+            format!(
+                "{says} is wider than a factor of two of the value {}",
+                short(value)
+            ),
+        )
     }
 }
 
@@ -436,5 +470,54 @@ impl Identified {
             .filter(|e| e.reason.contains(NOT_A_SOIL))
             .map(|e| format!("{}: {}", e.name, e.reason))
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // The symmetric rule's verdicts are unchanged by the profile's (the same strings).
+    #[test]
+    fn the_sandwich_verdicts_read_as_before() {
+        let e = Estimate::judged("n", "-", 1.0, 0.1, 0.0);
+        assert!(e.identifiable);
+        assert_eq!(e.reason, "95 % interval ±0.1960 is narrower than the value");
+        let e = Estimate::judged("kc", "N/m^(n+1)", 10.0, 100.0, 1e6);
+        assert_eq!(
+            e.reason,
+            "pinned near zero: 95 % interval ±196.0 is under 5 % of the data's scale 1000000"
+        );
+        let e = Estimate::judged("kc", "N/m^(n+1)", 10.0, 100.0, 0.0);
+        assert!(!e.identifiable && e.reason.contains("is wider than the value 10.00"));
+    }
+
+    // A profile interval is judged as the symmetric rule means it: within a factor of two of
+    // the value, both ends finite, the value inside. Catches "excludes zero" in place of the
+    // factor of two, an open end taken as bounded, and a value outside left unsaid.
+    #[test]
+    fn a_profile_interval_is_judged_on_a_factor_of_two() {
+        let judged = |b: [f64; 2]| Estimate::judged_in("n", "-", 0.9, 0.1, Some(b), 0.0);
+        assert!(judged([0.6, 1.5]).identifiable);
+        assert!(judged([-1.5, -0.6]).reason.contains("lies outside"));
+        assert!(!judged([0.02, 3.5]).identifiable, "sign fixed, size not");
+        assert!(!judged([0.6, f64::INFINITY]).identifiable);
+        assert!(judged([0.95, 1.2]).reason.contains("lies outside"));
+        let e = Estimate::judged_in("kc", "N", -800.0, 100.0, Some([-1500.0, -500.0]), 0.0);
+        assert!(e.identifiable, "{}", e.reason);
+    }
+
+    // A quantity whose profile interval lies below zero, open below, is no soil, as its
+    // symmetric interval below zero is; one whose robust value is positive is not called so.
+    #[test]
+    fn an_open_profile_below_zero_is_not_a_soil() {
+        let open = [f64::NEG_INFINITY, -300.0];
+        let e = Estimate::judged_in("kc", "N/m^(n+1)", -800.0, 100.0, Some(open), 0.0).non_negative();
+        assert!(e.reason.contains(NOT_A_SOIL), "{}", e.reason);
+        let e =
+            Estimate::judged_in("kc", "N/m^(n+1)", 50.0, 100.0, Some([-900.0, -300.0]), 0.0).non_negative();
+        assert!(!e.reason.contains(NOT_A_SOIL), "{}", e.reason);
+        let e = Estimate::judged("kc", "N/m^(n+1)", -800.0, 100.0, 0.0).non_negative();
+        assert!(e.reason.contains(NOT_A_SOIL), "{}", e.reason);
     }
 }

@@ -1,23 +1,26 @@
-//! Profile-likelihood intervals, for where the sandwich's ±1.96 σ is poor (few rows, n near
-//! its bounds: the estimate's distribution is skewed there).
+//! Profile-likelihood intervals, for where the sandwich's ±1.96 σ is poor (few rows a trial,
+//! few trials: the estimate's distribution is skewed there).
 //!
 //! ```text
-//! Q(θ)  = Σ (rᵢ(θ) / vᵢ)²          the Gaussian likelihood of the fit's error model (vᵢ its spreads)
+//! Q(θ)  = Σ (rᵢ(θ) / vᵢ)²      weighted least squares at the fit's spreads vᵢ, held
 //! S(ψ₀) = ν [ min over θ with cᵀθ = ψ₀ of Q  −  min Q ] / min Q,    ν = N − dim θ − offsets
 //! 95 % interval of ψ = cᵀθ:   { ψ₀ : S(ψ₀) ≤ F₁,ν(0.95) }
 //! ```
-//! The trials' offsets and the other parameters are re-fitted at every ψ₀; the scale is
+//! Q is the Gaussian likelihood when the spreads are right (they come from the robust fit's
+//! error model and are not re-estimated along the profile; an `auto` power is not counted in
+//! ν). The trials' offsets and the other parameters are re-fitted at every ψ₀; the scale is
 //! profiled out. For a law linear in θ, S is least squares' F statistic and the interval the
 //! t interval exactly, at any ν (tested); for a nonlinear law the interval follows the
 //! likelihood where it is not quadratic, asymmetric where the estimate's distribution is
-//! skewed, and the same in any parametrization (φ from tan φ; tested). (Venzon & Moolgavkar,
-//! Appl. Stat. 37, 1988; Bates & Watts, *Nonlinear Regression Analysis*, 1988, §6.1.)
+//! skewed, and the same in any parametrization (φ from tan φ; tested). This is the
+//! profile-t interval of Bates & Watts (*Nonlinear Regression Analysis*, 1988, §6.1; Venzon
+//! & Moolgavkar, Appl. Stat. 37, 1988). It is centred on the least-squares estimate, not on
+//! the robust one that is reported.
 //!
 //! Why not the robust fit's own objective: the drop-in-dispersion statistic of Huber's loss
-//! (Schrader & Hettmansperger, Biometrika 67, 1980), tried first, is χ²₁ only asymptotically,
-//! and on two plates of six rows each it covered k_c in 89 % of 400 campaigns (this
-//! likelihood: 94 %; tests/identify.rs). The price: the likelihood is not robust. Where the
-//! robust fit's estimate falls outside it (outliers the Gaussian does not model), the
+//! (Schrader & Hettmansperger, Biometrika 67, 1980) is χ²₁ only asymptotically, and at these
+//! sample sizes it under-covered when tried. The price: the likelihood is not robust. Where
+//! the robust fit's estimate falls outside it (outliers the Gaussian does not model), the
 //! estimate is not called identified (`Estimate::judged_in`).
 
 use statrs::distribution::{ContinuousCDF, FisherSnedecor};
@@ -33,13 +36,16 @@ const EXPANSIONS: usize = 16;
 const REFINES: usize = 60;
 
 /// The largest power of the residuals' spread on the force (as `--noise auto` estimates it)
-/// that an additive error model's profile is given: 500 additive campaigns reach 0.22,
-/// 100 proportional ones (p = 1) go no lower than 0.92 (tests/identify.rs).
+/// that an additive error model's profile is given: 300 additive campaigns reached 0.22,
+/// 100 proportional ones (p = 1) went no lower than 0.92 (tests/identify.rs,
+/// `the_noise_power_tells_additive_from_proportional_errors`).
 const ADDITIVE_POWER_LIMIT: f64 = 0.5;
 
 /// An error unless `noise` describes the residuals of `fit` well enough for a likelihood:
 /// additive errors refused where the residuals grow with the force (on issue 28's
 /// proportional campaign the additive model's profile intervals held the truth in 78–82 %).
+/// Below 60 points the power cannot be estimated ([`fit::estimate_power`] gives 0) and the
+/// check passes: the profile then trusts `noise` as given.
 pub fn check_error_model(curve: &dyn Curve, fit: &Fit, noise: fit::Noise) -> anyhow::Result<()> {
     let p = fit::estimate_power(curve, fit);
     if noise == fit::Noise::Additive && p > ADDITIVE_POWER_LIMIT {
@@ -51,9 +57,10 @@ pub fn check_error_model(curve: &dyn Curve, fit: &Fit, noise: fit::Noise) -> any
 }
 
 /// The 95 % profile interval of ψ = cᵀθ for the fit `fit` of `curve`, at its spreads: [lo,
-/// hi], a side at ±∞ where the statistic stays under the threshold over 2¹⁶ Laplace
-/// half-widths (the data do not bound it there); both at ±∞ where the likelihood cannot be
-/// maximised from the fit. `c` has `curve.dim()` entries, not all zero.
+/// hi], a side at ±∞ where the statistic stays under the threshold out to 2¹⁵ Laplace
+/// half-widths, or up to where the law cannot be fitted (the data do not bound it there);
+/// both at ±∞ where the likelihood cannot be maximised from the fit. `c` has `curve.dim()`
+/// entries, not all zero.
 pub fn interval(curve: &dyn Curve, fit: &Fit, c: &[f64]) -> [f64; 2] {
     match Profile::new(curve, fit, c, 0.95) {
         Some(p) => [p.bound(-1.0), p.bound(1.0)],
@@ -135,16 +142,21 @@ struct Profile<'a> {
 }
 
 impl<'a> Profile<'a> {
-    /// `None` where least squares cannot start from the fit (not finite there).
+    /// `None` where least squares cannot start from the fit (not finite there), or `c` is 0.
     fn new(curve: &'a dyn Curve, fit: &'a Fit, c: &'a [f64], level: f64) -> Option<Profile<'a>> {
         let th = &fit.theta;
         let sd = |k: usize| match &fit.cov {
             Some(m) => m[(k, k)].max(0.0).sqrt(),
             None => th[k].abs(),
         };
+        // Only an entry c moves can be solved for; a NaN weight ranks last.
+        let weight = |k: usize| {
+            let w = c[k].abs() * sd(k);
+            if w.is_nan() { 0.0 } else { w }
+        };
         let j = (0..th.len())
-            .max_by(|&a, &b| (c[a].abs() * sd(a)).total_cmp(&(c[b].abs() * sd(b))))
-            .unwrap_or(0);
+            .filter(|&k| c[k] != 0.0)
+            .max_by(|&a, &b| weight(a).total_cmp(&weight(b)))?;
         let (theta, offsets, objective) =
             fit::minimise_fixed(curve, th, &fit.offsets, LEAST_SQUARES, &fit.spread).ok()?;
         let psi_hat: f64 = c.iter().zip(&theta).map(|(c, t)| c * t).sum();
@@ -197,7 +209,10 @@ impl<'a> Profile<'a> {
             let psi = self.psi_hat + dir * dist;
             match self.statistic(psi, &inside.2) {
                 Some((s, start)) if s < self.threshold => inside = (psi, s - self.threshold, start),
-                outside => return self.refine(inside, (psi, outside.map(|o| o.0 - self.threshold))),
+                outside => {
+                    let b = (psi, outside.map(|o| o.0 - self.threshold));
+                    return self.refine(inside, b).unwrap_or(dir * f64::INFINITY);
+                }
             }
             dist *= 2.0;
         }
@@ -205,8 +220,9 @@ impl<'a> Profile<'a> {
     }
 
     /// The root of S − threshold between `a` (below it) and `b` (above it, or a failed fit,
-    /// at +∞: bisected towards `a`), to 10⁻⁶ of the first step.
-    fn refine(&self, a: (f64, f64, Start), b: (f64, Option<f64>)) -> f64 {
+    /// at +∞: bisected towards `a`), to 10⁻⁶ of the first step; `None` where the bracket
+    /// closes on a failed fit (the law cannot be fitted before the data bound ψ).
+    fn refine(&self, a: (f64, f64, Start), b: (f64, Option<f64>)) -> Option<f64> {
         let (mut a, mut b) = (a, (b.0, b.1.unwrap_or(f64::INFINITY)));
         let tol = 1e-6 * self.step;
         let mut kept = 0; // which end stayed last: −1 a, +1 b (Illinois halves it)
@@ -222,21 +238,21 @@ impl<'a> Profile<'a> {
             match self.statistic(x, &a.2) {
                 Some((s, start)) if s < self.threshold => {
                     a = (x, s - self.threshold, start);
-                    if kept == 1 {
+                    if kept == 1 && b.1.is_finite() {
                         b.1 *= 0.5;
                     }
                     kept = 1;
                 }
                 other => {
                     b = (x, other.map_or(f64::INFINITY, |o| o.0 - self.threshold));
-                    if kept == -1 {
+                    if kept == -1 && b.1.is_finite() {
                         a.1 *= 0.5;
                     }
                     kept = -1;
                 }
             }
         }
-        0.5 * (a.0 + b.0)
+        b.1.is_finite().then_some(0.5 * (a.0 + b.0))
     }
 }
 
@@ -339,16 +355,17 @@ mod tests {
     }
 
     // A linear law: the profile interval is the t interval of least squares exactly, with
-    // and without trials' offsets, for a coordinate and a combination (from the robust fit's
-    // θ̂, which is not least squares'). Catches χ² for F, ν without the offsets, a missing
-    // factor 2, the variance over N instead of ν, the search centred on the robust θ̂, and
-    // offsets held rather than re-fitted.
+    // and without trials' offsets, for coordinates and combinations whose solved coefficient
+    // is not 1 (from the robust fit's θ̂, which with 2 and 3 trials is not least squares').
+    // Catches χ² for F, ν without the offsets, a missing factor 2, the variance over N
+    // instead of ν, the search centred on the robust θ̂, offsets held rather than re-fitted,
+    // and θⱼ or its gradient multiplied by cⱼ instead of divided.
     #[test]
     fn a_linear_laws_profile_interval_is_its_t_interval() {
         for (trials, offsets) in [(1, false), (2, true), (3, true)] {
             let q = data(trials);
             let fit = fit::huber_fit(&q, &[1.0, 0.0], offsets).unwrap();
-            for c in [[1.0, 0.0], [0.0, 1.0], [1.0, 4.0]] {
+            for c in [[1.0, 0.0], [0.0, 1.0], [1.0, 4.0], [0.0, 2.5], [3.0, -1.0]] {
                 let got = interval(&q, &fit, &c);
                 let want = t_interval(&q, offsets, &c);
                 let width = want[1] - want[0];
@@ -376,6 +393,15 @@ mod tests {
         for k in 0..2 {
             assert!((a[k] - b[k]).abs() < 1e-5 * (a[1] - a[0]), "{a:?} against {b:?}");
         }
+        // θ₁ is the same parameter in both laws; profiled with the nonlinear θ₀ free.
+        let a1 = interval(&q, &lin, &[0.0, 1.0]);
+        let b1 = interval(&log, &fit_log, &[0.0, 1.0]);
+        for k in 0..2 {
+            assert!(
+                (a1[k] - b1[k]).abs() < 1e-5 * (a1[1] - a1[0]),
+                "{a1:?} against {b1:?}"
+            );
+        }
         let sd = fit_log.cov.as_ref().unwrap()[(0, 0)].sqrt();
         let laplace = [fit_log.theta[0] - 1.96 * sd, fit_log.theta[0] + 1.96 * sd].map(f64::exp);
         let centre = lin.theta[0];
@@ -385,39 +411,67 @@ mod tests {
         );
     }
 
-    // A parameter the data do not bound (it does not enter the law) gets an open interval
-    // on both sides, never a finite number past which the data would fit as well.
-    #[test]
-    fn an_unbounded_side_is_open() {
-        struct Flat(Vec<f64>);
-        impl Curve for Flat {
-            fn dim(&self) -> usize {
-                2
-            }
-            fn count(&self) -> usize {
-                self.0.len()
-            }
-            fn trials(&self) -> usize {
-                1
-            }
-            fn trial(&self, _: usize) -> usize {
-                0
-            }
-            fn observed(&self, i: usize) -> f64 {
-                self.0[i]
-            }
-            // y = θ₀: θ₁ does not enter.
-            fn model(&self, th: &[f64], _: usize, g: &mut [f64]) -> f64 {
-                g[0] = 1.0;
-                g[1] = 0.0;
-                th[0]
-            }
+    /// y = θ₀, with θ₁ entering only as 0 · ln θ₁: unbounded by the data, and the law
+    /// cannot be evaluated at θ₁ ≤ 0.
+    struct Flat(Vec<f64>);
+
+    impl Curve for Flat {
+        fn dim(&self) -> usize {
+            2
         }
-        let y = vec![1.0, 1.2, 0.9, 1.1, 0.8, 1.05, 0.95];
-        let curve = Flat(y);
+        fn count(&self) -> usize {
+            self.0.len()
+        }
+        fn trials(&self) -> usize {
+            1
+        }
+        fn trial(&self, _: usize) -> usize {
+            0
+        }
+        fn observed(&self, i: usize) -> f64 {
+            self.0[i]
+        }
+        fn model(&self, th: &[f64], _: usize, g: &mut [f64]) -> f64 {
+            g[0] = 1.0;
+            g[1] = 0.0;
+            th[0] + 0.0 * th[1].ln()
+        }
+    }
+
+    fn flat() -> (Flat, Fit) {
+        let curve = Flat(vec![1.0, 1.2, 0.9, 1.1, 0.8, 1.05, 0.95]);
         let mut fit = fit::huber_fit(&curve, &[1.0, 1.0], false).unwrap();
         fit.cov = None;
+        (curve, fit)
+    }
+
+    // A parameter the data do not bound gets an open interval on both sides, never a finite
+    // number past which the data would fit as well: above, the search runs out; below, the
+    // law cannot be fitted at θ₁ ≤ 0, and that edge is not a bound the data set.
+    #[test]
+    fn an_unbounded_side_is_open() {
+        let (curve, fit) = flat();
         let b = interval(&curve, &fit, &[0.0, 1.0]);
         assert_eq!(b, [f64::NEG_INFINITY, f64::INFINITY]);
+        // θ₀ is bounded, and the search solves for it, not for θ₁ (c₁ = 0 there).
+        let a = interval(&curve, &fit, &[1.0, 0.0]);
+        assert!(a[0] < 1.0 && a[1] > 1.0 && a[1] - a[0] > 0.1, "{a:?}");
+    }
+
+    // The entry solved from the constraint is one that c moves, whatever the weights say: a
+    // zero variance on θ₀ would otherwise pick θ₁ (c₁ = 0) and collapse the interval.
+    #[test]
+    fn the_solved_entry_is_one_the_combination_moves() {
+        let q = data(2);
+        let mut fit = fit::huber_fit(&q, &[1.0, 0.0], true).unwrap();
+        let want = interval(&q, &fit, &[1.0, 0.0]);
+        fit.cov = Some(DMatrix::from_diagonal(&DVector::from_vec(vec![0.0, 1.0])));
+        let got = interval(&q, &fit, &[1.0, 0.0]);
+        for k in 0..2 {
+            assert!(
+                (got[k] - want[k]).abs() < 1e-5 * (want[1] - want[0]),
+                "{got:?} against {want:?}"
+            );
+        }
     }
 }

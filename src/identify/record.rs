@@ -249,7 +249,11 @@ fn verdicts(ident: &Identified) -> String {
     for line in ident.offset_warnings() {
         let _ = writeln!(t, "# WARNING: {line}");
     }
-    t.push_str("# What the data identify (value +/- 95 % interval half-width: verdict, reason):\n");
+    let profile = ident.estimates().any(|e| e.profile_interval.is_some());
+    t.push_str(match profile {
+        true => "# What the data identify (value and 95 % profile interval: verdict, reason):\n",
+        false => "# What the data identify (value +/- 95 % interval half-width: verdict, reason):\n",
+    });
     for e in ident.estimates() {
         let value = match (e.value, e.interval(), e.profile_interval) {
             (Some(v), _, Some([lo, hi])) => {

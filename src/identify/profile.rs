@@ -453,6 +453,9 @@ mod tests {
         let (curve, fit) = flat();
         let b = interval(&curve, &fit, &[0.0, 1.0]);
         assert_eq!(b, [f64::NEG_INFINITY, f64::INFINITY]);
+        // ψ = −θ₁: the search runs out below, the law fails above.
+        let b = interval(&curve, &fit, &[0.0, -1.0]);
+        assert_eq!(b, [f64::NEG_INFINITY, f64::INFINITY]);
         // θ₀ is bounded, and the search solves for it, not for θ₁ (c₁ = 0 there).
         let a = interval(&curve, &fit, &[1.0, 0.0]);
         assert!(a[0] < 1.0 && a[1] > 1.0 && a[1] - a[0] > 0.1, "{a:?}");
@@ -466,6 +469,26 @@ mod tests {
         let mut fit = fit::huber_fit(&q, &[1.0, 0.0], true).unwrap();
         let want = interval(&q, &fit, &[1.0, 0.0]);
         fit.cov = Some(DMatrix::from_diagonal(&DVector::from_vec(vec![0.0, 1.0])));
+        let got = interval(&q, &fit, &[1.0, 0.0]);
+        for k in 0..2 {
+            assert!(
+                (got[k] - want[k]).abs() < 1e-5 * (want[1] - want[0]),
+                "{got:?} against {want:?}"
+            );
+        }
+    }
+
+    // A first step far inside the interval (a sandwich σ a thousand times too small) is
+    // doubled out to the bound, on a law whose interval is thousands wide: the same interval.
+    // Catches the outward search not taken, its steps not doubled, and its guard inverted.
+    #[test]
+    fn a_short_first_step_is_doubled_out_to_the_bound() {
+        let mut q = data(2);
+        q.y.iter_mut().for_each(|y| *y *= 1e4);
+        let mut fit = fit::huber_fit(&q, &[1e4, 0.0], true).unwrap();
+        let want = interval(&q, &fit, &[1.0, 0.0]);
+        assert!(want[1] - want[0] > 1e3, "{want:?}");
+        fit.cov = fit.cov.map(|m| m * 1e-6);
         let got = interval(&q, &fit, &[1.0, 0.0]);
         for k in 0..2 {
             assert!(

@@ -296,9 +296,13 @@ fn coverage(seeds: u64, fraction: f64, told: f64, rate: f64) -> ([usize; 3], usi
 // reach 95 %: it is extrapolated to z = 1 m, so n's bias (−2.7 %, −0.67 σ) moves it by −17 %
 // (−1.0 σ). The bias grows with the leg's lean in the settle (noise-free: n +0.4 % at 3°,
 // −2.0 % at the scenario's 6°, −3.5 % at 9°; the settle's W/A falls 3 % to 6 % under k zⁿ as
-// z grows at 6°). Its cause in the emergent soil is not pinned down: neither the wedge's weight
-// nor the flanks' friction (each turned off) changes it. The bound below states the
-// shortfall; it does not excuse it.
+// z grows at 6°). Its cause is the simulated soil's shear excavation (turned off, the bias is
+// +0.13 %: `the_settles_bias_by_lean_and_mechanism`): a sole leaning with its leg sinks along
+// the leg's axis, so it moves over the nodes in the bin plane by z tan(lean), and the nodes
+// take that motion as shear, whose plastic slip excavates them: slip sinkage in a press that
+// has no tangential motion on the sole. The nodes' shear should follow the motion in the
+// sole's plane (issue 26's "sole in 3-D"); the filter's law, Bekker with the rate term, is
+// right for the press. The bound below states the shortfall; it does not excuse it.
 #[test]
 fn the_intervals_cover_on_both_noise_models() {
     for (fraction, k_eq_min) in [(0.0, 170), (0.1, 165)] {
@@ -331,4 +335,41 @@ fn the_innovations_reject_a_filter_whose_model_is_wrong() {
     assert!(rejected >= 16, "not told: rejected {rejected} of 20");
     let (_, rejected) = coverage(20, 0.0, 0.0, 10.0);
     assert!(rejected >= 18, "rate x 10: rejected {rejected} of 20");
+}
+
+/// The noise-free run's last estimate of n and k_eq, relative to the truth, with the
+/// scenario changed by `edit`.
+fn noise_free_bias(edit: impl FnOnce(&mut ResolvedScenario)) -> (f64, f64) {
+    let mut r = scenario(0.8, 1);
+    r.sensors.ft_force_noise = 1e-9;
+    r.sensors.ft_torque_noise = 1e-12;
+    r.sensors.pot_noise = 1e-12;
+    r.sensors.mocap_noise = 1e-9;
+    edit(&mut r);
+    let spec = EstimatorSpec::of(&r, &soils(), &VehicleDb::builtin())
+        .unwrap()
+        .unwrap();
+    let tb = build(&r, URDF).unwrap();
+    let mut estimator = Estimator::new(spec, Rig::of(&r, &tb));
+    run_built(&r, tb, 1, &mut NullRecorder, &mut estimator, &|_| {}, &|| false).unwrap();
+    let e = estimator.last().unwrap();
+    (e.values[1] / N - 1.0, e.values[0] / (KC / 0.01 + KPHI) - 1.0)
+}
+
+// Where the settle's bias in n comes from (`-- --ignored --nocapture the_settles_bias`), noise
+// free: n −0.8 / +0.4 / −2.0 / −3.5 % and k_eq −4.4 / −0.04 / −15.4 / −24.6 % at a lean of
+// 0 / 3 / 6 / 9°; at 6° with the soil's shear excavation off, n +0.13 % and k_eq +0.16 %;
+// with the node spacing halved, unchanged (−2.05 %, −15.4 %). The cause is the simulated
+// sole's, not the filter's: see the comment of `the_intervals_cover_on_both_noise_models`.
+#[test]
+#[ignore]
+fn the_settles_bias_by_lean_and_mechanism() {
+    for lean in [0.0, 3.0, 6.0, 9.0] {
+        let b = noise_free_bias(|r| r.hip.start = -f64::to_radians(lean));
+        eprintln!("lean {lean} deg: n {:+.4}, k_eq {:+.4}", b.0, b.1);
+    }
+    let b = noise_free_bias(|r| r.contact.excavation = 0.0);
+    eprintln!("6 deg, no excavation: n {:+.4}, k_eq {:+.4}", b.0, b.1);
+    let b = noise_free_bias(|r| r.contact.node_spacing *= 0.5);
+    eprintln!("6 deg, node spacing / 2: n {:+.4}, k_eq {:+.4}", b.0, b.1);
 }

@@ -213,9 +213,31 @@ fn rover_dbp_refuses_bad_input_and_writes_its_csv() {
             .all(|r| r.starts_with("safer-1,viking-vl1,Tripod,0.016,")),
         "{text}"
     );
+    // LPTPT at the vehicle's stepping angle in every row; at the stance feet's rake where the
+    // model's range [20°, 90°] holds it (empty where the shank leaned past vertical), and a
+    // column per field.
+    let header: Vec<&str> = rows[0].split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (ff, rake, rake_ff) = (
+        column("lptpt_ff_n"),
+        column("stance_rake_rad"),
+        column("lptpt_rake_ff_n"),
+    );
+    for r in &rows[1..] {
+        let cells: Vec<&str> = r.split(',').collect();
+        assert_eq!(cells.len(), header.len(), "{text}");
+        assert!(!cells[ff].is_empty(), "LPTPT's column is empty: {text}");
+        let alpha: f64 = cells[rake].parse().unwrap();
+        assert_eq!(
+            cells[rake_ff].is_empty(),
+            alpha > std::f64::consts::FRAC_PI_2,
+            "{text}"
+        );
+    }
+    let table = String::from_utf8_lossy(&o.stdout);
     assert!(
-        rows[1..].iter().all(|r| !r.ends_with(',')),
-        "LPTPT's column is empty: {text}"
+        table.contains("LPTPT at the stance feet's mean face rake"),
+        "{table}"
     );
     // The CSV exists now: refused without --force (before walking), written with it.
     let o = common::cli(&args);

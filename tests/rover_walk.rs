@@ -292,9 +292,20 @@ fn the_drawbar_protocol_on_the_soil() {
     let points = drawbar::measure(&model, &protocol).unwrap();
     let w = model.mass * MARS;
     for (p, l) in points.iter().zip(&levels) {
-        let lptpt = drawbar::lptpt(&model, record, p.slip, p.sinkage)
+        let lptpt = drawbar::lptpt(&model, record, p.slip, p.sinkage, record.vehicle.stepping_angle)
             .unwrap()
             .unwrap();
+        let at_rake = drawbar::lptpt(&model, record, p.slip, p.sinkage, p.stance_rake);
+        eprintln!(
+            "  stance rake {:.1} deg: LPTPT there {:?}",
+            p.stance_rake.to_degrees(),
+            at_rake.map(|l| l.map(|l| (l.drawbar_pull, l.leg)))
+        );
+        // The face a stance foot pushes with is in the soil, at a rake the model's range holds.
+        assert!(
+            (20f64.to_radians()..=160f64.to_radians()).contains(&p.stance_rake),
+            "{p:?}"
+        );
         let dp = lptpt.drawbar_pull;
         eprintln!(
             "  terms per stance foot {:?} against LPTPT's leg {:?}",

@@ -139,14 +139,18 @@ fn dbp(a: &DbpArgs) -> anyhow::Result<String> {
         measure_cycles: a.measure_cycles,
     };
     let points = drawbar::measure(&model, &protocol)?;
-    let mut lptpt = Vec::with_capacity(points.len());
+    let (mut lptpt, mut at_rake) = (Vec::with_capacity(points.len()), Vec::with_capacity(points.len()));
     for p in &points {
-        lptpt.push(drawbar::lptpt(&model, record, p.slip, p.sinkage)?);
+        let angle = record.vehicle.stepping_angle;
+        lptpt.push(drawbar::lptpt(&model, record, p.slip, p.sinkage, angle)?);
+        // At the rake the stance feet pushed with; the model may refuse it (said in the table).
+        let rake = drawbar::lptpt(&model, record, p.slip, p.sinkage, p.stance_rake);
+        at_rake.push(rake.map_err(|e| format!("{e:#}")));
     }
     if let Some(out) = &a.csv {
-        crate::output::write(out, dbp_csv(&model, &srec.id, &points, &lptpt))?;
+        crate::output::write(out, dbp_csv(&model, &srec.id, &points, &lptpt, &at_rake))?;
     }
-    Ok(dbp_table(&model, &srec.id, &points, &lptpt))
+    Ok(dbp_table(&model, &srec.id, &points, &lptpt) + &rake_table(&points, &at_rake))
 }
 
 /// `rover dbp`'s arguments checked before any walking: exit 2 naming the argument.
@@ -182,21 +186,35 @@ fn dbp_csv(
     soil: &str,
     points: &[DrawbarPoint],
     lptpt: &[Option<drawbar::Lptpt>],
+    at_rake: &[AtRake],
 ) -> String {
     let c = model.config();
     let mut s = String::from(
         "vehicle,soil,gait,commanded_speed_m_s,pull_n,pull_over_weight,speed_m_s,slip,sinkage_m,loaded_feet,soil_thrust_n,swing_drag_n,sideways_speed_m_s,body_contact_steps,\
-         sim_ho_n,sim_fd_n,sim_fa_n,sim_ff_n,sim_sole_tilt_n,lptpt_dp_n,lptpt_ho_n,lptpt_fd_n,lptpt_fa_n,lptpt_ff_n\n",
+         sim_ho_n,sim_fd_n,sim_fa_n,sim_ff_n,sim_sole_tilt_n,lptpt_dp_n,lptpt_ho_n,lptpt_fd_n,lptpt_fa_n,lptpt_ff_n,\
+         stance_rake_rad,lptpt_rake_dp_n,lptpt_rake_ho_n,lptpt_rake_fd_n,lptpt_rake_fa_n,lptpt_rake_ff_n\n",
     );
-    for (p, l) in points.iter().zip(lptpt) {
-        let t = p.terms;
-        let l = l.map_or(",,,,".into(), |v| {
+    let cells = |l: Option<&drawbar::Lptpt>| {
+        l.map_or(",,,,".into(), |v| {
             let f = v.leg;
             format!(
                 "{},{},{},{},{}",
                 v.drawbar_pull, f.shear_ho, f.draught_fd, f.active_fa, f.friction_ff
             )
-        });
+        })
+    };
+    for ((p, l), r) in points.iter().zip(lptpt).zip(at_rake) {
+        let t = p.terms;
+        let rake = if p.stance_rake.is_finite() {
+            p.stance_rake.to_string()
+        } else {
+            String::new()
+        };
+        let l = format!(
+            "{},{rake},{}",
+            cells(l.as_ref()),
+            cells(r.as_ref().ok().and_then(Option::as_ref))
+        );
         let _ = writeln!(
             s,
             "{},{soil},{:?},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{l}",
@@ -218,6 +236,46 @@ fn dbp_csv(
             t.active_fa,
             t.friction_ff,
             t.sole_tilt
+        );
+    }
+    s
+}
+
+/// LPTPT at the rake a stance foot pushed with, or why the model refuses it.
+type AtRake = Result<Option<drawbar::Lptpt>, String>;
+
+/// LPTPT's leg and drawbar pull at the stance feet's mean rake (its stepping angle) beside the
+/// vehicle's.
+fn rake_table(points: &[DrawbarPoint], at_rake: &[AtRake]) -> String {
+    let mut s =
+        String::from("\nLPTPT at the stance feet's mean face rake (the stepping angle they pushed with):\n");
+    let _ = writeln!(
+        s,
+        "{:>8} {:>9} | {:>7} {:>7} {:>7} {:>7} {:>7} {:>10}",
+        "pull/W", "rake deg", "Ho", "Fd", "Fa", "Ff", "sum", "DP N"
+    );
+    for (p, r) in points.iter().zip(at_rake) {
+        let model = match r {
+            Ok(Some(v)) => {
+                let f = v.leg;
+                format!(
+                    "{:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>10.3}",
+                    f.shear_ho,
+                    f.draught_fd,
+                    f.active_fa,
+                    f.friction_ff,
+                    f.total(),
+                    v.drawbar_pull
+                )
+            }
+            Ok(None) => "—".into(),
+            Err(e) => format!("refused: {e}"),
+        };
+        let _ = writeln!(
+            s,
+            "{:>8.3} {:>9.1} | {model}",
+            p.fraction,
+            p.stance_rake.to_degrees()
         );
     }
     s

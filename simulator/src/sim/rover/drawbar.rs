@@ -57,6 +57,10 @@ pub struct DrawbarPoint {
     /// terms [N]: Ho (the sole's shear), Fd, Fa, Ff (the face's, mobilised), and the sole's
     /// pressure on its tilt.
     pub terms: Terms,
+    /// The rake of the face a loaded stance foot pushes with, mean over the foot-steps whose
+    /// face is in the soil [rad] (LPTPT's stepping angle: 90° a vertical shank; NaN when no
+    /// face was in the soil).
+    pub stance_rake: f64,
 }
 
 /// One leg's horizontal force in LPTPT's terms [N].
@@ -166,6 +170,11 @@ fn measure_level(run: &mut RoverRun, duration: f64, weight: f64) -> DrawbarPoint
         sideways_speed: (p1.y - p0.y) / elapsed,
         body_contact_steps: sums.touching,
         terms: sums.terms.scaled(1.0 / sums.stance.max(1) as f64),
+        stance_rake: if sums.raked > 0 {
+            sums.rake / sums.raked as f64
+        } else {
+            f64::NAN
+        },
     }
 }
 
@@ -181,6 +190,9 @@ struct Sums {
     /// Over loaded stance feet, `stance` of them (foot-steps).
     terms: Terms,
     stance: u64,
+    /// Σ of the face's rake over the `raked` loaded stance foot-steps with a face in the soil.
+    rake: f64,
+    raked: u64,
 }
 
 impl Sums {
@@ -201,20 +213,25 @@ impl Sums {
             self.terms.friction_ff += c.friction_ff;
             self.terms.sole_tilt += c.sole_tilt;
             self.stance += 1;
+            if c.face_depth > 0.0 {
+                self.rake += c.rake;
+                self.raked += 1;
+            }
         }
     }
 }
 
 /// LPTPT's drawbar pull and one leg's terms for `record` in `gait` at slip `slip` (clamped to
-/// [0, 1]) and sinkage `sinkage` [m], on the model's soil and gravity, at the vehicle's
-/// stepping angle (SAFER-1's 90°: the walking shank is not vertical through a stance, a
-/// mismatch not yet measured); `None` for a gait the model does not have (the ripple) or on
-/// the rigid floor.
+/// [0, 1]), sinkage `sinkage` [m] and stepping angle `stepping_angle` [rad] (the vehicle's,
+/// SAFER-1's 90°, or the rake the stance feet pushed with: [`DrawbarPoint::stance_rake`]), on
+/// the model's soil and gravity; `None` for a gait the model does not have (the ripple) or on
+/// the rigid floor; an error where the model refuses the angle (a wedge that cannot exist).
 pub fn lptpt(
     model: &RoverModel,
     record: &VehicleRecord,
     slip: f64,
     sinkage: f64,
+    stepping_angle: f64,
 ) -> anyhow::Result<Option<Lptpt>> {
     let c = model.config();
     let Floor::Soil(contact) = &c.floor else {
@@ -230,7 +247,7 @@ pub fn lptpt(
         gait,
         slip: slip.clamp(0.0, 1.0),
         sinkage: Some(sinkage.max(0.0)),
-        stepping_angle: record.vehicle.stepping_angle,
+        stepping_angle,
         slope: c.tilt.abs(),
         surcharge: 0.0,
     };

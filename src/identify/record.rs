@@ -317,7 +317,7 @@ fn identified(key: &'static str, e: &Estimate) -> Field {
 fn bekker_fields(ident: &Identified, meta: &RecordMeta, files: &str) -> anyhow::Result<Vec<Field>> {
     let est = |name: &str| ident.estimate(name).filter(|e| e.identifiable);
     if let (Some(kc), Some(kphi), Some(n)) = (est("kc"), est("kphi"), est("n")) {
-        // θ = (k_eq, kc, n): kc = θ₁, kphi = θ₀ − θ₁/b_ref, n = θ₂ (plate.rs).
+        // θ = (k_eq, kc, n): kc = θ₁, kphi = θ₀ − θ₁/b_ref, n = θ₂ (plate/estimates.rs).
         let b = ident.plate.as_ref().map_or(1.0, |p| p.b_ref_m);
         return Ok(vec![
             identified("kc", kc).drawn(Draw::Plate(unit(3, 1), 0.0)),

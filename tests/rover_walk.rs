@@ -301,7 +301,8 @@ fn the_drawbar_protocol_on_the_soil() {
             p.stance_rake.to_degrees(),
             at_rake.map(|l| l.map(|l| (l.drawbar_pull, l.leg)))
         );
-        // The face a stance foot pushes with is in the soil, at a rake the model's range holds.
+        // The face a stance foot pushes with is in the soil (a rake, not NaN), within the
+        // simulated face's range.
         assert!(
             (20f64.to_radians()..=160f64.to_radians()).contains(&p.stance_rake),
             "{p:?}"

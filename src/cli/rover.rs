@@ -269,6 +269,7 @@ fn rake_table(points: &[DrawbarPoint], at_rake: &[AtRake]) -> String {
                 )
             }
             Ok(None) => "—".into(),
+            Err(_) if p.stance_rake.is_nan() => "— (no stance face in the soil)".into(),
             Err(e) => format!("refused: {e}"),
         };
         let _ = writeln!(

@@ -225,7 +225,8 @@ impl Sums {
 /// [0, 1]), sinkage `sinkage` [m] and stepping angle `stepping_angle` [rad] (the vehicle's,
 /// SAFER-1's 90°, or the rake the stance feet pushed with: [`DrawbarPoint::stance_rake`]), on
 /// the model's soil and gravity; `None` for a gait the model does not have (the ripple) or on
-/// the rigid floor; an error where the model refuses the angle (a wedge that cannot exist).
+/// the rigid floor; an error where the model refuses the angle (outside LPTPT's [20°, 90°],
+/// or NaN: no face in the soil).
 pub fn lptpt(
     model: &RoverModel,
     record: &VehicleRecord,

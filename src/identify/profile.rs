@@ -56,6 +56,19 @@ pub fn check_error_model(curve: &dyn Curve, fit: &Fit, noise: fit::Noise) -> any
     Ok(())
 }
 
+/// The 95 % profile intervals of the quantities cᵀθ, one per row of `rows`, for the fit `fit`
+/// of `curve` under the error model `noise`; an error where `noise` does not describe the
+/// residuals ([`check_error_model`]).
+pub fn intervals(
+    curve: &dyn Curve,
+    fit: &Fit,
+    noise: fit::Noise,
+    rows: &[Vec<f64>],
+) -> anyhow::Result<Vec<[f64; 2]>> {
+    check_error_model(curve, fit, noise)?;
+    Ok(rows.iter().map(|c| interval(curve, fit, c)).collect())
+}
+
 /// The 95 % profile interval of ψ = cᵀθ for the fit `fit` of `curve`, at its spreads: [lo,
 /// hi], a side at ±∞ where the statistic stays under the threshold out to 2¹⁵ Laplace
 /// half-widths, or up to where the law cannot be fitted (the data do not bound it there);

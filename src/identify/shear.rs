@@ -283,12 +283,8 @@ fn profiles(curve: &ShearCurve, fit: &Fit, opt: &Options) -> anyhow::Result<Vec<
     if opt.interval == super::plate::Interval::Laplace {
         return Ok(Vec::new());
     }
-    super::profile::check_error_model(curve, fit, opt.noise)?;
     let rows = combinations(curve.split, curve.sigma_ref);
-    Ok(rows
-        .iter()
-        .map(|c| super::profile::interval(curve, fit, c))
-        .collect())
+    super::profile::intervals(curve, fit, opt.noise, &rows)
 }
 
 /// The estimates and their verdicts: c = τ_ref − σ_ref tan φ, φ = atan(tan φ), K, and

@@ -38,12 +38,8 @@ pub(super) fn profiles(
             "profile intervals of an errors-in-variables fit are not built (its latent sinkages would be held at their fitted values, which narrows the interval); use the sandwich's"
         );
     }
-    crate::identify::profile::check_error_model(curve, fit, opt.noise)?;
     let rows = combinations(fit.theta.len(), b_ref);
-    Ok(rows
-        .iter()
-        .map(|c| crate::identify::profile::interval(curve, fit, c))
-        .collect())
+    crate::identify::profile::intervals(curve, fit, opt.noise, &rows)
 }
 
 fn mm(b: f64) -> String {

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # sha256 of the scenario recordings (scenarios/*.toml, scenarios/driven_slip_sweep/*.toml,
-# each at its own seed) and of the default suite's validation.json without its wall_s fields:
+# each at its own seed) and of each validation suite's validation.json without its wall_s fields:
 # the fingerprint a change that must not alter behaviour keeps.
 # Usage: bash .ci/recording_hashes.sh [BINARY]   (default: target/release/testbed-sim)
 set -euo pipefail
@@ -14,12 +14,15 @@ for s in scenarios/*.toml scenarios/driven_slip_sweep/*.toml; do
   (cd "$D" && sha256sum "$n.mcap")
 done
 "$BIN" validate --quiet --report "$D/val" >/dev/null
-python3 - "$D/val/validation.json" <<'PY'
-import hashlib, json, sys
+# One report per suite of scenarios/validation/ (default, moved_soil).
+python3 - "$D"/val/*/validation.json <<'PY'
+import hashlib, json, os, sys
 def strip(o):
     if isinstance(o, dict): return {k: strip(v) for k, v in o.items() if k != "wall_s"}
     if isinstance(o, list): return [strip(v) for v in o]
     return o
-doc = strip(json.load(open(sys.argv[1])))
-print(hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest(), " validation.json (no wall_s)")
+for path in sys.argv[1:]:
+    doc = strip(json.load(open(path)))
+    suite = os.path.basename(os.path.dirname(path))
+    print(hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest(), f" {suite}/validation.json (no wall_s)")
 PY

@@ -291,24 +291,20 @@ fn coverage(seeds: u64, fraction: f64, told: f64, rate: f64) -> ([usize; 3], usi
 
 // Issue 28, item 5: the 95 % intervals on both noise models, 200 seeds each (the scenario's
 // 2 mN F/T noise alone, and with 10 % of the force on top, the filter told of it). Measured:
-// k_eq / n / τ_max covered 179 / 195 / 200 and 174 / 196 / 200 of 200, no lack of fit.
-// n and τ_max cover (τ_max conservatively: its σ is the model error's floor). k_eq does not
-// reach 95 %: it is extrapolated to z = 1 m, so n's bias (−2.7 %, −0.67 σ) moves it by −17 %
-// (−1.0 σ). The bias grows with the leg's lean in the settle (noise-free: n +0.4 % at 3°,
-// −2.0 % at the scenario's 6°, −3.5 % at 9°; the settle's W/A falls 3 % to 6 % under k zⁿ as
-// z grows at 6°). Its cause is the simulated soil's shear excavation (turned off, the bias is
-// +0.13 %: `the_settles_bias_by_lean_and_mechanism`): a sole leaning with its leg sinks along
-// the leg's axis, so it moves over the nodes in the bin plane by z tan(lean), and the nodes
-// take that motion as shear, whose plastic slip excavates them: slip sinkage in a press that
-// has no tangential motion on the sole. The nodes' shear should follow the motion in the
-// sole's plane (issue 26's "sole in 3-D"); the filter's law, Bekker with the rate term, is
-// right for the press. The bound below states the shortfall; it does not excuse it.
+// k_eq / n / τ_max covered 198 / 199 / 200 and 197 / 197 / 200 of 200, no lack of fit; the
+// bound, 184 of 200, fails a 95 % interval with P = 2.4 % (τ_max conservatively: its σ is the model
+// error's floor). k_eq covered only 179 and 174 while the sole's nodes sheared in the bin
+// plane: a sole leaning with its leg sinks along the leg's axis, so it moves over the nodes
+// by z tan(lean), and the nodes took that as shear, whose plastic slip excavated them (n −2.7 %
+// then, k_eq, extrapolated to z = 1 m, −17 %). They shear in the sole's plane now (issue 26);
+// `the_settles_bias_by_lean_and_mechanism` gives what is left.
 #[test]
 fn the_intervals_cover_on_both_noise_models() {
-    for (fraction, k_eq_min) in [(0.0, 170), (0.1, 165)] {
+    for fraction in [0.0, 0.1] {
         let (covered, rejected) = coverage(200, fraction, fraction, 1.0);
+        eprintln!("F/T noise fraction {fraction}: covered {covered:?} of 200, {rejected} rejected");
         assert!(
-            covered[0] >= k_eq_min && covered[1] >= 184 && covered[2] >= 184,
+            covered.iter().all(|&c| c >= 184),
             "F/T noise fraction {fraction}: covered {covered:?} of 200"
         );
         assert!(
@@ -356,11 +352,13 @@ fn noise_free_bias(edit: impl FnOnce(&mut ResolvedScenario)) -> (f64, f64) {
     (e.values[1] / N - 1.0, e.values[0] / (KC / 0.01 + KPHI) - 1.0)
 }
 
-// Where the settle's bias in n comes from (`-- --ignored --nocapture the_settles_bias`), noise
-// free: n −0.8 / +0.4 / −2.0 / −3.5 % and k_eq −4.4 / −0.04 / −15.4 / −24.6 % at a lean of
-// 0 / 3 / 6 / 9°; at 6° with the soil's shear excavation off, n +0.13 % and k_eq +0.16 %;
-// with the node spacing halved, unchanged (−2.05 %, −15.4 %). The cause is the simulated
-// sole's, not the filter's: see the comment of `the_intervals_cover_on_both_noise_models`.
+// What is left of the settle's bias (`-- --ignored --nocapture the_settles_bias`), noise free:
+// n −0.8 / +1.4 / +0.05 / −0.3 % and k_eq −4.4 / +8.3 / −0.4 / −3.3 % at a lean of
+// 0 / 3 / 6 / 9°; at 6° with the soil's shear excavation off, n +0.1 % and k_eq +0.1 %; with
+// the node spacing halved, n −0.06 %, k_eq −1.1 %. Before the sole sheared in its own plane
+// the 6° lean gave n −2.0 %, k_eq −15.4 %. At 3° the excavation is not the cause (off, n
+// +1.46 %), nor the shear force's direction (applied in the bin plane, +1.41 %): the old
+// +0.4 % there was the excavation's artefact cancelling a residual whose cause is not found.
 #[test]
 #[ignore]
 fn the_settles_bias_by_lean_and_mechanism() {
@@ -370,6 +368,11 @@ fn the_settles_bias_by_lean_and_mechanism() {
     }
     let b = noise_free_bias(|r| r.contact.excavation = 0.0);
     eprintln!("6 deg, no excavation: n {:+.4}, k_eq {:+.4}", b.0, b.1);
+    let b = noise_free_bias(|r| {
+        r.hip.start = -f64::to_radians(3.0);
+        r.contact.excavation = 0.0;
+    });
+    eprintln!("3 deg, no excavation: n {:+.4}, k_eq {:+.4}", b.0, b.1);
     let b = noise_free_bias(|r| r.contact.node_spacing *= 0.5);
     eprintln!("6 deg, node spacing / 2: n {:+.4}, k_eq {:+.4}", b.0, b.1);
 }

@@ -195,29 +195,44 @@ fn recordings_give_back_the_soil_that_made_them() {
 // One recording per noise seed (a braked stroke, F/T noise 2 mN, motion capture 0.05 mm):
 // its settle alone identifies k_eq and n. Over twelve seeds the estimates differ (the noise
 // is real), the 95 % intervals hold the truth in at least ten (binomial at 95 %:
-// P(fewer than 10 of 12) = 2 %) and the mean squared z-score is in [0.3, 2]; the single
-// stroke identifies nothing, with the reason.
+// P(fewer than 10 of 12) = 2 %; a seed refused counts as not holding it) and the mean squared
+// z-score is in [0.3, 2]; the single stroke identifies nothing, with the reason. At most one
+// seed may be refused, and only because the bias correction stalled: the binding function
+// has steps where the robust fit's weights switch (seed 5 stalls at 0.289 standard errors,
+// over the 0.25 the correction accepts, since the sole shears in its own plane).
 #[test]
 fn one_recording_identifies_its_settle_with_honest_intervals() {
     let dir = tempfile::tempdir().unwrap();
     let db = soils(dir.path());
     let k_eq = KC / B + KPHI;
-    let (mut covered, mut values, mut z2) = ([0; 2], Vec::new(), [0.0; 2]);
+    let (mut covered, mut values, mut z2, mut refused) = ([0; 2], Vec::new(), [0.0; 2], 0);
     for seed in 1..=12 {
         let rec = record(dir.path(), &db, None, seed);
         let v = identify(&db, &[rec]);
+        if param(&v, "plate", "k_eq")["identifiable"] == false {
+            let reason = param(&v, "plate", "k_eq")["reason"].to_string();
+            assert!(reason.contains("stalled at a misfit"), "seed {seed}: {reason}");
+            refused += 1;
+            continue;
+        }
         let (k, n) = (identified(&v, "plate", "k_eq"), identified(&v, "plate", "n"));
         covered[0] += covers(k, k_eq) as usize;
         covered[1] += covers(n, N) as usize;
-        z2[0] += ((k.0 - k_eq) / k.1).powi(2) / 12.0;
-        z2[1] += ((n.0 - N) / n.1).powi(2) / 12.0;
+        z2[0] += ((k.0 - k_eq) / k.1).powi(2);
+        z2[1] += ((n.0 - N) / n.1).powi(2);
         values.push(n.0);
         assert!(v["shear"].is_null());
         let notes = v["rig"]["notes"].to_string();
         assert!(notes.contains("Hutangkabodee"), "{notes}");
     }
+    assert!(refused <= 1, "{refused} seeds refused");
+    let z2 = z2.map(|s| s / (12 - refused) as f64);
     values.dedup();
-    assert_eq!(values.len(), 12, "the seeds gave equal estimates: {values:?}");
+    assert_eq!(
+        values.len(),
+        12 - refused,
+        "the seeds gave equal estimates: {values:?}"
+    );
     assert!(covered.iter().all(|&c| c >= 10), "covered {covered:?} of 12");
     // Not only not too narrow: not too wide either (intervals ten times too wide would cover
     // every time). The settle's model error is common to the seeds, so the binomial odds

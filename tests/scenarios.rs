@@ -179,8 +179,8 @@ fn bad_scenarios_are_clear_errors_before_the_run() {
         (
             "excavation-nan",
             "tilt_deg = 10.0",
-            "tilt_deg = 10.0\nexcavation_rate = nan",
-            &["soil.excavation_rate = NaN"],
+            "tilt_deg = 10.0\nexcavation_rate_per_mm = nan",
+            &["soil.excavation_rate_per_mm = NaN"],
         ),
         (
             "bin",

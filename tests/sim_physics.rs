@@ -3,7 +3,7 @@
 //! load servo, and a statically pressed foot settling to its Bekker sinkage.
 
 use testbed_sim::data::{SoilDb, VehicleDb};
-use testbed_sim::sim::soil_contact::{ContactModel, DEFAULT_EXCAVATION, static_sinkage};
+use testbed_sim::sim::soil_contact::{ContactModel, DEFAULT_EXCAVATION_RATE, static_sinkage};
 use testbed_sim::sim::testbed::{
     CarriageMode, DEFAULT_HIP_DAMPING, HipProfile, LegSpring, ServoFeedback, Testbed, TestbedConfig,
     TestbedModel, names,
@@ -164,7 +164,7 @@ fn soil_config(load: f64) -> (TestbedConfig, ContactModel) {
         mobilisation_length: 5e-4,
         node_spacing: 5e-4,
         shear_stiffness_ratio: 10.0,
-        excavation: DEFAULT_EXCAVATION,
+        excavation: DEFAULT_EXCAVATION_RATE,
         // The flat-surface limit (the swept soil compacted), as every scenario's default.
         bulldozing_flow: 0.0,
         repose_angle: 30f64.to_radians(),

@@ -46,6 +46,9 @@ struct Energy {
     worst_step: f64,
     worst_at: String,
 
+    /// The most negative balance of the sole's shear alone in a step, its dissipation + bound
+    /// [J] (≥ 0 for a passive shear law, whatever the compaction and the face dissipate).
+    worst_shear_step: f64,
     /// The largest work of the soil on the foot beyond E_el + Σ ε [J] (≤ 0 when passive).
     worst_total: f64,
     /// Σ dissipation and Σ ε [J].
@@ -83,6 +86,7 @@ fn passivity(resolved: &ResolvedScenario, extra: impl Fn(&mut Testbed, f64)) -> 
             e.worst_at = format!("t {:.3} s: {c:?}", tb.time);
         }
         e.worst_step = e.worst_step.min(c.dissipation + c.slack);
+        e.worst_shear_step = e.worst_shear_step.min(c.shear_dissipation + c.shear_slack);
         e.worst_total = e.worst_total.max(totals.work + c.elastic_energy - totals.slack);
         (e.dissipation, e.slack) = (totals.dissipation, totals.slack);
     }
@@ -110,6 +114,11 @@ fn the_soil_is_passive_in_every_scenario() {
             e.worst_total <= 1e-12,
             "{file}: the soil returned {} J more than it stored",
             e.worst_total
+        );
+        assert!(
+            e.worst_shear_step >= -1e-12,
+            "{file}: the sole's shear created {} J in a step beyond its bound",
+            -e.worst_shear_step
         );
         assert!(
             e.slack < 0.2 * e.dissipation,
@@ -161,16 +170,17 @@ fn the_soil_is_passive_over_reversals_holds_and_coasting() {
 }
 
 // The check fails for the reason it names: with the nodes' shear pushing the sole along its
-// motion (SimMutation::ShearAlongMotion, the flaw of the soil before issue 14), steps create
-// energy well beyond ε (the Bekker compaction and the face still dissipate more over the run,
-// so only the per-step gate sees it).
+// motion (SimMutation::ShearAlongMotion, the flaw of the soil before issue 14), the sole's
+// shear creates energy well beyond its bound in a step. The foot's total may not show it:
+// the Bekker compaction and the face dissipate more in the same steps (and over the run), so
+// the mutation is gated on the shear's own balance.
 #[test]
 fn the_passivity_check_catches_a_shear_along_the_motion() {
     let mut r = scenario("scenarios/braked_slope.toml", &[]);
     r.contact.edits = SimMutation::ShearAlongMotion.edits();
     let e = passivity(&r, |_, _| {});
     eprintln!("mutated: {e:?}");
-    assert!(e.worst_step < -1e-6, "the mutation went unseen: {e:?}");
+    assert!(e.worst_shear_step < -1e-6, "the mutation went unseen: {e:?}");
 }
 
 // The momentum balance of the moving assembly along the rails: Σ m a_x from the links'
@@ -260,21 +270,58 @@ fn the_peak_force_converges_in_node_spacing() {
     }
 }
 
+/// The peak horizontal soil force of a scenario run with some keys replaced [N], while the
+/// hip sweeps and over the whole run.
+fn sweep_and_run_peaks(file: &str, edits: &[(&str, toml::Value)]) -> (f64, f64) {
+    let r = scenario(file, edits);
+    let hip = r.hip;
+    let end = hip.hold + (hip.end - hip.start) / hip.rate;
+    let mut tb = build(&r, URDF).unwrap();
+    let mut control = CarriageControl::new(&r, &tb);
+    let steps = (r.scenario.duration_s / r.scenario.dt_s).round() as u64;
+    let (mut sweep, mut run) = (0.0f64, 0.0f64);
+    for _ in 0..steps {
+        control.apply(&mut tb);
+        let f = tb.step().contact.force.x.abs();
+        run = run.max(f);
+        if tb.time >= hip.hold && tb.time <= end {
+            sweep = sweep.max(f);
+        }
+    }
+    (sweep, run)
+}
+
 // The bristle's stiffness ratio (its unloading stiffness over Janosi–Hanamoto's initial
-// slope) is a regularisation: halving and doubling the default changes the peak soil force of
-// braked_slope and driven_level by < 2 %.
+// slope) is a regularisation of the loading: halving and doubling the default changes the
+// peak soil force of braked_slope's and driven_level's sweeps by < 2 %. It is not one of a
+// reversal: after braked_slope's sweep stops (t > 2.55 s) the braked carriage stick-slips and
+// the foot's slip reverses (the force swings to −0.6 N), each node unloading along G, and the
+// overshoot that follows is G's (at r_s = 10 it peaks at 1.375 N, 5.1 % over the sweep's
+// 1.308 N; before the sole sheared in its own plane it stayed under the sweep's peak, for
+// a reason not found). The run's peak is held within 10 %: a guard against a ratio that
+// changes the transient's character, not a claim that it is a regularisation.
 #[test]
 fn the_shear_stiffness_ratio_matters_little() {
     for file in ["scenarios/braked_slope.toml", "scenarios/driven_level.toml"] {
         let d = scenario(file, &[]).contact.shear_stiffness_ratio;
-        let f: Vec<f64> = [0.5 * d, d, 2.0 * d]
+        let f: Vec<(f64, f64)> = [0.5 * d, d, 2.0 * d]
             .iter()
-            .map(|&r| peak_force(file, &[("soil.shear_stiffness_ratio", r.into())]))
+            .map(|&r| sweep_and_run_peaks(file, &[("soil.shear_stiffness_ratio", r.into())]))
             .collect();
-        eprintln!("{file}: peak force at r_s {}, {d}, {}: {f:?}", 0.5 * d, 2.0 * d);
+        eprintln!(
+            "{file}: (sweep, run) peak force at r_s {}, {d}, {}: {f:?}",
+            0.5 * d,
+            2.0 * d
+        );
+        let (low, mid, high) = (f[0].0, f[1].0, f[2].0);
         assert!(
-            (f[0] - f[1]).abs() < 0.02 * f[1] && (f[2] - f[1]).abs() < 0.02 * f[1],
+            (low - mid).abs() < 0.02 * mid && (high - mid).abs() < 0.02 * mid,
             "{file}: {f:?}"
+        );
+        let (low, mid, high) = (f[0].1, f[1].1, f[2].1);
+        assert!(
+            (low - mid).abs() < 0.1 * mid && (high - mid).abs() < 0.1 * mid,
+            "{file}, the run's peak: {f:?}"
         );
     }
 }

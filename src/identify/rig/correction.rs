@@ -256,8 +256,10 @@ impl<'a> Binding<'a> {
                         break;
                     }
                     Err(e) if lambda < 1.0 / 32.0 => return Err(e),
-                    // The fit's robust weights switch as the soil moves: b(θ) has steps of
-                    // a few hundredths of a standard error, below which Newton stalls.
+                    // The fit's robust weights switch as the soil moves: b(θ) has steps,
+                    // mostly of a few hundredths of a standard error (one of the twelve
+                    // single-recording seeds of tests/identify_rig.rs stalls at 0.29),
+                    // below which Newton stalls.
                     _ if lambda < 1.0 / 32.0 && self.misfit(&b, &free) < STALL_TOLERANCE => {
                         return self.root(&u, &b, free);
                     }

@@ -99,9 +99,10 @@ pub struct SoilSection {
     /// Shear bristle stiffness over Janosi–Hanamoto's initial slope, in [1, 1000].
     #[serde(default = "default_stiffness_ratio")]
     pub shear_stiffness_ratio: f64,
-    /// Shear excavation rate κ (slip sinkage), in [0, 100]; 0 turns slip sinkage off.
+    /// Shear excavation rate κ_s (slip sinkage) [1/mm], in [0, 10]: the share of a node's
+    /// compressed column that shearing removes per mm of slip; 0 turns slip sinkage off.
     #[serde(default = "default_excavation")]
-    pub excavation_rate: f64,
+    pub excavation_rate_per_mm: f64,
     /// The fraction of what the sole's leading edge sweeps that the face moves on (bulldozing),
     /// in [0, 1]; the rest is compacted. Default 0: the swept soil is compacted, the surface
     /// ahead stays flat (the berm's shape still depends on the erosion's numerics, see
@@ -138,13 +139,15 @@ fn default_node_spacing() -> f64 {
 }
 /// 20: a reversed node unloads over a twentieth of K (soil unloads in shear far more stiffly
 /// than it loads; the monotonic curve is Janosi–Hanamoto's whatever the ratio, r_s ≥ 1).
-/// Halving and doubling it changes the peak forces by < 2 % (`shear_stiffness_ratio_matters_little`).
+/// Halving and doubling it changes the sweeps' peak forces by < 2 % (`shear_stiffness_ratio_matters_little`).
 fn default_stiffness_ratio() -> f64 {
     crate::sim::soil_contact::defaults::SHEAR_STIFFNESS_RATIO
 }
 
+/// 0.1594 /mm: SAFER-1's 10 mm foot then sinks to twice its static sinkage in steady sliding
+/// (Lyasko's factor at i = 0.5; an assumption, see `soil_contact`'s docs).
 fn default_excavation() -> f64 {
-    crate::sim::soil_contact::DEFAULT_EXCAVATION
+    crate::sim::soil_contact::DEFAULT_EXCAVATION_RATE * 1e-3
 }
 
 /// `[foot]`: the vehicle whose foot and shank to use, or explicit dimensions.

@@ -126,7 +126,7 @@ impl Scenario {
             mobilisation_length: self.soil.mobilisation_length_mm * 1e-3,
             node_spacing: self.soil.node_spacing_mm * 1e-3,
             shear_stiffness_ratio: self.soil.shear_stiffness_ratio,
-            excavation: self.soil.excavation_rate,
+            excavation: self.soil.excavation_rate_per_mm * 1e3,
             bulldozing_flow: self.soil.bulldozing_flow,
             repose_angle: self
                 .soil
@@ -202,7 +202,11 @@ impl SoilSection {
         check_positive("soil.node_spacing_mm", self.node_spacing_mm)?;
         soil_contact::check_ratio_and_rate(
             ("soil.shear_stiffness_ratio", self.shear_stiffness_ratio),
-            ("soil.excavation_rate", self.excavation_rate),
+            (
+                "soil.excavation_rate_per_mm",
+                self.excavation_rate_per_mm,
+                soil_contact::MAX_EXCAVATION_RATE * 1e-3,
+            ),
         )?;
         check_range(
             "soil.bulldozing_flow",

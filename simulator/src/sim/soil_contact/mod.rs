@@ -9,19 +9,26 @@
 //! - **Nodes** ([`node`]): under the sole, each node has its own sinkage z (the sole's depth
 //!   below the node's reference: the undisturbed surface raised by any soil moved onto it), its own plastic sinkage (Bekker yield with
 //!   SCM's elastic unloading, so footprints persist), its own Janosi–Hanamoto shear on an
-//!   elasto-plastic bristle driven by the sole's displacement over it, reset when the node
-//!   leaves contact. A sliding foot meets fresh nodes at its leading edge, so the shear
+//!   elasto-plastic bristle driven by the sole's displacement over it projected on the sole's
+//!   own plane (its unit directions over the bin's X and across), reset when the node leaves
+//!   contact. A sole moving along its own normal, as a leaning leg presses, therefore shears
+//!   nothing: an assumption, the one that pairs with a pressure normal to the sole (relative
+//!   to the soil's vertical columns such a sole still slides δ tan θ; a soil that followed
+//!   the columns would shear, and excavate, by that). A sliding foot meets fresh nodes at its leading edge, so the shear
 //!   displacement varies across the sole as the motion makes it. A node's share of the sole is
 //!   the fraction of its cell the sole covers (analytic for the box and the disc), so the
 //!   forces converge with the spacing instead of stepping as nodes enter.
 //! - **Slip sinkage by shear excavation**: Lyasko (J. Terramechanics 47, 2010) attributes slip
 //!   sinkage to soil removed from under the contact by shearing. Each node loses
-//!   Δe = (κ / l)(z − e) Δj_p of its compressed column per plastic slip Δj_p (l the sole's
-//!   length along travel) and the Bekker yield acts on z − e. In steady sliding a node x
-//!   behind the leading edge has e = z (1 − e^(−κ x/l)) and a flat rectangular foot carries
-//!   W at z / z₀ = [n κ / (1 − e^(−n κ))]^(1/n) (a disc: 1.81 at the default, n = 1.1: 1.98).
-//!   The default κ makes that ratio 2, Lyasko's (1 + i)/(1 − 0.5 i) at i = 0.5, for n = 1
-//!   ([`DEFAULT_EXCAVATION`]). What this mechanism cannot give is Lyasko's growth with slip:
+//!   Δe = κ_s (z − e) Δj_p of its compressed column per plastic slip Δj_p, κ_s [1/m] a
+//!   property of the soil (the node knows nothing of the foot), and the Bekker yield acts on
+//!   z − e. In steady sliding a node x behind the leading edge has e = z (1 − e^(−κ_s x)) and
+//!   a flat rectangular foot of length l carries W at z / z₀ = [n κ / (1 − e^(−n κ))]^(1/n),
+//!   κ = κ_s l (a disc: 1.81 at κ = 1.594, n = 1.1: 1.98). The default κ_s makes that ratio
+//!   2, Lyasko's (1 + i)/(1 − 0.5 i) at i = 0.5, for n = 1 and SAFER-1's 10 mm foot
+//!   ([`DEFAULT_EXCAVATION_RATE`]; an assumption, fitted to no measurement). Lyasko's factor is
+//!   a wheel's and free of size; this mechanism's is not: a 20 mm foot slid steadily on the
+//!   default sinks to 3.3 z₀ (κ = 3.19). What this mechanism cannot give is Lyasko's growth with slip:
 //!   a translating foot shears each node by its own slip over it, min(x, i S) for a stroke S,
 //!   so slip enters only through i S / l and z(i) saturates near that ratio once the foot has
 //!   slid a foot length (i ≳ 0.2 in the default suite), where Lyasko keeps rising (3.45 at
@@ -43,7 +50,7 @@
 //! the soil does on the foot over a step is that of the wrench applied during it on the foot's
 //! actual rigid displacement; the dissipation −W − ΔE_el is ≥ −ε, where ε is the explicit
 //! coupling's bound (the force is computed before rapier moves the foot): (K_e Δz² + G Δx²)/2
-//! per unit area of node (in contact or leaving it; Δx the node's displacement in the bin plane), k_f Δx²/2 for the face, c_n A dt Δż²/4 for
+//! per unit area of node (in contact or leaving it; Δx the node's slide in the sole's plane), k_f Δx²/2 for the face, c_n A dt Δż²/4 for
 //! the damper. Two further terms are **not** coupling errors and do not vanish with dt; they are
 //! booked in ε so that the gate tests the rest, and named here because they are the model's own
 //! energy sources: the elastic energy of the soil the sole's edge slides onto (a node's energy
@@ -53,17 +60,27 @@
 //! (first order in Δz: a foot chattering vertically could pump energy through it unseen).
 
 //!
-//! The rig is planar (rail X, hip pitch, leg axis): its sole's shear acts along X. A walking
-//! rover's sole nodes shear in the bin plane ([`ContactLaws::with_shear_across`]); the face
+//! The rig is planar (rail X, hip pitch, leg axis): its sole's shear acts along the sole's
+//! direction over X. A walking rover's sole nodes shear across too
+//! ([`ContactLaws::with_shear_across`]); the face
 //! and flanks act along X only, and soil the sole excavates or sweeps is carried along X only
 //! (by the sign of the node's X motion: excavated by a purely sideways slip it stays where it
-//! is, compacted), and κ's length is the foot's along X whatever the slip's direction.
+//! is, compacted).
+//!
+//! Bekker's b and Godbole–Alcock's K are the whole foot's, not the contact patch's as in
+//! Chrono SCM (b = 2 A / P of the patch). On the full sole SCM's b is L W / (L + W), 5.6 mm
+//! for SAFER-1's 10 × 12.5 mm foot where Bekker's plate convention, which LPTPT's eq. 8 and
+//! the database's k_c use, takes min(L, W) = 10 mm: k_c / b would differ from the model's by
+//! construction, not by a mechanism. A partial patch (touch-down, a pitched sole's edge)
+//! would have its own b and K, but its perimeter counted over nodes is a staircase (4/π
+//! too long on a disc's arc, at any spacing), so neither would converge with the spacing.
 
 mod bulldozing;
 mod face;
 mod height_field;
 mod model;
 mod node;
+mod sole;
 mod state;
 mod wedge;
 
@@ -75,10 +92,22 @@ pub use face::{FaceLaws, FaceState, MIN_WEDGE_DEG, Passive, SolePose};
 pub use height_field::{HeightField, Node, Volumes};
 pub use model::{ContactLaws, ContactModel, LawEdits, check_ratio_and_rate, defaults, static_sinkage};
 pub use node::{NodeLaws, NodeStress};
+use sole::{SoleMap, coverage, footprint, footprint_half_extents};
 pub use state::{EnergyTotals, FootContact, FootId, SoilState};
 
-/// κ of the shear excavation: the root of κ / (1 − e^(−κ)) = 2 (see the module docs).
+/// κ = κ_s l of the shear excavation that gives a flat rectangular foot z / z₀ = 2 in steady
+/// sliding (n = 1): the root of κ / (1 − e^(−κ)) = 2 (see the module docs).
 pub const DEFAULT_EXCAVATION: f64 = 1.593_624_260_040_040_6;
+
+/// The foot length [m] the default excavation rate is set on: SAFER-1's 10 mm, the rig's foot.
+pub const EXCAVATION_REFERENCE_LENGTH: f64 = 0.010;
+
+/// The default shear excavation rate κ_s [1/m]: [`DEFAULT_EXCAVATION`] on
+/// [`EXCAVATION_REFERENCE_LENGTH`], 159.4 /m (an assumption: see the module docs).
+pub const DEFAULT_EXCAVATION_RATE: f64 = DEFAULT_EXCAVATION / EXCAVATION_REFERENCE_LENGTH;
+
+/// The largest excavation rate a run accepts [1/m] (10 /mm: a 10 mm foot's κ = 100).
+pub const MAX_EXCAVATION_RATE: f64 = 1e4;
 
 /// The foot this step, in the bin frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -123,7 +152,7 @@ pub struct ContactForce {
     pub contact_area: f64,
     /// Nodes in contact.
     pub nodes: u32,
-    /// Centre of pressure of the normal node forces, X in the bin frame [m].
+    /// Centre of pressure of the nodes' vertical forces, X in the bin frame [m].
     pub pressure_centre_x: f64,
     /// Elastic store E_el [J].
     pub elastic_energy: f64,
@@ -133,6 +162,16 @@ pub struct ContactForce {
     pub dissipation: f64,
     /// ε of this step [J].
     pub slack: f64,
+    /// The sole's shear alone this step [J]: the work of the shear forces the nodes applied
+    /// last step on the foot's displacement since, less the change of the bristles' store,
+    /// as `dissipation` is of the whole wrench. Its bound `shear_slack` is the bristles' part
+    /// of ε (G |Δx|²/2 on the sole's area, in contact, leaving it and slid onto). A passive
+    /// shear, applied as its law states, keeps `shear_dissipation + shear_slack ≥ 0` on every
+    /// step, which the foot's total cannot show in steps where the compaction and the face
+    /// dissipate more.
+    pub shear_dissipation: f64,
+    /// See `shear_dissipation`.
+    pub shear_slack: f64,
     /// The foot's slip displacement during this stance [m].
     pub stance_shear_displacement: f64,
 }
@@ -185,6 +224,11 @@ struct NodeSum {
     plastic: f64,
     energy: f64,
     slack: f64,
+    /// The nodes' shear alone: its force and moment about the base, store and bound.
+    shear_force: DVec3,
+    shear_moment: DVec3,
+    shear_energy: f64,
+    shear_slack: f64,
 }
 
 /// Advances foot `foot`'s contact one step (after [`SoilState::tick`]) and returns the soil's
@@ -227,18 +271,11 @@ pub fn step(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, input: &Cont
     t.work += work;
     t.dissipation += dissipation;
     t.slack += slack;
-    let touching = sum.nodes > 0 || face.depth > 0.0;
-    if touching && !state.in_contact {
-        state.stances += 1;
-        state.stance_shear_displacement = 0.0;
-    }
-    if touching {
-        state.stance_shear_displacement += motion.base.x;
-    }
-    state.in_contact = touching;
+    count_stance(state, sum.nodes > 0 || face.depth > 0.0, motion.base.x);
     state.elastic_energy = energy;
     state.last_pose = Some((input.base, input.rotation));
     state.last_wrench = (sum.force, sum.moment);
+    let shear_dissipation = shear_balance(state, &sum, &motion);
     state.last_sinking_speed = sinking;
     state.last_contact_area = sum.area;
     ContactForce {
@@ -261,8 +298,34 @@ pub fn step(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, input: &Cont
         work,
         dissipation,
         slack,
+        shear_dissipation,
+        shear_slack: sum.shear_slack,
         stance_shear_displacement: state.stance_shear_displacement,
     }
+}
+
+/// Counts a stance begun when the foot touches again, and the slip `dx` [m] along X in it.
+fn count_stance(state: &mut FootContact, touching: bool, dx: f64) {
+    if touching && !state.in_contact {
+        state.stances += 1;
+        state.stance_shear_displacement = 0.0;
+    }
+    if touching {
+        state.stance_shear_displacement += dx;
+    }
+    state.in_contact = touching;
+}
+
+/// The sole's shear alone this step ([`ContactForce::shear_dissipation`]): the work of the
+/// shear wrench the nodes applied last step on the foot's displacement since, less the change
+/// of the bristles' store; keeps this step's for the next.
+fn shear_balance(state: &mut FootContact, sum: &NodeSum, motion: &Motion) -> f64 {
+    let (f0, m0) = state.last_shear_wrench;
+    let work = f0.dot(motion.base) + m0.dot(motion.rotation);
+    let dissipation = -work - (sum.shear_energy - state.shear_energy);
+    state.last_shear_wrench = (sum.shear_force, sum.shear_moment);
+    state.shear_energy = sum.shear_energy;
+    dissipation
 }
 
 /// Puts down what the sole swept this step and erodes the foot's neighbourhood (every step
@@ -296,75 +359,6 @@ fn move_soil(
 fn add_force(sum: &mut NodeSum, base: DVec3, point: DVec3, f: DVec3) {
     sum.force += f;
     sum.moment += (point - base).cross(f);
-}
-
-/// The sole's half extents in the bin plane [m].
-fn footprint_half_extents(laws: &ContactLaws, input: &ContactInput) -> (f64, f64) {
-    let (ex, ey) = (input.rotation * DVec3::X, input.rotation * DVec3::Y);
-    match laws.foot {
-        FootShape::Rectangle { length, width } => (
-            0.5 * (ex.x.abs() * length + ey.x.abs() * width),
-            0.5 * (ex.y.abs() * length + ey.y.abs() * width),
-        ),
-        FootShape::Circle { radius } => (radius, radius),
-    }
-}
-
-/// The node index ranges the sole's footprint covers.
-fn footprint(
-    laws: &ContactLaws,
-    input: &ContactInput,
-) -> (std::ops::RangeInclusive<i64>, std::ops::RangeInclusive<i64>) {
-    let (hx, hy) = footprint_half_extents(laws, input);
-    let h = laws.spacing;
-    let p = input.base;
-    let lo = |c: f64, e: f64| ((c - e) / h - 0.5).floor() as i64;
-    let hi = |c: f64, e: f64| ((c + e) / h + 0.5).ceil() as i64;
-    (lo(p.x, hx)..=hi(p.x, hx), lo(p.y, hy)..=hi(p.y, hy))
-}
-
-/// The fraction of the cell of the node at sole coordinates (u, v) [m] the sole covers, with
-/// the cell's extent (hu, hv) in sole coordinates, and how far inside the sole's edge the
-/// node's centre is [m] (negative outside).
-fn coverage(foot: FootShape, u: f64, v: f64, hu: f64, hv: f64) -> (f64, f64) {
-    let ramp = |inside: f64, h: f64| (inside / h + 0.5).clamp(0.0, 1.0);
-    match foot {
-        FootShape::Rectangle { length, width } => {
-            let (du, dv) = (0.5 * length - u.abs(), 0.5 * width - v.abs());
-            (ramp(du, hu) * ramp(dv, hv), du.min(dv))
-        }
-        FootShape::Circle { radius } => {
-            let d = radius - (u * u + v * v).sqrt();
-            (ramp(d, hu.max(hv)), d)
-        }
-    }
-}
-
-/// The sole this step as affine maps of a node's offset (X, Y) from the foot base centre in
-/// the bin plane: the sole's height there, its coordinates (u, v) in the foot's frame, and the
-/// displacement over the step of the sole's point there. One multiply-add each per node.
-struct SoleMap {
-    z: [f64; 2],
-    u: [f64; 2],
-    v: [f64; 2],
-    d0: DVec3,
-    d: [DVec3; 2],
-}
-
-impl SoleMap {
-    fn new(input: &ContactInput, motion: &Motion) -> SoleMap {
-        let q = input.rotation;
-        let (ex, ey, n) = (q * DVec3::X, q * DVec3::Y, q * DVec3::Z);
-        let z = [-n.x / n.z, -n.y / n.z];
-        let a = DMat3::IDENTITY - motion.m;
-        SoleMap {
-            z,
-            u: [ex.x + ex.z * z[0], ex.y + ex.z * z[1]],
-            v: [ey.x + ey.z * z[0], ey.y + ey.z * z[1]],
-            d0: a * input.base - motion.t,
-            d: [a * DVec3::new(1.0, 0.0, z[0]), a * DVec3::new(0.0, 1.0, z[1])],
-        }
-    }
 }
 
 /// What every node of one foot's step needs.
@@ -435,13 +429,8 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
     let z = node.pile - zs;
     if share <= 0.0 || z <= node.plastic {
         if node.stamp + 1 == c.stamp && node.foot == c.foot {
-            // Leaving contact this step: its last force worked on a displacement that
-            // took it past separation, at most (K_e Δz² + G Δx²)/2 beyond what it stored.
-            let (dzn, g) = (dp.dot(n) / n.z, node.stiffness);
             let before = coverage(laws.foot, u0, v0, hu, hv).0;
-            let dy = if laws.across { dp.y } else { 0.0 };
-            let bound = 0.5 * (laws.nodes.elastic_modulus * dzn * dzn + g * dp.x * dp.x + g * dy * dy);
-            sum.slack += before * h * h * bound;
+            leaving(c, node.stiffness, dp, before * h * h, sum);
         }
         return;
     }
@@ -455,9 +444,9 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
     let grown = grown();
     let (plastic, excavated) = (node.plastic, node.excavated);
     // The node's compression changes by the sole's motion along its normal (a point
-    // sliding along a tilted sole moves up or down with it).
-    let slide = [dp.x, if laws.across { dp.y } else { 0.0 }];
-    let s = laws.nodes.update(node, z, slide, dp.dot(n) / n.z);
+    // sliding along a tilted sole moves up or down with it), its shear by the motion in the
+    // sole's plane.
+    let s = laws.nodes.update(node, z, slide(laws, map, dp), dp.dot(n) / n.z);
     // Entering under the moving edge, the node's yield is the face pushing its soil on;
     // what shearing excavates is carried along the sole's slip.
     let swept = if grown > 0.0 {
@@ -468,21 +457,64 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
     let moved = laws.flow * (swept + node.excavated - excavated);
     node.displaced += sweep.add(row, dp.x, moved.min(node.plastic - node.displaced));
     let area = share * h * h;
-    sum.slack += grown.max(0.0) * h * h * s.energy;
+    book_energy(sum, &s, map.area_ratio, area, grown * h * h);
     // The pressure acts normal to the sole (σ over the projected area vertically), so that
-    // its work is the node's change of compression; the shear acts in the bin plane.
+    // its work is the node's change of compression; the shear acts in the sole's plane,
+    // conjugate to the node's slide, on the sole's area over the node.
     let pressure = s.sigma * area / n.z * n;
-    let f = DVec3::new(s.tau * area, s.tau_y * area, 0.0) + pressure;
-    add_force(sum, p, DVec3::new(x, y, zs), f);
-    sum.shear += s.tau * area;
+    let shear = (s.tau * area) * map.t_force[0] + (s.tau_y * area) * map.t_force[1];
+    let f = shear + pressure;
+    let at = DVec3::new(x, y, zs);
+    add_force(sum, p, at, f);
+    sum.shear_force += shear;
+    sum.shear_moment += (at - p).cross(shear);
+    sum.shear += shear.x;
     sum.tilt += pressure.x;
     sum.normal += f.z;
     sum.moment_x += x * f.z;
     sum.area += area;
     sum.nodes += 1;
     sum.plastic = sum.plastic.max(node.plastic - node.pile);
-    sum.energy += s.energy * area;
-    sum.slack += s.slack * area;
+}
+
+/// A node leaving contact this step: its last force, on `area` [m²] of the bin plane, worked
+/// on a displacement that took it past separation, at most (K_e Δz² + G Δx²)/2 per unit area
+/// beyond what it stored (the shear's on the sole's area).
+#[inline(always)]
+fn leaving(c: &SoleStep, stiffness: f64, dp: DVec3, area: f64, sum: &mut NodeSum) {
+    let (laws, map, n) = (c.laws, &c.map, c.frame[2]);
+    let dzn = dp.dot(n) / n.z;
+    let [dx, dy] = slide(laws, map, dp);
+    let shear = 0.5 * stiffness * (dx * dx + dy * dy) * map.area_ratio;
+    sum.slack += area * (0.5 * laws.nodes.elastic_modulus * dzn * dzn + shear);
+    sum.shear_slack += area * shear;
+}
+
+/// A node's store and bound, on its `area` [m²] of the bin plane, which changed by `grown`
+/// [m²] this step; the bristle's are per unit of the sole's area (× `area_ratio`, 1 / n_z).
+/// The soil the sole's edge slides onto brings its store in (booked in ε), and last step's
+/// force acted on the share the node had then, so a shrinking node's bound is on that share
+/// (the store it loses with its share can be less than the bound it sheds).
+#[inline(always)]
+fn book_energy(sum: &mut NodeSum, s: &NodeStress, area_ratio: f64, area: f64, grown: f64) {
+    let (shear_energy, shear_slack) = (s.shear_energy * area_ratio, s.shear_slack * area_ratio);
+    sum.slack += grown.max(0.0) * (s.energy + shear_energy);
+    sum.shear_slack += grown.max(0.0) * shear_energy;
+    let shrunk = (-grown).max(0.0);
+    sum.slack += shrunk * (s.slack + shear_slack);
+    sum.shear_slack += shrunk * shear_slack;
+    sum.energy += (s.energy + shear_energy) * area;
+    sum.slack += (s.slack + shear_slack) * area;
+    sum.shear_energy += shear_energy * area;
+    sum.shear_slack += shear_slack * area;
+}
+
+/// The sole's displacement `dp` over a node as the node's shear sees it: its components along
+/// the sole's unit directions [`SoleMap::t`] (over X, and across under a rover), so that a
+/// sole moving along its own normal (a leaning leg's press) does not shear the soil it
+/// presses. For a level sole it is the displacement in the bin plane.
+fn slide(laws: &ContactLaws, map: &SoleMap, dp: DVec3) -> [f64; 2] {
+    [map.t[0].dot(dp), if laws.across { map.t[1].dot(dp) } else { 0.0 }]
 }
 
 /// The face element's force and where it acts.

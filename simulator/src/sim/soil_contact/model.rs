@@ -48,11 +48,11 @@ impl Default for LawEdits {
 }
 
 /// Checks a bristle stiffness ratio, in [1, 1000] (below 1 the bristle would be softer than
-/// Janosi–Hanamoto's initial slope and could return energy), and an excavation rate, in
-/// [0, 100]; each `(field, value)`.
-pub fn check_ratio_and_rate(ratio: (&str, f64), rate: (&str, f64)) -> Result<(), ParamError> {
+/// Janosi–Hanamoto's initial slope and could return energy), `(field, value)`, and an
+/// excavation rate, in [0, max] in the field's units, `(field, value, max)`.
+pub fn check_ratio_and_rate(ratio: (&str, f64), rate: (&str, f64, f64)) -> Result<(), ParamError> {
     check_range(ratio.0, ratio.1, 1.0, false, 1e3, false)?;
-    check_range(rate.0, rate.1, 0.0, false, 100.0, false)
+    check_range(rate.0, rate.1, 0.0, false, rate.2, false)
 }
 
 /// The constants of the coupling for one foot.
@@ -80,7 +80,8 @@ pub struct ContactModel {
     pub node_spacing: f64,
     /// Bristle stiffness over Janosi–Hanamoto's initial slope τ_max/K, r_s ≥ 1.
     pub shear_stiffness_ratio: f64,
-    /// Shear excavation rate κ, ≥ 0 (0: no slip sinkage).
+    /// Shear excavation rate κ_s [1/m], in [0, 1e4]: the share of a node's compressed column
+    /// removed per metre of plastic slip (0: no slip sinkage). A soil constant, not the foot's.
     pub excavation: f64,
     /// The fraction of the swept soil the face moves on, in [0, 1] ([`bulldozing`](super::bulldozing)).
     pub bulldozing_flow: f64,
@@ -120,7 +121,7 @@ impl ContactModel {
             mobilisation_length: defaults::MOBILISATION_LENGTH,
             node_spacing: defaults::NODE_SPACING,
             shear_stiffness_ratio: defaults::SHEAR_STIFFNESS_RATIO,
-            excavation: super::DEFAULT_EXCAVATION,
+            excavation: super::DEFAULT_EXCAVATION_RATE,
             bulldozing_flow: 0.0,
             repose_angle,
             edits: LawEdits::NONE,
@@ -138,7 +139,11 @@ impl ContactModel {
         check_range("node_spacing_m", self.node_spacing, 0.0, true, b / 4.0, false)?;
         check_ratio_and_rate(
             ("shear_stiffness_ratio", self.shear_stiffness_ratio),
-            ("excavation_rate", self.excavation),
+            (
+                "excavation_rate_per_m",
+                self.excavation,
+                super::MAX_EXCAVATION_RATE,
+            ),
         )?;
         check_range("bulldozing_flow", self.bulldozing_flow, 0.0, false, 1.0, false)?;
         check_range(
@@ -172,7 +177,7 @@ impl ContactModel {
                 tan_phi: s.friction_angle.tan(),
                 shear_k,
                 stiffness_ratio: self.shear_stiffness_ratio,
-                excavation: self.excavation / self.leg.foot.length(),
+                excavation: self.excavation,
                 linear_shear: e.linear_shear,
                 shear_sign: e.shear_sign,
             },
@@ -220,7 +225,7 @@ pub struct ContactLaws {
 }
 
 impl ContactLaws {
-    /// The same laws with the nodes shearing in the whole bin plane.
+    /// The same laws with the nodes shearing across the sole's direction over X too.
     pub fn with_shear_across(self) -> ContactLaws {
         ContactLaws { across: true, ..self }
     }

@@ -6,13 +6,14 @@
 //!              = K_e (z − s_p)                           otherwise (SCM elastic unloading/reloading)
 //! shear    τ_max = c + σ tan φ                           Mohr–Coulomb
 //!          G     = r_s τ_max / K                         bristle stiffness, r_s × JH's initial slope
-//!          τ*    = τ − G Δx                              elastic trial (Δx: sole over node, in the bin plane)
+//!          τ*    = τ − G Δx                              elastic trial (Δx: sole over node, in its plane)
 //!          |τ|  ≤ τ_max (1 − e^(−p/K)),  p = ∫|dx|       Janosi–Hanamoto cap on the path p
-//! excavate Δe    = (κ / l) (z − e) Δj_p                  Δj_p: the bristle's plastic slip
+//! excavate Δe    = κ_s (z − e) Δj_p                      Δj_p: the bristle's plastic slip
 //! ```
-//! The bristle is a vector in the bin plane (X and Y), its cap on its magnitude (an isotropic
-//! Mohr–Coulomb): on the single-leg rig, which moves the sole along X only, it is the scalar
-//! law along X; a walking rover's feet are held across travel by it too.
+//! The bristle is a vector in the sole's plane (along its direction over the bin's X, and
+//! across), its cap on its magnitude (an isotropic Mohr–Coulomb): on the single-leg rig, which
+//! moves the sole in the X–Z plane only, it is the scalar law along the sole; a walking
+//! rover's feet are held across travel by it too.
 //! Under monotonic shearing the cap grows no faster than the bristle (r_s ≥ 1), so τ follows
 //! Janosi–Hanamoto exactly in the node's own displacement; on reversal τ unloads along G and
 //! re-mobilises at the cap in the other direction. The stored energy is σ²/(2K_e) + τ²/(2G)
@@ -40,7 +41,7 @@ pub struct NodeLaws {
     pub shear_k: f64,
     /// Bristle stiffness over Janosi–Hanamoto's initial slope, r_s ≥ 1.
     pub stiffness_ratio: f64,
-    /// Excavation per unit plastic slip and compressed depth, κ / l [1/m].
+    /// Excavation per unit plastic slip and compressed depth, κ_s [1/m].
     pub excavation: f64,
     /// The G4 self-test's linear ramp in place of the exponential (a wrong shear law).
     pub linear_shear: bool,
@@ -48,19 +49,26 @@ pub struct NodeLaws {
     pub shear_sign: f64,
 }
 
-/// What a node carries this step, per unit area.
+/// What a node carries this step, per unit area: of the sole (σ and τ are stresses on it),
+/// and, for the column's store and slack, of the bin plane, in which the column's
+/// compression Δz is vertical (σ A / n_z on n over the sole's normal motion n·Δp is σ A Δz).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NodeStress {
     /// Normal stress σ [Pa], ≥ 0.
     pub sigma: f64,
-    /// Shear stress on the sole along X [Pa].
+    /// Shear stress on the sole along its direction over X [Pa].
     pub tau: f64,
-    /// Along Y [Pa].
+    /// Across it [Pa].
     pub tau_y: f64,
-    /// Elastic energy stored [J/m²].
+    /// The column's elastic store σ²/2K_e [J/m², of the bin plane].
     pub energy: f64,
-    /// The explicit coupling's bound on energy created this step, (K_e Δz² + G |Δx|²)/2 [J/m²].
+    /// The bristle's store |τ|²/2G [J/m², of the sole].
+    pub shear_energy: f64,
+    /// The explicit coupling's bound on what the column created this step, K_e Δz²/2
+    /// [J/m², of the bin plane].
     pub slack: f64,
+    /// The same of the bristle, G |Δx|²/2 [J/m², of the sole].
+    pub shear_slack: f64,
 }
 
 impl NodeLaws {
@@ -78,7 +86,8 @@ impl NodeLaws {
     }
 
     /// Advances `node` with the sole at sinkage `z` [m] (below the undisturbed surface, above
-    /// the node's plastic surface) having moved `d` = (Δx, Δy) in the bin plane and `dz` up [m]
+    /// the node's plastic surface) having slid `d` = (Δx, Δy) over it (along the sole's unit
+    /// directions over the bin's X and across) and `dz` up [m]
     /// since last step. A node whose shear state is stale (it left contact) must be reset by
     /// the caller.
     pub fn update(&self, node: &mut Node, z: f64, d: [f64; 2], dz: f64) -> NodeStress {
@@ -138,13 +147,14 @@ impl NodeLaws {
             node.excavated += self.excavation * column * plastic_slip.min(node.path);
         }
         let tau2 = node.tau * node.tau + node.tau_y * node.tau_y;
-        let shear_energy = if g > 0.0 { tau2 / (2.0 * g) } else { 0.0 };
         NodeStress {
             sigma,
             tau: node.tau,
             tau_y: node.tau_y,
-            energy: sigma * sigma / (2.0 * self.elastic_modulus) + shear_energy,
-            slack: 0.5 * (self.elastic_modulus * dz * dz + g_step * step * step),
+            energy: sigma * sigma / (2.0 * self.elastic_modulus),
+            shear_energy: if g > 0.0 { tau2 / (2.0 * g) } else { 0.0 },
+            slack: 0.5 * self.elastic_modulus * dz * dz,
+            shear_slack: 0.5 * g_step * step * step,
         }
     }
 }
@@ -217,7 +227,7 @@ mod tests {
         }
     }
 
-    // The bristle is isotropic in the bin plane: sheared along any direction at constant
+    // The bristle is isotropic in its plane: sheared along any direction at constant
     // load, |τ| follows Janosi–Hanamoto in the path as along X, and τ points against the
     // motion. Catches a Y component left out, or capped apart from X (|τ| up to √2 τ_max).
     #[test]
@@ -272,7 +282,7 @@ mod tests {
 
     // A step that takes the bristle past its cap slips by the rest of the step only: a fresh
     // node's bristle would carry G dx, the cap holds it at τ_max (1 − e^(−dx/K)), so it slips
-    // dx − cap / G, and the excavation removes (κ/l)(z − e) times that. Catches a plastic slip
+    // dx − cap / G, and the excavation removes κ_s (z − e) times that. Catches a plastic slip
     // of the whole step (a guard or a division mutated: steady sliding, where the two agree,
     // cannot tell them apart).
     #[test]
@@ -336,12 +346,12 @@ mod tests {
             for _ in 0..300 {
                 work += prev.tau * d[0] + prev.tau_y * d[1];
                 prev = l.update(&mut n, 0.005, d, 0.0);
-                slack += prev.slack;
+                slack += prev.slack + prev.shear_slack;
             }
+            let stored = prev.energy + prev.shear_energy;
             assert!(
-                work + prev.energy > 10.0 * slack,
-                "{d:?}: {work} + {} vs {slack}",
-                prev.energy
+                work + stored > 10.0 * slack,
+                "{d:?}: {work} + {stored} vs {slack}"
             );
         }
     }
@@ -372,9 +382,9 @@ mod tests {
         assert!(s.tau < 0.0, "the soil resists the sole's motion: {}", s.tau);
     }
 
-    // Shear excavation in steady sliding at a fixed sinkage: Δe = (κ/l)(z − e) Δj_p, so
-    // e = z (1 − e^(−(κ/l) j_p)); j_p is the slide less the bristle's elastic travel before
-    // the cap binds (under 0.1 K), so 400 × 10 µm at κ/l = 100 /m gives e within 3 % of
+    // Shear excavation in steady sliding at a fixed sinkage: Δe = κ_s (z − e) Δj_p, so
+    // e = z (1 − e^(−κ_s j_p)); j_p is the slide less the bristle's elastic travel before
+    // the cap binds (under 0.1 K), so 400 × 10 µm at κ_s = 100 /m gives e within 3 % of
     // z (1 − e^(−0.4)).
     #[test]
     fn excavation_follows_its_law_in_steady_sliding() {
@@ -410,7 +420,8 @@ mod tests {
             for (dx, dy, dz) in moves {
                 let up = z - (z - dz).max(0.0);
                 // The force applied over this displacement is last step's.
-                work += prev.tau * dx + prev.tau_y * dy + prev.sigma * up;
+                let shear_work = prev.tau * dx + prev.tau_y * dy;
+                work += shear_work + prev.sigma * up;
                 z -= up;
                 if z <= n.plastic {
                     // Leaving contact: the bound the contact step books for it.
@@ -420,14 +431,59 @@ mod tests {
                     prop_assert!(work <= slack + 1e-12, "after lift-off: {work} > {slack}");
                     continue;
                 }
-
+                let stored = prev.shear_energy;
                 prev = l.update(&mut n, z, [dx, dy], up);
-                slack += prev.slack;
+                slack += prev.slack + prev.shear_slack;
                 // From an unloaded start, what the soil gave back plus what it still holds
                 // is at most the coupling's bound (Σ work ≤ −E_el + Σ ε).
-                prop_assert!(work + prev.energy <= slack + 1e-12, "{work} + {} > {slack}", prev.energy);
-
+                let held = prev.energy + prev.shear_energy;
+                prop_assert!(work + held <= slack + 1e-12, "{work} + {held} > {slack}");
+                // The bristle alone, step by step, whatever the column did: its dissipation
+                // −τ₀·Δx − Δ(|τ|²/2G) is at least −G |Δx|²/2.
+                let balance = -shear_work - (prev.shear_energy - stored) + prev.shear_slack;
+                prop_assert!(balance >= -1e-12, "the bristle created {} J/m²", -balance);
             }
         }
+    }
+
+    // The bristle's balance step by step: −τ₀·Δx − Δ(|τ|²/2G) + G |Δx|²/2 (≥ 0, as the
+    // proptest above checks for any motion).
+    fn bristle_balance(l: &NodeLaws, n: &mut Node, d: f64) -> f64 {
+        let (tau0, stored) = (n.tau, bristle_store(n));
+        let s = l.update(n, 0.005, [d, 0.0], 0.0);
+        -tau0 * d - (s.shear_energy - stored) + s.shear_slack
+    }
+
+    fn bristle_store(n: &Node) -> f64 {
+        if n.stiffness > 0.0 {
+            (n.tau * n.tau + n.tau_y * n.tau_y) / (2.0 * n.stiffness)
+        } else {
+            0.0
+        }
+    }
+
+    // The balance is exact where the bristle is elastic (a step back from the cap), zero to
+    // rounding; G1's mutation (the bristle pushing along the motion) drives it below zero by
+    // about τ₀·Δx at the cap.
+    #[test]
+    fn the_bristle_balance_is_exact_elastically_and_fails_for_an_active_shear() {
+        let (l, mut n) = (laws(), Node::default());
+        l.update(&mut n, 0.005, [0.0, 0.0], 0.0);
+        for _ in 0..50 {
+            l.update(&mut n, 0.005, [1e-6, 0.0], 0.0);
+        }
+        let b = bristle_balance(&l, &mut n, -1e-8);
+        assert!(b.abs() < 1e-15, "{b}");
+        let active = NodeLaws {
+            shear_sign: -1.0,
+            ..laws()
+        };
+        let mut n = Node::default();
+        active.update(&mut n, 0.005, [0.0, 0.0], 0.0);
+        for _ in 0..50 {
+            active.update(&mut n, 0.005, [1e-6, 0.0], 0.0);
+        }
+        let b = bristle_balance(&active, &mut n, 1e-6);
+        assert!(b < -0.5 * n.tau.abs() * 1e-6, "{b}, τ {}", n.tau);
     }
 }

@@ -63,6 +63,10 @@ pub struct FootContact {
     pub last_pose: Option<(DVec3, DQuat)>,
     /// The wrench applied since the last step: force [N] and moment about the foot base [N·m].
     pub last_wrench: (DVec3, DVec3),
+    /// The part of `last_wrench` the nodes' shear applied.
+    pub last_shear_wrench: (DVec3, DVec3),
+    /// The bristles' store at the last step [J].
+    pub shear_energy: f64,
     /// The sinking speed at the last step [m/s].
     pub last_sinking_speed: f64,
     /// The contact area at the last step [m²].
@@ -87,6 +91,8 @@ impl Default for FootContact {
             sweep: Sweep::default(),
             last_pose: None,
             last_wrench: (DVec3::ZERO, DVec3::ZERO),
+            last_shear_wrench: (DVec3::ZERO, DVec3::ZERO),
+            shear_energy: 0.0,
             last_sinking_speed: 0.0,
             last_contact_area: 0.0,
             elastic_energy: 0.0,

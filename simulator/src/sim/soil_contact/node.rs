@@ -462,6 +462,29 @@ mod tests {
         }
     }
 
+    // What a node reports as stored and as the coupling's bound are its laws' own: σ²/2K_e
+    // and |τ|²/2G, K_e Δz²/2 and G |Δx|²/2 (the passivity gates add them up; a store too
+    // small or a bound too large would only loosen them).
+    #[test]
+    fn a_node_reports_its_store_and_bound() {
+        let (l, mut n) = (laws(), Node::default());
+        l.update(&mut n, 0.005, [0.0, 0.0], 0.0);
+        for _ in 0..50 {
+            l.update(&mut n, 0.005, [1e-6, 0.0], 0.0);
+        }
+        let (dz, dx) = (-1e-7, -1e-8);
+        let g = n.stiffness;
+        let s = l.update(&mut n, 0.005 + 1e-7, [dx, 0.0], dz);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        assert!(close(s.energy, s.sigma * s.sigma / (2.0 * 5e7)), "{s:?}");
+        assert!(
+            close(s.shear_energy, s.tau * s.tau / (2.0 * n.stiffness)),
+            "{s:?}"
+        );
+        assert!(close(s.slack, 0.5 * 5e7 * dz * dz), "{s:?}");
+        assert!(close(s.shear_slack, 0.5 * g * dx * dx), "{s:?}");
+    }
+
     // The balance is exact where the bristle is elastic (a step back from the cap), zero to
     // rounding; G1's mutation (the bristle pushing along the motion) drives it below zero by
     // about τ₀·Δx at the cap.

@@ -347,7 +347,8 @@ fn the_drawbar_protocol_on_the_soil() {
 // explicit coupling's bound, −W − ΔE_el ≥ −Σ ε, as on the single-leg rig, and dissipates
 // (measured: 0.02 to 0.05 J a foot over 4 s against bounds of 4 to 10 mJ). A check of the
 // bookkeeping on a real gait; which mutations of the sideways bristle it catches has not been
-// tried (the node-level proptest moves the sole in X and Y and is the sharper test).
+// tried (the node-level proptest moves the sole in X and Y and is the sharper test). And the
+// sole's shear alone on every step of every foot (`ContactForce::shear_dissipation`).
 #[test]
 fn the_soil_stays_passive_under_every_foot() {
     use testbed_sim::sim::soil_contact::FootId;
@@ -358,9 +359,20 @@ fn the_soil_stays_passive_under_every_foot() {
         MARS,
     );
     let mut run = start("safer-1", c);
+    let mut worst_shear = 0.0f64;
     for _ in 0..4000 {
         run.step();
+        for f in &run.feet {
+            worst_shear = worst_shear.min(f.contact.shear_dissipation + f.contact.shear_slack);
+        }
     }
+    // The sole's shear alone, every step of every foot: here the feet yaw and the sideways
+    // bristle works, so the shear's moment about the foot base does work too.
+    assert!(
+        worst_shear >= -1e-12,
+        "a foot's shear created {} J in a step beyond its bound",
+        -worst_shear
+    );
     for k in 0..run.feet.len() {
         let t = run.soil.foot(FootId(k)).totals;
         eprintln!(

@@ -47,7 +47,8 @@ struct Energy {
     worst_at: String,
 
     /// The most negative balance of the sole's shear alone in a step, its dissipation + bound
-    /// [J] (≥ 0 for a passive shear law, whatever the compaction and the face dissipate).
+    /// [J] (≥ 0 for a passive shear law, whatever the compaction and the face dissipate, up to
+    /// the terms `soil_contact`'s docs name as not booked).
     worst_shear_step: f64,
     /// The largest work of the soil on the foot beyond E_el + Σ ε [J] (≤ 0 when passive).
     worst_total: f64,

@@ -58,6 +58,16 @@
 //! the vertical columns do not see — about k/K_e ≈ 2 % of the compaction energy), and the work
 //! of the face's vertical reaction over a step in which the foot's vertical motion turned
 //! (first order in Δz: a foot chattering vertically could pump energy through it unseen).
+//! The nodes' shear is also booked alone ([`ContactForce::shear_dissipation`]: its G Δx²/2 per
+//! unit of the sole's area, a shrinking node's bound on the share its last force acted on).
+//! **Not booked**, in either book: the change of a node's sole area with the sole's tilt
+//! (share × h² × Δ(1/n_z), a store growing as the sole tilts: E tan θ Δθ), and a share a step
+//! ago read along the sole's normal where the node's column is vertical (off by tan θ of the
+//! sole's normal motion, so a tilted, sheared sole pressed along its normal shifts its edges
+//! over the columns with no slide to bound it: about 1e-9 J a step, estimated, not run); and
+//! the wrench's work on a finite rotation, second order. The scenarios' slide and the
+//! compaction cover them; a per-pose previous share (the coverage at the last pose) and the
+//! work of Σ F_i ⊗ r_i on R − I would book them.
 
 //!
 //! The rig is planar (rail X, hip pitch, leg axis): its sole's shear acts along the sole's
@@ -162,13 +172,14 @@ pub struct ContactForce {
     pub dissipation: f64,
     /// ε of this step [J].
     pub slack: f64,
-    /// The sole's shear alone this step [J]: the work of the shear forces the nodes applied
-    /// last step on the foot's displacement since, less the change of the bristles' store,
-    /// as `dissipation` is of the whole wrench. Its bound `shear_slack` is the bristles' part
-    /// of ε (G |Δx|²/2 on the sole's area, in contact, leaving it and slid onto). A passive
-    /// shear, applied as its law states, keeps `shear_dissipation + shear_slack ≥ 0` on every
-    /// step, which the foot's total cannot show in steps where the compaction and the face
-    /// dissipate more.
+    /// The sole's shear alone this step [J]: −W_s − ΔE_s, W_s the work of the shear forces
+    /// the nodes applied last step on the foot's displacement since and E_s the bristles'
+    /// store, as `dissipation` is of the whole wrench. Its bound `shear_slack` is the
+    /// bristles' part of ε: G |Δx|²/2 on the sole's area in contact, leaving it and shrinking
+    /// (on the share last step's force acted on), and the store of the share slid onto. A
+    /// passive shear, applied as its law states, keeps `shear_dissipation + shear_slack ≥ 0`
+    /// on every step up to the terms the module docs name as not booked, which the foot's
+    /// total cannot show in steps where the compaction and the face dissipate more.
     pub shear_dissipation: f64,
     /// See `shear_dissipation`.
     pub shear_slack: f64,
@@ -316,9 +327,9 @@ fn count_stance(state: &mut FootContact, touching: bool, dx: f64) {
     state.in_contact = touching;
 }
 
-/// The sole's shear alone this step ([`ContactForce::shear_dissipation`]): the work of the
-/// shear wrench the nodes applied last step on the foot's displacement since, less the change
-/// of the bristles' store; keeps this step's for the next.
+/// The sole's shear alone this step ([`ContactForce::shear_dissipation`]): −W_s − ΔE_s, W_s the
+/// work of the shear wrench the nodes applied last step on the foot's displacement since and
+/// E_s the bristles' store; keeps this step's for the next.
 fn shear_balance(state: &mut FootContact, sum: &NodeSum, motion: &Motion) -> f64 {
     let (f0, m0) = state.last_shear_wrench;
     let work = f0.dot(motion.base) + m0.dot(motion.rotation);
@@ -415,7 +426,8 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
         return;
     }
     let dp = map.d0 + map.d[0] * dx + map.d[1] * dy;
-    // The node's share a step ago, the sole then being `dp` back from where it is.
+    // The node's share a step ago, the sole then being `dp` back from where it is (read along
+    // the sole's normal: exact for a level sole; see the module docs' "not booked").
     let (u0, v0) = (u + dp.dot(ex), v + dp.dot(ey));
     let grown = || share - coverage(laws.foot, u0, v0, hu, hv).0;
     let row = (y / h).round() as i64;
@@ -490,8 +502,9 @@ fn leaving(c: &SoleStep, stiffness: f64, dp: DVec3, area: f64, sum: &mut NodeSum
     sum.shear_slack += area * shear;
 }
 
-/// A node's store and bound, on its `area` [m²] of the bin plane, which changed by `grown`
-/// [m²] this step; the bristle's are per unit of the sole's area (× `area_ratio`, 1 / n_z).
+/// A node's store and bound, on its `area` [m²] of the bin plane, whose share changed by
+/// `grown` [m²] this step (the change of 1 / n_z is not booked); the bristle's are per unit
+/// of the sole's area (× `area_ratio`, 1 / n_z).
 /// The soil the sole's edge slides onto brings its store in (booked in ε), and last step's
 /// force acted on the share the node had then, so a shrinking node's bound is on that share
 /// (the store it loses with its share can be less than the bound it sheds).

@@ -16,8 +16,8 @@
 //! rover's feet are held across travel by it too.
 //! Under monotonic shearing the cap grows no faster than the bristle (r_s ≥ 1), so τ follows
 //! Janosi–Hanamoto exactly in the node's own displacement; on reversal τ unloads along G and
-//! re-mobilises at the cap in the other direction. The stored energy is σ²/(2K_e) + τ²/(2G)
-//! per unit area; plastic loading, bristle slip and a shrinking cap only remove energy; a
+//! re-mobilises at the cap in the other direction. The stored energy is σ²/(2K_e) per unit
+//! bin-plane area plus τ²/(2G) per unit sole area; plastic loading, bristle slip and a shrinking cap only remove energy; a
 //! bristle whose stiffness falls (σ falling) keeps its elastic displacement τ/G, and one whose
 //! stiffness rises keeps τ, so neither gains energy: the node never returns more work than it
 //! stored (the passivity tests check the sum).

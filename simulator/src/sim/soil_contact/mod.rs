@@ -226,7 +226,6 @@ impl Motion {
 struct NodeSum {
     force: DVec3,
     moment: DVec3,
-    shear: f64,
     tilt: f64,
     normal: f64,
     area: f64,
@@ -292,7 +291,7 @@ pub fn step(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, input: &Cont
     ContactForce {
         force: sum.force,
         moment: sum.moment,
-        shear_ho: sum.shear,
+        shear_ho: sum.shear_force.x,
         sole_tilt: sum.tilt,
 
         draught_fd: face.passive.fd,
@@ -480,7 +479,6 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
     add_force(sum, p, at, f);
     sum.shear_force += shear;
     sum.shear_moment += (at - p).cross(shear);
-    sum.shear += shear.x;
     sum.tilt += pressure.x;
     sum.normal += f.z;
     sum.moment_x += x * f.z;

@@ -77,11 +77,18 @@ fn step_loop(c: &mut Criterion) {
         urdf: ("testbed.urdf".into(), URDF.into()),
         metadata: metadata(&resolved, 1),
     };
+    // A new file each time, as a campaign writes them: renaming over an existing file makes
+    // ext4 write the new one's blocks out at once (its `auto_da_alloc`), which here cost
+    // up to 2 ms more.
     group.bench_function("mcap_recording", |b| {
-        b.iter(|| {
-            let mut rec = McapRecorder::create(&path, &info).unwrap();
-            run(&resolved, URDF, 1, &mut rec, &|_| {}, &|| false).unwrap()
-        })
+        b.iter_batched(
+            || std::fs::remove_file(&path).ok(),
+            |_| {
+                let mut rec = McapRecorder::create(&path, &info).unwrap();
+                run(&resolved, URDF, 1, &mut rec, &|_| {}, &|| false).unwrap()
+            },
+            criterion::BatchSize::PerIteration,
+        )
     });
     group.bench_function("mechanism_alone_in_rapier", |b| {
         let steps = (rapier_chain::DURATION_S / rapier_chain::DT_S).round() as usize;

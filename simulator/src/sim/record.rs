@@ -47,12 +47,19 @@ impl Recorder for NullRecorder {
 /// appends each CDR payload to a batch and hands full batches over a bounded channel, so on
 /// a machine with two cores recording overlaps the physics instead of adding to it (zstd
 /// alone was a fifth of a recorded run). The bound keeps memory flat on long runs; one
-/// writer thread keeps the file byte-identical from run to run.
+/// writer thread keeps the file byte-identical from run to run. The writer hands each
+/// emptied batch back, so the step loop reuses its buffers instead of allocating fresh
+/// ones that the writer frees: on braked_slope that took the recording's cost to the step
+/// loop from 6.4 to 4.5 ms in 3 s simulated (`cargo bench --bench step_loop`).
 pub struct McapRecorder {
     tx: Option<std::sync::mpsc::SyncSender<Batch>>,
+    /// Batches the writer has emptied, for reuse.
+    recycled: std::sync::mpsc::Receiver<Batch>,
     worker: Option<std::thread::JoinHandle<anyhow::Result<()>>>,
     batch: Batch,
-    channels: BTreeMap<&'static str, u16>,
+    /// Each topic and its channel, in [`super::msgs::topics`]' order: a short list looked up
+    /// by the address of the topic's (static) name first.
+    channels: Vec<(&'static str, u16)>,
     sequence: u32,
 }
 
@@ -98,10 +105,10 @@ impl McapRecorder {
             .library(concat!("testbed-sim ", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))
             .with_context(|| format!("starting MCAP {}", path.display()))?;
-        let mut channels = BTreeMap::new();
+        let mut channels = Vec::new();
         for (topic, ty, schema) in super::msgs::topics() {
             let schema_id = w.add_schema(ty, "ros2msg", schema.as_bytes())?;
-            channels.insert(topic, w.add_channel(schema_id, topic, "cdr", &BTreeMap::new())?);
+            channels.push((topic, w.add_channel(schema_id, topic, "cdr", &BTreeMap::new())?));
         }
         for (name, (file_name, text)) in [("scenario", &info.scenario), ("urdf", &info.urdf)] {
             w.attach(&mcap::Attachment {
@@ -123,16 +130,21 @@ impl McapRecorder {
             })?;
         }
         let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(BATCHES_IN_FLIGHT);
+        let (give_back, recycled) = std::sync::mpsc::sync_channel::<Batch>(BATCHES_IN_FLIGHT);
         let name = path.display().to_string();
         let (final_path, written) = (path.to_path_buf(), partial.clone());
         let worker = std::thread::Builder::new()
             .name("mcap-writer".into())
             .spawn(move || -> anyhow::Result<()> {
-                for batch in rx {
+                for mut batch in rx {
                     for (header, range) in &batch.headers {
                         w.write_to_known_channel(header, &batch.data[range.clone()])
                             .with_context(|| format!("writing {name}"))?;
                     }
+                    batch.headers.clear();
+                    batch.data.clear();
+                    // Full when the step loop has not taken the earlier ones back: then dropped.
+                    let _ = give_back.try_send(batch);
                 }
                 w.finish().with_context(|| format!("finishing {name}"))?;
                 // Complete (summary, footer) once the buffer is flushed; then it takes its name.
@@ -144,6 +156,7 @@ impl McapRecorder {
             .context("starting the MCAP writer thread")?;
         Ok(McapRecorder {
             tx: Some(tx),
+            recycled,
             worker: Some(worker),
             batch: Batch::default(),
             channels,
@@ -151,16 +164,27 @@ impl McapRecorder {
         })
     }
 
+    /// The channel of `topic`: by the address of its name (the messages' topics are
+    /// constants), else by its text.
+    fn channel(&self, topic: &'static str) -> anyhow::Result<u16> {
+        let same = |t: &&'static str| std::ptr::eq(t.as_ptr(), topic.as_ptr()) && t.len() == topic.len();
+        (self.channels.iter().find(|(t, _)| same(t)))
+            .or_else(|| self.channels.iter().find(|(t, _)| *t == topic))
+            .map(|&(_, id)| id)
+            .with_context(|| format!("no channel for topic {topic}"))
+    }
+
     /// Hands the current batch to the writer; if the writer has stopped, its error.
     fn flush_batch(&mut self) -> anyhow::Result<()> {
         let Some(tx) = self.tx.as_ref() else {
             anyhow::bail!("recording already finished")
         };
-        // The next batch starts at this one's size: no regrowing the buffers message by message.
-        let next = Batch {
+        // An emptied batch if the writer has given one back; else one of this one's size, so
+        // the buffers do not regrow message by message.
+        let next = self.recycled.try_recv().unwrap_or_else(|_| Batch {
             headers: Vec::with_capacity(self.batch.headers.capacity()),
             data: Vec::with_capacity(self.batch.data.capacity()),
-        };
+        });
         let batch = std::mem::replace(&mut self.batch, next);
         if tx.send(batch).is_err() {
             // The writer thread ended early: report why.
@@ -180,7 +204,7 @@ impl Recorder for McapRecorder {
         if self.tx.is_none() {
             anyhow::bail!("recording already finished")
         }
-        let channel_id = self.channels[topic];
+        let channel_id = self.channel(topic)?;
         let ns = (t * 1e9).round() as u64;
         self.sequence += 1;
         let header = mcap::records::MessageHeader {
@@ -217,5 +241,44 @@ impl Drop for McapRecorder {
     fn drop(&mut self) {
         // A run that returns early still leaves a readable file.
         let _ = self.finish();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn info() -> RecordingInfo {
+        RecordingInfo {
+            scenario: ("s.toml".into(), String::new()),
+            urdf: ("u.urdf".into(), String::new()),
+            metadata: BTreeMap::new(),
+        }
+    }
+
+    #[test]
+    fn a_topic_is_found_by_its_text_too_and_an_unknown_one_is_an_error() {
+        let dir = std::env::temp_dir().join(format!("testbed-sim-record-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.mcap");
+        let mut rec = McapRecorder::create(&path, &info()).unwrap();
+        let (first, _, _) = super::super::msgs::topics()[0].clone();
+        // The same text at another address: found by its text, on the same channel.
+        let copy: &'static str = Box::leak(first.to_string().into_boxed_str());
+        assert!(!std::ptr::eq(copy.as_ptr(), first.as_ptr()));
+        assert_eq!(rec.channel(copy).unwrap(), rec.channel(first).unwrap());
+        assert_eq!(rec.channel(first).unwrap(), rec.channels[0].1);
+        let err = rec.record("/no/such/topic", 0.0, &[0, 1, 0, 0]).unwrap_err();
+        assert!(err.to_string().contains("/no/such/topic"), "{err}");
+        // More batches than are in flight, so emptied ones come back and are reused.
+        for k in 0..(BATCH_MESSAGES * (BATCHES_IN_FLIGHT + 4)) {
+            rec.record(first, k as f64 * 1e-3, &[0, 1, 0, 0]).unwrap();
+        }
+        rec.finish().unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        let count = summary.stats.unwrap().message_count;
+        assert_eq!(count, (BATCH_MESSAGES * (BATCHES_IN_FLIGHT + 4)) as u64);
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -300,7 +300,7 @@ fn out_of_range_arguments_are_one_line_errors() {
         ),
         (
             &["--slip", "1", "--gait", "gallop"],
-            &["gait", "gallop", "wave, tripod"],
+            &["gait", "gallop", "wave, ripple, tripod"],
         ),
     ];
     for (extra, needles) in cases {
@@ -886,4 +886,42 @@ fn every_command_refuses_to_overwrite_without_force() {
         "--quiet",
     ]);
     assert_bad_input(&o, &["report holds files already", "pass --force"]);
+}
+
+// The ripple: refused for a vehicle that does not list it (none of the database does), with
+// the vehicle's gaits; predicted, four of six legs in stance, for a user file that lists it.
+#[test]
+fn predict_takes_the_ripple_for_a_vehicle_that_lists_it() {
+    let base = [
+        "predict",
+        "--soil",
+        "viking-vl1",
+        "--slip",
+        "0.5",
+        "--gait",
+        "ripple",
+    ];
+    let mut args = base.to_vec();
+    args.extend_from_slice(&["--vehicle", "safer-1"]);
+    let o = cli(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("'ripple' is not one of vehicle 'safer-1''s gaits: allowed wave, tripod"));
+    let text = include_str!("../assets/vehicles.toml");
+    let start = text.find("[[vehicle]]\nid = \"safer-1\"").unwrap();
+    let end = start + 10 + text[start + 10..].find("[[vehicle]]").unwrap();
+    let record = text[start..end].replace(
+        "gaits = [\"wave\", \"tripod\"]",
+        "gaits = [\"wave\", \"ripple\", \"tripod\"]",
+    );
+    assert!(record.contains("\"ripple\""));
+    let dir = common::temp_dir();
+    let file = dir.path().join("vehicles.toml");
+    std::fs::write(&file, record).unwrap();
+    args.truncate(base.len());
+    args.extend_from_slice(&["--vehicles", file.to_str().unwrap(), "--vehicle", "safer-1"]);
+    let o = cli(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("gait ripple (4 of 6 legs in stance)"), "{out}");
+    assert!(out.contains("drawbar pull (4 legs)"), "{out}");
 }

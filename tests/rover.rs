@@ -246,3 +246,77 @@ fn rover_dbp_refuses_bad_input_and_writes_its_csv() {
     let o = common::cli(&args);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+// The ripple's LPTPT: four of SAFER-1's six legs in stance (the model's `Gait::Ripple`), so
+// the CSV's drawbar pull is four times the leg's terms, and the same as `predict` gives for
+// the ripple at the slip and sinkage the rover reached (Mars' gravity, VL1, the vehicle's
+// 90°). Fails if the rover's ripple were summed as another gait (5 or 3 legs) or not at all.
+#[test]
+fn the_ripple_is_compared_with_lptpts_ripple() {
+    use testbed_sim::data::SoilDb;
+    use testbed_sim::terramech::{Conditions, Gait, ModelOptions, predict};
+    let dir = common::temp_dir();
+    let csv = dir.path().join("ripple.csv");
+    let args = [
+        "rover",
+        "dbp",
+        "--vehicle",
+        "safer-1",
+        "--soil",
+        "viking-vl1",
+        "--gait",
+        "ripple",
+        "--levels",
+        "0",
+        "--settle-cycles",
+        "0",
+        "--measure-cycles",
+        "1",
+        "--csv",
+    ];
+    let mut args = args.to_vec();
+    args.push(csv.to_str().unwrap());
+    let o = common::cli(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+    let value = |name: &str| -> f64 {
+        let k = rows[0].iter().position(|h| *h == name).unwrap();
+        rows[1][k]
+            .parse()
+            .unwrap_or_else(|e| panic!("{name}: {e}: {text}"))
+    };
+    let terms: f64 = ["lptpt_ho_n", "lptpt_fd_n", "lptpt_fa_n", "lptpt_ff_n"]
+        .iter()
+        .map(|n| value(n))
+        .sum();
+    let dp = value("lptpt_dp_n");
+    assert!(
+        (dp / (4.0 * terms) - 1.0).abs() < 1e-12,
+        "{dp} against 4 × {terms}"
+    );
+    let vehicle = &VehicleDb::builtin().get("safer-1").unwrap().vehicle.clone();
+    let soils = SoilDb::builtin();
+    let cond = Conditions {
+        gravity: 3.71,
+        gait: Gait::Ripple,
+        slip: value("slip").clamp(0.0, 1.0),
+        sinkage: Some(value("sinkage_m")),
+        stepping_angle: vehicle.stepping_angle,
+        slope: 0.0,
+        surcharge: 0.0,
+    };
+    let p = predict(
+        vehicle,
+        &soils.get("viking-vl1").unwrap().soil,
+        &cond,
+        &ModelOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(p.legs_in_stance, 4);
+    assert!(
+        (p.drawbar_pull / dp - 1.0).abs() < 1e-9,
+        "{} against {dp}",
+        p.drawbar_pull
+    );
+}

@@ -8,10 +8,11 @@
 //! - Every force is finite for every valid input.
 
 use proptest::prelude::*;
+use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::terramech::reece::{self, DraughtInput, DraughtModel, draught};
 use testbed_sim::terramech::{
-    FootShape, LegGeometry, LegModel, LegState, ModelOptions, Soil, bekker, evaluate_leg, janosi_hanamoto,
-    lyasko, mohr_coulomb,
+    Conditions, FootShape, Gait, LegGeometry, LegModel, LegState, ModelOptions, Soil, Vehicle, bekker,
+    evaluate_leg, janosi_hanamoto, lyasko, mohr_coulomb, predict,
 };
 
 fn foot() -> impl Strategy<Value = FootShape> {
@@ -241,5 +242,60 @@ proptest! {
         prop_assert!((fd.sole_thrust - k * f.sole_thrust).abs() <= 1e-12 * fd.sole_thrust.abs());
         prop_assert_eq!(leg_forces(&GENERIC, zeta, &l, 0.0, alpha).thrust(), 0.0);
         prop_assert!(f.face_thrust > 0.0 && f.sole_thrust > 0.0);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    // The gaits' stance counts: the longer the stance (β 5/6 > 2/3 > 1/2), the more legs carry
+    // the vehicle, and the ripple's is its duty factor's share rounded down, ⌊2n/3⌋.
+    #[test]
+    fn stance_counts_follow_the_duty_factors(legs in 2u32..=64) {
+        let [w, r, t] = Gait::ALL.map(|g| g.legs_in_stance(legs));
+        prop_assert!(w >= r && r >= t && t >= 1, "{legs} legs: {w} {r} {t}");
+        let share = 2.0 * legs as f64 / 3.0;
+        prop_assert!(r as f64 <= share + 1e-12 && r as f64 > share - 1.0, "{legs} legs: {r}");
+    }
+
+    // LPTPT's gait summation depends on the gait only through the legs in stance: a hexapod's
+    // ripple (4 of 6), a pentapod's wave (4 of 5) and an octopod's tripod (4 of 8) of the same
+    // mass share the weight the same way and give the same drawbar pull, on any soil of the
+    // database at any slip and slope. Catches a ripple given another gait's count (n − 1 or
+    // n / 2) or a load not shared among the legs in stance; the rounding of ⌊2n/3⌋ is the
+    // test above's.
+    #[test]
+    fn a_ripple_on_six_legs_pulls_as_four_legs_in_stance(
+        soil_index in 0usize..20,
+        slip in 0.0..1.0f64,
+        slope_deg in 0.0..30.0f64,
+        mass in 0.5..40.0f64,
+    ) {
+        let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
+        let soil = &soils.records[soil_index % soils.records.len()].soil;
+        let base = Vehicle { mass, ..vehicles.get("safer-1").unwrap().vehicle.clone() };
+        let with = |legs, gait| {
+            let v = Vehicle { legs, ..base.clone() };
+            let cond = Conditions {
+                gravity: 3.71,
+                gait,
+                slip,
+                sinkage: None,
+                stepping_angle: v.stepping_angle,
+                slope: slope_deg.to_radians(),
+                surcharge: 0.0,
+            };
+            predict(&v, soil, &cond, &ModelOptions::default())
+        };
+        let ripple = with(6, Gait::Ripple).unwrap();
+        prop_assert_eq!(ripple.legs_in_stance, 4);
+        prop_assert_eq!(ripple, with(5, Gait::Wave).unwrap());
+        prop_assert_eq!(ripple, with(8, Gait::Tripod).unwrap());
+        // And against the hexapod's own wave (5 legs carry it) and tripod (3): the load per leg
+        // goes as 1 / legs in stance.
+        let wave = with(6, Gait::Wave).unwrap();
+        let tripod = with(6, Gait::Tripod).unwrap();
+        prop_assert!((ripple.leg_load * 4.0 / (wave.leg_load * 5.0) - 1.0).abs() < 1e-12);
+        prop_assert!((ripple.leg_load * 4.0 / (tripod.leg_load * 3.0) - 1.0).abs() < 1e-12);
     }
 }

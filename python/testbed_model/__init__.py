@@ -57,7 +57,7 @@ def predict(
         vehicle: vehicle id (see :func:`vehicles`).
         soil: soil id (see :func:`soils`).
         slip: slip ratio i = 1 - V/Vt, in [0, 1] (1: no forward motion).
-        gait: ``"wave"`` or ``"tripod"``; default the vehicle's first.
+        gait: ``"wave"``, ``"ripple"`` or ``"tripod"`` (one the vehicle lists); default the vehicle's first.
         gravity: ``"earth"``, ``"mars"``, ``"moon"`` or m/s²; default the soil's body.
         sinkage_mm: sinkage [mm]; default the predicted Bekker + Lyasko slip sinkage.
         stepping_angle_deg: stepping angle from the horizontal [deg], in [20, 90]; default the
@@ -108,7 +108,7 @@ def grid(
         soil: one soil id or several; or none, with ``soil_class``.
         soil_class: every soil of this class instead.
         vehicle: one vehicle id or several; default every vehicle of the database.
-        gait: ``"wave"`` or ``"tripod"``.
+        gait: ``"wave"``, ``"ripple"`` or ``"tripod"`` (one the vehicles list).
         gravity: ``"earth"``, ``"mars"``, ``"moon"`` or m/s²; default the soils' body.
         slip_steps: slip values from 0 to 1 (≥ 2).
         sinkage_max_mm: largest sinkage [mm] of a grid from 0; default each slip's predicted

@@ -207,8 +207,9 @@ pub struct VehicleArgs {
     /// Vehicle id (see `testbed-sim vehicles`).
     #[arg(long)]
     pub(crate) vehicle: String,
-    /// Gaits, comma-separated: wave (legs − 1 in stance), tripod (half the legs). Default: every
-    /// gait of the vehicle (`predict` takes one, default the vehicle's first).
+    /// Gaits, comma-separated: wave (legs − 1 in stance), ripple (⌊2 legs / 3⌋), tripod (half
+    /// the legs), each one the vehicle lists. Default: every gait of the vehicle (`predict`
+    /// takes one, default the vehicle's first).
     #[arg(long, value_delimiter = ',')]
     pub(crate) gait: Vec<String>,
 }

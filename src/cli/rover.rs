@@ -335,7 +335,7 @@ fn dbp_table(
     }
     let _ = writeln!(
         s,
-        "LPTPT: the legs in stance × one leg's Ho + Fd + Fa + Ff (signed) at the rover's slip and mean loaded-foot sinkage (gross); the tether measures the net pull. The ripple has no LPTPT gait (—)."
+        "LPTPT: the legs in stance × one leg's Ho + Fd + Fa + Ff (signed) at the rover's slip and mean loaded-foot sinkage (gross); the tether measures the net pull."
     );
     s + &terms_table(points, lptpt)
 }

@@ -236,7 +236,7 @@ fn gaits(src: &FileText, id: &str, raw: &Spanned<Vec<String>>, legs: u32) -> Res
         gaits.push(gait);
     }
     if gaits.is_empty() {
-        let message = format!("vehicle '{id}' field gaits: list at least one of wave, tripod");
+        let message = format!("vehicle '{id}' field gaits: list at least one of wave, ripple, tripod");
         return Err(src.err(raw.span(), message));
     }
     Ok(gaits)

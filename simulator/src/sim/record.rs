@@ -262,7 +262,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("t.mcap");
         let mut rec = McapRecorder::create(&path, &info()).unwrap();
-        let (first, _, _) = super::super::msgs::topics()[0].clone();
+        let (first, _, _) = crate::sim::msgs::topics()[0].clone();
         // The same text at another address: found by its text, on the same channel.
         let copy: &'static str = Box::leak(first.to_string().into_boxed_str());
         assert!(!std::ptr::eq(copy.as_ptr(), first.as_ptr()));

@@ -138,7 +138,7 @@ impl EstimatorSection {
             .into_iter()
             .find(|g| g.name() == self.gait)
         else {
-            anyhow::bail!("estimator.gait: `{}` is not wave or tripod", self.gait);
+            anyhow::bail!("estimator.gait: `{}` is not wave, ripple or tripod", self.gait);
         };
         let held = |k: usize| !self.parameters.iter().any(|p| p == NAMES[k]);
         let means = [

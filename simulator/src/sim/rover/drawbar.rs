@@ -224,8 +224,7 @@ impl Sums {
 /// LPTPT's drawbar pull and one leg's terms for `record` in `gait` at slip `slip` (clamped to
 /// [0, 1]), sinkage `sinkage` [m] and stepping angle `stepping_angle` [rad] (the vehicle's,
 /// SAFER-1's 90°, or the rake the stance feet pushed with: [`DrawbarPoint::stance_rake`]), on
-/// the model's soil and gravity; `None` for a gait the model does not have (the ripple) or on
-/// the rigid floor; an error where the model refuses the angle (outside LPTPT's [20°, 90°],
+/// the model's soil and gravity; `None` on the rigid floor; an error where the model refuses the angle (outside LPTPT's [20°, 90°],
 /// or NaN: no face in the soil).
 pub fn lptpt(
     model: &RoverModel,
@@ -241,7 +240,7 @@ pub fn lptpt(
     let gait = match c.gait {
         RoverGait::Wave => Gait::Wave,
         RoverGait::Tripod => Gait::Tripod,
-        RoverGait::Ripple => return Ok(None),
+        RoverGait::Ripple => Gait::Ripple,
     };
     let cond = Conditions {
         gravity: c.gravity,

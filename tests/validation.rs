@@ -372,6 +372,47 @@ fn g3_fails_with_the_wedge_twice_as_heavy() {
     assert!(rft.contains("poppy-seeds-lp / rect-20x20 / face-rft"), "{stderr}");
 }
 
+// G4: the face's geometry, its width across travel taken from the foot's length along it (a
+// swapped axis). SAFER-1's 10 × 12.5 mm face is 10 mm wide: its draught falls with the width
+// (−20 %), and its flanks, now inside the sole's 12.5 mm footprint, stand on soil the sole has
+// pressed down and lose their depth (Ff → 0). The face's flat-surface gate: −42.6 % (VL1),
+// −37.5 % (VL2), −24.7 % (lunar), −27.7 % (dry sand) against 2 %; the force/slip curves
+// −34 % and −30 % against 6 %, the held feet −35 % and −30 %; RFT's face (no flanks) −19.9 %,
+// the width's own 0.8, against 1 %. The square 20 × 20 mm foot is unchanged (≤ 0.5 %): the
+// gate sees the geometry, not a law.
+#[test]
+fn g3_fails_with_the_face_as_wide_as_the_foot_is_long() {
+    let (code, stderr) = mutated("face_width_from_length");
+    assert_eq!(code, Some(1), "{stderr}");
+    let verdict = failed_line(&stderr);
+    for curve in [
+        "viking-vl1 / safer-1 / face",
+        "lunar-lrv-soil / safer-1 / face",
+        "wong-dry-sand-lll / safer-1 / face",
+        "viking-vl1 / safer-1 / force-slip",
+        "held_slope_vl1 (equilibrium)",
+    ] {
+        assert!(verdict.contains(curve), "{curve}: {stderr}");
+    }
+    assert!(!verdict.contains("rect-20x20"), "{stderr}");
+    let rft = stderr
+        .lines()
+        .find(|l| l.contains("suite 'rft' FAILED:"))
+        .unwrap_or_default();
+    assert!(rft.contains("poppy-seeds-lp / safer-1 / face-rft"), "{stderr}");
+    assert!(!rft.contains("rect-20x20"), "{stderr}");
+}
+
+// `validate --help` names every self-test `--mutate` takes.
+#[test]
+fn the_help_names_every_self_test() {
+    let out = cli(&["validate", "--help"]);
+    let help = String::from_utf8_lossy(&out.stdout).replace(char::is_whitespace, "");
+    for (_, name) in testbed_sim::validation::SimMutation::ALL {
+        assert!(help.contains(name), "{name} missing from validate --help");
+    }
+}
+
 #[test]
 fn bad_suites_are_exit_2_errors_naming_the_field() {
     let tmp = common::temp_dir();

@@ -25,11 +25,15 @@ pub enum SimMutation {
     WedgeWeight,
     /// The flanks without friction (Jáky's at-rest friction and adhesion left out).
     NoFlankFriction,
+    /// The face's geometry: its width across travel taken from the foot's length along it
+    /// (a swapped axis; SAFER-1's face 10 mm wide instead of 12.5; a square or disc foot's
+    /// unchanged).
+    FaceWidthFromLength,
 }
 
 impl SimMutation {
     /// Every mutation, with the name `validate --mutate` takes.
-    pub const ALL: [(SimMutation, &'static str); 7] = [
+    pub const ALL: [(SimMutation, &'static str); 8] = [
         (SimMutation::UnscaledShearModulus, "unscaled_shear_modulus"),
         (SimMutation::BekkerExponent, "bekker_exponent"),
         (SimMutation::RakePlus10, "rake_plus_10"),
@@ -37,6 +41,7 @@ impl SimMutation {
         (SimMutation::ShearAlongMotion, "shear_along_motion"),
         (SimMutation::WedgeWeight, "wedge_weight_x2"),
         (SimMutation::NoFlankFriction, "no_flank_friction"),
+        (SimMutation::FaceWidthFromLength, "face_width_from_length"),
     ];
 
     /// The mutation named `name` ([`SimMutation::ALL`]).
@@ -74,6 +79,10 @@ impl SimMutation {
             },
             SimMutation::NoFlankFriction => LawEdits {
                 no_flank_friction: true,
+                ..none
+            },
+            SimMutation::FaceWidthFromLength => LawEdits {
+                face_width_from_length: true,
                 ..none
             },
         }

@@ -69,6 +69,9 @@ pub struct FaceLaws {
     /// 1; 0 for G4's flanks without friction.
     flank_scale: f64,
     foot: FootShape,
+    /// Half the leading face's width across travel [m]: the foot's (half its length for G4's
+    /// face laid across the foot's length, a swapped axis).
+    half_width: f64,
     /// The rake's range [rad].
     rake_min: f64,
     rake_max: f64,
@@ -191,6 +194,7 @@ impl FaceLaws {
                 * soil.soil_tool_friction.tan(),
             flank_scale: 1.0,
             foot: leg.foot,
+            half_width: 0.5 * leg.foot.width(),
             rake_min,
             rake_max: limit.max(90.0).to_radians(),
             law: FaceLaw::Wedge,
@@ -198,9 +202,13 @@ impl FaceLaws {
     }
 
     /// The laws with G4's edits: the wedge's weight (an RFT face's ζ) scaled by `weight`, the
-    /// flanks' friction off when `no_flanks` (neutral: 1, false).
-    pub fn edited(mut self, weight: f64, no_flanks: bool) -> FaceLaws {
+    /// flanks' friction off when `no_flanks`, the face as wide as the foot is long when
+    /// `width_from_length` (neutral: 1, false, false).
+    pub fn edited(mut self, weight: f64, no_flanks: bool, width_from_length: bool) -> FaceLaws {
         self.soil.unit_weight *= weight;
+        if width_from_length {
+            self.half_width = 0.5 * self.foot.length();
+        }
         // An RFT face's stresses go as the medium's weight ρ g: ζ takes the same factor.
         if let FaceLaw::Rft { zeta } = &mut self.law {
             *zeta *= weight;
@@ -257,7 +265,7 @@ impl FaceLaws {
 
     /// Half the face's width across travel [m].
     fn half_width(&self) -> f64 {
-        0.5 * self.foot.width()
+        self.half_width
     }
 
     /// The leading face's strips, one per node column it spans: `f` gets each (module docs).

@@ -26,6 +26,8 @@ pub struct LawEdits {
     pub wedge_weight_factor: f64,
     /// The flanks carry no friction.
     pub no_flank_friction: bool,
+    /// The face's width across travel taken from the foot's length along it (a swapped axis).
+    pub face_width_from_length: bool,
 }
 
 impl LawEdits {
@@ -38,6 +40,7 @@ impl LawEdits {
         rake_offset: 0.0,
         wedge_weight_factor: 1.0,
         no_flank_friction: false,
+        face_width_from_length: false,
     };
 }
 
@@ -186,7 +189,11 @@ impl ContactModel {
             },
             faces: FaceLaws::new(s, &self.leg, self.gravity)?
                 .with_law(self.face_law)
-                .edited(e.wedge_weight_factor, e.no_flank_friction),
+                .edited(
+                    e.wedge_weight_factor,
+                    e.no_flank_friction,
+                    e.face_width_from_length,
+                ),
             rake_offset: e.rake_offset,
             flow: self.bulldozing_flow,
             tan_repose: self.repose_angle.tan(),

@@ -179,6 +179,9 @@ pub struct ContactForce {
     pub dissipation: f64,
     /// ε of this step [J].
     pub slack: f64,
+    /// The face's part of `slack` [J]: its element's explicit coupling along the rails and
+    /// along the vertical.
+    pub face_slack: f64,
     /// The sole's shear alone this step [J]: −W_s − ΔE_s, W_s the work of the shear forces
     /// the nodes applied last step on the foot's displacement since and E_s the bristles'
     /// store, as `dissipation` is of the whole wrench. Its bound `shear_slack` is the
@@ -315,6 +318,7 @@ pub fn step(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, input: &Cont
         work,
         dissipation,
         slack,
+        face_slack: face.slack,
         shear_dissipation,
         shear_slack: sum.shear_slack,
         stance_shear_displacement: state.stance_shear_displacement,

@@ -129,22 +129,27 @@ impl HeightField {
         self.get(i, j).map_or(0.0, Node::surface)
     }
 
-    /// The surface heights of `out.len()` nodes of row j from node `i` on, `step` (±1) apart.
+    /// The surface heights of `out.len()` nodes of row j from node `i` on, `step` (±1) apart:
+    /// a run of them at a time through each tile they cross (one lookup per tile).
     pub fn surface_row(&self, j: i64, i: i64, step: i64, out: &mut [f64]) {
-        let tj = j.div_euclid(TILE);
-        let mut cached: Option<(i64, Option<&Box<[Node]>>)> = None;
-        for (k, v) in out.iter_mut().enumerate() {
+        debug_assert!(step == 1 || step == -1, "step {step}");
+        let (tj, jj) = (j.div_euclid(TILE), j.rem_euclid(TILE));
+        let (mut k, len) = (0, out.len());
+        while k < len {
             let ik = i + step * k as i64;
-            let ti = ik.div_euclid(TILE);
-            let tile = match cached {
-                Some((t, tile)) if t == ti => tile,
-                _ => {
-                    let tile = self.tiles.get(&(ti, tj));
-                    cached = Some((ti, tile));
-                    tile
+            let ii = ik.rem_euclid(TILE);
+            // The nodes left in this tile the way the row goes.
+            let left = if step > 0 { TILE - ii } else { ii + 1 } as usize;
+            let run = &mut out[k..(k + left).min(len)];
+            match self.tiles.get(&(ik.div_euclid(TILE), tj)) {
+                Some(t) => {
+                    for (m, v) in run.iter_mut().enumerate() {
+                        *v = t[((ii + step * m as i64) * TILE + jj) as usize].surface();
+                    }
                 }
-            };
-            *v = tile.map_or(0.0, |t| t[index(ik, j)].surface());
+                None => run.fill(0.0),
+            }
+            k += run.len();
         }
     }
 
@@ -211,6 +216,27 @@ fn index(i: i64, j: i64) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    proptest::proptest! {
+        // The row read a tile's run at a time is the nodes read one by one, either way along
+        // the row, across tiles, through tiles never created (0) and from negative indices.
+        #[test]
+        fn a_row_of_surfaces_is_its_nodes_one_by_one(
+            marks in proptest::collection::vec((-40i64..40, -20i64..20, -0.01f64..0.01), 0..60),
+            (j, i, forward, len) in (-20i64..20, -40i64..40, proptest::bool::ANY, 0usize..70),
+        ) {
+            let mut f = HeightField::new(1e-3);
+            for (mi, mj, v) in marks {
+                f.for_each_node_mut(mi..=mi, mj..=mj, |_, _, n| n.plastic = v);
+            }
+            let step = if forward { 1 } else { -1 };
+            let mut out = vec![f64::NAN; len];
+            f.surface_row(j, i, step, &mut out);
+            for (k, v) in out.iter().enumerate() {
+                proptest::prop_assert_eq!(*v, f.surface(i + step * k as i64, j), "k {}", k);
+            }
+        }
+    }
 
     // Nodes keep their state at their place in the bin, on both sides of the origin, and only
     // touched tiles are stored.

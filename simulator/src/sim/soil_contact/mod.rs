@@ -416,14 +416,23 @@ fn nodes_under_sole(
     let (is, js) = footprint(laws, input);
     sweep.start(&js);
     let mut sum = NodeSum::default();
-    field.for_each_mut(is, js, |x, y, node| node_step(&ctx, x, y, node, &mut sum, sweep));
+    // (x, y) as `HeightField::for_each_mut` gives them; the row j itself, not (y / h) rounded.
+    field.for_each_node_mut(is, js, |i, j, node| {
+        node_step(&ctx, (i as f64 * h, j as f64 * h, j), node, &mut sum, sweep)
+    });
     sum
 }
 
 /// One node under (or leaving) the sole this step (inlined into the field's loop, as the
 /// closure it replaced was: a call per node costs a quarter of the nodes' instructions).
 #[inline(always)]
-fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, sweep: &mut Sweep) {
+fn node_step(
+    c: &SoleStep,
+    (x, y, row): (f64, f64, i64),
+    node: &mut Node,
+    sum: &mut NodeSum,
+    sweep: &mut Sweep,
+) {
     let (laws, map, p, [ex, ey, n]) = (c.laws, &c.map, c.p, c.frame);
     let ((hu, hv), h) = (c.cell, laws.spacing);
     let (dx, dy) = (x - p.x, y - p.y);
@@ -440,7 +449,6 @@ fn node_step(c: &SoleStep, x: f64, y: f64, node: &mut Node, sum: &mut NodeSum, s
     // the sole's normal: exact for a level sole; see the module docs' "not booked").
     let (u0, v0) = (u + dp.dot(ex), v + dp.dot(ey));
     let grown = || share - coverage(laws.foot, u0, v0, hu, hv).0;
-    let row = (y / h).round() as i64;
     let above = node.pile.min(node.surface() - zs);
     if above > 0.0 && share > 0.0 && grown() > 0.0 {
         // The moving edge meets soil moved here before, above the sole: loose, it is pushed

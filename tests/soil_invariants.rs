@@ -441,36 +441,44 @@ fn the_soil_moved_is_the_soil_taken_and_only_compaction_changes_the_volume() {
     }
 }
 
-/// braked_slope on `soil` at `dt` [s]: the face's Σ ε and the soil's Σ dissipation [J].
-fn face_epsilon(soil: &str, dt: f64) -> (f64, f64) {
+/// braked_slope on `soil` at `dt` [s]: the face's Σ ε, its vertical reaction's part, and the
+/// soil's Σ dissipation [J].
+fn face_epsilon(soil: &str, dt: f64) -> (f64, f64, f64) {
     let r = scenario(
         "scenarios/braked_slope.toml",
         &[("soil.id", soil.into()), ("dt_s", dt.into())],
     );
     let mut tb = build(&r, URDF).unwrap();
     let mut control = CarriageControl::new(&r, &tb);
-    let mut face = 0.0;
+    let (mut face, mut vertical) = (0.0, 0.0);
     for _ in 0..(r.scenario.duration_s / dt).round() as u64 {
         control.apply(&mut tb);
-        face += tb.step().contact.face_slack;
+        let c = tb.step().contact;
+        (face, vertical) = (face + c.face_slack, vertical + c.face_vertical_slack);
     }
-    (face, tb.soil_state.feet[0].totals.dissipation)
+    (face, vertical, tb.soil_state.feet[0].totals.dissipation)
 }
 
 // Passivity per mechanism, the face's share of ε: first order in dt on the soils whose face
 // carries a vertical reaction (δ > 0: the dry sand under Earth's gravity, the lunar soil), so
 // it halves when dt halves (dry sand 0.161, 0.081, 0.040 J at dt = 1, 0.5, 0.25 ms, of 0.62 J
 // dissipated; lunar 8.0e-4, 4.0e-4, 2.0e-4 J of 0.032 J), and the dissipation it bounds
-// converges (dry sand 4.6e-4 relative from 1 to 0.5 ms). Catches a term of the face's
-// coupling that does not shrink with the step: the vertical reaction, applied or not by the
-// sign of the last step's motion, if that sign flipped every step.
+// converges (dry sand 4.6e-4 relative from 1 to 0.5 ms). Almost all of it is the rails'
+// element, k Δx²/2: the vertical reaction's part (its work over a step the foot's vertical
+// motion turned) is 6.1e-7 J on the dry sand at 1 ms and 1.0e-7 J at 0.5 ms, none on the
+// lunar soil; it must not shrink slower than the step. Catches a term of the face's coupling
+// that does not shrink with the step (the vertical reaction, applied or not by the sign of
+// the last step's motion, if that sign flipped every step).
 #[test]
 fn the_faces_epsilon_halves_with_the_step() {
     for soil in ["wong-dry-sand-lll", "lunar-lrv-soil"] {
-        let (coarse, d0) = face_epsilon(soil, 1e-3);
-        let (fine, d1) = face_epsilon(soil, 5e-4);
-        eprintln!("{soil}: face ε {coarse:.4e} → {fine:.4e} J, dissipation {d0:.5e} → {d1:.5e} J");
+        let (coarse, v0, d0) = face_epsilon(soil, 1e-3);
+        let (fine, v1, d1) = face_epsilon(soil, 5e-4);
+        eprintln!(
+            "{soil}: face ε {coarse:.4e} → {fine:.4e} J (vertical {v0:.4e} → {v1:.4e}), dissipation {d0:.5e} → {d1:.5e} J"
+        );
         assert!(coarse > 1e-3 * d0, "{soil}: the face books no ε: {coarse}");
+        assert!(v1 <= 0.6 * v0, "{soil}: the vertical reaction's ε {v0} → {v1}");
         assert!((fine / coarse - 0.5).abs() < 0.03, "{soil}: {coarse} → {fine}");
         assert!((d1 / d0 - 1.0).abs() < 1e-3, "{soil}: dissipation {d0} → {d1}");
     }

@@ -266,36 +266,37 @@ proptest! {
     // test above's.
     #[test]
     fn a_ripple_on_six_legs_pulls_as_four_legs_in_stance(
-        soil_index in 0usize..20,
         slip in 0.0..1.0f64,
         slope_deg in 0.0..30.0f64,
         mass in 0.5..40.0f64,
     ) {
         let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
-        let soil = &soils.records[soil_index % soils.records.len()].soil;
         let base = Vehicle { mass, ..vehicles.get("safer-1").unwrap().vehicle.clone() };
-        let with = |legs, gait| {
-            let v = Vehicle { legs, ..base.clone() };
-            let cond = Conditions {
-                gravity: 3.71,
-                gait,
-                slip,
-                sinkage: None,
-                stepping_angle: v.stepping_angle,
-                slope: slope_deg.to_radians(),
-                surcharge: 0.0,
+        for record in &soils.records {
+            let soil = &record.soil;
+            let with = |legs, gait| {
+                let v = Vehicle { legs, ..base.clone() };
+                let cond = Conditions {
+                    gravity: 3.71,
+                    gait,
+                    slip,
+                    sinkage: None,
+                    stepping_angle: v.stepping_angle,
+                    slope: slope_deg.to_radians(),
+                    surcharge: 0.0,
+                };
+                predict(&v, soil, &cond, &ModelOptions::default())
             };
-            predict(&v, soil, &cond, &ModelOptions::default())
-        };
-        let ripple = with(6, Gait::Ripple).unwrap();
-        prop_assert_eq!(ripple.legs_in_stance, 4);
-        prop_assert_eq!(ripple, with(5, Gait::Wave).unwrap());
-        prop_assert_eq!(ripple, with(8, Gait::Tripod).unwrap());
-        // And against the hexapod's own wave (5 legs carry it) and tripod (3): the load per leg
-        // goes as 1 / legs in stance.
-        let wave = with(6, Gait::Wave).unwrap();
-        let tripod = with(6, Gait::Tripod).unwrap();
-        prop_assert!((ripple.leg_load * 4.0 / (wave.leg_load * 5.0) - 1.0).abs() < 1e-12);
-        prop_assert!((ripple.leg_load * 4.0 / (tripod.leg_load * 3.0) - 1.0).abs() < 1e-12);
+            let ripple = with(6, Gait::Ripple).unwrap();
+            prop_assert_eq!(ripple.legs_in_stance, 4);
+            prop_assert_eq!(ripple, with(5, Gait::Wave).unwrap());
+            prop_assert_eq!(ripple, with(8, Gait::Tripod).unwrap());
+            // And against the hexapod's own wave (5 legs carry it) and tripod (3): the load per leg
+            // goes as 1 / legs in stance.
+            let wave = with(6, Gait::Wave).unwrap();
+            let tripod = with(6, Gait::Tripod).unwrap();
+            prop_assert!((ripple.leg_load * 4.0 / (wave.leg_load * 5.0) - 1.0).abs() < 1e-12);
+            prop_assert!((ripple.leg_load * 4.0 / (tripod.leg_load * 3.0) - 1.0).abs() < 1e-12);
+        }
     }
 }

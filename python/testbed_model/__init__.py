@@ -108,7 +108,7 @@ def grid(
         soil: one soil id or several; or none, with ``soil_class``.
         soil_class: every soil of this class instead.
         vehicle: one vehicle id or several; default every vehicle of the database.
-        gait: ``"wave"``, ``"ripple"`` or ``"tripod"`` (one the vehicles list).
+        gait: ``"wave"``, ``"ripple"`` or ``"tripod"`` (for every vehicle, whichever gaits it lists).
         gravity: ``"earth"``, ``"mars"``, ``"moon"`` or m/s²; default the soils' body.
         slip_steps: slip values from 0 to 1 (≥ 2).
         sinkage_max_mm: largest sinkage [mm] of a grid from 0; default each slip's predicted

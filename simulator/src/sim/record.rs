@@ -61,6 +61,9 @@ pub struct McapRecorder {
     /// by the address of the topic's (static) name first.
     channels: Vec<(&'static str, u16)>,
     sequence: u32,
+    /// Batches taken back from the writer (the tests read it).
+    #[cfg(test)]
+    reused: usize,
 }
 
 /// Messages on their way to the writer thread: headers, and their payloads end to end.
@@ -161,6 +164,8 @@ impl McapRecorder {
             batch: Batch::default(),
             channels,
             sequence: 0,
+            #[cfg(test)]
+            reused: 0,
         })
     }
 
@@ -181,10 +186,19 @@ impl McapRecorder {
         };
         // An emptied batch if the writer has given one back; else one of this one's size, so
         // the buffers do not regrow message by message.
-        let next = self.recycled.try_recv().unwrap_or_else(|_| Batch {
-            headers: Vec::with_capacity(self.batch.headers.capacity()),
-            data: Vec::with_capacity(self.batch.data.capacity()),
-        });
+        let next = match self.recycled.try_recv() {
+            Ok(emptied) => {
+                #[cfg(test)]
+                {
+                    self.reused += 1;
+                }
+                emptied
+            }
+            Err(_) => Batch {
+                headers: Vec::with_capacity(self.batch.headers.capacity()),
+                data: Vec::with_capacity(self.batch.data.capacity()),
+            },
+        };
         let batch = std::mem::replace(&mut self.batch, next);
         if tx.send(batch).is_err() {
             // The writer thread ended early: report why.
@@ -270,15 +284,32 @@ mod tests {
         assert_eq!(rec.channel(first).unwrap(), rec.channels[0].1);
         let err = rec.record("/no/such/topic", 0.0, &[0, 1, 0, 0]).unwrap_err();
         assert!(err.to_string().contains("/no/such/topic"), "{err}");
-        // More batches than are in flight, so emptied ones come back and are reused.
-        for k in 0..(BATCH_MESSAGES * (BATCHES_IN_FLIGHT + 4)) {
-            rec.record(first, k as f64 * 1e-3, &[0, 1, 0, 0]).unwrap();
+        // Batch after batch, each message its own payload: the emptied batches come back (the
+        // writer empties one while the next fills), and every message is in the file, in order,
+        // with its own bytes (a batch reused with its old headers or data would repeat them).
+        let n = BATCH_MESSAGES * (BATCHES_IN_FLIGHT + 4);
+        let payload = |k: usize| [[0, 1, 0, 0], (k as u32).to_le_bytes()].concat();
+        for k in 0..n {
+            rec.record(first, k as f64 * 1e-3, &payload(k)).unwrap();
+            if k % BATCH_MESSAGES == 0 {
+                // Give the writer time to hand batches back.
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
         }
+        let reused = rec.reused;
         rec.finish().unwrap();
+        assert!(reused > 0, "no batch came back");
         let bytes = std::fs::read(&path).unwrap();
-        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
-        let count = summary.stats.unwrap().message_count;
-        assert_eq!(count, (BATCH_MESSAGES * (BATCHES_IN_FLIGHT + 4)) as u64);
+        let messages: Vec<_> = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(Result::unwrap)
+            .collect();
+        assert_eq!(messages.len(), n);
+        for (k, m) in messages.iter().enumerate() {
+            assert_eq!(m.sequence as usize, k + 1);
+            assert_eq!(m.log_time, (k as f64 * 1e6).round() as u64);
+            assert_eq!(&m.data[..], &payload(k)[..], "message {k}");
+        }
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -79,7 +79,7 @@ pub struct EstimatorSection {
     pub vehicle: String,
     /// The slope [deg], in [0, 89.9].
     pub slope_deg: f64,
-    /// The gait, `wave` or `tripod`.
+    /// The gait, `wave`, `ripple` or `tripod` (not checked against the vehicle's list).
     #[serde(default = "wave")]
     pub gait: String,
     /// Required thrust = margin × m g sin(slope), ≥ 1.

@@ -26,8 +26,11 @@ pub struct FaceForce {
     pub passive: Passive,
     /// Stored energy P²/(2 k_f) [J].
     pub energy: f64,
-    /// The explicit coupling's bound k_f Δx²/2 [J].
+    /// The explicit coupling's bound k_f Δx²/2, and the vertical reaction's work over a step
+    /// its motion turned [J].
     pub slack: f64,
+    /// The vertical reaction's part of `slack` [J].
+    pub vertical_slack: f64,
 }
 
 impl FaceState {
@@ -99,6 +102,7 @@ impl FaceState {
             },
             // The reaction applied over this step may have met the foot moving with it.
             slack: 0.5 * k_step * along * along + (previous_vertical * dz).max(0.0),
+            vertical_slack: (previous_vertical * dz).max(0.0),
         }
     }
 }

@@ -179,9 +179,11 @@ pub struct ContactForce {
     pub dissipation: f64,
     /// ε of this step [J].
     pub slack: f64,
-    /// The face's part of `slack` [J]: its element's explicit coupling along the rails and
-    /// along the vertical.
+    /// The face's part of `slack` [J]: its element's explicit coupling along the rails, and
+    /// its vertical reaction's work over a step the foot's vertical motion turned.
     pub face_slack: f64,
+    /// The vertical reaction's part of `face_slack` [J].
+    pub face_vertical_slack: f64,
     /// The sole's shear alone this step [J]: −W_s − ΔE_s, W_s the work of the shear forces
     /// the nodes applied last step on the foot's displacement since and E_s the bristles'
     /// store, as `dissipation` is of the whole wrench. Its bound `shear_slack` is the
@@ -319,6 +321,7 @@ pub fn step(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, input: &Cont
         dissipation,
         slack,
         face_slack: face.slack,
+        face_vertical_slack: face.vertical_slack,
         shear_dissipation,
         shear_slack: sum.shear_slack,
         stance_shear_displacement: state.stance_shear_displacement,
@@ -555,6 +558,7 @@ struct Face {
     depth: f64,
     energy: f64,
     slack: f64,
+    vertical_slack: f64,
 }
 
 fn face_force(
@@ -608,5 +612,6 @@ fn face_force(
         depth,
         energy: out.energy,
         slack: out.slack,
+        vertical_slack: out.vertical_slack,
     }
 }

@@ -297,9 +297,30 @@ mod tests {
             }
         }
         let reused = rec.reused;
+        // Every topic on its own channel, found by its address and by its text (topics of one
+        // length included).
+        let topics = crate::sim::msgs::topics();
+        for (k, (topic, _, _)) in topics.iter().enumerate() {
+            let copy: &'static str = Box::leak(topic.to_string().into_boxed_str());
+            assert_eq!(rec.channel(topic).unwrap(), rec.channels[k].1, "{topic}");
+            assert_eq!(rec.channel(copy).unwrap(), rec.channels[k].1, "{topic}");
+        }
         rec.finish().unwrap();
-        assert!(reused > 0, "no batch came back");
+        let batches = n.div_ceil(BATCH_MESSAGES);
+        assert!(
+            reused > 0 && reused < batches,
+            "{reused} of {batches} batches came back"
+        );
         let bytes = std::fs::read(&path).unwrap();
+        // The attachments with their media types.
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        let media: Vec<(&str, &str)> = (summary.attachment_indexes.iter())
+            .map(|a| (a.name.as_str(), a.media_type.as_str()))
+            .collect();
+        assert_eq!(
+            media,
+            [("s.toml", "application/toml"), ("u.urdf", "application/xml")]
+        );
         let messages: Vec<_> = mcap::MessageStream::new(&bytes)
             .unwrap()
             .map(Result::unwrap)

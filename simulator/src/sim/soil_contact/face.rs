@@ -39,7 +39,7 @@
 //! not the simulated face), and the face's orientation in yaw (the rig is planar: the face is
 //! across Y and pushes along X).
 
-use super::height_field::HeightField;
+use super::height_field::{HeightField, TileMemo};
 use super::rft_face::RftStrip;
 use super::wedge::{Profile, WedgeFace, WedgeForce, WedgeSoil};
 use crate::sim::math::DVec3;
@@ -315,9 +315,10 @@ impl FaceLaws {
         let (mut fd, mut vertical, mut depth_sum) = (0.0, 0.0, 0.0);
         let mut buffer = [0.0; MAX_SAMPLES];
         let mut last: Option<(f64, usize, [f64; MAX_SAMPLES], WedgeForce)> = None;
+        let mut tiles = TileMemo::default();
         self.for_each_strip(field, sole, side, |st| {
             let count = ((SAMPLE_DEPTHS * st.depth / h).ceil() as usize + 2).min(MAX_SAMPLES);
-            field.surface_row(st.j, st.beyond, st.step, &mut buffer[..count]);
+            field.surface_row_memo(&mut tiles, st.j, st.beyond, st.step, &mut buffer[..count]);
             for v in &mut buffer[..count] {
                 *v -= st.tip;
             }

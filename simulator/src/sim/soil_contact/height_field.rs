@@ -132,6 +132,19 @@ impl HeightField {
     /// The surface heights of `out.len()` nodes of row j from node `i` on, `step` (±1) apart:
     /// a run of them at a time through each tile they cross (one lookup per tile).
     pub fn surface_row(&self, j: i64, i: i64, step: i64, out: &mut [f64]) {
+        self.surface_row_memo(&mut TileMemo::default(), j, i, step, out);
+    }
+
+    /// [`HeightField::surface_row`], the tiles it finds kept in `memo` for the next rows
+    /// (neighbouring rows cross the same tiles).
+    pub fn surface_row_memo<'a>(
+        &'a self,
+        memo: &mut TileMemo<'a>,
+        j: i64,
+        i: i64,
+        step: i64,
+        out: &mut [f64],
+    ) {
         debug_assert!(step == 1 || step == -1, "step {step}");
         let (tj, jj) = (j.div_euclid(TILE), j.rem_euclid(TILE));
         let (mut k, len) = (0, out.len());
@@ -141,7 +154,7 @@ impl HeightField {
             // The nodes left in this tile the way the row goes.
             let left = if step > 0 { TILE - ii } else { ii + 1 } as usize;
             let run = &mut out[k..(k + left).min(len)];
-            match self.tiles.get(&(ik.div_euclid(TILE), tj)) {
+            match memo.get(&self.tiles, (ik.div_euclid(TILE), tj)) {
                 Some(t) => {
                     for (m, v) in run.iter_mut().enumerate() {
                         *v = t[((ii + step * m as i64) * TILE + jj) as usize].surface();
@@ -213,6 +226,28 @@ fn index(i: i64, j: i64) -> usize {
     (i.rem_euclid(TILE) * TILE + j.rem_euclid(TILE)) as usize
 }
 
+/// The last tiles a run of row reads looked up (or found missing), by key.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct TileMemo<'a> {
+    found: [((i64, i64), Option<&'a [Node]>); 4],
+    len: usize,
+    next: usize,
+}
+
+impl<'a> TileMemo<'a> {
+    /// The tile at `key`, from the memo or looked up (and kept, in place of the oldest).
+    fn get(&mut self, tiles: &'a Tiles, key: (i64, i64)) -> Option<&'a [Node]> {
+        if let Some(&(_, tile)) = self.found[..self.len].iter().find(|(k, _)| *k == key) {
+            return tile;
+        }
+        let tile = tiles.get(&key).map(|t| &t[..]);
+        self.found[self.next] = (key, tile);
+        self.next = (self.next + 1) % self.found.len();
+        self.len = (self.len + 1).min(self.found.len());
+        tile
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -234,6 +269,14 @@ mod tests {
             f.surface_row(j, i, step, &mut out);
             for (k, v) in out.iter().enumerate() {
                 proptest::prop_assert_eq!(*v, f.surface(i + step * k as i64, j), "k {}", k);
+            }
+            // Neighbouring rows through one memo of the tiles (more tiles than it keeps).
+            let mut memo = TileMemo::default();
+            for row in j - 20..j + 20 {
+                f.surface_row_memo(&mut memo, row, i, step, &mut out);
+                for (k, v) in out.iter().enumerate() {
+                    proptest::prop_assert_eq!(*v, f.surface(i + step * k as i64, row), "row {} k {}", row, k);
+                }
             }
         }
     }

@@ -136,6 +136,10 @@ fn a_small_suite_passes_and_writes_its_report() {
         // Inside G3's domain (slip ≥ 0.5 on this soil) the force is within the suite's
         // worst-point tolerance; outside it the emergent force is above LPTPT's (eq. 7's
         // j = i x against the nodes' own slip).
+        // The load cell's net pull is the foot's thrust less the bearings' friction (the
+        // scenario's 0.05 N; the driven carriage hardly accelerates over the window).
+        let friction = f("force_n") - f("load_cell_n");
+        assert!((friction - 0.05).abs() < 0.005, "{p}");
         let error = f("force_n") / f("predicted_force_n") - 1.0;
         if f("slip") >= 0.5 {
             assert!(error.abs() < 0.10, "{p}");
@@ -144,6 +148,12 @@ fn a_small_suite_passes_and_writes_its_report() {
         }
     }
     held_equilibrium_is_lptpt_at_slip_1(&json, &soil, &leg);
+    // The side-by-side table names the sole, the face and the load cell for every model.
+    let summary = std::fs::read_to_string(report.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("| LPTPT total (sole, face) [N] | RFT total (sole, face) [N] | simulated total (sole, face) [N] | load cell [N] |"),
+        "{summary}"
+    );
     assert_eq!(json["pass"], true);
 
     // A generated scenario is an ordinary scenario: `run` accepts it.

@@ -88,6 +88,7 @@ pub(super) fn measure_stroke(
         // The sensor reads the foot's push on it, which is the soil's force on the foot; the
         // soil resists the backward slip, so it is forward (+x) on a slipping foot.
         force_n: w.fx,
+        load_cell_n: -window_mean(&capture.tow, |p| p.0, |p| p.1, w.t0, w.t1).0,
 
         predicted_force_n: e.forces.total(),
         predicted_components_n: [

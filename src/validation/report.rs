@@ -213,17 +213,19 @@ fn chart(c: &Curve) -> Chart {
 }
 
 /// LPTPT, RFT and the simulated testbed side by side, stroke by stroke: the total horizontal
-/// force and the face's part of it, at the measured slip and sinkage.
+/// force with the sole's part (Ho; RFT's plate dragged edgewise) and the face's (Fd + Ff;
+/// RFT's face), at the measured slip and sinkage, and the net pull the carriage's load cell
+/// reads.
 fn models_table(s: &mut String, r: &SuiteResult) {
     if r.strokes.is_empty() {
         return;
     }
-    s.push_str("\n| soil / foot | slip | sinkage [mm] | rake [°] | LPTPT total (face) [N] | RFT total (face) [N] | simulated total (face) [N] |\n");
-    s.push_str("|---|---|---|---|---|---|---|\n");
+    s.push_str("\n| soil / foot | slip | sinkage [mm] | rake [°] | LPTPT total (sole, face) [N] | RFT total (sole, face) [N] | simulated total (sole, face) [N] | load cell [N] |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|\n");
     for (soil, foot, p) in &r.strokes {
-        let lptpt_face = p.predicted_components_n[1] + p.predicted_components_n[3];
+        let [ho, fd, _, ff] = p.predicted_components_n;
         let rft = match (p.rft.total_n, p.rft.face_n) {
-            (Some(t), Some(f)) => format!("{t:.4} ({f:.4})"),
+            (Some(t), Some(f)) => format!("{t:.4} ({:.4}, {f:.4})", t - f),
             _ if p.rft.cohesion_share > crate::terramech::rft_leg::MAX_COHESION_SHARE => {
                 format!(
                     "n/a: cohesion {:.1} % of Reece's force",
@@ -232,15 +234,18 @@ fn models_table(s: &mut String, r: &SuiteResult) {
             }
             _ => "n/a: no measured ζ".to_string(),
         };
-        let sim_face = p.simulated_components_n[1] + p.simulated_components_n[3];
+        let [sim_ho, sim_fd, _, sim_ff] = p.simulated_components_n;
         let _ = writeln!(
             s,
-            "| {soil} / {foot} | {:.3} | {:.3} | {:.0} | {:.4} ({lptpt_face:.4}) | {rft} | {:.4} ({sim_face:.4}) |",
+            "| {soil} / {foot} | {:.3} | {:.3} | {:.0} | {:.4} ({ho:.4}, {:.4}) | {rft} | {:.4} ({sim_ho:.4}, {:.4}) | {:.4} |",
             p.slip,
             p.sinkage_m * 1e3,
             p.rft.stepping_angle_deg,
             p.predicted_force_n,
-            p.force_n
+            fd + ff,
+            p.force_n,
+            sim_fd + sim_ff,
+            p.load_cell_n
         );
     }
 }

@@ -122,6 +122,10 @@ pub struct StrokePoint {
     pub normal_n: f64,
     /// Horizontal force from the F/T sensor [N] (on the foot, opposing its slip: positive).
     pub force_n: f64,
+    /// The carriage's load cell over the window [N]: the drive's force holding the carriage
+    /// back against the foot's thrust (positive holding it back), the net pull a rig reads:
+    /// the F/T force less the bearings' friction and the carriage's inertia.
+    pub load_cell_n: f64,
     /// LPTPT force at the measured slip, sinkage and load [N].
     pub predicted_force_n: f64,
     /// The prediction's components Ho, Fd, Fa, Ff [N].

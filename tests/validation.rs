@@ -413,6 +413,30 @@ fn g3_fails_with_the_face_as_wide_as_the_foot_is_long() {
     assert!(!rft.contains("rect-20x20"), "{stderr}");
 }
 
+// G4: the volume transfer, the soil the sole sweeps and excavates taken but never put down.
+// Only the volume gate sees it, in the suite that moves soil: every stroke of moved_soil
+// loses all it moved (imbalance −1 against 1e-9; unmutated the worst is 6e-15), while the
+// default and RFT suites, which move none (flow 0), pass.
+#[test]
+fn the_volume_gate_fails_with_the_moved_soil_lost() {
+    let (code, stderr) = mutated("moved_soil_lost");
+    assert_eq!(code, Some(1), "{stderr}");
+    let moved = stderr
+        .lines()
+        .find(|l| l.contains("suite 'moved_soil' FAILED:"))
+        .unwrap_or_default();
+    assert!(
+        moved.contains("viking-vl1 / safer-1 / slip 0.90 (volume)"),
+        "{stderr}"
+    );
+    assert!(
+        moved.contains("wong-dry-sand-lll / rect-20x20 / slip 0.05 (volume)"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("suite 'default' FAILED"), "{stderr}");
+    assert!(!stderr.contains("suite 'rft' FAILED"), "{stderr}");
+}
+
 // `validate --help` names every self-test `--mutate` takes.
 #[test]
 fn the_help_names_every_self_test() {

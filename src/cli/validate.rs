@@ -30,7 +30,8 @@ pub struct ValidateArgs {
     perturb: Option<String>,
     /// Change one law of the simulated soil only (G4's discrimination self-test: the gate
     /// must fail): unscaled_shear_modulus, bekker_exponent, rake_plus_10, linear_shear,
-    /// shear_along_motion, wedge_weight_x2, no_flank_friction or face_width_from_length.
+    /// shear_along_motion, wedge_weight_x2, no_flank_friction, face_width_from_length or
+    /// moved_soil_lost.
     #[arg(long, value_name = "NAME", value_parser = parse_mutation)]
     mutate: Option<SimMutation>,
     /// Rewrite each suite's baseline (G2: `baseline/<suite>.json` next to the suite) from

@@ -103,6 +103,7 @@ pub(super) fn measure_stroke(
         predicted_sinkage_m: lyasko::slip_sinkage(z0, state.slip),
         static_sinkage_m: z0,
         samples: w.samples,
+        volume_imbalance: summary.soil_volumes.imbalance(),
         rft: rft_point(soils.get(&r.soil_id)?, r, sinkage)?,
         wall_s: summary.wall_s,
     })

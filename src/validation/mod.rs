@@ -239,8 +239,10 @@ pub fn run_suite(
             curves.push(static_curve(suite, soil, &foot.name, press.map(|(_, _, p)| p)));
         }
     }
-    let pass =
-        curves.iter().all(|c| c.pass) && dynamics.iter().all(|d| d.pass) && equilibria.iter().all(|e| e.pass);
+    let pass = curves.iter().all(|c| c.pass)
+        && dynamics.iter().all(|d| d.pass)
+        && equilibria.iter().all(|e| e.pass)
+        && strokes.iter().all(|(_, _, p)| p.volume_kept());
     Ok(SuiteResult {
         suite: suite.name.clone(),
         self_test: change,

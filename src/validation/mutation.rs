@@ -29,11 +29,14 @@ pub enum SimMutation {
     /// (a swapped axis; SAFER-1's face 10 mm wide instead of 12.5; a square or disc foot's
     /// unchanged).
     FaceWidthFromLength,
+    /// The volume transfer: the soil the sole sweeps and excavates taken but never put down
+    /// (deleted, as before the berm): what only the volume gate sees.
+    MovedSoilLost,
 }
 
 impl SimMutation {
     /// Every mutation, with the name `validate --mutate` takes.
-    pub const ALL: [(SimMutation, &'static str); 8] = [
+    pub const ALL: [(SimMutation, &'static str); 9] = [
         (SimMutation::UnscaledShearModulus, "unscaled_shear_modulus"),
         (SimMutation::BekkerExponent, "bekker_exponent"),
         (SimMutation::RakePlus10, "rake_plus_10"),
@@ -42,6 +45,7 @@ impl SimMutation {
         (SimMutation::WedgeWeight, "wedge_weight_x2"),
         (SimMutation::NoFlankFriction, "no_flank_friction"),
         (SimMutation::FaceWidthFromLength, "face_width_from_length"),
+        (SimMutation::MovedSoilLost, "moved_soil_lost"),
     ];
 
     /// The mutation named `name` ([`SimMutation::ALL`]).
@@ -83,6 +87,10 @@ impl SimMutation {
             },
             SimMutation::FaceWidthFromLength => LawEdits {
                 face_width_from_length: true,
+                ..none
+            },
+            SimMutation::MovedSoilLost => LawEdits {
+                moved_soil_lost: true,
                 ..none
             },
         }

@@ -40,6 +40,7 @@ pub fn markdown(r: &SuiteResult) -> String {
     curves_table(&mut s, r);
     s.push_str(KNOWN_DIFFERENCES);
     models_table(&mut s, r);
+    volume_line(&mut s, r);
     dynamics_table(&mut s, r);
     equilibria_table(&mut s, r);
     let failures = r.failures();
@@ -248,6 +249,27 @@ fn models_table(s: &mut String, r: &SuiteResult) {
             p.load_cell_n
         );
     }
+}
+
+/// The soil's volume balance over the strokes (G1's conservation, gated in every suite).
+fn volume_line(s: &mut String, r: &SuiteResult) {
+    let worst = r
+        .strokes
+        .iter()
+        .map(|(_, _, p)| p.volume_imbalance.abs())
+        .fold(0.0, f64::max);
+    let lost = r.strokes.iter().filter(|(_, _, p)| !p.volume_kept()).count();
+    let _ = writeln!(
+        s,
+        "\nVolume: the soil moved onto nodes against the soil taken to move it, worst |imbalance| {worst:.1e} of the moved volume over {} strokes (tolerance {:.0e}): {}.",
+        r.strokes.len(),
+        super::results::VOLUME_TOLERANCE,
+        if lost == 0 {
+            "kept".to_string()
+        } else {
+            format!("{lost} strokes FAILED")
+        }
+    );
 }
 
 /// File-name form of a curve.

@@ -143,6 +143,10 @@ pub struct StrokePoint {
     pub static_sinkage_m: f64,
     /// Samples averaged (F/T, motion capture).
     pub samples: [usize; 2],
+    /// The soil's volume balance at the stroke's end: the soil moved onto nodes less the soil
+    /// taken to move it, over the larger of the two (0 when none moved). G1's conservation,
+    /// gated in every suite at [`VOLUME_TOLERANCE`].
+    pub volume_imbalance: f64,
     /// Resistive force theory at the measured sinkage beside LPTPT, where it applies.
     pub rft: RftPoint,
     /// Wall-clock time of the run [s].
@@ -329,6 +333,17 @@ pub struct SuiteResult {
     pub pass: bool,
 }
 
+/// The largest |volume imbalance| of a stroke: rounding (the worst measured is 6.1e-15, on
+/// moved_soil; the soil invariants test holds the field to 1e-9 too).
+pub const VOLUME_TOLERANCE: f64 = 1e-9;
+
+impl StrokePoint {
+    /// Whether the soil kept its volume, but for what it compacted.
+    pub fn volume_kept(&self) -> bool {
+        self.volume_imbalance.abs() <= VOLUME_TOLERANCE
+    }
+}
+
 impl SuiteResult {
     /// The names of the curves and runs outside tolerance.
     pub fn failures(&self) -> Vec<String> {
@@ -346,6 +361,8 @@ impl SuiteResult {
         );
         let equilibria = self.equilibria.iter().filter(|e| !e.pass);
         f.extend(equilibria.map(|e| format!("{} (equilibrium)", e.name)));
+        let lost = self.strokes.iter().filter(|(_, _, p)| !p.volume_kept());
+        f.extend(lost.map(|(s, foot, p)| format!("{s} / {foot} / slip {:.2} (volume)", p.slip_set)));
         f
     }
 }

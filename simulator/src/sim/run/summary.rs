@@ -40,6 +40,8 @@ pub struct RunSummary {
     pub strokes: Vec<StrokeSummary>,
     /// Steps of a gait's swings in which the lifted foot touched the soil (0: it cleared).
     pub swing_contact_steps: u64,
+    /// The soil's volume balance at the end of the run [m³].
+    pub soil_volumes: crate::sim::soil_contact::Volumes,
 }
 
 /// One push of the run.
@@ -207,6 +209,7 @@ impl StrokeStats {
             stroke_speed_m_s: control.height * hip_rate,
             strokes,
             swing_contact_steps: self.swing_contacts,
+            soil_volumes: tb.soil_state.field.volumes(),
         }
     }
 }

@@ -49,7 +49,7 @@ impl Node {
 }
 
 /// The field's volume balance [m³] ([`HeightField::volumes`]).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct Volumes {
     /// Σ (pile − s_p) h²: the field's change of volume.
     pub change: f64,
@@ -65,6 +65,18 @@ impl Volumes {
     /// The volume compacted: the plastic sinkage not moved, Σ (s_p − displaced) h².
     pub fn compacted(&self) -> f64 {
         self.deposited - self.change - self.removed
+    }
+
+    /// The soil moved onto nodes less the soil taken to move it, over the larger of the
+    /// moved volumes (0 when none moved): what the bulldozing lost (< 0) or created, which
+    /// a field that only compacts and moves keeps to rounding.
+    pub fn imbalance(&self) -> f64 {
+        let scale = self.moved_abs.max(self.removed);
+        if scale > 0.0 {
+            (self.deposited - self.removed) / scale
+        } else {
+            0.0
+        }
     }
 }
 

@@ -364,6 +364,9 @@ fn move_soil(
 ) {
     let p = input.base;
     let hx = footprint_half_extents(laws, input).0;
+    if laws.lose_moved {
+        return;
+    }
     sweep.deposit(field, stamp, p.x, |y| match laws.foot {
         FootShape::Rectangle { .. } => hx,
         // Clear of a disc's radial ramp (half a spacing wide).

@@ -28,6 +28,8 @@ pub struct LawEdits {
     pub no_flank_friction: bool,
     /// The face's width across travel taken from the foot's length along it (a swapped axis).
     pub face_width_from_length: bool,
+    /// The soil the sole sweeps and excavates taken but never put down (deleted, not moved).
+    pub moved_soil_lost: bool,
 }
 
 impl LawEdits {
@@ -41,6 +43,7 @@ impl LawEdits {
         wedge_weight_factor: 1.0,
         no_flank_friction: false,
         face_width_from_length: false,
+        moved_soil_lost: false,
     };
 }
 
@@ -196,6 +199,7 @@ impl ContactModel {
                 ),
             rake_offset: e.rake_offset,
             flow: self.bulldozing_flow,
+            lose_moved: e.moved_soil_lost,
             tan_repose: self.repose_angle.tan(),
             foot: self.leg.foot,
             spacing: self.node_spacing,
@@ -222,6 +226,8 @@ pub struct ContactLaws {
     pub(super) rake_offset: f64,
     /// The fraction of the swept soil moved on.
     pub(super) flow: f64,
+    /// G4's soil taken and not put down ([`LawEdits::moved_soil_lost`]).
+    pub(super) lose_moved: bool,
     /// tan θ_r of the erosion.
     pub(super) tan_repose: f64,
     pub(super) foot: FootShape,

@@ -264,6 +264,23 @@ impl<'a> TileMemo<'a> {
 mod tests {
     use super::*;
 
+    // The balance's measure: none moved is kept; all taken and none put down is −1; twice
+    // what was taken put down is +0.5 (over the larger of the two); a kept balance is 0.
+    #[test]
+    fn the_volume_imbalance_is_the_lost_share_of_the_moved_soil() {
+        let v = |deposited: f64, removed: f64, moved_abs: f64| Volumes {
+            change: 0.0,
+            deposited,
+            removed,
+            moved_abs,
+        };
+        assert_eq!(v(0.0, 0.0, 0.0).imbalance(), 0.0);
+        assert_eq!(v(0.0, 2e-9, 0.0).imbalance(), -1.0);
+        assert_eq!(v(4e-9, 2e-9, 4e-9).imbalance(), 0.5);
+        assert_eq!(v(2e-9, 2e-9, 3e-9).imbalance(), 0.0);
+        assert_eq!(v(-1e-9, 1e-9, 1e-9).imbalance(), -2.0);
+    }
+
     proptest::proptest! {
         // The row read a tile's run at a time is the nodes read one by one, either way along
         // the row, across tiles, through tiles never created (0) and from negative indices.

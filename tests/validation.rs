@@ -137,7 +137,8 @@ fn a_small_suite_passes_and_writes_its_report() {
         // worst-point tolerance; outside it the emergent force is above LPTPT's (eq. 7's
         // j = i x against the nodes' own slip).
         // The load cell's net pull is the foot's thrust less the bearings' friction (the
-        // scenario's 0.05 N; the driven carriage hardly accelerates over the window).
+        // URDF's rail friction, 0.05 N; the driven carriage hardly accelerates over the
+        // window).
         let friction = f("force_n") - f("load_cell_n");
         assert!((friction - 0.05).abs() < 0.005, "{p}");
         let error = f("force_n") / f("predicted_force_n") - 1.0;
@@ -151,7 +152,7 @@ fn a_small_suite_passes_and_writes_its_report() {
     // The side-by-side table names the sole, the face and the load cell for every model.
     let summary = std::fs::read_to_string(report.join("summary.md")).unwrap();
     assert!(
-        summary.contains("| LPTPT total (sole, face) [N] | RFT total (sole, face) [N] | simulated total (sole, face) [N] | load cell [N] |"),
+        summary.contains("| LPTPT total (sole, face; Fa) [N] | RFT total (sole, face) [N] | simulated total (sole, face) [N] | load cell [N] |"),
         "{summary}"
     );
     assert_eq!(json["pass"], true);
@@ -414,9 +415,10 @@ fn g3_fails_with_the_face_as_wide_as_the_foot_is_long() {
 }
 
 // G4: the volume transfer, the soil the sole sweeps and excavates taken but never put down.
-// Only the volume gate sees it, in the suite that moves soil: every stroke of moved_soil
-// loses all it moved (imbalance −1 against 1e-9; unmutated the worst is 6e-15), while the
-// default and RFT suites, which move none (flow 0), pass.
+// Of the physics gates only the volume gate sees it (G2's baseline flags the moved curves
+// too, as it does any change), in the suite that moves soil: every one of moved_soil's 56
+// strokes loses all it moved (imbalance −1 against 1e-9; unmutated the worst is 6e-15), while
+// the default and RFT suites, which move none (flow 0), pass.
 #[test]
 fn the_volume_gate_fails_with_the_moved_soil_lost() {
     let (code, stderr) = mutated("moved_soil_lost");
@@ -425,10 +427,9 @@ fn the_volume_gate_fails_with_the_moved_soil_lost() {
         .lines()
         .find(|l| l.contains("suite 'moved_soil' FAILED:"))
         .unwrap_or_default();
-    assert!(
-        moved.contains("viking-vl1 / safer-1 / slip 0.90 (volume)"),
-        "{stderr}"
-    );
+    let failed: Vec<&str> = moved.split_once("FAILED: ").unwrap().1.split(", ").collect();
+    assert_eq!(failed.len(), 56, "{moved}");
+    assert!(failed.iter().all(|f| f.ends_with("(volume)")), "{moved}");
     assert!(
         moved.contains("wong-dry-sand-lll / rect-20x20 / slip 0.05 (volume)"),
         "{stderr}"

@@ -88,7 +88,7 @@ pub(super) fn measure_stroke(
         // The sensor reads the foot's push on it, which is the soil's force on the foot; the
         // soil resists the backward slip, so it is forward (+x) on a slipping foot.
         force_n: w.fx,
-        load_cell_n: -window_mean(&capture.tow, |p| p.0, |p| p.1, w.t0, w.t1).0,
+        load_cell_n: load_cell(&capture, &w)?,
 
         predicted_force_n: e.forces.total(),
         predicted_components_n: [
@@ -107,6 +107,18 @@ pub(super) fn measure_stroke(
         rft: rft_point(soils.get(&r.soil_id)?, r, sinkage)?,
         wall_s: summary.wall_s,
     })
+}
+
+/// The load cell's pull over the window [N] (the drive's force on the carriage, reversed).
+fn load_cell(capture: &Capture, w: &Window) -> anyhow::Result<f64> {
+    match window_mean(&capture.tow, |p| p.0, |p| p.1, w.t0, w.t1) {
+        (_, 0) => anyhow::bail!(
+            "no load cell reading in the window {:.3}–{:.3} s: the suite's [sensors] must record it",
+            w.t0,
+            w.t1
+        ),
+        (mean, _) => Ok(-mean),
+    }
 }
 
 /// RFT at the measured `sinkage` [m] and the model's stepping angle, on the soil's record (not

@@ -30,7 +30,7 @@ pub enum SimMutation {
     /// unchanged).
     FaceWidthFromLength,
     /// The volume transfer: the soil the sole sweeps and excavates taken but never put down
-    /// (deleted, as before the berm): what only the volume gate sees.
+    /// (deleted, as before the berm): of the physics gates only the volume gate sees it.
     MovedSoilLost,
 }
 

@@ -215,16 +215,17 @@ fn chart(c: &Curve) -> Chart {
 
 /// LPTPT, RFT and the simulated testbed side by side, stroke by stroke: the total horizontal
 /// force with the sole's part (Ho; RFT's plate dragged edgewise) and the face's (Fd + Ff;
-/// RFT's face), at the measured slip and sinkage, and the net pull the carriage's load cell
-/// reads.
+/// RFT's face), LPTPT's Fa apart (the simulated shank meets no soil; the simulated total's
+/// rest is the sole's tilt), at the measured slip and sinkage, and the net pull the carriage's
+/// load cell reads.
 fn models_table(s: &mut String, r: &SuiteResult) {
     if r.strokes.is_empty() {
         return;
     }
-    s.push_str("\n| soil / foot | slip | sinkage [mm] | rake [°] | LPTPT total (sole, face) [N] | RFT total (sole, face) [N] | simulated total (sole, face) [N] | load cell [N] |\n");
+    s.push_str("\n| soil / foot | slip | sinkage [mm] | rake [°] | LPTPT total (sole, face; Fa) [N] | RFT total (sole, face) [N] | simulated total (sole, face) [N] | load cell [N] |\n");
     s.push_str("|---|---|---|---|---|---|---|---|\n");
     for (soil, foot, p) in &r.strokes {
-        let [ho, fd, _, ff] = p.predicted_components_n;
+        let [ho, fd, fa, ff] = p.predicted_components_n;
         let rft = match (p.rft.total_n, p.rft.face_n) {
             (Some(t), Some(f)) => format!("{t:.4} ({:.4}, {f:.4})", t - f),
             _ if p.rft.cohesion_share > crate::terramech::rft_leg::MAX_COHESION_SHARE => {
@@ -238,7 +239,7 @@ fn models_table(s: &mut String, r: &SuiteResult) {
         let [sim_ho, sim_fd, _, sim_ff] = p.simulated_components_n;
         let _ = writeln!(
             s,
-            "| {soil} / {foot} | {:.3} | {:.3} | {:.0} | {:.4} ({ho:.4}, {:.4}) | {rft} | {:.4} ({sim_ho:.4}, {:.4}) | {:.4} |",
+            "| {soil} / {foot} | {:.3} | {:.3} | {:.0} | {:.4} ({ho:.4}, {:.4}; {fa:.4}) | {rft} | {:.4} ({sim_ho:.4}, {:.4}) | {:.4} |",
             p.slip,
             p.sinkage_m * 1e3,
             p.rft.stepping_angle_deg,
@@ -251,13 +252,14 @@ fn models_table(s: &mut String, r: &SuiteResult) {
     }
 }
 
-/// The soil's volume balance over the strokes (G1's conservation, gated in every suite).
+/// The soil's volume balance over the strokes (G1's conservation, gated at every stroke).
 fn volume_line(s: &mut String, r: &SuiteResult) {
-    let worst = r
-        .strokes
-        .iter()
-        .map(|(_, _, p)| p.volume_imbalance.abs())
-        .fold(0.0, f64::max);
+    if r.strokes.is_empty() {
+        return;
+    }
+    // (a NaN is the worst)
+    let worst = (r.strokes.iter().map(|(_, _, p)| p.volume_imbalance.abs()))
+        .fold(0.0, |w: f64, x| if x.is_nan() || x > w { x } else { w });
     let lost = r.strokes.iter().filter(|(_, _, p)| !p.volume_kept()).count();
     let _ = writeln!(
         s,

@@ -144,8 +144,10 @@ pub struct StrokePoint {
     /// Samples averaged (F/T, motion capture).
     pub samples: [usize; 2],
     /// The soil's volume balance at the stroke's end: the soil moved onto nodes less the soil
-    /// taken to move it, over the larger of the two (0 when none moved). G1's conservation,
-    /// gated in every suite at [`VOLUME_TOLERANCE`].
+    /// taken to move it, over the larger of the two (0 when none moved: a suite at flow 0).
+    /// G1's conservation, gated at every stroke at [`VOLUME_TOLERANCE`]: a bookkeeping
+    /// identity of the bulldozing (both sides are booked from the same sweep), which catches
+    /// soil lost or created on its way, not a wrong amount moved.
     pub volume_imbalance: f64,
     /// Resistive force theory at the measured sinkage beside LPTPT, where it applies.
     pub rft: RftPoint,

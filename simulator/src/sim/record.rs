@@ -287,12 +287,16 @@ mod tests {
         // Batch after batch, each message its own payload: the emptied batches come back (the
         // writer empties one while the next fills), and every message is in the file, in order,
         // with its own bytes (a batch reused with its old headers or data would repeat them).
-        let n = BATCH_MESSAGES * (BATCHES_IN_FLIGHT + 4);
         let payload = |k: usize| [[0, 1, 0, 0], (k as u32).to_le_bytes()].concat();
-        for k in 0..n {
-            rec.record(first, k as f64 * 1e-3, &payload(k)).unwrap();
-            if k % BATCH_MESSAGES == 0 {
-                // Give the writer time to hand batches back.
+        // At least BATCHES_IN_FLIGHT + 4 batches, and on until one has come back (the writer
+        // given a millisecond a batch; bounded, on a machine too busy to let it run).
+        let (mut n, deadline) = (0, std::time::Instant::now() + std::time::Duration::from_secs(10));
+        while n < BATCH_MESSAGES * (BATCHES_IN_FLIGHT + 4)
+            || (rec.reused == 0 && std::time::Instant::now() < deadline)
+        {
+            rec.record(first, n as f64 * 1e-3, &payload(n)).unwrap();
+            n += 1;
+            if n % BATCH_MESSAGES == 0 {
                 std::thread::sleep(std::time::Duration::from_millis(1));
             }
         }

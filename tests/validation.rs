@@ -263,6 +263,12 @@ fn failed_line(stderr: &str) -> &str {
     stderr.lines().find(|l| l.contains("FAILED:")).unwrap_or_default()
 }
 
+/// The verdict line of suite `suite` in `stderr` (empty if it passed).
+fn suite_verdict<'a>(stderr: &'a str, suite: &str) -> &'a str {
+    let tag = format!("suite '{suite}' FAILED:");
+    stderr.lines().find(|l| l.contains(&tag)).unwrap_or_default()
+}
+
 fn mutated(name: &str) -> (Option<i32>, String) {
     let out = cli(&["validate", "--mutate", name, "--quiet"]);
     (
@@ -352,10 +358,7 @@ fn the_face_gate_does_not_see_the_soles_laws() {
         assert_eq!(code, Some(1), "{name}: {stderr}");
         let verdict = failed_line(&stderr);
         assert!(!verdict.contains("/ face"), "{name}: {stderr}");
-        let rft = stderr
-            .lines()
-            .find(|l| l.contains("suite 'rft' FAILED:"))
-            .unwrap_or_default();
+        let rft = suite_verdict(&stderr, "rft");
         assert!(!rft.contains("/ face-rft"), "{name}: {stderr}");
     }
 }
@@ -375,10 +378,7 @@ fn g3_fails_with_the_wedge_twice_as_heavy() {
     assert!(verdict.contains("wong-dry-sand-lll / safer-1 / face"), "{stderr}");
     assert!(!verdict.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
     // The RFT suite's face (RFT's element law) against analytic RFT: ζ doubled is +100 %.
-    let rft = stderr
-        .lines()
-        .find(|l| l.contains("suite 'rft' FAILED:"))
-        .unwrap_or_default();
+    let rft = suite_verdict(&stderr, "rft");
     assert!(rft.contains("poppy-seeds-lp / safer-1 / face-rft"), "{stderr}");
     assert!(rft.contains("poppy-seeds-lp / rect-20x20 / face-rft"), "{stderr}");
 }
@@ -406,10 +406,7 @@ fn g3_fails_with_the_face_as_wide_as_the_foot_is_long() {
         assert!(verdict.contains(curve), "{curve}: {stderr}");
     }
     assert!(!verdict.contains("rect-20x20"), "{stderr}");
-    let rft = stderr
-        .lines()
-        .find(|l| l.contains("suite 'rft' FAILED:"))
-        .unwrap_or_default();
+    let rft = suite_verdict(&stderr, "rft");
     assert!(rft.contains("poppy-seeds-lp / safer-1 / face-rft"), "{stderr}");
     assert!(!rft.contains("rect-20x20"), "{stderr}");
 }
@@ -423,10 +420,7 @@ fn g3_fails_with_the_face_as_wide_as_the_foot_is_long() {
 fn the_volume_gate_fails_with_the_moved_soil_lost() {
     let (code, stderr) = mutated("moved_soil_lost");
     assert_eq!(code, Some(1), "{stderr}");
-    let moved = stderr
-        .lines()
-        .find(|l| l.contains("suite 'moved_soil' FAILED:"))
-        .unwrap_or_default();
+    let moved = suite_verdict(&stderr, "moved_soil");
     let failed: Vec<&str> = moved.split_once("FAILED: ").unwrap().1.split(", ").collect();
     assert_eq!(failed.len(), 56, "{moved}");
     assert!(failed.iter().all(|f| f.ends_with("(volume)")), "{moved}");

@@ -239,11 +239,7 @@ pub fn run_suite(
             curves.push(static_curve(suite, soil, &foot.name, press.map(|(_, _, p)| p)));
         }
     }
-    let pass = curves.iter().all(|c| c.pass)
-        && dynamics.iter().all(|d| d.pass)
-        && equilibria.iter().all(|e| e.pass)
-        && strokes.iter().all(|(_, _, p)| p.volume_kept());
-    Ok(SuiteResult {
+    let mut result = SuiteResult {
         suite: suite.name.clone(),
         self_test: change,
         tolerances: Some(suite.tolerances.clone()),
@@ -253,8 +249,11 @@ pub fn run_suite(
         equilibria,
         scenarios: jobs.into_iter().map(|j| (j.file, j.text)).collect(),
         wall_s: start.elapsed().as_secs_f64(),
-        pass,
-    })
+        pass: false,
+    };
+    // Every gate's verdict, as `failures` names them.
+    result.pass = result.failures().is_empty();
+    Ok(result)
 }
 
 /// The model's soil: the record's, whatever perturbation or mutation the simulated one has.

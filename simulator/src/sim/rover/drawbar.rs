@@ -224,8 +224,8 @@ impl Sums {
 /// LPTPT's drawbar pull and one leg's terms for `record` in `gait` at slip `slip` (clamped to
 /// [0, 1]), sinkage `sinkage` [m] and stepping angle `stepping_angle` [rad] (the vehicle's,
 /// SAFER-1's 90°, or the rake the stance feet pushed with: [`DrawbarPoint::stance_rake`]), on
-/// the model's soil and gravity; `None` on the rigid floor; an error where the model refuses the angle (outside LPTPT's [20°, 90°],
-/// or NaN: no face in the soil).
+/// the model's soil and gravity; `None` on the rigid floor; an error where the model refuses
+/// the angle (outside LPTPT's [20°, 90°], or NaN: no face in the soil).
 pub fn lptpt(
     model: &RoverModel,
     record: &VehicleRecord,

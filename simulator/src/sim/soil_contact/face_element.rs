@@ -85,6 +85,8 @@ impl FaceState {
         let vertical = if reaction * dz <= 0.0 { reaction } else { 0.0 };
         self.vertical = vertical;
 
+        // The reaction applied over this step may have met the foot moving with it.
+        let vertical_slack = (previous_vertical * dz).max(0.0);
         FaceForce {
             x: self.force,
             z: vertical,
@@ -100,9 +102,8 @@ impl FaceState {
             } else {
                 0.0
             },
-            // The reaction applied over this step may have met the foot moving with it.
-            slack: 0.5 * k_step * along * along + (previous_vertical * dz).max(0.0),
-            vertical_slack: (previous_vertical * dz).max(0.0),
+            slack: 0.5 * k_step * along * along + vertical_slack,
+            vertical_slack,
         }
     }
 }

@@ -151,14 +151,14 @@ proptest! {
         prop_assert!((d.resultant - want).abs() <= 1e-12 * want.abs() + 1e-300);
         // Its factors, horizontal share and rupture distance, from the wedge's constants
         // without trigonometry, are McKyes' at its β* (trigonometric) to rounding.
-        let t = reece::factors_at(DraughtModel::Planar2d, &input, d.failure_angle).unwrap();
+        let t = reece::factors_at(DraughtModel::Planar2d, &input, d.failure_angle()).unwrap();
         for (a, b) in [(d.factors.n_gamma, t.n_gamma), (d.factors.n_c, t.n_c), (d.factors.n_q, t.n_q), (d.factors.n_ca, t.n_ca)] {
             prop_assert!((a - b).abs() <= 1e-11 * b.abs().max(1.0), "{a} vs {b}");
         }
         let sa = (input.rake + input.delta).sin();
         prop_assert!((d.horizontal - d.resultant * sa).abs() <= 1e-14 * d.resultant.abs() + 1e-300);
         let cot = |x: f64| if (x - std::f64::consts::FRAC_PI_2).abs() < 1e-15 { 0.0 } else { 1.0 / x.tan() };
-        let r = z * (cot(input.rake) + cot(d.failure_angle));
+        let r = z * (cot(input.rake) + cot(d.failure_angle()));
         prop_assert!((d.rupture_distance - r).abs() <= 1e-11 * r.abs().max(z) + 1e-300, "{} vs {r}", d.rupture_distance);
     }
 }

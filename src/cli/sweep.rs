@@ -172,7 +172,7 @@ impl<'a> Row<'a> {
             soil_force_per_leg_n: f.total(),
             drawbar_pull_n: pr.drawbar_pull,
             required_thrust_n: pr.required_thrust,
-            failure_angle_deg: pr.leg.draught.failure_angle.to_degrees(),
+            failure_angle_deg: pr.leg.draught.failure_angle().to_degrees(),
             rft: p.rft.map(|r| RftRow {
                 rft_zeta_n_m3: r.zeta,
                 rft_cohesion_share: r.cohesion_share,

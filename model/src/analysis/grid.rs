@@ -58,16 +58,16 @@ pub fn drawbar_pull_grid(
             out.push(n * model.forces(load, i, z, cond.surcharge).total());
         }
     } else {
+        // Fd, Fa and Ff depend on sinkage alone (once per column), Ho's slip dependence (one
+        // exp, or a 32-point quadrature for a disc) on slip alone (once per row): a point is
+        // then Ho and the sum.
+        let columns: Vec<_> = sinkages
+            .iter()
+            .map(|&z| model.sinkage_forces(z, cond.surcharge))
+            .collect();
         for &i in slips {
-            // Ho's slip dependence (one exp, or a 32-point quadrature for a disc) once per row.
-            let fraction = model.shear_fraction(i);
-            for &z in sinkages {
-                out.push(
-                    n * model
-                        .forces_at_fraction(load, fraction, z, cond.surcharge)
-                        .total(),
-                );
-            }
+            let ho = model.thrust_at_fraction(load, model.shear_fraction(i));
+            out.extend(columns.iter().map(|c| n * c.with_thrust(ho).total()));
         }
     }
     Ok(out)

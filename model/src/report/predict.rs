@@ -157,7 +157,7 @@ impl DraughtReport {
             model: options.draught.name().to_string(),
             width_m: foot.width(),
             depth_m: p.sinkage,
-            failure_angle_deg: d.failure_angle.to_degrees(),
+            failure_angle_deg: d.failure_angle().to_degrees(),
             n_gamma: d.factors.n_gamma,
             n_c: d.factors.n_c,
             n_q: d.factors.n_q,

@@ -51,14 +51,20 @@ pub fn foot_thrust(
     slip: f64,
     k: f64,
 ) -> f64 {
+    foot_thrust_tan(foot, cohesion, friction_angle.tan(), load, slip, k)
+}
+
+/// [`foot_thrust`] for a friction given as tan φ (a caller that needs tan φ elsewhere too
+/// computes it once).
+pub fn foot_thrust_tan(foot: &FootShape, cohesion: f64, tan_phi: f64, load: f64, slip: f64, k: f64) -> f64 {
     let area = foot.area();
     match *foot {
         FootShape::Rectangle { length, .. } => {
-            mohr_coulomb::max_thrust(area, cohesion, load, friction_angle)
+            mohr_coulomb::max_thrust_tan(area, cohesion, load, tan_phi)
                 * mobilised_fraction(slip * length / k)
         }
         FootShape::Circle { radius } => {
-            let tau_max = mohr_coulomb::shear_strength(cohesion, load / area, friction_angle);
+            let tau_max = mohr_coulomb::shear_strength_tan(cohesion, load / area, tan_phi);
             tau_max * disc_integral(radius, slip, k)
         }
     }

@@ -122,17 +122,12 @@ pub fn evaluate_leg(
 
     // Ho: Mohr–Coulomb + Janosi–Hanamoto over the foot base, K scaled to the foot (eqs. 3–7).
     let k = soil.shear_modulus_at(foot.area());
-    let ho = janosi_hanamoto::foot_thrust(
-        foot,
-        soil.cohesion,
-        soil.friction_angle,
-        state.load,
-        state.slip,
-        k,
-    );
+    // tan φ once, for Mohr–Coulomb here and the wedge's cot φ in the draught.
+    let tan_phi = soil.friction_angle.tan();
+    let ho = janosi_hanamoto::foot_thrust_tan(foot, soil.cohesion, tan_phi, state.load, state.slip, k);
 
     // Fd: Reece's equation on the face the foot presents to the soil (eq. 2).
-    let draught = reece::draught(
+    let draught = reece::draught_tan(
         options.draught,
         &DraughtInput {
             rake: state.stepping_angle,
@@ -145,6 +140,7 @@ pub fn evaluate_leg(
             depth: state.sinkage,
             width: foot.width(),
         },
+        tan_phi,
     )?;
 
     // Fa: Rankine active pressure on the shank's trailing face.

@@ -13,6 +13,29 @@ use super::janosi_hanamoto::{self, mobilised_fraction};
 use super::reece::{self, DraughtInput, DraughtModel, PlanarWedge};
 use super::{FootShape, LegForces, LegGeometry, LegState, ModelOptions, Soil, rankine, side_friction};
 
+/// A leg's forces that depend on sinkage and surcharge alone [N] ([`LegForces`]' but Ho).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SinkageForces {
+    /// Draught Fd.
+    pub draught_fd: f64,
+    /// Active force Fa (signed).
+    pub active_fa: f64,
+    /// Side friction Ff.
+    pub friction_ff: f64,
+}
+
+impl SinkageForces {
+    /// The leg's four forces with Ho = `shear_ho` [N].
+    pub fn with_thrust(&self, shear_ho: f64) -> LegForces {
+        LegForces {
+            shear_ho,
+            draught_fd: self.draught_fd,
+            active_fa: self.active_fa,
+            friction_ff: self.friction_ff,
+        }
+    }
+}
+
 /// The prepared model of one leg (constant; evaluate with [`LegModel::forces`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LegModel {
@@ -58,6 +81,7 @@ impl LegModel {
         };
         reece::check_wedge(&probe)?;
         let ka = rankine::active_coefficient(soil.friction_angle);
+        let tan_phi = soil.friction_angle.tan();
         Ok(LegModel {
             soil: soil.clone(),
             leg: *leg,
@@ -66,11 +90,14 @@ impl LegModel {
             options: *options,
             gamma: soil.unit_weight(gravity),
             k: soil.shear_modulus_at(leg.foot.area()),
-            tan_phi: soil.friction_angle.tan(),
+            tan_phi,
             wedge: match options.draught {
-                DraughtModel::Planar2d => {
-                    PlanarWedge::new(stepping_angle, soil.friction_angle, soil.soil_tool_friction)
-                }
+                DraughtModel::Planar2d => PlanarWedge::with_tan_phi(
+                    stepping_angle,
+                    soil.friction_angle,
+                    tan_phi,
+                    soil.soil_tool_friction,
+                ),
                 DraughtModel::SideCrescent3d => None,
             },
             sin_rake_delta: (stepping_angle + soil.soil_tool_friction).sin(),
@@ -101,10 +128,21 @@ impl LegModel {
 
     /// [`forces`](Self::forces) with the slip given as its [`shear_fraction`](Self::shear_fraction).
     pub fn forces_at_fraction(&self, load: f64, fraction: f64, sinkage: f64, surcharge: f64) -> LegForces {
+        self.sinkage_forces(sinkage, surcharge)
+            .with_thrust(self.thrust_at_fraction(load, fraction))
+    }
+
+    /// Ho [N] at leg load `load` [N] and mobilised fraction `fraction` ([`shear_fraction`](Self::shear_fraction)).
+    pub fn thrust_at_fraction(&self, load: f64, fraction: f64) -> f64 {
+        (self.leg.foot.area() * self.soil.cohesion + load * self.tan_phi) * fraction
+    }
+
+    /// Fd, Fa and Ff [N] at sinkage `sinkage` [m] and surcharge `surcharge` [Pa]: what depends
+    /// on neither load nor slip, so that a grid computes it once per sinkage.
+    pub fn sinkage_forces(&self, sinkage: f64, surcharge: f64) -> SinkageForces {
         let s = &self.soil;
         let foot = &self.leg.foot;
         let z = sinkage;
-        let ho = (foot.area() * s.cohesion + load * self.tan_phi) * fraction;
 
         let w = 0.5 * self.gamma * z + surcharge;
         let weighted = self.gamma * z + s.cohesion + surcharge + s.adhesion > 0.0;
@@ -140,8 +178,7 @@ impl LegModel {
             foot.length(),
         );
 
-        LegForces {
-            shear_ho: ho,
+        SinkageForces {
             draught_fd: fd,
             active_fa: fa,
             friction_ff: ff,

@@ -45,7 +45,7 @@ pub use error::ParamError;
 pub use foot::{FootShape, LegGeometry};
 pub use gait::Gait;
 pub use leg::{LegEvaluation, LegForces, LegState, ModelOptions, evaluate_leg};
-pub use leg_model::LegModel;
+pub use leg_model::{LegModel, SinkageForces};
 pub use reece::DraughtModel;
 pub use soil::Soil;
 pub use vehicle::{Conditions, Prediction, Vehicle, predict};

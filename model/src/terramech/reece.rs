@@ -67,8 +67,8 @@ pub struct DraughtInput {
 pub struct Draught {
     /// Which factors were used.
     pub model: DraughtModel,
-    /// Failure angle β* [rad] that minimises F.
-    pub failure_angle: f64,
+    /// β* as its solver gave it ([`Draught::failure_angle`]).
+    beta: FailureAngle,
     /// The factors at β*.
     pub factors: NFactors,
     /// Resultant F on the face [N].
@@ -84,7 +84,24 @@ pub struct Draught {
 /// log-spiral factors (Hettiaratchi & Reece 1974) are much smaller there. Reports warn past it.
 pub const RUPTURE_WARNING_RATIO: f64 = 10.0;
 
+/// The failure angle β* as its solver found it: the closed form gives cot β*, the search β*
+/// itself. The angle is computed when asked for (one atan2, about an eighth of a leg
+/// evaluation), which a report does and a drawbar-pull study does not.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum FailureAngle {
+    Cot(f64),
+    Radians(f64),
+}
+
 impl Draught {
+    /// Failure angle β* [rad] that minimises F.
+    pub fn failure_angle(&self) -> f64 {
+        match self.beta {
+            FailureAngle::Cot(v) => 1.0f64.atan2(v),
+            FailureAngle::Radians(beta) => beta,
+        }
+    }
+
     /// Whether the wedge is long enough (r/z > [`RUPTURE_WARNING_RATIO`]) to distrust Fd.
     pub fn is_degenerate(&self, depth: f64) -> bool {
         depth > 0.0 && self.rupture_distance > RUPTURE_WARNING_RATIO * depth
@@ -154,14 +171,15 @@ pub fn optimal_failure_angle(model: DraughtModel, input: &DraughtInput) -> f64 {
 /// dG/dv = 0 is the quadratic A₂B₁ v² + 2 A₂B₀ v + (A₁B₀ − A₀B₁) = 0, whose root with
 /// B₁ v + B₀ > 0 is the minimum. (The unweighted case, McKyes' min N_γ, is W = 1, c = c_a = 0.)
 pub fn planar_optimum(input: &DraughtInput) -> Option<f64> {
-    let (_, v) = closed_optimum(input)?;
+    let (_, v) = closed_optimum(input, input.phi.tan())?;
     Some(1.0f64.atan2(v))
 }
 
 /// The wedge of `input` and cot β* of its closed-form optimum ([`planar_optimum`]'s), the
-/// weights those of the objective, or McKyes' min N_γ where all of them vanish.
-fn closed_optimum(input: &DraughtInput) -> Option<(PlanarWedge, f64)> {
-    let wedge = PlanarWedge::new(input.rake, input.phi, input.delta)?;
+/// weights those of the objective, or McKyes' min N_γ where all of them vanish; `tan_phi` is
+/// tan φ of `input`.
+fn closed_optimum(input: &DraughtInput, tan_phi: f64) -> Option<(PlanarWedge, f64)> {
+    let wedge = PlanarWedge::with_tan_phi(input.rake, input.phi, tan_phi, input.delta)?;
     let weighted = input.unit_weight * input.depth + input.cohesion + input.surcharge + input.adhesion > 0.0;
     let (v, _) = if weighted {
         wedge.optimum(
@@ -197,11 +215,17 @@ impl PlanarWedge {
     /// The wedge of a face at rake `rake` in soil with friction `phi` and interface friction
     /// `delta` [rad]; `None` where the closed form does not apply (φ ≈ 0, or no wedge).
     pub fn new(rake: f64, phi: f64, delta: f64) -> Option<PlanarWedge> {
+        PlanarWedge::with_tan_phi(rake, phi, phi.tan(), delta)
+    }
+
+    /// [`PlanarWedge::new`] with tan φ given (`tan_phi`, of `phi`) by a caller that needs it
+    /// elsewhere too.
+    pub fn with_tan_phi(rake: f64, phi: f64, tan_phi: f64, delta: f64) -> Option<PlanarWedge> {
         let beta_max = std::f64::consts::PI - (rake + delta + phi);
         if phi < 1e-6 || beta_max <= 1e-6 {
             return None;
         }
-        let p = 1.0 / phi.tan();
+        let p = 1.0 / tan_phi;
         let (sa, ca) = (rake + delta).sin_cos();
         // The smallest admissible cot β, just inside (0, min(90°, β_max)): at 90°,
         // cot(π/2 (1 − 1e-9)) = tan(π/2 · 1e-9), its argument to rounding; at β_max =
@@ -312,13 +336,12 @@ pub fn physical_beta_max(input: &DraughtInput) -> f64 {
 
 /// Checks that a planar failure wedge exists: α + δ + φ < 180°.
 pub fn check_wedge(input: &DraughtInput) -> Result<(), ParamError> {
-    let sum = (input.rake + input.delta + input.phi).to_degrees();
     if physical_beta_max(input) > 1e-6 {
         Ok(())
     } else {
         Err(ParamError::new(
             "stepping_angle_deg + soil_tool_friction_deg + friction_angle_deg",
-            sum,
+            (input.rake + input.delta + input.phi).to_degrees(),
             "< 180 (otherwise no planar failure wedge exists in front of the leg, McKyes 1985)",
         ))
     }
@@ -417,14 +440,15 @@ fn golden_section(mut a: f64, mut b: f64, tol: f64, f: impl Fn(f64) -> f64) -> f
 
 /// The 2-D draught from the closed-form optimum, its factors, horizontal share and rupture
 /// distance all from the wedge's constants ([`PlanarWedge`]: trigonometry once, and one atan2
-/// for β* itself); `None` where the closed form does not apply (the search decides then).
-fn planar_draught(input: &DraughtInput) -> Option<Draught> {
-    let (wedge, v) = closed_optimum(input)?;
+/// for β* when it is asked for); `None` where the closed form does not apply (the search
+/// decides then). `tan_phi` is tan φ of `input`.
+fn planar_draught(input: &DraughtInput, tan_phi: f64) -> Option<Draught> {
+    let (wedge, v) = closed_optimum(input, tan_phi)?;
     let factors = wedge.factors(v)?;
     let resultant = input.width * input.depth * objective(input, &factors);
     Some(Draught {
         model: DraughtModel::Planar2d,
-        failure_angle: 1.0f64.atan2(v),
+        beta: FailureAngle::Cot(v),
         factors,
         resultant,
         horizontal: resultant * wedge.sin_rake_delta(),
@@ -436,9 +460,15 @@ fn planar_draught(input: &DraughtInput) -> Option<Draught> {
 ///
 /// Errors when no planar wedge exists ([`check_wedge`]).
 pub fn draught(model: DraughtModel, input: &DraughtInput) -> Result<Draught, ParamError> {
+    draught_tan(model, input, input.phi.tan())
+}
+
+/// [`draught`] with tan φ given (`tan_phi`, of `input.phi`) by a caller that needs it
+/// elsewhere too (a leg's Mohr–Coulomb thrust).
+pub fn draught_tan(model: DraughtModel, input: &DraughtInput, tan_phi: f64) -> Result<Draught, ParamError> {
     check_wedge(input)?;
     if model == DraughtModel::Planar2d
-        && let Some(d) = planar_draught(input)
+        && let Some(d) = planar_draught(input, tan_phi)
     {
         return Ok(d);
     }
@@ -454,7 +484,7 @@ pub fn draught(model: DraughtModel, input: &DraughtInput) -> Result<Draught, Par
     let resultant = input.width * input.depth * objective(input, &factors);
     Ok(Draught {
         model,
-        failure_angle: beta,
+        beta: FailureAngle::Radians(beta),
         factors,
         resultant,
         horizontal: resultant * (input.rake + input.delta).sin(),
@@ -542,12 +572,12 @@ mod tests {
             surcharged,
             unweighted,
         ] {
-            let d = planar_draught(&inp).unwrap();
+            let d = planar_draught(&inp, inp.phi.tan()).unwrap();
             let beta = optimal_failure_angle_by_search(DraughtModel::Planar2d, &inp);
             assert!(
-                (d.failure_angle - beta).abs() < 1e-9,
+                (d.failure_angle() - beta).abs() < 1e-9,
                 "{} vs {beta}",
-                d.failure_angle
+                d.failure_angle()
             );
             let f = mckyes::planar_factors(inp.rake, beta, inp.phi, inp.delta).unwrap();
             let want = inp.width * inp.depth * objective(&inp, &f);
@@ -557,7 +587,7 @@ mod tests {
                 d.resultant
             );
             assert!((d.horizontal - d.resultant * (inp.rake + inp.delta).sin()).abs() <= 1e-15 * d.resultant);
-            let r = inp.depth * (mckyes::cot(inp.rake) + mckyes::cot(d.failure_angle));
+            let r = inp.depth * (mckyes::cot(inp.rake) + mckyes::cot(d.failure_angle()));
             assert!(
                 (d.rupture_distance - r).abs() <= 1e-11 * r,
                 "{} vs {r}",

@@ -286,7 +286,7 @@ mod tests {
                         width: 1.0,
                     };
                     let reference = draught(DraughtModel::Planar2d, &input).unwrap();
-                    let f = planar_factors(input.rake, reference.failure_angle, s.phi, s.delta).unwrap();
+                    let f = planar_factors(input.rake, reference.failure_angle(), s.phi, s.delta).unwrap();
                     let by_factors = s.unit_weight * z * z * f.n_gamma + c * z * f.n_c + ca * z * f.n_ca;
                     assert!((reference.resultant - by_factors).abs() < 1e-9 * by_factors);
                     let tag = format!("c {c}, α {rake}, z {z}");
@@ -301,7 +301,7 @@ mod tests {
                         "{tag}"
                     );
                     assert!(
-                        (got.failure_angle - reference.failure_angle).abs() < 1e-3,
+                        (got.failure_angle - reference.failure_angle()).abs() < 1e-3,
                         "{tag}"
                     );
                 }

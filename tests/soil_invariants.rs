@@ -8,8 +8,9 @@ use testbed_sim::data::{SoilDb, VehicleDb};
 use testbed_sim::sim::math::{DQuat, DVec3};
 use testbed_sim::sim::run::{CarriageControl, build};
 use testbed_sim::sim::scenario::{ResolvedScenario, Scenario};
-use testbed_sim::sim::soil_contact::{self, ContactInput, ContactLaws, FootId, SoilState};
+use testbed_sim::sim::soil_contact::{self, ContactInput, ContactLaws, FootId, LawEdits, SoilState};
 use testbed_sim::sim::testbed::{CarriageMode, Testbed, names};
+use testbed_sim::terramech::FootShape;
 use testbed_sim::validation::SimMutation;
 
 const URDF: &str = include_str!("../urdf/testbed.urdf");
@@ -481,5 +482,136 @@ fn the_faces_epsilon_halves_with_the_step() {
         assert!(v1 <= 0.6 * v0, "{soil}: the vertical reaction's ε {v0} → {v1}");
         assert!((fine / coarse - 0.5).abs() < 0.03, "{soil}: {coarse} → {fine}");
         assert!((d1 / d0 - 1.0).abs() < 1e-3, "{soil}: dissipation {d0} → {d1}");
+    }
+}
+
+/// The sole's thrust Ho [N] of `laws` on fresh soil: pressed flat to `depth` [m] at dt [s],
+/// held, then slid back along the rails at 5 mm/s, read when it has slid each of `slides` [m].
+fn sole_after_slides(laws: &ContactLaws, spacing: f64, dt: f64, depth: f64, slides: &[f64]) -> Vec<f64> {
+    let mut soil = SoilState::new(spacing, 1);
+    let poses = press(0.0, depth, dt);
+    normals(laws, &mut soil, FootId(0), &poses);
+    let step = 5e-3 * dt;
+    let mut out = Vec::new();
+    let (mut slid, mut k) = (0.0, 0);
+    for &target in slides {
+        let mut ho = 0.0;
+        while slid < target - 0.5 * step {
+            k += 1;
+            slid = k as f64 * step;
+            soil.tick();
+            let pose = ContactInput {
+                base: DVec3::new(-slid, 0.0, -depth),
+                ..poses[poses.len() - 1]
+            };
+            ho = soil_contact::step(laws, &mut soil, FootId(0), &pose).shear_ho;
+        }
+        out.push(ho);
+    }
+    out
+}
+
+/// The exact kinematic integral of the nodes' own law over a rectangular sole of `width` ×
+/// `length` [m] slid back by `d` [m] over soil of uniform strength `tau_max` [Pa]: a node
+/// under the sole since the press has slid d, one met by the trailing edge since has slid its
+/// distance x from that edge, so Ho = w ∫₀ˡ τ_max (1 − e^(−min(x, d)/K)) dx [N].
+fn kinematic_thrust(width: f64, length: f64, tau_max: f64, k: f64, d: f64) -> f64 {
+    let m = |p: f64| -(-p / k).exp_m1();
+    let run = d.min(length);
+    width * tau_max * (run - k * m(run) + (length - run) * m(d))
+}
+
+/// The sole's Ho against [`kinematic_thrust`] at slides of 0.25 to 4 K and past the sole's
+/// length, on VL1 under SAFER-1's foot, pressed to 5 mm; excavation and bulldozing off, so
+/// that every node carries the same Bekker stress (the check is of the shear's discretisation:
+/// the node grid, the coverage of its edges, the path each node starts and accumulates, the
+/// bristle and its cap). Returns (slide [m], simulated, kinematic) per slide.
+fn sole_against_its_kinematics(spacing_mm: f64, edits: LawEdits) -> Vec<(f64, f64, f64)> {
+    let keys = [
+        ("soil.node_spacing_mm", spacing_mm.into()),
+        ("soil.excavation_rate_per_mm", 0.0.into()),
+        ("soil.bulldozing_flow", 0.0.into()),
+    ];
+    let mut r = scenario("scenarios/braked_level.toml", &keys);
+    // The reference is the soil's own law, whatever edit the simulated soil carries.
+    let laws = r.contact.laws().unwrap();
+    r.contact.edits = edits;
+    let simulated_laws = r.contact.laws().unwrap();
+    let FootShape::Rectangle { length, width } = r.contact.leg.foot else {
+        panic!("SAFER-1's foot is a rectangle");
+    };
+    let (depth, n) = (5e-3f64, &laws.nodes);
+    let tau_max = n.cohesion + n.bekker_k * depth.powf(n.bekker_n) * n.tan_phi;
+    let k = n.shear_k;
+    let slides: Vec<f64> = [0.25 * k, 0.5 * k, k, 2.0 * k, 4.0 * k, 1.5 * length]
+        .into_iter()
+        .collect();
+    let got = sole_after_slides(
+        &simulated_laws,
+        r.contact.node_spacing,
+        r.scenario.dt_s,
+        depth,
+        &slides,
+    );
+    slides
+        .iter()
+        .zip(got)
+        .map(|(&d, ho)| (d, ho, kinematic_thrust(width, length, tau_max, k, d)))
+        .collect()
+}
+
+// The sole's force at low slip against the exact kinematic integral of its own law (issue 26:
+// a consistency check of the simulation with the law it was built from, named so): over
+// slides of a quarter of K to past the sole's length, the nodes' Ho is w ∫ τ_max
+// (1 − e^(−min(x, d)/K)) dx within 4 % at the default spacing of 1.5 mm and 0.5 % at
+// 0.375 mm, two-sided, its error falling by a third or more each time the spacing halves (the
+// discretisation converges to the law, not to something near it). The
+// force–slip curve below slip 0.5 rises through exactly these slides, which G3 does not
+// gate. Catches (asserted below) the G4 linear shear ramp (55 % off at worst) and K not
+// scaled to the foot (Godbole–Alcock left out, 88 %); a node that starts its path where the
+// sole's edge meets its cell rather than its centre, and a path counted twice, fail it too
+// (mutations of the simulator's code, tried by hand: see the commit).
+#[test]
+fn the_soles_shear_is_the_kinematic_integral_of_its_law() {
+    let mut worst = Vec::new();
+    for spacing in [1.5, 0.75, 0.375] {
+        let rows = sole_against_its_kinematics(spacing, LawEdits::NONE);
+        let err = rows.iter().map(|r| (r.1 / r.2 - 1.0).abs()).fold(0.0, f64::max);
+        eprintln!("spacing {spacing} mm: worst {:.3} %", 100.0 * err);
+        for (d, got, want) in &rows {
+            eprintln!(
+                "  d {:.3} mm: {got:.5} N vs {want:.5} N ({:+.3} %)",
+                d * 1e3,
+                100.0 * (got / want - 1.0)
+            );
+        }
+        worst.push(err);
+    }
+    // Measured 2026-12-24: 3.07, 0.80 and 0.32 % (spacings 1.5, 0.75, 0.375 mm).
+    assert!(worst[0] < 0.04 && worst[2] < 0.005, "{worst:?}");
+    assert!(
+        worst[1] < 0.67 * worst[0] && worst[2] < 0.67 * worst[1],
+        "the error does not shrink with the spacing: {worst:?}"
+    );
+    for (name, edits) in [
+        (
+            "linear shear",
+            LawEdits {
+                linear_shear: true,
+                ..LawEdits::NONE
+            },
+        ),
+        (
+            "K unscaled",
+            LawEdits {
+                unscaled_shear_modulus: true,
+                ..LawEdits::NONE
+            },
+        ),
+    ] {
+        let rows = sole_against_its_kinematics(1.5, edits);
+        let err = rows.iter().map(|r| (r.1 / r.2 - 1.0).abs()).fold(0.0, f64::max);
+        eprintln!("{name}: worst {:.3} %", 100.0 * err);
+        assert!(err > 0.1, "{name} went unseen: {rows:?}");
     }
 }

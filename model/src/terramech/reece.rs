@@ -558,6 +558,26 @@ mod tests {
     // horizontal share and rupture distance by their definitions; where the minimum sits on
     // β = 90° (a cohesive soil at a small rake and depth) the closed form declines, and the
     // smallest admissible cot β is cot β_max nudged inside.
+    // Where the search decides (the 3-D factors; φ = 0, where the closed form does not
+    // apply), the draught reports the search's β* and the rupture distance at it.
+    #[test]
+    fn the_searched_failure_angle_is_reported() {
+        for (model, inp) in [
+            (DraughtModel::SideCrescent3d, input(75.0, 30.0, 15.0, 50.0, 0.008)),
+            (DraughtModel::Planar2d, input(90.0, 0.0, 0.0, 1600.0, 0.01)),
+        ] {
+            let d = draught(model, &inp).unwrap();
+            let beta = optimal_failure_angle(model, &inp);
+            assert!(
+                beta > 0.1 && beta < std::f64::consts::FRAC_PI_2,
+                "{model:?}: {beta}"
+            );
+            assert_eq!(d.failure_angle(), beta, "{model:?}");
+            let r = inp.depth * (mckyes::cot(inp.rake) + mckyes::cot(beta));
+            assert_eq!(d.rupture_distance, r, "{model:?}");
+        }
+    }
+
     #[test]
     fn the_closed_form_draught_is_the_searchs() {
         let surcharged = DraughtInput {

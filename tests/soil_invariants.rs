@@ -485,9 +485,16 @@ fn the_faces_epsilon_halves_with_the_step() {
     }
 }
 
-/// The sole's thrust Ho [N] of `laws` on fresh soil: pressed flat to `depth` [m] at dt [s],
-/// held, then slid back along the rails at 5 mm/s, read when it has slid each of `slides` [m].
-fn sole_after_slides(laws: &ContactLaws, spacing: f64, dt: f64, depth: f64, slides: &[f64]) -> Vec<f64> {
+/// The sole's thrust Ho and the soil's normal force [N] of `laws` on fresh soil: pressed flat
+/// to `depth` [m] at dt [s], held, then slid back along the rails at 5 mm/s, read when it has
+/// slid each of `slides` [m].
+fn sole_after_slides(
+    laws: &ContactLaws,
+    spacing: f64,
+    dt: f64,
+    depth: f64,
+    slides: &[f64],
+) -> Vec<(f64, f64)> {
     let mut soil = SoilState::new(spacing, 1);
     let poses = press(0.0, depth, dt);
     normals(laws, &mut soil, FootId(0), &poses);
@@ -495,7 +502,7 @@ fn sole_after_slides(laws: &ContactLaws, spacing: f64, dt: f64, depth: f64, slid
     let mut out = Vec::new();
     let (mut slid, mut k) = (0.0, 0);
     for &target in slides {
-        let mut ho = 0.0;
+        let mut read = (0.0, 0.0);
         while slid < target - 0.5 * step {
             k += 1;
             slid = k as f64 * step;
@@ -504,9 +511,10 @@ fn sole_after_slides(laws: &ContactLaws, spacing: f64, dt: f64, depth: f64, slid
                 base: DVec3::new(-slid, 0.0, -depth),
                 ..poses[poses.len() - 1]
             };
-            ho = soil_contact::step(laws, &mut soil, FootId(0), &pose).shear_ho;
+            let f = soil_contact::step(laws, &mut soil, FootId(0), &pose);
+            read = (f.shear_ho, f.normal());
         }
-        out.push(ho);
+        out.push(read);
     }
     out
 }
@@ -556,7 +564,7 @@ fn sole_against_its_kinematics(spacing_mm: f64, edits: LawEdits) -> Vec<(f64, f6
     slides
         .iter()
         .zip(got)
-        .map(|(&d, ho)| (d, ho, kinematic_thrust(width, length, tau_max, k, d)))
+        .map(|(&d, (ho, _))| (d, ho, kinematic_thrust(width, length, tau_max, k, d)))
         .collect()
 }
 
@@ -614,4 +622,100 @@ fn the_soles_shear_is_the_kinematic_integral_of_its_law() {
         eprintln!("{name}: worst {:.3} %", 100.0 * err);
         assert!(err > 0.1, "{name} went unseen: {rows:?}");
     }
+}
+
+/// The excavation's exact kinematic integral: the normal force [N] a rectangular sole of
+/// `width` × `length` [m] held at sinkage `z` [m] still carries after sliding back by `d` [m],
+/// each node's column z − e excavated at Δe = κ_s (z − e) Δj_p, so e = z (1 − e^(−κ_s j_p)),
+/// with j_p = p − K m(p)/r_s its plastic slip (the path p = min(x, d) less the bristle's
+/// elastic part τ/G at the cap), and σ = k (z − e)ⁿ. Simpson's rule, 2000 intervals.
+fn kinematic_normal(laws: &ContactLaws, width: f64, length: f64, z: f64, d: f64) -> f64 {
+    let n = &laws.nodes;
+    let m = |p: f64| -(-p / n.shear_k).exp_m1();
+    let sigma = |p: f64| {
+        let plastic = (p - n.shear_k * m(p) / n.stiffness_ratio).max(0.0);
+        n.bekker_k * (z * (-n.excavation * plastic).exp()).powf(n.bekker_n)
+    };
+    let run = d.min(length);
+    let intervals = 2000;
+    let h = run / intervals as f64;
+    let simpson: f64 = (0..=intervals)
+        .map(|i| {
+            let w = if i == 0 || i == intervals {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            w * sigma(i as f64 * h)
+        })
+        .sum::<f64>()
+        * h
+        / 3.0;
+    width * (simpson + (length - run) * sigma(d))
+}
+
+// The slip sinkage's process against its own kinematics (issue 26: a consistency check of
+// the excavation with the law it was built from): SAFER-1's sole held 5 mm deep in VL1 and
+// slid back, the soil moving nothing on (flow 0), loses the normal force that the excavated
+// columns no longer carry, as `kinematic_normal` integrates it, within 1.5 % at the default
+// spacing and 0.5 % at 0.375 mm (two-sided), over slides of K/4 to past the sole's length.
+// In a stroke the leg's servo holds the load, so the foot sinks to recover this loss: the
+// slip sinkage. Measured 2026-12-24: 0.58, 0.13 and 0.095 % at 1.5, 0.75 and 0.375 mm. Fails
+// with no excavation (98 %, asserted); tried by hand on the simulator's code: the whole depth z
+// excavated rather than the column left (37 %), the stress not reduced by the excavated
+// column (98 %), and the excavation driven by the path rather than the plastic slip (1.2 %,
+// caught by the 0.5 % bound at the finest spacing only).
+#[test]
+fn the_soles_excavation_is_the_kinematic_integral_of_its_law() {
+    let run = |spacing: f64, edits: LawEdits, rate_per_mm: Option<f64>| {
+        let mut keys = vec![
+            ("soil.node_spacing_mm", spacing.into()),
+            ("soil.bulldozing_flow", 0.0.into()),
+        ];
+        if let Some(rate) = rate_per_mm {
+            keys.push(("soil.excavation_rate_per_mm", rate.into()));
+        }
+        let reference = scenario("scenarios/braked_level.toml", &keys[..2]);
+        let laws = reference.contact.laws().unwrap();
+        let mut r = scenario("scenarios/braked_level.toml", &keys);
+        r.contact.edits = edits;
+        let FootShape::Rectangle { length, width } = r.contact.leg.foot else {
+            panic!("SAFER-1's foot is a rectangle");
+        };
+        let (depth, k) = (5e-3, laws.nodes.shear_k);
+        let slides = [0.25 * k, k, 4.0 * k, length, 1.5 * length];
+        let got = sole_after_slides(
+            &r.contact.laws().unwrap(),
+            r.contact.node_spacing,
+            r.scenario.dt_s,
+            depth,
+            &slides,
+        );
+        let rows: Vec<(f64, f64, f64)> = slides
+            .iter()
+            .zip(got)
+            .map(|(&d, (_, normal))| (d, normal, kinematic_normal(&laws, width, length, depth, d)))
+            .collect();
+        let worst = rows.iter().map(|r| (r.1 / r.2 - 1.0).abs()).fold(0.0, f64::max);
+        (worst, rows)
+    };
+    let mut worst = Vec::new();
+    for spacing in [1.5, 0.75, 0.375] {
+        let (err, rows) = run(spacing, LawEdits::NONE, None);
+        eprintln!("spacing {spacing} mm: worst {:.3} %", 100.0 * err);
+        for (d, got, want) in &rows {
+            eprintln!(
+                "  d {:.3} mm: {got:.5} N vs {want:.5} N ({:+.3} %)",
+                d * 1e3,
+                100.0 * (got / want - 1.0)
+            );
+        }
+        worst.push(err);
+    }
+    assert!(worst[0] < 0.015 && worst[2] < 0.005, "{worst:?}");
+    let (err, rows) = run(1.5, LawEdits::NONE, Some(0.0));
+    eprintln!("no excavation: worst {:.3} %: {rows:?}", 100.0 * err);
+    assert!(err > 0.1, "no excavation went unseen: {rows:?}");
 }

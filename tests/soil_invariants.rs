@@ -519,14 +519,38 @@ fn sole_after_slides(
     out
 }
 
-/// The exact kinematic integral of the nodes' own law over a rectangular sole of `width` ×
-/// `length` [m] slid back by `d` [m] over soil of uniform strength `tau_max` [Pa]: a node
-/// under the sole since the press has slid d, one met by the trailing edge since has slid its
-/// distance x from that edge, so Ho = w ∫₀ˡ τ_max (1 − e^(−min(x, d)/K)) dx [N].
-fn kinematic_thrust(width: f64, length: f64, tau_max: f64, k: f64, d: f64) -> f64 {
+/// The exact kinematic integral of the nodes' own law over a sole of shape `foot` slid back
+/// by `d` [m] over soil of uniform strength `tau_max` [Pa]: along each chord of the sole (of
+/// length L across its width), a node under the sole since the press has slid d, one met by
+/// the trailing edge since has slid its distance x from that edge (the sole is convex), so
+/// Ho = ∫ τ_max ∫₀ᴸ (1 − e^(−min(x, d)/K)) dx dy [N]. A disc by Simpson's rule on y = R sin θ.
+fn kinematic_thrust(foot: FootShape, tau_max: f64, k: f64, d: f64) -> f64 {
     let m = |p: f64| -(-p / k).exp_m1();
-    let run = d.min(length);
-    width * tau_max * (run - k * m(run) + (length - run) * m(d))
+    let chord = |length: f64| {
+        let run = d.min(length);
+        run - k * m(run) + (length - run) * m(d)
+    };
+    match foot {
+        FootShape::Rectangle { length, width } => width * tau_max * chord(length),
+        FootShape::Circle { radius } => {
+            let intervals = 4000;
+            let h = std::f64::consts::PI / intervals as f64;
+            let sum: f64 = (0..=intervals)
+                .map(|i| {
+                    let theta = -std::f64::consts::FRAC_PI_2 + i as f64 * h;
+                    let w = if i == 0 || i == intervals {
+                        1.0
+                    } else if i % 2 == 1 {
+                        4.0
+                    } else {
+                        2.0
+                    };
+                    w * chord(2.0 * radius * theta.cos()) * radius * theta.cos()
+                })
+                .sum();
+            tau_max * sum * h / 3.0
+        }
+    }
 }
 
 /// The sole's Ho against [`kinematic_thrust`] at slides of 0.25 to 4 K and past the sole's
@@ -534,19 +558,29 @@ fn kinematic_thrust(width: f64, length: f64, tau_max: f64, k: f64, d: f64) -> f6
 /// that every node carries the same Bekker stress (the check is of the shear's discretisation:
 /// the node grid, the coverage of its edges, the path each node starts and accumulates, the
 /// bristle and its cap). Returns (slide [m], simulated, kinematic) per slide.
-fn sole_against_its_kinematics(spacing_mm: f64, edits: LawEdits) -> Vec<(f64, f64, f64)> {
-    let keys = [
+fn sole_against_its_kinematics(spacing_mm: f64, edits: LawEdits, disc: bool) -> Vec<(f64, f64, f64)> {
+    let mut keys = vec![
         ("soil.node_spacing_mm", spacing_mm.into()),
         ("soil.excavation_rate_per_mm", 0.0.into()),
         ("soil.bulldozing_flow", 0.0.into()),
     ];
+    if disc {
+        // A 6 mm disc (113 mm², SAFER-1's sole is 125 mm²) on SAFER-1's shank.
+        let foot: toml::Table = toml::from_str(
+            "shape = \"circle\"\nradius_mm = 6.0\nleg_width_mm = 2.0\nstepping_angle_deg = 90.0",
+        )
+        .unwrap();
+        keys.push(("foot", foot.into()));
+    }
     let mut r = scenario("scenarios/braked_level.toml", &keys);
     // The reference is the soil's own law, whatever edit the simulated soil carries.
     let laws = r.contact.laws().unwrap();
     r.contact.edits = edits;
     let simulated_laws = r.contact.laws().unwrap();
-    let FootShape::Rectangle { length, width } = r.contact.leg.foot else {
-        panic!("SAFER-1's foot is a rectangle");
+    let foot = r.contact.leg.foot;
+    let length = match foot {
+        FootShape::Rectangle { length, .. } => length,
+        FootShape::Circle { radius } => 2.0 * radius,
     };
     let (depth, n) = (5e-3f64, &laws.nodes);
     let tau_max = n.cohesion + n.bekker_k * depth.powf(n.bekker_n) * n.tan_phi;
@@ -564,43 +598,49 @@ fn sole_against_its_kinematics(spacing_mm: f64, edits: LawEdits) -> Vec<(f64, f6
     slides
         .iter()
         .zip(got)
-        .map(|(&d, (ho, _))| (d, ho, kinematic_thrust(width, length, tau_max, k, d)))
+        .map(|(&d, (ho, _))| (d, ho, kinematic_thrust(foot, tau_max, k, d)))
         .collect()
 }
 
 // The sole's force at low slip against the exact kinematic integral of its own law (issue 26:
 // a consistency check of the simulation with the law it was built from, named so): over
-// slides of a quarter of K to past the sole's length, the nodes' Ho is w ∫ τ_max
-// (1 − e^(−min(x, d)/K)) dx within 4 % at the default spacing of 1.5 mm and 0.5 % at
-// 0.375 mm, two-sided, its error falling by a third or more each time the spacing halves (the
-// discretisation converges to the law, not to something near it). The
-// force–slip curve below slip 0.5 rises through exactly these slides, which G3 does not
-// gate. Catches (asserted below) the G4 linear shear ramp (55 % off at worst) and K not
-// scaled to the foot (Godbole–Alcock left out, 88 %); a node that starts its path where the
-// sole's edge meets its cell rather than its centre, and a path counted twice, fail it too
-// (mutations of the simulator's code, tried by hand: see the commit).
+// slides of a quarter of K to past the sole's length, the nodes' Ho is ∫ τ_max
+// (1 − e^(−min(x, d)/K)) dx dy, two-sided, for SAFER-1's rectangle within 4 % at the default
+// spacing of 1.5 mm and 0.5 % at 0.375 mm, for a 6 mm disc within 3 % and 1 %, the error
+// falling by a third or more each time the spacing halves (the discretisation converges to
+// the law, not to something near it). The force–slip curve below slip 0.5 rises through
+// exactly these slides, which G3 does not gate. Catches (asserted below) the G4 linear shear
+// ramp (55 % off at worst) and K not scaled to the foot (Godbole–Alcock left out, 88 %); a
+// node that starts its path where the sole's edge meets its cell rather than its centre, and
+// a path counted twice, fail it too (mutations of the simulator's code, tried by hand).
 #[test]
 fn the_soles_shear_is_the_kinematic_integral_of_its_law() {
-    let mut worst = Vec::new();
-    for spacing in [1.5, 0.75, 0.375] {
-        let rows = sole_against_its_kinematics(spacing, LawEdits::NONE);
-        let err = rows.iter().map(|r| (r.1 / r.2 - 1.0).abs()).fold(0.0, f64::max);
-        eprintln!("spacing {spacing} mm: worst {:.3} %", 100.0 * err);
-        for (d, got, want) in &rows {
-            eprintln!(
-                "  d {:.3} mm: {got:.5} N vs {want:.5} N ({:+.3} %)",
-                d * 1e3,
-                100.0 * (got / want - 1.0)
-            );
+    for disc in [false, true] {
+        let mut worst = Vec::new();
+        for spacing in [1.5, 0.75, 0.375] {
+            let rows = sole_against_its_kinematics(spacing, LawEdits::NONE, disc);
+            let err = rows.iter().map(|r| (r.1 / r.2 - 1.0).abs()).fold(0.0, f64::max);
+            eprintln!("spacing {spacing} mm: worst {:.3} %", 100.0 * err);
+            for (d, got, want) in &rows {
+                eprintln!(
+                    "  d {:.3} mm: {got:.5} N vs {want:.5} N ({:+.3} %)",
+                    d * 1e3,
+                    100.0 * (got / want - 1.0)
+                );
+            }
+            worst.push(err);
         }
-        worst.push(err);
+        eprintln!("disc {disc}: {worst:?}");
+        // Measured 2026-12-24 at spacings 1.5, 0.75, 0.375 mm: SAFER-1's rectangle 3.07, 0.80,
+        // 0.32 %; the 6 mm disc 2.24, 1.27, 0.79 %, converging at first order only (the
+        // rectangle faster) and high by 0.8–1.6 % once saturated.
+        let (coarse, fine) = if disc { (0.03, 0.01) } else { (0.04, 0.005) };
+        assert!(worst[0] < coarse && worst[2] < fine, "disc {disc}: {worst:?}");
+        assert!(
+            worst[1] < 0.67 * worst[0] && worst[2] < 0.67 * worst[1],
+            "the error does not shrink with the spacing: {worst:?}"
+        );
     }
-    // Measured 2026-12-24: 3.07, 0.80 and 0.32 % (spacings 1.5, 0.75, 0.375 mm).
-    assert!(worst[0] < 0.04 && worst[2] < 0.005, "{worst:?}");
-    assert!(
-        worst[1] < 0.67 * worst[0] && worst[2] < 0.67 * worst[1],
-        "the error does not shrink with the spacing: {worst:?}"
-    );
     for (name, edits) in [
         (
             "linear shear",
@@ -617,7 +657,7 @@ fn the_soles_shear_is_the_kinematic_integral_of_its_law() {
             },
         ),
     ] {
-        let rows = sole_against_its_kinematics(1.5, edits);
+        let rows = sole_against_its_kinematics(1.5, edits, false);
         let err = rows.iter().map(|r| (r.1 / r.2 - 1.0).abs()).fold(0.0, f64::max);
         eprintln!("{name}: worst {:.3} %", 100.0 * err);
         assert!(err > 0.1, "{name} went unseen: {rows:?}");

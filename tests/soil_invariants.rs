@@ -519,10 +519,26 @@ fn sole_after_slides(
     out
 }
 
+/// The largest |simulated / kinematic − 1| of `rows` (slide [m], simulated, kinematic), each
+/// row printed under `label`.
+fn worst_of(label: &str, rows: &[(f64, f64, f64)]) -> f64 {
+    let err = rows.iter().map(|r| (r.1 / r.2 - 1.0).abs()).fold(0.0, f64::max);
+    eprintln!("{label}: worst {:.3} %", 100.0 * err);
+    for (d, got, want) in rows {
+        eprintln!(
+            "  d {:.3} mm: {got:.5} N vs {want:.5} N ({:+.3} %)",
+            d * 1e3,
+            100.0 * (got / want - 1.0)
+        );
+    }
+    err
+}
+
 /// The exact kinematic integral of the nodes' own law over a sole of shape `foot` slid back
 /// by `d` [m] over soil of uniform strength `tau_max` [Pa]: along each chord of the sole (of
-/// length L across its width), a node under the sole since the press has slid d, one met by
-/// the trailing edge since has slid its distance x from that edge (the sole is convex), so
+/// length L across its width), a node under the sole since the press has slid d, one met
+/// since by the edge that runs onto fresh soil (the rear one, leading the slide back) has
+/// slid its distance x from that edge (the sole is convex), so
 /// Ho = ∫ τ_max ∫₀ᴸ (1 − e^(−min(x, d)/K)) dx dy [N]. A disc by Simpson's rule on y = R sin θ.
 fn kinematic_thrust(foot: FootShape, tau_max: f64, k: f64, d: f64) -> f64 {
     let m = |p: f64| -(-p / k).exp_m1();
@@ -607,8 +623,10 @@ fn sole_against_its_kinematics(spacing_mm: f64, edits: LawEdits, disc: bool) -> 
 // slides of a quarter of K to past the sole's length, the nodes' Ho is ∫ τ_max
 // (1 − e^(−min(x, d)/K)) dx dy, two-sided, for SAFER-1's rectangle within 4 % at the default
 // spacing of 1.5 mm and 0.5 % at 0.375 mm, for a 6 mm disc within 3 % and 1 %, the error
-// falling by a third or more each time the spacing halves (the discretisation converges to
-// the law, not to something near it). The force–slip curve below slip 0.5 rises through
+// falling by a third or more each time the spacing halves (for the rectangle, converging to
+// the law; the disc's saturated excess falls more slowly, 1.6 to 0.8 % over a fourfold
+// refinement, and is a known bias of its edge nodes, not shown to vanish). The force–slip
+// curve below slip 0.5 rises through
 // exactly these slides, which G3 does not gate. Catches (asserted below) the G4 linear shear
 // ramp (55 % off at worst) and K not scaled to the foot (Godbole–Alcock left out, 88 %); a
 // node that starts its path where the sole's edge meets its cell rather than its centre, and
@@ -619,16 +637,7 @@ fn the_soles_shear_is_the_kinematic_integral_of_its_law() {
         let mut worst = Vec::new();
         for spacing in [1.5, 0.75, 0.375] {
             let rows = sole_against_its_kinematics(spacing, LawEdits::NONE, disc);
-            let err = rows.iter().map(|r| (r.1 / r.2 - 1.0).abs()).fold(0.0, f64::max);
-            eprintln!("spacing {spacing} mm: worst {:.3} %", 100.0 * err);
-            for (d, got, want) in &rows {
-                eprintln!(
-                    "  d {:.3} mm: {got:.5} N vs {want:.5} N ({:+.3} %)",
-                    d * 1e3,
-                    100.0 * (got / want - 1.0)
-                );
-            }
-            worst.push(err);
+            worst.push(worst_of(&format!("spacing {spacing} mm"), &rows));
         }
         eprintln!("disc {disc}: {worst:?}");
         // Measured 2026-12-24 at spacings 1.5, 0.75, 0.375 mm: SAFER-1's rectangle 3.07, 0.80,
@@ -658,13 +667,14 @@ fn the_soles_shear_is_the_kinematic_integral_of_its_law() {
         ),
     ] {
         let rows = sole_against_its_kinematics(1.5, edits, false);
-        let err = rows.iter().map(|r| (r.1 / r.2 - 1.0).abs()).fold(0.0, f64::max);
-        eprintln!("{name}: worst {:.3} %", 100.0 * err);
+        let err = worst_of(name, &rows);
         assert!(err > 0.1, "{name} went unseen: {rows:?}");
     }
 }
 
-/// The excavation's exact kinematic integral: the normal force [N] a rectangular sole of
+/// The excavation's exact kinematic integral: the normal force [N] (all of it on the sole
+/// where, as on VL1 under a vertical face, δ = 0 and the face carries no vertical reaction,
+/// and at fixed depth the damper none) a rectangular sole of
 /// `width` × `length` [m] held at sinkage `z` [m] still carries after sliding back by `d` [m],
 /// each node's column z − e excavated at Δe = κ_s (z − e) Δj_p, so e = z (1 − e^(−κ_s j_p)),
 /// with j_p = p − K m(p)/r_s its plastic slip (the path p = min(x, d) less the bristle's
@@ -709,7 +719,7 @@ fn kinematic_normal(laws: &ContactLaws, width: f64, length: f64, z: f64, d: f64)
 // caught by the 0.5 % bound at the finest spacing only).
 #[test]
 fn the_soles_excavation_is_the_kinematic_integral_of_its_law() {
-    let run = |spacing: f64, edits: LawEdits, rate_per_mm: Option<f64>| {
+    let run = |spacing: f64, rate_per_mm: Option<f64>| {
         let mut keys = vec![
             ("soil.node_spacing_mm", spacing.into()),
             ("soil.bulldozing_flow", 0.0.into()),
@@ -719,8 +729,8 @@ fn the_soles_excavation_is_the_kinematic_integral_of_its_law() {
         }
         let reference = scenario("scenarios/braked_level.toml", &keys[..2]);
         let laws = reference.contact.laws().unwrap();
-        let mut r = scenario("scenarios/braked_level.toml", &keys);
-        r.contact.edits = edits;
+        // The reference is the soil's own excavation rate, whatever the run's.
+        let r = scenario("scenarios/braked_level.toml", &keys);
         let FootShape::Rectangle { length, width } = r.contact.leg.foot else {
             panic!("SAFER-1's foot is a rectangle");
         };
@@ -738,24 +748,16 @@ fn the_soles_excavation_is_the_kinematic_integral_of_its_law() {
             .zip(got)
             .map(|(&d, (_, normal))| (d, normal, kinematic_normal(&laws, width, length, depth, d)))
             .collect();
-        let worst = rows.iter().map(|r| (r.1 / r.2 - 1.0).abs()).fold(0.0, f64::max);
-        (worst, rows)
+        rows
     };
-    let mut worst = Vec::new();
-    for spacing in [1.5, 0.75, 0.375] {
-        let (err, rows) = run(spacing, LawEdits::NONE, None);
-        eprintln!("spacing {spacing} mm: worst {:.3} %", 100.0 * err);
-        for (d, got, want) in &rows {
-            eprintln!(
-                "  d {:.3} mm: {got:.5} N vs {want:.5} N ({:+.3} %)",
-                d * 1e3,
-                100.0 * (got / want - 1.0)
-            );
-        }
-        worst.push(err);
-    }
+    let worst: Vec<f64> = [1.5, 0.75, 0.375]
+        .iter()
+        .map(|&spacing| worst_of(&format!("spacing {spacing} mm"), &run(spacing, None)))
+        .collect();
     assert!(worst[0] < 0.015 && worst[2] < 0.005, "{worst:?}");
-    let (err, rows) = run(1.5, LawEdits::NONE, Some(0.0));
-    eprintln!("no excavation: worst {:.3} %: {rows:?}", 100.0 * err);
-    assert!(err > 0.1, "no excavation went unseen: {rows:?}");
+    let rows = run(1.5, Some(0.0));
+    assert!(
+        worst_of("no excavation", &rows) > 0.1,
+        "no excavation went unseen: {rows:?}"
+    );
 }

@@ -1,7 +1,8 @@
 //! Design grids: the drawbar pull of many (soil, vehicle) designs over slip × sinkage, fast.
 //!
-//! Each (soil, vehicle) is validated once and prepared once as a [`LegModel`]; its grid of
-//! points then costs one prepared evaluation each. Every value equals
+//! Each (soil, vehicle) is validated once and prepared once as a [`LegModel`]; over its grid,
+//! Fd, Fa and Ff are evaluated once per sinkage and Ho's slip dependence once per slip, so a
+//! point costs one Ho and the sum. Every value equals
 //! [`predict`](crate::terramech::predict)'s drawbar pull at the same inputs (tests check this
 //! to 1e-12), so a grid is a faster way to the same numbers, not another model.
 

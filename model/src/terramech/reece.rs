@@ -554,10 +554,6 @@ mod tests {
         }
     }
 
-    // The closed-form draught is the search's: β* to 1e-9 rad, the force to 1e-12, its
-    // horizontal share and rupture distance by their definitions; where the minimum sits on
-    // β = 90° (a cohesive soil at a small rake and depth) the closed form declines, and the
-    // smallest admissible cot β is cot β_max nudged inside.
     // Where the search decides (the 3-D factors; φ = 0, where the closed form does not
     // apply), the draught reports the search's β* and the rupture distance at it.
     #[test]
@@ -578,6 +574,10 @@ mod tests {
         }
     }
 
+    // The closed-form draught is the search's: β* to 1e-9 rad, the force to 1e-12, its
+    // horizontal share and rupture distance by their definitions; where the minimum sits on
+    // β = 90° (a cohesive soil at a small rake and depth) the closed form declines, and the
+    // smallest admissible cot β is cot β_max nudged inside.
     #[test]
     fn the_closed_form_draught_is_the_searchs() {
         let surcharged = DraughtInput {

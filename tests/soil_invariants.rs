@@ -534,6 +534,22 @@ fn worst_of(label: &str, rows: &[(f64, f64, f64)]) -> f64 {
     err
 }
 
+/// ∫ₐᵇ f by Simpson's rule over `intervals` (even) intervals.
+fn simpson(a: f64, b: f64, intervals: usize, f: impl Fn(f64) -> f64) -> f64 {
+    let h = (b - a) / intervals as f64;
+    let weight = |i: usize| match i {
+        0 => 1.0,
+        i if i == intervals => 1.0,
+        i if i % 2 == 1 => 4.0,
+        _ => 2.0,
+    };
+    (0..=intervals)
+        .map(|i| weight(i) * f(a + i as f64 * h))
+        .sum::<f64>()
+        * h
+        / 3.0
+}
+
 /// The exact kinematic integral of the nodes' own law over a sole of shape `foot` slid back
 /// by `d` [m] over soil of uniform strength `tau_max` [Pa]: along each chord of the sole (of
 /// length L across its width), a node under the sole since the press has slid d, one met
@@ -549,22 +565,11 @@ fn kinematic_thrust(foot: FootShape, tau_max: f64, k: f64, d: f64) -> f64 {
     match foot {
         FootShape::Rectangle { length, width } => width * tau_max * chord(length),
         FootShape::Circle { radius } => {
-            let intervals = 4000;
-            let h = std::f64::consts::PI / intervals as f64;
-            let sum: f64 = (0..=intervals)
-                .map(|i| {
-                    let theta = -std::f64::consts::FRAC_PI_2 + i as f64 * h;
-                    let w = if i == 0 || i == intervals {
-                        1.0
-                    } else if i % 2 == 1 {
-                        4.0
-                    } else {
-                        2.0
-                    };
-                    w * chord(2.0 * radius * theta.cos()) * radius * theta.cos()
+            let half = std::f64::consts::FRAC_PI_2;
+            tau_max
+                * simpson(-half, half, 4000, |theta| {
+                    chord(2.0 * radius * theta.cos()) * radius * theta.cos()
                 })
-                .sum();
-            tau_max * sum * h / 3.0
         }
     }
 }
@@ -678,7 +683,7 @@ fn the_soles_shear_is_the_kinematic_integral_of_its_law() {
 /// `width` × `length` [m] held at sinkage `z` [m] still carries after sliding back by `d` [m],
 /// each node's column z − e excavated at Δe = κ_s (z − e) Δj_p, so e = z (1 − e^(−κ_s j_p)),
 /// with j_p = p − K m(p)/r_s its plastic slip (the path p = min(x, d) less the bristle's
-/// elastic part τ/G at the cap), and σ = k (z − e)ⁿ. Simpson's rule, 2000 intervals.
+/// elastic part τ/G at the cap), and σ = k (z − e)ⁿ.
 fn kinematic_normal(laws: &ContactLaws, width: f64, length: f64, z: f64, d: f64) -> f64 {
     let n = &laws.nodes;
     let m = |p: f64| -(-p / n.shear_k).exp_m1();
@@ -687,23 +692,7 @@ fn kinematic_normal(laws: &ContactLaws, width: f64, length: f64, z: f64, d: f64)
         n.bekker_k * (z * (-n.excavation * plastic).exp()).powf(n.bekker_n)
     };
     let run = d.min(length);
-    let intervals = 2000;
-    let h = run / intervals as f64;
-    let simpson: f64 = (0..=intervals)
-        .map(|i| {
-            let w = if i == 0 || i == intervals {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            w * sigma(i as f64 * h)
-        })
-        .sum::<f64>()
-        * h
-        / 3.0;
-    width * (simpson + (length - run) * sigma(d))
+    width * (simpson(0.0, run, 2000, sigma) + (length - run) * sigma(d))
 }
 
 // The slip sinkage's process against its own kinematics (issue 26: a consistency check of

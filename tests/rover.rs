@@ -319,4 +319,31 @@ fn the_ripple_is_compared_with_lptpts_ripple() {
         "{} against {dp}",
         p.drawbar_pull
     );
+    // The single-leg testbed's column: the validation suite's driven stroke at the rover's
+    // slip, SAFER-1's foot loaded with a quarter of the weight (four legs in stance), times
+    // four. Run again here through the library, it gives the same force to the bit; fails if
+    // the stroke were run at another slip or load, or multiplied by another count of legs.
+    assert_eq!(value("testbed_legs"), 4.0);
+    let leg = value("testbed_leg_force_n");
+    assert_eq!(value("testbed_dp_n"), 4.0 * leg);
+    let suite = testbed_sim::validation::Suite::parse(
+        "default",
+        &std::fs::read_to_string("scenarios/validation/default.toml").unwrap(),
+    )
+    .unwrap();
+    let urdf = std::fs::read_to_string("urdf/testbed.urdf").unwrap();
+    let record = VehicleDb::builtin().get("safer-1").unwrap().clone();
+    let stroke = testbed_sim::validation::testbed_stroke(
+        &suite,
+        &soils,
+        &VehicleDb::builtin(),
+        &urdf,
+        ("viking-vl1", "safer-1"),
+        3.71,
+        record.vehicle.mass * 3.71 / 4.0,
+        value("slip"),
+    )
+    .unwrap();
+    assert_eq!(stroke.force_n, leg, "{text}");
+    assert!(leg > 0.0 && value("testbed_slip") > 0.0, "{text}");
 }

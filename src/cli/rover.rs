@@ -6,11 +6,13 @@ use std::fmt::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use super::run::TESTBED_URDF;
 use super::{DbArgs, GravityArg, OverwriteArgs};
 use crate::sim::rover::drawbar::{self, DrawbarPoint, DrawbarProtocol};
 use crate::sim::rover::gait::RoverGait;
 use crate::sim::rover::{Floor, RoverConfig, RoverModel};
 use crate::sim::soil_contact::ContactModel;
+use crate::validation::{StrokePoint, Suite, testbed_stroke};
 
 /// `rover` subcommands.
 #[derive(Debug, clap::Subcommand)]
@@ -63,6 +65,9 @@ pub struct DbpArgs {
     /// Write the points as CSV to FILE (atomically).
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
+    /// Leave out the single-leg testbed's column (a driven stroke per point).
+    #[arg(long)]
+    no_testbed: bool,
     #[command(flatten)]
     overwrite: OverwriteArgs,
     #[command(flatten)]
@@ -147,10 +152,91 @@ fn dbp(a: &DbpArgs) -> anyhow::Result<String> {
         let rake = drawbar::lptpt(&model, record, p.slip, p.sinkage, p.stance_rake);
         at_rake.push(rake.map_err(|e| format!("{e:#}")));
     }
+    let testbed = match a.no_testbed {
+        true => vec![None; points.len()],
+        false => testbed_column(a, g, &points, &lptpt)?,
+    };
     if let Some(out) = &a.csv {
-        crate::output::write(out, dbp_csv(&model, &srec.id, &points, &lptpt, &at_rake))?;
+        let csv = dbp_csv(&model, &srec.id, &points, &lptpt, &at_rake, &testbed);
+        crate::output::write(out, csv)?;
     }
-    Ok(dbp_table(&model, &srec.id, &points, &lptpt) + &rake_table(&points, &at_rake))
+    Ok(dbp_table(&model, &srec.id, &points, &lptpt)
+        + &rake_table(&points, &at_rake)
+        + &testbed_table(&points, &lptpt, &testbed, a.no_testbed))
+}
+
+/// The single-leg testbed at a point: its stroke, and the legs in stance it is multiplied by.
+type TestbedPoint = Option<(StrokePoint, u32)>;
+
+/// The single-leg testbed's column (issue 27): at each point with a slip the rig can drive
+/// (0.01 to 1), one driven stroke of the built-in validation suite's protocol at that slip,
+/// the rover's foot and shank loaded with LPTPT's stance share of the weight, its soil force
+/// then times the legs in stance; `None` elsewhere.
+fn testbed_column(
+    a: &DbpArgs,
+    g: f64,
+    points: &[DrawbarPoint],
+    lptpt: &[Option<drawbar::Lptpt>],
+) -> anyhow::Result<Vec<TestbedPoint>> {
+    let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
+    let suite = Suite::parse("the built-in validation suite", super::validate::BUILTIN_SUITE)?;
+    let record = vehicles.get(&a.vehicle)?;
+    points
+        .iter()
+        .zip(lptpt)
+        .map(|(p, l)| {
+            let Some(l) = l.as_ref().filter(|_| (0.01..=1.0).contains(&p.slip)) else {
+                return Ok(None);
+            };
+            let n = f64::from(l.legs_in_stance);
+            let load = record.vehicle.mass * g / n;
+            let ids = (a.soil.as_str(), record.id.as_str());
+            let stroke = testbed_stroke(&suite, &soils, &vehicles, TESTBED_URDF, ids, g, load, p.slip)?;
+            Ok(Some((stroke, l.legs_in_stance)))
+        })
+        .collect()
+}
+
+/// The testbed's column beside the rover's and LPTPT's pull.
+fn testbed_table(
+    points: &[DrawbarPoint],
+    lptpt: &[Option<drawbar::Lptpt>],
+    testbed: &[TestbedPoint],
+    left_out: bool,
+) -> String {
+    if left_out {
+        return String::new();
+    }
+    let mut s = String::from(
+        "\nThe single-leg testbed at the rover's slip (the validation suite's driven stroke, the leg loaded with its stance share; rover N: the stance feet's thrust as the tether measures it):\n",
+    );
+    let _ = writeln!(
+        s,
+        "{:>8} {:>7} | {:>7} {:>9} {:>9} {:>7} {:>12} | {:>11} {:>10}",
+        "pull/W", "slip", "slip", "sink mm", "leg N", "legs", "testbed DP N", "LPTPT DP N", "rover N"
+    );
+    for ((p, l), t) in points.iter().zip(lptpt).zip(testbed) {
+        let lp = l
+            .as_ref()
+            .map_or("—".into(), |v| format!("{:.3}", v.drawbar_pull));
+        let rig = match t {
+            Some((k, n)) => format!(
+                "{:>7.3} {:>9.2} {:>9.3} {:>7} {:>12.3}",
+                k.slip,
+                k.sinkage_m * 1e3,
+                k.force_n,
+                n,
+                f64::from(*n) * k.force_n
+            ),
+            None => format!("{:>48}", "— (slip outside 0.01–1)"),
+        };
+        let _ = writeln!(
+            s,
+            "{:>8.3} {:>7.3} | {rig} | {lp:>11} {:>10.3}",
+            p.fraction, p.slip, p.soil_thrust
+        );
+    }
+    s
 }
 
 /// `rover dbp`'s arguments checked before any walking: exit 2 naming the argument.
@@ -187,12 +273,14 @@ fn dbp_csv(
     points: &[DrawbarPoint],
     lptpt: &[Option<drawbar::Lptpt>],
     at_rake: &[AtRake],
+    testbed: &[TestbedPoint],
 ) -> String {
     let c = model.config();
     let mut s = String::from(
         "vehicle,soil,gait,commanded_speed_m_s,pull_n,pull_over_weight,speed_m_s,slip,sinkage_m,loaded_feet,soil_thrust_n,swing_drag_n,sideways_speed_m_s,body_contact_steps,\
          sim_ho_n,sim_fd_n,sim_fa_n,sim_ff_n,sim_sole_tilt_n,lptpt_dp_n,lptpt_ho_n,lptpt_fd_n,lptpt_fa_n,lptpt_ff_n,\
-         stance_rake_rad,lptpt_rake_dp_n,lptpt_rake_ho_n,lptpt_rake_fd_n,lptpt_rake_fa_n,lptpt_rake_ff_n\n",
+         stance_rake_rad,lptpt_rake_dp_n,lptpt_rake_ho_n,lptpt_rake_fd_n,lptpt_rake_fa_n,lptpt_rake_ff_n,\
+         testbed_slip,testbed_sinkage_m,testbed_leg_force_n,testbed_legs,testbed_dp_n\n",
     );
     let cells = |l: Option<&drawbar::Lptpt>| {
         l.map_or(",,,,".into(), |v| {
@@ -203,15 +291,19 @@ fn dbp_csv(
             )
         })
     };
-    for ((p, l), r) in points.iter().zip(lptpt).zip(at_rake) {
+    for (((p, l), r), tb) in points.iter().zip(lptpt).zip(at_rake).zip(testbed) {
         let t = p.terms;
         let rake = if p.stance_rake.is_finite() {
             p.stance_rake.to_string()
         } else {
             String::new()
         };
+        let rig = tb.as_ref().map_or(",,,,".into(), |(k, n)| {
+            let dp = f64::from(*n) * k.force_n;
+            format!("{},{},{},{n},{dp}", k.slip, k.sinkage_m, k.force_n)
+        });
         let l = format!(
-            "{},{rake},{}",
+            "{},{rake},{},{rig}",
             cells(l.as_ref()),
             cells(r.as_ref().ok().and_then(Option::as_ref))
         );

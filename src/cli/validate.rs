@@ -72,7 +72,7 @@ fn parse_perturbation(s: &str) -> anyhow::Result<Perturbation> {
 }
 
 /// The default suite, built in so that an installed binary validates anywhere.
-const BUILTIN_SUITE: &str = include_str!("../../scenarios/validation/default.toml");
+pub(super) const BUILTIN_SUITE: &str = include_str!("../../scenarios/validation/default.toml");
 /// Its G2 baseline.
 const BUILTIN_BASELINE: &str = include_str!("../../scenarios/validation/baseline/default.json");
 /// Where the suites live in a checkout.

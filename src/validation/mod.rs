@@ -256,6 +256,45 @@ pub fn run_suite(
     Ok(result)
 }
 
+/// One driven stroke of the single-leg testbed under `suite`'s protocol (issue 27: the
+/// testbed's force beside the walking rover's): `vehicle`'s foot and shank on `soil` under
+/// gravity `gravity` [m/s²], its leg loaded to `load_n` [N], the carriage driven at slip
+/// `slip`, measured as the suite measures its strokes (the soil unperturbed, its laws as given).
+#[allow(clippy::too_many_arguments)]
+pub fn testbed_stroke(
+    suite: &Suite,
+    soils: &SoilDb,
+    vehicles: &VehicleDb,
+    urdf: &str,
+    (soil, vehicle): (&str, &str),
+    gravity: f64,
+    load_n: f64,
+    slip: f64,
+) -> anyhow::Result<StrokePoint> {
+    let foot = SuiteFoot {
+        name: vehicle.to_string(),
+        load_n,
+        foot: crate::sim::scenario::FootSection {
+            vehicle: Some(vehicle.to_string()),
+            shape: None,
+            length_mm: None,
+            width_mm: None,
+            radius_mm: None,
+            leg_width_mm: None,
+            stepping_angle_deg: None,
+        },
+    };
+    let mut table: toml::Table = toml::from_str(&suite.stroke_scenario(soil, &foot, slip)?)?;
+    if let Some(t) = table.get_mut("soil").and_then(toml::Value::as_table_mut) {
+        t.insert("gravity".into(), gravity.into());
+    }
+    let file = format!("testbed stroke of {vehicle} on {soil} at slip {slip}");
+    let r = Scenario::parse(&file, &toml::to_string(&table)?)?
+        .resolve(soils, vehicles)
+        .with_context(|| file.clone())?;
+    measure_stroke(suite, &r, urdf, masses(urdf)?, slip, soils).with_context(|| file)
+}
+
 /// The model's soil: the record's, whatever perturbation or mutation the simulated one has.
 fn model_soil<'a>(soils: &'a SoilDb, r: &ResolvedScenario) -> anyhow::Result<&'a Soil> {
     Ok(&soils.get(&r.soil_id)?.soil)

@@ -328,16 +328,16 @@ fn the_ripple_is_compared_with_lptpts_ripple() {
     assert_eq!(value("testbed_dp_n"), 4.0 * leg);
     let suite = testbed_sim::validation::Suite::parse(
         "default",
-        &std::fs::read_to_string("scenarios/validation/default.toml").unwrap(),
+        include_str!("../scenarios/validation/default.toml"),
     )
     .unwrap();
-    let urdf = std::fs::read_to_string("urdf/testbed.urdf").unwrap();
+    let urdf = include_str!("../urdf/testbed.urdf");
     let record = VehicleDb::builtin().get("safer-1").unwrap().clone();
     let stroke = testbed_sim::validation::testbed_stroke(
         &suite,
         &soils,
         &VehicleDb::builtin(),
-        &urdf,
+        urdf,
         ("viking-vl1", "safer-1"),
         3.71,
         record.vehicle.mass * 3.71 / 4.0,
@@ -345,5 +345,21 @@ fn the_ripple_is_compared_with_lptpts_ripple() {
     )
     .unwrap();
     assert_eq!(stroke.force_n, leg, "{text}");
-    assert!(leg > 0.0 && value("testbed_slip") > 0.0, "{text}");
+    assert!(leg > 0.0, "{text}");
+    // The rig drives the slip it is given (to its window's 0.02 here).
+    assert!((value("testbed_slip") - value("slip")).abs() < 0.05, "{text}");
+    // The gravity given reaches the rig's soil (VL1's own body is Mars: the same stroke under
+    // Earth's gravity, at the same load, is another stroke).
+    let earth = testbed_sim::validation::testbed_stroke(
+        &suite,
+        &soils,
+        &VehicleDb::builtin(),
+        urdf,
+        ("viking-vl1", "safer-1"),
+        9.81,
+        record.vehicle.mass * 3.71 / 4.0,
+        value("slip"),
+    )
+    .unwrap();
+    assert_ne!(earth.force_n, leg, "{text}");
 }

@@ -153,8 +153,8 @@ fn dbp(a: &DbpArgs) -> anyhow::Result<String> {
         at_rake.push(rake.map_err(|e| format!("{e:#}")));
     }
     let testbed = match a.no_testbed {
-        true => vec![None; points.len()],
-        false => testbed_column(a, g, &points, &lptpt)?,
+        true => vec![Err("left out (--no-testbed)".to_string()); points.len()],
+        false => testbed_column(a, (g, model.config().tilt), &points, &lptpt)?,
     };
     if let Some(out) = &a.csv {
         let csv = dbp_csv(&model, &srec.id, &points, &lptpt, &at_rake, &testbed);
@@ -162,78 +162,103 @@ fn dbp(a: &DbpArgs) -> anyhow::Result<String> {
     }
     Ok(dbp_table(&model, &srec.id, &points, &lptpt)
         + &rake_table(&points, &at_rake)
-        + &testbed_table(&points, &lptpt, &testbed, a.no_testbed))
+        + &if a.no_testbed {
+            String::new()
+        } else {
+            testbed_table(&points, &lptpt, &testbed)
+        })
 }
 
-/// The single-leg testbed at a point: its stroke, and the legs in stance it is multiplied by.
-type TestbedPoint = Option<(StrokePoint, u32)>;
+/// The single-leg testbed at a point: its stroke and the legs in stance it is multiplied by,
+/// or why there is none (shown in the table; the CSV's cells are left empty).
+type TestbedPoint = Result<(StrokePoint, u32), String>;
 
-/// The single-leg testbed's column (issue 27): at each point with a slip the rig can drive
-/// (0.01 to 1), one driven stroke of the built-in validation suite's protocol at that slip,
-/// the rover's foot and shank loaded with LPTPT's stance share of the weight, its soil force
-/// then times the legs in stance; `None` elsewhere.
+/// The single-leg testbed's column (issue 27): at each point with a slip the rig can drive,
+/// in (0, 1], one driven stroke of the built-in validation suite's protocol at that slip, the
+/// rover's foot and shank loaded with LPTPT's stance share m g cos θ / n of the weight, its
+/// soil force then times the legs in stance. A stroke that fails is reported at its point.
 fn testbed_column(
     a: &DbpArgs,
-    g: f64,
+    (g, tilt): (f64, f64),
     points: &[DrawbarPoint],
     lptpt: &[Option<drawbar::Lptpt>],
 ) -> anyhow::Result<Vec<TestbedPoint>> {
     let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
     let suite = Suite::parse("the built-in validation suite", super::validate::BUILTIN_SUITE)?;
     let record = vehicles.get(&a.vehicle)?;
-    points
-        .iter()
-        .zip(lptpt)
-        .map(|(p, l)| {
-            let Some(l) = l.as_ref().filter(|_| (0.01..=1.0).contains(&p.slip)) else {
-                return Ok(None);
-            };
-            let n = f64::from(l.legs_in_stance);
-            let load = record.vehicle.mass * g / n;
-            let ids = (a.soil.as_str(), record.id.as_str());
-            let stroke = testbed_stroke(&suite, &soils, &vehicles, TESTBED_URDF, ids, g, load, p.slip)?;
-            Ok(Some((stroke, l.legs_in_stance)))
-        })
-        .collect()
+    let stroke = |p: &DrawbarPoint, l: &Option<drawbar::Lptpt>| -> TestbedPoint {
+        let Some(l) = l.as_ref() else {
+            return Err("— (no LPTPT leg count)".into());
+        };
+        if !(p.slip > 0.0 && p.slip <= 1.0) {
+            return Err(format!("— (slip {:.3} outside the rig's (0, 1])", p.slip));
+        }
+        let n = l.legs_in_stance;
+        let load = record.vehicle.mass * g * tilt.cos() / f64::from(n);
+        let ids = (a.soil.as_str(), record.id.as_str());
+        testbed_stroke(&suite, &soils, &vehicles, TESTBED_URDF, ids, g, load, p.slip)
+            .map(|k| (k, n))
+            .map_err(|e| format!("— (the rig's stroke failed: {e:#})"))
+    };
+    Ok(points.iter().zip(lptpt).map(|(p, l)| stroke(p, l)).collect())
 }
 
-/// The testbed's column beside the rover's and LPTPT's pull.
+/// The testbed's column beside LPTPT's pull and the rover's stance feet's gross thrust (the
+/// soil's thrust on every foot less the swing feet's drag).
 fn testbed_table(
     points: &[DrawbarPoint],
     lptpt: &[Option<drawbar::Lptpt>],
     testbed: &[TestbedPoint],
-    left_out: bool,
 ) -> String {
-    if left_out {
-        return String::new();
-    }
     let mut s = String::from(
-        "\nThe single-leg testbed at the rover's slip (the validation suite's driven stroke, the leg loaded with its stance share; rover N: the stance feet's thrust as the tether measures it):\n",
+        "\nThe single-leg testbed at the rover's slip (the validation suite's driven stroke, the leg loaded with its stance share; \
+         the rig's Ho, Fd, Fa, Ff; rover stance N: the stance feet's gross thrust, the soil's thrust less the swing feet's drag):\n",
     );
     let _ = writeln!(
         s,
-        "{:>8} {:>7} | {:>7} {:>9} {:>9} {:>7} {:>12} | {:>11} {:>10}",
-        "pull/W", "slip", "slip", "sink mm", "leg N", "legs", "testbed DP N", "LPTPT DP N", "rover N"
+        "{:>8} {:>7} | {:>7} {:>8} {:>6} {:>6} {:>6} {:>6} {:>7} {:>5} {:>8} | {:>10} {:>10}",
+        "pull/W",
+        "slip",
+        "slip",
+        "sink mm",
+        "Ho",
+        "Fd",
+        "Fa",
+        "Ff",
+        "leg N",
+        "legs",
+        "rig DP N",
+        "LPTPT DP N",
+        "rover stance N"
     );
     for ((p, l), t) in points.iter().zip(lptpt).zip(testbed) {
         let lp = l
             .as_ref()
             .map_or("—".into(), |v| format!("{:.3}", v.drawbar_pull));
         let rig = match t {
-            Some((k, n)) => format!(
-                "{:>7.3} {:>9.2} {:>9.3} {:>7} {:>12.3}",
-                k.slip,
-                k.sinkage_m * 1e3,
-                k.force_n,
-                n,
-                f64::from(*n) * k.force_n
-            ),
-            None => format!("{:>48}", "— (slip outside 0.01–1)"),
+            Ok((k, n)) => {
+                let c = k.simulated_components_n;
+                format!(
+                    "{:>7.3} {:>8.2} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>7.3} {:>5} {:>8.3}",
+                    k.slip,
+                    k.sinkage_m * 1e3,
+                    c[0],
+                    c[1],
+                    c[2],
+                    c[3],
+                    k.force_n,
+                    n,
+                    f64::from(*n) * k.force_n
+                )
+            }
+            Err(why) => format!("{why:>70}"),
         };
         let _ = writeln!(
             s,
-            "{:>8.3} {:>7.3} | {rig} | {lp:>11} {:>10.3}",
-            p.fraction, p.slip, p.soil_thrust
+            "{:>8.3} {:>7.3} | {rig} | {lp:>10} {:>10.3}",
+            p.fraction,
+            p.slip,
+            p.soil_thrust - p.swing_drag
         );
     }
     s
@@ -280,7 +305,7 @@ fn dbp_csv(
         "vehicle,soil,gait,commanded_speed_m_s,pull_n,pull_over_weight,speed_m_s,slip,sinkage_m,loaded_feet,soil_thrust_n,swing_drag_n,sideways_speed_m_s,body_contact_steps,\
          sim_ho_n,sim_fd_n,sim_fa_n,sim_ff_n,sim_sole_tilt_n,lptpt_dp_n,lptpt_ho_n,lptpt_fd_n,lptpt_fa_n,lptpt_ff_n,\
          stance_rake_rad,lptpt_rake_dp_n,lptpt_rake_ho_n,lptpt_rake_fd_n,lptpt_rake_fa_n,lptpt_rake_ff_n,\
-         testbed_slip,testbed_sinkage_m,testbed_leg_force_n,testbed_legs,testbed_dp_n\n",
+         testbed_slip,testbed_sinkage_m,testbed_ho_n,testbed_fd_n,testbed_fa_n,testbed_ff_n,testbed_leg_force_n,testbed_legs,testbed_dp_n\n",
     );
     let cells = |l: Option<&drawbar::Lptpt>| {
         l.map_or(",,,,".into(), |v| {
@@ -298,9 +323,10 @@ fn dbp_csv(
         } else {
             String::new()
         };
-        let rig = tb.as_ref().map_or(",,,,".into(), |(k, n)| {
-            let dp = f64::from(*n) * k.force_n;
-            format!("{},{},{},{n},{dp}", k.slip, k.sinkage_m, k.force_n)
+        let rig = tb.as_ref().map_or(",,,,,,,,".into(), |(k, n)| {
+            let ([ho, fd, fa, ff], dp) = (k.simulated_components_n, f64::from(*n) * k.force_n);
+            let parts = format!("{ho},{fd},{fa},{ff}");
+            format!("{},{},{parts},{},{n},{dp}", k.slip, k.sinkage_m, k.force_n)
         });
         let l = format!(
             "{},{rake},{},{rig}",

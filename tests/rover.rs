@@ -333,33 +333,26 @@ fn the_ripple_is_compared_with_lptpts_ripple() {
     .unwrap();
     let urdf = include_str!("../urdf/testbed.urdf");
     let record = VehicleDb::builtin().get("safer-1").unwrap().clone();
-    let stroke = testbed_sim::validation::testbed_stroke(
-        &suite,
-        &soils,
-        &VehicleDb::builtin(),
-        urdf,
-        ("viking-vl1", "safer-1"),
-        3.71,
-        record.vehicle.mass * 3.71 / 4.0,
-        value("slip"),
-    )
-    .unwrap();
-    assert_eq!(stroke.force_n, leg, "{text}");
+    // The stroke at the rover's slip and a quarter of its weight, under gravity `g`.
+    let stroke_under = |g: f64| {
+        testbed_sim::validation::testbed_stroke(
+            &suite,
+            &soils,
+            &VehicleDb::builtin(),
+            urdf,
+            ("viking-vl1", "safer-1"),
+            g,
+            record.vehicle.mass * 3.71 / 4.0,
+            value("slip"),
+        )
+        .unwrap()
+    };
+    assert_eq!(stroke_under(3.71).force_n, leg, "{text}");
     assert!(leg > 0.0, "{text}");
     // The rig drives the slip it is given (to its window's 0.02 here).
     assert!((value("testbed_slip") - value("slip")).abs() < 0.05, "{text}");
     // The gravity given reaches the rig's soil (VL1's own body is Mars: the same stroke under
     // Earth's gravity, at the same load, is another stroke).
-    let earth = testbed_sim::validation::testbed_stroke(
-        &suite,
-        &soils,
-        &VehicleDb::builtin(),
-        urdf,
-        ("viking-vl1", "safer-1"),
-        9.81,
-        record.vehicle.mass * 3.71 / 4.0,
-        value("slip"),
-    )
-    .unwrap();
+    let earth = stroke_under(9.81);
     assert_ne!(earth.force_n, leg, "{text}");
 }

@@ -239,6 +239,21 @@ fn rover_dbp_refuses_bad_input_and_writes_its_csv() {
         table.contains("LPTPT at the stance feet's mean face rake"),
         "{table}"
     );
+    // The testbed's table: a row per level, each with the rig's stroke (three legs for the
+    // tripod) or the reason there is none.
+    let rig = table
+        .split("The single-leg testbed at the rover's slip")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no testbed table: {table}"));
+    let rows: Vec<&str> = rig.lines().skip(2).take_while(|l| !l.trim().is_empty()).collect();
+    assert_eq!(rows.len(), 2, "{rig}");
+    for r in rows {
+        let cells: Vec<&str> = r.split_whitespace().collect();
+        assert!(
+            cells.len() == 15 && cells[10] == "3" || r.contains("— ("),
+            "{rig}"
+        );
+    }
     // The CSV exists now: refused without --force (before walking), written with it.
     let o = common::cli(&args);
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));

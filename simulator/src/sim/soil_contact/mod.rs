@@ -471,8 +471,9 @@ fn node_step(
         return;
     }
     if node.stamp + 1 != c.stamp || node.foot != c.foot {
-        // A node the edge is still short of starts its path when the edge reaches its
-        // centre, as the soil there does: the shear is then second-order in h.
+        // A node the edge is still short of starts its path when the edge reaches its centre
+        // (to the step), as the soil there does: second-order in h at a rectangle's edge; a
+        // disc's edge distance is radial, not along the motion (tests/soil_invariants.rs).
         node::reset_shear(node, inside.min(0.0));
     }
     node.stamp = c.stamp;

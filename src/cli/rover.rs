@@ -154,7 +154,7 @@ fn dbp(a: &DbpArgs) -> anyhow::Result<String> {
     }
     let testbed = match a.no_testbed {
         true => vec![Err("left out (--no-testbed)".to_string()); points.len()],
-        false => testbed_column(a, (g, model.config().tilt), &points, &lptpt)?,
+        false => testbed_column(a, g, &points, &lptpt)?,
     };
     if let Some(out) = &a.csv {
         let csv = dbp_csv(&model, &srec.id, &points, &lptpt, &at_rake, &testbed);
@@ -175,11 +175,12 @@ type TestbedPoint = Result<(StrokePoint, u32), String>;
 
 /// The single-leg testbed's column (issue 27): at each point with a slip the rig can drive,
 /// in (0, 1], one driven stroke of the built-in validation suite's protocol at that slip, the
-/// rover's foot and shank loaded with LPTPT's stance share m g cos θ / n of the weight, its
+/// rover's foot and shank loaded with LPTPT's stance share m g cos θ / n of the weight (the
+/// model's own leg load at the point), its
 /// soil force then times the legs in stance. A stroke that fails is reported at its point.
 fn testbed_column(
     a: &DbpArgs,
-    (g, tilt): (f64, f64),
+    g: f64,
     points: &[DrawbarPoint],
     lptpt: &[Option<drawbar::Lptpt>],
 ) -> anyhow::Result<Vec<TestbedPoint>> {
@@ -193,12 +194,19 @@ fn testbed_column(
         if !(p.slip > 0.0 && p.slip <= 1.0) {
             return Err(format!("— (slip {:.3} outside the rig's (0, 1])", p.slip));
         }
-        let n = l.legs_in_stance;
-        let load = record.vehicle.mass * g * tilt.cos() / f64::from(n);
         let ids = (a.soil.as_str(), record.id.as_str());
-        testbed_stroke(&suite, &soils, &vehicles, TESTBED_URDF, ids, g, load, p.slip)
-            .map(|k| (k, n))
-            .map_err(|e| format!("— (the rig's stroke failed: {e:#})"))
+        testbed_stroke(
+            &suite,
+            &soils,
+            &vehicles,
+            TESTBED_URDF,
+            ids,
+            g,
+            l.leg_load,
+            p.slip,
+        )
+        .map(|k| (k, l.legs_in_stance))
+        .map_err(|e| format!("— (the rig's stroke failed: {e:#})"))
     };
     Ok(points.iter().zip(lptpt).map(|(p, l)| stroke(p, l)).collect())
 }

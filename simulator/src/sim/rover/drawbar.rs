@@ -103,6 +103,8 @@ pub struct Lptpt {
     pub drawbar_pull: f64,
     /// The legs in stance.
     pub legs_in_stance: u32,
+    /// One stance leg's load, m g cos θ / n [N].
+    pub leg_load: f64,
     /// One leg's terms (`sole_tilt` 0).
     pub leg: Terms,
 }
@@ -256,6 +258,7 @@ pub fn lptpt(
     Ok(Some(Lptpt {
         drawbar_pull: p.drawbar_pull,
         legs_in_stance: p.legs_in_stance,
+        leg_load: p.leg_load,
         leg: Terms {
             shear_ho: f.shear_ho,
             draught_fd: f.draught_fd,

@@ -12,6 +12,7 @@ use testbed_sim::sim::soil_contact::{self, ContactInput, ContactLaws, FootId, La
 use testbed_sim::sim::testbed::{CarriageMode, Testbed, names};
 use testbed_sim::terramech::FootShape;
 use testbed_sim::validation::SimMutation;
+use testbed_sim::validation::sole_law::SoleLine;
 
 const URDF: &str = include_str!("../urdf/testbed.urdf");
 
@@ -749,4 +750,94 @@ fn the_soles_excavation_is_the_kinematic_integral_of_its_law() {
         worst_of("no excavation", &rows) > 0.1,
         "no excavation went unseen: {rows:?}"
     );
+}
+
+/// The sole's own vertical force, and its laws' along the same motion on lines of nodes
+/// 0.05 mm apart ([`SoleLine`]), as SAFER-1's sole on VL1 (nothing moved on) is pressed 8 mm
+/// deep pitched by `pitch_deg` (positive: down towards the leading edge, −X) and slid back
+/// 40 mm at 54 mm/s, turning by `turn_deg` and rising by `rise` [m] as it slides: (slide [m],
+/// simulated, law) every 5 mm.
+fn sole_along_a_motion(
+    spacing_mm: f64,
+    edits: LawEdits,
+    (pitch_deg, turn_deg, rise): (f64, f64, f64),
+) -> Vec<(f64, f64, f64)> {
+    let mut r = scenario(
+        "scenarios/braked_level.toml",
+        &[
+            ("soil.node_spacing_mm", spacing_mm.into()),
+            ("soil.bulldozing_flow", 0.0.into()),
+        ],
+    );
+    let reference = r.contact.laws().unwrap();
+    r.contact.edits = edits;
+    let laws = r.contact.laws().unwrap();
+    let dt = r.scenario.dt_s;
+    let mut line = SoleLine::new(reference.nodes, r.contact.leg.foot);
+    let mut soil = SoilState::new(r.contact.node_spacing, 1);
+    let depth = 8e-3;
+    let pose = |slid: f64| {
+        let angle = pitch_deg + turn_deg * slid / 0.04;
+        let rotation = DQuat::from_rotation_y(-angle.to_radians());
+        (DVec3::new(-slid, 0.0, -depth + rise * slid / 0.04), rotation)
+    };
+    let mut step = |base: DVec3, rotation: DQuat| {
+        soil.tick();
+        let input = ContactInput {
+            base,
+            rotation,
+            leg_axis: DVec3::Z,
+            dt,
+        };
+        let f = soil_contact::step(&laws, &mut soil, FootId(0), &input);
+        (f.sole_normal, line.step(base, rotation))
+    };
+    for p in press(0.0, depth, dt) {
+        step(p.base, pose(0.0).1);
+    }
+    let (per_step, mut out) = (54e-3 * dt, Vec::new());
+    for k in 1..=(0.04 / per_step).round() as usize {
+        let slid = k as f64 * per_step;
+        let (base, rotation) = pose(slid);
+        let (got, want) = step(base, rotation);
+        if k % (5e-3 / per_step).round() as usize == 0 {
+            out.push((slid, got, want));
+        }
+    }
+    out
+}
+
+// The sole's force against its laws' along the motion it makes, as a stroke's sole pitches
+// and rises (issue 26: a consistency check of the grid with the law it applies, at a
+// resolution the grid cannot reach). A sole pitched down towards its leading edge, or rising
+// as it slides, carries on a strip about σ/K_e / tan θ behind that edge (0.1 mm / tan 2° =
+// 3 mm), and a node of the 1.5 mm grid used to record its yield when the edge first touched
+// its cell, deeper than the sole went by the time the edge passed its centre: 26-30 % short
+// under a 2° pitch (G4's `yield_at_first_touch` here, asserted over 20 %), 24 % on a stroke's
+// recorded motion, halving with the spacing. Recorded at the centre's passing (a midpoint
+// rule), measured 2026-12-24, worst at 1.5 / 0.375 mm: pitched 2°, 1.8 / 1.9 %; turning from
+// 4° to −2°, 5.7 / 1.7 % (at 0.11 N, the strip narrowest); level and rising 0.3 mm, 1.0 /
+// 0.8 %. Both sides count the shear's vertical part on the tilted sole (τ t_z / n_z, 1.4 %
+// at 2° on VL1: left out of the reference, it was the residual that did not shrink).
+#[test]
+fn a_pitched_or_rising_soles_force_converges_to_its_laws_along_the_motion() {
+    let motions = [(2.0, 0.0, 0.0), (4.0, -6.0, 0.0), (0.0, 0.0, 0.3e-3)];
+    let mut worst = Vec::new();
+    for motion in motions {
+        for spacing in [1.5, 0.375] {
+            let rows = sole_along_a_motion(spacing, LawEdits::NONE, motion);
+            worst.push(worst_of(&format!("{motion:?} at {spacing} mm"), &rows));
+        }
+    }
+    // (1.5 mm, 0.375 mm) per motion.
+    for pair in worst.chunks(2) {
+        assert!(pair[0] < 0.06 && pair[1] < 0.025, "{worst:?}");
+    }
+    let first_touch = LawEdits {
+        yield_at_first_touch: true,
+        ..LawEdits::NONE
+    };
+    let rows = sole_along_a_motion(1.5, first_touch, motions[0]);
+    let first = worst_of("recorded at the first touch", &rows);
+    assert!(first > 0.20, "{first}");
 }

@@ -312,10 +312,11 @@ fn g3_fails_with_the_shear_along_the_motion() {
 
 // G4: Janosi–Hanamoto's exponential replaced by a linear ramp to the same K. The moving
 // equilibrium on VL2 sees it through its slip: the carriage that settles near the thrust's
-// plateau (0.76) settles at 0.42 with the ramp, out of the domain the suite declares for it.
-// The force/slip curves barely do (in their domain both laws are nearly saturated): VL1's
-// worst points move from 4.1 % to 6.9 % over LPTPT, just past the 6 % tolerance, which is
-// not a margin to rely on, so only the equilibrium is asserted.
+// plateau (0.84) settles at 0.58 with the ramp, out of the domain the suite declares for it.
+// Two curves see it by thin margins: VL1's force/slip, 6.8 % over LPTPT at slip 0.7 against
+// 6 % (in their domain both laws are nearly saturated), and the sole's force against its laws
+// along its motion, 5.3 % on the dry sand against 3 % (the ramp mobilises the bristle sooner,
+// so the plastic slip, and the excavation it drives, starts earlier).
 #[test]
 fn g3_fails_with_a_linear_shear_law() {
     let (code, stderr) = mutated("linear_shear");
@@ -323,6 +324,10 @@ fn g3_fails_with_a_linear_shear_law() {
     // (G2's baseline diff names the moved curves; G3's verdict names what failed.)
     let verdict = failed_line(&stderr);
     assert!(verdict.contains("braked_slope_vl2 (equilibrium)"), "{stderr}");
+    assert!(
+        verdict.contains("wong-dry-sand-lll / safer-1 / sole-law"),
+        "{stderr}"
+    );
 }
 
 // G4: the face's rake angle 10° too steep: the draught rises 10-15 % at high slip; the held
@@ -409,6 +414,49 @@ fn g3_fails_with_the_face_as_wide_as_the_foot_is_long() {
     let rft = suite_verdict(&stderr, "rft");
     assert!(rft.contains("poppy-seeds-lp / safer-1 / face-rft"), "{stderr}");
     assert!(!rft.contains("rect-20x20"), "{stderr}");
+}
+
+// G4: the excavation and the sole's discretisation, each changed in the simulated soil
+// alone, fail the sole's gate (its force against its laws along its recorded motion, 3 %) on
+// every curve of the default suite, worst per curve: no excavation, 65-142 % more than its
+// laws (the excavated column is the slip sinkage's whole mechanism); the whole depth
+// excavated instead of the column left, 37-63 % less; a node's yield recorded when the sole's
+// edge first touches its cell, 14-21 % less. G3's force curves are evaluated at the measured
+// sinkage and barely see a slip sinkage gone wrong (only the whole depth's moves VL2's
+// 20 x 20 mm curve past its 6 %); the face's gate sees none of them.
+#[test]
+fn the_sole_gate_fails_with_the_excavation_or_the_grid_wrong() {
+    for (name, curves) in [
+        (
+            "no_excavation",
+            &[
+                "viking-vl1 / safer-1 / sole-law",
+                "wong-dry-sand-lll / rect-20x20 / sole-law",
+            ][..],
+        ),
+        (
+            "excavation_of_whole_depth",
+            &[
+                "viking-vl1 / safer-1 / sole-law",
+                "lunar-lrv-soil / rect-20x20 / sole-law",
+            ][..],
+        ),
+        (
+            "yield_at_first_touch",
+            &[
+                "viking-vl1 / safer-1 / sole-law",
+                "viking-vl2 / rect-20x20 / sole-law",
+            ][..],
+        ),
+    ] {
+        let (code, stderr) = mutated(name);
+        assert_eq!(code, Some(1), "{name}: {stderr}");
+        let verdict = failed_line(&stderr);
+        for curve in curves {
+            assert!(verdict.contains(curve), "{name}: {curve}: {stderr}");
+        }
+        assert!(!verdict.contains("/ face"), "{name}: {stderr}");
+    }
 }
 
 // G4: the volume transfer, the soil the sole sweeps and excavates taken but never put down.

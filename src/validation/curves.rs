@@ -55,6 +55,8 @@ pub(super) fn curves_of(
     // The face in the flat-surface limit, at every stroke (its laws must reduce to Reece's and
     // Jáky's there whatever the slip); Fa is left out, the simulated shank meeting no soil.
     let (face_gated, face_tol) = (tol.face_flat.is_some(), tol.face_flat.unwrap_or(0.0));
+    // The sole against its laws along its own motion, at every stroke of every soil.
+    let (sole_gated, sole_tol) = (tol.sole_law.is_some(), tol.sole_law.unwrap_or(0.0));
     // A face whose element law is RFT reduces to the analytic RFT face instead.
     let face = match r.contact.face_law {
         FaceLaw::Wedge => CurveSpec {
@@ -92,6 +94,14 @@ pub(super) fn curves_of(
             gated: &|_| false,
             line: sink_line,
             tolerance: [0.0, 0.0],
+        },
+        CurveSpec {
+            kind: CurveKind::SoleLaw,
+            measured: |p| p.sole_normal_n,
+            predicted: |p| p.sole_law_normal_n,
+            gated: &|_| sole_gated,
+            line: Vec::new(),
+            tolerance: [sole_tol, sole_tol],
         },
     ];
     let mut curves: Vec<Curve> = specs

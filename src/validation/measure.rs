@@ -3,14 +3,18 @@
 
 use serde::Serialize;
 
+use anyhow::Context;
+
+use super::sole_law::SoleLine;
 use super::suite::DynamicsRun;
 use super::{DynamicsCheck, DynamicsKind, RftPoint, StrokePoint, Suite, model_soil};
 use crate::data::{SoilDb, SoilRecord};
 use crate::readings::{Capture, Masses, Window, acceleration, capture_run, leg_state, slope, window_mean};
 use crate::sim::scenario::ResolvedScenario;
+use crate::sim::soil_contact::{ContactModel, LawEdits};
 use crate::sim::testbed::CarriageMode;
 use crate::terramech::rft::GENERIC;
-use crate::terramech::{bekker, evaluate_leg, lyasko, rft_leg};
+use crate::terramech::{Soil, bekker, evaluate_leg, lyasko, rft_leg};
 
 /// The static press of one soil and foot: sinkage and load at the end of the settle.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -79,6 +83,7 @@ pub(super) fn measure_stroke(
     let (normal, slip, sinkage) = (w.normal, w.slip, w.sinkage);
     let z0 = bekker::static_sinkage(normal, foot.area(), foot.bekker_b(), soil.k_c, soil.k_phi, soil.n);
     let soil_parts = mean_over(&capture.soil, w.t0, w.t1);
+    let sole = mean_over(&sole_against_its_law(soil, r, &capture)?, w.t0, w.t1);
     Ok(StrokePoint {
         slip_set,
         slip,
@@ -102,11 +107,35 @@ pub(super) fn measure_stroke(
         sinkage_m: sinkage,
         predicted_sinkage_m: lyasko::slip_sinkage(z0, state.slip),
         static_sinkage_m: z0,
+        sole_normal_n: sole[0],
+        sole_law_normal_n: sole[1],
         samples: w.samples,
         volume_imbalance: summary.soil_volumes.imbalance(),
         rft: rft_point(soils.get(&r.soil_id)?, r, sinkage)?,
         wall_s: summary.wall_s,
     })
+}
+
+/// (t, [the sole's own vertical force, the nodes' laws along its recorded motion]) [N] at every
+/// recorded step of the run, the laws those of the soil's record, unedited (whatever the
+/// simulated soil's perturbation or mutation).
+fn sole_against_its_law(
+    soil: &Soil,
+    r: &ResolvedScenario,
+    capture: &Capture,
+) -> anyhow::Result<Vec<(f64, [f64; 2])>> {
+    let reference = ContactModel {
+        soil: soil.clone(),
+        edits: LawEdits::NONE,
+        ..r.contact.clone()
+    };
+    let laws = reference.laws().context("the sole's reference laws")?;
+    let mut line = SoleLine::new(laws.nodes, r.contact.leg.foot);
+    Ok(capture
+        .sole
+        .iter()
+        .map(|&(t, base, rotation, normal)| (t, [normal, line.step(base, rotation)]))
+        .collect())
 }
 
 /// The load cell's pull over the window [N] (the drive's force on the carriage, reversed).

@@ -29,6 +29,7 @@ pub mod mutation;
 pub mod report;
 pub mod results;
 mod scenario_files;
+pub mod sole_law;
 pub mod suite;
 
 use std::time::Instant;

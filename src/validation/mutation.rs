@@ -32,11 +32,19 @@ pub enum SimMutation {
     /// The volume transfer: the soil the sole sweeps and excavates taken but never put down
     /// (deleted, as before the berm): of the physics gates only the volume gate sees it.
     MovedSoilLost,
+    /// The excavation: none (the rate × 0), the slip sinkage then only the compaction's.
+    NoExcavation,
+    /// The excavation's law: κ_s z Δj_p of the whole depth removed, not of the column left
+    /// (the column then goes linearly to nothing instead of decaying exponentially).
+    ExcavationOfWholeDepth,
+    /// The sole's discretisation: a node records its yield when the sole's edge first touches
+    /// its cell (as the grid did before its nodes recorded it at their centres' passing).
+    YieldAtFirstTouch,
 }
 
 impl SimMutation {
     /// Every mutation, with the name `validate --mutate` takes.
-    pub const ALL: [(SimMutation, &'static str); 9] = [
+    pub const ALL: [(SimMutation, &'static str); 12] = [
         (SimMutation::UnscaledShearModulus, "unscaled_shear_modulus"),
         (SimMutation::BekkerExponent, "bekker_exponent"),
         (SimMutation::RakePlus10, "rake_plus_10"),
@@ -46,6 +54,9 @@ impl SimMutation {
         (SimMutation::NoFlankFriction, "no_flank_friction"),
         (SimMutation::FaceWidthFromLength, "face_width_from_length"),
         (SimMutation::MovedSoilLost, "moved_soil_lost"),
+        (SimMutation::NoExcavation, "no_excavation"),
+        (SimMutation::ExcavationOfWholeDepth, "excavation_of_whole_depth"),
+        (SimMutation::YieldAtFirstTouch, "yield_at_first_touch"),
     ];
 
     /// The mutation named `name` ([`SimMutation::ALL`]).
@@ -91,6 +102,18 @@ impl SimMutation {
             },
             SimMutation::MovedSoilLost => LawEdits {
                 moved_soil_lost: true,
+                ..none
+            },
+            SimMutation::NoExcavation => LawEdits {
+                excavation_factor: 0.0,
+                ..none
+            },
+            SimMutation::ExcavationOfWholeDepth => LawEdits {
+                excavate_whole_depth: true,
+                ..none
+            },
+            SimMutation::YieldAtFirstTouch => LawEdits {
+                yield_at_first_touch: true,
                 ..none
             },
         }

@@ -161,11 +161,16 @@ fn chart(c: &Curve) -> Chart {
         CurveKind::StaticSinkage => (1e3, "mm", "sinkage at the end of the settle"),
         CurveKind::FaceFlat => (1.0, "N", "the face's Fd + Ff"),
         CurveKind::FaceRft => (1.0, "N", "the face's thrust (RFT element law)"),
+        CurveKind::SoleLaw => (1.0, "N", "the sole's own normal force"),
     };
     let (model, predicted) = match c.kind {
         CurveKind::StaticSinkage => ("(none)", "Bekker z0 at the F/T sensor's load"),
         CurveKind::FaceFlat => ("(none)", "LPTPT's Fd + Ff at the measured sinkage"),
         CurveKind::FaceRft => ("(none)", "analytic RFT face at the measured sinkage"),
+        CurveKind::SoleLaw => (
+            "(none)",
+            "the nodes' laws integrated along the sole's recorded motion",
+        ),
         CurveKind::ForceSlip => (
             "LPTPT Ho + Fd + Fa + Ff at the nominal load and Lyasko sinkage",
             "LPTPT at the measured slip, sinkage and load",

@@ -92,6 +92,10 @@ pub enum CurveKind {
     /// against `model/`'s analytic RFT face at the measured sinkage: the same law over the same
     /// geometry in the flat-surface limit (a consistency check, not a validation).
     FaceRft,
+    /// The sole's own normal force (its nodes', ground truth) against the nodes' element laws
+    /// integrated along the sole's recorded motion ([`super::sole_law`]): a consistency check
+    /// of the sole's discretisation and laws, the excavation's included, not a validation.
+    SoleLaw,
 }
 
 impl CurveKind {
@@ -103,6 +107,7 @@ impl CurveKind {
             CurveKind::StaticSinkage => "static-sinkage",
             CurveKind::FaceFlat => "face",
             CurveKind::FaceRft => "face-rft",
+            CurveKind::SoleLaw => "sole-law",
         }
     }
 }
@@ -141,6 +146,12 @@ pub struct StrokePoint {
     pub predicted_sinkage_m: f64,
     /// Bekker static sinkage z₀ at the measured load [m].
     pub static_sinkage_m: f64,
+    /// The sole's own vertical force over the window [N] (its nodes', ground truth from
+    /// /testbed/soil/contact).
+    pub sole_normal_n: f64,
+    /// The nodes' element laws integrated along the sole's recorded motion, over the window
+    /// [N] ([`super::sole_law`], the soil's record and laws unedited).
+    pub sole_law_normal_n: f64,
     /// Samples averaged (F/T, motion capture).
     pub samples: [usize; 2],
     /// The soil's volume balance at the stroke's end: the soil moved onto nodes less the soil

@@ -72,6 +72,10 @@ pub struct Tolerances {
     /// > 0: the flat-surface limit, for a suite whose soil is not moved (`bulldozing_flow` 0).
     /// Absent: the face is reported, not gated.
     pub face_flat: Option<f64>,
+    /// Largest relative error of the sole's own normal force against its nodes' laws
+    /// integrated along its recorded motion ([`super::sole_law`]), at every stroke, > 0.
+    /// Absent: reported, not gated.
+    pub sole_law: Option<f64>,
 
     /// Relative error of a free or slipping braked carriage's acceleration, > 0.
     pub acceleration: f64,
@@ -279,6 +283,9 @@ impl Suite {
             ("tolerances.hold_travel_mm", t.hold_travel_mm),
         ] {
             check_positive(name, v)?;
+        }
+        if let Some(f) = t.sole_law {
+            check_positive("tolerances.sole_law", f)?;
         }
         if let Some(f) = t.face_flat {
             check_positive("tolerances.face_flat", f)?;

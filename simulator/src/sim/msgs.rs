@@ -440,6 +440,12 @@ ros_msg! {
         dissipation_j: f64 = "float64",
         /// The explicit coupling's bound on energy created, summed since the start [J].
         slack_j: f64 = "float64",
+        /// The sole's own vertical force: its nodes', without the face's and the damper's [N].
+        sole_normal_n: f64 = "float64",
+        /// The foot base centre as the soil took it, at the step's start, bin frame [m].
+        sole_position_m: DVec3 = "geometry_msgs/Vector3",
+        /// The foot's orientation as the soil took it, at the step's start.
+        sole_orientation: DQuat = "geometry_msgs/Quaternion",
     }
 }
 
@@ -531,7 +537,9 @@ topics! {
     MocapMarkers = MOCAP [
         "testbed_msgs/MocapMarker", "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Vector3"
     ];
-    SoilContact = SOIL_CONTACT ["std_msgs/Header", "builtin_interfaces/Time"];
+    SoilContact = SOIL_CONTACT [
+        "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Vector3", "geometry_msgs/Quaternion"
+    ];
     LoadCell = LOAD_CELL ["std_msgs/Header", "builtin_interfaces/Time"];
     SoilHeightField = SOIL_HEIGHT_FIELD [
         "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Vector3"
@@ -597,7 +605,12 @@ mod tests {
         assert!(s.starts_with("# Ground-truth"));
         assert!(s.contains("\nstd_msgs/Header header\nfloat64 sinkage_m\nfloat64 plastic_sinkage_m\n"));
         assert!(
-            s.ends_with("MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n"),
+            s.contains("MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n"),
+            "{s}"
+        );
+        assert!(s.contains("\ngeometry_msgs/Vector3 sole_position_m\n"), "{s}");
+        assert!(
+            s.ends_with("MSG: geometry_msgs/Quaternion\nfloat64 x\nfloat64 y\nfloat64 z\nfloat64 w\n"),
             "{s}"
         );
     }

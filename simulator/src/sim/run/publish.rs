@@ -151,6 +151,9 @@ fn soil_contact_msg<'a>(header: Header<'a>, tb: &Testbed, w: &SoilWrench) -> msg
         work_j: totals.work,
         dissipation_j: totals.dissipation,
         slack_j: totals.slack,
+        sole_normal_n: c.sole_normal,
+        sole_position_m: w.point,
+        sole_orientation: w.rotation,
     }
 }
 

@@ -17,7 +17,11 @@
 //!   the columns would shear, and excavate, by that). A sliding foot meets fresh nodes at its leading edge, so the shear
 //!   displacement varies across the sole as the motion makes it. A node's share of the sole is
 //!   the fraction of its cell the sole covers (analytic for the box and the disc), so the
-//!   forces converge with the spacing instead of stepping as nodes enter.
+//!   forces converge with the spacing instead of stepping as nodes enter; under an edge moving
+//!   onto its cell a node records its yield from when the edge reaches its centre, the mean
+//!   instant its cell's soil yields ([`NodeLaws::update_at_edge`]), which a sole pitched or
+//!   rising as it slides, loading a strip a few millimetres behind its leading edge, needs
+//!   (under a still edge, the sides of a sliding sole and a press, at once).
 //! - **Slip sinkage by shear excavation**: Lyasko (J. Terramechanics 47, 2010) attributes slip
 //!   sinkage to soil removed from under the contact by shearing. Each node loses
 //!   Δe = κ_s (z − e) Δj_p of its compressed column per plastic slip Δj_p, κ_s [1/m] a
@@ -55,13 +59,16 @@
 //! actual rigid displacement; the dissipation −W − ΔE_el is ≥ −ε, where ε is the explicit
 //! coupling's bound (the force is computed before rapier moves the foot): (K_e Δz² + G Δx²)/2
 //! per unit area of node (in contact or leaving it; Δx the node's slide in the sole's plane), k_f Δx²/2 for the face, c_n A dt Δż²/4 for
-//! the damper. Two further terms are **not** coupling errors and do not vanish with dt; they are
+//! the damper. Three further terms are **not** coupling errors and do not vanish with dt; they are
 //! booked in ε so that the gate tests the rest, and named here because they are the model's own
 //! energy sources: the elastic energy of the soil the sole's edge slides onto (a node's energy
 //! per area times the growth of its share of the sole; the leading edge's compaction is work
-//! the vertical columns do not see — about k/K_e ≈ 2 % of the compaction energy), and the work
-//! of the face's vertical reaction over a step in which the foot's vertical motion turned
-//! (first order in Δz: a foot chattering vertically could pump energy through it unseen).
+//! the vertical columns do not see — about k/K_e ≈ 2 % of the compaction energy), the work
+//! a node under a moving edge not yet recording its yield can give back as the sole rises
+//! (σ_y Δz per unit area: it holds the yield stress with no plastic strain, a store σ²/2K_e
+//! does not count), and the work of the face's vertical reaction over a step in which the
+//! foot's vertical motion turned (first order in Δz: a foot chattering vertically could pump
+//! energy through it unseen).
 //! The nodes' shear is also booked alone ([`ContactForce::shear_dissipation`]: its G Δx²/2 per
 //! unit of the sole's area, a shrinking node's bound on the share its last force acted on).
 //! **Not booked**, in either book: the change of a node's sole area with the sole's tilt
@@ -108,7 +115,7 @@ pub use face::{FaceLaw, FaceLaws, MIN_WEDGE_DEG, Passive, SolePose};
 pub use face_element::FaceState;
 pub use height_field::{HeightField, Node, Volumes};
 pub use model::{ContactLaws, ContactModel, LawEdits, check_ratio_and_rate, defaults, static_sinkage};
-pub use node::{NodeLaws, NodeStress};
+pub use node::{NodeLaws, NodeStress, reset_shear};
 use sole::{SoleMap, coverage, footprint, footprint_half_extents};
 pub use state::{EnergyTotals, FootContact, FootId, SoilState};
 
@@ -151,6 +158,9 @@ pub struct ContactForce {
     /// The horizontal part of the sole's pressure when the sole is tilted [N] (with Ho, Fd,
     /// Fa and Ff it makes the horizontal force).
     pub sole_tilt: f64,
+    /// The sole's nodes' vertical force [N] (the normal force less the damper's and the
+    /// face's).
+    pub sole_normal: f64,
     /// Fd, mobilised [N].
     pub draught_fd: f64,
     /// Fa, mobilised [N].
@@ -305,6 +315,7 @@ pub fn step(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, input: &Cont
         moment: sum.moment,
         shear_ho: sum.shear_force.x,
         sole_tilt: sum.tilt,
+        sole_normal: sum.normal,
 
         draught_fd: face.passive.fd,
         active_fa: face.passive.fa,
@@ -483,7 +494,11 @@ fn node_step(
     // The node's compression changes by the sole's motion along its normal (a point
     // sliding along a tilted sole moves up or down with it), its shear by the motion in the
     // sole's plane.
-    let s = laws.nodes.update(node, z, slide(laws, map, dp), dp.dot(n) / n.z);
+    // The yield is recorded once the edge moving onto the cell reaches its centre.
+    let record = inside >= 0.0 || grown <= 0.0 || laws.yield_at_touch;
+    let s = laws
+        .nodes
+        .update_at_edge(node, z, slide(laws, map, dp), dp.dot(n) / n.z, record);
     // Entering under the moving edge, the node's yield is the face pushing its soil on;
     // what shearing excavates is carried along the sole's slip.
     let swept = if grown > 0.0 {
@@ -495,22 +510,28 @@ fn node_step(
     node.displaced += sweep.add(row, dp.x, moved.min(node.plastic - node.displaced));
     let area = share * h * h;
     book_energy(sum, &s, map.area_ratio, area, grown * h * h);
+    add_node_force(c, DVec3::new(x, y, zs), &s, area, sum);
+    sum.plastic = sum.plastic.max(node.plastic - node.pile);
+}
+
+/// A node's force, its stress `s` on `area` [m²] of the bin plane, at `at`, into the sum.
+#[inline(always)]
+fn add_node_force(c: &SoleStep, at: DVec3, s: &NodeStress, area: f64, sum: &mut NodeSum) {
+    let (map, p, n) = (&c.map, c.p, c.frame[2]);
     // The pressure acts normal to the sole (σ over the projected area vertically), so that
     // its work is the node's change of compression; the shear acts in the sole's plane,
     // conjugate to the node's slide, on the sole's area over the node.
     let pressure = s.sigma * area / n.z * n;
     let shear = (s.tau * area) * map.t_force[0] + (s.tau_y * area) * map.t_force[1];
     let f = shear + pressure;
-    let at = DVec3::new(x, y, zs);
     add_force(sum, p, at, f);
     sum.shear_force += shear;
     sum.shear_moment += (at - p).cross(shear);
     sum.tilt += pressure.x;
     sum.normal += f.z;
-    sum.moment_x += x * f.z;
+    sum.moment_x += at.x * f.z;
     sum.area += area;
     sum.nodes += 1;
-    sum.plastic = sum.plastic.max(node.plastic - node.pile);
 }
 
 /// A node leaving contact this step: its last force, on `area` [m²] of the bin plane, worked

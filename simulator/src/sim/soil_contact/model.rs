@@ -30,6 +30,13 @@ pub struct LawEdits {
     pub face_width_from_length: bool,
     /// The soil the sole sweeps and excavates taken but never put down (deleted, not moved).
     pub moved_soil_lost: bool,
+    /// The shear excavation's rate is multiplied by this (1: the soil's; 0: none).
+    pub excavation_factor: f64,
+    /// The shear excavation removes κ_s z Δj_p, of the whole depth, not of the column left.
+    pub excavate_whole_depth: bool,
+    /// A node records its yield as soon as the sole's edge touches its cell, not when the
+    /// edge reaches its centre.
+    pub yield_at_first_touch: bool,
 }
 
 impl LawEdits {
@@ -44,6 +51,9 @@ impl LawEdits {
         no_flank_friction: false,
         face_width_from_length: false,
         moved_soil_lost: false,
+        excavation_factor: 1.0,
+        excavate_whole_depth: false,
+        yield_at_first_touch: false,
     };
 }
 
@@ -186,7 +196,8 @@ impl ContactModel {
                 tan_phi: s.friction_angle.tan(),
                 shear_k,
                 stiffness_ratio: self.shear_stiffness_ratio,
-                excavation: self.excavation,
+                excavation: self.excavation * e.excavation_factor,
+                whole_depth: e.excavate_whole_depth,
                 linear_shear: e.linear_shear,
                 shear_sign: e.shear_sign,
             },
@@ -200,6 +211,7 @@ impl ContactModel {
             rake_offset: e.rake_offset,
             flow: self.bulldozing_flow,
             lose_moved: e.moved_soil_lost,
+            yield_at_touch: e.yield_at_first_touch,
             tan_repose: self.repose_angle.tan(),
             foot: self.leg.foot,
             spacing: self.node_spacing,
@@ -228,6 +240,8 @@ pub struct ContactLaws {
     pub(super) flow: f64,
     /// G4's soil taken and not put down ([`LawEdits::moved_soil_lost`]).
     pub(super) lose_moved: bool,
+    /// G4's yield recorded at a cell's first touch ([`LawEdits::yield_at_first_touch`]).
+    pub(super) yield_at_touch: bool,
     /// tan θ_r of the erosion.
     pub(super) tan_repose: f64,
     pub(super) foot: FootShape,

@@ -20,7 +20,9 @@
 //! bin-plane area plus τ²/(2G) per unit sole area; plastic loading, bristle slip and a shrinking cap only remove energy; a
 //! bristle whose stiffness falls (σ falling) keeps its elastic displacement τ/G, and one whose
 //! stiffness rises keeps τ, so neither gains energy: the node never returns more work than it
-//! stored (the passivity tests check the sum).
+//! stored (the passivity tests check the sum), but for a node of the grid under a moving
+//! edge that has not yet recorded its yield ([`NodeLaws::update_at_edge`]), whose bound on
+//! what it can give back is booked in its slack.
 
 use super::height_field::Node;
 
@@ -43,6 +45,8 @@ pub struct NodeLaws {
     pub stiffness_ratio: f64,
     /// Excavation per unit plastic slip and compressed depth, κ_s [1/m].
     pub excavation: f64,
+    /// The G4 self-test's excavation of the whole depth z rather than the column z − e left.
+    pub whole_depth: bool,
     /// The G4 self-test's linear ramp in place of the exponential (a wrong shear law).
     pub linear_shear: bool,
     /// 1; −1 for the G1 self-test's active shear (the bristle pushing along the motion).
@@ -91,11 +95,37 @@ impl NodeLaws {
     /// since last step. A node whose shear state is stale (it left contact) must be reset by
     /// the caller.
     pub fn update(&self, node: &mut Node, z: f64, d: [f64; 2], dz: f64) -> NodeStress {
+        self.update_at_edge(node, z, d, dz, true)
+    }
+
+    /// [`NodeLaws::update`] for a node of the grid, whose cell the sole's edge may be
+    /// moving onto: while it does and has not reached the node's centre (`record_yield`
+    /// false) the node carries the yield stress without recording the yield as its plastic
+    /// sinkage, which it records from then on. The cell's soil yields as the edge passes each
+    /// part of it; the node's one state takes the depth the sole had at its centre's passing,
+    /// the mean of those instants (a midpoint rule), where recording it at the first touch of
+    /// the cell left a sole rising as it slid 24 % short of its law's load at 1.5 mm (first
+    /// order in the spacing; tests/soil_invariants.rs). Unrecorded, the node holds the yield
+    /// stress as the sole rises, and gives back up to σ_y Δz of work that its store σ²/2K_e
+    /// does not hold: that bound is booked in its slack.
+    pub fn update_at_edge(
+        &self,
+        node: &mut Node,
+        z: f64,
+        d: [f64; 2],
+        dz: f64,
+        record_yield: bool,
+    ) -> NodeStress {
         let column = (z - node.excavated).max(0.0);
         let yield_stress = self.bekker_k * power(column, self.bekker_n);
         let trial = self.elastic_modulus * (z - node.plastic);
+        let mut unrecorded = 0.0;
         let sigma = if trial >= yield_stress {
-            node.plastic = z - yield_stress / self.elastic_modulus;
+            if record_yield {
+                node.plastic = z - yield_stress / self.elastic_modulus;
+            } else {
+                unrecorded = yield_stress * dz.max(0.0);
+            }
             yield_stress
         } else {
             trial.max(0.0)
@@ -144,7 +174,8 @@ impl NodeLaws {
         }
         node.stiffness = g;
         if node.path > 0.0 {
-            node.excavated += self.excavation * column * plastic_slip.min(node.path);
+            let depth = if self.whole_depth { z } else { column };
+            node.excavated += self.excavation * depth * plastic_slip.min(node.path);
         }
         let tau2 = node.tau * node.tau + node.tau_y * node.tau_y;
         NodeStress {
@@ -153,7 +184,7 @@ impl NodeLaws {
             tau_y: node.tau_y,
             energy: sigma * sigma / (2.0 * self.elastic_modulus),
             shear_energy: if g > 0.0 { tau2 / (2.0 * g) } else { 0.0 },
-            slack: 0.5 * self.elastic_modulus * dz * dz,
+            slack: 0.5 * self.elastic_modulus * dz * dz + unrecorded,
             shear_slack: 0.5 * g_step * step * step,
         }
     }
@@ -189,6 +220,7 @@ mod tests {
             shear_k: 1e-3,
             stiffness_ratio: 10.0,
             excavation: 0.0,
+            whole_depth: false,
             linear_shear: false,
             shear_sign: 1.0,
         }

@@ -12,6 +12,8 @@ pub struct SoilWrench {
     pub force: DVec3,
     /// The point the force is applied at (the foot base centre) in the world frame [m].
     pub point: DVec3,
+    /// The foot's orientation as the soil read it, at the start of the step.
+    pub rotation: DQuat,
     /// The moment about `point` [N·m] (centre of pressure, face force's line of action).
     pub moment: DVec3,
     /// Slip ratio 1 − V/Vt from the foot's velocity over the bin and its stroke speed

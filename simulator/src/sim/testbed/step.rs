@@ -185,6 +185,7 @@ impl Testbed {
                     contact: c,
                     force: c.force,
                     point: input.base,
+                    rotation: input.rotation,
                     moment: c.moment,
                     slip: 0.0,
                 };

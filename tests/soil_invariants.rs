@@ -355,6 +355,48 @@ fn normals(laws: &ContactLaws, soil: &mut SoilState, foot: FootId, poses: &[Cont
         .collect()
 }
 
+// A press leaves its footprint in every node its sole covered, the edge rows' too: under a
+// still edge a node records its yield at once (only an edge moving onto a cell defers it to
+// the cell's centre). SAFER-1's sole pressed 5 mm into VL1 at y = h/3, so that its side
+// edges cross cells whose centres lie outside it, and lifted: each node whose cell the sole
+// covered keeps a plastic sinkage, those of the side rows included. Fails if the still edge's
+// nodes defer their yield too (they would spring back: no footprint there, and a store that
+// gave back the yield stress through the lift).
+#[test]
+fn a_press_leaves_its_footprint_under_its_edges() {
+    let r = scenario(
+        "scenarios/braked_level.toml",
+        &[("soil.bulldozing_flow", 0.0.into())],
+    );
+    let laws = r.contact.laws().unwrap();
+    let FootShape::Rectangle { length, width } = r.contact.leg.foot else {
+        panic!("SAFER-1's foot is a rectangle");
+    };
+    let h = r.contact.node_spacing;
+    let y0 = h / 3.0;
+    let mut soil = SoilState::new(h, 1);
+    let down = press(0.0, 5e-3, r.scenario.dt_s);
+    let up: Vec<ContactInput> = down.iter().rev().cloned().collect();
+    for p in down.iter().chain(&up) {
+        let p = ContactInput {
+            base: p.base + DVec3::Y * y0,
+            ..*p
+        };
+        soil.tick();
+        soil_contact::step(&laws, &mut soil, FootId(0), &p);
+    }
+    let (mut covered, mut edge_rows) = (0, 0);
+    for (x, y, n) in soil.field.nodes() {
+        let (du, dv) = (0.5 * length - x.abs(), 0.5 * width - (y - y0).abs());
+        if du > -0.5 * h + 1e-9 && dv > -0.5 * h + 1e-9 {
+            covered += 1;
+            edge_rows += usize::from(dv < 0.0);
+            assert!(n.plastic > 1e-3, "({x}, {y}): {n:?}");
+        }
+    }
+    assert!(covered > 40 && edge_rows >= 7, "{covered} {edge_rows}");
+}
+
 // More than one foot on the one height field (the soil keyed by foot): a second foot that
 // presses into the first one's footprint, shallower than the first went, finds no soil there
 // (its nodes were sunk by the first), while on untouched soil the same press carries load;

@@ -388,6 +388,33 @@ mod tests {
         }
     }
 
+    // A node not yet recording its yield (an edge moving onto its cell, short of its centre)
+    // carries the yield stress and keeps no plastic sinkage; as the sole rises it still holds
+    // the yield stress, and its slack bounds the work it gives back, σ_y Δz per unit area, which
+    // its store σ²/2K_e does not hold. Recording, the same rise unloads it elastically.
+    #[test]
+    fn an_unrecorded_node_books_what_it_can_give_back() {
+        let l = laws();
+        let mut n = Node::default();
+        let s = l.update_at_edge(&mut n, 0.005, [0.0, 0.0], -1e-5, false);
+        assert_eq!((s.sigma, n.plastic), (2e6 * 0.005, 0.0));
+        let rise = 2e-6;
+        let s = l.update_at_edge(&mut n, 0.005 - rise, [0.0, 0.0], rise, false);
+        let sigma = 2e6 * (0.005 - rise);
+        assert_eq!(s.sigma, sigma);
+        let given = sigma * rise;
+        assert!(
+            s.slack >= given && s.slack < given + 0.5 * 5e7 * rise * rise + 1e-12,
+            "{}",
+            s.slack
+        );
+        let mut m = Node::default();
+        l.update_at_edge(&mut m, 0.005, [0.0, 0.0], -1e-5, true);
+        let s = l.update_at_edge(&mut m, 0.005 - rise, [0.0, 0.0], rise, true);
+        assert!((s.sigma - (2e6 * 0.005 - 5e7 * rise)).abs() < 1e-6, "{}", s.sigma);
+        assert_eq!(s.slack, 0.5 * 5e7 * rise * rise);
+    }
+
     // Excavated soil is gone from under the sole: a node with e removed carries Bekker's
     // pressure on the column z − e that is left.
     #[test]

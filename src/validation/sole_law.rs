@@ -197,6 +197,29 @@ mod tests {
         }
     }
 
+    // Pitched by 30° and pressed (every node loading plastically), the sole covers l cos θ of
+    // the line and carries k w ∫ z dx over it, k w l cos θ z_c for n = 1 (z_c at its centre).
+    // A frictionless soil: pressed along Z, a pitched sole slides along itself over the nodes,
+    // and a bristle's vertical part, τ tan θ, would add to the pressure's (17 % here).
+    #[test]
+    fn a_pitched_press_covers_the_soles_projection() {
+        let (l, w, zc) = (0.010, 0.0125, 0.006);
+        let law = NodeLaws {
+            bekker_n: 1.0,
+            cohesion: 0.0,
+            tan_phi: 0.0,
+            ..laws(0.0)
+        };
+        let mut line = SoleLine::new(law, FootShape::Rectangle { length: l, width: w });
+        let q = DQuat::from_rotation_y(30f64.to_radians());
+        let mut got = 0.0;
+        for k in 0..=400 {
+            got = line.step(DVec3::new(0.0, 0.0, -zc * k as f64 / 400.0), q);
+        }
+        let want = 2e6 * w * l * 30f64.to_radians().cos() * zc;
+        assert!((got / want - 1.0).abs() < 0.01, "{got} {want}");
+    }
+
     // Slid at a fixed depth far past its length, a level rectangle carries the steady state
     // of the excavation: k zⁿ w ∫₀ˡ e^(−n κ_s j_p(x)) dx with j_p = x − K (1 − e^(−x/K)) / r_s,
     // here by the trapezoidal rule on a fine grid (the law's own closed form, independent of

@@ -34,10 +34,9 @@ pub struct Capture {
     /// (t, foot base x − carriage marker x [m], foot base z [m]), the foot base from the foot
     /// marker, when both markers are visible.
     pub markers: Vec<(f64, f64, f64)>,
-    /// (t, the simulated soil's own split of its force: Ho, Fd, Fa, Ff [N], the face's depth
-    /// [m] and the foot's slide over the soil in this stance [m]), from /testbed/soil/contact:
-    /// ground truth no rig has, for the side-by-side.
-    pub soil: Vec<(f64, [f64; 6])>,
+    /// (t, the simulated soil's own split of its force: Ho, Fd, Fa, Ff [N], and the face's
+    /// depth [m]), from /testbed/soil/contact: ground truth no rig has, for the side-by-side.
+    pub soil: Vec<(f64, [f64; 5])>,
     /// (t, the sole's pose as the soil took it: base centre [m] and orientation, and the
     /// sole's own vertical force [N]), from /testbed/soil/contact, every step it was recorded.
     pub sole: Vec<(f64, DVec3, DQuat, f64)>,
@@ -90,7 +89,6 @@ impl Capture {
                     m.active_fa_n,
                     m.friction_ff_n,
                     m.face_depth_m,
-                    m.shear_displacement_m,
                 ];
                 let t = m.header.stamp.secs();
                 self.soil.push((t, parts));

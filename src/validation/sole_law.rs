@@ -21,8 +21,8 @@ use crate::sim::math::{DQuat, DVec3};
 use crate::sim::soil_contact::{Node, NodeLaws, reset_shear};
 use crate::terramech::FootShape;
 
-/// The reference's node spacing along X [m]: converged to 0.5 % of a stroke's sole force
-/// (0.02–0.2 mm agree within 1 %).
+/// The reference's node spacing along X [m]: on a recorded stroke's motion (VL1, SAFER-1,
+/// slip 0.9, in the window) lines 0.02, 0.05, 0.1 and 0.2 mm apart agree within 1 %.
 pub const LINE_SPACING: f64 = 0.05e-3;
 
 /// Strips a disc's sole is cut into across travel (each a line along X of its chord).

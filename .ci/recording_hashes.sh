@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# sha256 of the scenario recordings (scenarios/*.toml, scenarios/driven_slip_sweep/*.toml,
+# sha256 of the scenario recordings (scenarios/*.toml, the rover_* ones by `rover run`, scenarios/driven_slip_sweep/*.toml,
 # each at its own seed) and of each validation suite's validation.json without its wall_s fields:
 # the fingerprint a change that must not alter behaviour keeps.
 # Usage: bash .ci/recording_hashes.sh [BINARY]   (default: target/release/testbed-sim)
@@ -10,7 +10,10 @@ D="$(mktemp -d)"
 trap 'rm -rf "$D"' EXIT
 for s in scenarios/*.toml scenarios/driven_slip_sweep/*.toml; do
   n="$(echo "$s" | tr / _)"
-  "$BIN" run "$s" --out "$D/$n.mcap" --quiet --force >/dev/null
+  case "$(basename "$s")" in
+    rover_*) "$BIN" rover run "$s" --out "$D/$n.mcap" --quiet --force >/dev/null ;;
+    *) "$BIN" run "$s" --out "$D/$n.mcap" --quiet --force >/dev/null ;;
+  esac
   (cd "$D" && sha256sum "$n.mcap")
 done
 "$BIN" validate --quiet --report "$D/val" >/dev/null

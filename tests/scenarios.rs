@@ -16,7 +16,11 @@ fn scenario_files() -> Vec<std::path::PathBuf> {
     for dir in ["scenarios", "scenarios/driven_slip_sweep"] {
         for e in std::fs::read_dir(dir).unwrap() {
             let p = e.unwrap().path();
-            if p.extension().is_some_and(|x| x == "toml") {
+            // scenarios/rover_*.toml are rover scenarios (tests/rover_scenarios.rs).
+            let rover = p
+                .file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with("rover_"));
+            if p.extension().is_some_and(|x| x == "toml") && !rover {
                 v.push(p);
             }
         }
@@ -524,7 +528,7 @@ fn view_writes_a_rerun_recording() {
     assert!(bytes.len() > 10_000, "a non-trivial .rrd: {} bytes", bytes.len());
     assert_eq!(&bytes[..4], b"RRF2", "Rerun's file magic");
     // Decoded with Rerun's own reader: each entity carries the archetype the scene promises.
-    let found = rrd_archetypes(&rrd);
+    let found = common::rrd_archetypes(&rrd);
     for (entity, archetype) in [
         ("/world", "Transform3D"),
         ("/world/bin", "Boxes3D"),
@@ -553,6 +557,8 @@ fn view_writes_a_rerun_recording() {
             found.get(entity)
         );
     }
+    // Panels only for what the run recorded: no estimator, no estimate panel (3-D + 3 plots).
+    assert_eq!(common::rrd_view_count(&rrd), 4);
     let not = dir.join("not.mcap");
     std::fs::write(&not, b"hello").unwrap();
     let o = cli(&["view", not.to_str().unwrap()]);
@@ -560,24 +566,23 @@ fn view_writes_a_rerun_recording() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("not an MCAP file"));
 }
 
-/// Entity path → the archetypes logged on it, read back from an .rrd with Rerun's decoder.
-fn rrd_archetypes(rrd: &std::path::Path) -> BTreeMap<String, std::collections::BTreeSet<String>> {
-    use rerun::external::re_log_encoding::DecoderApp;
-    use rerun::log::{Chunk, LogMsg};
-    let reader = std::io::BufReader::new(std::fs::File::open(rrd).unwrap());
-    let mut found: BTreeMap<String, std::collections::BTreeSet<String>> = BTreeMap::new();
-    for msg in DecoderApp::decode_lazy(reader) {
-        if let LogMsg::ArrowMsg(_, m) = msg.expect("a readable .rrd") {
-            let chunk = Chunk::from_arrow_msg(&m).expect("a chunk");
-            let entry = found.entry(chunk.entity_path().to_string()).or_default();
-            entry.extend(
-                chunk
-                    .component_descriptors()
-                    .filter_map(|d| d.archetype.map(|a| a.to_string())),
-            );
-        }
-    }
-    found
+// A run with an `[estimator]` gets the on-line estimate's panel and its plots.
+#[test]
+fn view_adds_the_estimate_panel_for_an_estimator_run() {
+    let tmp = common::temp_dir();
+    let (mcap, rrd) = (tmp.path().join("est.mcap"), tmp.path().join("est.rrd"));
+    let (m, r) = (mcap.to_str().unwrap(), rrd.to_str().unwrap());
+    let o = cli(&["run", "scenarios/estimator_driven.toml", "--out", m, "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = cli(&["view", m, "--rrd", r]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(common::rrd_view_count(&rrd), 5);
+    let found = common::rrd_archetypes(&rrd);
+    assert!(
+        found.keys().any(|k| k.starts_with("/plots/estimate_over_truth/")),
+        "{:?}",
+        found.keys().collect::<Vec<_>>()
+    );
 }
 
 // A scenario someone sends you cannot choose where its recording goes (issue 16): with no

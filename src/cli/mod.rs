@@ -6,12 +6,14 @@
 
 mod assess;
 mod campaign;
+mod dbp_tables;
 mod figures;
 mod grid;
 mod identify;
 mod list;
 mod predict;
 mod rover;
+mod rover_run;
 mod run;
 mod sweep;
 mod validate;

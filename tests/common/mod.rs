@@ -1,5 +1,6 @@
 //! Helpers shared by the integration tests that run the binary as a user would.
 
+use std::collections::{BTreeMap, BTreeSet};
 use std::process::{Command, Output};
 
 /// Runs `testbed-sim` with `args` and returns its output (exit status, stdout, stderr).
@@ -18,6 +19,36 @@ pub fn temp_dir() -> tempfile::TempDir {
         .prefix("testbed-sim-")
         .tempdir()
         .expect("a temporary directory")
+}
+
+/// Entity path → the archetypes logged on it, read back from an .rrd with Rerun's decoder.
+#[allow(dead_code)] // only the crates that convert recordings read .rrd files
+pub fn rrd_archetypes(rrd: &std::path::Path) -> BTreeMap<String, BTreeSet<String>> {
+    use rerun::external::re_log_encoding::DecoderApp;
+    use rerun::log::{Chunk, LogMsg};
+    let reader = std::io::BufReader::new(std::fs::File::open(rrd).unwrap());
+    let mut found: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for msg in DecoderApp::decode_lazy(reader) {
+        if let LogMsg::ArrowMsg(_, m) = msg.expect("a readable .rrd") {
+            let chunk = Chunk::from_arrow_msg(&m).expect("a chunk");
+            let entry = found.entry(chunk.entity_path().to_string()).or_default();
+            entry.extend(
+                chunk
+                    .component_descriptors()
+                    .filter_map(|d| d.archetype.map(|a| a.to_string())),
+            );
+        }
+    }
+    found
+}
+
+/// The views of the blueprint a `view` .rrd carries (its panels: a 3-D view, the plots).
+#[allow(dead_code)]
+pub fn rrd_view_count(rrd: &std::path::Path) -> usize {
+    rrd_archetypes(rrd)
+        .values()
+        .filter(|a| a.iter().any(|x| x.ends_with("ViewBlueprint")))
+        .count()
 }
 
 /// The synthetic truth of the identification and estimator tests: viking-vl1 (φ 18°, density,

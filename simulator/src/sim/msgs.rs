@@ -507,24 +507,29 @@ ros_msg! {
     }
 }
 
+/// Binds each message type to its topic and lists the topics: `fn NAME` returns them as
+/// (topic, ROS type, `ros2msg` schema text), `fn DEPS` (tests) their dependency lists.
 macro_rules! topics {
-    ($($t:ident = $topic:ident [$($dep:literal),*];)*) => {
+    (fn $list:ident, $deps:ident; $($t:ident = $topic:ident [$($dep:literal),*];)*) => {
         $(impl<'a> Message<'a> for $t<'a> {
             const TOPIC: &'static str = topic::$topic;
             const DEPENDENCIES: &'static [&'static str] = &[$($dep),*];
         })*
-        /// Every recorded topic: (topic, ROS type, `ros2msg` schema text).
-        pub fn topics() -> Vec<(&'static str, &'static str, String)> {
+        /// Every topic bound here: (topic, ROS type, `ros2msg` schema text).
+        pub fn $list() -> Vec<(&'static str, &'static str, String)> {
             vec![$((topic::$topic, <$t as RosType>::NAME.unwrap_or(""), schema_text::<$t>()),)*]
         }
         #[cfg(test)]
-        fn dependency_sets() -> Vec<(&'static str, Vec<&'static str>, Vec<&'static str>)> {
+        fn $deps() -> Vec<(&'static str, Vec<&'static str>, Vec<&'static str>)> {
             vec![$((topic::$topic, <$t as Message>::DEPENDENCIES.to_vec(), dependencies_found::<$t>()),)*]
         }
     };
 }
 
+pub mod rover;
+
 topics! {
+    fn topics, dependency_sets;
     TfMessage = TF [
         "geometry_msgs/TransformStamped", "std_msgs/Header", "builtin_interfaces/Time",
         "geometry_msgs/Transform", "geometry_msgs/Vector3", "geometry_msgs/Quaternion"
@@ -549,7 +554,7 @@ topics! {
 
 /// The named types `M` uses, as its fields reach them.
 #[cfg(test)]
-fn dependencies_found<'a, M: Message<'a>>() -> Vec<&'static str> {
+pub(crate) fn dependencies_found<'a, M: Message<'a>>() -> Vec<&'static str> {
     let mut all = Vec::new();
     M::collect(&mut all);
     all.into_iter().skip(1).map(|(n, _)| n).collect()

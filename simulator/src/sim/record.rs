@@ -95,6 +95,16 @@ impl McapRecorder {
     /// ([`crate::output::partial_path`]) and renamed onto `path` when finished; a killed run
     /// leaves the temporary file.
     pub fn create(path: &Path, info: &RecordingInfo) -> anyhow::Result<McapRecorder> {
+        Self::create_with(path, info, super::msgs::topics())
+    }
+
+    /// As [`create`](Self::create), with the channels `topics` (topic, ROS type, schema) instead
+    /// of the testbed's (the rover's: [`super::msgs::rover::topics`]).
+    pub fn create_with(
+        path: &Path,
+        info: &RecordingInfo,
+        topics: Vec<(&'static str, &'static str, String)>,
+    ) -> anyhow::Result<McapRecorder> {
         let partial = crate::output::partial_path(path);
         let file = File::create(&partial).with_context(|| format!("creating {}", partial.display()))?;
         let mut w = mcap::WriteOptions::new()
@@ -109,7 +119,7 @@ impl McapRecorder {
             .create(BufWriter::new(file))
             .with_context(|| format!("starting MCAP {}", path.display()))?;
         let mut channels = Vec::new();
-        for (topic, ty, schema) in super::msgs::topics() {
+        for (topic, ty, schema) in topics {
             let schema_id = w.add_schema(ty, "ros2msg", schema.as_bytes())?;
             channels.push((topic, w.add_channel(schema_id, topic, "cdr", &BTreeMap::new())?));
         }

@@ -4,12 +4,12 @@
 //! finished file through its summary and a truncated one record by record up to its last
 //! complete chunk, and says which it was.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use anyhow::{Context, bail};
 
-use super::msgs::topic;
+use super::msgs::{rover, topic};
 
 /// A recording's contents. The messages are streamed from the file's bytes on demand
 /// ([`Replay::messages`]), never held all at once.
@@ -24,6 +24,8 @@ pub struct Replay<'a> {
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
     /// For a truncated file, what ended the read (`None`: a finished file).
     pub truncated: Option<String>,
+    /// The topics of the messages that read whole.
+    pub topics: BTreeSet<String>,
 }
 
 /// The largest record a recording may hold [bytes]: the writer's chunks are 768 KiB and its
@@ -236,20 +238,28 @@ impl<'a> Replay<'a> {
             Self::scanned(bytes)
         }
         .with_context(|| format!("reading {}", path.display()))?;
-        let (mut count, mut duration, mut soil) = (0, 0.0f64, false);
+        let (mut count, mut duration, mut topics) = (0, 0.0f64, BTreeSet::new());
         for m in replay.messages() {
             let m = m.with_context(|| format!("reading {}", path.display()))?;
             count += 1;
             duration = duration.max(m.log_time as f64 * 1e-9);
-            soil |= m.channel.topic == topic::SOIL_CONTACT;
+            if !topics.contains(&m.channel.topic) {
+                topics.insert(m.channel.topic.clone());
+            }
         }
         (replay.message_count, replay.duration) = (count, duration);
+        // A testbed's run records its soil contact every step, a rover's its status.
+        let soil = [topic::SOIL_CONTACT, rover::topic::STATUS]
+            .iter()
+            .any(|t| topics.contains(*t));
+        replay.topics = topics;
         if !soil {
             let what = match &replay.truncated {
                 Some(why) => format!("is truncated ({why}) before its first complete chunk"),
                 None => format!(
-                    "is not a testbed-sim recording (no {} messages)",
-                    topic::SOIL_CONTACT
+                    "is not a testbed-sim recording (no {} or {} messages)",
+                    topic::SOIL_CONTACT,
+                    rover::topic::STATUS
                 ),
             };
             bail!("{} {what}", path.display());
@@ -293,6 +303,7 @@ impl<'a> Replay<'a> {
             attachments,
             metadata,
             truncated,
+            topics: BTreeSet::new(),
         }
     }
 

@@ -112,6 +112,18 @@ pub struct Lptpt {
 /// Walks `model` through the protocol on one run (one soil, its footprints kept from level to
 /// level); the points up to and including the first with a negative speed.
 pub fn measure(model: &Arc<RoverModel>, protocol: &DrawbarProtocol) -> anyhow::Result<Vec<DrawbarPoint>> {
+    measure_observed(model, protocol, &mut |_| Ok(()))
+}
+
+/// What observes a run after each of its steps (a recorder): an error stops the walk.
+pub type Observer<'o> = dyn FnMut(&RoverRun) -> anyhow::Result<()> + 'o;
+
+/// [`measure`], `observe` called after every step, the standing included.
+pub fn measure_observed(
+    model: &Arc<RoverModel>,
+    protocol: &DrawbarProtocol,
+    observe: &mut Observer<'_>,
+) -> anyhow::Result<Vec<DrawbarPoint>> {
     let c = model.config();
     if c.speed <= 0.0 {
         anyhow::bail!(
@@ -130,6 +142,7 @@ pub fn measure(model: &Arc<RoverModel>, protocol: &DrawbarProtocol) -> anyhow::R
     let mut run = RoverRun::new(model.clone());
     while run.time < c.stand {
         run.step();
+        observe(&run)?;
     }
     let mut points = Vec::new();
     for &fraction in &protocol.levels {
@@ -137,8 +150,10 @@ pub fn measure(model: &Arc<RoverModel>, protocol: &DrawbarProtocol) -> anyhow::R
         let settle_until = run.time + protocol.settle_cycles as f64 * period;
         while run.time < settle_until {
             run.step();
+            observe(&run)?;
         }
-        let point = measure_level(&mut run, period * protocol.measure_cycles as f64, weight);
+        let duration = period * protocol.measure_cycles as f64;
+        let point = measure_level(&mut run, duration, weight, observe)?;
         let stop = point.speed < 0.0 || point.body_contact_steps > 0;
         points.push(point);
         if stop {
@@ -149,18 +164,24 @@ pub fn measure(model: &Arc<RoverModel>, protocol: &DrawbarProtocol) -> anyhow::R
 }
 
 /// Walks `duration` [s] at the run's tether pull and averages what it measured.
-fn measure_level(run: &mut RoverRun, duration: f64, weight: f64) -> DrawbarPoint {
-    let threshold = 0.02 * weight / run.feet.len() as f64;
+fn measure_level(
+    run: &mut RoverRun,
+    duration: f64,
+    weight: f64,
+    observe: &mut Observer<'_>,
+) -> anyhow::Result<DrawbarPoint> {
+    let threshold = run.load_threshold();
     let (p0, t0) = (run.body_pose().0, run.time);
     let mut sums = Sums::default();
     while run.time < t0 + duration - 0.5 * run.model().config().dt {
         run.step();
+        observe(run)?;
         sums.add(run, threshold);
     }
     let n = sums.steps.max(1) as f64;
     let (p1, elapsed) = (run.body_pose().0, run.time - t0);
     let speed = (p1.x - p0.x) / elapsed;
-    DrawbarPoint {
+    Ok(DrawbarPoint {
         pull: run.tether,
         fraction: run.tether / weight,
         speed,
@@ -177,7 +198,7 @@ fn measure_level(run: &mut RoverRun, duration: f64, weight: f64) -> DrawbarPoint
         } else {
             f64::NAN
         },
-    }
+    })
 }
 
 /// What a level's steps add up.

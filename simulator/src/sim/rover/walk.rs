@@ -214,6 +214,57 @@ impl RoverRun {
         dvec(b.velocity_at_point(b.translation()))
     }
 
+    /// Leg `i`'s sole centre's velocity in the world now [m/s].
+    pub fn foot_velocity(&self, i: usize) -> DVec3 {
+        let part = self.model.part(self.model.feet[i].0);
+        let body = &self.world.bodies[part.body];
+        let point = body.position().transform_point(fvec(part.offset.position));
+        dvec(body.velocity_at_point(point))
+    }
+
+    /// The rover's weight normal to the floor, m g cos θ [N].
+    pub fn weight(&self) -> f64 {
+        let c = &self.model.config;
+        self.model.mass * c.gravity * c.tilt.cos()
+    }
+
+    /// LPTPT's equal load share of a foot, m g cos θ / n [N].
+    pub fn equal_share(&self) -> f64 {
+        self.weight() / self.feet.len() as f64
+    }
+
+    /// The normal load above which a foot counts as carried [N]: 2 % of an equal share.
+    pub fn load_threshold(&self) -> f64 {
+        0.02 * self.weight() / self.feet.len() as f64
+    }
+
+    /// Every URDF link's name and pose in the world (its frame, not its body's centre). The
+    /// rotation is renormalised: rapier's single-precision multibody drifts off unit length by
+    /// up to about 1e-5 over a walk.
+    pub fn link_poses(&self) -> impl Iterator<Item = (&str, (DVec3, DQuat))> {
+        self.model.links.iter().map(|(name, part)| {
+            let body = &self.world.bodies[part.body];
+            let p = dvec(body.position().transform_point(fvec(part.offset.position)));
+            let q = (dquat(*body.rotation()) * part.offset.rotation).normalize();
+            (name.as_str(), (p, q))
+        })
+    }
+
+    /// Leg `i`'s joints, coxa, femur, tibia: each angle [rad] and rate [rad/s].
+    pub fn joint_states(&self, i: usize) -> [(f64, f64); 3] {
+        std::array::from_fn(|k| {
+            let handle = self.model.joints[i][k];
+            let Some((mb, link)) = self.world.multibody_joints.get(handle) else {
+                return (f64::NAN, f64::NAN);
+            };
+            let l = mb.link(link).expect("a joint's link");
+            (
+                l.joint.coords()[JointAxis::AngX as usize] as f64,
+                mb.joint_velocity(l)[0] as f64,
+            )
+        })
+    }
+
     /// The rover's rigid bodies, each once (links welded by fixed joints share one).
     fn bodies(&self) -> Vec<&RigidBody> {
         let mut seen: Vec<RigidBodyHandle> = Vec::new();
@@ -322,17 +373,11 @@ impl RoverRun {
                 continue;
             };
             self.clamped += clamped as u64;
-            for k in 0..3 {
+            let states = self.joint_states(i);
+            for (k, (q, v)) in states.into_iter().enumerate() {
                 let handle = self.model.joints[i][k];
                 let Some((mb, link)) = self.world.multibody_joints.get_mut(handle) else {
                     continue;
-                };
-                let (q, v) = {
-                    let l = mb.link(link).expect("a joint's link");
-                    (
-                        l.joint.coords()[JointAxis::AngX as usize] as f64,
-                        mb.joint_velocity(l)[0] as f64,
-                    )
                 };
                 let rate = (next[k] - now[k]) / dt;
                 let torque = gains.stiffness[k] * (now[k] - q) + gains.damping[k] * (rate - v);

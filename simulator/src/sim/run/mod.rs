@@ -20,7 +20,7 @@ use super::sensors::Sensors;
 use super::testbed::{Testbed, TestbedModel, foot_drop, names, set_foot_shape};
 pub use control::CarriageControl;
 use publish::Publisher;
-pub use publish::metadata;
+pub use publish::{HEIGHT_FIELD_PERIOD, height_field_msg, metadata, soil_metadata};
 use summary::StrokeStats;
 pub use summary::{RunSummary, StrokeSummary};
 

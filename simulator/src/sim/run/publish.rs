@@ -9,6 +9,7 @@ use crate::sim::msgs::{self, Header, Message, SOIL_BIN_FRAME};
 use crate::sim::record::Recorder;
 use crate::sim::scenario::ResolvedScenario;
 use crate::sim::sensors::Readings;
+use crate::sim::soil_contact::HeightField;
 use crate::sim::testbed::{SoilWrench, Testbed, names};
 
 /// Builds each step's messages from the readings and hands them to the recorder, in one
@@ -30,6 +31,45 @@ impl Publisher {
         w: &SoilWrench,
         r: &Readings,
     ) -> anyhow::Result<()> {
+        let t = tb.time;
+        let header = |frame| Header::new(t, frame);
+        self.sensors(rec, tb, r)?;
+        let msg = msgs::Carriage {
+            header: header(SOIL_BIN_FRAME),
+            mode: tb.carriage_mode().name(),
+            position_m: tb.carriage_position(),
+            velocity_m_s: tb.carriage_velocity(),
+            encoder_position_m: r.encoder,
+        };
+        self.send(rec, t, &msg)?;
+        self.send(rec, t, &soil_contact_msg(header(names::FOOT), tb, w))?;
+        let every = (HEIGHT_FIELD_PERIOD / tb.config().dt).round().max(1.0) as u64;
+        if tb.steps % every == 0 {
+            self.send(
+                rec,
+                t,
+                &height_field_msg(header(SOIL_BIN_FRAME), &tb.soil_state.field),
+            )?;
+        }
+        if r.tf_due {
+            let transforms = tb.link_poses().map(|(n, (p, q))| msgs::TransformStamped {
+                header: header(SOIL_BIN_FRAME),
+                child_frame_id: n,
+                transform: msgs::Transform {
+                    translation: p,
+                    rotation: q,
+                },
+            });
+            let msg = msgs::TfMessage {
+                transforms: transforms.collect(),
+            };
+            self.send(rec, t, &msg)?;
+        }
+        Ok(())
+    }
+
+    /// The sensors' messages of the readings `r` taken now.
+    fn sensors(&mut self, rec: &mut dyn Recorder, tb: &Testbed, r: &Readings) -> anyhow::Result<()> {
         let t = tb.time;
         let header = |frame| Header::new(t, frame);
         if let Some(markers) = &r.mocap {
@@ -70,45 +110,16 @@ impl Publisher {
             };
             self.send(rec, t, &msg)?;
         }
-        let msg = msgs::Carriage {
-            header: header(SOIL_BIN_FRAME),
-
-            mode: tb.carriage_mode().name(),
-            position_m: tb.carriage_position(),
-            velocity_m_s: tb.carriage_velocity(),
-            encoder_position_m: r.encoder,
-        };
-        self.send(rec, t, &msg)?;
-        self.send(rec, t, &soil_contact_msg(header(names::FOOT), tb, w))?;
-        let every = (HEIGHT_FIELD_PERIOD / tb.config().dt).round().max(1.0) as u64;
-        if tb.steps % every == 0 {
-            self.send(rec, t, &height_field_msg(header(SOIL_BIN_FRAME), tb))?;
-        }
-        if r.tf_due {
-            let transforms = tb.link_poses().map(|(n, (p, q))| msgs::TransformStamped {
-                header: header(SOIL_BIN_FRAME),
-                child_frame_id: n,
-                transform: msgs::Transform {
-                    translation: p,
-                    rotation: q,
-                },
-            });
-            let msg = msgs::TfMessage {
-                transforms: transforms.collect(),
-            };
-            self.send(rec, t, &msg)?;
-        }
         Ok(())
     }
 }
 
 /// Simulated time between height-field messages [s]: footprints change at a stroke's pace.
-const HEIGHT_FIELD_PERIOD: f64 = 0.1;
+pub const HEIGHT_FIELD_PERIOD: f64 = 0.1;
 
 /// The nodes off the undisturbed surface (footprints and piles), sorted by position (the field's storage order is
 /// a hash map's, and a recording must not depend on it).
-fn height_field_msg<'a>(header: Header<'a>, tb: &Testbed) -> msgs::SoilHeightField<'a> {
-    let field = &tb.soil_state.field;
+pub fn height_field_msg<'a>(header: Header<'a>, field: &HeightField) -> msgs::SoilHeightField<'a> {
     let mut nodes: Vec<DVec3> = field
         .nodes()
         .filter(|(_, _, n)| n.plastic > 0.0 || n.pile != 0.0)
@@ -184,25 +195,7 @@ pub fn metadata(resolved: &ResolvedScenario, seed: u64) -> BTreeMap<String, BTre
             ("bin_depth_m", resolved.scenario.soil.bin_depth_m.to_string()),
         ]),
     );
-    m.insert(
-        "soil".into(),
-        pairs(&[
-            ("id", resolved.soil_id.clone()),
-            ("cohesion_pa", soil.cohesion.to_string()),
-            ("friction_angle_deg", soil.friction_angle.to_degrees().to_string()),
-            ("bulk_density_kg_m3", soil.bulk_density.to_string()),
-            ("kc", soil.k_c.to_string()),
-            ("kphi", soil.k_phi.to_string()),
-            ("n", soil.n.to_string()),
-            ("shear_modulus_k_m", soil.shear_modulus_ref.to_string()),
-            ("k_ref_plate_area_m2", soil.shear_ref_area.to_string()),
-            (
-                "soil_tool_friction_deg",
-                soil.soil_tool_friction.to_degrees().to_string(),
-            ),
-            ("adhesion_pa", soil.adhesion.to_string()),
-        ]),
-    );
+    m.insert("soil".into(), soil_metadata(&resolved.soil_id, soil));
     let f = &c.leg.foot;
     m.insert(
         "foot".into(),
@@ -217,4 +210,29 @@ pub fn metadata(resolved: &ResolvedScenario, seed: u64) -> BTreeMap<String, BTre
         ]),
     );
     m
+}
+
+/// The soil's parameters as recording metadata (`.ci/check_recording.py` reads them).
+pub fn soil_metadata(id: &str, soil: &crate::terramech::Soil) -> BTreeMap<String, String> {
+    let pairs = |v: &[(&str, String)]| {
+        v.iter()
+            .map(|(k, x)| (k.to_string(), x.clone()))
+            .collect::<BTreeMap<_, _>>()
+    };
+    pairs(&[
+        ("id", id.to_string()),
+        ("cohesion_pa", soil.cohesion.to_string()),
+        ("friction_angle_deg", soil.friction_angle.to_degrees().to_string()),
+        ("bulk_density_kg_m3", soil.bulk_density.to_string()),
+        ("kc", soil.k_c.to_string()),
+        ("kphi", soil.k_phi.to_string()),
+        ("n", soil.n.to_string()),
+        ("shear_modulus_k_m", soil.shear_modulus_ref.to_string()),
+        ("k_ref_plate_area_m2", soil.shear_ref_area.to_string()),
+        (
+            "soil_tool_friction_deg",
+            soil.soil_tool_friction.to_degrees().to_string(),
+        ),
+        ("adhesion_pa", soil.adhesion.to_string()),
+    ])
 }

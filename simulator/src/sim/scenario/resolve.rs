@@ -115,35 +115,7 @@ impl Scenario {
         let gravity = self.soil.gravity(srec)?;
         let (leg, alpha_deg, vehicle_id) = self.foot.resolve(vehicles)?;
         let (mode, slip, settle) = self.carriage.resolve()?;
-        let contact = ContactModel {
-            soil: srec.soil.clone(),
-            leg,
-            gravity,
-            stepping_angle: alpha_deg.to_radians(),
-            options: ModelOptions::default(),
-            elastic_modulus: self.soil.elastic_modulus_pa_m,
-            damping: self.soil.damping_pa_s_m,
-            mobilisation_length: self.soil.mobilisation_length_mm * 1e-3,
-            node_spacing: self.soil.node_spacing_mm * 1e-3,
-            shear_stiffness_ratio: self.soil.shear_stiffness_ratio,
-            excavation: self.soil.excavation_rate_per_mm * 1e3,
-            bulldozing_flow: self.soil.bulldozing_flow,
-            repose_angle: self
-                .soil
-                .repose_angle_deg
-                .map_or(srec.soil.friction_angle, f64::to_radians),
-            face_law: self.soil.face_law(srec, gravity)?,
-            edits: soil_contact::LawEdits::NONE,
-        };
-        let quarter_mm = 250.0 * leg.foot.bekker_b();
-        check_range(
-            "soil.node_spacing_mm",
-            self.soil.node_spacing_mm,
-            0.0,
-            true,
-            quarter_mm,
-            false,
-        )?;
+        let contact = self.soil.contact(srec, leg, alpha_deg.to_radians(), gravity)?;
         let (spring, hip, sensors) = (
             self.leg.resolve()?,
             self.hip.resolve()?,
@@ -179,8 +151,48 @@ impl Scenario {
 }
 
 impl SoilSection {
+    /// The soil-contact model of this `[soil]` for a foot `leg` pushed at `stepping_angle`
+    /// [rad] under `gravity` [m/s²] (the rig's foot and the rover's feet alike).
+    pub fn contact(
+        &self,
+        srec: &crate::data::SoilRecord,
+        leg: LegGeometry,
+        stepping_angle: f64,
+        gravity: f64,
+    ) -> anyhow::Result<ContactModel> {
+        let contact = ContactModel {
+            soil: srec.soil.clone(),
+            leg,
+            gravity,
+            stepping_angle,
+            options: ModelOptions::default(),
+            elastic_modulus: self.elastic_modulus_pa_m,
+            damping: self.damping_pa_s_m,
+            mobilisation_length: self.mobilisation_length_mm * 1e-3,
+            node_spacing: self.node_spacing_mm * 1e-3,
+            shear_stiffness_ratio: self.shear_stiffness_ratio,
+            excavation: self.excavation_rate_per_mm * 1e3,
+            bulldozing_flow: self.bulldozing_flow,
+            repose_angle: self
+                .repose_angle_deg
+                .map_or(srec.soil.friction_angle, f64::to_radians),
+            face_law: self.face_law(srec, gravity)?,
+            edits: soil_contact::LawEdits::NONE,
+        };
+        let quarter_mm = 250.0 * leg.foot.bekker_b();
+        check_range(
+            "soil.node_spacing_mm",
+            self.node_spacing_mm,
+            0.0,
+            true,
+            quarter_mm,
+            false,
+        )?;
+        Ok(contact)
+    }
+
     /// The gravity [m/s²] (given, or the soil's body's), with the bin's values checked.
-    fn gravity(&self, srec: &crate::data::SoilRecord) -> anyhow::Result<f64> {
+    pub fn gravity(&self, srec: &crate::data::SoilRecord) -> anyhow::Result<f64> {
         let g = match &self.gravity {
             None => crate::data::body_gravity(&srec.body).ok_or_else(|| {
                 anyhow::anyhow!("soil.gravity: soil '{}' has no gravity preset; give one", srec.id)

@@ -1,4 +1,7 @@
-//! `testbed-sim view`: a testbed recording (MCAP) as a rich Rerun recording (.rrd).
+//! `testbed-sim view`: a testbed or rover recording (MCAP) as a rich Rerun recording (.rrd).
+//!
+//! A rover's recording (`testbed-sim rover run`, told by its `rover` metadata) has a layout of
+//! its own ([`rover`]). A testbed's:
 //!
 //! The MCAP is read with the mcap crate and its messages decoded by [`crate::sim::msgs`];
 //! what Rerun gets, on the `sim_time` timeline:
@@ -22,6 +25,8 @@ use crate::sim::msgs::{self, topic};
 use crate::sim::replay::Replay;
 use crate::sim::testbed::{foot_base_offset, names};
 
+mod rover;
+
 /// Arrow length per newton of force [m/N].
 const ARROW_SCALE: f64 = 0.05;
 /// 3-D scene updates every this many simulated seconds (time series get every sample).
@@ -42,9 +47,9 @@ fn f(v: DVec3) -> [f32; 3] {
     v.as_vec3().to_array()
 }
 
-/// What a testbed recording carries besides its messages.
+/// What a recording carries besides its messages.
 struct RecordingFile {
-    /// The URDF attached to it, if any.
+    /// The URDF attached to it, if any (`testbed.urdf`, or a rover's `<vehicle>.urdf`).
     urdf: Option<String>,
     /// Metadata name → key/value pairs.
     meta: BTreeMap<String, BTreeMap<String, String>>,
@@ -52,10 +57,17 @@ struct RecordingFile {
 
 impl RecordingFile {
     fn of(replay: &Replay) -> RecordingFile {
-        RecordingFile {
-            urdf: replay.attachment_text("testbed.urdf"),
-            meta: replay.metadata.clone(),
-        }
+        let meta = replay.metadata.clone();
+        let urdf = match meta.get("rover").and_then(|r| r.get("vehicle")) {
+            Some(vehicle) => replay.attachment_text(&format!("{vehicle}.urdf")),
+            None => replay.attachment_text("testbed.urdf"),
+        };
+        RecordingFile { urdf, meta }
+    }
+
+    /// A rover's recording (its `rover` metadata, written by `rover run`).
+    fn is_rover(&self) -> bool {
+        self.meta.contains_key("rover")
     }
 
     /// A numeric metadata value, or `default`.
@@ -70,13 +82,13 @@ impl RecordingFile {
 
 /// The default layout, sent as a Rerun blueprint: one large 3-D view; beside it Ho, Fd, Fa,
 /// Ff and their sum in one plot, slip and sinkage in another, carriage speed and the load cell
-/// in a third.
-fn send_layout(rec: &rerun::RecordingStream) -> anyhow::Result<()> {
+/// in a third; the on-line estimate in a fourth only when the run recorded one.
+fn send_layout(rec: &rerun::RecordingStream, estimate: bool) -> anyhow::Result<()> {
     use rerun::blueprint::{
         Blueprint, BlueprintActivation, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
     };
     let forces = ["ho", "fd", "fa", "ff", "horizontal"].map(|c| format!("plots/soil_force_n/{c}"));
-    let plots = Vertical::new([
+    let mut plots = vec![
         TimeSeriesView::new("soil forces along the rails [N]")
             .with_contents(forces)
             .into(),
@@ -86,10 +98,15 @@ fn send_layout(rec: &rerun::RecordingStream) -> anyhow::Result<()> {
         TimeSeriesView::new("carriage speed [m/s] and load cell [N]")
             .with_contents(["plots/carriage_speed_m_s", "plots/load_cell_n/**"])
             .into(),
-        TimeSeriesView::new("on-line estimate / truth, ±1σ (with an [estimator])")
-            .with_contents(["plots/estimate_over_truth/**"])
-            .into(),
-    ]);
+    ];
+    if estimate {
+        plots.push(
+            TimeSeriesView::new("on-line estimate / truth, ±1σ")
+                .with_contents(["plots/estimate_over_truth/**"])
+                .into(),
+        );
+    }
+    let plots = Vertical::new(plots);
     let world = Spatial3DView::new("testbed").with_origin("world");
     let layout = Horizontal::new([world.into(), plots.into()]).with_column_shares([2.0, 1.0]);
     let activation = BlueprintActivation {
@@ -124,7 +141,13 @@ fn write_rrd(replay: &Replay, partial: &Path) -> anyhow::Result<(u64, f64)> {
         Some(text) => Some(urdf_rs::read_from_string(text).context("the attached URDF")?),
         None => None,
     };
-    send_layout(&rec)?;
+    if file.is_rover() {
+        let mut scene = rover::RoverScene::start(&rec, &file, robot.as_ref())?;
+        return send_messages(rec, replay, |rec, topic, t, data| {
+            scene.message(rec, topic, t, data)
+        });
+    }
+    send_layout(&rec, replay.topics.contains(topic::ESTIMATE))?;
     log_static_scene(&rec, &file, robot.as_ref())?;
     let mut scene = Scene {
         foot_base: robot.as_ref().map_or(DVec3::ZERO, foot_base_offset),
@@ -133,6 +156,18 @@ fn write_rrd(replay: &Replay, partial: &Path) -> anyhow::Result<(u64, f64)> {
         forces: None,
         truth: Truth::of(&file),
     };
+    send_messages(rec, replay, |rec, topic, t, data| {
+        scene.message(rec, topic, t, data)
+    })
+}
+
+/// Every message of `replay` through `scene`, on the `sim_time` timeline; the stream flushed
+/// and closed: (messages, last time [s]).
+fn send_messages(
+    rec: rerun::RecordingStream,
+    replay: &Replay,
+    mut scene: impl FnMut(&rerun::RecordingStream, &str, f64, &[u8]) -> anyhow::Result<()>,
+) -> anyhow::Result<(u64, f64)> {
     let (mut messages, mut t_end) = (0u64, 0.0f64);
     for m in replay.messages() {
         let m = m?;
@@ -140,8 +175,7 @@ fn write_rrd(replay: &Replay, partial: &Path) -> anyhow::Result<(u64, f64)> {
         let t = m.log_time as f64 * 1e-9;
         t_end = t_end.max(t);
         rec.set_duration_secs("sim_time", t);
-        scene
-            .message(&rec, m.channel.topic.as_str(), t, &m.data)
+        scene(&rec, m.channel.topic.as_str(), t, &m.data)
             .with_context(|| format!("a {} message at t = {t:.4} s", m.channel.topic))?;
     }
     rec.flush_blocking()?;
@@ -149,12 +183,8 @@ fn write_rrd(replay: &Replay, partial: &Path) -> anyhow::Result<(u64, f64)> {
     Ok((messages, t_end))
 }
 
-/// The tilted bin frame, the bin, and each URDF link's visual primitives.
-fn log_static_scene(
-    rec: &rerun::RecordingStream,
-    file: &RecordingFile,
-    robot: Option<&urdf_rs::Robot>,
-) -> anyhow::Result<()> {
+/// The bin frame, tilted by the run's `tilt_deg` about Y.
+fn log_world(rec: &rerun::RecordingStream, file: &RecordingFile) -> anyhow::Result<()> {
     let tilt = file.num("run", "tilt_deg", 0.0).to_radians() as f32;
     rec.log_static(
         "world",
@@ -163,6 +193,16 @@ fn log_static_scene(
             rerun::Angle::from_radians(-tilt),
         )),
     )?;
+    Ok(())
+}
+
+/// The tilted bin frame, the bin, and each URDF link's visual primitives.
+fn log_static_scene(
+    rec: &rerun::RecordingStream,
+    file: &RecordingFile,
+    robot: Option<&urdf_rs::Robot>,
+) -> anyhow::Result<()> {
+    log_world(rec, file)?;
     let (bl, bw, bd) = (
         file.num("run", "bin_length_m", 1.0),
         file.num("run", "bin_width_m", 0.3),
@@ -176,9 +216,16 @@ fn log_static_scene(
         )
         .with_colors([rerun::Color::from_unmultiplied_rgba(194, 154, 108, 90)]),
     )?;
+    log_links(rec, robot)
+}
+
+/// Each URDF link's visual boxes and cylinders, static, under `world/links/<link>`, at their
+/// origin's position and roll-pitch-yaw (a rover's rods are cylinders turned onto X).
+fn log_links(rec: &rerun::RecordingStream, robot: Option<&urdf_rs::Robot>) -> anyhow::Result<()> {
     for link in robot.iter().flat_map(|r| &r.links) {
         for (k, v) in link.visual.iter().enumerate() {
             let o = DVec3::from_array(v.origin.xyz.0);
+            let q = rerun::Quaternion::from_xyzw(urdf_rotation(v.origin.rpy.0).as_quat().to_array());
             let path = format!("world/links/{}/visual{k}", link.name);
             match &v.geometry {
                 urdf_rs::Geometry::Box { size } => rec.log_static(
@@ -186,18 +233,26 @@ fn log_static_scene(
                     &rerun::Boxes3D::from_centers_and_half_sizes(
                         [f(o)],
                         [f(DVec3::from_array(size.0) / 2.0)],
-                    ),
+                    )
+                    .with_quaternions([q]),
                 )?,
                 urdf_rs::Geometry::Cylinder { radius, length } => rec.log_static(
                     path,
                     &rerun::Cylinders3D::from_lengths_and_radii([*length as f32], [*radius as f32])
-                        .with_centers([f(o)]),
+                        .with_centers([f(o)])
+                        .with_quaternions([q]),
                 )?,
                 _ => {}
             }
         }
     }
     Ok(())
+}
+
+/// URDF's fixed-axis roll, pitch, yaw as a rotation: Rz(yaw) Ry(pitch) Rx(roll).
+fn urdf_rotation([roll, pitch, yaw]: [f64; 3]) -> crate::sim::math::DQuat {
+    use crate::sim::math::DQuat;
+    DQuat::from_rotation_z(yaw) * DQuat::from_rotation_y(pitch) * DQuat::from_rotation_x(roll)
 }
 
 /// The time-varying part of the scene, one function per topic.
@@ -334,21 +389,12 @@ impl Scene {
 
     /// Link poses, every [`SCENE_PERIOD`]; the foot base for the force arrows.
     fn tf(&mut self, rec: &rerun::RecordingStream, t: f64, m: msgs::TfMessage) -> anyhow::Result<()> {
-        let scene = t - self.last_scene >= SCENE_PERIOD - 1e-9;
-        for tf in &m.transforms {
+        if let Some(tf) = m.transforms.iter().find(|tf| tf.child_frame_id == names::FOOT) {
             let (p, q) = (tf.transform.translation, tf.transform.rotation);
-            if tf.child_frame_id == names::FOOT {
-                self.foot_world = p + q * self.foot_base;
-            }
-            if scene {
-                let q = q.as_quat().to_array();
-                rec.log(
-                    format!("world/links/{}", tf.child_frame_id),
-                    &rerun::Transform3D::from_translation_rotation(f(p), rerun::Quaternion::from_xyzw(q)),
-                )?;
-            }
+            self.foot_world = p + q * self.foot_base;
         }
-        if scene {
+        if t - self.last_scene >= SCENE_PERIOD - 1e-9 {
+            log_link_poses(rec, &m)?;
             self.last_scene = t;
             self.draw_forces(rec)?;
         }
@@ -406,6 +452,19 @@ impl Scene {
     }
 }
 
+/// Each link's pose in the bin frame, as `/tf` gives it, on `world/links/<link>`.
+fn log_link_poses(rec: &rerun::RecordingStream, m: &msgs::TfMessage) -> anyhow::Result<()> {
+    for tf in &m.transforms {
+        let (p, q) = (tf.transform.translation, tf.transform.rotation);
+        let q = q.as_quat().to_array();
+        rec.log(
+            format!("world/links/{}", tf.child_frame_id),
+            &rerun::Transform3D::from_translation_rotation(f(p), rerun::Quaternion::from_xyzw(q)),
+        )?;
+    }
+    Ok(())
+}
+
 /// Depth at which the footprint colour saturates [m].
 const DEPTH_SCALE: f64 = 0.02;
 
@@ -449,4 +508,32 @@ fn mocap(rec: &rerun::RecordingStream, m: msgs::MocapMarkers) -> anyhow::Result<
         .map(|k| f(k.position_m))
         .collect();
     Ok(rec.log("world/mocap", &rerun::Points3D::new(pts).with_radii([0.004f32]))?)
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::sim::math::{DQuat, DVec3};
+    use crate::sim::rover::urdf::rpy;
+    use crate::viewer::urdf_rotation;
+
+    // A rover's rod is a cylinder (along Z) turned by rpy = (0, π/2, 0): drawn along +X.
+    #[test]
+    fn a_rods_rpy_turns_the_cylinder_onto_x() {
+        let axis = urdf_rotation([0.0, std::f64::consts::FRAC_PI_2, 0.0]) * DVec3::Z;
+        assert!((axis - DVec3::X).length() < 1e-12, "{axis}");
+    }
+
+    // The viewer's reading of rpy inverts the URDF writer's (`rover::urdf::rpy`), so a rotated
+    // visual is drawn as it was written; a swapped order (Rx Ry Rz) fails this.
+    #[test]
+    fn the_viewers_rpy_inverts_the_urdf_writers() {
+        for q in [
+            DQuat::from_rotation_z(0.7) * DQuat::from_rotation_y(-0.4) * DQuat::from_rotation_x(1.1),
+            DQuat::from_axis_angle(DVec3::new(1.0, 2.0, -0.5).normalize(), 0.9),
+        ] {
+            let back = urdf_rotation(rpy(q));
+            // |q·q'| = cos(angle / 2): 1 − 1e-12 is a turn of 3 µrad (acos loses digits there).
+            assert!(1.0 - back.dot(q).abs() < 1e-12, "{q} -> {back}");
+        }
+    }
 }

@@ -1,0 +1,235 @@
+//! `rover dbp`'s and `rover run`'s tables and CSV: the drawbar points walked, LPTPT's
+//! gait-summed pull beside each (at the vehicle's stepping angle and at the rake the stance
+//! feet pushed with), and the single-leg testbed's column where `rover dbp` ran it.
+
+use std::fmt::Write;
+
+use crate::data::VehicleRecord;
+use crate::sim::rover::RoverModel;
+use crate::sim::rover::drawbar::{self, DrawbarPoint};
+use crate::validation::StrokePoint;
+
+/// LPTPT beside each point: at the vehicle's stepping angle, and at the rake the stance feet
+/// pushed with (which the model may refuse: said in the table).
+pub(super) fn lptpt_columns(
+    model: &RoverModel,
+    record: &VehicleRecord,
+    points: &[DrawbarPoint],
+) -> anyhow::Result<(Vec<Option<drawbar::Lptpt>>, Vec<AtRake>)> {
+    let (mut lptpt, mut at_rake) = (Vec::with_capacity(points.len()), Vec::with_capacity(points.len()));
+    for p in points {
+        let angle = record.vehicle.stepping_angle;
+        lptpt.push(drawbar::lptpt(model, record, p.slip, p.sinkage, angle)?);
+        let rake = drawbar::lptpt(model, record, p.slip, p.sinkage, p.stance_rake);
+        at_rake.push(rake.map_err(|e| format!("{e:#}")));
+    }
+    Ok((lptpt, at_rake))
+}
+
+/// The single-leg testbed at a point: its stroke and the legs in stance it is multiplied by,
+/// or why there is none (shown in the table; the CSV's cells are left empty).
+pub(super) type TestbedPoint = Result<(StrokePoint, u32), String>;
+
+/// The points as CSV (SI), each row with the run's vehicle, soil, gait and commanded speed.
+pub(super) fn dbp_csv(
+    model: &RoverModel,
+    soil: &str,
+    points: &[DrawbarPoint],
+    lptpt: &[Option<drawbar::Lptpt>],
+    at_rake: &[AtRake],
+    testbed: &[TestbedPoint],
+) -> String {
+    let c = model.config();
+    let mut s = String::from(
+        "vehicle,soil,gait,commanded_speed_m_s,pull_n,pull_over_weight,speed_m_s,slip,sinkage_m,loaded_feet,soil_thrust_n,swing_drag_n,sideways_speed_m_s,body_contact_steps,\
+         sim_ho_n,sim_fd_n,sim_fa_n,sim_ff_n,sim_sole_tilt_n,lptpt_dp_n,lptpt_ho_n,lptpt_fd_n,lptpt_fa_n,lptpt_ff_n,\
+         stance_rake_rad,lptpt_rake_dp_n,lptpt_rake_ho_n,lptpt_rake_fd_n,lptpt_rake_fa_n,lptpt_rake_ff_n,\
+         testbed_slip,testbed_sinkage_m,testbed_ho_n,testbed_fd_n,testbed_fa_n,testbed_ff_n,testbed_leg_force_n,testbed_legs,testbed_dp_n\n",
+    );
+    let cells = |l: Option<&drawbar::Lptpt>| {
+        l.map_or(",,,,".into(), |v| {
+            let f = v.leg;
+            format!(
+                "{},{},{},{},{}",
+                v.drawbar_pull, f.shear_ho, f.draught_fd, f.active_fa, f.friction_ff
+            )
+        })
+    };
+    for (((p, l), r), tb) in points.iter().zip(lptpt).zip(at_rake).zip(testbed) {
+        let t = p.terms;
+        let rake = if p.stance_rake.is_finite() {
+            p.stance_rake.to_string()
+        } else {
+            String::new()
+        };
+        let rig = tb.as_ref().map_or(",,,,,,,,".into(), |(k, n)| {
+            let ([ho, fd, fa, ff], dp) = (k.simulated_components_n, f64::from(*n) * k.force_n);
+            let parts = format!("{ho},{fd},{fa},{ff}");
+            format!("{},{},{parts},{},{n},{dp}", k.slip, k.sinkage_m, k.force_n)
+        });
+        let l = format!(
+            "{},{rake},{},{rig}",
+            cells(l.as_ref()),
+            cells(r.as_ref().ok().and_then(Option::as_ref))
+        );
+        let _ = writeln!(
+            s,
+            "{},{soil},{:?},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{l}",
+            model.vehicle,
+            c.gait,
+            c.speed,
+            p.pull,
+            p.fraction,
+            p.speed,
+            p.slip,
+            p.sinkage,
+            p.loaded_feet,
+            p.soil_thrust,
+            p.swing_drag,
+            p.sideways_speed,
+            p.body_contact_steps,
+            t.shear_ho,
+            t.draught_fd,
+            t.active_fa,
+            t.friction_ff,
+            t.sole_tilt
+        );
+    }
+    s
+}
+
+/// LPTPT at the rake a stance foot pushed with, or why the model refuses it.
+pub(super) type AtRake = Result<Option<drawbar::Lptpt>, String>;
+
+/// LPTPT's leg and drawbar pull at the stance feet's mean rake (its stepping angle) beside the
+/// vehicle's.
+pub(super) fn rake_table(points: &[DrawbarPoint], at_rake: &[AtRake]) -> String {
+    let mut s =
+        String::from("\nLPTPT at the stance feet's mean face rake (the stepping angle they pushed with):\n");
+    let _ = writeln!(
+        s,
+        "{:>8} {:>9} | {:>7} {:>7} {:>7} {:>7} {:>7} {:>10}",
+        "pull/W", "rake deg", "Ho", "Fd", "Fa", "Ff", "sum", "DP N"
+    );
+    for (p, r) in points.iter().zip(at_rake) {
+        let model = match r {
+            Ok(Some(v)) => {
+                let f = v.leg;
+                format!(
+                    "{:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>10.3}",
+                    f.shear_ho,
+                    f.draught_fd,
+                    f.active_fa,
+                    f.friction_ff,
+                    f.total(),
+                    v.drawbar_pull
+                )
+            }
+            Ok(None) => "—".into(),
+            Err(_) if p.stance_rake.is_nan() => "— (no stance face in the soil)".into(),
+            Err(e) => format!("refused: {e}"),
+        };
+        let _ = writeln!(
+            s,
+            "{:>8.3} {:>9.1} | {model}",
+            p.fraction,
+            p.stance_rake.to_degrees()
+        );
+    }
+    s
+}
+
+/// The points as a table, with the run's conditions.
+pub(super) fn dbp_table(
+    model: &RoverModel,
+    soil: &str,
+    points: &[DrawbarPoint],
+    lptpt: &[Option<drawbar::Lptpt>],
+) -> String {
+    let c = model.config();
+    let weight = model.mass * c.gravity * c.tilt.cos();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "rover {} on {soil}, {:?} gait, g = {:.2} m/s², weight {:.3} N, commanded {:.1} mm/s",
+        model.vehicle,
+        c.gait,
+        c.gravity,
+        weight,
+        c.speed * 1e3
+    );
+    let _ = writeln!(
+        s,
+        "{:>8} {:>8} {:>9} {:>7} {:>9} {:>6} {:>10} {:>11} {:>9}",
+        "pull/W", "pull N", "v mm/s", "slip", "sink mm", "feet", "thrust N", "LPTPT DP N", "LPTPT/W"
+    );
+    for (p, l) in points.iter().zip(lptpt) {
+        let (dp, ratio) = match l {
+            Some(v) => (
+                format!("{:.3}", v.drawbar_pull),
+                format!("{:.3}", v.drawbar_pull / weight),
+            ),
+            None => ("—".into(), "—".into()),
+        };
+        let _ = writeln!(
+            s,
+            "{:>8.3} {:>8.3} {:>9.2} {:>7.3} {:>9.2} {:>6.2} {:>10.3} {:>11} {:>9}{}",
+            p.fraction,
+            p.pull,
+            p.speed * 1e3,
+            p.slip,
+            p.sinkage * 1e3,
+            p.loaded_feet,
+            p.soil_thrust,
+            dp,
+            ratio,
+            if p.body_contact_steps > 0 {
+                "  body touched"
+            } else {
+                ""
+            }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "LPTPT: the legs in stance × one leg's Ho + Fd + Fa + Ff (signed) at the rover's slip and mean loaded-foot sinkage (gross); the tether measures the net pull."
+    );
+    s + &terms_table(points, lptpt)
+}
+
+/// One stance leg's horizontal force term by term [N]: the simulated mean over loaded stance
+/// feet, and LPTPT's leg at the same slip and sinkage.
+fn terms_table(points: &[DrawbarPoint], lptpt: &[Option<drawbar::Lptpt>]) -> String {
+    let mut s = String::from("\nper stance leg [N], simulated | LPTPT:\n");
+    let _ = writeln!(
+        s,
+        "{:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} | {:>7} {:>7} {:>7} {:>7} {:>7}",
+        "pull/W", "Ho", "Fd", "Fa", "Ff", "tilt", "sum", "Ho", "Fd", "Fa", "Ff", "sum"
+    );
+    for (p, l) in points.iter().zip(lptpt) {
+        let t = p.terms;
+        let model = l.map_or("—".to_string(), |v| {
+            let f = v.leg;
+            format!(
+                "{:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3}",
+                f.shear_ho,
+                f.draught_fd,
+                f.active_fa,
+                f.friction_ff,
+                f.total()
+            )
+        });
+        let _ = writeln!(
+            s,
+            "{:>8.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} | {model}",
+            p.fraction,
+            t.shear_ho,
+            t.draught_fd,
+            t.active_fa,
+            t.friction_ff,
+            t.sole_tilt,
+            t.total()
+        );
+    }
+    s
+}

@@ -1,0 +1,330 @@
+//! Rover scenarios and `testbed-sim rover run` (issue 27): every shipped `scenarios/rover_*.toml`
+//! resolves; a run records every rover topic, decodable with the simulator's own message
+//! definitions, byte-identical on a second run; the recorded feet carry the tether (the body's
+//! momentum balance along X, from the recording alone); bad files are exit 2 naming the field.
+
+use std::collections::BTreeMap;
+
+mod common;
+use common::{cli, temp_dir};
+
+use testbed_sim::data::{SoilDb, VehicleDb};
+use testbed_sim::sim::msgs::rover::{self as m, topic};
+use testbed_sim::sim::msgs::{TfMessage, decode};
+use testbed_sim::sim::rover::scenario::RoverScenario;
+
+/// A short walk: SAFER-1's tripod on VL1, a quarter second standing, then two levels of one
+/// measured cycle each.
+const SHORT: &str = r#"
+name = "short"
+record_hz = 200
+[rover]
+vehicle = "safer-1"
+[gait]
+gait = "tripod"
+stand_s = 0.25
+[tether]
+levels = [0.0, 0.1]
+settle_cycles = 0
+measure_cycles = 1
+[soil]
+id = "viking-vl1"
+"#;
+
+#[test]
+fn every_shipped_rover_scenario_resolves() {
+    let (soils, vehicles) = (SoilDb::builtin(), VehicleDb::builtin());
+    let mut n = 0;
+    for e in std::fs::read_dir("scenarios").unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        if !(name.starts_with("rover_") && name.ends_with(".toml")) {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p).unwrap();
+        let r = RoverScenario::parse(&name, &text)
+            .unwrap()
+            .resolve(&soils, &vehicles);
+        let r = r.unwrap_or_else(|e| panic!("{name}: {e:#}"));
+        assert_eq!(
+            format!("{}.toml", r.scenario.name),
+            name,
+            "the name is the file's"
+        );
+        n += 1;
+    }
+    assert!(n >= 2, "{n} rover scenarios");
+}
+
+/// Each topic's payloads, in order.
+fn messages(bytes: &[u8]) -> BTreeMap<String, Vec<(u64, Vec<u8>)>> {
+    let mut out: BTreeMap<String, Vec<(u64, Vec<u8>)>> = BTreeMap::new();
+    for msg in mcap::MessageStream::new(bytes).unwrap() {
+        let msg = msg.unwrap();
+        let entry = out.entry(msg.channel.topic.clone()).or_default();
+        entry.push((msg.log_time, msg.data.into_owned()));
+    }
+    out
+}
+
+// The recording: every topic at its rate, every message decodes, the names are the URDF's, the
+// tether's pull steps through its levels, and a second run writes the same bytes.
+#[test]
+fn a_rover_run_records_every_topic_and_is_deterministic() {
+    let dir = temp_dir();
+    let file = dir.path().join("short.toml");
+    std::fs::write(&file, SHORT).unwrap();
+    let (a, b) = (dir.path().join("a.mcap"), dir.path().join("b.mcap"));
+    for out in [&a, &b] {
+        let o = cli(&[
+            "rover",
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            text.contains("rover safer-1 on viking-vl1, Tripod gait"),
+            "{text}"
+        );
+    }
+    let bytes = std::fs::read(&a).unwrap();
+    assert_eq!(
+        bytes,
+        std::fs::read(&b).unwrap(),
+        "same scenario: byte-identical recordings"
+    );
+    let all = messages(&bytes);
+    let topics: Vec<&str> = all.keys().map(String::as_str).collect();
+    assert_eq!(
+        topics,
+        [
+            "/rover/feet",
+            "/rover/joint_states",
+            "/rover/soil/height_field",
+            "/rover/status",
+            "/rover/tether/load_cell",
+            "/tf"
+        ]
+    );
+    // 200 Hz at dt = 1 ms: every 5th step; the footprints every 0.1 s.
+    let n = all[topic::STATUS].len();
+    assert_eq!(all[topic::JOINT_STATES].len(), n);
+    let last = all[topic::STATUS][n - 1].0 as f64 * 1e-9;
+    assert!(
+        (n as f64 - last / 5e-3).abs() <= 1.0,
+        "{n} messages over {last} s"
+    );
+    assert!((all[topic::HEIGHT_FIELD].len() as f64 - last / 0.1).abs() <= 1.0);
+
+    let tf = decode::<TfMessage>(&all["/tf"][0].1).unwrap();
+    let links: Vec<&str> = tf.transforms.iter().map(|t| t.child_frame_id).collect();
+    assert!(
+        links.contains(&"base_link") && links.contains(&"l1_foot"),
+        "{links:?}"
+    );
+    let joints = decode::<m::JointState>(&all[topic::JOINT_STATES][0].1).unwrap();
+    assert_eq!(joints.name.len(), 18);
+    assert!(
+        joints.name.iter().all(|j| links.contains(j)),
+        "a joint is named for its child link"
+    );
+    let pulls: Vec<f64> = all[topic::TETHER]
+        .iter()
+        .map(|(_, d)| decode::<m::TetherLoadCell>(d).unwrap().fraction_of_weight)
+        .collect();
+    assert_eq!(pulls.first(), Some(&0.0));
+    assert!((pulls.last().unwrap() - 0.1).abs() < 1e-12, "{:?}", pulls.last());
+    let status = decode::<m::RoverStatus>(&all[topic::STATUS][n - 1].1).unwrap();
+    assert_eq!(status.gait, "tripod");
+    assert!(status.slip.is_finite() && status.phase > 1.0, "{status:?}");
+}
+
+// The body's momentum balance along X from the recording alone: over the last level's cycle,
+// the feet's mean soil force (every foot, swing drag included) less the tether's pull equals
+// the rover's change of momentum over the time, m Δv / T, which is small for a steady walk.
+// A sign flipped on the feet's forces or the tether's, or a foot left out, breaks it by the
+// pull itself (0.1 W).
+#[test]
+fn the_recorded_feet_carry_the_tether() {
+    let dir = temp_dir();
+    let file = dir.path().join("short.toml");
+    std::fs::write(&file, SHORT.replace("record_hz = 200", "record_hz = 1000")).unwrap();
+    let out = dir.path().join("r.mcap");
+    let o = cli(&[
+        "rover",
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let all = messages(&std::fs::read(&out).unwrap());
+    let tether: Vec<f64> = all[topic::TETHER]
+        .iter()
+        .map(|(_, d)| decode::<m::TetherLoadCell>(d).unwrap().pull_n)
+        .collect();
+    let pull = *tether.last().unwrap();
+    let at_pull: Vec<usize> = (0..tether.len()).filter(|&k| tether[k] == pull).collect();
+    let (mut thrust, mut share) = (0.0, 0.0);
+    for &k in &at_pull {
+        let feet = decode::<m::RoverFeet>(&all[topic::FEET][k].1).unwrap();
+        thrust += feet.feet.iter().map(|f| f.force_n.x).sum::<f64>();
+        share = feet.equal_share_n;
+    }
+    thrust /= at_pull.len() as f64;
+    let speed = |k: usize| {
+        decode::<m::RoverStatus>(&all[topic::STATUS][k].1)
+            .unwrap()
+            .body_velocity_m_s
+            .x
+    };
+    let (first, last) = (at_pull[0], *at_pull.last().unwrap());
+    let duration = (all[topic::STATUS][last].0 - all[topic::STATUS][first].0) as f64 * 1e-9;
+    // SAFER-1's 0.85 kg, its body carrying most of it; the legs' own momentum is left out.
+    let mass = 6.0 * share / 3.71;
+    let inertial = mass * (speed(last) - speed(first)) / duration;
+    eprintln!("pull {pull:.4} N, feet {thrust:.4} N, m dv/T {inertial:.2e} N over {duration:.3} s");
+    assert!(pull > 0.05, "{pull}");
+    // Measured: feet 0.3149 N against 0.3154 − 0.0004 N (1e-4 N apart, 0.03 % of the pull).
+    assert!(
+        (thrust - pull - inertial).abs() < 0.01 * pull,
+        "feet {thrust} vs pull {pull} + {inertial}"
+    );
+}
+
+// `view` on a rover's recording: the rover's layout, not the testbed's (no bin, no single foot),
+// every link posed and drawn, the feet's force arrows and the tether, and the plots the layout
+// names; `rerun rrd verify` runs on one in CI.
+#[test]
+fn view_draws_a_rover_recording() {
+    let dir = temp_dir();
+    let file = dir.path().join("short.toml");
+    std::fs::write(&file, SHORT).unwrap();
+    let (mcap, rrd) = (dir.path().join("r.mcap"), dir.path().join("r.rrd"));
+    let o = cli(&[
+        "rover",
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        mcap.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = cli(&["view", mcap.to_str().unwrap(), "--rrd", rrd.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let found = common::rrd_archetypes(&rrd);
+    for (entity, archetype) in [
+        ("/world", "Transform3D"),
+        ("/world/links/base_link", "Transform3D"),
+        ("/world/links/base_link/visual0", "Boxes3D"),
+        ("/world/links/r3_foot", "Transform3D"),
+        ("/world/links/r3_foot/visual0", "Boxes3D"),
+        ("/world/foot_forces", "Arrows3D"),
+        ("/world/tether", "Arrows3D"),
+        ("/world/soil_surface", "Points3D"),
+        ("/plots/drawbar_n/feet_sum", "Scalars"),
+        ("/plots/drawbar_n/tether", "Scalars"),
+        ("/plots/feet/force_x_n/l1_foot", "Scalars"),
+        ("/plots/feet/normal_n/r3_foot", "Scalars"),
+        ("/plots/feet/normal_n/equal_share", "Scalars"),
+        ("/plots/feet/sinkage_mm/l2_foot", "Scalars"),
+        ("/plots/slip", "Scalars"),
+        ("/plots/loaded_feet", "Scalars"),
+        ("/plots/stability_margin_mm", "Scalars"),
+        ("/plots/body/height_mm", "Scalars"),
+    ] {
+        let got = found
+            .get(entity)
+            .map(|a| a.iter().any(|x| x.ends_with(archetype)));
+        assert_eq!(
+            got,
+            Some(true),
+            "{entity}: {archetype} expected, found {:?}",
+            found.get(entity)
+        );
+    }
+    let joints = found
+        .keys()
+        .filter(|k| k.starts_with("/plots/joints_rad/"))
+        .count();
+    assert_eq!(joints, 18, "a plot per joint");
+    for testbed_only in ["/world/bin", "/world/mocap", "/plots/leg_load_n"] {
+        assert!(
+            !found.contains_key(testbed_only),
+            "{testbed_only} in a rover's view"
+        );
+    }
+    assert_eq!(common::rrd_view_count(&rrd), 6, "the 3-D view and five plots");
+}
+
+// Bad input: exit 2 with the field named, before anything is written.
+#[test]
+fn bad_rover_scenarios_are_exit_2_naming_the_field() {
+    let dir = temp_dir();
+    let cases = [
+        ("levels = [0.0, 0.1]", "levels = [0.0, -0.1]", "tether.levels"),
+        (
+            "stand_s = 0.25",
+            "stand_s = 0.25\nstride = 3",
+            "unknown field `stride`",
+        ),
+        (
+            "vehicle = \"safer-1\"",
+            "vehicle = \"viking-lander\"",
+            "viking-lander",
+        ),
+        (
+            "id = \"viking-vl1\"",
+            "id = \"viking-vl1\"\ntilt_deg = 60",
+            "soil.tilt_deg",
+        ),
+    ];
+    for (from, to, named) in cases {
+        assert!(SHORT.contains(from), "{from}");
+        let file = dir.path().join("bad.toml");
+        std::fs::write(&file, SHORT.replacen(from, to, 1)).unwrap();
+        let out = dir.path().join("bad.mcap");
+        let o = cli(&[
+            "rover",
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{to}: {err}");
+        assert!(err.contains(named), "{to}: {err}");
+        assert!(!out.exists() && !dir.path().join("bad.partial.mcap").exists());
+    }
+    // A testbed scenario is not a rover scenario.
+    let o = cli(&[
+        "rover",
+        "run",
+        "scenarios/braked_slope.toml",
+        "--no-record",
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown field"));
+    // An existing recording is kept without --force.
+    let file = dir.path().join("short.toml");
+    std::fs::write(&file, SHORT).unwrap();
+    let out = dir.path().join("kept.mcap");
+    std::fs::write(&out, "keep").unwrap();
+    let o = cli(&[
+        "rover",
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "keep");
+}

@@ -10,9 +10,12 @@
 //! - [`exec`]: one run measured (the stroke window of the sensors, LPTPT at its state), and a
 //!   shard's runs over the cores.
 //! - [`plots`]: each axis against the soil force and the sinkage, LPTPT over the points.
+//! - [`rover`]: a campaign over a rover scenario (its base has `[rover]`): each point's drawbar
+//!   protocol walked, one row per tether level, LPTPT's gait-summed pull beside it.
 
 pub mod exec;
 pub mod plots;
+pub mod rover;
 pub mod shard;
 pub mod spec;
 pub mod table;

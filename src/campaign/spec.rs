@@ -45,23 +45,23 @@ pub const MAX_RUNS: usize = 100_000;
 /// The campaign file as written.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct CampaignFile {
-    name: String,
+pub(super) struct CampaignFile {
+    pub(super) name: String,
     base: PathBuf,
     #[serde(default)]
-    keep: Keep,
-    seeds: Option<Vec<u64>>,
+    pub(super) keep: Keep,
+    pub(super) seeds: Option<Vec<u64>>,
     #[serde(default)]
     set: toml::Table,
     #[serde(default, rename = "axis")]
-    axes: Vec<AxisSection>,
-    soil_class: Option<SoilClassSection>,
+    pub(super) axes: Vec<AxisSection>,
+    pub(super) soil_class: Option<SoilClassSection>,
 }
 
 /// `[[axis]]`: a scenario key and its values, listed or as a range.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct AxisSection {
+pub(super) struct AxisSection {
     key: String,
     values: Option<Vec<toml::Value>>,
     from: Option<f64>,
@@ -72,7 +72,7 @@ struct AxisSection {
 /// `[soil_class]`: `draws` soils of `class`, each parameter uniform in its published range.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct SoilClassSection {
+pub(super) struct SoilClassSection {
     class: String,
     draws: usize,
     #[serde(default)]
@@ -156,13 +156,8 @@ impl Campaign {
         vehicles: &VehicleDb,
         observers: &dyn Observers,
     ) -> anyhow::Result<Campaign> {
-        let (file, text) = FileText::read(path, "campaign")?;
-        let spec: CampaignFile = FileText {
-            file: &file,
-            text: &text,
-        }
-        .parse()?;
-        crate::names::check_file_stem("name", &spec.name)?;
+        let (spec, text) = read_file(path)?;
+        let file = path.display().to_string();
         let axes = spec
             .axes
             .iter()
@@ -204,8 +199,7 @@ impl Campaign {
             campaign.points.push(resolved);
             campaign.texts.push(text);
         }
-        campaign
-            .check_axes_matter(&prints)
+        check_axes_matter(&campaign.axes, &prints, |p| campaign.coordinates(p).0)
             .with_context(|| file.clone())?;
         // The files, the tool and its columns, and every point as resolved (so a shard run on
         // other databases is another campaign).
@@ -215,34 +209,6 @@ impl Campaign {
         parts.extend(hashes.iter().map(String::as_str));
         campaign.digest = digest(&parts);
         Ok(campaign)
-    }
-
-    /// Refuses an axis two of whose values give the same run at every value of the other
-    /// axes: a key the base scenario ignores (a foot size under a vehicle's foot, a brake force
-    /// on a driven carriage). An axis that matters for some values of another (a slip with a
-    /// mode axis) passes.
-    fn check_axes_matter(&self, hashes: &[u64]) -> anyhow::Result<()> {
-        for (k, a) in self.axes.iter().enumerate() {
-            // Per value, the hash of its points' prints in point order: the other axes run
-            // through the same order for every value, so equal hashes mean equal runs
-            // everywhere.
-            let mut along = vec![FNV_OFFSET; a.values.len()];
-            for (p, h) in hashes.iter().enumerate() {
-                let v = self.coordinates(p).0[k];
-                along[v] = fnv(along[v], &h.to_le_bytes());
-            }
-            for i in 1..along.len() {
-                if let Some(j) = (0..i).find(|&j| along[j] == along[i]) {
-                    bail!(
-                        "axis {}: values {} and {} give the same run: the base scenario does not use this key (e.g. a foot size under foot.vehicle, a brake force on a driven carriage)",
-                        a.key,
-                        a.values[j],
-                        a.values[i]
-                    );
-                }
-            }
-        }
-        Ok(())
     }
 
     /// The number of points: the axes' product, times the soil draws.
@@ -330,8 +296,54 @@ impl Campaign {
     }
 }
 
+/// Refuses an axis two of whose values give the same run at every value of the other axes
+/// (`hashes`: each point's run's print, `coordinates`: a point's index along each axis): a
+/// key the base scenario ignores (a foot size under a vehicle's foot, a brake force on a
+/// driven carriage). An axis that matters for some values of another (a slip with a mode
+/// axis) passes.
+pub(super) fn check_axes_matter(
+    axes: &[Axis],
+    hashes: &[u64],
+    coordinates: impl Fn(usize) -> Vec<usize>,
+) -> anyhow::Result<()> {
+    for (k, a) in axes.iter().enumerate() {
+        // Per value, the hash of its points' prints in point order: the other axes run
+        // through the same order for every value, so equal hashes mean equal runs
+        // everywhere.
+        let mut along = vec![FNV_OFFSET; a.values.len()];
+        for (p, h) in hashes.iter().enumerate() {
+            let v = coordinates(p)[k];
+            along[v] = fnv(along[v], &h.to_le_bytes());
+        }
+        for i in 1..along.len() {
+            if let Some(j) = (0..i).find(|&j| along[j] == along[i]) {
+                bail!(
+                    "axis {}: values {} and {} give the same run: the base scenario does not use this key (e.g. a foot size under foot.vehicle, a brake force on a driven carriage)",
+                    a.key,
+                    a.values[j],
+                    a.values[i]
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The campaign file at `path`, parsed (errors name the line and key) with its name checked,
+/// and its text.
+pub(super) fn read_file(path: &Path) -> anyhow::Result<(CampaignFile, String)> {
+    let (file, text) = FileText::read(path, "campaign")?;
+    let spec: CampaignFile = FileText {
+        file: &file,
+        text: &text,
+    }
+    .parse()?;
+    crate::names::check_file_stem("name", &spec.name)?;
+    Ok((spec, text))
+}
+
 /// An `[[axis]]` checked: a key, and values listed or a range.
-fn axis(a: &AxisSection) -> anyhow::Result<Axis> {
+pub(super) fn axis(a: &AxisSection) -> anyhow::Result<Axis> {
     let key = &a.key;
     if key.split('.').any(str::is_empty) {
         bail!("axis key = '{key}': allowed a dotted scenario key such as carriage.slip");
@@ -369,7 +381,7 @@ fn axis(a: &AxisSection) -> anyhow::Result<Axis> {
 }
 
 /// The base scenario as a table, with `[set]` applied, and its text.
-fn read_base(path: &Path, spec: &CampaignFile) -> anyhow::Result<(toml::Table, String)> {
+pub(super) fn read_base(path: &Path, spec: &CampaignFile) -> anyhow::Result<(toml::Table, String)> {
     let base_path = path.parent().unwrap_or(Path::new("")).join(&spec.base);
     let base_file = base_path.display().to_string();
     let base_text = std::fs::read_to_string(&base_path)
@@ -408,7 +420,7 @@ fn seeds(spec: &CampaignFile, base: &toml::Table) -> anyhow::Result<Vec<u64>> {
 
 /// Refuses a key given twice (two axes, or an axis and `[set]`) and the keys a campaign sets
 /// otherwise: the seed (`seeds`) and, with a `[soil_class]`, the soil.
-fn check_keys(spec: &CampaignFile, axes: &[Axis]) -> anyhow::Result<()> {
+pub(super) fn check_keys(spec: &CampaignFile, axes: &[Axis]) -> anyhow::Result<()> {
     let set = leaves(&spec.set, "");
     let set = set.iter().map(|(k, _)| k.as_str());
     let keys: Vec<&str> = axes.iter().map(|a| a.key.as_str()).chain(set).collect();
@@ -506,7 +518,7 @@ fn soil_draws(c: &SoilClassSection, soils: &SoilDb, axes: &[Axis]) -> anyhow::Re
 }
 
 /// Sets the dotted `key` of `table` to `value`, making the tables on the way.
-fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> anyhow::Result<()> {
+pub(super) fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> anyhow::Result<()> {
     let (head, last) = key.rsplit_once('.').map_or((None, key), |(h, l)| (Some(h), l));
     let mut t = table;
     for part in head.into_iter().flat_map(|h| h.split('.')) {
@@ -522,10 +534,10 @@ fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> anyhow::Re
 }
 
 /// FNV-1a's start.
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+pub(super) const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
 /// `h` with `bytes` folded in (64-bit FNV-1a).
-fn fnv(h: u64, bytes: &[u8]) -> u64 {
+pub(super) fn fnv(h: u64, bytes: &[u8]) -> u64 {
     bytes
         .iter()
         .fold(h, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))

@@ -10,9 +10,11 @@ use super::run::TESTBED_URDF;
 use super::{DbArgs, progress_bar};
 use crate::campaign::exec::{MANIFEST, check_complete, run_shard, shard_dir};
 use crate::campaign::plots::write_plots;
+use crate::campaign::rover::RoverCampaign;
 use crate::campaign::table::{Header, Row, csv, read_manifest, write_parquet};
 use crate::campaign::{Campaign, Shard};
 use crate::identify::online::Online;
+use crate::plot::write_chart;
 
 /// Arguments of `campaign`.
 #[derive(Debug, clap::Args)]
@@ -70,6 +72,9 @@ pub(super) fn run(a: &CampaignArgs) -> anyhow::Result<String> {
 }
 
 fn run_campaign(a: &CampaignRunArgs) -> anyhow::Result<String> {
+    if crate::campaign::rover::is_rover_campaign(&a.campaign)? {
+        return run_rover_campaign(a);
+    }
     let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
     // A base scenario's [estimator] runs in each of its runs, as under `run`.
     let online = Online {
@@ -88,12 +93,7 @@ fn run_campaign(a: &CampaignRunArgs) -> anyhow::Result<String> {
         .clone()
         .unwrap_or_else(|| Path::new("out/campaigns").join(&c.name));
     let dir = shard_dir(&out, shard);
-    let threads = match a.threads {
-        Some(0) => bail!("threads = 0: allowed 1 or more"),
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let (threads, pool) = pool(a)?;
     let shard_runs = (0..c.runs()).filter(|&r| shard.holds(r)).count();
     let bar = progress_bar(shard_runs as u64, a.quiet);
     bar.set_message(c.name.clone());
@@ -116,6 +116,57 @@ fn run_campaign(a: &CampaignRunArgs) -> anyhow::Result<String> {
         done.ran,
         done.ran as f64 / wall.max(1e-9),
         files
+    ))
+}
+
+/// The worker threads asked for (default one per core) and their pool.
+fn pool(a: &CampaignRunArgs) -> anyhow::Result<(usize, rayon::ThreadPool)> {
+    let threads = match a.threads {
+        Some(0) => bail!("--threads 0: allowed 1 or more"),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    Ok((
+        threads,
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build()?,
+    ))
+}
+
+/// A campaign over a rover scenario: every point walked through its drawbar protocol;
+/// `summary.csv` one row per point and tether level, `plots/dbp_slip` the curves.
+fn run_rover_campaign(a: &CampaignRunArgs) -> anyhow::Result<String> {
+    if let Some(s) = &a.shard {
+        bail!(
+            "--shard {s}: a rover campaign runs whole (shards and resuming are not yet built for rovers): leave --shard out"
+        );
+    }
+    let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
+    let c = RoverCampaign::load(&a.campaign, &soils, &vehicles)?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out/campaigns").join(&c.name));
+    let (summary, plot) = (out.join("summary.csv"), out.join("plots").join("dbp_slip"));
+    let png = crate::output::with_ext(&plot, "png");
+    crate::output::refuse_existing([summary.as_path(), png.as_path()], a.force)?;
+    let (threads, pool) = pool(a)?;
+    let bar = progress_bar(c.points.len() as u64, a.quiet);
+    bar.set_message(c.name.clone());
+    let start = Instant::now();
+    let outcomes = pool.install(|| c.run(&|| bar.inc(1)))?;
+    let wall = start.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    std::fs::create_dir_all(out.join("plots"))
+        .with_context(|| format!("creating {}/plots", out.display()))?;
+    crate::output::write(&summary, c.csv(&outcomes))?;
+    write_chart(&c.chart(&outcomes), &plot)?;
+    Ok(format!(
+        "campaign {}: {} rover points walked in {wall:.1} s on {threads} threads\n{}wrote {}, {}.png, .svg\n",
+        c.name,
+        c.points.len(),
+        c.table(&outcomes),
+        summary.display(),
+        plot.display()
     ))
 }
 

@@ -57,8 +57,9 @@ values = [0.0, 10.0]
 "#;
 
 // Four points, each walked through its two levels: eight rows in point order (the first axis
-// slowest). The last point's rows are what `rover run` gives for its scenario written out by
-// hand (a consistency check: the axes' values reach the walk, in the order the rows say).
+// slowest). Point 1's rows (wave, 10°: its coordinates (0, 1) tell the axes' order apart) are
+// what `rover run` gives for its scenario written out by hand (a consistency check: the axes'
+// values reach the walk, in the order the rows say).
 #[test]
 fn a_rover_campaign_walks_every_point_with_its_axes_values() {
     let dir = temp_dir();
@@ -94,9 +95,11 @@ fn a_rover_campaign_walks_every_point_with_its_axes_values() {
         fraction(1)
     );
     assert!(out.join("plots/dbp_slip.png").exists() && out.join("plots/dbp_slip.svg").exists());
-    // The last point by hand.
+    // Point 1 by hand.
     let by_hand = dir.path().join("last.toml");
-    let last = BASE.replace("id = \"viking-vl1\"", "id = \"viking-vl1\"\ntilt_deg = 10.0");
+    let last = BASE
+        .replace("id = \"viking-vl1\"", "id = \"viking-vl1\"\ntilt_deg = 10.0")
+        .replace("gait = \"tripod\"", "gait = \"wave\"");
     std::fs::write(&by_hand, last).unwrap();
     let csv = dir.path().join("last.csv");
     let o = cli(&[
@@ -111,7 +114,7 @@ fn a_rover_campaign_walks_every_point_with_its_axes_values() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let alone = self::rows(&std::fs::read_to_string(&csv).unwrap());
     assert_eq!(alone.len(), 2);
-    for (a, c) in alone.iter().zip(&rows[6..]) {
+    for (a, c) in alone.iter().zip(&rows[2..4]) {
         for k in [
             "pull_n",
             "speed_m_s",
@@ -124,6 +127,13 @@ fn a_rover_campaign_walks_every_point_with_its_axes_values() {
         }
         assert_eq!(a["lptpt_dp_n"], c["lptpt_dp_n"]);
     }
+    // On the slope the feet carry the tether and m g sin θ: P/W + tan θ.
+    let carried = rows[3]["pull_plus_slope_over_weight"].parse::<f64>().unwrap();
+    let pw = rows[3]["pull_over_weight"].parse::<f64>().unwrap();
+    assert!(
+        (carried - pw - 10f64.to_radians().tan()).abs() < 1e-12,
+        "{carried} {pw}"
+    );
     // The slope matters: the same gait walks slower across it.
     let speed = |i: usize| rows[i]["speed_m_s"].parse::<f64>().unwrap();
     assert!(
@@ -203,6 +213,6 @@ fn the_shipped_rover_campaign_resolves() {
     assert!(!is_rover_campaign(Path::new("campaigns/driven_slip_load.toml")).unwrap());
     let c = RoverCampaign::load(path, &SoilDb::builtin(), &VehicleDb::builtin()).unwrap();
     assert_eq!(c.points.len(), 4);
-    assert_eq!(c.label(3), "gait.gait = \"tripod\", soil.tilt_deg = 10.0");
+    assert_eq!(c.label(1), "gait.gait = \"wave\", soil.tilt_deg = 10.0");
     assert!((c.points[1].config.tilt - 10f64.to_radians()).abs() < 1e-12);
 }

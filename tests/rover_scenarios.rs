@@ -144,25 +144,40 @@ fn a_rover_run_records_every_topic_and_is_deterministic() {
 }
 
 // The body's momentum balance along X from the recording alone: over the last level's cycle,
-// the feet's mean soil force (every foot, swing drag included) less the tether's pull equals
-// the rover's change of momentum over the time, m Δv / T, which is small for a steady walk.
-// A sign flipped on the feet's forces or the tether's, or a foot left out, breaks it by the
-// pull itself (0.1 W).
+// the feet's mean soil force (every foot, swing drag included) equals the tether's pull, plus
+// on a slope the weight's part down it, m g sin θ (from the recorded share: n × m g cos θ / n ×
+// tan θ), plus the rover's change of momentum over the time, m Δv / T (small for a steady
+// walk). A sign flipped on the feet's forces or the tether's breaks it by twice the pull; a foot
+// left out by about a sixth of it; the tilt's gravity with the wrong sign, or forces recorded in
+// the body's frame instead of the bin's, by 2 m g sin θ (1.1 N at 10°), on the tilted walk.
 #[test]
-fn the_recorded_feet_carry_the_tether() {
+fn the_recorded_feet_carry_the_tether_and_the_slope() {
+    for tilt in [0.0, 10.0] {
+        let (thrust, pull, slope, inertial) = balance(tilt);
+        assert!(pull > 0.05, "{pull}");
+        // Measured level: feet 0.3149 N against 0.3154 − 0.0004 N (0.03 % of the pull).
+        let carried = pull + slope + inertial;
+        assert!(
+            (thrust - carried).abs() < 0.01 * (pull + slope),
+            "tilt {tilt}°: feet {thrust} vs pull {pull} + slope {slope} + {inertial}"
+        );
+    }
+}
+
+/// The feet's mean X force, the tether's pull, m g sin θ and m Δv / T over the last level of
+/// the short walk at `tilt_deg` [N].
+fn balance(tilt_deg: f64) -> (f64, f64, f64, f64) {
     let dir = temp_dir();
     let file = dir.path().join("short.toml");
-    std::fs::write(&file, SHORT.replace("record_hz = 200", "record_hz = 1000")).unwrap();
+    let text = SHORT.replace("record_hz = 200", "record_hz = 1000").replace(
+        "id = \"viking-vl1\"",
+        &format!("id = \"viking-vl1\"\ntilt_deg = {tilt_deg}"),
+    );
+    std::fs::write(&file, text).unwrap();
     let out = dir.path().join("r.mcap");
-    let o = cli(&[
-        "rover",
-        "run",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (f, o) = (file.to_str().unwrap(), out.to_str().unwrap());
+    let run = cli(&["rover", "run", f, "--out", o, "--quiet"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let all = messages(&std::fs::read(&out).unwrap());
     let tether: Vec<f64> = all[topic::TETHER]
         .iter()
@@ -170,11 +185,11 @@ fn the_recorded_feet_carry_the_tether() {
         .collect();
     let pull = *tether.last().unwrap();
     let at_pull: Vec<usize> = (0..tether.len()).filter(|&k| tether[k] == pull).collect();
-    let (mut thrust, mut share) = (0.0, 0.0);
+    let (mut thrust, mut share, mut n) = (0.0, 0.0, 0.0);
     for &k in &at_pull {
         let feet = decode::<m::RoverFeet>(&all[topic::FEET][k].1).unwrap();
         thrust += feet.feet.iter().map(|f| f.force_n.x).sum::<f64>();
-        share = feet.equal_share_n;
+        (share, n) = (feet.equal_share_n, feet.feet.len() as f64);
     }
     thrust /= at_pull.len() as f64;
     let speed = |k: usize| {
@@ -185,16 +200,15 @@ fn the_recorded_feet_carry_the_tether() {
     };
     let (first, last) = (at_pull[0], *at_pull.last().unwrap());
     let duration = (all[topic::STATUS][last].0 - all[topic::STATUS][first].0) as f64 * 1e-9;
-    // SAFER-1's 0.85 kg, its body carrying most of it; the legs' own momentum is left out.
-    let mass = 6.0 * share / 3.71;
+    let theta = tilt_deg.to_radians();
+    // m from the share: n × m g cos θ / n over g cos θ (Mars, the soil's body).
+    let mass = n * share / (3.71 * theta.cos());
     let inertial = mass * (speed(last) - speed(first)) / duration;
-    eprintln!("pull {pull:.4} N, feet {thrust:.4} N, m dv/T {inertial:.2e} N over {duration:.3} s");
-    assert!(pull > 0.05, "{pull}");
-    // Measured: feet 0.3149 N against 0.3154 − 0.0004 N (1e-4 N apart, 0.03 % of the pull).
-    assert!(
-        (thrust - pull - inertial).abs() < 0.01 * pull,
-        "feet {thrust} vs pull {pull} + {inertial}"
+    let slope = n * share * theta.tan();
+    eprintln!(
+        "tilt {tilt_deg}°: pull {pull:.4} N, slope {slope:.4} N, feet {thrust:.4} N, m dv/T {inertial:.2e} N over {duration:.3} s"
     );
+    (thrust, pull, slope, inertial)
 }
 
 // `view` on a rover's recording: the rover's layout, not the testbed's (no bin, no single foot),
@@ -237,6 +251,7 @@ fn view_draws_a_rover_recording() {
         ("/plots/loaded_feet", "Scalars"),
         ("/plots/stability_margin_mm", "Scalars"),
         ("/plots/body/height_mm", "Scalars"),
+        ("/plots/body/pitch_deg", "Scalars"),
     ] {
         let got = found
             .get(entity)
@@ -259,7 +274,12 @@ fn view_draws_a_rover_recording() {
             "{testbed_only} in a rover's view"
         );
     }
-    assert_eq!(common::rrd_view_count(&rrd), 6, "the 3-D view and five plots");
+    assert_eq!(common::rrd_view_count(&rrd), 12, "the 3-D view and eleven plots");
+    assert!(found.contains_key("/plots/feet/normal_n/lptpt_stance_share"));
+    assert!(
+        !found.contains_key("/plots/drawbar_n/tether_plus_slope"),
+        "level: no slope term"
+    );
 }
 
 // Bad input: exit 2 with the field named, before anything is written.

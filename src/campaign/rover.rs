@@ -44,25 +44,36 @@ pub struct RoverCampaign {
 /// What one point's walk gave.
 #[derive(Debug)]
 pub struct PointOutcome {
-    /// The levels walked, up to and including the first with a negative speed.
+    /// The levels walked, up to and including the first with a negative speed or with the
+    /// body on the floor.
     pub levels: Vec<DrawbarPoint>,
     /// LPTPT's gait-summed pull at each level's slip and sinkage, the vehicle's stepping angle
-    /// (`None` on a rigid floor, and at a level walked backwards: a slip over 1 is outside the
-    /// model's domain).
+    /// (`None` on a rigid floor, and at a slip outside [0, 1], the model's domain: a level
+    /// walked backwards, or pushed downhill faster than commanded).
     pub lptpt: Vec<Option<Lptpt>>,
     /// The rover's weight normal to the floor, m g cos θ [N].
     pub weight: f64,
 }
 
 impl PointOutcome {
-    /// The index of the highest level the rover held with a forward speed (`None` when it
-    /// went backwards at the first).
+    /// The index of the highest level the rover held, walking forward with its body off the
+    /// floor (`None` when it did not at the first).
     pub fn held(&self) -> Option<usize> {
         self.levels
             .iter()
-            .take_while(|p| p.speed > 0.0)
+            .take_while(|p| p.speed > 0.0 && p.body_contact_steps == 0)
             .count()
             .checked_sub(1)
+    }
+
+    /// Why the walk stopped short of its last level, in words ("no": it walked them all).
+    pub fn stopped(&self) -> String {
+        let first = self.held().map_or(0, |i| i + 1);
+        match self.levels.get(first) {
+            Some(l) if l.body_contact_steps > 0 => format!("body down at {:.2}", l.fraction),
+            Some(l) => format!("backwards at {:.2}", l.fraction),
+            None => "no".into(),
+        }
     }
 }
 
@@ -155,8 +166,10 @@ impl RoverCampaign {
             .collect()
     }
 
-    /// One line per point: the highest level held with a forward speed, its slip, LPTPT's
-    /// pull over the weight at that slip, and the level at which the rover went backwards.
+    /// One line per point: the highest level held, its slip, what the feet carried there over
+    /// the weight (the tether and, on a slope, m g sin θ: P/W + tan θ), LPTPT's pull over the
+    /// weight at that slip (its gross pull: the stance legs' soil force), and why the walk
+    /// stopped.
     pub fn table(&self, outcomes: &[PointOutcome]) -> String {
         let width = (0..self.points.len())
             .map(|p| self.label(p).len())
@@ -164,45 +177,46 @@ impl RoverCampaign {
             .unwrap_or(4)
             .max(4);
         let mut s = format!(
-            "{:>5}  {:<width$}  {:>8}  {:>6}  {:>10}  {:>10}\n",
-            "point", "axes", "held P/W", "slip", "LPTPT DP/W", "backwards"
+            "{:>5}  {:<width$}  {:>8}  {:>6}  {:>14}  {:>10}  {:>18}\n",
+            "point", "axes", "held P/W", "slip", "P/W + tan θ", "LPTPT DP/W", "stopped"
         );
         for (p, o) in outcomes.iter().enumerate() {
+            let tan = self.points[p].config.tilt.tan();
             let held = o.held().map(|i| (&o.levels[i], o.lptpt[i].as_ref()));
-            let (pw, slip, model) = match held {
+            let (pw, slip, carried, model) = match held {
                 Some((l, m)) => (
                     format!("{:.2}", l.fraction),
                     format!("{:.3}", l.slip),
+                    format!("{:.3}", l.fraction + tan),
                     m.map_or("-".to_string(), |m| format!("{:.3}", m.drawbar_pull / o.weight)),
                 ),
-                None => ("-".into(), "-".into(), "-".into()),
+                None => ("-".into(), "-".into(), "-".into(), "-".into()),
             };
-            let back = o
-                .levels
-                .iter()
-                .find(|l| l.speed <= 0.0)
-                .map_or("not".to_string(), |l| format!("at {:.2}", l.fraction));
             let _ = writeln!(
                 s,
-                "{p:>5}  {:<width$}  {pw:>8}  {slip:>6}  {model:>10}  {back:>10}",
-                self.label(p)
+                "{p:>5}  {:<width$}  {pw:>8}  {slip:>6}  {carried:>14}  {model:>10}  {:>18}",
+                self.label(p),
+                o.stopped()
             );
         }
         s
     }
 
-    /// Drawbar pull over the weight against slip: each point's levels held with a forward
-    /// speed (markers; a level walked backwards has a slip over 1, outside LPTPT's domain, and
-    /// stays in the CSV only) and LPTPT's gait-summed pull at the same slips and sinkages (a
+    /// Drawbar pull over the weight against slip: each point's levels held (markers; a level
+    /// walked backwards has a slip over 1, outside LPTPT's domain, and stays in the CSV only) and LPTPT's gait-summed pull at the same slips and sinkages (a
     /// line), one colour per point.
     pub fn chart(&self, outcomes: &[PointOutcome]) -> Chart {
         let mut series = Vec::new();
         for (p, o) in outcomes.iter().enumerate() {
             let label = self.label(p);
             let held = o.held().map_or(0, |i| i + 1);
+            let tan = self.points[p].config.tilt.tan();
             series.push(Series {
-                label: format!("{p}: {label}, simulated (tether / W)"),
-                points: o.levels[..held].iter().map(|l| (l.slip, l.fraction)).collect(),
+                label: format!("{p}: {label}, simulated ((tether + m g sin θ) / W)"),
+                points: o.levels[..held]
+                    .iter()
+                    .map(|l| (l.slip, l.fraction + tan))
+                    .collect(),
                 style: Style::MarkersIn(p),
             });
             let model: Vec<(f64, f64)> = o.levels[..held]
@@ -221,7 +235,7 @@ impl RoverCampaign {
         Chart {
             title: format!("campaign {}: drawbar pull against slip", self.name),
             x_label: "slip 1 − v / v*".into(),
-            y_label: "drawbar pull / m g cos θ (tether: net; LPTPT: gross, stance legs)".into(),
+            y_label: "pull / m g cos θ (simulated: net, tether + slope; LPTPT: gross)".into(),
             series,
             ..Chart::default()
         }
@@ -242,7 +256,7 @@ impl RoverCampaign {
         }
         s.push_str(
             "vehicle,soil,gait,tilt_deg,commanded_speed_m_s,pull_n,pull_over_weight,speed_m_s,slip,sinkage_m,loaded_feet,\
-             soil_thrust_n,swing_drag_n,body_contact_steps,stance_rake_rad,lptpt_legs_in_stance,lptpt_dp_n,lptpt_dp_over_weight\n",
+             soil_thrust_n,swing_drag_n,body_contact_steps,stance_rake_rad,pull_plus_slope_over_weight,lptpt_legs_in_stance,lptpt_dp_n,lptpt_dp_over_weight\n",
         );
         for (p, (r, o)) in self.points.iter().zip(outcomes).enumerate() {
             let values: String = coordinates(&self.axes, p)
@@ -264,7 +278,7 @@ impl RoverCampaign {
                 };
                 let _ = writeln!(
                     s,
-                    "{p},{values}{},{},{:?},{},{},{},{},{},{},{},{},{},{},{},{rake},{model}",
+                    "{p},{values}{},{},{:?},{},{},{},{},{},{},{},{},{},{},{},{rake},{},{model}",
                     r.vehicle.id,
                     csv_text(soil),
                     c.gait,
@@ -279,6 +293,7 @@ impl RoverCampaign {
                     l.soil_thrust,
                     l.swing_drag,
                     l.body_contact_steps,
+                    l.fraction + c.tilt.tan(),
                 );
             }
         }

@@ -13,6 +13,8 @@ mod identify;
 mod list;
 mod predict;
 mod rover;
+mod rover_args;
+mod rover_climb;
 mod rover_run;
 mod run;
 mod sweep;

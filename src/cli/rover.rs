@@ -7,12 +7,11 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use super::dbp_tables::{TestbedPoint, dbp_csv, dbp_table, lptpt_columns, rake_table};
+use super::rover_args::{WalkArgs, check_csv};
 use super::run::TESTBED_URDF;
-use super::{DbArgs, GravityArg, OverwriteArgs};
+use super::{DbArgs, OverwriteArgs};
+use crate::sim::rover::RoverModel;
 use crate::sim::rover::drawbar::{self, DrawbarPoint, DrawbarProtocol};
-use crate::sim::rover::gait::RoverGait;
-use crate::sim::rover::{Floor, RoverConfig, RoverModel};
-use crate::sim::soil_contact::ContactModel;
 use crate::validation::{Suite, testbed_stroke};
 
 /// `rover` subcommands.
@@ -27,46 +26,20 @@ pub enum RoverCommand {
     /// to MCAP (ROS 2 CDR: /tf, joints, feet, tether, status, footprints), the drawbar table
     /// printed beside LPTPT's.
     Run(super::rover_run::RoverRunArgs),
-}
-
-/// `--gait` of the rover commands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum RoverGaitArg {
-    /// One leg in swing at a time (duty (n − 1)/n).
-    Wave,
-    /// Six legs, two in swing, one a side (duty 2/3).
-    Ripple,
-    /// Alternate legs together (duty 1/2).
-    Tripod,
+    /// The steepest slope a gait climbs: the floor tilted, the rover walked without a tether
+    /// at each tilt (bisection), beside `assess`'s steepest slope for the same rover and soil.
+    Climb(super::rover_climb::ClimbArgs),
 }
 
 /// Arguments of `rover dbp`. Non-SI units (mm) exist only here.
 #[derive(Debug, Clone, clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct DbpArgs {
-    /// Vehicle id (see `testbed-sim vehicles`); it needs a `[vehicle.rover]` section.
-    #[arg(long)]
-    vehicle: String,
-    /// Soil id (see `testbed-sim soils`).
-    #[arg(long)]
-    soil: String,
     #[command(flatten)]
-    gravity: GravityArg,
-    /// The gait.
-    #[arg(long, value_enum, default_value_t = RoverGaitArg::Wave)]
-    gait: RoverGaitArg,
+    walk: WalkArgs,
     /// Tether pulls as fractions of the weight, rising (comma-separated).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5])]
     levels: Vec<f64>,
-    /// Gait cycles walked at each level before measuring.
-    #[arg(long, default_value_t = 1)]
-    settle_cycles: u32,
-    /// Gait cycles measured at each level.
-    #[arg(long, default_value_t = 2)]
-    measure_cycles: u32,
-    /// Commanded body speed [mm/s]. Default: a tenth of the body's length per second.
-    #[arg(long, value_name = "MM_S")]
-    speed_mm_s: Option<f64>,
     /// Write the points as CSV to FILE (atomically).
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
@@ -75,8 +48,6 @@ pub struct DbpArgs {
     no_testbed: bool,
     #[command(flatten)]
     overwrite: OverwriteArgs,
-    #[command(flatten)]
-    db: DbArgs,
 }
 
 /// Arguments of `rover urdf`.
@@ -99,6 +70,7 @@ pub(super) fn run(c: &RoverCommand) -> anyhow::Result<String> {
         RoverCommand::Urdf(a) => urdf(a),
         RoverCommand::Dbp(a) => dbp(a),
         RoverCommand::Run(a) => super::rover_run::run(a),
+        RoverCommand::Climb(a) => super::rover_climb::run(a),
     }
 }
 
@@ -117,37 +89,15 @@ fn urdf(a: &UrdfArgs) -> anyhow::Result<String> {
 }
 
 fn dbp(a: &DbpArgs) -> anyhow::Result<String> {
-    let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
-    let record = vehicles.get(&a.vehicle)?;
-    let Some(rover) = &record.rover else {
-        anyhow::bail!(
-            "vehicle '{}' has no [vehicle.rover] (body, hips, links, limits): the rover commands need it",
-            record.id
-        );
-    };
-    let srec = soils.get(&a.soil)?;
-    let (g, _) = crate::query::resolve_gravity(a.gravity.gravity.as_deref(), &[srec])?;
-    let contact = ContactModel::with_defaults(
-        srec.soil.clone(),
-        record.vehicle.leg,
-        g,
-        record.vehicle.stepping_angle,
-    );
-    let gait = match a.gait {
-        RoverGaitArg::Wave => RoverGait::Wave,
-        RoverGaitArg::Ripple => RoverGait::Ripple,
-        RoverGaitArg::Tripod => RoverGait::Tripod,
-    };
-    let mut config = RoverConfig::for_rover(rover, gait, Floor::Soil(contact), g);
+    let w = a.walk.setup()?;
     check_dbp(a)?;
-    if let Some(v) = a.speed_mm_s {
-        config.speed = v * 1e-3;
-    }
+    let (record, g) = (&w.record, w.gravity);
+    let config = w.config;
     let model = Arc::new(RoverModel::new(record, config)?);
     let protocol = DrawbarProtocol {
         levels: a.levels.clone(),
-        settle_cycles: a.settle_cycles,
-        measure_cycles: a.measure_cycles,
+        settle_cycles: a.walk.settle_cycles,
+        measure_cycles: a.walk.measure_cycles,
     };
     let points = drawbar::measure(&model, &protocol)?;
     let (lptpt, at_rake) = lptpt_columns(&model, record, &points)?;
@@ -156,10 +106,10 @@ fn dbp(a: &DbpArgs) -> anyhow::Result<String> {
         false => testbed_column(a, g, &points, &lptpt)?,
     };
     if let Some(out) = &a.csv {
-        let csv = dbp_csv(&model, &srec.id, &points, &lptpt, &at_rake, &testbed);
+        let csv = dbp_csv(&model, &w.soil_id, &points, &lptpt, &at_rake, &testbed);
         crate::output::write(out, csv)?;
     }
-    Ok(dbp_table(&model, &srec.id, &points, &lptpt)
+    Ok(dbp_table(&model, &w.soil_id, &points, &lptpt)
         + &rake_table(&points, &at_rake)
         + &if a.no_testbed {
             String::new()
@@ -179,9 +129,9 @@ fn testbed_column(
     points: &[DrawbarPoint],
     lptpt: &[Option<drawbar::Lptpt>],
 ) -> anyhow::Result<Vec<TestbedPoint>> {
-    let (soils, vehicles) = (a.db.soils()?, a.db.vehicles()?);
+    let (soils, vehicles) = (a.walk.db.soils()?, a.walk.db.vehicles()?);
     let suite = Suite::parse("the built-in validation suite", super::validate::BUILTIN_SUITE)?;
-    let record = vehicles.get(&a.vehicle)?;
+    let record = vehicles.get(&a.walk.vehicle)?;
     let stroke = |p: &DrawbarPoint, l: &Option<drawbar::Lptpt>| -> TestbedPoint {
         let Some(l) = l.as_ref() else {
             return Err("— (no LPTPT leg count)".into());
@@ -189,7 +139,7 @@ fn testbed_column(
         if !(p.slip > 0.0 && p.slip <= 1.0) {
             return Err(format!("— (slip {:.3} outside the rig's (0, 1])", p.slip));
         }
-        let ids = (a.soil.as_str(), record.id.as_str());
+        let ids = (a.walk.soil.as_str(), record.id.as_str());
         testbed_stroke(
             &suite,
             &soils,
@@ -269,11 +219,6 @@ fn testbed_table(
 
 /// `rover dbp`'s arguments checked before any walking: exit 2 naming the argument.
 fn check_dbp(a: &DbpArgs) -> anyhow::Result<()> {
-    if let Some(v) = a.speed_mm_s
-        && !(v.is_finite() && v > 0.0 && v <= 1e4)
-    {
-        anyhow::bail!("--speed-mm-s = {v}: allowed a speed in (0, 10000]");
-    }
     let rising = a.levels.windows(2).all(|w| w[1] > w[0]);
     if a.levels.is_empty() || !rising || a.levels.iter().any(|l| !(l.is_finite() && *l >= 0.0)) {
         anyhow::bail!(
@@ -281,15 +226,5 @@ fn check_dbp(a: &DbpArgs) -> anyhow::Result<()> {
             a.levels
         );
     }
-    if a.measure_cycles == 0 {
-        anyhow::bail!("--measure-cycles = 0: allowed 1 or more");
-    }
-    if let Some(out) = &a.csv {
-        crate::output::refuse_existing([out.as_path()], a.overwrite.force)?;
-        let parent = out.parent().filter(|p| !p.as_os_str().is_empty());
-        if parent.is_some_and(|p| !p.is_dir()) {
-            anyhow::bail!("--csv {}: its folder does not exist", out.display());
-        }
-    }
-    Ok(())
+    check_csv(a.csv.as_deref(), a.overwrite.force)
 }

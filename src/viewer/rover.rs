@@ -4,9 +4,11 @@
 //! - `world/foot_forces`: at each sole, the floor's force on it, green for a loaded foot in
 //!   stance, orange for a loaded foot in swing (dragging through the soil), grey unloaded;
 //!   `world/tether`: the tether's pull on the body;
-//! - `plots/...`: the feet's X forces summed against the tether, each foot's X and normal force
-//!   and sinkage, the body's slip, loaded feet and stability margin, body height and speed, and
-//!   each joint's angle, laid out by a blueprint (the 3-D view and five plots).
+//! - `plots/...`: the feet's X forces summed against the tether (and, on a slope, the tether
+//!   plus m g sin θ, which is what they carry), each foot's X and normal force (with the equal
+//!   share m g cos θ / n and LPTPT's stance share m g cos θ / n_stance) and sinkage, the body's
+//!   slip, loaded feet and stability margin, body height, speed and attitude, and each joint's
+//!   angle, laid out by a blueprint (the 3-D view and eleven plots, one unit each).
 //!
 //! The arrows are scaled to the vehicle: an equal load share m g cos θ / n is
 //! [`SHARE_LENGTH`] long, whatever the rover's size.
@@ -14,6 +16,7 @@
 use crate::sim::math::DVec3;
 use crate::sim::msgs::rover::{self as m, topic};
 use crate::sim::msgs::{self, topic as testbed_topic};
+use crate::terramech::Gait;
 
 use super::{RecordingFile, SCENE_PERIOD, f, log_link_poses, log_links, log_world, soil_surface};
 
@@ -29,6 +32,12 @@ pub(super) struct RoverScene {
     body: Option<DVec3>,
     /// Metres of arrow per newton, from the first `/rover/feet`.
     arrow_scale: Option<f64>,
+    /// The floor's tilt [rad] and the gait (metadata), for the slope's pull m g sin θ and
+    /// LPTPT's stance share.
+    tilt: f64,
+    gait: Option<Gait>,
+    /// m g sin θ [N], from the first `/rover/feet` (n × the share m g cos θ / n, × tan θ).
+    slope_n: Option<f64>,
 }
 
 impl RoverScene {
@@ -46,6 +55,13 @@ impl RoverScene {
             last_feet: f64::NEG_INFINITY,
             body: None,
             arrow_scale: None,
+            tilt: file.num("run", "tilt_deg", 0.0).to_radians(),
+            gait: file
+                .meta
+                .get("rover")
+                .and_then(|r| r.get("gait"))
+                .and_then(|g| g.parse().ok()),
+            slope_n: None,
         })
     }
 
@@ -102,10 +118,20 @@ impl RoverScene {
             sum += foot.force_n.x;
         }
         rec.log("plots/drawbar_n/feet_sum", &rerun::Scalars::single(sum))?;
+        let n = m.feet.len() as u32;
+        let weight = m.equal_share_n * f64::from(n);
+        self.slope_n.get_or_insert(weight * self.tilt.tan());
         rec.log(
             "plots/feet/normal_n/equal_share",
             &rerun::Scalars::single(m.equal_share_n),
         )?;
+        if let Some(stance) = self.gait.map(|g| g.legs_in_stance(n)).filter(|&k| k > 0) {
+            let share = weight / f64::from(stance);
+            rec.log(
+                "plots/feet/normal_n/lptpt_stance_share",
+                &rerun::Scalars::single(share),
+            )?;
+        }
         if t - self.last_feet < SCENE_PERIOD - 1e-9 {
             return Ok(());
         }
@@ -128,6 +154,14 @@ impl RoverScene {
     /// The pull, plotted and drawn at the body's origin (along −X of the bin).
     fn tether(&mut self, rec: &rerun::RecordingStream, m: m::TetherLoadCell) -> anyhow::Result<()> {
         rec.log("plots/drawbar_n/tether", &rerun::Scalars::single(m.pull_n))?;
+        // On a slope the feet carry the tether and the weight's component down it.
+        if let Some(slope) = self.slope_n.filter(|s| *s != 0.0) {
+            let total = m.pull_n + slope;
+            rec.log(
+                "plots/drawbar_n/tether_plus_slope",
+                &rerun::Scalars::single(total),
+            )?;
+        }
         if let (Some(body), Some(scale)) = (self.body, self.arrow_scale) {
             rec.log(
                 "world/tether",
@@ -169,32 +203,46 @@ fn joints(rec: &rerun::RecordingStream, m: m::JointState) -> anyhow::Result<()> 
     Ok(())
 }
 
-/// The rover's layout: the 3-D view, and beside it the feet's X force against the tether,
-/// each foot's X force, normal force and sinkage, and the body's slip, loaded feet and margin.
+/// The rover's layout: the 3-D view; beside it the drawbar (the feet's X force summed against
+/// the tether, and on a slope the tether plus m g sin θ), each foot's X force, normal force
+/// (the equal share and LPTPT's stance share) and sinkage; then the slip, loaded feet,
+/// stability margin, the body's height, speed and attitude, and the joints, one unit a plot.
 fn send_layout(rec: &rerun::RecordingStream) -> anyhow::Result<()> {
     use rerun::blueprint::{
         Blueprint, BlueprintActivation, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
     };
     let plot =
         |title: &str, contents: &[&str]| TimeSeriesView::new(title).with_contents(contents.to_vec()).into();
-    let plots = Vertical::new([
+    let feet = Vertical::new([
         plot(
-            "the feet's X force, summed, and the tether's pull [N]",
+            "the feet's X force summed; the tether (+ m g sin θ on a slope) [N]",
             &["plots/drawbar_n/**"],
         ),
         plot("each foot's X force [N]", &["plots/feet/force_x_n/**"]),
         plot(
-            "each foot's normal force [N] (and the equal share)",
+            "each foot's normal force; m g cos θ / n and / n_stance [N]",
             &["plots/feet/normal_n/**"],
         ),
         plot("each foot's sinkage [mm]", &["plots/feet/sinkage_mm/**"]),
+    ]);
+    let body = Vertical::new([
+        plot("slip 1 − v / v*", &["plots/slip"]),
+        plot("loaded feet", &["plots/loaded_feet"]),
+        plot("static stability margin [mm]", &["plots/stability_margin_mm"]),
+        plot("body height [mm]", &["plots/body/height_mm"]),
         plot(
-            "slip, loaded feet, stability margin [mm]",
-            &["plots/slip", "plots/loaded_feet", "plots/stability_margin_mm"],
+            "body speed [mm/s]",
+            &["plots/body/speed_x_mm_s", "plots/body/speed_y_mm_s"],
         ),
+        plot(
+            "body pitch and roll [deg]",
+            &["plots/body/pitch_deg", "plots/body/roll_deg"],
+        ),
+        plot("joint angles [rad]", &["plots/joints_rad/**"]),
     ]);
     let world = Spatial3DView::new("rover").with_origin("world");
-    let layout = Horizontal::new([world.into(), plots.into()]).with_column_shares([2.0, 1.0]);
+    let layout =
+        Horizontal::new([world.into(), feet.into(), body.into()]).with_column_shares([2.0, 1.0, 1.0]);
     let activation = BlueprintActivation {
         make_active: true,
         make_default: true,

@@ -77,7 +77,7 @@ ros_msg! {
 ros_msg! {
     /// `/rover/feet`.
     RoverFeet<'a> = "testbed_msgs/msg/RoverFeet",
-        "# Every foot of the rover, leg order (left then right, front to back): the gait's plan, the floor's force and the soil's terms; equal_share_n is LPTPT's equal load share m g cos(theta) / n.\n" {
+        "# Every foot of the rover, leg order (left then right, front to back): the gait's plan, the floor's force and the soil's terms; equal_share_n is the weight over every foot, m g cos(theta) / n (LPTPT's stance leg carries m g cos(theta) / n_stance).\n" {
         /// Time and the bin frame.
         header: Header<'a> = "std_msgs/Header",
         /// m g cos θ / n [N].

@@ -141,16 +141,14 @@ pub fn measure_observed(
     let period = c.period(model.plan.duty);
     let mut run = RoverRun::new(model.clone());
     while run.time < c.stand {
-        run.step();
-        observe(&run)?;
+        advance(&mut run, observe)?;
     }
     let mut points = Vec::new();
     for &fraction in &protocol.levels {
         run.tether = fraction * weight;
         let settle_until = run.time + protocol.settle_cycles as f64 * period;
         while run.time < settle_until {
-            run.step();
-            observe(&run)?;
+            advance(&mut run, observe)?;
         }
         let duration = period * protocol.measure_cycles as f64;
         let point = measure_level(&mut run, duration, weight, observe)?;
@@ -161,6 +159,47 @@ pub fn measure_observed(
         }
     }
     Ok(points)
+}
+
+/// A walk whose physics left its bounds (a solver's explosion, not a walk): the body not
+/// finite, more than 1 m above or below the floor, or faster than 10 m/s, at time `t` [s].
+/// The walk stops with this error rather than report the numbers of an exploded state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Diverged {
+    /// Simulated time [s].
+    pub t: f64,
+    /// The body's height above the floor's plane [m] and its speed [m/s] then.
+    pub height: f64,
+    /// Speed [m/s].
+    pub speed: f64,
+}
+
+impl std::fmt::Display for Diverged {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the walk diverged at t = {:.3} s (body {:.3e} m above the floor at {:.3e} m/s): the simulation left its bounds; the numbers after it are not a walk",
+            self.t, self.height, self.speed
+        )
+    }
+}
+
+impl std::error::Error for Diverged {}
+
+/// One step and its observer, stopped with [`Diverged`] when the state leaves its bounds.
+fn advance(run: &mut RoverRun, observe: &mut Observer<'_>) -> anyhow::Result<()> {
+    run.step();
+    observe(run)?;
+    let (height, speed) = (run.body_pose().0.z, run.body_velocity().length());
+    if !(height.abs() <= 1.0 && speed <= 10.0) {
+        return Err(Diverged {
+            t: run.time,
+            height,
+            speed,
+        }
+        .into());
+    }
+    Ok(())
 }
 
 /// Walks `duration` [s] at the run's tether pull and averages what it measured.
@@ -174,8 +213,7 @@ fn measure_level(
     let (p0, t0) = (run.body_pose().0, run.time);
     let mut sums = Sums::default();
     while run.time < t0 + duration - 0.5 * run.model().config().dt {
-        run.step();
-        observe(run)?;
+        advance(run, observe)?;
         sums.add(run, threshold);
     }
     let n = sums.steps.max(1) as f64;

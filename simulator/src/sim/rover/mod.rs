@@ -9,13 +9,13 @@
 //! - [`config`]: a run's settings; `build`: the URDF into rapier ([`RoverModel`], built once);
 //!   [`walk`]: one run ([`RoverRun`]: the servos, the feet on the floor or the soil, the step).
 //!
-//! - [`drawbar`]: the tether and the drawbar pull protocol, beside LPTPT's.
+//! - [`drawbar`]: the tether and the drawbar pull protocol, beside LPTPT's; [`climb`]: the
+//!   steepest slope a gait climbs, walked.
 //! - [`scenario`]: rover scenario files (`scenarios/rover_*.toml`); [`publish`]: a run's
 //!   messages for its recording ([`crate::sim::msgs::rover`]).
 //!
-//! Not yet here (issue 27, visibly unfinished): slopes' climb test, view's rover layout,
-//! campaigns over rover scenarios, the cost of transport, touch-down by load, the body's own
-//! soil contact, heading control.
+//! Not yet here (issue 27, visibly unfinished): the cost of transport, touch-down by load, the
+//! body's own soil contact, heading control.
 //!
 //! A leg (see [`testbed_model::data::Rover`]): its hip at (x_h, y_h, 0); the coxa yaws by q₁
 //! from the leg's mounting direction (+90° on the left, −90° on the right: outward; about +Z on
@@ -29,6 +29,7 @@
 //! with c, f, t the coxa, femur and tibia lengths. The sole's centre is the tibia's end.
 
 mod build;
+pub mod climb;
 pub mod config;
 pub mod drawbar;
 pub mod gait;

@@ -40,7 +40,8 @@ pub struct RoverScenario {
     #[serde(default = "default_dt")]
     pub dt_s: f64,
     /// Messages recorded per simulated second (the height field at most 10 a second), in
-    /// (0, 1 / dt_s].
+    /// (0, 1 / dt_s]; a message every round(1 / (record_hz dt_s)) steps, so the rate is the
+    /// nearest whole divisor of the step rate (300 Hz at dt = 1 ms records at 333 Hz).
     #[serde(default = "default_record_hz")]
     pub record_hz: f64,
     /// The rover.
@@ -150,7 +151,7 @@ pub struct FloorSection {
     pub friction: f64,
     /// `earth`, `mars`, `moon` or a number in m/s².
     pub gravity: toml::Value,
-    /// Floor tilt [deg], in [−45, 45]: uphill along +X.
+    /// Floor tilt [deg], in (−45, 45): uphill along +X.
     #[serde(default)]
     pub tilt_deg: f64,
 }
@@ -201,6 +202,7 @@ impl RoverScenario {
             GaitName::Ripple => RoverGait::Ripple,
             GaitName::Tripod => RoverGait::Tripod,
         };
+        self.check_mm(rover)?;
         let mut config = RoverConfig::for_rover(rover, gait, floor, gravity);
         config.dt = self.dt_s;
         config.tilt = tilt_deg.to_radians();
@@ -208,9 +210,6 @@ impl RoverScenario {
         config
             .check(rover)
             .map_err(|e| anyhow::anyhow!("{}: {e}", scenario_key(&e.field)))?;
-        if config.speed <= 0.0 {
-            return Err(bad("gait.speed_mm_s", config.speed * 1e3, "> 0: the protocol walks").into());
-        }
         let protocol = self.tether.resolve()?;
         let record_every = (1.0 / (self.record_hz * self.dt_s)).round().max(1.0) as u64;
         Ok(ResolvedRover {
@@ -221,6 +220,29 @@ impl RoverScenario {
             record_every,
             scenario: self,
         })
+    }
+
+    /// The values given in mm checked in mm, so that an error names the key, its value and what
+    /// is allowed in the file's units (the rover's own checks then see SI values in range).
+    fn check_mm(&self, rover: &testbed_model::data::Rover) -> Result<(), ParamError> {
+        let (r, g) = (&self.rover, &self.gait);
+        let [c, f, t] = rover.links.map(|l| l.length * 1e3);
+        let some = |v: Option<f64>| v.unwrap_or(f64::NAN);
+        if let Some(v) = g.speed_mm_s {
+            check_range("gait.speed_mm_s", v, 0.0, true, 1e4, false)?;
+        }
+        for (key, v) in [("gait.stride_mm", g.stride_mm), ("gait.lift_mm", g.lift_mm)] {
+            if v.is_some() {
+                check_range(key, some(v), 0.0, true, f64::INFINITY, true)?;
+            }
+        }
+        if let Some(v) = r.body_height_mm {
+            check_range("rover.body_height_mm", v, 0.0, true, f + t, true)?;
+        }
+        if let Some(v) = r.reach_mm {
+            check_range("rover.reach_mm", v, c, true, c + f + t, true)?;
+        }
+        Ok(())
     }
 
     /// The optional `[rover]` and `[gait]` values over the defaults, in SI.
@@ -405,7 +427,7 @@ id = "viking-vl1"
             (
                 "gait = \"tripod\"",
                 "gait = \"tripod\"\nspeed_mm_s = -3",
-                "gait.speed_mm_s: speed_m_s = -0.003",
+                "gait.speed_mm_s = -3",
             ),
             (
                 "gait = \"tripod\"",

@@ -228,7 +228,8 @@ impl RoverRun {
         self.model.mass * c.gravity * c.tilt.cos()
     }
 
-    /// LPTPT's equal load share of a foot, m g cos θ / n [N].
+    /// The weight shared by every foot, m g cos θ / n [N] (LPTPT's stance leg carries
+    /// m g cos θ / n_stance).
     pub fn equal_share(&self) -> f64 {
         self.weight() / self.feet.len() as f64
     }

@@ -21,13 +21,15 @@ fn spec(max_slip: f64) -> ClimbSpec {
     }
 }
 
-// On a rigid floor of Coulomb friction μ no rover climbs a slope with tan θ > μ: its feet
-// would need Σ|F_t| ≥ m g sin θ > μ m g cos θ = μ ΣF_n, outside the whole body's friction cone.
-// So the steepest slope found is at most atan μ (within the search's resolution) for any μ, and
-// where friction is what binds (μ = 0.2, atan μ = 11.3°) it is atan μ within 3°. On a steeper
-// floor something else binds first: at μ = 0.4 (atan μ = 21.8°) the tripod fails at 18.7°,
-// as on the soil (the legs' torque and posture, not the floor). A wrong sign of the tilt's
-// gravity makes the rover climb every slope, or none.
+// On a rigid floor of Coulomb friction μ no rover climbs a slope with tan θ > μ: advancing
+// steadily its feet need Σ F_t = m g sin θ, and Σ|F_t| ≤ μ ΣF_n = μ m g cos θ (the whole
+// body's friction cone). So every tilt walked that climbs is at most atan μ, with no slack, for
+// any μ; and where friction is what binds (μ = 0.2, atan μ = 11.31°: measured, climbs at 10.00°,
+// not at 11.25°) the steepest climbed is within 3° of it. At μ = 0.4 (atan μ = 21.8°) the tripod
+// stops at 17.5°/18.75°, below the floor's limit: something of the rover binds first (not
+// separated here), so only the upper bound is asserted there. A friction about 10 % too high
+// (a combine rule averaging the foot's with the floor's) fails the bound at μ = 0.2; a flipped
+// tilt makes the 40° walk climb (no bracket: the unwrap fails).
 #[test]
 fn on_a_coulomb_floor_no_slope_steeper_than_atan_mu_is_climbed() {
     let vehicles = VehicleDb::builtin();
@@ -47,7 +49,7 @@ fn on_a_coulomb_floor_no_slope_steeper_than_atan_mu_is_climbed() {
             deg(hi),
             deg(expected)
         );
-        let at_most = lo <= expected + 2f64.to_radians();
+        let at_most = lo <= expected;
         let at_least = !binds || lo + 3f64.to_radians() >= expected;
         assert!(
             at_most && at_least,
@@ -118,17 +120,17 @@ fn rover_climb_reports_its_bracket_and_assess_beside_it() {
         .filter(|w| !w.3)
         .map(|w| w.0)
         .fold(f64::NAN, f64::min);
-    assert!(lo < hi, "{text}");
     let said = format!(
         "climbs at {:.2}°, not at {:.2}°",
         lo.to_degrees(),
         hi.to_degrees()
     );
     assert!(out.contains(&said), "{said} in {out}");
-    // Steeper is harder: the slip rises from the level floor to the failed tilt.
+    // Steeper is harder: the slip rises from the level floor to the failed tilt (a diverged
+    // walk, no slip, has failed too).
     let level = walks.iter().find(|w| w.0 == 0.0).unwrap();
     let failed = walks.iter().find(|w| w.0 == hi).unwrap();
-    assert!(failed.1 > level.1, "{text}");
+    assert!(failed.1.is_nan() || failed.1 > level.1, "{text}");
 }
 
 // Bad input: exit 2 naming the flag, before any walk.

@@ -296,7 +296,7 @@ fn bad_rover_scenarios_are_exit_2_naming_the_field() {
         (
             "vehicle = \"safer-1\"",
             "vehicle = \"viking-lander\"",
-            "viking-lander",
+            "rover.vehicle: unknown vehicle 'viking-lander'",
         ),
         (
             "id = \"viking-vl1\"",

@@ -3,7 +3,9 @@
 //! still advances at a slip no larger than `max_slip` with its body off the floor: `assess`'s
 //! question (is the thrust at an acceptable slip i_max enough for m g sin θ?) asked of the
 //! walking machine. Found by bisection on the tilt, which assumes the slip rises with the
-//! slope; every walk is kept, so a reader can see whether it did.
+//! slope: the climbs/fails pattern of the walks is monotone by construction, so the evidence
+//! that the assumption held is in their slips, all kept; where it does not hold the bisection
+//! finds one transition, not necessarily the steepest.
 
 use std::sync::Arc;
 
@@ -35,8 +37,8 @@ pub struct ClimbWalk {
     pub tilt: f64,
     /// What the walk measured (no tether: `pull` 0); `None` when it diverged.
     pub point: Option<DrawbarPoint>,
-    /// Where the walk left the simulation's bounds (on a slope too steep for the soil, the
-    /// rover sliding down it): it does not climb, and measured nothing.
+    /// Where the walk left the simulation's bounds (seen at 40° on VL1: the rover slides down
+    /// and the solver explodes): it does not climb, and measured nothing.
     pub diverged: Option<Diverged>,
     /// Whether it counts as climbing: forward, at slip ≤ `max_slip`, the body off the floor.
     pub climbs: bool,

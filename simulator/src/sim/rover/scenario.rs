@@ -18,6 +18,7 @@
 //! ```
 //! or a rigid floor instead of `[soil]`: `[floor] friction = 0.8, gravity = "mars"`.
 
+use anyhow::Context;
 use serde::{Deserialize, Serialize};
 use testbed_model::data::{DataError, SoilDb, VehicleDb, VehicleRecord};
 use testbed_model::terramech::error::{ParamError, check_range};
@@ -189,7 +190,10 @@ impl RoverScenario {
         check_range("dt_s", self.dt_s, 0.0, true, 0.01, false)?;
         let max_hz = 1.0 / self.dt_s;
         check_range("record_hz", self.record_hz, 0.0, true, max_hz, false)?;
-        let vehicle = vehicles.get(&self.rover.vehicle)?.clone();
+        let vehicle = vehicles
+            .get(&self.rover.vehicle)
+            .context("rover.vehicle")?
+            .clone();
         let Some(rover) = &vehicle.rover else {
             anyhow::bail!(
                 "rover.vehicle = '{}': it has no [vehicle.rover] (body, hips, links, limits); allowed a vehicle with one",

@@ -127,7 +127,7 @@ fn rover_urdf_writes_or_refuses() {
     let o = write(&["--force"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     for (id, want) in [
-        ("dfki-scorpion", "vehicle 'dfki-scorpion' has no [vehicle.rover]"),
+        ("eth-spacebok", "vehicle 'eth-spacebok' has no [vehicle.rover]"),
         ("nope", "unknown vehicle 'nope'"),
     ] {
         let o = common::cli(&["rover", "urdf", "--vehicle", id]);
@@ -161,6 +161,10 @@ fn rover_dbp_refuses_bad_input_and_writes_its_csv() {
             "its folder does not exist",
         ),
         (&["--soil", "nope"][..], "nope"),
+        (
+            &["--gait", "crawl"][..],
+            "gait = 'crawl' for 'safer-1': the crawl is laid out for four legs, not 6",
+        ),
     ] {
         let mut args = base.to_vec();
         if extra[0] == "--soil" {
@@ -176,7 +180,7 @@ fn rover_dbp_refuses_bad_input_and_writes_its_csv() {
         "rover",
         "dbp",
         "--vehicle",
-        "dfki-scorpion",
+        "eth-spacebok",
         "--soil",
         "viking-vl1",
     ]);

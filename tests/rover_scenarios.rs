@@ -303,6 +303,11 @@ fn bad_rover_scenarios_are_exit_2_naming_the_field() {
             "id = \"viking-vl1\"\ntilt_deg = 60",
             "soil.tilt_deg",
         ),
+        (
+            "gait = \"tripod\"",
+            "gait = \"crawl\"",
+            "gait = 'crawl' for 'safer-1': the crawl is laid out for four legs, not 6",
+        ),
     ];
     for (from, to, named) in cases {
         assert!(SHORT.contains(from), "{from}");

@@ -39,7 +39,12 @@ fn soil(vehicle: &str, soil: &str, g: f64) -> Floor {
 // turned the wrong way, a coordinate of the wrong sign, a leg mounted on the wrong side.
 #[test]
 fn the_built_rover_stands_where_the_kinematics_put_it() {
-    for id in ["safer-1", "lptpt-hexapod-20kg"] {
+    for id in [
+        "safer-1",
+        "lptpt-hexapod-20kg",
+        "dfki-scorpion",
+        "spacebit-asagumo",
+    ] {
         let c = config(id, RoverGait::Tripod, Floor::Rigid { friction: 0.8 }, MARS);
         let h = c.body_height;
         let run = start(id, c);
@@ -163,9 +168,62 @@ fn standing_on_a_rigid_floor_the_contacts_carry_the_weight() {
 // cycloid swing also tried first) and a gait that drops the body.
 #[test]
 fn on_a_rigid_floor_the_wave_walks_at_its_speed() {
-    let c = config("safer-1", RoverGait::Wave, Floor::Rigid { friction: 0.8 }, MARS);
-    let (speed, stand, period) = (c.speed, c.stand, c.period(5.0 / 6.0));
-    let mut run = start("safer-1", c);
+    let w = rigid_walk("safer-1", RoverGait::Wave);
+    let legs = w.count.len() - 1;
+    assert!(w.slip.abs() < 0.06, "slip {}", w.slip);
+    assert!(w.drift_deg.abs() < 2.0, "drift {}°", w.drift_deg);
+    assert!(w.share(legs - 2) >= 0.95, "{:?}", w.count);
+    assert!(w.count[..legs - 3].iter().all(|&n| n == 0), "{:?}", w.count);
+}
+
+// The octopod's wave and the quadruped's crawl on the same rigid floor (μ = 0.8, Mars
+// gravity), over four cycles after one: DFKI SCORPION's wave slips −1.05 % with a heading
+// drift of −0.04°, the Asagumo's crawl −0.53 % and 0.18° (gated as SAFER-1's: ±6 %, 2°). The
+// octopod's feet: seven loaded in 70 % of the steps, all eight in 30 % (gated: at least five
+// in 95 %, never fewer than four). The crawl's: three in 57 %, four in 43 %, two in 0.5 %
+// (gated: at least three in 95 %, never fewer than two). Catches the crawl without its sway:
+// the body then tips onto the diagonal of its support (1.3 mm of margin, legs a fifth of the
+// mass), two feet loaded in 23 % of the steps, slip 1.6 %.
+#[test]
+fn on_a_rigid_floor_the_octopod_and_the_quadruped_walk_at_their_speed() {
+    for (id, gait, at_least) in [
+        ("dfki-scorpion", RoverGait::Wave, 5),
+        ("spacebit-asagumo", RoverGait::Crawl, 3),
+    ] {
+        let w = rigid_walk(id, gait);
+        assert!(w.slip.abs() < 0.06, "{id}: slip {}", w.slip);
+        assert!(w.drift_deg.abs() < 2.0, "{id}: drift {}°", w.drift_deg);
+        assert!(w.share(at_least) >= 0.95, "{id}: {:?}", w.count);
+        assert!(
+            w.count[..at_least - 1].iter().all(|&n| n == 0),
+            "{id}: {:?}",
+            w.count
+        );
+    }
+}
+
+/// A walk on the rigid floor: its slip, heading drift and how many steps had each count of
+/// loaded feet.
+struct RigidWalk {
+    slip: f64,
+    drift_deg: f64,
+    count: Vec<u64>,
+}
+
+impl RigidWalk {
+    /// The share of the steps with `n` or more feet loaded.
+    fn share(&self, n: usize) -> f64 {
+        self.count[n..].iter().sum::<u64>() as f64 / self.count.iter().sum::<u64>() as f64
+    }
+}
+
+/// `id` walking `gait` on a rigid floor (μ = 0.8, Mars gravity) for four cycles after a
+/// standing start and one cycle.
+fn rigid_walk(id: &str, gait: RoverGait) -> RigidWalk {
+    let c = config(id, gait, Floor::Rigid { friction: 0.8 }, MARS);
+    let (speed, stand) = (c.speed, c.stand);
+    let mut run = start(id, c);
+    let period = run.model().config().period(run.model().plan.duty);
     let legs = run.feet.len();
     let w = run.model().mass * MARS;
     let (t0, t1) = (stand + period, stand + 5.0 * period);
@@ -179,8 +237,8 @@ fn on_a_rigid_floor_the_wave_walks_at_its_speed() {
             yaw0 = run.body_attitude()[0];
         }
         // Each foot's load over the last 10 ms: rapier's contacts between the ball feet and
-        // the floor chatter step to step (a stance of five stiff legs on a rigid floor shares
-        // its load indeterminately).
+        // the floor chatter step to step (a stance of stiff legs on a rigid floor shares its
+        // load indeterminately).
         for (m, f) in mean.iter_mut().zip(&run.feet) {
             *m += (f.force.z - *m) / 10.0;
         }
@@ -189,18 +247,18 @@ fn on_a_rigid_floor_the_wave_walks_at_its_speed() {
         }
     }
     let v = (run.body_pose().0.x - x0) / (t1 - t0);
-    let slip = 1.0 - v / speed;
-    let drift = (run.body_attitude()[0] - yaw0).to_degrees();
-    let steps: u64 = count.iter().sum();
+    let w = RigidWalk {
+        slip: 1.0 - v / speed,
+        drift_deg: (run.body_attitude()[0] - yaw0).to_degrees(),
+        count,
+    };
     eprintln!(
-        "wave on a rigid floor: slip {:.2} %, heading drift {drift:.2}°, loaded feet {count:?}",
-        100.0 * slip
+        "{id} {gait:?} on a rigid floor: slip {:.2} %, heading drift {:.2}°, loaded feet {:?}",
+        100.0 * w.slip,
+        w.drift_deg,
+        w.count
     );
-    assert!(slip.abs() < 0.06, "slip {slip}");
-    assert!(drift.abs() < 2.0, "drift {drift}°");
-    let four_or_more: u64 = count[legs - 2..].iter().sum();
-    assert!(four_or_more as f64 >= 0.95 * steps as f64, "{count:?}");
-    assert!(count[..legs - 3].iter().all(|&n| n == 0), "{count:?}");
+    w
 }
 
 // Determinism: two runs of one model give the same bits, on the soil and walking.

@@ -18,6 +18,8 @@ pub enum RoverGaitArg {
     Ripple,
     /// Alternate legs together (duty 1/2).
     Tripod,
+    /// Four legs: the wave's order at duty 5/6, statically stable.
+    Crawl,
 }
 
 /// The rover on its soil. Non-SI units (mm) exist only here.
@@ -82,6 +84,7 @@ impl WalkArgs {
             RoverGaitArg::Wave => RoverGait::Wave,
             RoverGaitArg::Ripple => RoverGait::Ripple,
             RoverGaitArg::Tripod => RoverGait::Tripod,
+            RoverGaitArg::Crawl => RoverGait::Crawl,
         };
         let mut config = RoverConfig::for_rover(rover, gait, Floor::Soil(contact), g);
         if let Some(v) = self.speed_mm_s {

@@ -10,8 +10,6 @@ use super::rover_args::{WalkArgs, check_csv};
 use crate::analysis::assess::{AssessSpec, Statistic};
 use crate::sim::rover::Floor;
 use crate::sim::rover::climb::{Climb, ClimbSpec, steepest_slope};
-use crate::sim::rover::gait::RoverGait;
-use crate::terramech::Gait;
 use crate::terramech::error::check_range;
 
 /// Arguments of `rover climb`. Degrees exist only here.
@@ -61,11 +59,7 @@ pub(super) fn run(a: &ClimbArgs) -> anyhow::Result<String> {
     let Floor::Soil(contact) = &w.config.floor else {
         anyhow::bail!("rover climb walks on a soil, and its settings hold a rigid floor");
     };
-    let gait = match w.config.gait {
-        RoverGait::Wave => Gait::Wave,
-        RoverGait::Ripple => Gait::Ripple,
-        RoverGait::Tripod => Gait::Tripod,
-    };
+    let gait = w.config.gait.model_gait();
     let assess = AssessSpec {
         vehicle: &w.record.vehicle,
         soils: vec![(w.soil_id.clone(), contact.soil.clone())],

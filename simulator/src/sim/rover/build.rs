@@ -315,7 +315,8 @@ impl RoverModel {
         let source = format!("rover urdf of '{}'", record.id);
         let robot = urdf_rs::read_from_string(&urdf).with_context(|| format!("reading {source}"))?;
         let rover = record.rover.clone().context("checked by rover_urdf")?;
-        let plan = super::gait::GaitPlan::new(config.gait, rover.legs()).map_err(anyhow::Error::msg)?;
+        let plan = super::gait::GaitPlan::new(config.gait, rover.legs())
+            .map_err(|e| anyhow::anyhow!("gait = '{}' for '{}': {e}", config.gait.name(), record.id))?;
         config.check(&rover)?;
         let mut world = new_world(&config, rover.links[2].length);
         let (placed, order) = place(&source, &robot)?;

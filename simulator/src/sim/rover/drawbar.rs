@@ -11,10 +11,9 @@
 use std::sync::Arc;
 
 use testbed_model::data::VehicleRecord;
-use testbed_model::terramech::{self, Conditions, Gait};
+use testbed_model::terramech::{self, Conditions};
 
 use super::config::Floor;
-use super::gait::RoverGait;
 use super::{RoverModel, RoverRun};
 
 /// The levels and how long each is held.
@@ -298,11 +297,7 @@ pub fn lptpt(
     let Floor::Soil(contact) = &c.floor else {
         return Ok(None);
     };
-    let gait = match c.gait {
-        RoverGait::Wave => Gait::Wave,
-        RoverGait::Tripod => Gait::Tripod,
-        RoverGait::Ripple => Gait::Ripple,
-    };
+    let gait = c.gait.model_gait();
     let cond = Conditions {
         gravity: c.gravity,
         gait,

@@ -35,7 +35,40 @@ pub enum RoverGait {
     Ripple,
     /// Alternate legs together: β = 1/2.
     Tripod,
+    /// Four legs: the wave's swing order (left back, left front, right back, right front)
+    /// at β = 5/6, so that all four feet are down for a twelfth of the cycle before each
+    /// swing. The quadruped's wave at β = 3/4 is not statically stable: at each changeover
+    /// from one side to the other the centre lies on the diagonal both support triangles
+    /// share, a margin of zero (McGhee & Frank, Math. Biosci. 3, 1968); any β > 3/4 lifts it
+    /// off that diagonal.
+    Crawl,
 }
+
+impl RoverGait {
+    /// The gait LPTPT sums the legs of: the crawl as the wave (n − 1 legs in stance, the
+    /// fewest the crawl has down).
+    pub fn model_gait(self) -> testbed_model::terramech::Gait {
+        use testbed_model::terramech::Gait;
+        match self {
+            RoverGait::Wave | RoverGait::Crawl => Gait::Wave,
+            RoverGait::Ripple => Gait::Ripple,
+            RoverGait::Tripod => Gait::Tripod,
+        }
+    }
+
+    /// The gait's name in scenarios, on the command line and in recordings.
+    pub fn name(self) -> &'static str {
+        match self {
+            RoverGait::Wave => "wave",
+            RoverGait::Ripple => "ripple",
+            RoverGait::Tripod => "tripod",
+            RoverGait::Crawl => "crawl",
+        }
+    }
+}
+
+/// The crawl's duty factor: each swing a sixth of the cycle, the four swings a quarter apart.
+pub const CRAWL_DUTY: f64 = 5.0 / 6.0;
 
 /// A gait laid out for a rover of `legs` legs (left front to back, then right).
 #[derive(Debug, Clone, PartialEq)]
@@ -44,6 +77,9 @@ pub struct GaitPlan {
     pub duty: f64,
     /// Each leg's phase offset in the cycle, in [0, 1): its stance starts there.
     pub offsets: Vec<f64>,
+    /// The crawl's: the phase at which its body sways across the centre line to the left,
+    /// half a cycle before it sways back ([`GaitPlan::sway`]); none for the other gaits.
+    pub sway_phase: Option<f64>,
 }
 
 impl GaitPlan {
@@ -64,6 +100,7 @@ impl GaitPlan {
                 duty: (n - 1.0) / n,
                 // Leg in slot j swings over [j/n, (j+1)/n): its stance starts at (j+1)/n.
                 offsets: (0..legs).map(|i| ((wave_slot(i) + 1.0) / n).fract()).collect(),
+                sway_phase: None,
             },
             RoverGait::Ripple => {
                 if legs != 6 {
@@ -78,6 +115,21 @@ impl GaitPlan {
                 GaitPlan {
                     duty: 2.0 / 3.0,
                     offsets: (0..legs).map(|i| (slot(i) + 1.0 / 3.0).fract()).collect(),
+                    sway_phase: None,
+                }
+            }
+            RoverGait::Crawl => {
+                if legs != 4 {
+                    return Err(format!("the crawl is laid out for four legs, not {legs}"));
+                }
+                // The wave's slots, each swing ending where the wave's would: the left legs
+                // swing in the cycle's first half, the right ones in its second; the body
+                // crosses to the left in the middle of the four-foot support between the
+                // left front's landing (1/2) and the right back's lift-off.
+                GaitPlan {
+                    duty: CRAWL_DUTY,
+                    offsets: (0..legs).map(|i| ((wave_slot(i) + 1.0) / n).fract()).collect(),
+                    sway_phase: Some(0.5 + 0.5 * (0.25 - (1.0 - CRAWL_DUTY))),
                 }
             }
             RoverGait::Tripod => GaitPlan {
@@ -87,6 +139,7 @@ impl GaitPlan {
                 offsets: (0..legs)
                     .map(|i| 0.5 * (((i % per_side) + i / per_side) % 2) as f64)
                     .collect(),
+                sway_phase: None,
             },
         })
     }
@@ -100,6 +153,19 @@ impl GaitPlan {
         } else {
             (false, (u - self.duty) / (1.0 - self.duty))
         }
+    }
+
+    /// The body's sway across travel at `phase`, a fraction of its amplitude in [−1, 1]
+    /// (positive: the body to the left of its path): towards the side whose legs are down
+    /// while the other side's swing, crossing over in the four-foot supports between; a
+    /// sine flattened by tanh(k sin)/tanh(k), k = 2, so the body holds its side for most of
+    /// each swing. 0 for the gaits that do not sway.
+    pub fn sway(&self, phase: f64) -> f64 {
+        const K: f64 = 2.0;
+        self.sway_phase.map_or(0.0, |c| {
+            let s = (2.0 * PI * (phase - c)).sin();
+            (K * s).tanh() / K.tanh()
+        })
     }
 
     /// The legs in stance at `phase`.
@@ -203,6 +269,33 @@ mod tests {
         }
         assert!(GaitPlan::new(RoverGait::Ripple, 8).is_err());
         assert!(GaitPlan::new(RoverGait::Wave, 5).is_err());
+        assert!(GaitPlan::new(RoverGait::Crawl, 6).is_err());
+    }
+
+    // The crawl: one leg in swing at a time, for a sixth of the cycle each, the four swings a
+    // quarter apart in the wave's order; so all four feet are down for a third of the cycle
+    // (four twelfths), three for the rest.
+    #[test]
+    fn the_crawl_has_four_feet_down_a_third_of_the_time() {
+        let plan = GaitPlan::new(RoverGait::Crawl, 4).unwrap();
+        let n = 9973;
+        let mut count = [0usize; 5];
+        for k in 0..n {
+            count[plan.in_stance((k as f64 + 0.37) / n as f64)] += 1;
+        }
+        assert_eq!(count[..3], [0, 0, 0], "{count:?}");
+        let four = count[4] as f64 / n as f64;
+        assert!((four - 1.0 / 3.0).abs() < 2e-3, "{count:?}");
+        let wave = GaitPlan::new(RoverGait::Wave, 4).unwrap();
+        for i in 0..4 {
+            // The same swing order as the wave: each swing ends where the wave's does.
+            let end = |p: &GaitPlan| (p.offsets[i] + 1.0).rem_euclid(1.0);
+            assert!((end(&plan) - end(&wave)).abs() < 1e-12, "leg {i}");
+        }
+        assert_eq!(
+            RoverGait::Crawl.model_gait(),
+            testbed_model::terramech::Gait::Wave
+        );
     }
 
     // The tripod's stance sets: left front, right middle, left back, then the others.
@@ -323,6 +416,75 @@ mod tests {
             margins.push(worst);
         }
         assert!(margins[0] > margins[1] && margins[1] > margins[2], "{margins:?}");
+    }
+
+    /// The worst static stability margin [m] over one cycle of `gait` for vehicle `id` at its
+    /// nominal posture (femur level, tibia down) and a stride of a quarter of the leg's reach.
+    fn worst_margin(id: &str, gait: RoverGait) -> f64 {
+        let rover = VehicleDb::builtin().get(id).unwrap().rover.clone().unwrap();
+        let floor = crate::sim::rover::Floor::Rigid { friction: 0.8 };
+        let sway = crate::sim::rover::RoverConfig::for_rover(&rover, gait, floor, 9.81).sway;
+        let legs = rover.legs();
+        let stride = 0.25 * (rover.links[1].length + rover.links[2].length);
+        let neutral: Vec<DVec3> = (0..legs)
+            .map(|i| forward(&rover, i, [0.0, 0.0, FRAC_PI_2]))
+            .collect();
+        let plan = GaitPlan::new(gait, legs).unwrap();
+        let mut worst = f64::INFINITY;
+        for k in 0..4000 {
+            let phase = (k as f64 + 0.5) / 4000.0;
+            let feet: Vec<[f64; 2]> = (0..legs)
+                .filter(|&i| plan.leg(i, phase).0)
+                .map(|i| {
+                    let p = plan.foot(i, phase, neutral[i], stride, 0.01);
+                    [p.x, p.y - sway * plan.sway(phase)]
+                })
+                .collect();
+            worst = worst.min(stability_margin(&feet));
+        }
+        worst
+    }
+
+    // The octopod's wave and the quadruped's crawl keep the centre inside the support polygon
+    // at every instant (gated, issue 27); the quadruped's wave does not: at β = 3/4 its margin
+    // touches zero at the changeovers from one side to the other (McGhee & Frank 1968). The
+    // crawl's β = 5/6 lifts it to 1.3 mm (the centre off the diagonal by about (β − 3/4) of
+    // the stride), too little for legs that are a fifth of the mass: on a rigid floor the body
+    // tipped onto its diagonal in a quarter of the steps (two feet loaded); the sway lifts it
+    // to 7.3 mm. Measured: SCORPION wave 112 mm, tripod 83 mm; Asagumo wave 0.005 mm (the
+    // sampling's distance from the instant), crawl 7.3 mm (1.3 mm without the sway).
+    // Catches a crawl laid out with the wave's duty, its swings out of the wave's order (a
+    // diagonal pair in succession: −2.7 to −6.7 mm), and a sway to the swinging side.
+    #[test]
+    fn the_octopod_and_the_quadrupeds_crawl_are_statically_stable() {
+        let scorpion = [RoverGait::Wave, RoverGait::Tripod].map(|g| worst_margin("dfki-scorpion", g));
+        let asagumo = [RoverGait::Wave, RoverGait::Crawl].map(|g| worst_margin("spacebit-asagumo", g));
+        eprintln!("worst margins: SCORPION wave, tripod {scorpion:?} m; Asagumo wave, crawl {asagumo:?} m");
+        assert!(scorpion[0] > scorpion[1] && scorpion[1] > 0.0, "{scorpion:?}");
+        assert!(asagumo[0].abs() < 1e-4, "the quadruped's wave: {}", asagumo[0]);
+        assert!(asagumo[1] > 4e-3, "the crawl: {}", asagumo[1]);
+    }
+
+    // The crawl's sway: to the right (negative) while a left leg swings, to the left while a
+    // right one does, crossing in the four-foot supports; none in the other gaits.
+    #[test]
+    fn the_crawl_sways_away_from_the_swinging_side() {
+        let plan = GaitPlan::new(RoverGait::Crawl, 4).unwrap();
+        for k in 0..1000 {
+            let phase = (k as f64 + 0.5) / 1000.0;
+            for i in (0..4).filter(|&i| !plan.leg(i, phase).0) {
+                let left = i < 2;
+                let s = plan.sway(phase);
+                assert!(
+                    if left { s < -0.45 } else { s > 0.45 },
+                    "leg {i} swinging at {phase}: sway {s}"
+                );
+            }
+            assert!(plan.sway(phase).abs() <= 1.0);
+        }
+        for gait in [RoverGait::Wave, RoverGait::Ripple, RoverGait::Tripod] {
+            assert_eq!(GaitPlan::new(gait, 6).unwrap().sway(0.3), 0.0);
+        }
     }
 
     // The margin by hand: the unit square's centre is half a side from every edge; a point

@@ -11,7 +11,6 @@ use crate::sim::record::Recorder;
 use crate::sim::run::{HEIGHT_FIELD_PERIOD, height_field_msg};
 
 use super::config::Floor;
-use super::gait::RoverGait;
 use super::urdf::leg_name;
 use super::{RoverModel, RoverRun};
 
@@ -146,11 +145,7 @@ fn status(run: &RoverRun) -> m::RoverStatus<'static> {
     let count = |n: u64| n.min(u32::MAX as u64) as u32;
     m::RoverStatus {
         header: Header::new(run.time, SOIL_BIN_FRAME),
-        gait: match c.gait {
-            RoverGait::Wave => "wave",
-            RoverGait::Ripple => "ripple",
-            RoverGait::Tripod => "tripod",
-        },
+        gait: c.gait.name(),
         phase: model.phase(run.time),
         planned_stance: run.feet.iter().filter(|f| f.planned_stance).count() as u32,
         loaded_feet: run.feet.iter().filter(|f| f.loaded(threshold)).count() as u32,

@@ -10,7 +10,7 @@
 //! [rover]
 //! vehicle = "safer-1"
 //! [gait]
-//! gait = "tripod"            # wave, ripple or tripod
+//! gait = "tripod"            # wave, ripple, tripod or crawl (four legs)
 //! [tether]
 //! levels = [0.0, 0.1, 0.2]   # pulls over the weight m g cos θ, rising
 //! [soil]                     # the testbed's [soil] keys but the bin's size (the field is unbounded)
@@ -107,6 +107,8 @@ pub enum GaitName {
     Ripple,
     /// Alternate legs together.
     Tripod,
+    /// Four legs, the wave's order at duty 5/6.
+    Crawl,
 }
 
 /// `[tether]`: the drawbar protocol's levels.
@@ -205,6 +207,7 @@ impl RoverScenario {
             GaitName::Wave => RoverGait::Wave,
             GaitName::Ripple => RoverGait::Ripple,
             GaitName::Tripod => RoverGait::Tripod,
+            GaitName::Crawl => RoverGait::Crawl,
         };
         self.check_mm(rover)?;
         let mut config = RoverConfig::for_rover(rover, gait, floor, gravity);

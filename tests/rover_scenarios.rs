@@ -53,7 +53,7 @@ fn every_shipped_rover_scenario_resolves() {
         );
         n += 1;
     }
-    assert!(n >= 2, "{n} rover scenarios");
+    assert!(n >= 4, "{n} rover scenarios");
 }
 
 /// Each topic's payloads, in order.
@@ -302,6 +302,11 @@ fn bad_rover_scenarios_are_exit_2_naming_the_field() {
             "id = \"viking-vl1\"",
             "id = \"viking-vl1\"\ntilt_deg = 60",
             "soil.tilt_deg",
+        ),
+        (
+            "gait = \"tripod\"",
+            "gait = \"tripod\"\nsway_mm = -1",
+            "gait.sway_mm = -1 is out of range",
         ),
         (
             "gait = \"tripod\"",

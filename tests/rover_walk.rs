@@ -177,11 +177,14 @@ fn on_a_rigid_floor_the_wave_walks_at_its_speed() {
 }
 
 // The octopod's wave and the quadruped's crawl on the same rigid floor (μ = 0.8, Mars
-// gravity), over four cycles after one: DFKI SCORPION's wave slips −1.05 % with a heading
+// gravity), over four cycles after one: DFKI SCORPION's wave slips −1.04 % with a heading
 // drift of −0.04°, the Asagumo's crawl −0.53 % and 0.18° (gated as SAFER-1's: ±6 %, 2°). The
 // octopod's feet: seven loaded in 70 % of the steps, all eight in 30 % (gated: at least five
 // in 95 %, never fewer than four). The crawl's: three in 57 %, four in 43 %, two in 0.5 %
-// (gated: at least three in 95 %, never fewer than two). Catches the crawl without its sway:
+// (gated: at least three in 95 %, never fewer than two). The static stability margin of the
+// loaded feet about the centre of mass (the legs' masses counted) is positive in 97.6 % and
+// 96.3 % of the steps (gated at 90 %; SAFER-1's wave 95.8 %: a foot just landed or about to
+// lift carries less than the threshold). Catches the crawl without its sway:
 // the body then tips onto the diagonal of its support (1.3 mm of margin, legs a fifth of the
 // mass), two feet loaded in 23 % of the steps, slip 1.6 %.
 #[test]
@@ -199,6 +202,7 @@ fn on_a_rigid_floor_the_octopod_and_the_quadruped_walk_at_their_speed() {
             "{id}: {:?}",
             w.count
         );
+        assert!(w.stable >= 0.9, "{id}: margin > 0 in {} of the steps", w.stable);
     }
 }
 
@@ -208,6 +212,9 @@ struct RigidWalk {
     slip: f64,
     drift_deg: f64,
     count: Vec<u64>,
+    /// The share of the steps whose static stability margin, from the centre of mass and the
+    /// loaded feet, was positive.
+    stable: f64,
 }
 
 impl RigidWalk {
@@ -230,6 +237,7 @@ fn rigid_walk(id: &str, gait: RoverGait) -> RigidWalk {
     let (mut x0, mut yaw0) = (0.0, 0.0);
     let mut count = vec![0u64; legs + 1];
     let mut mean = vec![0.0; legs];
+    let mut stable = 0u64;
     while run.time < t1 {
         run.step();
         if run.time >= t0 && x0 == 0.0 {
@@ -244,19 +252,22 @@ fn rigid_walk(id: &str, gait: RoverGait) -> RigidWalk {
         }
         if run.time >= t0 {
             count[mean.iter().filter(|&&m| m > 0.02 * w / legs as f64).count()] += 1;
+            stable += u64::from(run.stability_margin(0.02 * w / legs as f64) > 0.0);
         }
     }
     let v = (run.body_pose().0.x - x0) / (t1 - t0);
     let w = RigidWalk {
         slip: 1.0 - v / speed,
         drift_deg: (run.body_attitude()[0] - yaw0).to_degrees(),
+        stable: stable as f64 / count.iter().sum::<u64>() as f64,
         count,
     };
     eprintln!(
-        "{id} {gait:?} on a rigid floor: slip {:.2} %, heading drift {:.2}°, loaded feet {:?}",
+        "{id} {gait:?} on a rigid floor: slip {:.2} %, heading drift {:.2}°, loaded feet {:?}, margin > 0 in {:.1} % of the steps",
         100.0 * w.slip,
         w.drift_deg,
-        w.count
+        w.count,
+        100.0 * w.stable
     );
     w
 }

@@ -670,10 +670,12 @@ fn sole_against_its_kinematics(spacing_mm: f64, edits: LawEdits, disc: bool) -> 
 // a consistency check of the simulation with the law it was built from, named so): over
 // slides of a quarter of K to past the sole's length, the nodes' Ho is ∫ τ_max
 // (1 − e^(−min(x, d)/K)) dx dy, two-sided, for SAFER-1's rectangle within 4 % at the default
-// spacing of 1.5 mm and 0.5 % at 0.375 mm, for a 6 mm disc within 3 % and 1 %, the error
-// falling by a third or more each time the spacing halves (for the rectangle, converging to
-// the law; the disc's saturated excess falls more slowly, 1.6 to 0.8 % over a fourfold
-// refinement, and is a known bias of its edge nodes, not shown to vanish). The force–slip
+// spacing of 1.5 mm and 0.5 % at 0.375 mm, for a 6 mm disc within 3 % and 0.5 %, the error
+// falling by a third or more each time the spacing halves: converging to the law. (Before a
+// disc's node started its path at its distance along the sole's length to the edge, the
+// chord's, it started at the radial distance, shorter where the arc meets the soil
+// obliquely: 2.24, 1.27, 0.79 %, a saturated excess that halved only over a fourfold
+// refinement; this test's fine tolerance catches that.) The force–slip
 // curve below slip 0.5 rises through
 // exactly these slides, which G3 does not gate. Catches (asserted below) the G4 linear shear
 // ramp (55 % off at worst) and K not scaled to the foot (Godbole–Alcock left out, 88 %); a
@@ -688,10 +690,9 @@ fn the_soles_shear_is_the_kinematic_integral_of_its_law() {
             worst.push(worst_of(&format!("spacing {spacing} mm"), &rows));
         }
         eprintln!("disc {disc}: {worst:?}");
-        // Measured 2026-12-24 at spacings 1.5, 0.75, 0.375 mm: SAFER-1's rectangle 3.07, 0.80,
-        // 0.32 %; the 6 mm disc 2.24, 1.27, 0.79 %, converging at first order only (the
-        // rectangle faster) and high by 0.8–1.6 % once saturated.
-        let (coarse, fine) = if disc { (0.03, 0.01) } else { (0.04, 0.005) };
+        // Measured 2026-12-25 at spacings 1.5, 0.75, 0.375 mm: SAFER-1's rectangle 3.07, 0.80,
+        // 0.32 %; the 6 mm disc 2.82, 0.41, 0.12 %.
+        let (coarse, fine) = if disc { (0.03, 0.005) } else { (0.04, 0.005) };
         assert!(worst[0] < coarse && worst[2] < fine, "disc {disc}: {worst:?}");
         assert!(
             worst[1] < 0.67 * worst[0] && worst[2] < 0.67 * worst[1],

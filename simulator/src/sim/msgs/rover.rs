@@ -106,7 +106,7 @@ ros_msg! {
         "# The rover's body and gait: phase in cycles, feet planned in stance and loaded, the static stability margin of the loaded feet (m, negative: the centre of mass outside their polygon), body contact with the floor, slip 1 - v/v* (NaN standing), attitude (rad), and counts over the run.\n" {
         /// Time and the bin frame.
         header: Header<'a> = "std_msgs/Header",
-        /// `wave`, `ripple` or `tripod`.
+        /// `wave`, `ripple`, `tripod` or `crawl`.
         gait: &'a str = "string",
         /// The gait's phase [cycles] (0 standing).
         phase: f64 = "float64",

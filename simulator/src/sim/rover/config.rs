@@ -45,11 +45,17 @@ pub struct RoverConfig {
     pub servo_saturation: f64,
     /// Gain [1/s] of the body-height hold (the stance legs' common extension).
     pub height_gain: f64,
-    /// The crawl's body sway across travel [m], ≥ 0, less than the feet's distance from the
-    /// centre line (the other gaits do not sway: [`super::gait::GaitPlan::sway`]).
+    /// The crawl's body sway across travel [m], ≥ 0 and under the reach less the coxa (the
+    /// other gaits do not sway: [`super::gait::GaitPlan::sway`]).
     pub sway: f64,
     /// What the feet stand on.
     pub floor: Floor,
+}
+
+/// The crawl's default sway [m] for feet `reach` [m] out from their hips: a fifth of the feet's
+/// distance from the centre line.
+pub fn default_sway(rover: &Rover, reach: f64) -> f64 {
+    0.2 * (rover.hips[0][1] + reach)
 }
 
 impl RoverConfig {
@@ -73,7 +79,7 @@ impl RoverConfig {
             height_gain: 5.0,
             // A fifth of the feet's distance from the centre line: the crawl's worst margin
             // 1.3 mm without it, 7.3 mm with it (gait.rs).
-            sway: 0.2 * (rover.hips[0][1] + c + f),
+            sway: default_sway(rover, c + f),
             floor,
         }
     }
@@ -93,14 +99,8 @@ impl RoverConfig {
         check_range("body_height_m", self.body_height, 0.0, true, f + t, true)?;
         check_range("reach_m", self.reach, c, true, c + f + t, true)?;
         check_range("stand_s", self.stand, 0.0, false, 3600.0, false)?;
-        check_range(
-            "sway_m",
-            self.sway,
-            0.0,
-            false,
-            rover.hips[0][1] + self.reach,
-            true,
-        )?;
+        // The inner feet, moved in towards their hips by the sway, stay outboard of the coxa.
+        check_range("sway_m", self.sway, 0.0, false, self.reach - c, true)?;
         check_range("dt_s", self.dt, 0.0, true, 0.01, false)?;
         check_positive("gravity_m_s2", self.gravity)?;
         let q = std::f64::consts::FRAC_PI_4;

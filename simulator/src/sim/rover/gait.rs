@@ -174,8 +174,10 @@ impl GaitPlan {
     }
 
     /// Leg `i`'s foot target in the body frame [m] at `phase`, for neutral position `neutral`,
-    /// stride `stride` [m] and swing lift `lift` [m].
-    pub fn foot(&self, i: usize, phase: f64, neutral: DVec3, stride: f64, lift: f64) -> DVec3 {
+    /// stride `stride` [m], swing lift `lift` [m] and sway amplitude `sway` [m] (the body
+    /// swaying by s to the left is each foot moving by s to the right under it).
+    pub fn foot(&self, i: usize, phase: f64, neutral: DVec3, stride: f64, lift: f64, sway: f64) -> DVec3 {
+        let neutral = neutral - DVec3::new(0.0, sway * self.sway(phase), 0.0);
         let (stance, s) = self.leg(i, phase);
         if stance {
             neutral + DVec3::new(0.5 * stride - stride * s, 0.0, 0.0)
@@ -315,7 +317,7 @@ mod tests {
         let (neutral, stride, lift, e) = (DVec3::new(0.1, 0.1, -0.07), 0.03, 0.02, 1e-9);
         for gait in [RoverGait::Wave, RoverGait::Ripple, RoverGait::Tripod] {
             let plan = GaitPlan::new(gait, 6).unwrap();
-            let at = |i: usize, phase: f64| plan.foot(i, phase, neutral, stride, lift);
+            let at = |i: usize, phase: f64| plan.foot(i, phase, neutral, stride, lift, 0.0);
             let stance_rate = -stride / plan.duty;
             for i in 0..6 {
                 let (down, up) = (plan.offsets[i], plan.offsets[i] + plan.duty);
@@ -370,7 +372,7 @@ mod tests {
             let plan = GaitPlan::new(gait, 6).unwrap();
             let (neutral, stride, lift) = (DVec3::new(0.1, 0.1, -0.07), 0.03, 0.02);
             let h = 1e-7;
-            let (a, b) = (plan.foot(leg, phase, neutral, stride, lift), plan.foot(leg, phase + h, neutral, stride, lift));
+            let (a, b) = (plan.foot(leg, phase, neutral, stride, lift, 0.0), plan.foot(leg, phase + h, neutral, stride, lift, 0.0));
             if plan.leg(leg, phase).0 && plan.leg(leg, phase + h).0 {
                 // d x / d phase = −stride / duty: in time, −v.
                 prop_assert!(((b.x - a.x) / h + stride / plan.duty).abs() < 1e-5);
@@ -386,31 +388,9 @@ mod tests {
     // a swing apart (both back legs up together: 3.2 mm, under the tripod's).
     #[test]
     fn the_wave_and_the_ripple_are_statically_stable() {
-        let rover = VehicleDb::builtin()
-            .get("safer-1")
-            .unwrap()
-            .rover
-            .clone()
-            .unwrap();
-        let stride = 0.25 * (rover.links[1].length + rover.links[2].length);
-        let neutral: Vec<DVec3> = (0..6)
-            .map(|i| forward(&rover, i, [0.0, 0.0, FRAC_PI_2]))
-            .collect();
         let mut margins = Vec::new();
         for gait in [RoverGait::Wave, RoverGait::Ripple, RoverGait::Tripod] {
-            let plan = GaitPlan::new(gait, 6).unwrap();
-            let mut worst = f64::INFINITY;
-            for k in 0..1000 {
-                let phase = (k as f64 + 0.5) / 1000.0;
-                let feet: Vec<[f64; 2]> = (0..6)
-                    .filter(|&i| plan.leg(i, phase).0)
-                    .map(|i| {
-                        let p = plan.foot(i, phase, neutral[i], stride, 0.01);
-                        [p.x, p.y]
-                    })
-                    .collect();
-                worst = worst.min(stability_margin(&feet));
-            }
+            let worst = worst_margin("safer-1", gait);
             eprintln!("{gait:?}: worst static stability margin {:.1} mm", worst * 1e3);
             assert!(worst > 0.0, "{gait:?}: margin {worst}");
             margins.push(worst);
@@ -436,8 +416,8 @@ mod tests {
             let feet: Vec<[f64; 2]> = (0..legs)
                 .filter(|&i| plan.leg(i, phase).0)
                 .map(|i| {
-                    let p = plan.foot(i, phase, neutral[i], stride, 0.01);
-                    [p.x, p.y - sway * plan.sway(phase)]
+                    let p = plan.foot(i, phase, neutral[i], stride, 0.01, sway);
+                    [p.x, p.y]
                 })
                 .collect();
             worst = worst.min(stability_margin(&feet));
@@ -453,8 +433,10 @@ mod tests {
     // tipped onto its diagonal in a quarter of the steps (two feet loaded); the sway lifts it
     // to 7.3 mm. Measured: SCORPION wave 112 mm, tripod 83 mm; Asagumo wave 0.005 mm (the
     // sampling's distance from the instant), crawl 7.3 mm (1.3 mm without the sway).
-    // Catches a crawl laid out with the wave's duty, its swings out of the wave's order (a
-    // diagonal pair in succession: −2.7 to −6.7 mm), and a sway to the swinging side.
+    // Catches a crawl laid out with the wave's duty (0.02 mm) and a sway to the swinging side
+    // (−7.1 mm); of the swing orders other than the wave's, most fail here (−7.1 mm or less),
+    // one side's swapped gives +2.9 mm, but front to back on both sides +5.25 mm, which
+    // passes: the_crawl_has_four_feet_down_a_third_of_the_time holds the order to the wave's.
     #[test]
     fn the_octopod_and_the_quadrupeds_crawl_are_statically_stable() {
         let scorpion = [RoverGait::Wave, RoverGait::Tripod].map(|g| worst_margin("dfki-scorpion", g));

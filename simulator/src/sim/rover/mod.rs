@@ -4,7 +4,7 @@
 //!   left, Z up, origin at the body's centre);
 //! - [`urdf`]: the rover as a URDF (the testbed's loader refuses its rotated joint origins;
 //!   `build` loads it, taking its rotated frames);
-//! - [`gait`]: wave, ripple and tripod as foot paths in the body frame, and the static
+//! - [`gait`]: wave, ripple, tripod and the crawl as foot paths in the body frame, and the static
 //!   stability margin they leave;
 //! - [`config`]: a run's settings; `build`: the URDF into rapier ([`RoverModel`], built once);
 //!   [`walk`]: one run ([`RoverRun`]: the servos, the feet on the floor or the soil, the step).

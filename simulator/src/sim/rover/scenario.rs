@@ -85,7 +85,7 @@ pub struct RoverSection {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RoverGaitSection {
-    /// `wave`, `ripple` or `tripod`.
+    /// `wave`, `ripple`, `tripod` or `crawl` (four legs).
     pub gait: GaitName,
     /// Commanded body speed [mm/s]; default a tenth of the body's length per second.
     pub speed_mm_s: Option<f64>,
@@ -95,6 +95,9 @@ pub struct RoverGaitSection {
     pub lift_mm: Option<f64>,
     /// Standing time before the gait starts [s]; default 1.
     pub stand_s: Option<f64>,
+    /// The crawl's body sway across travel [mm]; default a fifth of the feet's distance from
+    /// the centre line (0 for no sway; the other gaits ignore it).
+    pub sway_mm: Option<f64>,
 }
 
 /// `[gait] gait` values.
@@ -213,7 +216,7 @@ impl RoverScenario {
         let mut config = RoverConfig::for_rover(rover, gait, floor, gravity);
         config.dt = self.dt_s;
         config.tilt = tilt_deg.to_radians();
-        self.apply_options(&mut config);
+        self.apply_options(rover, &mut config);
         config
             .check(rover)
             .map_err(|e| anyhow::anyhow!("{}: {e}", scenario_key(&e.field)))?;
@@ -249,11 +252,15 @@ impl RoverScenario {
         if let Some(v) = r.reach_mm {
             check_range("rover.reach_mm", v, c, true, c + f + t, true)?;
         }
+        if let Some(v) = g.sway_mm {
+            let reach = r.reach_mm.unwrap_or(c + f);
+            check_range("gait.sway_mm", v, 0.0, false, reach - c, true)?;
+        }
         Ok(())
     }
 
     /// The optional `[rover]` and `[gait]` values over the defaults, in SI.
-    fn apply_options(&self, config: &mut RoverConfig) {
+    fn apply_options(&self, rover: &testbed_model::data::Rover, config: &mut RoverConfig) {
         let (r, g) = (&self.rover, &self.gait);
         let mm = |v: Option<f64>, into: &mut f64| {
             if let Some(v) = v {
@@ -262,6 +269,9 @@ impl RoverScenario {
         };
         mm(r.body_height_mm, &mut config.body_height);
         mm(r.reach_mm, &mut config.reach);
+        // The default sway follows the reach the scenario gives.
+        config.sway = super::config::default_sway(rover, config.reach);
+        mm(g.sway_mm, &mut config.sway);
         mm(g.speed_mm_s, &mut config.speed);
         mm(g.stride_mm, &mut config.stride);
         mm(g.lift_mm, &mut config.lift);
@@ -311,6 +321,7 @@ fn scenario_key(field: &str) -> &str {
     match field {
         "speed_m_s" => "gait.speed_mm_s",
         "stride_m" => "gait.stride_mm",
+        "sway_m" => "gait.sway_mm",
         "lift_m" => "gait.lift_mm",
         "stand_s" => "gait.stand_s",
         "body_height_m" => "rover.body_height_mm",

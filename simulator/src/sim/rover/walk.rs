@@ -107,10 +107,8 @@ impl RoverModel {
             hy + c.reach * yaw.sin(),
             -c.body_height - extension,
         );
-        let phase = self.phase(t);
-        // The body swaying by s to the left is each foot moving by s to the right under it.
-        let sway = DVec3::new(0.0, c.sway * self.plan.sway(phase), 0.0);
-        self.plan.foot(i, phase, neutral, c.stride, c.lift) - sway
+        self.plan
+            .foot(i, self.phase(t), neutral, c.stride, c.lift, c.sway)
     }
 
     /// Stands the model's world in its posture at t = 0: the body level with the hips at the

@@ -42,7 +42,16 @@ pub(super) fn coverage(foot: FootShape, u: f64, v: f64, hu: f64, hv: f64) -> (f6
         }
         FootShape::Circle { radius } => {
             let d = radius - (u * u + v * v).sqrt();
-            (ramp(d, hu.max(hv)), d)
+            // How far the edge has to travel along the sole's length to reach the node: the
+            // chord's, not the radial distance (shorter where the arc is oblique to travel;
+            // tests/soil_invariants.rs). Exact for motion along the length, the rig's; a
+            // rover's foot moving across as well is not measured.
+            let along = if v.abs() < radius {
+                (radius * radius - v * v).sqrt() - u.abs()
+            } else {
+                d
+            };
+            (ramp(d, hu.max(hv)), along)
         }
     }
 }

@@ -528,18 +528,40 @@ fn the_faces_epsilon_halves_with_the_step() {
     }
 }
 
+/// Where a sole is pressed and slid: its centre's offset across travel [m] from a row of
+/// nodes and its yaw [rad].
+#[derive(Debug, Clone, Copy)]
+struct Place {
+    across: f64,
+    yaw: f64,
+}
+
+/// The sole on a row of nodes, square to travel.
+const ON_A_ROW: Place = Place {
+    across: 0.0,
+    yaw: 0.0,
+};
+
 /// The sole's thrust Ho and the soil's normal force [N] of `laws` on fresh soil: pressed flat
-/// to `depth` [m] at dt [s], held, then slid back along the rails at 5 mm/s, read when it has
-/// slid each of `slides` [m].
+/// to `depth` [m] at dt [s] at `place`, held, then slid back along the rails at 5 mm/s, read
+/// when it has slid each of `slides` [m].
 fn sole_after_slides(
     laws: &ContactLaws,
     spacing: f64,
     dt: f64,
     depth: f64,
     slides: &[f64],
+    place: Place,
 ) -> Vec<(f64, f64)> {
     let mut soil = SoilState::new(spacing, 1);
-    let poses = press(0.0, depth, dt);
+    let poses: Vec<ContactInput> = press(0.0, depth, dt)
+        .into_iter()
+        .map(|p| ContactInput {
+            base: p.base + DVec3::new(0.0, place.across, 0.0),
+            rotation: DQuat::from_rotation_z(place.yaw) * p.rotation,
+            ..p
+        })
+        .collect();
     normals(laws, &mut soil, FootId(0), &poses);
     let step = 5e-3 * dt;
     let mut out = Vec::new();
@@ -551,7 +573,7 @@ fn sole_after_slides(
             slid = k as f64 * step;
             soil.tick();
             let pose = ContactInput {
-                base: DVec3::new(-slid, 0.0, -depth),
+                base: DVec3::new(-slid, place.across, -depth),
                 ..poses[poses.len() - 1]
             };
             let f = soil_contact::step(laws, &mut soil, FootId(0), &pose);
@@ -622,7 +644,12 @@ fn kinematic_thrust(foot: FootShape, tau_max: f64, k: f64, d: f64) -> f64 {
 /// that every node carries the same Bekker stress (the check is of the shear's discretisation:
 /// the node grid, the coverage of its edges, the path each node starts and accumulates, the
 /// bristle and its cap). Returns (slide [m], simulated, kinematic) per slide.
-fn sole_against_its_kinematics(spacing_mm: f64, edits: LawEdits, disc: bool) -> Vec<(f64, f64, f64)> {
+fn sole_against_its_kinematics(
+    spacing_mm: f64,
+    edits: LawEdits,
+    disc: bool,
+    place: Place,
+) -> Vec<(f64, f64, f64)> {
     let mut keys = vec![
         ("soil.node_spacing_mm", spacing_mm.into()),
         ("soil.excavation_rate_per_mm", 0.0.into()),
@@ -658,6 +685,7 @@ fn sole_against_its_kinematics(spacing_mm: f64, edits: LawEdits, disc: bool) -> 
         r.scenario.dt_s,
         depth,
         &slides,
+        place,
     );
     slides
         .iter()
@@ -686,12 +714,12 @@ fn the_soles_shear_is_the_kinematic_integral_of_its_law() {
     for disc in [false, true] {
         let mut worst = Vec::new();
         for spacing in [1.5, 0.75, 0.375] {
-            let rows = sole_against_its_kinematics(spacing, LawEdits::NONE, disc);
+            let rows = sole_against_its_kinematics(spacing, LawEdits::NONE, disc, ON_A_ROW);
             worst.push(worst_of(&format!("spacing {spacing} mm"), &rows));
         }
         eprintln!("disc {disc}: {worst:?}");
         // Measured 2026-12-25 at spacings 1.5, 0.75, 0.375 mm: SAFER-1's rectangle 3.07, 0.80,
-        // 0.32 %; the 6 mm disc 2.82, 0.41, 0.12 %.
+        // 0.32 %; the 6 mm disc 2.24, 0.50, 0.30 %.
         let (coarse, fine) = if disc { (0.03, 0.005) } else { (0.04, 0.005) };
         assert!(worst[0] < coarse && worst[2] < fine, "disc {disc}: {worst:?}");
         assert!(
@@ -715,10 +743,48 @@ fn the_soles_shear_is_the_kinematic_integral_of_its_law() {
             },
         ),
     ] {
-        let rows = sole_against_its_kinematics(1.5, edits, false);
+        let rows = sole_against_its_kinematics(1.5, edits, false, ON_A_ROW);
         let err = worst_of(name, &rows);
         assert!(err > 0.1, "{name} went unseen: {rows:?}");
     }
+}
+
+// A disc is round: turned about its axis, its sole's thrust is the same, and off a row of
+// nodes by a fraction of the spacing it stays as close to its law's integral as on one, at
+// every spacing (a disc's node starts its path where the edge reaches it along its motion,
+// whatever the foot's yaw). Measured 2026-12-25: turned by 0.5 rad, the thrust the same to
+// 1.3e-8 (gated at 1e-6); off a row by h/3, within 0.86, 0.40, 0.38 % of the law at 1.5,
+// 0.75, 0.375 mm (on a row 2.24, 0.50, 0.30 %). Catches the path's start measured along the
+// sole's length instead of along the motion (turned: 0.11 % apart, tried by hand); the
+// radial start fails the fine tolerance of the test above (0.79 % at 0.375 mm).
+#[test]
+fn a_discs_sole_is_the_same_turned_or_off_a_row() {
+    let mut worst = Vec::new();
+    for spacing in [1.5, 0.75, 0.375] {
+        let h = spacing * 1e-3;
+        let on = sole_against_its_kinematics(spacing, LawEdits::NONE, true, ON_A_ROW);
+        let turned = Place {
+            across: 0.0,
+            yaw: 0.5,
+        };
+        let turned = sole_against_its_kinematics(spacing, LawEdits::NONE, true, turned);
+        for (a, b) in on.iter().zip(&turned) {
+            assert!(
+                (a.1 / b.1 - 1.0).abs() < 1e-6,
+                "spacing {spacing} mm, slide {}: {a:?} turned {b:?}",
+                a.0
+            );
+        }
+        let off = Place {
+            across: h / 3.0,
+            yaw: 0.0,
+        };
+        let off = sole_against_its_kinematics(spacing, LawEdits::NONE, true, off);
+        worst.push(worst_of(&format!("disc off a row, spacing {spacing} mm"), &off));
+    }
+    eprintln!("disc off a row by h/3: {worst:?}");
+    assert!(worst[0] < 0.04 && worst[2] < 0.005, "{worst:?}");
+    assert!(worst[2] < 0.5 * worst[0], "{worst:?}");
 }
 
 /// The excavation's exact kinematic integral: the normal force [N] (all of it on the sole
@@ -775,6 +841,7 @@ fn the_soles_excavation_is_the_kinematic_integral_of_its_law() {
             r.scenario.dt_s,
             depth,
             &slides,
+            ON_A_ROW,
         );
         let rows: Vec<(f64, f64, f64)> = slides
             .iter()

@@ -427,7 +427,15 @@ fn nodes_under_sole(
         foot,
         p: input.base,
         frame: [ex, ey, n],
-        cell: (h / ex.x.abs().max(0.1), h / ey.y.abs().max(0.1)),
+        cell: match laws.foot {
+            FootShape::Rectangle { .. } => (h / ex.x.abs().max(0.1), h / ey.y.abs().max(0.1)),
+            // A disc's ramp is radial: the cell foreshortened by the sole's tilt, whatever
+            // its yaw (the same as the rectangle's along a sole pitched only).
+            FootShape::Circle { .. } => {
+                let c = h / n.z.abs().max(0.1);
+                (c, c)
+            }
+        },
         map: SoleMap::new(input, motion),
     };
     let (is, js) = footprint(laws, input);
@@ -483,9 +491,10 @@ fn node_step(
     }
     if node.stamp + 1 != c.stamp || node.foot != c.foot {
         // A node the edge is still short of starts its path when the edge reaches its centre
-        // (to the step), as the soil there does: second-order in h at a rectangle's edge; a
-        // disc's edge distance is radial, not along the motion (tests/soil_invariants.rs).
-        node::reset_shear(node, inside.min(0.0));
+        // (to the step), as the soil there does: second-order in h at a rectangle's edge, a
+        // disc's measured along the node's motion (sole::path_start; tests/soil_invariants.rs).
+        let start = sole::path_start(laws.foot, (u, v), (u - u0, v - v0), inside, h);
+        node::reset_shear(node, start.min(0.0));
     }
     node.stamp = c.stamp;
     node.foot = c.foot;

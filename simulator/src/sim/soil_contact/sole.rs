@@ -42,18 +42,48 @@ pub(super) fn coverage(foot: FootShape, u: f64, v: f64, hu: f64, hv: f64) -> (f6
         }
         FootShape::Circle { radius } => {
             let d = radius - (u * u + v * v).sqrt();
-            // How far the edge has to travel along the sole's length to reach the node: the
-            // chord's, not the radial distance (shorter where the arc is oblique to travel;
-            // tests/soil_invariants.rs). Exact for motion along the length, the rig's; a
-            // rover's foot moving across as well is not measured.
-            let along = if v.abs() < radius {
-                (radius * radius - v * v).sqrt() - u.abs()
-            } else {
-                d
-            };
-            (ramp(d, hu.max(hv)), along)
+            (ramp(d, hu.max(hv)), d)
         }
     }
+}
+
+/// Where a node at sole coordinates (u, v) [m], `inside` [m] inside the edge by
+/// [`coverage`], starts its shear path as it comes under the sole, having moved by (wu, wv)
+/// [m] relative to the sole over the step: at minus the distance the sole's edge still has
+/// to slide to reach its centre. A rectangle's edges run square to the rig's motion and
+/// `inside` is that distance. A disc's edge meets the soil obliquely away from its centre
+/// line, where the radial distance is shorter than the slide (a node starting there shears
+/// early: the 8 mm disc's sole carried 4.2-4.9 % short of its own laws); so for a disc, the
+/// chord along the node's motion, whatever the foot's yaw or its direction of slide. The
+/// radial distance stays where that motion carries no chord to the centre: a node the sole
+/// moves away from, one beside its path (a partly covered cell at its side), a sole not
+/// sliding (a press); between, over the last cell `h` [m] of half chord, the start moves
+/// linearly from the radial to the chord's, so that a node grazing the disc's side starts
+/// where its neighbours just off the path do (the two differ by up to the slide still to
+/// come there: a step in it turned a rounding of the node's offset into 0.9 % of thrust).
+pub(super) fn path_start(
+    foot: FootShape,
+    (u, v): (f64, f64),
+    (wu, wv): (f64, f64),
+    inside: f64,
+    h: f64,
+) -> f64 {
+    /// Below this slide over a step [m] the sole is taken as not sliding (0.1 mm/s at 1 ms).
+    const STILL: f64 = 1e-7;
+    let FootShape::Circle { radius } = foot else {
+        return inside;
+    };
+    let w = wu.hypot(wv);
+    if w <= STILL {
+        return inside;
+    }
+    let (along, across) = ((u * wu + v * wv) / w, (u * wv - v * wu) / w);
+    if along >= 0.0 || across.abs() >= radius {
+        return inside;
+    }
+    let half_chord = (radius * radius - across * across).sqrt();
+    let chord = along + half_chord;
+    inside + (chord - inside) * (half_chord / h).min(1.0)
 }
 
 /// The sole this step as affine maps of a node's offset (X, Y) from the foot base centre in

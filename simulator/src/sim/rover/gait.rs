@@ -464,6 +464,12 @@ mod tests {
             }
             assert!(plan.sway(phase).abs() <= 1.0);
         }
+        // Its amplitude is the configured sway: the flattened sine peaks at ±1 (a quarter
+        // cycle from each crossing).
+        let peak = (0..1000)
+            .map(|k| plan.sway((k as f64 + 0.5) / 1000.0).abs())
+            .fold(0.0, f64::max);
+        assert!((peak - 1.0).abs() < 1e-4, "peak sway {peak}");
         for gait in [RoverGait::Wave, RoverGait::Ripple, RoverGait::Tripod] {
             assert_eq!(GaitPlan::new(gait, 6).unwrap().sway(0.3), 0.0);
         }

@@ -356,7 +356,8 @@ mod simulated_face {
 
     // Consistency check (the same law integrated over the same geometry, not a validation):
     // on a flat surface under a level sole the strips are `model/`'s analytic RFT face, at
-    // α = 90° and 60°, box and disc feet, and the flanks carry nothing.
+    // α = 90° and 60°, box and disc feet, moving level, sinking and rising as they push, and
+    // the flanks carry nothing.
     #[test]
     fn on_a_flat_surface_the_rft_face_is_the_analytic_rft_face() {
         let (s, zeta_e) = poppy();
@@ -371,16 +372,21 @@ mod simulated_face {
             let laws = FaceLaws::new(&s, &l, g)
                 .unwrap()
                 .with_law(FaceLaw::rft_or_wedge(Some(zeta_e), g));
-            for (deg, z) in [(90.0f64, 0.01), (60.0, 0.004), (75.0, 0.03)] {
-                let want = testbed_sim::terramech::rft_leg::leg_forces(
+            // The face moving level, sinking 15° as it pushes, rising 8°.
+            for ((deg, z), rise) in [(90.0f64, 0.01), (60.0, 0.004), (75.0, 0.03)]
+                .into_iter()
+                .flat_map(|c| [0.0, -0.268, 0.141].map(|r| (c, r)))
+            {
+                let want = testbed_sim::terramech::rft_leg::leg_forces_moving(
                     &testbed_sim::terramech::rft::GENERIC,
                     zeta,
                     &l,
                     z,
                     deg.to_radians(),
+                    rise,
                 );
-                let got = laws.passive(&HeightField::new(1e-3), &level(&l, z), 1.0, deg.to_radians());
-                let tag = format!("{}, {deg}°, z {z}", l.foot.name());
+                let got = laws.passive(&HeightField::new(1e-3), &level(&l, z), 1.0, deg.to_radians(), rise);
+                let tag = format!("{}, {deg}°, z {z}, rise {rise}", l.foot.name());
                 assert!(
                     (got.fd / want.face_thrust - 1.0).abs() < 1e-9,
                     "{tag}: {} vs {}",
@@ -401,7 +407,7 @@ mod simulated_face {
             let laws = FaceLaws::new(&s, &l, g)
                 .unwrap()
                 .with_law(FaceLaw::rft_or_wedge(Some(zeta_e), g));
-            laws.passive(&HeightField::new(1e-3), &level(&l, 0.01), 1.0, FRAC_PI_2)
+            laws.passive(&HeightField::new(1e-3), &level(&l, 0.01), 1.0, FRAC_PI_2, 0.0)
                 .fd
         };
         let ratio = face_at(gravity::MARS) / face_at(gravity::EARTH);
@@ -409,7 +415,8 @@ mod simulated_face {
     }
 
     // Consistency check, 3-D: on a flat surface under a level sole the face's strips and the
-    // flanks' rows are `model/`'s analytic 3-D leg's face and flanks (face_law = "rft3d").
+    // flanks' rows are `model/`'s analytic 3-D leg's face and flanks (face_law = "rft3d"),
+    // moving level, sinking and rising as they push.
     #[test]
     fn on_a_flat_surface_the_rft3d_face_and_flanks_are_the_analytic_3d_leg() {
         let (s, _) = poppy();
@@ -420,17 +427,27 @@ mod simulated_face {
         let laws = FaceLaws::new(&s, &box_leg, g)
             .unwrap()
             .with_law(FaceLaw::Rft3d { xi, mu_s });
-        for (deg, z) in [(90.0f64, 0.01), (60.0, 0.004), (75.0, 0.03)] {
-            let want =
-                testbed_sim::terramech::rft_leg::leg_forces_3d(xi, mu_s, &box_leg, z, deg.to_radians());
+        for ((deg, z), rise) in [(90.0f64, 0.01), (60.0, 0.004), (75.0, 0.03)]
+            .into_iter()
+            .flat_map(|c| [0.0, -0.268, 0.141].map(|r| (c, r)))
+        {
+            let want = testbed_sim::terramech::rft_leg::leg_forces_3d_moving(
+                xi,
+                mu_s,
+                &box_leg,
+                z,
+                deg.to_radians(),
+                rise,
+            );
             for side in [1.0, -1.0] {
                 let got = laws.passive(
                     &HeightField::new(1e-3),
                     &level(&box_leg, z),
                     side,
                     deg.to_radians(),
+                    rise,
                 );
-                let tag = format!("{deg}°, z {z}, side {side}");
+                let tag = format!("{deg}°, z {z}, side {side}, rise {rise}");
                 assert!(
                     (got.fd / want.face_thrust - 1.0).abs() < 1e-9,
                     "{tag}: {} vs {}",
@@ -467,7 +484,7 @@ mod simulated_face {
         let (z, h) = (0.01, 0.5e-3);
         let sole = level(&l, z);
         let x_edge = sole.base.x - sole.half_length;
-        let flat = laws.passive(&HeightField::new(h), &sole, 1.0, FRAC_PI_2).fd;
+        let flat = laws.passive(&HeightField::new(h), &sole, 1.0, FRAC_PI_2, 0.0).fd;
         let mut trench = HeightField::new(h);
         let i = |x: f64| (x / h).round() as i64;
         trench.for_each_mut(i(-0.2)..=i(x_edge), i(-0.1)..=i(0.1), |nx, ny, n| {
@@ -475,7 +492,7 @@ mod simulated_face {
                 n.plastic = 0.004;
             }
         });
-        let got = laws.passive(&trench, &sole, 1.0, FRAC_PI_2).fd;
+        let got = laws.passive(&trench, &sole, 1.0, FRAC_PI_2, 0.0).fd;
         let want = flat * 0.5 * (1.0 + (0.006f64 / z).powi(2));
         assert!((got / want - 1.0).abs() < 0.05, "{got} vs {want} (flat {flat})");
         let mut far = HeightField::new(h);
@@ -484,6 +501,6 @@ mod simulated_face {
                 n.plastic = -0.003;
             }
         });
-        assert_eq!(laws.passive(&far, &sole, 1.0, FRAC_PI_2).fd, flat);
+        assert_eq!(laws.passive(&far, &sole, 1.0, FRAC_PI_2, 0.0).fd, flat);
     }
 }

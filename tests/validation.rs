@@ -349,9 +349,25 @@ fn g3_fails_with_the_rake_angle_off_by_10_degrees() {
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("viking-vl1 / safer-1 / force-slip"), "{stderr}");
     assert!(stderr.contains("held_slope_vl2 (equilibrium)"), "{stderr}");
-    // The RFT faces against their analytic laws at the leg's own rake: planar +8.0 %, 3-D
-    // +18.8 % (its analytic face is at the rake of the sole's recorded pose, not the soil's).
+    // The RFT faces against their analytic laws at the leg's own rake: planar +8.0 to +16.2 %,
+    // 3-D +3.6 to +18.8 % (its analytic face is at the rake of the sole's recorded pose, not
+    // the soil's).
     both_feet_fail_the_rft_faces(&stderr, &["rft", "rft3d"]);
+}
+
+// G4: the face's direction of motion, its elements moving level along the rails whatever the
+// foot does (as they did before they followed it). The RFT faces' gates see it, their analytic
+// faces taken at the motion of the face's point reconstructed from the recorded poses: at slip
+// 0.13 the planar face is 19 % (SAFER-1) and 10 % (20 x 20 mm) over its law against 1 %, the
+// 3-D face 29 % and 21 % under against 0.3 % (the two fits disagree on a sinking plate). The
+// wedge's suites pass: its mechanism is a horizontal push's and takes no direction.
+#[test]
+fn the_rft_faces_fail_with_the_face_moving_level() {
+    let (code, stderr) = mutated("level_face_motion");
+    assert_eq!(code, Some(1), "{stderr}");
+    both_feet_fail_the_rft_faces(&stderr, &["rft", "rft3d"]);
+    assert!(!stderr.contains("suite 'default' FAILED"), "{stderr}");
+    assert!(!stderr.contains("suite 'moved_soil' FAILED"), "{stderr}");
 }
 
 // G4: the flanks without friction (Jáky's at-rest friction and the adhesion left out of the
@@ -428,7 +444,7 @@ fn g3_fails_with_the_face_as_wide_as_the_foot_is_long() {
         assert!(verdict.contains(curve), "{curve}: {stderr}");
     }
     assert!(!verdict.contains("rect-20x20"), "{stderr}");
-    // Both RFT suites: SAFER-1's face at 0.8 of its width (3-D: -20.3 %), the square foot's not.
+    // Both RFT suites: SAFER-1's face at 0.8 of its width (3-D: -19.9 to -20.8 %), the square foot's not.
     for suite in ["rft", "rft3d"] {
         let rft = suite_verdict(&stderr, suite);
         assert!(

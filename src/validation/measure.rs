@@ -10,12 +10,12 @@ use super::suite::DynamicsRun;
 use super::{DynamicsCheck, DynamicsKind, RftPoint, StrokePoint, Suite, model_soil};
 use crate::data::{SoilDb, SoilRecord};
 use crate::readings::{Capture, Masses, Window, acceleration, capture_run, leg_state, slope, window_mean};
-use crate::sim::math::DVec3;
+use crate::sim::math::{DQuat, DVec3};
 use crate::sim::scenario::ResolvedScenario;
-use crate::sim::soil_contact::{ContactModel, LawEdits};
+use crate::sim::soil_contact::{ContactModel, LawEdits, MIN_PUSH_SPEED, follow_rise};
 use crate::sim::testbed::CarriageMode;
 use crate::terramech::rft::GENERIC;
-use crate::terramech::{Soil, bekker, evaluate_leg, lyasko, rft_leg, rft3d};
+use crate::terramech::{FootShape, Soil, bekker, evaluate_leg, lyasko, rft_leg, rft3d};
 
 /// The static press of one soil and foot: sinkage and load at the end of the settle.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -112,7 +112,17 @@ pub(super) fn measure_stroke(
         sole_law_normal_n: sole[1],
         samples: w.samples,
         volume_imbalance: summary.soil_volumes.imbalance(),
-        rft: rft_point(soils.get(&r.soil_id)?, r, sinkage, &window_rakes(&capture, &w))?,
+        rft: rft_point(
+            soils.get(&r.soil_id)?,
+            r,
+            sinkage,
+            &window_motions(
+                &capture,
+                &w,
+                r.contact.leg.foot,
+                (r.scenario.dt_s, r.contact.mobilisation_length),
+            ),
+        )?,
         wall_s: summary.wall_s,
     })
 }
@@ -151,57 +161,95 @@ fn load_cell(capture: &Capture, w: &Window) -> anyhow::Result<f64> {
     }
 }
 
-/// The rake of the loaded face at each recorded step in the window [rad], from the sole's
-/// recorded pose (the leg's axis, the foot's z) and the side the face's force pushes: the
-/// leg's geometry, not the rake the simulated soil used (so that a soil taking the wrong rake
-/// is seen, G4's `rake_plus_10`).
-fn window_rakes(capture: &Capture, w: &Window) -> Vec<f64> {
-    let steps = capture.soil.iter().zip(&capture.sole);
-    let inside = steps.filter(|((t, _), _)| (w.t0..=w.t1).contains(t));
-    inside
-        .map(|((_, parts), (_, _, rotation, _))| {
-            let axis = *rotation * DVec3::Z;
-            let side = if parts[1] < 0.0 { -1.0 } else { 1.0 };
-            axis.z.atan2(side * axis.x)
-        })
-        .collect()
+/// The loaded face's rake [rad] and its rise per unit of push [-] (its direction of motion) at
+/// each recorded step in the window. The rake from the sole's recorded pose (the leg's axis)
+/// and the side the face's force pushes; the rise from the displacement between consecutive
+/// recorded poses of the point the face's force acts at (the sole's edge on the side it loaded
+/// the step before, a third of that step's face depth above it), followed over the
+/// mobilisation length as the soil's `follow_rise` does (at `dt` [s], `mobilisation` [m]), kept
+/// while it pushes slower than the soil's `MIN_PUSH_SPEED`: the foot's geometry and motion, not the rake or the
+/// motion the simulated soil used (so that a soil taking the wrong ones is seen, G4's
+/// `rake_plus_10` and `level_face_motion`).
+fn window_motions(capture: &Capture, w: &Window, foot: FootShape, (dt, mobilisation): (f64, f64)) -> Vec<(f64, f64)> {
+    let side = |fd: f64| if fd < 0.0 { -1.0 } else { 1.0 };
+    let steps: Vec<_> = capture.soil.iter().zip(&capture.sole).collect();
+    let mut rise = 0.0;
+    let mut out = Vec::new();
+    for pair in steps.windows(2) {
+        let (((_, before), (_, b0, q0, _)), ((t, parts), (_, b1, q1, _))) = (pair[0], pair[1]);
+        let s0 = side(before[1]);
+        let p = face_point(*b1, *q1, foot, s0, before[4]);
+        let dp = p - (*b0 + *q0 * (q1.inverse() * (p - *b1)));
+        let push = -s0 * dp.x;
+        if push > MIN_PUSH_SPEED * dt {
+            rise = follow_rise(rise, push, dp.z, mobilisation);
+        }
+        if (w.t0..=w.t1).contains(t) {
+            let axis = *q1 * DVec3::Z;
+            out.push((axis.z.atan2(side(parts[1]) * axis.x), rise));
+        }
+    }
+    out
+}
+
+/// The point the face's force acts at for a sole at `base`, `rotation`, loading the face on
+/// side `s` (±1) at `depth` [m]: its edge there, a third of the depth above it.
+fn face_point(base: DVec3, rotation: DQuat, foot: FootShape, s: f64, depth: f64) -> DVec3 {
+    let (ex, n) = (rotation * DVec3::X, rotation * DVec3::Z);
+    let half = match foot {
+        FootShape::Rectangle { length, .. } => 0.5 * length * ex.x.abs(),
+        FootShape::Circle { radius } => radius,
+    };
+    let dx = -s * half;
+    DVec3::new(base.x + dx, base.y, base.z - n.x / n.z * dx + depth / 3.0)
 }
 
 /// RFT at the measured `sinkage` [m] and the model's stepping angle, on the soil's record (not
-/// the simulated soil's perturbation); its forces only where RFT applies. The 3-D face is the
-/// mean over the leg's `rakes` at the window's steps [rad] (the 3-D fit is steep beside a
-/// vertical plate and jumps across it, see `model/`'s `rft3d`: at the model's 90° alone the
-/// same law over the same geometry would differ by the stroke's ±2° of rake).
+/// the simulated soil's perturbation); its forces only where RFT applies. The faces (planar,
+/// and 3-D with its flanks) are the means over the leg's rake and direction of motion at the
+/// window's steps (`motions`, [rad] and [-]): the 3-D fit is steep beside a vertical plate and
+/// jumps across it (see `model/`'s `rft3d`), and a face sinking as it pushes meets the soil at
+/// another angle, so at the model's 90° and a level motion alone the same law over the same
+/// geometry would differ by the stroke's ±2° of rake and its motion's tilt.
 fn rft_point(
     record: &SoilRecord,
     r: &ResolvedScenario,
     sinkage: f64,
-    rakes: &[f64],
+    motions: &[(f64, f64)],
 ) -> anyhow::Result<RftPoint> {
     let (leg, alpha, g) = (&r.contact.leg, r.contact.stepping_angle, r.gravity);
     let share = rft_leg::cohesion_share(&record.soil, leg, sinkage, alpha, g)?;
-    let forces = rft_leg::check_domain(&record.id, record.rft_zeta, share, sinkage)
+    let mean = |f: &dyn Fn(f64, f64) -> f64| {
+        motions.iter().map(|&(a, rise)| f(a, rise)).sum::<f64>() / motions.len() as f64
+    };
+    // (sole, face) of the planar law, where RFT applies.
+    let planar = rft_leg::check_domain(&record.id, record.rft_zeta, share, sinkage)
         .ok()
-        .map(|zeta| rft_leg::leg_forces(&GENERIC, rft_leg::zeta_at(zeta, g), leg, sinkage, alpha));
+        .filter(|_| !motions.is_empty())
+        .map(|zeta| {
+            let zeta = rft_leg::zeta_at(zeta, g);
+            let at = |a: f64, rise: f64| rft_leg::leg_forces_moving(&GENERIC, zeta, leg, sinkage, a, rise);
+            (at(alpha, 0.0).sole_thrust, mean(&|a, rise| at(a, rise).face_thrust))
+        });
     let s = &record.soil;
     let (xi, mu_s) = (
         rft3d::xi_n(s.bulk_density, s.friction_angle.tan(), g),
         s.soil_tool_friction.tan(),
     );
-    let at = |a: f64| rft_leg::leg_forces_3d(xi, mu_s, leg, sinkage, a);
-    // (sole, face + flanks at the window's rakes), where RFT applies.
-    let parts_3d = (share <= rft_leg::MAX_COHESION_SHARE && !rakes.is_empty()).then(|| {
-        let faces = rakes
-            .iter()
-            .map(|&a| at(a))
-            .map(|f| f.face_thrust + f.flank_thrust);
-        (at(alpha).sole_thrust, faces.sum::<f64>() / rakes.len() as f64)
+    let at = |a: f64, rise: f64| rft_leg::leg_forces_3d_moving(xi, mu_s, leg, sinkage, a, rise);
+    // (sole, face + flanks), where RFT applies.
+    let parts_3d = (share <= rft_leg::MAX_COHESION_SHARE && !motions.is_empty()).then(|| {
+        let face = mean(&|a, rise| {
+            let f = at(a, rise);
+            f.face_thrust + f.flank_thrust
+        });
+        (at(alpha, 0.0).sole_thrust, face)
     });
     Ok(RftPoint {
         stepping_angle_deg: alpha.to_degrees(),
         cohesion_share: share,
-        face_n: forces.map(|f| f.face_thrust),
-        total_n: forces.map(|f| f.thrust()),
+        face_n: planar.map(|(_, face)| face),
+        total_n: planar.map(|(sole, face)| sole + face),
         face_3d_n: parts_3d.map(|(_, face)| face),
         total_3d_n: parts_3d.map(|(sole, face)| sole + face),
     })

@@ -40,11 +40,14 @@ pub enum SimMutation {
     /// The sole's discretisation: a node records its yield when the sole's edge first touches
     /// its cell (as the grid did before its nodes recorded it at their centres' passing).
     YieldAtFirstTouch,
+    /// The face's direction of motion: its elements moving level along the rails whatever the
+    /// foot does (as before they followed it); RFT's faces see it, the wedge's does not.
+    LevelFaceMotion,
 }
 
 impl SimMutation {
     /// Every mutation, with the name `validate --mutate` takes.
-    pub const ALL: [(SimMutation, &'static str); 12] = [
+    pub const ALL: [(SimMutation, &'static str); 13] = [
         (SimMutation::UnscaledShearModulus, "unscaled_shear_modulus"),
         (SimMutation::BekkerExponent, "bekker_exponent"),
         (SimMutation::RakePlus10, "rake_plus_10"),
@@ -57,6 +60,7 @@ impl SimMutation {
         (SimMutation::NoExcavation, "no_excavation"),
         (SimMutation::ExcavationOfWholeDepth, "excavation_of_whole_depth"),
         (SimMutation::YieldAtFirstTouch, "yield_at_first_touch"),
+        (SimMutation::LevelFaceMotion, "level_face_motion"),
     ];
 
     /// The mutation named `name` ([`SimMutation::ALL`]).
@@ -114,6 +118,10 @@ impl SimMutation {
             },
             SimMutation::YieldAtFirstTouch => LawEdits {
                 yield_at_first_touch: true,
+                ..none
+            },
+            SimMutation::LevelFaceMotion => LawEdits {
+                level_face_motion: true,
                 ..none
             },
         }

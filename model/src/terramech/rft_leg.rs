@@ -10,8 +10,9 @@
 //! ```
 //! A is the foot's area, w its width across travel (Reece's w), ζ the medium's scaling [N/m³]
 //! under the body's gravity. The stroke moves the leg horizontally through the soil (γ = 0):
-//! the foot pushes the soil behind it, the soil pushes the leg forward. The forces are
-//! positive forward (thrust) and up (lift).
+//! the foot pushes the soil behind it, the soil pushes the leg forward ([`leg_forces_moving`]
+//! and [`leg_forces_3d_moving`] take a leg sinking or rising as it pushes, the direction the
+//! simulated testbed's face moves in). The forces are positive forward (thrust) and up (lift).
 //!
 //! **What RFT has and has not.** No shank term: RFT loads leading surfaces only and the
 //! shank's other face trails (LPTPT's Fa, Rankine's active pressure on it, has no counterpart).
@@ -90,10 +91,25 @@ pub fn face_angle(alpha: f64) -> f64 {
 /// The RFT forces on a leg at `sinkage` [m] and stepping angle `alpha` [rad] moving
 /// horizontally through a medium of scaling `zeta` [N/m³] (already at the body's gravity).
 pub fn leg_forces(c: &Coefficients, zeta: f64, leg: &LegGeometry, sinkage: f64, alpha: f64) -> RftLegForces {
+    leg_forces_moving(c, zeta, leg, sinkage, alpha, 0.0)
+}
+
+/// [`leg_forces`] with the leg moving back through the soil along (−1, `rise`): `rise` [-] is
+/// its vertical motion per unit of horizontal motion (> 0 up, < 0 sinking as it pushes), the
+/// direction of motion every element's stress depends on (RFT is rate-independent: only the
+/// direction enters).
+pub fn leg_forces_moving(
+    c: &Coefficients,
+    zeta: f64,
+    leg: &LegGeometry,
+    sinkage: f64,
+    alpha: f64,
+    rise: f64,
+) -> RftLegForces {
     let z = sinkage.max(0.0);
     // The leg moves back through the soil (−x): α_x then resists along +x, the thrust.
-    let sole = rft::alpha(c, 0.0, -1.0, 0.0);
-    let face = rft::alpha(c, -face_angle(alpha), -1.0, 0.0);
+    let sole = rft::alpha(c, 0.0, -1.0, rise);
+    let face = rft::alpha(c, -face_angle(alpha), -1.0, rise);
     let sole_stress = rft::stress(zeta, sole, z);
     let face_per_width = zeta * z * z / (2.0 * alpha.sin());
     let area = leg.foot.area();
@@ -118,8 +134,21 @@ pub fn leg_forces(c: &Coefficients, zeta: f64, leg: &LegGeometry, sinkage: f64, 
 /// ```
 /// `xi` is ξ_n at the body's gravity [N/m³], `mu_s` the leg's surface friction tan δ.
 pub fn leg_forces_3d(xi: f64, mu_s: f64, leg: &LegGeometry, sinkage: f64, alpha: f64) -> Rft3dLegForces {
+    leg_forces_3d_moving(xi, mu_s, leg, sinkage, alpha, 0.0)
+}
+
+/// [`leg_forces_3d`] with the leg moving back through the soil along (−1, 0, `rise`) (see
+/// [`leg_forces_moving`]).
+pub fn leg_forces_3d_moving(
+    xi: f64,
+    mu_s: f64,
+    leg: &LegGeometry,
+    sinkage: f64,
+    alpha: f64,
+    rise: f64,
+) -> Rft3dLegForces {
     let z = sinkage.max(0.0);
-    let back = [-1.0, 0.0, 0.0];
+    let back = [-1.0, 0.0, rise];
     let (sa, ca) = alpha.sin_cos();
     let sole = rft3d::stress([0.0, 0.0, -1.0], back, z, xi, mu_s);
     let face = rft3d::stress([-sa, 0.0, ca], back, 0.5 * z, xi, mu_s);
@@ -395,6 +424,39 @@ mod tests {
         let s = GENERIC.series(0.0, 0.0);
         assert!((f.sole_thrust - s.x * zeta * z * 0.0125 * 0.010).abs() < 1e-15);
         assert!(f.face_thrust > 0.0 && f.sole_thrust > 0.0 && f.lift() > 0.0);
+    }
+
+    // A leg sinking as it pushes, 15° below the horizontal: each element takes that motion.
+    // Planar: the vertical face is Li et al.'s plate at γ = +15° (their γ, the motion's angle
+    // below the horizontal; the face's α_x at γ = 0 is 0.370, at 15° another), the sole too.
+    // 3-D: each element's stress along the motion at any speed (the law is rate-independent).
+    // A rise of 0 is the horizontal leg. Catches the rise's sign turned or left out.
+    #[test]
+    fn a_leg_sinking_as_it_pushes_takes_its_motion_into_every_element() {
+        let (zeta, z, g) = (2.54e5, 0.004, 15f64.to_radians());
+        let f = leg_forces_moving(&GENERIC, zeta, &leg(), z, FRAC_PI_2, -g.tan());
+        let a = GENERIC.series(FRAC_PI_2, g);
+        assert!((f.face_thrust - a.x * zeta * 0.010 * z * z / 2.0).abs() < 1e-15, "{f:?}");
+        assert!((f.face_lift - a.z * zeta * 0.010 * z * z / 2.0).abs() < 1e-15, "{f:?}");
+        let s = GENERIC.series(0.0, g);
+        assert!((f.sole_lift - s.z * zeta * z * 0.0125 * 0.010).abs() < 1e-15, "{f:?}");
+        let flat = leg_forces(&GENERIC, zeta, &leg(), z, FRAC_PI_2);
+        assert!((f.face_thrust / flat.face_thrust - 1.0).abs() > 0.01, "{f:?} {flat:?}");
+        assert_eq!(leg_forces_moving(&GENERIC, zeta, &leg(), z, FRAC_PI_2, 0.0), flat);
+
+        let (xi, mu) = (5e5, 0.3);
+        let m = leg_forces_3d_moving(xi, mu, &leg(), z, FRAC_PI_2, -g.tan());
+        let v = [-3.0, 0.0, -3.0 * g.tan()];
+        let face = crate::terramech::rft3d::stress([-1.0, 0.0, 0.0], v, z / 2.0, xi, mu);
+        assert!((m.face_thrust - face[0] * 0.010 * z).abs() < 1e-12, "{m:?}");
+        assert!((m.face_lift - face[2] * 0.010 * z).abs() < 1e-12, "{m:?}");
+        let sole = crate::terramech::rft3d::stress([0.0, 0.0, -1.0], v, z, xi, mu);
+        assert!((m.sole_lift - sole[2] * 0.0125 * 0.010).abs() < 1e-12, "{m:?}");
+        let flank = crate::terramech::rft3d::stress([0.0, 1.0, 0.0], v, z / 2.0, xi, mu);
+        assert!((m.flank_thrust - flank[0] * 2.0 * 0.0125 * z).abs() < 1e-12, "{m:?}");
+        let level = leg_forces_3d(xi, mu, &leg(), z, FRAC_PI_2);
+        assert!((m.face_thrust / level.face_thrust - 1.0).abs() > 0.01, "{m:?} {level:?}");
+        assert_eq!(leg_forces_3d_moving(xi, mu, &leg(), z, FRAC_PI_2, 0.0), level);
     }
 
     // 3-D RFT on the vertical leg, integrated by hand from the pinned element values

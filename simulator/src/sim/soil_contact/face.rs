@@ -34,8 +34,18 @@
 //! (a sliver wedge is where Coulomb factors overpredict most, see `model/`'s `reece`). Below
 //! 20° (the model's smallest stepping angle) the rake is held at 20°.
 //!
-//! Not modelled: each element's own direction of motion (the face moves as one element along
-//! the rails), the McKyes–Ali side crescents (`--draught mckyes-ali-3d` changes the model's Fd,
+//! **Direction of motion**: the face moves as one rigid element, each of its elements as the
+//! point its force acts at (a third of its depth above the sole's edge) moves relative to the
+//! soil, rising r per unit of its push into the soil. r follows the point's displacement over
+//! about the last mobilisation length j_m of push ([`follow_rise`]: the soil's stress ahead of
+//! a face responds to its motion over the displacement that mobilises it, not step by step;
+//! the rig's servo moves the foot by ±3 µm a step vertically against 31 µm of push, and a
+//! capacity jittering with it lowers the elasto-plastic element's mean by 0.5 %), while it
+//! pushes faster than [`MIN_PUSH_SPEED`], and is kept while it does not (an element at rest
+//! has no direction). RFT's stresses depend on it; the trial wedge's mechanism is Coulomb's for
+//! a horizontal push (a tilt of the motion does not enter it).
+//!
+//! Not modelled: the McKyes–Ali side crescents (`--draught mckyes-ali-3d` changes the model's Fd,
 //! not the simulated face), and the face's orientation in yaw (the rig is planar: the face is
 //! across Y and pushes along X).
 
@@ -48,6 +58,22 @@ use crate::terramech::{FootShape, LegGeometry, Soil, side_friction};
 
 /// The narrowest failure wedge the extension past 90° admits [deg].
 pub const MIN_WEDGE_DEG: f64 = 20.0;
+
+/// The push into the soil [m/s] below which the face keeps the direction of motion it last had
+/// (a face at rest, or moving only vertically, has none of its own).
+pub const MIN_PUSH_SPEED: f64 = 1e-4;
+
+/// The largest rise per unit of push the face takes (84° from the horizontal).
+const MAX_RISE: f64 = 10.0;
+
+/// The face's rise per unit of push [-] after a step that pushed it `push` [m] (> 0) into the
+/// soil and raised it `dz` [m]: the step's own rise dz / push weighted by push / j_m (at most
+/// 1), so that the direction is the motion's over about the last mobilisation length
+/// `mobilisation` [m] of push (module docs), bounded to ±[`MAX_RISE`].
+pub fn follow_rise(rise: f64, push: f64, dz: f64, mobilisation: f64) -> f64 {
+    let w = (push / mobilisation).min(1.0);
+    (rise + w * (dz / push - rise)).clamp(-MAX_RISE, MAX_RISE)
+}
 
 /// The smallest rake the face takes [deg] (the analytic model's smallest stepping angle).
 const MIN_RAKE_DEG: f64 = 20.0;
@@ -235,8 +261,10 @@ impl FaceLaws {
     }
 
     /// The forces on the face a soil force of sign `side` acts on (> 0: the rear face, which
-    /// pushes the foot forward), at rake `rake` [rad], on the surface of `field`.
-    pub fn passive(&self, field: &HeightField, sole: &SolePose, side: f64, rake: f64) -> Passive {
+    /// pushes the foot forward), at rake `rake` [rad], on the surface of `field`, the face
+    /// rising by `rise` [-] per unit of its push into the soil (< 0: sinking as it pushes; the
+    /// RFT laws' direction of motion; the trial wedge's mechanism is a horizontal push's).
+    pub fn passive(&self, field: &HeightField, sole: &SolePose, side: f64, rake: f64, rise: f64) -> Passive {
         let rake = rake.clamp(self.rake_min, self.rake_max);
         let ((fd, vertical, depth), ff) = match self.law {
             FaceLaw::Wedge => {
@@ -246,9 +274,15 @@ impl FaceLaws {
                 (self.strips(field, sole, side, &face), self.flanks(field, sole))
             }
             // The planar law has no stress on the flanks, parallel to the motion.
-            FaceLaw::Rft { zeta } => (self.rft_strips(field, sole, side, RftStrip::new(zeta, rake)), 0.0),
+            FaceLaw::Rft { zeta } => (self.rft_strips(field, sole, side, RftStrip::new(zeta, rake, rise)), 0.0),
             FaceLaw::Rft3d { xi, mu_s } => {
-                let law = Rft3dElements { xi, mu_s, side, rake };
+                let law = Rft3dElements {
+                    xi,
+                    mu_s,
+                    side,
+                    rake,
+                    rise,
+                };
                 let (fd, vertical, depth) = self.rft_strips(field, sole, side, law);
                 let (ff, flanks_vertical) = self.rft3d_flanks(field, sole, &law);
                 ((fd, vertical + flanks_vertical, depth), ff)
@@ -444,6 +478,26 @@ mod tests {
     use crate::terramech::{LegModel, ModelOptions, gravity};
     use std::f64::consts::FRAC_PI_2;
 
+    // The face's direction of motion follows the push over about the mobilisation length: a
+    // steady rise r* is reached to e⁻⁵ after five mobilisation lengths of push whatever the
+    // steps (the weight is the push's, not the step count's), it never leaves the range
+    // between where it started and r*, and a push longer than j_m takes the step's own rise.
+    #[test]
+    fn the_rise_follows_the_push_over_the_mobilisation_length() {
+        let jm = 5e-4;
+        for step in [1e-6f64, 3e-5, 2e-4] {
+            let (mut r, target) = (0.3, -0.12);
+            let steps = (5.0 * jm / step).ceil() as usize;
+            for _ in 0..steps {
+                r = follow_rise(r, step, target * step, jm);
+                assert!((target..=0.3).contains(&r), "{step}: {r}");
+            }
+            assert!((r - target).abs() < 0.43 * (-5.0f64).exp() * 1.1, "{step}: {r}");
+        }
+        assert!((follow_rise(0.3, 2.0 * jm, -0.2 * jm, jm) + 0.1).abs() < 1e-12);
+        assert_eq!(follow_rise(0.0, 1e-6, -1.0, jm), -MAX_RISE);
+    }
+
     fn soil(id: &str) -> Soil {
         SoilDb::builtin().get(id).unwrap().soil.clone()
     }
@@ -479,7 +533,7 @@ mod tests {
                     let want = model.forces(1.0, 0.0, z, 0.0);
                     let field = HeightField::new(1e-3);
                     let side = if z < 0.005 { -1.0 } else { 1.0 };
-                    let got = laws.passive(&field, &level(&l, z), side, deg.to_radians());
+                    let got = laws.passive(&field, &level(&l, z), side, deg.to_radians(), 0.0);
                     let tag = format!("{soil_id}, {}, {deg}°, z {z}, side {side}", l.foot.name());
                     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
                     assert!(
@@ -520,7 +574,7 @@ mod tests {
             for side in [1.0, -1.0] {
                 let edge = z + sign * side * slope * sole.half_length;
                 let want = model.forces(1.0, 0.0, edge, 0.0).draught_fd;
-                let got = laws.passive(&field, &sole, side, FRAC_PI_2);
+                let got = laws.passive(&field, &sole, side, FRAC_PI_2, 0.0);
                 assert!(
                     (got.fd / want - 1.0).abs() < 1e-6,
                     "pitch {sign}, side {side}: {} vs {want} at {edge}",
@@ -555,7 +609,7 @@ mod tests {
         let laws = FaceLaws::new(&s, &l, g).unwrap();
         let sole = level(&l, 0.01);
         let x_edge = sole.base.x - sole.half_length;
-        let fd = |f: &HeightField| laws.passive(f, &sole, 1.0, FRAC_PI_2).fd;
+        let fd = |f: &HeightField| laws.passive(f, &sole, 1.0, FRAC_PI_2, 0.0).fd;
         let flat = fd(&HeightField::new(1e-3));
         let y0 = sole.base.y;
         let trench = |h: f64| {
@@ -580,7 +634,7 @@ mod tests {
         let (s, l, g) = (soil("lunar-lrv-soil"), leg("safer-1"), gravity::MOON);
         let laws = FaceLaws::new(&s, &l, g).unwrap();
         let field = HeightField::new(1e-3);
-        let fd = |deg: f64| laws.passive(&field, &level(&l, 0.01), 1.0, deg.to_radians()).fd;
+        let fd = |deg: f64| laws.passive(&field, &level(&l, 0.01), 1.0, deg.to_radians(), 0.0).fd;
         let limit = 180.0 - MIN_WEDGE_DEG - (s.friction_angle + s.soil_tool_friction).to_degrees();
         assert!((laws.max_rake().to_degrees() - limit).abs() < 1e-9);
         let mut previous = fd(60.0);

@@ -111,7 +111,7 @@ use crate::terramech::FootShape;
 
 use super::math::{DMat3, DQuat, DVec3};
 pub use bulldozing::{EROSION_EVERY, Sweep};
-pub use face::{FaceLaw, FaceLaws, MIN_WEDGE_DEG, Passive, SolePose};
+pub use face::{FaceLaw, FaceLaws, MIN_PUSH_SPEED, MIN_WEDGE_DEG, Passive, SolePose, follow_rise};
 pub use face_element::FaceState;
 pub use height_field::{HeightField, Node, Volumes};
 pub use model::{ContactLaws, ContactModel, LawEdits, check_ratio_and_rate, defaults, static_sinkage};
@@ -619,15 +619,21 @@ fn face_force(
         let x = p.x - s * sole.half_length;
         (x, sole.z(x, p.y))
     };
-    let capacity = |s: f64| {
-        laws.faces
-            .passive(field, &sole, s, d.z.atan2(s * d.x) + laws.rake_offset)
-    };
     // The element moves with the point its force acts at, on the face it loads.
     let s0 = state.face.loaded_side(motion.base.x);
     let (x0, z0) = edge(s0);
     let p0 = DVec3::new(x0, p.y, z0 + state.face_depth / 3.0);
     let dp = p0 - (motion.m * p0 + motion.t);
+    // Its direction of motion into the soil, while it has one (face.rs's docs).
+    let push = -s0 * dp.x;
+    if push > MIN_PUSH_SPEED * input.dt && !laws.level_face_motion {
+        state.face_rise = follow_rise(state.face_rise, push, dp.z, laws.mobilisation);
+    }
+    let rise = state.face_rise;
+    let capacity = |s: f64| {
+        laws.faces
+            .passive(field, &sole, s, d.z.atan2(s * d.x) + laws.rake_offset, rise)
+    };
     let out = state.face.update((dp.x, dp.z), laws.mobilisation, capacity);
     let side = if out.x != 0.0 { out.x.signum() } else { 1.0 };
     let (x, z) = edge(side);

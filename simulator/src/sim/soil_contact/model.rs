@@ -37,6 +37,8 @@ pub struct LawEdits {
     /// A node records its yield as soon as the sole's edge touches its cell, not when the
     /// edge reaches its centre.
     pub yield_at_first_touch: bool,
+    /// The face's elements move level along the rails, whatever the foot's motion.
+    pub level_face_motion: bool,
 }
 
 impl LawEdits {
@@ -54,6 +56,7 @@ impl LawEdits {
         excavation_factor: 1.0,
         excavate_whole_depth: false,
         yield_at_first_touch: false,
+        level_face_motion: false,
     };
 }
 
@@ -212,6 +215,7 @@ impl ContactModel {
             flow: self.bulldozing_flow,
             lose_moved: e.moved_soil_lost,
             yield_at_touch: e.yield_at_first_touch,
+            level_face_motion: e.level_face_motion,
             tan_repose: self.repose_angle.tan(),
             foot: self.leg.foot,
             spacing: self.node_spacing,
@@ -242,6 +246,8 @@ pub struct ContactLaws {
     pub(super) lose_moved: bool,
     /// G4's yield recorded at a cell's first touch ([`LawEdits::yield_at_first_touch`]).
     pub(super) yield_at_touch: bool,
+    /// G4's face moving level ([`LawEdits::level_face_motion`]).
+    pub(super) level_face_motion: bool,
     /// tan θ_r of the erosion.
     pub(super) tan_repose: f64,
     pub(super) foot: FootShape,

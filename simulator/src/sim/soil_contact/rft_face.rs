@@ -13,18 +13,20 @@
 //! ```
 //! d_k is the strip's depth (the surface at the first node beyond the sole, above the sole's
 //! edge), w_k its width. Unlike the wedge, RFT is local: the surface further ahead does not
-//! enter, so a pile ahead of the face counts only where it stands against it. The element
-//! moves horizontally (the face moves as one element along the rails; its sinking is not in
-//! γ) and the flanks carry nothing (the planar law has no stress on faces parallel to the
-//! motion).
+//! enter, so a pile ahead of the face counts only where it stands against it. Every element
+//! moves as the face's point does (the face moves as one rigid element): into the soil it
+//! pushes along (1, r) in the push's frame, r the point's rise per unit of push
+//! ([`FaceLaws::passive`](super::FaceLaws::passive)'s `rise`: a foot sinking as it pushes
+//! meets the soil at γ = −atan r below the horizontal), and the flanks carry nothing (the
+//! planar law has no stress on faces parallel to the motion).
 //!
 //! **In 3-D** ([`FaceLaw::Rft3d`], `face_law = "rft3d"`): the same strips as plate elements of
 //! Agarwal, Goldman & Kamrin's 3-D law (`model/`'s [`rft3d`](crate::terramech::rft3d)), and the
 //! flanks too, row by row, each a vertical plate whose normal is across the motion:
 //!
 //! ```text
-//! strip:  n̂ = (−s sin α, 0, cos α),  v̂ = (−s, 0, 0)    F = σ(n̂, v̂, d_k/2) w_k d_k / sin α
-//! flank:  n̂ = (0, ±1, 0),            v̂ = (−s, 0, 0)    F = σ(n̂, v̂, d/2) Δl d, per row
+//! strip:  n̂ = (−s sin α, 0, cos α),  v ∝ (−s, 0, r)    F = σ(n̂, v̂, d_k/2) w_k d_k / sin α
+//! flank:  n̂ = (0, ±1, 0),            v ∝ (−s, 0, r)    F = σ(n̂, v̂, d/2) Δl d, per row
 //! ```
 //! s = ±1 the side the face pushes, σ the law's stress (its medium scaling ξ_n from the soil's
 //! density and tan φ, each element's tangential stress capped by the leg's tan δ). The flanks'
@@ -51,7 +53,7 @@ impl StripLaw for RftStrip {
 /// The 3-D law's elements of a face pushing towards `side` (> 0: the rear face, moving back
 /// into the soil behind, −x) at rake `rake` [rad]: a strip's face element from the sole's edge
 /// to the surface, n̂ = (−s sin α, 0, cos α), and a flank's, n̂ = (0, ±1, 0), both moving along
-/// −s x̂; each element's stress at its mean depth over its area (exact: linear in depth).
+/// (−s, 0, r); each element's stress at its mean depth over its area (exact: linear in depth).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Rft3dElements {
     /// ξ_n [N/m³].
@@ -62,11 +64,13 @@ pub(super) struct Rft3dElements {
     pub side: f64,
     /// The rake α [rad].
     pub rake: f64,
+    /// The elements' rise r per unit of push [-] (> 0 up).
+    pub rise: f64,
 }
 
 impl Rft3dElements {
     fn motion(&self) -> rft3d::Vec3 {
-        [-self.side.signum(), 0.0, 0.0]
+        [-self.side.signum(), 0.0, self.rise]
     }
 
     /// A flank cell's force per length along travel, `outward` its side in Y (±1), `depth` its
@@ -102,9 +106,9 @@ pub(super) struct RftStrip {
 
 impl RftStrip {
     /// The law of a face at rake `rake` [rad] in a medium of scaling `zeta` [N/m³], the face
-    /// moving forward (+x) into the soil it pushes.
-    pub(super) fn new(zeta: f64, rake: f64) -> RftStrip {
-        let a = rft::alpha(&GENERIC, element_angle(rake), 1.0, 0.0);
+    /// moving forward (+x) into the soil it pushes, rising by `rise` [-] per unit of push.
+    pub(super) fn new(zeta: f64, rake: f64, rise: f64) -> RftStrip {
+        let a = rft::alpha(&GENERIC, element_angle(rake), 1.0, rise);
         // The strip's area per width d / sin α, its stress at its mean depth d / 2 (exact:
         // the stress is linear in depth).
         let s = rft::stress(zeta, a, 0.5 / rake.sin());
@@ -132,7 +136,7 @@ mod tests {
     #[test]
     fn a_vertical_strip_is_the_plate_of_li_et_al() {
         let (zeta, w, d) = (2.54e5, 1.5e-3, 0.01);
-        let (x, z) = RftStrip::new(zeta, std::f64::consts::FRAC_PI_2).force(w, d);
+        let (x, z) = RftStrip::new(zeta, std::f64::consts::FRAC_PI_2, 0.0).force(w, d);
         assert!((x / (0.370 * zeta * w * d * d / 2.0) - 1.0).abs() < 1e-3, "{x}");
         assert!((z / (0.037 * zeta * w * d * d / 2.0) - 1.0).abs() < 1e-2, "{z}");
     }
@@ -140,7 +144,7 @@ mod tests {
     // A raked face (α < 90°, leaning away from the soil it pushes) takes less, as Reece's.
     #[test]
     fn a_raked_strip_takes_less() {
-        let f = |deg: f64| RftStrip::new(1.0, deg.to_radians()).force(1.0, 1.0).0;
+        let f = |deg: f64| RftStrip::new(1.0, deg.to_radians(), 0.0).force(1.0, 1.0).0;
         assert!(
             f(60.0) < f(90.0) && f(30.0) < f(60.0),
             "{} {} {}",

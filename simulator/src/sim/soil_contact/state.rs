@@ -57,6 +57,9 @@ pub struct FootContact {
     pub face: FaceState,
     /// The face's depth last step [m]: where its force acted, a third of it above the edge.
     pub face_depth: f64,
+    /// The face's rise per unit of its push into the soil [-] when it last pushed (its
+    /// elements' direction of motion, see `face.rs`).
+    pub face_rise: f64,
     /// The soil the foot moves this step (a buffer kept between steps).
     pub sweep: Sweep,
     /// The foot's pose at the last step, to measure its displacement.
@@ -88,6 +91,7 @@ impl Default for FootContact {
         FootContact {
             face: FaceState::default(),
             face_depth: 0.0,
+            face_rise: 0.0,
             sweep: Sweep::default(),
             last_pose: None,
             last_wrench: (DVec3::ZERO, DVec3::ZERO),

@@ -470,6 +470,63 @@ mod simulated_face {
         }
     }
 
+    // The face takes the direction it moves in through the soil, at the contact itself: a
+    // level SAFER-1 sole pressed 10 mm into the poppy seeds and pushed back 6 mm (twelve
+    // mobilisation lengths) at 10 mm/s while sinking at 2 mm/s carries, at the end, the 3-D
+    // face's capacity (face + flanks) at the rise −0.2 over the field as it stands, the element
+    // fully mobilised: not the level motion's (8.6 % less), nor the rise's of the other sign
+    // (11 % less).
+    // Catches the rise's sign turned where the soil takes it from the foot's displacement
+    // (the planar plate at 90° is even in it to first order: its suite's gate cannot).
+    #[test]
+    fn a_face_sinking_as_it_pushes_takes_its_motion() {
+        use testbed_sim::sim::math::DQuat;
+        use testbed_sim::sim::soil_contact::{self, ContactInput, ContactModel, FootId, SoilState};
+        let (s, _) = poppy();
+        let leg = VehicleDb::builtin().get("safer-1").unwrap().vehicle.leg;
+        let g = gravity::EARTH;
+        let xi = testbed_sim::terramech::rft3d::xi_n(s.bulk_density, s.friction_angle.tan(), g);
+        let mu_s = s.soil_tool_friction.tan();
+        let mut model = ContactModel::with_defaults(s, leg, g, FRAC_PI_2);
+        model.face_law = FaceLaw::Rft3d { xi, mu_s };
+        model.bulldozing_flow = 0.0;
+        let laws = model.laws().unwrap();
+        let mut soil = SoilState::new(model.node_spacing, 1);
+        let dt = 1e-3;
+        let pose = |x: f64, z: f64| ContactInput {
+            base: DVec3::new(x, 0.0, z),
+            rotation: DQuat::IDENTITY,
+            leg_axis: DVec3::Z,
+            dt,
+        };
+        // Pressed at 10 mm/s from 2 mm above the surface, held, then pushed back and down.
+        let mut poses: Vec<ContactInput> = (0..=1200).map(|k| pose(0.0, 2e-3 - (k.min(1200) as f64) * 1e-5)).collect();
+        poses.extend((0..200).map(|_| pose(0.0, -0.010)));
+        poses.extend((1..=600).map(|k| pose(-1e-5 * k as f64, -0.010 - 2e-6 * k as f64)));
+        let mut last = None;
+        for p in &poses {
+            soil.tick();
+            last = Some(soil_contact::step(&laws, &mut soil, FootId(0), p));
+        }
+        let c = last.unwrap();
+        let got = c.draught_fd + c.friction_ff;
+        let end = poses.last().unwrap().base;
+        let sole = SolePose {
+            base: end,
+            slope: [0.0, 0.0],
+            half_length: 0.5 * leg.foot.length(),
+        };
+        let at = |rise: f64| {
+            let p = laws.faces.passive(&soil.field, &sole, 1.0, FRAC_PI_2, rise);
+            p.fd + p.ff
+        };
+        let (sinking, level, rising) = (at(-0.2), at(0.0), at(0.2));
+        eprintln!("face + flanks {got:.5} N: the law sinking {sinking:.5}, level {level:.5}, rising {rising:.5}");
+        assert!((got / sinking - 1.0).abs() < 2e-3, "{got} against {sinking}");
+        assert!((sinking / level - 1.0).abs() > 0.05, "{sinking} against {level}");
+        assert!((sinking / rising - 1.0).abs() > 0.05, "{sinking} against {rising}");
+    }
+
     // The face feels the surface beside it: a 4 mm trench under half the width takes the
     // square of the depth lost from that half; a pile beyond the first node changes nothing
     // (RFT is local, where the wedge reaches ahead).

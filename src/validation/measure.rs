@@ -167,26 +167,38 @@ fn load_cell(capture: &Capture, w: &Window) -> anyhow::Result<f64> {
 /// recorded poses of the point the face's force acts at (the sole's edge on the side it loaded
 /// the step before, a third of that step's face depth above it), followed over the
 /// mobilisation length as the soil's `follow_rise` does (at `dt` [s], `mobilisation` [m]), kept
-/// while it pushes slower than the soil's `MIN_PUSH_SPEED`: the foot's geometry and motion, not the rake or the
+/// while it pushes slower than the soil's `MIN_PUSH_SPEED` and forgotten while the face had no
+/// depth (the filter and the threshold are shared with the soil: a consistency check of the
+/// motion's plumbing, not of the filter): the foot's geometry and motion, not the rake or the
 /// motion the simulated soil used (so that a soil taking the wrong ones is seen, G4's
 /// `rake_plus_10` and `level_face_motion`).
 fn window_motions(capture: &Capture, w: &Window, foot: FootShape, (dt, mobilisation): (f64, f64)) -> Vec<(f64, f64)> {
-    let side = |fd: f64| if fd < 0.0 { -1.0 } else { 1.0 };
+    // The side the face's force acts on (its parts' sum, signed as the force); an unloaded
+    // face is the one the base's motion `dx` pushes into, as the soil takes it.
+    let side = |parts: &[f64; 5], dx: f64| match parts[1] + parts[2] + parts[3] {
+        f if f > 0.0 => 1.0,
+        f if f < 0.0 => -1.0,
+        _ if dx != 0.0 => -dx.signum(),
+        _ => 1.0,
+    };
     let steps: Vec<_> = capture.soil.iter().zip(&capture.sole).collect();
     let mut rise = 0.0;
     let mut out = Vec::new();
     for pair in steps.windows(2) {
         let (((_, before), (_, b0, q0, _)), ((t, parts), (_, b1, q1, _))) = (pair[0], pair[1]);
-        let s0 = side(before[1]);
+        let s0 = side(before, b1.x - b0.x);
         let p = face_point(*b1, *q1, foot, s0, before[4]);
         let dp = p - (*b0 + *q0 * (q1.inverse() * (p - *b1)));
         let push = -s0 * dp.x;
+        if before[4] == 0.0 {
+            rise = 0.0;
+        }
         if push > MIN_PUSH_SPEED * dt {
             rise = follow_rise(rise, push, dp.z, mobilisation);
         }
         if (w.t0..=w.t1).contains(t) {
             let axis = *q1 * DVec3::Z;
-            out.push((axis.z.atan2(side(parts[1]) * axis.x), rise));
+            out.push((axis.z.atan2(side(parts, 0.0) * axis.x), rise));
         }
     }
     out

@@ -9,10 +9,10 @@
 //!                                                  (α < 90°: it leans back, as Reece's rake does)
 //! ```
 //! A is the foot's area, w its width across travel (Reece's w), ζ the medium's scaling [N/m³]
-//! under the body's gravity. The stroke moves the leg horizontally through the soil (γ = 0):
-//! the foot pushes the soil behind it, the soil pushes the leg forward ([`leg_forces_moving`]
-//! and [`leg_forces_3d_moving`] take a leg sinking or rising as it pushes, the direction the
-//! simulated testbed's face moves in). The forces are positive forward (thrust) and up (lift).
+//! under the body's gravity. The stroke moves the leg horizontally through the soil (γ = 0;
+//! [`leg_forces_moving`] and [`leg_forces_3d_moving`] take a leg sinking or rising as it
+//! pushes, γ = −atan r, the direction the simulated testbed's face moves in): the foot pushes
+//! the soil behind it, the soil pushes the leg forward. The forces are positive forward (thrust) and up (lift).
 //!
 //! **What RFT has and has not.** No shank term: RFT loads leading surfaces only and the
 //! shank's other face trails (LPTPT's Fa, Rankine's active pressure on it, has no counterpart).

@@ -39,11 +39,13 @@
 //! soil, rising r per unit of its push into the soil. r follows the point's displacement over
 //! about the last mobilisation length j_m of push ([`follow_rise`]: the soil's stress ahead of
 //! a face responds to its motion over the displacement that mobilises it, not step by step;
-//! the rig's servo moves the foot by ±3 µm a step vertically against 31 µm of push, and a
-//! capacity jittering with it lowers the elasto-plastic element's mean by 0.5 %), while it
-//! pushes faster than [`MIN_PUSH_SPEED`], and is kept while it does not (an element at rest
-//! has no direction). RFT's stresses depend on it; the trial wedge's mechanism is Coulomb's for
-//! a horizontal push (a tilt of the motion does not enter it).
+//! at slip 0.5 the rig's servo moves the foot by ±3 µm a step vertically against 31 µm of
+//! push, and a capacity jittering with it lowered the elasto-plastic element's mean by 0.5 %),
+//! while it pushes faster than [`MIN_PUSH_SPEED`]; it is kept while it does not (an element at
+//! rest has no direction) and forgotten while the face is out of the soil (no depth). RFT's
+//! stresses depend on it (the 3-D law's face carries nothing once it moves away from its own
+//! normal, r < −tan α: it trails); the trial wedge's mechanism is Coulomb's for a horizontal
+//! push (a tilt of the motion does not enter it).
 //!
 //! Not modelled: the McKyes–Ali side crescents (`--draught mckyes-ali-3d` changes the model's Fd,
 //! not the simulated face), and the face's orientation in yaw (the rig is planar: the face is
@@ -495,7 +497,8 @@ mod tests {
             assert!((r - target).abs() < 0.43 * (-5.0f64).exp() * 1.1, "{step}: {r}");
         }
         assert!((follow_rise(0.3, 2.0 * jm, -0.2 * jm, jm) + 0.1).abs() < 1e-12);
-        assert_eq!(follow_rise(0.0, 1e-6, -1.0, jm), -MAX_RISE);
+        assert_eq!(follow_rise(0.0, 1e-6, -1.0, jm), -10.0);
+        assert_eq!(follow_rise(0.0, 1e-6, 1.0, jm), 10.0);
     }
 
     fn soil(id: &str) -> Soil {

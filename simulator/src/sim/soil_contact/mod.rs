@@ -625,6 +625,9 @@ fn face_force(
     let p0 = DVec3::new(x0, p.y, z0 + state.face_depth / 3.0);
     let dp = p0 - (motion.m * p0 + motion.t);
     // Its direction of motion into the soil, while it has one (face.rs's docs).
+    if state.face_depth == 0.0 {
+        state.face_rise = 0.0;
+    }
     let push = -s0 * dp.x;
     if push > MIN_PUSH_SPEED * input.dt && !laws.level_face_motion {
         state.face_rise = follow_rise(state.face_rise, push, dp.z, laws.mobilisation);

@@ -1,23 +1,24 @@
 //! The leading face by resistive force theory, for dry cohesionless media ([`FaceLaw::Rft`]).
 //!
 //! Each strip of the face (one node column, as the wedge's) is a plate element from the sole's
-//! edge to the surface beside it, at the leg's rake α, moving horizontally into the soil it
-//! pushes. Its stress is RFT's element law (Li, Zhang & Goldman, Science 339:1408, 2013, the
+//! edge to the surface beside it, at the leg's rake α, moving into the soil it pushes as the
+//! face does (below). Its stress is RFT's element law (Li, Zhang & Goldman, Science 339:1408, 2013, the
 //! generic fit of `model/`'s [`rft`](crate::terramech::rft)), σ = ζ α(β, γ) |z| at the depth
 //! |z| below the *deformed* surface there (the height field's, trench and berm included):
 //!
 //! ```text
-//! F_k = w_k (d_k / sin α) ζ α(β_f, 0) (d_k / 2)      a strip: its area per width d_k / sin α,
+//! F_k = w_k (d_k / sin α) ζ α(β_f, γ) (d_k / 2)      a strip: its area per width d_k / sin α,
 //!                                                   the stress at its mean depth (exact: linear)
 //! β_f = π − α                                       the face rises away from the soil it pushes
+//! γ = −atan r                                       the motion's angle below the horizontal
 //! ```
 //! d_k is the strip's depth (the surface at the first node beyond the sole, above the sole's
 //! edge), w_k its width. Unlike the wedge, RFT is local: the surface further ahead does not
 //! enter, so a pile ahead of the face counts only where it stands against it. Every element
 //! moves as the face's point does (the face moves as one rigid element): into the soil it
 //! pushes along (1, r) in the push's frame, r the point's rise per unit of push
-//! ([`FaceLaws::passive`](super::FaceLaws::passive)'s `rise`: a foot sinking as it pushes
-//! meets the soil at γ = −atan r below the horizontal), and the flanks carry nothing (the
+//! ([`FaceLaws::passive`](super::FaceLaws::passive)'s `rise`: a foot sinking as it pushes, r < 0,
+//! meets the soil at γ > 0), and the flanks carry nothing (the
 //! planar law has no stress on faces parallel to the motion).
 //!
 //! **In 3-D** ([`FaceLaw::Rft3d`], `face_law = "rft3d"`): the same strips as plate elements of
@@ -100,7 +101,7 @@ impl StripLaw for Rft3dElements {
 /// One strip's RFT law at a rake: its stress per depth over its area per width.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct RftStrip {
-    /// ζ α(β_f, 0) / (2 sin α): (horizontal, vertical) force per width per depth² [N/m³].
+    /// ζ α(β_f, γ) / (2 sin α): (horizontal, vertical) force per width per depth² [N/m³].
     per_depth2: rft::Alpha,
 }
 

@@ -218,8 +218,8 @@ fn rover_dbp_refuses_bad_input_and_writes_its_csv() {
         "{text}"
     );
     // LPTPT at the vehicle's stepping angle in every row; at the stance feet's rake where the
-    // model's range [20°, 90°] holds it (empty where the shank leaned past vertical), and a
-    // column per field.
+    // model's range [20°, 90°] holds it, or within 5° past it (held at 90°), empty where the
+    // shank leaned further past vertical; a column per field.
     let header: Vec<&str> = rows[0].split(',').collect();
     let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let (ff, rake, rake_ff) = (
@@ -234,7 +234,7 @@ fn rover_dbp_refuses_bad_input_and_writes_its_csv() {
         let alpha: f64 = cells[rake].parse().unwrap();
         assert_eq!(
             cells[rake_ff].is_empty(),
-            alpha > std::f64::consts::FRAC_PI_2,
+            alpha > std::f64::consts::FRAC_PI_2 + 5f64.to_radians(),
             "{text}"
         );
     }

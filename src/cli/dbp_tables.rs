@@ -20,10 +20,26 @@ pub(super) fn lptpt_columns(
     for p in points {
         let angle = record.vehicle.stepping_angle;
         lptpt.push(drawbar::lptpt(model, record, p.slip, p.sinkage, angle)?);
-        let rake = drawbar::lptpt(model, record, p.slip, p.sinkage, p.stance_rake);
+        let rake = drawbar::lptpt(model, record, p.slip, p.sinkage, lptpt_rake(p.stance_rake));
         at_rake.push(rake.map_err(|e| format!("{e:#}")));
     }
     Ok((lptpt, at_rake))
+}
+
+/// How far past LPTPT's largest stepping angle, 90°, a stance rake is held at 90° [deg]: a
+/// vertical leg's stance feet lean over the soil they push by a fraction of a degree (SAFER-1's
+/// wave 90.0°, the crawl 90.7-90.9°), which the model's domain [20°, 90°] would refuse.
+const HELD_PAST_90_DEG: f64 = 5.0;
+
+/// The stepping angle LPTPT is evaluated at for a stance rake [rad]: the rake, held at 90°
+/// up to [`HELD_PAST_90_DEG`] past it (beyond, the model refuses it, and the table says so).
+fn lptpt_rake(rake: f64) -> f64 {
+    let right = std::f64::consts::FRAC_PI_2;
+    if rake > right && rake <= right + HELD_PAST_90_DEG.to_radians() {
+        right
+    } else {
+        rake
+    }
 }
 
 /// The single-leg testbed at a point: its stroke and the legs in stance it is multiplied by,
@@ -104,8 +120,9 @@ pub(super) type AtRake = Result<Option<drawbar::Lptpt>, String>;
 /// LPTPT's leg and drawbar pull at the stance feet's mean rake (its stepping angle) beside the
 /// vehicle's.
 pub(super) fn rake_table(points: &[DrawbarPoint], at_rake: &[AtRake]) -> String {
-    let mut s =
-        String::from("\nLPTPT at the stance feet's mean face rake (the stepping angle they pushed with):\n");
+    let mut s = String::from(
+        "\nLPTPT at the stance feet's mean face rake (the stepping angle they pushed with; a rake up to 5° past 90° held at 90°, LPTPT's largest):\n",
+    );
     let _ = writeln!(
         s,
         "{:>8} {:>9} | {:>7} {:>7} {:>7} {:>7} {:>7} {:>10}",
@@ -232,4 +249,21 @@ fn terms_table(points: &[DrawbarPoint], lptpt: &[Option<drawbar::Lptpt>]) -> Str
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    // A stance rake a little past 90° is LPTPT's 90°; below 90° or further past, the rake
+    // itself (the model refuses the latter, and the table says so); no rake stays none.
+    #[test]
+    fn a_rake_just_past_90_degrees_is_held_there() {
+        assert_eq!(lptpt_rake(90.7f64.to_radians()), FRAC_PI_2);
+        assert_eq!(lptpt_rake(94.9f64.to_radians()), FRAC_PI_2);
+        assert_eq!(lptpt_rake(80f64.to_radians()), 80f64.to_radians());
+        assert_eq!(lptpt_rake(96f64.to_radians()), 96f64.to_radians());
+        assert!(lptpt_rake(f64::NAN).is_nan());
+    }
 }

@@ -385,7 +385,13 @@ mod simulated_face {
                     deg.to_radians(),
                     rise,
                 );
-                let got = laws.passive(&HeightField::new(1e-3), &level(&l, z), 1.0, deg.to_radians(), rise);
+                let got = laws.passive(
+                    &HeightField::new(1e-3),
+                    &level(&l, z),
+                    1.0,
+                    deg.to_radians(),
+                    rise,
+                );
                 let tag = format!("{}, {deg}°, z {z}, rise {rise}", l.foot.name());
                 assert!(
                     (got.fd / want.face_thrust - 1.0).abs() < 1e-9,
@@ -500,7 +506,9 @@ mod simulated_face {
             dt,
         };
         // Pressed at 10 mm/s from 2 mm above the surface, held, then pushed back and down.
-        let mut poses: Vec<ContactInput> = (0..=1200).map(|k| pose(0.0, 2e-3 - (k.min(1200) as f64) * 1e-5)).collect();
+        let mut poses: Vec<ContactInput> = (0..=1200)
+            .map(|k| pose(0.0, 2e-3 - (k.min(1200) as f64) * 1e-5))
+            .collect();
         poses.extend((0..200).map(|_| pose(0.0, -0.010)));
         poses.extend((1..=600).map(|k| pose(-1e-5 * k as f64, -0.010 - 2e-6 * k as f64)));
         let mut last = None;
@@ -521,10 +529,15 @@ mod simulated_face {
             p.fd + p.ff
         };
         let (sinking, level, rising) = (at(-0.2), at(0.0), at(0.2));
-        eprintln!("face + flanks {got:.5} N: the law sinking {sinking:.5}, level {level:.5}, rising {rising:.5}");
+        eprintln!(
+            "face + flanks {got:.5} N: the law sinking {sinking:.5}, level {level:.5}, rising {rising:.5}"
+        );
         assert!((got / sinking - 1.0).abs() < 2e-3, "{got} against {sinking}");
         assert!((sinking / level - 1.0).abs() > 0.05, "{sinking} against {level}");
-        assert!((sinking / rising - 1.0).abs() > 0.05, "{sinking} against {rising}");
+        assert!(
+            (sinking / rising - 1.0).abs() > 0.05,
+            "{sinking} against {rising}"
+        );
     }
 
     // The face feels the surface beside it: a 4 mm trench under half the width takes the

@@ -172,7 +172,12 @@ fn load_cell(capture: &Capture, w: &Window) -> anyhow::Result<f64> {
 /// motion's plumbing, not of the filter): the foot's geometry and motion, not the rake or the
 /// motion the simulated soil used (so that a soil taking the wrong ones is seen, G4's
 /// `rake_plus_10` and `level_face_motion`).
-fn window_motions(capture: &Capture, w: &Window, foot: FootShape, (dt, mobilisation): (f64, f64)) -> Vec<(f64, f64)> {
+fn window_motions(
+    capture: &Capture,
+    w: &Window,
+    foot: FootShape,
+    (dt, mobilisation): (f64, f64),
+) -> Vec<(f64, f64)> {
     // The side the face's force acts on (its parts' sum, signed as the force); an unloaded
     // face is the one the base's motion `dx` pushes into, as the soil takes it.
     let side = |parts: &[f64; 5], dx: f64| match parts[1] + parts[2] + parts[3] {
@@ -241,7 +246,10 @@ fn rft_point(
         .map(|zeta| {
             let zeta = rft_leg::zeta_at(zeta, g);
             let at = |a: f64, rise: f64| rft_leg::leg_forces_moving(&GENERIC, zeta, leg, sinkage, a, rise);
-            (at(alpha, 0.0).sole_thrust, mean(&|a, rise| at(a, rise).face_thrust))
+            (
+                at(alpha, 0.0).sole_thrust,
+                mean(&|a, rise| at(a, rise).face_thrust),
+            )
         });
     let s = &record.soil;
     let (xi, mu_s) = (

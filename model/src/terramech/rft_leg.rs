@@ -436,12 +436,24 @@ mod tests {
         let (zeta, z, g) = (2.54e5, 0.004, 15f64.to_radians());
         let f = leg_forces_moving(&GENERIC, zeta, &leg(), z, FRAC_PI_2, -g.tan());
         let a = GENERIC.series(FRAC_PI_2, g);
-        assert!((f.face_thrust - a.x * zeta * 0.010 * z * z / 2.0).abs() < 1e-15, "{f:?}");
-        assert!((f.face_lift - a.z * zeta * 0.010 * z * z / 2.0).abs() < 1e-15, "{f:?}");
+        assert!(
+            (f.face_thrust - a.x * zeta * 0.010 * z * z / 2.0).abs() < 1e-15,
+            "{f:?}"
+        );
+        assert!(
+            (f.face_lift - a.z * zeta * 0.010 * z * z / 2.0).abs() < 1e-15,
+            "{f:?}"
+        );
         let s = GENERIC.series(0.0, g);
-        assert!((f.sole_lift - s.z * zeta * z * 0.0125 * 0.010).abs() < 1e-15, "{f:?}");
+        assert!(
+            (f.sole_lift - s.z * zeta * z * 0.0125 * 0.010).abs() < 1e-15,
+            "{f:?}"
+        );
         let flat = leg_forces(&GENERIC, zeta, &leg(), z, FRAC_PI_2);
-        assert!((f.face_thrust / flat.face_thrust - 1.0).abs() > 0.01, "{f:?} {flat:?}");
+        assert!(
+            (f.face_thrust / flat.face_thrust - 1.0).abs() > 0.01,
+            "{f:?} {flat:?}"
+        );
         assert_eq!(leg_forces_moving(&GENERIC, zeta, &leg(), z, FRAC_PI_2, 0.0), flat);
 
         let (xi, mu) = (5e5, 0.3);
@@ -453,9 +465,15 @@ mod tests {
         let sole = crate::terramech::rft3d::stress([0.0, 0.0, -1.0], v, z, xi, mu);
         assert!((m.sole_lift - sole[2] * 0.0125 * 0.010).abs() < 1e-12, "{m:?}");
         let flank = crate::terramech::rft3d::stress([0.0, 1.0, 0.0], v, z / 2.0, xi, mu);
-        assert!((m.flank_thrust - flank[0] * 2.0 * 0.0125 * z).abs() < 1e-12, "{m:?}");
+        assert!(
+            (m.flank_thrust - flank[0] * 2.0 * 0.0125 * z).abs() < 1e-12,
+            "{m:?}"
+        );
         let level = leg_forces_3d(xi, mu, &leg(), z, FRAC_PI_2);
-        assert!((m.face_thrust / level.face_thrust - 1.0).abs() > 0.01, "{m:?} {level:?}");
+        assert!(
+            (m.face_thrust / level.face_thrust - 1.0).abs() > 0.01,
+            "{m:?} {level:?}"
+        );
         assert_eq!(leg_forces_3d_moving(xi, mu, &leg(), z, FRAC_PI_2, 0.0), level);
     }
 

@@ -276,7 +276,10 @@ impl FaceLaws {
                 (self.strips(field, sole, side, &face), self.flanks(field, sole))
             }
             // The planar law has no stress on the flanks, parallel to the motion.
-            FaceLaw::Rft { zeta } => (self.rft_strips(field, sole, side, RftStrip::new(zeta, rake, rise)), 0.0),
+            FaceLaw::Rft { zeta } => (
+                self.rft_strips(field, sole, side, RftStrip::new(zeta, rake, rise)),
+                0.0,
+            ),
             FaceLaw::Rft3d { xi, mu_s } => {
                 let law = Rft3dElements {
                     xi,
@@ -637,7 +640,10 @@ mod tests {
         let (s, l, g) = (soil("lunar-lrv-soil"), leg("safer-1"), gravity::MOON);
         let laws = FaceLaws::new(&s, &l, g).unwrap();
         let field = HeightField::new(1e-3);
-        let fd = |deg: f64| laws.passive(&field, &level(&l, 0.01), 1.0, deg.to_radians(), 0.0).fd;
+        let fd = |deg: f64| {
+            laws.passive(&field, &level(&l, 0.01), 1.0, deg.to_radians(), 0.0)
+                .fd
+        };
         let limit = 180.0 - MIN_WEDGE_DEG - (s.friction_angle + s.soil_tool_friction).to_degrees();
         assert!((laws.max_rake().to_degrees() - limit).abs() < 1e-9);
         let mut previous = fd(60.0);

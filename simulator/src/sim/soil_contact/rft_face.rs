@@ -2,9 +2,10 @@
 //!
 //! Each strip of the face (one node column, as the wedge's) is a plate element from the sole's
 //! edge to the surface beside it, at the leg's rake α, moving into the soil it pushes as the
-//! face does (below). Its stress is RFT's element law (Li, Zhang & Goldman, Science 339:1408, 2013, the
-//! generic fit of `model/`'s [`rft`](crate::terramech::rft)), σ = ζ α(β, γ) |z| at the depth
-//! |z| below the *deformed* surface there (the height field's, trench and berm included):
+//! face does (below). Its stress is RFT's element law (Li, Zhang & Goldman, Science 339:1408,
+//! 2013, the generic fit of `model/`'s [`rft`](crate::terramech::rft)), σ = ζ α(β, γ) |z| at
+//! the depth |z| below the *deformed* surface there (the height field's, trench and berm
+//! included):
 //!
 //! ```text
 //! F_k = w_k (d_k / sin α) ζ α(β_f, γ) (d_k / 2)      a strip: its area per width d_k / sin α,
@@ -17,9 +18,9 @@
 //! enter, so a pile ahead of the face counts only where it stands against it. Every element
 //! moves as the face's point does (the face moves as one rigid element): into the soil it
 //! pushes along (1, r) in the push's frame, r the point's rise per unit of push
-//! ([`FaceLaws::passive`](super::FaceLaws::passive)'s `rise`: a foot sinking as it pushes, r < 0,
-//! meets the soil at γ > 0), and the flanks carry nothing (the
-//! planar law has no stress on faces parallel to the motion).
+//! ([`FaceLaws::passive`](super::FaceLaws::passive)'s `rise`: a foot sinking as it pushes,
+//! r < 0, meets the soil at γ > 0). The flanks carry nothing (the planar law has no stress on
+//! faces parallel to the motion).
 //!
 //! **In 3-D** ([`FaceLaw::Rft3d`], `face_law = "rft3d"`): the same strips as plate elements of
 //! Agarwal, Goldman & Kamrin's 3-D law (`model/`'s [`rft3d`](crate::terramech::rft3d)), and the

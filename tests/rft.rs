@@ -430,9 +430,9 @@ mod simulated_face {
         let g = gravity::EARTH;
         let xi = testbed_sim::terramech::rft3d::xi_n(s.bulk_density, s.friction_angle.tan(), g);
         let mu_s = s.soil_tool_friction.tan();
-        let laws = FaceLaws::new(&s, &box_leg, g)
-            .unwrap()
-            .with_law(FaceLaw::Rft3d { xi, mu_s });
+        let law = FaceLaw::rft3d(&s, g);
+        assert_eq!(law, FaceLaw::Rft3d { xi, mu_s });
+        let laws = FaceLaws::new(&s, &box_leg, g).unwrap().with_law(law);
         for ((deg, z), rise) in [(90.0f64, 0.01), (60.0, 0.004), (75.0, 0.03)]
             .into_iter()
             .flat_map(|c| [0.0, -0.268, 0.141].map(|r| (c, r)))
@@ -491,10 +491,8 @@ mod simulated_face {
         let (s, _) = poppy();
         let leg = VehicleDb::builtin().get("safer-1").unwrap().vehicle.leg;
         let g = gravity::EARTH;
-        let xi = testbed_sim::terramech::rft3d::xi_n(s.bulk_density, s.friction_angle.tan(), g);
-        let mu_s = s.soil_tool_friction.tan();
-        let mut model = ContactModel::with_defaults(s, leg, g, FRAC_PI_2);
-        model.face_law = FaceLaw::Rft3d { xi, mu_s };
+        let mut model = ContactModel::with_defaults(s.clone(), leg, g, FRAC_PI_2);
+        model.face_law = FaceLaw::rft3d(&s, g);
         model.bulldozing_flow = 0.0;
         let laws = model.laws().unwrap();
         let mut soil = SoilState::new(model.node_spacing, 1);

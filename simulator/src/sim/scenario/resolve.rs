@@ -260,11 +260,7 @@ impl SoilSection {
             );
         }
         if self.face_law == super::FaceLawName::Rft3d {
-            let s = &srec.soil;
-            return Ok(soil_contact::FaceLaw::Rft3d {
-                xi: crate::terramech::rft3d::xi_n(s.bulk_density, s.friction_angle.tan(), gravity),
-                mu_s: s.soil_tool_friction.tan(),
-            });
+            return Ok(soil_contact::FaceLaw::rft3d(&srec.soil, gravity));
         }
         let Some(zeta) = srec.rft_zeta else {
             anyhow::bail!(

@@ -144,6 +144,15 @@ impl FaceLaw {
             None => FaceLaw::Wedge,
         }
     }
+
+    /// The 3-D law for `soil` at `gravity` [m/s²]: ξ_n from its density and tan φ, the leg's
+    /// surface friction its tan δ.
+    pub fn rft3d(soil: &Soil, gravity: f64) -> FaceLaw {
+        FaceLaw::Rft3d {
+            xi: crate::terramech::rft3d::xi_n(soil.bulk_density, soil.friction_angle.tan(), gravity),
+            mu_s: soil.soil_tool_friction.tan(),
+        }
+    }
 }
 
 /// One strip of the leading face: a node column the face spans.

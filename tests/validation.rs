@@ -59,6 +59,53 @@ fn held_equilibrium_is_lptpt_at_slip_1(
     assert!(f("error").abs() < 0.06, "{held}");
 }
 
+/// The trench run of a report: its second face's draught is LPTPT's Fd at the face's depth
+/// below the trench's floor (recomputed here from the JSON alone), within the 2 % it is gated
+/// at, and far under LPTPT's at the sole's whole sinkage; its flanks, beside the trench on soil
+/// no foot touched, are LPTPT's Ff at the sinkage; the floor the sole's replay found is the
+/// first push's footprint, and the face's depth below it is the simulated field's (two
+/// reckonings of the same trench, one from the recorded poses, one from the height field).
+fn the_trench_is_lptpt_at_the_faces_depth_below_its_floor(
+    json: &serde_json::Value,
+    soil: &testbed_sim::terramech::Soil,
+    leg: &testbed_sim::terramech::LegGeometry,
+) {
+    let trenches = json["trenches"].as_array().unwrap();
+    assert_eq!(trenches.len(), 1);
+    let t = &trenches[0];
+    let (first, second) = (&t["first"], &t["second"]);
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    let forces = |sinkage: f64| {
+        let state = LegState {
+            gravity: gravity::MARS,
+            load: f(second, "normal_n"),
+            slip: f(second, "slip"),
+            sinkage,
+            stepping_angle: std::f64::consts::FRAC_PI_2,
+            surcharge: 0.0,
+        };
+        evaluate_leg(soil, leg, &state, &ModelOptions::default())
+            .unwrap()
+            .forces
+    };
+    let depth = f(t, "face_depth_below_floor_m");
+    let want = forces(depth).draught_fd;
+    assert!((want - f(t, "predicted_fd_n")).abs() < 1e-9, "{t}");
+    let part = |p: &serde_json::Value, k: usize| p["simulated_components_n"][k].as_f64().unwrap();
+    assert!((part(second, 1) / want - 1.0).abs() < 0.02, "{t}");
+    let at_sinkage = forces(f(second, "sinkage_m"));
+    assert!(part(second, 1) < 0.5 * at_sinkage.draught_fd, "{t}");
+    assert!(
+        (part(second, 3) / at_sinkage.friction_ff - 1.0).abs() < 0.02,
+        "{t}"
+    );
+    assert!(
+        (f(t, "floor_m") / f(first, "sinkage_m") - 1.0).abs() < 0.05,
+        "{t}"
+    );
+    assert!((depth / f(second, "face_depth_m") - 1.0).abs() < 0.02, "{t}");
+}
+
 #[test]
 fn a_small_suite_passes_and_writes_its_report() {
     let tmp = common::temp_dir();
@@ -149,6 +196,7 @@ fn a_small_suite_passes_and_writes_its_report() {
         }
     }
     held_equilibrium_is_lptpt_at_slip_1(&json, &soil, &leg);
+    the_trench_is_lptpt_at_the_faces_depth_below_its_floor(&json, &soil, &leg);
     // The side-by-side table names the sole, the face and the load cell for every model.
     let summary = std::fs::read_to_string(report.join("summary.md")).unwrap();
     assert!(
@@ -501,7 +549,7 @@ fn the_sole_gate_fails_with_the_excavation_or_the_grid_wrong() {
 // G4: the volume transfer, the soil the sole sweeps and excavates taken but never put down.
 // Of the physics gates only the volume gate sees it (G2's baseline flags the moved curves
 // too, as it does any change), in the suite that moves soil: every one of moved_soil's 56
-// strokes loses all it moved (imbalance −1 against 1e-9; unmutated the worst is 6e-15), while
+// strokes and its trench run (both pushes) loses all it moved (imbalance −1 against 1e-9; unmutated the worst is 6e-15), while
 // the default and RFT suites, which move none (flow 0), pass.
 #[test]
 fn the_volume_gate_fails_with_the_moved_soil_lost() {
@@ -509,14 +557,33 @@ fn the_volume_gate_fails_with_the_moved_soil_lost() {
     assert_eq!(code, Some(1), "{stderr}");
     let moved = suite_verdict(&stderr, "moved_soil");
     let failed: Vec<&str> = moved.split_once("FAILED: ").unwrap().1.split(", ").collect();
-    assert_eq!(failed.len(), 56, "{moved}");
-    assert!(failed.iter().all(|f| f.ends_with("(volume)")), "{moved}");
+    assert_eq!(failed.len(), 57, "{moved}");
+    assert!(failed.iter().all(|f| f.ends_with("volume)")), "{moved}");
+    assert!(failed.contains(&"trench_vl1 (trench volume)"), "{moved}");
     assert!(
         moved.contains("wong-dry-sand-lll / rect-20x20 / slip 0.05 (volume)"),
         "{stderr}"
     );
     assert!(!stderr.contains("suite 'default' FAILED"), "{stderr}");
     assert!(!stderr.contains("suite 'rft' FAILED"), "{stderr}");
+}
+
+// G4: the face's strips reading the undisturbed surface, not the deformed one. On fresh soil
+// at flow 0 the surface ahead of the face is the undisturbed one (but for the edge cells'
+// partial compaction: every curve of the default suite moves by 0.6 % or less), so no stroke
+// into fresh soil can see it; the trench run can: its second face, 2.2 mm below the trench's
+// floor, carries LPTPT's Fd at the sole's whole 14.3 mm, 554 % over its law at its depth
+// against 2 %. Only the trench's face gate fails.
+#[test]
+fn the_trench_gate_fails_with_the_face_on_the_undisturbed_surface() {
+    let (code, stderr) = mutated("face_on_undisturbed_surface");
+    assert_eq!(code, Some(1), "{stderr}");
+    let verdict = suite_verdict(&stderr, "default");
+    let failed: Vec<&str> = verdict.split_once("FAILED: ").unwrap().1.split(", ").collect();
+    assert_eq!(failed, ["viking-vl1 / safer-1 / trench-face"], "{stderr}");
+    for suite in ["moved_soil", "rft", "rft3d"] {
+        assert!(suite_verdict(&stderr, suite).is_empty(), "{suite}: {stderr}");
+    }
 }
 
 // `validate --help` names every self-test `--mutate` takes.
@@ -546,6 +613,15 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
         (
             base.replace("face_flat = 0.02", "face_flat = -0.02"),
             "tolerances.face_flat",
+        ),
+        (
+            base.replace("trench_face = 0.02", "trench_face = 0.0"),
+            "tolerances.trench_face",
+        ),
+        // A trench run's second window is in the first's trench only at a high slip.
+        (
+            base.replace("slip = 0.9\n", "slip = 0.3\n"),
+            "trench[0] 'trench_vl1'.slip = 0.3",
         ),
         (
             base.replace("force_domain_min_slip = 0.7", "force_domain_min_slip = 1.5"),

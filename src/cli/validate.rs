@@ -31,8 +31,8 @@ pub struct ValidateArgs {
     /// Change one law of the simulated soil only (G4's discrimination self-test: the gate
     /// must fail): unscaled_shear_modulus, bekker_exponent, rake_plus_10, linear_shear,
     /// shear_along_motion, wedge_weight_x2, no_flank_friction, face_width_from_length,
-    /// moved_soil_lost, no_excavation, excavation_of_whole_depth, yield_at_first_touch or
-    /// level_face_motion.
+    /// moved_soil_lost, no_excavation, excavation_of_whole_depth, yield_at_first_touch,
+    /// level_face_motion or face_on_undisturbed_surface.
     #[arg(long, value_name = "NAME", value_parser = parse_mutation)]
     mutate: Option<SimMutation>,
     /// Rewrite each suite's baseline (G2: `baseline/<suite>.json` next to the suite) from

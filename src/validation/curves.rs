@@ -2,7 +2,7 @@
 //! slip/sinkage against LPTPT, the face's Fd + Ff against LPTPT's (the flat-surface limit), the
 //! static press against Bekker, each with its errors.
 
-use super::{Curve, CurveKind, CurvePoint, StaticPoint, StrokePoint, Suite};
+use super::{Curve, CurveKind, CurvePoint, StaticPoint, StrokePoint, Suite, TrenchPoint};
 use crate::data::SoilDb;
 use crate::readings::Masses;
 use crate::sim::scenario::ResolvedScenario;
@@ -133,6 +133,40 @@ pub(super) fn static_curve<'a>(
         .collect();
     let t = suite.tolerances.static_sinkage;
     Curve::judged(CurveKind::StaticSinkage, soil, foot, pts, Vec::new(), [t, t])
+}
+
+/// A trench run's two curves of one point each, its second push's: the face against LPTPT at
+/// its depth below the trench's floor, gated within `trench_face` when the suite sets it, and
+/// the sole against its laws replayed along the whole run, gated within `sole_law` when set.
+pub(super) fn trench_curves(suite: &Suite, t: &TrenchPoint) -> [Curve; 2] {
+    let tol = &suite.tolerances;
+    let p = &t.second;
+    let one = |kind, measured, predicted, tolerance: Option<f64>| {
+        let point = CurvePoint::new(p.slip, measured, predicted, tolerance.is_some());
+        let tolerance = tolerance.unwrap_or(0.0);
+        Curve::judged(
+            kind,
+            &t.soil,
+            &t.foot,
+            vec![point],
+            Vec::new(),
+            [tolerance, tolerance],
+        )
+    };
+    [
+        one(
+            CurveKind::TrenchFace,
+            p.simulated_components_n[1],
+            t.predicted_fd_n,
+            tol.trench_face,
+        ),
+        one(
+            CurveKind::TrenchSoleLaw,
+            p.sole_normal_n,
+            p.sole_law_normal_n,
+            tol.sole_law,
+        ),
+    ]
 }
 
 fn curve(s: CurveSpec, soil: &str, foot: &str, points: &[&StrokePoint]) -> Curve {

@@ -5,17 +5,18 @@ use serde::Serialize;
 
 use anyhow::Context;
 
-use super::sole_law::SoleLine;
-use super::suite::DynamicsRun;
-use super::{DynamicsCheck, DynamicsKind, RftPoint, StrokePoint, Suite, model_soil};
+use super::sole_law::{LINE_SPACING, SoleLine};
+use super::suite::{DynamicsRun, TrenchRun};
+use super::{DynamicsCheck, DynamicsKind, RftPoint, StrokePoint, Suite, TrenchPoint, model_soil};
 use crate::data::{SoilDb, SoilRecord};
 use crate::readings::{Capture, Masses, Window, acceleration, capture_run, leg_state, slope, window_mean};
 use crate::sim::math::{DQuat, DVec3};
+use crate::sim::run::RunSummary;
 use crate::sim::scenario::ResolvedScenario;
 use crate::sim::soil_contact::{ContactModel, LawEdits, MIN_PUSH_SPEED, follow_rise};
 use crate::sim::testbed::CarriageMode;
 use crate::terramech::rft::GENERIC;
-use crate::terramech::{FootShape, Soil, bekker, evaluate_leg, lyasko, rft_leg, rft3d};
+use crate::terramech::{FootShape, LegState, Soil, bekker, evaluate_leg, lyasko, rft_leg, rft3d};
 
 /// The static press of one soil and foot: sinkage and load at the end of the settle.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -73,18 +74,114 @@ pub(super) fn measure_stroke(
     slip_set: f64,
     soils: &SoilDb,
 ) -> anyhow::Result<StrokePoint> {
+    let run = capture_run(r, urdf, suite.seed)?;
+    let w = suite_window(suite, &run.1, r.foot_weight(m.foot))?;
+    let sole = sole_against_its_law(model_soil(soils, r)?, r, &run.1)?;
+    stroke_point(r, slip_set, soils, (&run.0, &run.1, &sole[..]), &w)
+}
+
+/// A trench run ([`TrenchRun`]): its first push (fresh soil) and its second (into the first's
+/// trench) measured in the suite's window of each, and the second face's depth below the
+/// trench's floor as the sole's replayed laws left it.
+pub(super) fn measure_trench(
+    suite: &Suite,
+    run: &TrenchRun,
+    r: &ResolvedScenario,
+    urdf: &str,
+    m: Masses,
+    soils: &SoilDb,
+) -> anyhow::Result<TrenchPoint> {
+    let Some(period) = r.gait.map(|g| g.period(&r.hip)) else {
+        anyhow::bail!("trench run '{}': its scenario has no [gait]", run.name);
+    };
     let (summary, capture) = capture_run(r, urdf, suite.seed)?;
-    let w = suite_window(suite, &capture, r.foot_weight(m.foot))?;
+    let weight = r.foot_weight(m.foot);
+    let first = suite_window(suite, &capture, weight)?;
+    let (t0, t1) = (first.t0 + period, first.t1 + period);
+    if t1 > r.scenario.duration_s {
+        anyhow::bail!(
+            "trench run '{}': the second window ends at {t1:.3} s, after the run's {:.3} s",
+            run.name,
+            r.scenario.duration_s
+        );
+    }
+    let second = Window::between(&capture, t0, t1, weight)?;
+    let soil = model_soil(soils, r)?;
+    let sole = sole_against_its_law(soil, r, &capture)?;
+    let parts = (&summary, &capture, &sole[..]);
+    let (first, second_point) = (
+        stroke_point(r, run.slip, soils, parts, &first)?,
+        stroke_point(r, run.slip, soils, parts, &second)?,
+    );
+    let (depth, floor) = trench_floor(run, &sole, (t0, t1))?;
+    let state = LegState {
+        sinkage: depth,
+        ..leg_state(&second, r, second.slip)
+    };
+    let model = &r.contact;
+    let at_depth = evaluate_leg(soil, &model.leg, &state, &model.options)?;
+    Ok(TrenchPoint {
+        name: run.name.clone(),
+        soil: run.soil.clone(),
+        foot: run.foot.clone(),
+        face_depth_below_floor_m: depth,
+        floor_m: floor,
+        predicted_fd_n: at_depth.forces.draught_fd,
+        first,
+        second: second_point,
+    })
+}
+
+/// The loaded face's mean depth below the trench's floor and the floor's mean depth [m] over
+/// the window (t0, t1) [s], from the sole's replay; an error unless the face is below a floor
+/// at every step of it (the face on fresh soil ahead of the trench, or above its floor, is no
+/// stroke into the trench: a slip too low for the suite's stroke).
+fn trench_floor(
+    run: &TrenchRun,
+    sole: &[(f64, [f64; 4])],
+    (t0, t1): (f64, f64),
+) -> anyhow::Result<(f64, f64)> {
+    let window = sole.iter().filter(|(t, _)| (t0..=t1).contains(t));
+    let (mut n, mut depth, mut floor) = (0usize, 0.0, 0.0);
+    for (t, [_, _, d, f]) in window {
+        if *f <= 0.0 || *d <= 0.0 {
+            anyhow::bail!(
+                "trench run '{}': at {t:.3} s the second push's face is not below the first push's trench floor (floor {:.3} mm, face {:.3} mm below it): raise its slip",
+                run.name,
+                f * 1e3,
+                d * 1e3
+            );
+        }
+        (n, depth, floor) = (n + 1, depth + d, floor + f);
+    }
+    if n == 0 {
+        anyhow::bail!(
+            "trench run '{}': no recorded soil contact in the second window",
+            run.name
+        );
+    }
+    Ok((depth / n as f64, floor / n as f64))
+}
+
+/// One stroke's point over the window `w` of its run (`summary`, `capture`, and the sole's
+/// replay of its laws from [`sole_against_its_law`]).
+fn stroke_point(
+    r: &ResolvedScenario,
+    slip_set: f64,
+    soils: &SoilDb,
+    (summary, capture, sole): (&RunSummary, &Capture, &[(f64, [f64; 4])]),
+    w: &Window,
+) -> anyhow::Result<StrokePoint> {
     let model = &r.contact;
     // The model's soil is the record's, whatever perturbation the simulated soil carries.
     let soil = model_soil(soils, r)?;
-    let state = leg_state(&w, r, w.slip);
+    let state = leg_state(w, r, w.slip);
     let e = evaluate_leg(soil, &model.leg, &state, &model.options)?;
     let foot = &model.leg.foot;
     let (normal, slip, sinkage) = (w.normal, w.slip, w.sinkage);
     let z0 = bekker::static_sinkage(normal, foot.area(), foot.bekker_b(), soil.k_c, soil.k_phi, soil.n);
     let soil_parts = mean_over(&capture.soil, w.t0, w.t1);
-    let sole = mean_over(&sole_against_its_law(soil, r, &capture)?, w.t0, w.t1);
+    let sole = mean_over(sole, w.t0, w.t1);
     Ok(StrokePoint {
         slip_set,
         slip,
@@ -94,7 +191,7 @@ pub(super) fn measure_stroke(
         // The sensor reads the foot's push on it, which is the soil's force on the foot; the
         // soil resists the backward slip, so it is forward (+x) on a slipping foot.
         force_n: w.fx,
-        load_cell_n: load_cell(&capture, &w)?,
+        load_cell_n: load_cell(capture, w)?,
 
         predicted_force_n: e.forces.total(),
         predicted_components_n: [
@@ -116,36 +213,48 @@ pub(super) fn measure_stroke(
             soils.get(&r.soil_id)?,
             r,
             sinkage,
-            &window_motions(
-                &capture,
-                &w,
-                r.contact.leg.foot,
-                (r.scenario.dt_s, r.contact.mobilisation_length),
-            ),
+            &window_motions(capture, w, *foot, (r.scenario.dt_s, model.mobilisation_length)),
         )?,
         wall_s: summary.wall_s,
     })
 }
 
-/// (t, [the sole's own vertical force, the nodes' laws along its recorded motion]) [N] at every
-/// recorded step of the run, the laws those of the soil's record, unedited (whatever the
-/// simulated soil's perturbation or mutation).
+/// (t, [the sole's own vertical force, the nodes' laws along its recorded motion [N], the
+/// loaded face's depth below the replayed surface ahead of it, that surface's depth below the
+/// undisturbed one [m]]) at every recorded step of the run, the laws those of the soil's
+/// record, unedited (whatever the simulated soil's perturbation or mutation). The depth is the
+/// sole's edge on the side the face's force acts (its parts' sum's sign) below the surface
+/// the replayed nodes left just beyond it: in a trench, the face's depth below its floor,
+/// where the recorded sole left it less the laws' elastic rebound, not read from the
+/// simulated height field.
 fn sole_against_its_law(
     soil: &Soil,
     r: &ResolvedScenario,
     capture: &Capture,
-) -> anyhow::Result<Vec<(f64, [f64; 2])>> {
+) -> anyhow::Result<Vec<(f64, [f64; 4])>> {
     let reference = ContactModel {
         soil: soil.clone(),
         edits: LawEdits::NONE,
         ..r.contact.clone()
     };
     let laws = reference.laws().context("the sole's reference laws")?;
-    let mut line = SoleLine::new(laws.nodes, r.contact.leg.foot);
+    let foot = r.contact.leg.foot;
+    let mut line = SoleLine::new(laws.nodes, foot);
     Ok(capture
         .sole
         .iter()
-        .map(|&(t, base, rotation, normal)| (t, [normal, line.step(base, rotation)]))
+        .zip(&capture.soil)
+        .map(|(&(t, base, rotation, normal), (_, parts))| {
+            let law = line.step(base, rotation);
+            let side = if parts[1] + parts[2] + parts[3] < 0.0 {
+                -1.0
+            } else {
+                1.0
+            };
+            let edge = face_point(base, rotation, foot, side, 0.0);
+            let ahead = line.surface_at(edge.x - side * LINE_SPACING);
+            (t, [normal, law, ahead - edge.z, -ahead])
+        })
         .collect())
 }
 

@@ -37,16 +37,16 @@ use std::time::Instant;
 use anyhow::Context;
 use rayon::prelude::*;
 
-use curves::{curves_of, static_curve};
+use curves::{curves_of, static_curve, trench_curves};
 pub use equilibrium::EquilibriumCheck;
 pub use measure::StaticPoint;
-use measure::{measure_dynamics, measure_static, measure_stroke};
+use measure::{measure_dynamics, measure_static, measure_stroke, measure_trench};
 pub use mutation::SimMutation;
 pub use results::*;
-pub use suite::{DynamicsRun, EquilibriumRun, Suite, SuiteFoot, Tolerances};
+pub use suite::{DynamicsRun, EquilibriumRun, Suite, SuiteFoot, Tolerances, TrenchRun};
 
 use crate::data::{SoilDb, VehicleDb};
-use crate::readings::masses;
+use crate::readings::{Masses, masses};
 use crate::sim::scenario::{ResolvedScenario, Scenario};
 use crate::sim::soil_contact::LawEdits;
 use crate::terramech::Soil;
@@ -57,6 +57,7 @@ enum JobKind<'a> {
     Static { soil: String, foot: usize },
     Dynamics { run: &'a DynamicsRun, braked: bool },
     Equilibrium { run: &'a EquilibriumRun, foot: usize },
+    Trench { run: &'a TrenchRun, foot: usize },
 }
 
 /// One run of the suite: what it measures, its generated scenario file and that scenario
@@ -74,6 +75,7 @@ enum Outcome {
     Static(String, String, StaticPoint),
     Dynamics(DynamicsCheck),
     Equilibrium(EquilibriumCheck),
+    Trench(TrenchPoint),
 }
 
 /// What the suite runs: per soil and foot a static press and a stroke per slip, then the
@@ -113,6 +115,14 @@ fn job_kinds<'a>(suite: &'a Suite, soils: &SoilDb) -> anyhow::Result<Vec<JobKind
         let foot = foot.with_context(|| format!("equilibrium '{}': no foot '{}'", run.name, run.foot))?;
         kinds.push(JobKind::Equilibrium { run, foot });
     }
+    for run in &suite.trench {
+        soils
+            .get(&run.soil)
+            .with_context(|| format!("in trench '{}'", run.name))?;
+        let foot = suite.feet.iter().position(|f| f.name == run.foot);
+        let foot = foot.with_context(|| format!("trench '{}': no foot '{}'", run.name, run.foot))?;
+        kinds.push(JobKind::Trench { run, foot });
+    }
     Ok(kinds)
 }
 
@@ -149,6 +159,11 @@ fn jobs<'a>(
                 JobKind::Equilibrium { run, foot } => {
                     let file = format!("{}.toml", run.name);
                     let text = suite.equilibrium_scenario(run, &suite.feet[*foot]);
+                    (file.clone(), text.with_context(|| format!("generating {file}"))?)
+                }
+                JobKind::Trench { run, foot } => {
+                    let file = format!("{}.toml", run.name);
+                    let text = suite.trench_scenario(run, &suite.feet[*foot]);
                     (file.clone(), text.with_context(|| format!("generating {file}"))?)
                 }
             };
@@ -196,31 +211,20 @@ pub fn run_suite(
     let outcomes: Vec<Outcome> = jobs
         .par_iter()
         .map(|job| {
-            let r = &job.resolved;
-            let out = match &job.kind {
-                JobKind::Stroke { soil, foot, slip } => measure_stroke(suite, r, urdf, m, *slip, soils)
-                    .map(|p| Outcome::Stroke(soil.clone(), suite.feet[*foot].name.clone(), p)),
-                JobKind::Static { soil, foot } => measure_static(suite, r, urdf, m, soils)
-                    .map(|p| Outcome::Static(soil.clone(), suite.feet[*foot].name.clone(), p)),
-                JobKind::Dynamics { run, braked } => {
-                    measure_dynamics(suite, run, *braked, r, urdf, m).map(Outcome::Dynamics)
-                }
-                JobKind::Equilibrium { run, .. } => {
-                    equilibrium::measure(suite, run, r, urdf, m, soils).map(Outcome::Equilibrium)
-                }
-            };
+            let out = measure_job(suite, job, urdf, m, soils);
             done();
             out.with_context(|| format!("running {}", job.file))
         })
         .collect::<anyhow::Result<_>>()?;
     let (mut strokes, mut statics, mut dynamics) = (Vec::new(), Vec::new(), Vec::new());
-    let mut equilibria = Vec::new();
+    let (mut equilibria, mut trenches) = (Vec::new(), Vec::new());
     for o in outcomes {
         match o {
             Outcome::Stroke(soil, foot, p) => strokes.push((soil, foot, p)),
             Outcome::Static(soil, foot, p) => statics.push((soil, foot, p)),
             Outcome::Dynamics(d) => dynamics.push(d),
             Outcome::Equilibrium(e) => equilibria.push(e),
+            Outcome::Trench(t) => trenches.push(t),
         }
     }
     let mut curves = Vec::new();
@@ -240,6 +244,7 @@ pub fn run_suite(
             curves.push(static_curve(suite, soil, &foot.name, press.map(|(_, _, p)| p)));
         }
     }
+    curves.extend(trenches.iter().flat_map(|t| trench_curves(suite, t)));
     let mut result = SuiteResult {
         suite: suite.name.clone(),
         self_test: change,
@@ -248,6 +253,7 @@ pub fn run_suite(
         curves,
         dynamics,
         equilibria,
+        trenches,
         scenarios: jobs.into_iter().map(|j| (j.file, j.text)).collect(),
         wall_s: start.elapsed().as_secs_f64(),
         pass: false,
@@ -255,6 +261,28 @@ pub fn run_suite(
     // Every gate's verdict, as `failures` names them.
     result.pass = result.failures().is_empty();
     Ok(result)
+}
+
+/// Runs one job of the suite and measures it.
+fn measure_job(suite: &Suite, job: &Job, urdf: &str, m: Masses, soils: &SoilDb) -> anyhow::Result<Outcome> {
+    let r = &job.resolved;
+    Ok(match &job.kind {
+        JobKind::Stroke { soil, foot, slip } => {
+            let p = measure_stroke(suite, r, urdf, m, *slip, soils)?;
+            Outcome::Stroke(soil.clone(), suite.feet[*foot].name.clone(), p)
+        }
+        JobKind::Static { soil, foot } => {
+            let p = measure_static(suite, r, urdf, m, soils)?;
+            Outcome::Static(soil.clone(), suite.feet[*foot].name.clone(), p)
+        }
+        JobKind::Dynamics { run, braked } => {
+            Outcome::Dynamics(measure_dynamics(suite, run, *braked, r, urdf, m)?)
+        }
+        JobKind::Equilibrium { run, .. } => {
+            Outcome::Equilibrium(equilibrium::measure(suite, run, r, urdf, m, soils)?)
+        }
+        JobKind::Trench { run, .. } => Outcome::Trench(measure_trench(suite, run, r, urdf, m, soils)?),
+    })
 }
 
 /// One driven stroke of the single-leg testbed under `suite`'s protocol (issue 27: the

@@ -43,11 +43,16 @@ pub enum SimMutation {
     /// The face's direction of motion: its elements moving level along the rails whatever the
     /// foot does (as before they followed it); RFT's faces see it, the wedge's does not.
     LevelFaceMotion,
+    /// The face's strips on the undisturbed surface: their depth and the profile ahead read
+    /// from the surface as it was before any foot, not the deformed one (a trench or a berm
+    /// unseen; the flanks unchanged). On fresh soil without a berm nothing changes: only a
+    /// stroke into an earlier trench can see it.
+    FaceOnUndisturbedSurface,
 }
 
 impl SimMutation {
     /// Every mutation, with the name `validate --mutate` takes.
-    pub const ALL: [(SimMutation, &'static str); 13] = [
+    pub const ALL: [(SimMutation, &'static str); 14] = [
         (SimMutation::UnscaledShearModulus, "unscaled_shear_modulus"),
         (SimMutation::BekkerExponent, "bekker_exponent"),
         (SimMutation::RakePlus10, "rake_plus_10"),
@@ -61,6 +66,10 @@ impl SimMutation {
         (SimMutation::ExcavationOfWholeDepth, "excavation_of_whole_depth"),
         (SimMutation::YieldAtFirstTouch, "yield_at_first_touch"),
         (SimMutation::LevelFaceMotion, "level_face_motion"),
+        (
+            SimMutation::FaceOnUndisturbedSurface,
+            "face_on_undisturbed_surface",
+        ),
     ];
 
     /// The mutation named `name` ([`SimMutation::ALL`]).
@@ -122,6 +131,10 @@ impl SimMutation {
             },
             SimMutation::LevelFaceMotion => LawEdits {
                 level_face_motion: true,
+                ..none
+            },
+            SimMutation::FaceOnUndisturbedSurface => LawEdits {
+                face_on_undisturbed_surface: true,
                 ..none
             },
         }

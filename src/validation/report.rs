@@ -43,6 +43,7 @@ pub fn markdown(r: &SuiteResult) -> String {
     volume_line(&mut s, r);
     dynamics_table(&mut s, r);
     equilibria_table(&mut s, r);
+    trench_table(&mut s, r);
     let failures = r.failures();
     if !failures.is_empty() {
         let _ = writeln!(s, "\nOutside tolerance: {}.", failures.join(", "));
@@ -162,14 +163,20 @@ fn chart(c: &Curve) -> Chart {
         CurveKind::FaceFlat => (1.0, "N", "the face's Fd + Ff"),
         CurveKind::FaceRft => (1.0, "N", "the face's thrust (RFT element law)"),
         CurveKind::SoleLaw => (1.0, "N", "the sole's own normal force"),
+        CurveKind::TrenchFace => (1.0, "N", "the face's Fd + Ff in the trench"),
+        CurveKind::TrenchSoleLaw => (1.0, "N", "the sole's own normal force in the trench"),
     };
     let (model, predicted) = match c.kind {
         CurveKind::StaticSinkage => ("(none)", "Bekker z0 at the F/T sensor's load"),
         CurveKind::FaceFlat => ("(none)", "LPTPT's Fd + Ff at the measured sinkage"),
         CurveKind::FaceRft => ("(none)", "analytic RFT face at the measured sinkage"),
-        CurveKind::SoleLaw => (
+        CurveKind::SoleLaw | CurveKind::TrenchSoleLaw => (
             "(none)",
             "the nodes' laws integrated along the sole's recorded motion",
+        ),
+        CurveKind::TrenchFace => (
+            "(none)",
+            "LPTPT's Fd at the face's depth below the trench's floor, Ff at the sinkage",
         ),
         CurveKind::ForceSlip => (
             "LPTPT Ho + Fd + Fa + Ff at the nominal load and Lyasko sinkage",
@@ -263,26 +270,78 @@ fn models_table(s: &mut String, r: &SuiteResult) {
     }
 }
 
-/// The soil's volume balance over the strokes (G1's conservation, gated at every stroke).
+/// The soil's volume balance over the strokes and the trench runs (G1's conservation, gated at
+/// every one).
 fn volume_line(s: &mut String, r: &SuiteResult) {
-    if r.strokes.is_empty() {
+    if r.strokes.is_empty() && r.trenches.is_empty() {
         return;
     }
-    // (a NaN is the worst)
-    let worst = (r.strokes.iter().map(|(_, _, p)| p.volume_imbalance.abs()))
-        .fold(0.0, |w: f64, x| if x.is_nan() || x > w { x } else { w });
-    let lost = r.strokes.iter().filter(|(_, _, p)| !p.volume_kept()).count();
+    let points = (r.strokes.iter().map(|(_, _, p)| p)).chain(r.trenches.iter().map(|t| &t.second));
+    let (mut worst, mut lost, mut runs) = (0.0_f64, 0, 0);
+    for p in points {
+        let x = p.volume_imbalance.abs();
+        // (a NaN is the worst)
+        if x.is_nan() || x > worst {
+            worst = x;
+        }
+        lost += usize::from(!p.volume_kept());
+        runs += 1;
+    }
     let _ = writeln!(
         s,
-        "\nVolume: the soil moved onto nodes against the soil taken to move it, worst |imbalance| {worst:.1e} of the moved volume over {} strokes (tolerance {:.0e}): {}.",
+        "\nVolume: the soil moved onto nodes against the soil taken to move it, worst |imbalance| {worst:.1e} of the moved volume over {} strokes and {} trench runs (tolerance {:.0e}): {}.",
         r.strokes.len(),
+        runs - r.strokes.len(),
         super::results::VOLUME_TOLERANCE,
         if lost == 0 {
             "kept".to_string()
         } else {
-            format!("{lost} strokes FAILED")
+            format!("{lost} runs FAILED")
         }
     );
+}
+
+/// The strokes into the previous stroke's trench: each push's sinkage and face beside LPTPT's
+/// (at the sole's sinkage, as the paper would take it), and the second push's draught against
+/// LPTPT's at its depth below the trench's floor (the trench-face curve).
+fn trench_table(s: &mut String, r: &SuiteResult) {
+    if r.trenches.is_empty() {
+        return;
+    }
+    s.push_str("\n| trench run | soil / foot | push | slip | sinkage [mm] | floor ahead [mm] | face depth: replayed / simulated [mm] | simulated Fd [N] | LPTPT Fd at the sinkage [N] | LPTPT Fd at the face's depth [N] | simulated / LPTPT Ff [N] | simulated / LPTPT total [N] | load cell [N] |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let gap = |a: f64, b: f64| format!("{b:.4} ({:+.1} %)", 100.0 * (a / b - 1.0));
+    for t in &r.trenches {
+        for (push, p) in [("1: fresh soil", &t.first), ("2: into the trench", &t.second)] {
+            let (c, sim) = (&p.predicted_components_n, &p.simulated_components_n);
+            let (floor, depth, at_depth) = if std::ptr::eq(p, &t.second) {
+                (
+                    format!("{:.3}", t.floor_m * 1e3),
+                    format!("{:.3}", t.face_depth_below_floor_m * 1e3),
+                    gap(sim[1], t.predicted_fd_n),
+                )
+            } else {
+                ("0".into(), "–".into(), "–".into())
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} / {} | {push} | {:.3} | {:.3} | {floor} | {depth} / {:.3} | {:.4} | {} | {at_depth} | {:.4} / {:.4} | {:.4} / {:.4} | {:.4} |",
+                t.name,
+                t.soil,
+                t.foot,
+                p.slip,
+                p.sinkage_m * 1e3,
+                p.face_depth_m * 1e3,
+                sim[1],
+                gap(sim[1], c[1]),
+                sim[3],
+                c[3],
+                p.force_n,
+                p.predicted_force_n,
+                p.load_cell_n
+            );
+        }
+    }
 }
 
 /// File-name form of a curve.

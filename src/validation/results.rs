@@ -97,6 +97,16 @@ pub enum CurveKind {
     /// integrated along the sole's recorded motion ([`super::sole_law`]): a consistency check
     /// of the sole's discretisation and laws, the excavation's included, not a validation.
     SoleLaw,
+    /// A trench run's second push ([`TrenchPoint`]): the simulated face's Fd against LPTPT's
+    /// Fd at the face's depth below the trench's floor (from the sole's replay): the
+    /// flat-surface limit with the surface ahead lowered to the floor (a consistency check of
+    /// the face reading the deformed surface). The flanks, which read the surface beside the
+    /// foot, are left out: beside a trench of the foot's width that is soil no foot touched,
+    /// where they are Jáky's at the sinkage as on fresh soil.
+    TrenchFace,
+    /// A trench run's second push: the sole's own normal force against its laws replayed along
+    /// the whole recorded motion, the first push's compaction included (a consistency check).
+    TrenchSoleLaw,
 }
 
 impl CurveKind {
@@ -109,6 +119,8 @@ impl CurveKind {
             CurveKind::FaceFlat => "face",
             CurveKind::FaceRft => "face-rft",
             CurveKind::SoleLaw => "sole-law",
+            CurveKind::TrenchFace => "trench-face",
+            CurveKind::TrenchSoleLaw => "trench-sole-law",
         }
     }
 }
@@ -165,6 +177,29 @@ pub struct StrokePoint {
     pub rft: RftPoint,
     /// Wall-clock time of the run [s].
     pub wall_s: f64,
+}
+
+/// A stroke into the previous stroke's trench ([`super::TrenchRun`]): both pushes measured as
+/// the suite's strokes are, and the trench's floor ahead of the second push's face.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrenchPoint {
+    /// The run's name.
+    pub name: String,
+    /// Soil id.
+    pub soil: String,
+    /// Foot name.
+    pub foot: String,
+    /// The first push, into fresh soil.
+    pub first: StrokePoint,
+    /// The second push, into the first's trench.
+    pub second: StrokePoint,
+    /// The trench's floor just beyond the loaded face's edge in the second window, below the
+    /// undisturbed surface, as the sole's laws replayed along its recorded motion left it [m].
+    pub floor_m: f64,
+    /// The loaded face's edge below that floor over the second window [m].
+    pub face_depth_below_floor_m: f64,
+    /// LPTPT's Fd at `face_depth_below_floor_m` [N].
+    pub predicted_fd_n: f64,
 }
 
 /// `model/`'s analytic RFT at a stroke's measured sinkage and the model's stepping angle: the
@@ -345,6 +380,8 @@ pub struct SuiteResult {
     pub dynamics: Vec<DynamicsCheck>,
     /// Strokes with a free or braked carriage against LPTPT's equilibrium slip.
     pub equilibria: Vec<EquilibriumCheck>,
+    /// Strokes into the previous stroke's trench.
+    pub trenches: Vec<TrenchPoint>,
     /// The generated scenario files: (file name, text).
     #[serde(skip)]
     pub scenarios: Vec<(String, String)>,
@@ -384,6 +421,8 @@ impl SuiteResult {
         f.extend(equilibria.map(|e| format!("{} (equilibrium)", e.name)));
         let lost = self.strokes.iter().filter(|(_, _, p)| !p.volume_kept());
         f.extend(lost.map(|(s, foot, p)| format!("{s} / {foot} / slip {:.2} (volume)", p.slip_set)));
+        let lost = self.trenches.iter().filter(|t| !t.second.volume_kept());
+        f.extend(lost.map(|t| format!("{} (trench volume)", t.name)));
         f
     }
 }

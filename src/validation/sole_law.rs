@@ -89,6 +89,22 @@ impl SoleLine {
     }
 }
 
+impl SoleLine {
+    /// The surface the replayed nodes left at `x` [m] along the strip nearest the sole's
+    /// centre line [m, up from the undisturbed surface]; 0 where the line has no node.
+    pub fn surface_at(&self, x: f64) -> f64 {
+        let nearest = (self.strips.iter().enumerate())
+            .min_by(|a, b| a.1.0.abs().total_cmp(&b.1.0.abs()))
+            .map_or(0, |(k, _)| k);
+        let (first, nodes) = &self.lines[nearest];
+        let k = (x / LINE_SPACING).round() as i64 - first;
+        usize::try_from(k)
+            .ok()
+            .and_then(|k| nodes.get(k))
+            .map_or(0.0, |(n, _)| n.surface())
+    }
+}
+
 /// One strip's sole this step: the sole's base, the strip's centre on the sole, its half
 /// extent along X [m], the sole's normal and its direction over X.
 struct Strip {
@@ -194,6 +210,36 @@ mod tests {
             let got = press(&mut SoleLine::new(laws(0.0), foot), 0.004);
             let want = 2e6 * 0.004f64.powf(1.1) * foot.area();
             assert!((got / want - 1.0).abs() < tol, "{foot:?}: {got} {want}");
+        }
+    }
+
+    // The surface the replayed nodes leave: pressed 4 mm and lifted, a level sole leaves its
+    // footprint at the nodes' plastic sinkage, z less the elastic σ/K_e, under its length (both
+    // shapes: a disc's nearest strip to its centre line); beside it and where the line has no
+    // node the surface is the undisturbed one.
+    #[test]
+    fn a_lifted_sole_leaves_its_footprint_on_the_line() {
+        let rect = FootShape::Rectangle {
+            length: 0.010,
+            width: 0.0125,
+        };
+        for foot in [rect, FootShape::Circle { radius: 0.005 }] {
+            let law = laws(0.0);
+            let mut line = SoleLine::new(law, foot);
+            press(&mut line, 0.004);
+            line.step(DVec3::new(0.0, 0.0, 0.01), DQuat::IDENTITY);
+            let sigma = law.bekker_k * 0.004f64.powf(law.bekker_n);
+            let want = -(0.004 - sigma / law.elastic_modulus);
+            for x in [-0.0049, -0.002, 0.0, 0.0031, 0.0049] {
+                let got = line.surface_at(x);
+                assert!(
+                    (got / want - 1.0).abs() < 1e-9,
+                    "{foot:?} at {x}: {got} vs {want}"
+                );
+            }
+            for x in [-0.0052, 0.0051, 0.5, -3.0] {
+                assert_eq!(line.surface_at(x), 0.0, "{foot:?} at {x}");
+            }
         }
     }
 

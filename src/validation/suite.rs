@@ -43,6 +43,9 @@ pub struct Suite {
     /// Strokes with a free or braked carriage, whose slip is an outcome (G3's equilibria).
     #[serde(default)]
     pub equilibrium: Vec<EquilibriumRun>,
+    /// Strokes into the trench the stroke before dug.
+    #[serde(default)]
+    pub trench: Vec<TrenchRun>,
     /// Sensor settings passed to every scenario (the scenario's `[sensors]` keys).
     #[serde(default)]
     pub sensors: Option<toml::Table>,
@@ -76,6 +79,12 @@ pub struct Tolerances {
     /// integrated along its recorded motion ([`super::sole_law`]), at every stroke, > 0.
     /// Absent: reported, not gated.
     pub sole_law: Option<f64>,
+    /// Largest relative error of the simulated face's Fd in a trench run's second push against
+    /// LPTPT's Fd at the face's depth below the trench's floor, > 0: the flat-surface limit
+    /// with the surface ahead lowered to the floor, the floor where the sole's recorded poses
+    /// left it (its laws replayed along them), not read from the simulated field. Absent:
+    /// reported, not gated.
+    pub trench_face: Option<f64>,
 
     /// Relative error of a free or slipping braked carriage's acceleration, > 0.
     pub acceleration: f64,
@@ -259,6 +268,39 @@ pub struct EquilibriumRun {
     pub gated: bool,
 }
 
+/// A stroke into the previous stroke's trench (issue 26): the suite's stroke at `slip`, then
+/// the foot lifted, swung back to the start angle and placed again, and pushed a second time.
+/// The carriage moves on by (1 − i) of the first push's travel, so at a high slip the second
+/// footprint lands a little ahead of the first and slides back along its trench: the window of
+/// the second push (the stroke's window, one gait cycle later) is inside it.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrenchRun {
+    /// Label in the report.
+    pub name: String,
+    /// Soil id.
+    pub soil: String,
+    /// The name of one of the suite's `[[foot]]` (one trench run per soil and foot).
+    pub foot: String,
+    /// Carriage slip of both pushes, in [0.6, 1): lower, the second window is not in the first
+    /// push's trench (measured: the run fails, naming the step, if its face is not below the
+    /// trench's floor at every step of the window).
+    pub slip: f64,
+    /// How far the servo lifts the foot between the pushes [mm], in (0, 100]: it must clear
+    /// the sinkage.
+    #[serde(default = "default_trench_lift")]
+    pub lift_mm: f64,
+}
+
+fn default_trench_lift() -> f64 {
+    30.0
+}
+
+/// The lift's and the placing descent's speed of a trench run [mm/s] (the scenario's default).
+pub const TRENCH_LIFT_RATE_MM_S: f64 = 50.0;
+/// The swing's hip rate of a trench run [°/s] (the scenario's default).
+pub const TRENCH_SWING_RATE_DEG_S: f64 = 30.0;
+
 impl Suite {
     /// Parses a suite; TOML errors name the file, line and key.
     pub fn parse(file: &str, text: &str) -> Result<Suite, DataError> {
@@ -289,6 +331,9 @@ impl Suite {
         }
         if let Some(f) = t.face_flat {
             check_positive("tolerances.face_flat", f)?;
+        }
+        if let Some(f) = t.trench_face {
+            check_positive("tolerances.trench_face", f)?;
         }
         let domain = t.force_domain_min_slip;
         crate::terramech::error::check_range(
@@ -329,6 +374,7 @@ impl Suite {
             ));
         }
         self.validate_equilibria()?;
+        self.validate_trenches()?;
         for r in &self.braked {
             if r.brake_force_n.is_none() {
                 return Err(ParamError::new(
@@ -355,6 +401,7 @@ impl Suite {
         let runs = self.free.iter().map(|r| ("free", &r.name));
         let runs = runs.chain(self.braked.iter().map(|r| ("braked", &r.name)));
         let runs = runs.chain(self.equilibrium.iter().map(|r| ("equilibrium", &r.name)));
+        let runs = runs.chain(self.trench.iter().map(|r| ("trench", &r.name)));
         for (k, (table, name)) in runs.enumerate() {
             check_file_stem(&format!("{table} run {k}: name"), name)?;
         }
@@ -382,20 +429,57 @@ impl Suite {
                     ),
                 ));
             }
-            if !self.feet.iter().any(|f| f.name == e.foot) {
-                let names: Vec<&str> = self.feet.iter().map(|f| f.name.as_str()).collect();
+            self.check_foot(field("foot"), &e.foot)?;
+        }
+        Ok(())
+    }
+
+    /// Checks that `foot` names a `[[foot]]` of the suite (`field` names the key).
+    fn check_foot(&self, field: String, foot: &str) -> Result<(), ParamError> {
+        if self.feet.iter().any(|f| f.name == foot) {
+            return Ok(());
+        }
+        let names: Vec<&str> = self.feet.iter().map(|f| f.name.as_str()).collect();
+        Err(ParamError::new(
+            field,
+            f64::NAN,
+            format!("'{foot}' is not a [[foot]] of the suite ({})", names.join(", ")),
+        ))
+    }
+
+    /// Checks the trench runs: slip, lift, a foot of the suite, one run per soil and foot.
+    fn validate_trenches(&self) -> Result<(), ParamError> {
+        for (k, r) in self.trench.iter().enumerate() {
+            let field = |f: &str| format!("trench[{k}] '{}'.{f}", r.name);
+            check_range(&field("slip"), r.slip, 0.6, false, 1.0, true)?;
+            check_range(&field("lift_mm"), r.lift_mm, 0.0, true, 100.0, false)?;
+            self.check_foot(field("foot"), &r.foot)?;
+            if self.trench[..k]
+                .iter()
+                .any(|o| o.soil == r.soil && o.foot == r.foot)
+            {
                 return Err(ParamError::new(
                     field("foot"),
                     f64::NAN,
                     format!(
-                        "'{}' is not a [[foot]] of the suite ({})",
-                        e.foot,
-                        names.join(", ")
+                        "'{}' on '{}' a second time: one trench run per soil and foot",
+                        r.foot, r.soil
                     ),
                 ));
             }
         }
         Ok(())
+    }
+
+    /// The length of one gait cycle of a trench run lifting `lift_mm` [s]: load (the settle),
+    /// push, lift, swing back, place (the testbed's schedule, `GaitCycle::period`).
+    pub fn trench_period(&self, lift_mm: f64) -> f64 {
+        let s = &self.stroke;
+        let sweep = s.hip_end_deg - s.hip_start_deg;
+        s.settle_s
+            + sweep / s.hip_rate_deg_s
+            + 2.0 * lift_mm / TRENCH_LIFT_RATE_MM_S
+            + sweep / TRENCH_SWING_RATE_DEG_S
     }
 
     /// Time from the start of the run at which the hip reaches `angle_deg` in the sweep [s].

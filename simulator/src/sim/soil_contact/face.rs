@@ -105,6 +105,8 @@ pub struct FaceLaws {
     rake_max: f64,
     /// The leading face's element law.
     law: FaceLaw,
+    /// G4's strips reading the undisturbed surface ([`LawEdits::face_on_undisturbed_surface`](super::LawEdits)).
+    undisturbed: bool,
 }
 
 /// The leading face's element law.
@@ -245,6 +247,7 @@ impl FaceLaws {
             rake_min,
             rake_max: limit.max(90.0).to_radians(),
             law: FaceLaw::Wedge,
+            undisturbed: false,
         })
     }
 
@@ -263,6 +266,13 @@ impl FaceLaws {
             FaceLaw::Wedge => {}
         }
         self.flank_scale = if no_flanks { 0.0 } else { 1.0 };
+        self
+    }
+
+    /// The laws with G4's strips reading their depth and profile from the undisturbed surface
+    /// when `undisturbed` (neutral: false).
+    pub fn on_undisturbed_surface(mut self, undisturbed: bool) -> FaceLaws {
+        self.undisturbed = undisturbed;
         self
     }
 
@@ -359,7 +369,12 @@ impl FaceLaws {
             while first <= 0.5 * h * (1.0 + 1e-9) || !self.beyond(sole, (i_edge + step) as f64 * h, y, h) {
                 (i_edge, first) = (i_edge + step, first + h);
             }
-            let depth = field.surface(i_edge + step, j) - tip;
+            let surface = if self.undisturbed {
+                0.0
+            } else {
+                field.surface(i_edge + step, j)
+            };
+            let depth = surface - tip;
             if depth > 0.0 {
                 f(&Strip {
                     width,
@@ -384,7 +399,11 @@ impl FaceLaws {
         let mut tiles = TileMemo::default();
         self.for_each_strip(field, sole, side, |st| {
             let count = ((SAMPLE_DEPTHS * st.depth / h).ceil() as usize + 2).min(MAX_SAMPLES);
-            field.surface_row_memo(&mut tiles, st.j, st.beyond, st.step, &mut buffer[..count]);
+            if self.undisturbed {
+                buffer[..count].fill(0.0);
+            } else {
+                field.surface_row_memo(&mut tiles, st.j, st.beyond, st.step, &mut buffer[..count]);
+            }
             for v in &mut buffer[..count] {
                 *v -= st.tip;
             }
@@ -639,6 +658,42 @@ mod tests {
         assert!(pile > 1.2 * flat, "{pile} vs {flat}");
         let far = fd(&shaped(1e-3, x_edge - 0.15, |_| 0.003));
         assert!((far / flat - 1.0).abs() < 1e-9, "{far} vs {flat}");
+    }
+
+    // G4's face on the undisturbed surface: in a trench whose floor is 6 mm below the surface
+    // (the whole width, ahead of a sole 10 mm down) the face carries Reece's Fd at 4 mm; with
+    // the edit, Reece's at the whole 10 mm, as on fresh soil; on fresh soil the edit changes
+    // nothing. The flanks read the surface beside the foot either way.
+    #[test]
+    fn the_undisturbed_surface_edit_makes_the_face_blind_to_a_trench() {
+        let (s, l, g) = (soil("lunar-lrv-soil"), leg("safer-1"), gravity::MOON);
+        let laws = FaceLaws::new(&s, &l, g).unwrap();
+        let blind = laws.clone().on_undisturbed_surface(true);
+        let model = LegModel::new(&s, &l, g, FRAC_PI_2, &ModelOptions::default()).unwrap();
+        let reece = |z: f64| model.forces(1.0, 0.0, z, 0.0).draught_fd;
+        let sole = level(&l, 0.01);
+        let x_edge = sole.base.x - sole.half_length;
+        let trench = shaped(1e-3, x_edge, |_| -0.006);
+        let fresh = HeightField::new(1e-3);
+        let fd = |laws: &FaceLaws, f: &HeightField| laws.passive(f, &sole, 1.0, FRAC_PI_2, 0.0);
+        let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+        let (seen, unseen) = (fd(&laws, &trench), fd(&blind, &trench));
+        assert!(
+            rel(seen.fd, reece(0.004)) < 1e-6,
+            "{} vs {}",
+            seen.fd,
+            reece(0.004)
+        );
+        assert!(rel(seen.depth, 0.004) < 1e-9, "{}", seen.depth);
+        assert!(
+            rel(unseen.fd, reece(0.01)) < 1e-6,
+            "{} vs {}",
+            unseen.fd,
+            reece(0.01)
+        );
+        assert!(rel(unseen.depth, 0.01) < 1e-9, "{}", unseen.depth);
+        assert_eq!(unseen.ff, seen.ff);
+        assert_eq!(fd(&blind, &fresh), fd(&laws, &fresh));
     }
 
     // The rake past 90° (the leg leaning over the soil it pushes): Fd rises with the rake from

@@ -39,6 +39,9 @@ pub struct LawEdits {
     pub yield_at_first_touch: bool,
     /// The face's elements move level along the rails, whatever the foot's motion.
     pub level_face_motion: bool,
+    /// The face's strips read their depth and the profile ahead from the undisturbed surface,
+    /// not the deformed one (a trench or berm unseen; the flanks unchanged).
+    pub face_on_undisturbed_surface: bool,
 }
 
 impl LawEdits {
@@ -57,6 +60,7 @@ impl LawEdits {
         excavate_whole_depth: false,
         yield_at_first_touch: false,
         level_face_motion: false,
+        face_on_undisturbed_surface: false,
     };
 }
 
@@ -210,7 +214,8 @@ impl ContactModel {
                     e.wedge_weight_factor,
                     e.no_flank_friction,
                     e.face_width_from_length,
-                ),
+                )
+                .on_undisturbed_surface(e.face_on_undisturbed_surface),
             rake_offset: e.rake_offset,
             flow: self.bulldozing_flow,
             lose_moved: e.moved_soil_lost,

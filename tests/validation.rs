@@ -28,6 +28,10 @@ fn small_suite() -> String {
     v.insert("braked".into(), toml::Value::Array(vec![]));
     let free = v["free"].as_array().unwrap()[..1].to_vec();
     v.insert("free".into(), toml::Value::Array(free));
+    // The trench run of its soil and foot.
+    let trench = v["trench"].as_array().unwrap()[..1].to_vec();
+    assert_eq!(trench[0]["soil"].as_str(), Some("viking-vl1"));
+    v.insert("trench".into(), toml::Value::Array(trench));
     toml::to_string(&v).unwrap()
 }
 
@@ -60,8 +64,8 @@ fn held_equilibrium_is_lptpt_at_slip_1(
 }
 
 /// The trench run of a report: its second face's draught is LPTPT's Fd at the face's depth
-/// below the trench's floor (recomputed here from the JSON alone), within the 2 % it is gated
-/// at, and far under LPTPT's at the sole's whole sinkage; its flanks, beside the trench on soil
+/// below the trench's floor (recomputed here from the JSON alone), within the 3 % it is gated
+/// at (VL1: within 1 % here; measured 0.04 %), and far under LPTPT's at the sole's whole sinkage; its flanks, beside the trench on soil
 /// no foot touched, are LPTPT's Ff at the sinkage; the floor the sole's replay found is the
 /// first push's footprint, and the face's depth below it is the simulated field's (two
 /// reckonings of the same trench, one from the recorded poses, one from the height field).
@@ -92,7 +96,7 @@ fn the_trench_is_lptpt_at_the_faces_depth_below_its_floor(
     let want = forces(depth).draught_fd;
     assert!((want - f(t, "predicted_fd_n")).abs() < 1e-9, "{t}");
     let part = |p: &serde_json::Value, k: usize| p["simulated_components_n"][k].as_f64().unwrap();
-    assert!((part(second, 1) / want - 1.0).abs() < 0.02, "{t}");
+    assert!((part(second, 1) / want - 1.0).abs() < 0.01, "{t}");
     let at_sinkage = forces(f(second, "sinkage_m"));
     assert!(part(second, 1) < 0.5 * at_sinkage.draught_fd, "{t}");
     assert!(
@@ -568,19 +572,49 @@ fn the_volume_gate_fails_with_the_moved_soil_lost() {
     assert!(!stderr.contains("suite 'rft' FAILED"), "{stderr}");
 }
 
+// The trench gate holds only on a flat floor: at slip 0.7 the second window lies where the
+// first push was still sinking, its floor falling 25 % of the face's depth over three depths
+// ahead (against 5 %), and the run fails, naming the fall (the face there is 14 % under the
+// flat floor's Fd on VL2: the gate would fail correct code for the wrong reason).
+#[test]
+fn a_trench_off_its_flat_floor_fails_naming_the_fall() {
+    let tmp = common::temp_dir();
+    let suite = tmp.path().join("sloped.toml");
+    let text = small_suite().replacen("slip = 0.9\n", "slip = 0.7\n", 1);
+    assert_ne!(text, small_suite());
+    std::fs::write(&suite, text).unwrap();
+    let out = cli(&["validate", suite.to_str().unwrap(), "--quiet"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let verdict = failed_line(&stderr);
+    assert!(
+        verdict.contains("trench_vl1 (trench floor not flat: falls 2"),
+        "{stderr}"
+    );
+}
+
 // G4: the face's strips reading the undisturbed surface, not the deformed one. On fresh soil
 // at flow 0 the surface ahead of the face is the undisturbed one (but for the edge cells'
 // partial compaction: every curve of the default suite moves by 0.6 % or less), so no stroke
-// into fresh soil can see it; the trench run can: its second face, 2.2 mm below the trench's
-// floor, carries LPTPT's Fd at the sole's whole 14.3 mm, 554 % over its law at its depth
-// against 2 %. Only the trench's face gate fails.
+// into fresh soil can see it; the trench runs can: SAFER-1's second face on VL1, 2.2 mm below
+// the trench's floor, carries LPTPT's Fd at the sole's whole 14.3 mm, 554 % over its law at its
+// depth against 3 % (the four runs +554 to +835 %). Only the trench runs fail.
 #[test]
 fn the_trench_gate_fails_with_the_face_on_the_undisturbed_surface() {
     let (code, stderr) = mutated("face_on_undisturbed_surface");
     assert_eq!(code, Some(1), "{stderr}");
     let verdict = suite_verdict(&stderr, "default");
     let failed: Vec<&str> = verdict.split_once("FAILED: ").unwrap().1.split(", ").collect();
-    assert_eq!(failed, ["viking-vl1 / safer-1 / trench-face"], "{stderr}");
+    assert_eq!(
+        failed,
+        [
+            "viking-vl1 / safer-1 / trench-face",
+            "viking-vl2 / safer-1 / trench-face",
+            "lunar-lrv-soil / safer-1 / trench-face",
+            "wong-dry-sand-lll / disc-r8 / trench-face",
+        ],
+        "{stderr}"
+    );
     for suite in ["moved_soil", "rft", "rft3d"] {
         assert!(suite_verdict(&stderr, suite).is_empty(), "{suite}: {stderr}");
     }
@@ -615,12 +649,12 @@ fn bad_suites_are_exit_2_errors_naming_the_field() {
             "tolerances.face_flat",
         ),
         (
-            base.replace("trench_face = 0.02", "trench_face = 0.0"),
+            base.replace("trench_face = 0.03", "trench_face = 0.0"),
             "tolerances.trench_face",
         ),
         // A trench run's second window is in the first's trench only at a high slip.
         (
-            base.replace("slip = 0.9\n", "slip = 0.3\n"),
+            base.replacen("slip = 0.9\n", "slip = 0.3\n", 1),
             "trench[0] 'trench_vl1'.slip = 0.3",
         ),
         (

@@ -233,7 +233,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<Output> {
     let mut text = String::new();
     let mut pass = true;
     for (s, source) in suites.iter().zip(&sources) {
-        let dynamics = s.free.len() + s.braked.len() + s.equilibrium.len();
+        let dynamics = s.free.len() + s.braked.len() + s.equilibrium.len() + s.trench.len();
         let runs = s.soils.len() * s.feet.len() * (s.slips.len() + 1) + dynamics;
         let bar = super::progress_bar(runs as u64, a.quiet);
         bar.set_message(format!("suite {}", s.name));

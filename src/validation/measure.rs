@@ -7,7 +7,9 @@ use anyhow::Context;
 
 use super::sole_law::{LINE_SPACING, SoleLine};
 use super::suite::{DynamicsRun, TrenchRun};
-use super::{DynamicsCheck, DynamicsKind, RftPoint, StrokePoint, Suite, TrenchPoint, model_soil};
+use super::{
+    DynamicsCheck, DynamicsKind, FLOOR_REACH, RftPoint, StrokePoint, Suite, TrenchPoint, model_soil,
+};
 use crate::data::{SoilDb, SoilRecord};
 use crate::readings::{Capture, Masses, Window, acceleration, capture_run, leg_state, slope, window_mean};
 use crate::sim::math::{DQuat, DVec3};
@@ -113,7 +115,7 @@ pub(super) fn measure_trench(
         stroke_point(r, run.slip, soils, parts, &first)?,
         stroke_point(r, run.slip, soils, parts, &second)?,
     );
-    let (depth, floor) = trench_floor(run, &sole, (t0, t1))?;
+    let [depth, floor, drop] = trench_floor(run, &sole, (t0, t1))?;
     let state = LegState {
         sinkage: depth,
         ..leg_state(&second, r, second.slip)
@@ -126,24 +128,22 @@ pub(super) fn measure_trench(
         foot: run.foot.clone(),
         face_depth_below_floor_m: depth,
         floor_m: floor,
+        floor_drop_m: drop,
         predicted_fd_n: at_depth.forces.draught_fd,
         first,
         second: second_point,
     })
 }
 
-/// The loaded face's mean depth below the trench's floor and the floor's mean depth [m] over
-/// the window (t0, t1) [s], from the sole's replay; an error unless the face is below a floor
-/// at every step of it (the face on fresh soil ahead of the trench, or above its floor, is no
-/// stroke into the trench: a slip too low for the suite's stroke).
-fn trench_floor(
-    run: &TrenchRun,
-    sole: &[(f64, [f64; 4])],
-    (t0, t1): (f64, f64),
-) -> anyhow::Result<(f64, f64)> {
+/// The loaded face's mean depth below the trench's floor, the floor's mean depth, and how much
+/// deeper the floor lies [`FLOOR_REACH`] face depths ahead [m], over the window (t0, t1) [s],
+/// from the sole's replay; an error unless the face is below a floor at every step of it (the
+/// face on fresh soil ahead of the trench, or above its floor, is no stroke into the trench: a
+/// slip too low for the suite's stroke).
+fn trench_floor(run: &TrenchRun, sole: &[(f64, [f64; 5])], (t0, t1): (f64, f64)) -> anyhow::Result<[f64; 3]> {
     let window = sole.iter().filter(|(t, _)| (t0..=t1).contains(t));
-    let (mut n, mut depth, mut floor) = (0usize, 0.0, 0.0);
-    for (t, [_, _, d, f]) in window {
+    let (mut n, mut sum) = (0usize, [0.0; 3]);
+    for (t, [_, _, d, f, far]) in window {
         if *f <= 0.0 || *d <= 0.0 {
             anyhow::bail!(
                 "trench run '{}': at {t:.3} s the second push's face is not below the first push's trench floor (floor {:.3} mm, face {:.3} mm below it): raise its slip",
@@ -152,7 +152,8 @@ fn trench_floor(
                 d * 1e3
             );
         }
-        (n, depth, floor) = (n + 1, depth + d, floor + f);
+        n += 1;
+        sum = [sum[0] + d, sum[1] + f, sum[2] + far - f];
     }
     if n == 0 {
         anyhow::bail!(
@@ -160,7 +161,7 @@ fn trench_floor(
             run.name
         );
     }
-    Ok((depth / n as f64, floor / n as f64))
+    Ok(sum.map(|s| s / n as f64))
 }
 
 /// One stroke's point over the window `w` of its run (`summary`, `capture`, and the sole's
@@ -169,7 +170,7 @@ fn stroke_point(
     r: &ResolvedScenario,
     slip_set: f64,
     soils: &SoilDb,
-    (summary, capture, sole): (&RunSummary, &Capture, &[(f64, [f64; 4])]),
+    (summary, capture, sole): (&RunSummary, &Capture, &[(f64, [f64; 5])]),
     w: &Window,
 ) -> anyhow::Result<StrokePoint> {
     let model = &r.contact;
@@ -221,7 +222,8 @@ fn stroke_point(
 
 /// (t, [the sole's own vertical force, the nodes' laws along its recorded motion [N], the
 /// loaded face's depth below the replayed surface ahead of it, that surface's depth below the
-/// undisturbed one [m]]) at every recorded step of the run, the laws those of the soil's
+/// undisturbed one, and its depth [`FLOOR_REACH`] face depths further ahead [m]]) at every
+/// recorded step of the run, the laws those of the soil's
 /// record, unedited (whatever the simulated soil's perturbation or mutation). The depth is the
 /// sole's edge on the side the face's force acts (its parts' sum's sign) below the surface
 /// the replayed nodes left just beyond it: in a trench, the face's depth below its floor,
@@ -231,7 +233,7 @@ fn sole_against_its_law(
     soil: &Soil,
     r: &ResolvedScenario,
     capture: &Capture,
-) -> anyhow::Result<Vec<(f64, [f64; 4])>> {
+) -> anyhow::Result<Vec<(f64, [f64; 5])>> {
     let reference = ContactModel {
         soil: soil.clone(),
         edits: LawEdits::NONE,
@@ -253,7 +255,9 @@ fn sole_against_its_law(
             };
             let edge = face_point(base, rotation, foot, side, 0.0);
             let ahead = line.surface_at(edge.x - side * LINE_SPACING);
-            (t, [normal, law, ahead - edge.z, -ahead])
+            let reach = LINE_SPACING + FLOOR_REACH * (ahead - edge.z).max(0.0);
+            let far = line.surface_at(edge.x - side * reach);
+            (t, [normal, law, ahead - edge.z, -ahead, -far])
         })
         .collect())
 }

@@ -308,7 +308,7 @@ fn trench_table(s: &mut String, r: &SuiteResult) {
     if r.trenches.is_empty() {
         return;
     }
-    s.push_str("\n| trench run | soil / foot | push | slip | sinkage [mm] | floor ahead [mm] | face depth: replayed / simulated [mm] | simulated Fd [N] | LPTPT Fd at the sinkage [N] | LPTPT Fd at the face's depth [N] | simulated / LPTPT Ff [N] | simulated / LPTPT total [N] | load cell [N] |\n");
+    s.push_str(&format!("\n| trench run | soil / foot | push | slip | sinkage [mm] | floor ahead (its fall over {} face depths) [mm] | face depth: replayed / simulated [mm] | simulated Fd [N] | LPTPT Fd at the sinkage [N] | LPTPT Fd at the face's depth [N] | simulated / LPTPT Ff [N] | simulated / LPTPT total [N] | load cell [N] |\n", super::FLOOR_REACH));
     s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     let gap = |a: f64, b: f64| format!("{b:.4} ({:+.1} %)", 100.0 * (a / b - 1.0));
     for t in &r.trenches {
@@ -316,7 +316,7 @@ fn trench_table(s: &mut String, r: &SuiteResult) {
             let (c, sim) = (&p.predicted_components_n, &p.simulated_components_n);
             let (floor, depth, at_depth) = if std::ptr::eq(p, &t.second) {
                 (
-                    format!("{:.3}", t.floor_m * 1e3),
+                    format!("{:.3} ({:+.3})", t.floor_m * 1e3, t.floor_drop_m * 1e3),
                     format!("{:.3}", t.face_depth_below_floor_m * 1e3),
                     gap(sim[1], t.predicted_fd_n),
                 )

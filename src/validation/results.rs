@@ -198,6 +198,10 @@ pub struct TrenchPoint {
     pub floor_m: f64,
     /// The loaded face's edge below that floor over the second window [m].
     pub face_depth_below_floor_m: f64,
+    /// How much deeper the floor lies [`FLOOR_REACH`] face depths further ahead [m] (0 on a
+    /// flat floor, negative where it rises; a gated run fails past [`FLAT_FLOOR`] of the face's
+    /// depth either way).
+    pub floor_drop_m: f64,
     /// LPTPT's Fd at `face_depth_below_floor_m` [N].
     pub predicted_fd_n: f64,
 }
@@ -395,6 +399,24 @@ pub struct SuiteResult {
 /// moved_soil; the soil invariants test holds the field to 1e-9 too).
 pub const VOLUME_TOLERANCE: f64 = 1e-9;
 
+/// How far ahead of the face a trench's floor is checked for flatness, in face depths: about
+/// the reach of a passive wedge's rupture plane (H cot(45° − φ/2), 1.4 to 2 H for φ = 18–35°,
+/// longer with soil–face friction).
+pub const FLOOR_REACH: f64 = 3.0;
+
+/// The largest change of a trench's floor (deeper or shallower) over [`FLOOR_REACH`] face
+/// depths ahead of the face, as a share of the face's depth, at which the trench gate's
+/// flat-surface limit is taken to hold (measured at most 3.3 %, the disc's, in the default
+/// suite; VL1 at slip 0.8: 11 %).
+pub const FLAT_FLOOR: f64 = 0.05;
+
+impl TrenchPoint {
+    /// Whether the floor ahead of the second face is flat enough for the trench gate.
+    pub fn floor_flat(&self) -> bool {
+        self.floor_drop_m.abs() <= FLAT_FLOOR * self.face_depth_below_floor_m
+    }
+}
+
 impl StrokePoint {
     /// Whether the soil kept its volume, but for what it compacted.
     pub fn volume_kept(&self) -> bool {
@@ -423,6 +445,18 @@ impl SuiteResult {
         f.extend(lost.map(|(s, foot, p)| format!("{s} / {foot} / slip {:.2} (volume)", p.slip_set)));
         let lost = self.trenches.iter().filter(|t| !t.second.volume_kept());
         f.extend(lost.map(|t| format!("{} (trench volume)", t.name)));
+        // A gated trench's face off a flat floor is outside the gate's limit: a failure, so
+        // that a changed soil (or a slip too low) cannot pass it unseen.
+        let gated = self.tolerances.as_ref().is_some_and(|t| t.trench_face.is_some());
+        let sloped = self.trenches.iter().filter(|t| gated && !t.floor_flat());
+        f.extend(sloped.map(|t| {
+            format!(
+                "{} (trench floor not flat: falls {:.1} % of the face's depth over {FLOOR_REACH} depths ahead; at most ±{:.0} %)",
+                t.name,
+                100.0 * t.floor_drop_m / t.face_depth_below_floor_m,
+                100.0 * FLAT_FLOOR
+            )
+        }));
         f
     }
 }

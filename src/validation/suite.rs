@@ -282,9 +282,11 @@ pub struct TrenchRun {
     pub soil: String,
     /// The name of one of the suite's `[[foot]]` (one trench run per soil and foot).
     pub foot: String,
-    /// Carriage slip of both pushes, in [0.6, 1): lower, the second window is not in the first
-    /// push's trench (measured: the run fails, naming the step, if its face is not below the
-    /// trench's floor at every step of the window).
+    /// Carriage slip of both pushes, in [0.6, 1). Measured, the run is refused (exit 2) if the
+    /// second window's face is not below the trench's floor at every step, and fails its gate
+    /// (exit 1) when the suite gates the trench's face and the floor ahead of it is not flat:
+    /// at a lower slip the window lies where the first push was still sinking (the suite's
+    /// stroke needs about 0.9 on VL1; 0.6 to 0.8 fail the flatness there).
     pub slip: f64,
     /// How far the servo lifts the foot between the pushes [mm], in (0, 100]: it must clear
     /// the sinkage.

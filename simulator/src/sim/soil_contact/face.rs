@@ -694,6 +694,15 @@ mod tests {
         assert!(rel(unseen.depth, 0.01) < 1e-9, "{}", unseen.depth);
         assert_eq!(unseen.ff, seen.ff);
         assert_eq!(fd(&blind, &fresh), fd(&laws, &fresh));
+        // Far from the bin's origin, where the node mirrored through it lies outside the
+        // trench, the strip still takes its depth from the node just beyond its own edge.
+        let far = SolePose {
+            base: DVec3::new(0.3, sole.base.y, sole.base.z),
+            ..sole
+        };
+        let far_trench = shaped(1e-3, 0.3 - sole.half_length, |_| -0.006);
+        let got = laws.passive(&far_trench, &far, 1.0, FRAC_PI_2, 0.0);
+        assert!(rel(got.depth, 0.004) < 1e-9, "{}", got.depth);
     }
 
     // The rake past 90° (the leg leaning over the soil it pushes): Fd rises with the rake from

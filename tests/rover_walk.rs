@@ -452,3 +452,60 @@ fn the_soil_stays_passive_under_every_foot() {
         assert!(t.dissipation >= -t.slack, "foot {k}: {t:?}");
     }
 }
+
+// The rover's soil reads its feet from the URDF's collisions, never the visuals (issue 26):
+// every foot of each walking vehicle reads back as the database's foot and shank; a foot drawn
+// larger reads as its collision; a leg whose collision differs from the others', a foot with
+// no collision and a soil model for another foot are refused, naming the leg, the link or both
+// geometries. Catches the soil sampling the visual, one leg's foot taken for all when they
+// differ, and a contact model built for another foot than the URDF's.
+#[test]
+fn the_rovers_soil_reads_the_feet_from_the_urdfs_collisions() {
+    use testbed_sim::sim::rover::{contact_geometry, urdf::rover_urdf};
+    let db = VehicleDb::builtin();
+    for id in [
+        "safer-1",
+        "lptpt-hexapod-20kg",
+        "dfki-scorpion",
+        "spacebit-asagumo",
+    ] {
+        let record = db.get(id).unwrap();
+        let robot = urdf_rs::read_from_string(&rover_urdf(record).unwrap()).unwrap();
+        let legs = record.rover.as_ref().unwrap().legs();
+        assert_eq!(
+            contact_geometry(id, &robot, legs).unwrap(),
+            record.vehicle.leg,
+            "{id}"
+        );
+    }
+    let record = db.get("safer-1").unwrap();
+    let robot = urdf_rs::read_from_string(&rover_urdf(record).unwrap()).unwrap();
+    fn link<'a>(r: &'a mut urdf_rs::Robot, name: &str) -> &'a mut urdf_rs::Link {
+        r.links.iter_mut().find(|l| l.name == name).unwrap()
+    }
+    let big = urdf_rs::Geometry::Box {
+        size: urdf_rs::Vec3([0.05, 0.05, 0.003]),
+    };
+    let mut drawn = robot.clone();
+    link(&mut drawn, "l1_foot").visual[0].geometry = big.clone();
+    assert_eq!(contact_geometry("t", &drawn, 6).unwrap(), record.vehicle.leg);
+    let mut odd = robot.clone();
+    link(&mut odd, "r2_foot").collision[0].geometry = big;
+    let err = contact_geometry("t", &odd, 6).unwrap_err().to_string();
+    assert!(err.contains("leg 'r2'") && err.contains("length: 0.05"), "{err}");
+    let mut bare = robot.clone();
+    link(&mut bare, "l3_tibia").collision.clear();
+    let err = contact_geometry("t", &bare, 6).unwrap_err().to_string();
+    assert!(err.contains("link 'l3_tibia' has no <collision>"), "{err}");
+
+    let Floor::Soil(mut model) = soil("safer-1", "viking-vl1", MARS) else {
+        unreachable!()
+    };
+    model.leg.leg_width = 0.004;
+    let c = config("safer-1", RoverGait::Wave, Floor::Soil(model), MARS);
+    let err = RoverModel::new(record, c).err().expect("refused").to_string();
+    assert!(
+        err.contains("shank 0.004 m") && err.contains("shank 0.002 m"),
+        "{err}"
+    );
+}

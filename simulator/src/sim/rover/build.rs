@@ -19,7 +19,8 @@ use rapier3d::prelude::*;
 use super::config::{Floor, RoverConfig};
 use super::{RoverLinkId, RoverModel, RoverPart, ServoGains};
 use crate::sim::math::{DQuat, DVec3, fvec};
-use crate::sim::soil_contact::SoilState;
+use crate::sim::soil_contact::{ContactLaws, ContactModel, SoilState};
+use crate::terramech::LegGeometry;
 use testbed_model::data::VehicleRecord;
 
 /// A pose in f64: translation [m] and rotation.
@@ -307,6 +308,70 @@ fn insert_colliders(
     (floor, feet, body)
 }
 
+/// The contact geometry of every foot of `robot`'s `legs` legs, read from its collisions (the
+/// `{leg}_foot` link's and the `{leg}_tibia`'s, [`crate::sim::contact_geometry::read`]): the one
+/// soil model serves every foot, so a leg whose geometry differs from the first's is refused,
+/// naming it.
+pub fn contact_geometry(source: &str, robot: &urdf_rs::Robot, legs: usize) -> anyhow::Result<LegGeometry> {
+    let read = |i: usize| {
+        let leg = super::urdf::leg_name(legs, i);
+        let (foot, tibia) = (format!("{leg}_foot"), format!("{leg}_tibia"));
+        crate::sim::contact_geometry::read(source, robot, &foot, &tibia).map(|g| (leg, g))
+    };
+    let (first, geometry) = read(0)?;
+    for i in 1..legs {
+        let (leg, g) = read(i)?;
+        if g != geometry {
+            bail!(
+                "{source}: leg '{leg}' has the contact geometry {g:?}, leg '{first}' {geometry:?}; \
+                 allowed: one foot and shank for every leg (one soil model serves them all)"
+            );
+        }
+    }
+    Ok(geometry)
+}
+
+/// The soil model's foot and shank must be the ones the URDF's collisions give: a model for
+/// another foot is refused, naming both, rather than run on the wrong one.
+fn check_contact_geometry(
+    source: &str,
+    robot: &urdf_rs::Robot,
+    legs: usize,
+    model: &ContactModel,
+) -> anyhow::Result<()> {
+    let urdf = contact_geometry(source, robot, legs)?;
+    if urdf != model.leg {
+        bail!(
+            "{source}: the soil contact's foot {:?} and shank {} m are not the URDF's <collision> ({:?}, shank {} m)",
+            model.leg.foot,
+            model.leg.leg_width,
+            urdf.foot,
+            urdf.leg_width
+        );
+    }
+    Ok(())
+}
+
+/// The soil's laws for every foot and its fresh state, on a soil floor (none on the rigid one),
+/// the model's foot checked against the URDF's.
+fn soil_of(
+    floor: &Floor,
+    source: &str,
+    robot: &urdf_rs::Robot,
+    legs: usize,
+) -> anyhow::Result<(Option<ContactLaws>, SoilState)> {
+    Ok(match floor {
+        Floor::Soil(model) => {
+            check_contact_geometry(source, robot, legs, model)?;
+            (
+                Some(model.laws()?.with_shear_across()),
+                SoilState::new(model.node_spacing, legs),
+            )
+        }
+        Floor::Rigid { .. } => (None, SoilState::default()),
+    })
+}
+
 impl RoverModel {
     /// The rover of `record` (its `[vehicle.rover]` written as a URDF and loaded back) on the
     /// configuration's floor, standing in its nominal posture with its soles at z = 0.
@@ -362,13 +427,7 @@ impl RoverModel {
             )),
             Floor::Soil(_) => None,
         };
-        let (laws, soil) = match &config.floor {
-            Floor::Soil(model) => (
-                Some(model.laws()?.with_shear_across()),
-                SoilState::new(model.node_spacing, legs),
-            ),
-            Floor::Rigid { .. } => (None, SoilState::default()),
-        };
+        let (laws, soil) = soil_of(&config.floor, &source, &robot, legs)?;
         let gains = ServoGains::for_rover(&rover, config.dt, config.servo_saturation)?;
         let mut model = RoverModel {
             vehicle: record.id.clone(),

@@ -46,6 +46,7 @@ use testbed_model::data::Rover;
 use super::math::DVec3;
 use super::soil_contact::{ContactLaws, SoilState};
 use build::Frame;
+pub use build::contact_geometry;
 pub use config::{Floor, RoverConfig};
 pub use walk::{FootReading, RoverRun};
 

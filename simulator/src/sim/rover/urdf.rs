@@ -2,10 +2,12 @@
 //! the hip), a femur and a tibia (revolute about the leg's Y, with the signs of
 //! [`super::forward`]), and the foot fixed at the tibia's end, level and facing forward at
 //! the nominal posture (q = 0, 0, 90°: tibia straight down). Every link is a rod along its
-//! frame's X with its mass at mid-length, as thick as the vehicle's shank (`leg_width_m`), and
-//! has no collision geometry: the soil acts on the foot through the soil model, and contacts
-//! between neighbouring links would need filtering. The body and the foot (the vehicle's box
-//! or disc, its sole at the tibia's end) carry collision geometry. Limits and efforts are the
+//! frame's X with its mass at mid-length, as thick as the vehicle's shank (`leg_width_m`). The
+//! body, the foot (the vehicle's box or disc, its sole at the tibia's end) and the tibia (the
+//! shank, a square prism `leg_width_m` on a side) carry collision geometry: the soil's elements
+//! are sampled from the foot's and the tibia's ([`crate::sim::contact_geometry`]), never from the
+//! visuals. The coxa and femur have none (contacts between neighbouring links would need
+//! filtering; the rigid floor's colliders are the simulator's own). Limits and efforts are the
 //! record's.
 
 use std::f64::consts::FRAC_PI_2;
@@ -73,7 +75,7 @@ pub fn rover_urdf(record: &VehicleRecord) -> anyhow::Result<String> {
         box_inertia(rover.body_mass, [l, w, h]),
         &format!("<box size=\"{l} {w} {h}\"/>"),
         DVec3::ZERO,
-        false,
+        Shape::Solid,
     );
     for i in 0..rover.legs() {
         leg(
@@ -127,7 +129,14 @@ fn leg(s: &mut String, rover: &testbed_model::data::Rover, shape: &FootShape, sh
             [0.5 * m * r * r, across, across],
             &format!("<cylinder radius=\"{r}\" length=\"{len}\"/>"),
             DVec3::new(0.5 * len, 0.0, 0.0),
-            true,
+            if k == 2 {
+                Shape::Shank {
+                    width: shank,
+                    length: len,
+                }
+            } else {
+                Shape::Rod
+            },
         );
         parent = child;
     }
@@ -187,7 +196,7 @@ fn foot(
         }
     };
     let centre = DVec3::new(0.0, 0.0, 0.5 * c);
-    link(s, &name, m, centre, inertia, &geometry, centre, false);
+    link(s, &name, m, centre, inertia, &geometry, centre, Shape::Solid);
 }
 
 /// `text` with no "--" (XML comments may not hold it) and no comment end.
@@ -214,8 +223,22 @@ pub fn rpy(q: DQuat) -> [f64; 3] {
     [m.y_axis.z.atan2(m.z_axis.z), pitch, m.x_axis.y.atan2(m.x_axis.x)]
 }
 
-/// A link with its inertial (diagonal, at `com`) and one visual and collision geometry at
-/// `at` (a rod along X when `rod`: URDF's cylinders lie along Z).
+/// How a link's geometry is drawn and what of it collides.
+#[derive(Clone, Copy)]
+enum Shape {
+    /// Drawn and colliding as given, unrotated (the body, a foot).
+    Solid,
+    /// A rod along the link's X (URDF's cylinders lie along Z), drawn only.
+    Rod,
+    /// The tibia: a rod drawn, and colliding as a square prism `width` [m] on a side along X over
+    /// its `length` [m], the shank whose width across travel the soil reads
+    /// ([`crate::sim::contact_geometry`]; along travel taken equal, as the testbed's: no soil
+    /// force depends on it).
+    Shank { width: f64, length: f64 },
+}
+
+/// A link with its inertial (diagonal, at `com`) and one visual geometry at `at`, and its
+/// collision as `shape` says.
 #[allow(clippy::too_many_arguments)]
 fn link(
     s: &mut String,
@@ -225,12 +248,12 @@ fn link(
     inertia: [f64; 3],
     geometry: &str,
     at: DVec3,
-    rod: bool,
+    shape: Shape,
 ) {
-    let rpy = if rod {
-        format!("0 {FRAC_PI_2} 0")
+    let rpy = if matches!(shape, Shape::Solid) {
+        "0 0 0".to_string()
     } else {
-        "0 0 0".into()
+        format!("0 {FRAC_PI_2} 0")
     };
     let [ixx, iyy, izz] = inertia;
     let _ = writeln!(s, "  <link name=\"{name}\">");
@@ -239,17 +262,23 @@ fn link(
         "    <inertial><origin xyz=\"{} {} {}\"/><mass value=\"{mass}\"/><inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{izz}\"/></inertial>",
         com.x, com.y, com.z
     );
-    let tags: &[&str] = if rod {
-        &["visual"]
-    } else {
-        &["visual", "collision"]
-    };
-    for tag in tags {
+    let element = |s: &mut String, tag: &str, rpy: &str, geometry: &str| {
         let _ = writeln!(
             s,
             "    <{tag}><origin xyz=\"{} {} {}\" rpy=\"{rpy}\"/><geometry>{geometry}</geometry></{tag}>",
             at.x, at.y, at.z
         );
+    };
+    element(s, "visual", &rpy, geometry);
+    match shape {
+        Shape::Solid => element(s, "collision", &rpy, geometry),
+        Shape::Rod => {}
+        Shape::Shank { width, length } => element(
+            s,
+            "collision",
+            "0 0 0",
+            &format!("<box size=\"{length} {width} {width}\"/>"),
+        ),
     }
     let _ = writeln!(s, "  </link>");
 }

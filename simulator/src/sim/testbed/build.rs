@@ -136,47 +136,13 @@ fn foot_solid(foot: &crate::terramech::FootShape, t: f64, m: f64) -> (urdf_rs::G
     }
 }
 
-/// The contact geometry the soil's elements are sampled from: the foot link's first collision
-/// (a box: a rectangle `size.x` along travel × `size.y` across; a cylinder along Z: a disc) and
-/// the lower leg's (the shank: its width across travel, a box's `size.y` or a cylinder's
-/// diameter). Never the visuals. Errors name the link that lacks a collision the soil can read.
+/// The contact geometry the soil's elements are sampled from: the collisions of the foot link
+/// and of the lower leg (the shank), never the visuals ([`crate::sim::contact_geometry::read`]).
 pub fn contact_geometry(
     source: &str,
     robot: &urdf_rs::Robot,
 ) -> anyhow::Result<crate::terramech::LegGeometry> {
-    let first = |name: &str| {
-        let link = robot.links.iter().find(|l| l.name == name);
-        let c = link.and_then(|l| l.collision.first()).with_context(|| {
-            format!("{source}: link '{name}' has no <collision>; the soil's elements are sampled from it")
-        })?;
-        if vec3(&c.origin.rpy) != DVec3::ZERO {
-            bail!(
-                "{source}: link '{name}' has a rotated <collision> (rpy {:?}); allowed: rpy 0 (the sole level in the link's frame)",
-                c.origin.rpy.0
-            );
-        }
-        Ok(c)
-    };
-    let foot = match &first(names::FOOT)?.geometry {
-        urdf_rs::Geometry::Box { size } => crate::terramech::FootShape::Rectangle {
-            length: size.0[0],
-            width: size.0[1],
-        },
-        urdf_rs::Geometry::Cylinder { radius, .. } => crate::terramech::FootShape::Circle { radius: *radius },
-        g => bail!(
-            "{source}: link '{}' has a <collision> {g:?}; allowed: a box or a cylinder",
-            names::FOOT
-        ),
-    };
-    let leg_width = match &first(names::LOWER_LEG)?.geometry {
-        urdf_rs::Geometry::Box { size } => size.0[1],
-        urdf_rs::Geometry::Cylinder { radius, .. } => 2.0 * radius,
-        g => bail!(
-            "{source}: link '{}' has a <collision> {g:?}; allowed: a box or a cylinder",
-            names::LOWER_LEG
-        ),
-    };
-    Ok(crate::terramech::LegGeometry { foot, leg_width })
+    crate::sim::contact_geometry::read(source, robot, names::FOOT, names::LOWER_LEG)
 }
 
 /// The foot base's drop below the rail joint [m] with the hip at `hip_angle` [rad] and every

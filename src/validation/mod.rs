@@ -108,22 +108,28 @@ fn job_kinds<'a>(suite: &'a Suite, soils: &SoilDb) -> anyhow::Result<Vec<JobKind
             .map(|run| JobKind::Dynamics { run, braked: true }),
     );
     for run in &suite.equilibrium {
-        soils
-            .get(&run.soil)
-            .with_context(|| format!("in equilibrium '{}'", run.name))?;
-        let foot = suite.feet.iter().position(|f| f.name == run.foot);
-        let foot = foot.with_context(|| format!("equilibrium '{}': no foot '{}'", run.name, run.foot))?;
+        let foot = run_foot(suite, soils, ("equilibrium", &run.name), &run.soil, &run.foot)?;
         kinds.push(JobKind::Equilibrium { run, foot });
     }
     for run in &suite.trench {
-        soils
-            .get(&run.soil)
-            .with_context(|| format!("in trench '{}'", run.name))?;
-        let foot = suite.feet.iter().position(|f| f.name == run.foot);
-        let foot = foot.with_context(|| format!("trench '{}': no foot '{}'", run.name, run.foot))?;
+        let foot = run_foot(suite, soils, ("trench", &run.name), &run.soil, &run.foot)?;
         kinds.push(JobKind::Trench { run, foot });
     }
     Ok(kinds)
+}
+
+/// A named run's foot, as its index in the suite's feet, its soil checked to be in the
+/// database: errors name the run's kind and name, and the soil or foot not found.
+fn run_foot(
+    suite: &Suite,
+    soils: &SoilDb,
+    (kind, name): (&str, &str),
+    soil: &str,
+    foot: &str,
+) -> anyhow::Result<usize> {
+    soils.get(soil).with_context(|| format!("in {kind} '{name}'"))?;
+    let index = suite.feet.iter().position(|f| f.name == foot);
+    index.with_context(|| format!("{kind} '{name}': no foot '{foot}'"))
 }
 
 /// Every run of the suite, each scenario generated and resolved before anything runs: bad

@@ -336,7 +336,9 @@ fn bad_rover_settings_are_clear_errors() {
 // body meets the soil (the body has no soil contact: such a point is not a measurement).
 // Measured: forward at 0, 0.1 and 0.2 W (slip 0.43, 0.33, 0.33, sinkage 12 to 14 mm);
 // at 0.3 W the feet dig to 30 mm, the body reaches the soil and the rover goes back. LPTPT's
-// gait-summed pull at the forward points is printed (1.6 W), not gated. Catches a tether
+// gait-summed pull at the forward points is printed (1.6 W), not gated; its gap to the tether,
+// term by term (`drawbar::gap`), closes on every foot once, its first term is LPTPT's own pull,
+// and the footprints lower it (the stance faces shallower than the sinkage). Catches a tether
 // pulling the wrong way, doubled or not at all, a soil that gives no shear across travel (the
 // rover ran sideways at up to 6 m/s before the bristle was made two-dimensional), a protocol
 // that does not stop.
@@ -360,10 +362,27 @@ fn the_drawbar_protocol_on_the_soil() {
     };
     let points = drawbar::measure(&model, &protocol).unwrap();
     let w = model.mass * MARS;
-    for (p, l) in points.iter().zip(&levels) {
+    let gaps = drawbar::gaps(&model, record, &points).unwrap().unwrap();
+    for ((p, l), g) in points.iter().zip(&levels).zip(&gaps) {
+        eprintln!("  gap {g:?}");
+        // LPTPT's pull taken apart: its first term is LPTPT's own gait-summed pull (the prepared
+        // leg model against `predict`), the loaded stance feet, the unloaded and the swing feet
+        // are every foot once (the soil's thrust), and the stance faces stand shallower below
+        // the deformed surface than the soles sink below the undisturbed one (the feet walk in
+        // footprints: the trench term takes LPTPT's pull down).
         let lptpt = drawbar::lptpt(&model, record, p.slip, p.sinkage, record.vehicle.stepping_angle)
             .unwrap()
             .unwrap();
+        assert!(
+            (g.lptpt - lptpt.drawbar_pull).abs() < 1e-9 * lptpt.drawbar_pull,
+            "{g:?}"
+        );
+        let stance = g.lptpt + g.trench + g.load + g.overlap + g.mobilised;
+        assert!(
+            (stance + g.unloaded + g.swing - p.soil_thrust).abs() < 1e-9 * w,
+            "{g:?} {p:?}"
+        );
+        assert!(p.stance_face_depth < p.sinkage && g.trench < 0.0, "{g:?} {p:?}");
         let at_rake = drawbar::lptpt(&model, record, p.slip, p.sinkage, p.stance_rake);
         eprintln!(
             "  stance rake {:.1} deg: LPTPT there {:?}",

@@ -54,13 +54,16 @@ pub(super) fn dbp_csv(
     lptpt: &[Option<drawbar::Lptpt>],
     at_rake: &[AtRake],
     testbed: &[TestbedPoint],
+    gaps: Option<&[drawbar::Gap]>,
 ) -> String {
     let c = model.config();
     let mut s = String::from(
         "vehicle,soil,gait,commanded_speed_m_s,pull_n,pull_over_weight,speed_m_s,slip,sinkage_m,loaded_feet,soil_thrust_n,swing_drag_n,sideways_speed_m_s,body_contact_steps,\
          sim_ho_n,sim_fd_n,sim_fa_n,sim_ff_n,sim_sole_tilt_n,lptpt_dp_n,lptpt_ho_n,lptpt_fd_n,lptpt_fa_n,lptpt_ff_n,\
          stance_rake_rad,lptpt_rake_dp_n,lptpt_rake_ho_n,lptpt_rake_fd_n,lptpt_rake_fa_n,lptpt_rake_ff_n,\
-         testbed_slip,testbed_sinkage_m,testbed_ho_n,testbed_fd_n,testbed_fa_n,testbed_ff_n,testbed_leg_force_n,testbed_legs,testbed_dp_n\n",
+         testbed_slip,testbed_sinkage_m,testbed_ho_n,testbed_fd_n,testbed_fa_n,testbed_ff_n,testbed_leg_force_n,testbed_legs,testbed_dp_n,\
+         stance_feet,stance_load_n,stance_face_depth_m,gap_lptpt_n,gap_trench_n,gap_load_n,gap_overlap_n,gap_mobilised_n,\
+         gap_unloaded_n,gap_swing_n,gap_momentum_n\n",
     );
     let cells = |l: Option<&drawbar::Lptpt>| {
         l.map_or(",,,,".into(), |v| {
@@ -71,7 +74,7 @@ pub(super) fn dbp_csv(
             )
         })
     };
-    for (((p, l), r), tb) in points.iter().zip(lptpt).zip(at_rake).zip(testbed) {
+    for (k, (((p, l), r), tb)) in points.iter().zip(lptpt).zip(at_rake).zip(testbed).enumerate() {
         let t = p.terms;
         let rake = if p.stance_rake.is_finite() {
             p.stance_rake.to_string()
@@ -83,10 +86,19 @@ pub(super) fn dbp_csv(
             let parts = format!("{ho},{fd},{fa},{ff}");
             format!("{},{},{parts},{},{n},{dp}", k.slip, k.sinkage_m, k.force_n)
         });
+        let gap = gaps.and_then(|g| g.get(k)).map_or(",,,,,,,".into(), |g| {
+            format!(
+                "{},{},{},{},{},{},{},{}",
+                g.lptpt, g.trench, g.load, g.overlap, g.mobilised, g.unloaded, g.swing, g.momentum
+            )
+        });
         let l = format!(
-            "{},{rake},{},{rig}",
+            "{},{rake},{},{rig},{},{},{},{gap}",
             cells(l.as_ref()),
-            cells(r.as_ref().ok().and_then(Option::as_ref))
+            cells(r.as_ref().ok().and_then(Option::as_ref)),
+            p.stance_feet,
+            p.stance_load,
+            p.stance_face_depth
         );
         let _ = writeln!(
             s,
@@ -266,4 +278,86 @@ mod tests {
         assert_eq!(lptpt_rake(96f64.to_radians()), 96f64.to_radians());
         assert!(lptpt_rake(f64::NAN).is_nan());
     }
+}
+
+/// LPTPT's gait-summed pull to the tether's, term by term ([`drawbar::gap`]), at each point,
+/// with `plan` legs in stance by the gait; nothing on the rigid floor (`gaps` `None`).
+pub(super) fn gap_table(points: &[DrawbarPoint], gaps: Option<&[drawbar::Gap]>, plan: u32) -> String {
+    let Some(gaps) = gaps else {
+        return String::new();
+    };
+    let mut s = String::from(
+        "\nLPTPT's pull to the tether's, term by term [N] (LPTPT at the vehicle's stepping angle and the rover's slip; \
+         trench: the stance faces at their depth below the deformed surface ahead, not the sinkage; load: a stance foot's \
+         measured load, not the equal share; overlap: the loaded stance feet measured, not the plan's; mobilised: what \
+         they carried less LPTPT there (below the traction limit, the reserve the tether did not ask for); unloaded: \
+         stance feet below the load threshold; swing: the swing feet's drag; momentum: the tether less the soil's thrust):\n",
+    );
+    let heads = [
+        "LPTPT",
+        "trench",
+        "load",
+        "overlap",
+        "mobilised",
+        "unloaded",
+        "swing",
+        "momentum",
+    ];
+    let _ = write!(
+        s,
+        "{:>8} {:>8} {:>7} {:>6} {:>4} |",
+        "pull/W", "face mm", "load N", "stance", "plan"
+    );
+    for h in heads {
+        let _ = write!(s, " {h:>9}");
+    }
+    let _ = writeln!(s, " = {:>8}", "tether");
+    for (p, g) in points.iter().zip(gaps) {
+        let _ = write!(
+            s,
+            "{:>8.3} {:>8.2} {:>7.3} {:>6.2} {plan:>4} |",
+            p.fraction,
+            p.stance_face_depth * 1e3,
+            p.stance_load,
+            p.stance_feet
+        );
+        let terms = [
+            g.lptpt,
+            g.trench,
+            g.load,
+            g.overlap,
+            g.mobilised,
+            g.unloaded,
+            g.swing,
+            g.momentum,
+        ];
+        for t in terms {
+            let _ = write!(s, " {t:>9.3}");
+        }
+        let _ = writeln!(s, " = {:>8.3}", p.pull);
+    }
+    let _ = writeln!(
+        s,
+        "\nmobilised, per loaded stance foot, by LPTPT's terms [N] (simulated less LPTPT at the foot's load and face depth):"
+    );
+    let _ = writeln!(
+        s,
+        "{:>8} | {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
+        "pull/W", "Ho", "Fd", "Fa", "Ff", "tilt", "sum"
+    );
+    for (p, g) in points.iter().zip(gaps) {
+        let m = g.mobilised_terms;
+        let _ = writeln!(
+            s,
+            "{:>8.3} | {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3}",
+            p.fraction,
+            m.shear_ho,
+            m.draught_fd,
+            m.active_fa,
+            m.friction_ff,
+            m.sole_tilt,
+            m.total()
+        );
+    }
+    s
 }

@@ -6,7 +6,7 @@ use std::fmt::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use super::dbp_tables::{TestbedPoint, dbp_csv, dbp_table, lptpt_columns, rake_table};
+use super::dbp_tables::{TestbedPoint, dbp_csv, dbp_table, gap_table, lptpt_columns, rake_table};
 use super::rover_args::{WalkArgs, check_csv};
 use super::run::TESTBED_URDF;
 use super::{DbArgs, OverwriteArgs};
@@ -105,12 +105,27 @@ fn dbp(a: &DbpArgs) -> anyhow::Result<String> {
         true => vec![Err("left out (--no-testbed)".to_string()); points.len()],
         false => testbed_column(a, g, &points, &lptpt)?,
     };
+    let gaps = drawbar::gaps(&model, record, &points)?;
+    let plan = model
+        .config()
+        .gait
+        .model_gait()
+        .legs_in_stance(record.vehicle.legs);
     if let Some(out) = &a.csv {
-        let csv = dbp_csv(&model, &w.soil_id, &points, &lptpt, &at_rake, &testbed);
+        let csv = dbp_csv(
+            &model,
+            &w.soil_id,
+            &points,
+            &lptpt,
+            &at_rake,
+            &testbed,
+            gaps.as_deref(),
+        );
         crate::output::write(out, csv)?;
     }
     Ok(dbp_table(&model, &w.soil_id, &points, &lptpt)
         + &rake_table(&points, &at_rake)
+        + &gap_table(&points, gaps.as_deref(), plan)
         + &if a.no_testbed {
             String::new()
         } else {

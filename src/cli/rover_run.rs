@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Context;
 
-use super::dbp_tables::{dbp_csv, dbp_table, lptpt_columns, rake_table};
+use super::dbp_tables::{dbp_csv, dbp_table, gap_table, lptpt_columns, rake_table};
 use super::{DbArgs, OverwriteArgs, progress_bar};
 use crate::sim::msgs;
 use crate::sim::record::{McapRecorder, NullRecorder, Recorder, RecordingInfo};
@@ -95,9 +95,16 @@ fn report(
 ) -> anyhow::Result<String> {
     let (lptpt, at_rake) = lptpt_columns(model, &resolved.vehicle, points)?;
     let soil = resolved.soil_id.as_deref().unwrap_or("the rigid floor");
+    let gaps = drawbar::gaps(model, &resolved.vehicle, points)?;
+    let plan = model
+        .config()
+        .gait
+        .model_gait()
+        .legs_in_stance(resolved.vehicle.vehicle.legs);
     if let Some(csv) = &a.csv {
         let none = vec![Err("not run by rover run".to_string()); points.len()];
-        crate::output::write(csv, dbp_csv(model, soil, points, &lptpt, &at_rake, &none))?;
+        let text = dbp_csv(model, soil, points, &lptpt, &at_rake, &none, gaps.as_deref());
+        crate::output::write(csv, text)?;
     }
     let recording = if a.no_record {
         "not recorded".to_string()
@@ -105,10 +112,11 @@ fn report(
         format!("recording {}", out.display())
     };
     Ok(format!(
-        "{}: {recording}\n{}{}",
+        "{}: {recording}\n{}{}{}",
         resolved.scenario.name,
         dbp_table(model, soil, points, &lptpt),
-        rake_table(points, &at_rake)
+        rake_table(points, &at_rake),
+        gap_table(points, gaps.as_deref(), plan)
     ))
 }
 

@@ -6,12 +6,14 @@
 //! no soil contact: it would sink through, so such a level is reported and ends the curve). Beside each point, LPTPT's drawbar pull at the same
 //! slip, with the sinkage the rover's stance feet actually reached: the gait-summed gross
 //! thrust of the paper (legs in stance × one leg's Ho + Fd + Fa + Ff, each signed as the model
-//! signs it: Fa, the active pressure on the shank, is negative).
+//! signs it: Fa, the active pressure on the shank, is negative), and that pull taken apart
+//! into the tether's, term by term ([`gap`]: footprints, load transfer, stance overlap, what the
+//! stance feet mobilised, the unloaded stance feet, the swing feet's drag, the momentum).
 
 use std::sync::Arc;
 
 use testbed_model::data::VehicleRecord;
-use testbed_model::terramech::{self, Conditions};
+use testbed_model::terramech::{self, Conditions, LegModel};
 
 use super::config::Floor;
 use super::{RoverModel, RoverRun};
@@ -60,6 +62,19 @@ pub struct DrawbarPoint {
     /// face is in the soil [rad] (LPTPT's stepping angle: 90° a vertical shank; NaN when no
     /// face was in the soil).
     pub stance_rake: f64,
+    /// Loaded stance feet (in stance by the plan, carrying more than the load threshold), mean
+    /// per step: the feet [`terms`](Self::terms) is the mean of.
+    pub stance_feet: f64,
+    /// The normal load on a loaded stance foot, mean over its foot-steps [N].
+    pub stance_load: f64,
+    /// The depth of a loaded stance foot's face below the deformed surface ahead of it, mean
+    /// over its foot-steps (0 where the face is out of the soil) [m]: where LPTPT's face would
+    /// stand in the footprints and trenches the rover walked on.
+    pub stance_face_depth: f64,
+    /// The soil's mean thrust along X on the feet in stance by the plan but not loaded
+    /// (touching down, lifting off) [N]: with the loaded stance feet's and the swing feet's it
+    /// makes `soil_thrust`.
+    pub unloaded_stance_thrust: f64,
 }
 
 /// One leg's horizontal force in LPTPT's terms [N].
@@ -235,6 +250,10 @@ fn measure_level(
         } else {
             f64::NAN
         },
+        stance_feet: sums.stance as f64 / n,
+        stance_load: sums.load / sums.stance.max(1) as f64,
+        stance_face_depth: sums.face_depth / sums.stance.max(1) as f64,
+        unloaded_stance_thrust: sums.unloaded / n,
     })
 }
 
@@ -253,6 +272,11 @@ struct Sums {
     /// Σ of the face's rake over the `raked` loaded stance foot-steps with a face in the soil.
     rake: f64,
     raked: u64,
+    /// Σ of the normal load and of the face's depth over the loaded stance foot-steps.
+    load: f64,
+    face_depth: f64,
+    /// Σ of the thrust on planned-stance feet below the load threshold.
+    unloaded: f64,
 }
 
 impl Sums {
@@ -264,6 +288,11 @@ impl Sums {
         self.thrust += run.feet.iter().map(|f| f.force.x).sum::<f64>();
         let swing = run.feet.iter().filter(|f| !f.planned_stance);
         self.drag += swing.map(|f| f.force.x).sum::<f64>();
+        let unloaded = run
+            .feet
+            .iter()
+            .filter(|f| f.planned_stance && !f.loaded(threshold));
+        self.unloaded += unloaded.map(|f| f.force.x).sum::<f64>();
         self.touching += run.body_touches() as u64;
         for f in feet.iter().filter(|f| f.planned_stance) {
             let c = &f.contact;
@@ -273,6 +302,8 @@ impl Sums {
             self.terms.friction_ff += c.friction_ff;
             self.terms.sole_tilt += c.sole_tilt;
             self.stance += 1;
+            self.load += f.force.z;
+            self.face_depth += c.face_depth;
             if c.face_depth > 0.0 {
                 self.rake += c.rake;
                 self.raked += 1;
@@ -321,4 +352,272 @@ pub fn lptpt(
             sole_tilt: 0.0,
         },
     }))
+}
+
+/// LPTPT's gait-summed pull taken apart, term by term, into the pull the tether measured [N]
+/// (each term a difference of LPTPT evaluations, or a measured force): `lptpt` + `trench` +
+/// `load` + `overlap` + `mobilised` is what the loaded stance feet carried; with `unloaded`
+/// and `swing` it is the soil's thrust on every foot, and with `momentum` the tether's pull.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gap {
+    /// LPTPT's drawbar pull: the plan's n legs in stance × one leg's force at the equal share
+    /// m g cos θ / n and the loaded feet's mean sinkage below the undisturbed surface.
+    pub lptpt: f64,
+    /// Footprints and trenches: the stance faces at their measured depth below the deformed
+    /// surface ahead of them instead of the sinkage (n × ΔF).
+    pub trench: f64,
+    /// Load transfer: a loaded stance foot's measured mean load instead of the equal share
+    /// (the swing feet's share, the body's pitch).
+    pub load: f64,
+    /// Stance overlap: the loaded stance feet measured per step instead of the plan's n.
+    pub overlap: f64,
+    /// Mobilisation: what the loaded stance feet carried along X, measured, less LPTPT's force
+    /// at their load, face depth and the rover's slip. Below the traction limit it holds the
+    /// reserve the tether did not ask for, so only at the last level is it a model gap.
+    pub mobilised: f64,
+    /// `mobilised` per loaded stance foot by LPTPT's terms: the simulated Ho, Fd, Fa, Ff less
+    /// LPTPT's at that foot's load and face depth, and the sole's tilt (no LPTPT term).
+    pub mobilised_terms: Terms,
+    /// The thrust on the feet in stance by the plan but below the load threshold, measured.
+    pub unloaded: f64,
+    /// The swing feet's drag along X, measured (negative: it holds the rover back).
+    pub swing: f64,
+    /// The tether's pull less the soil's mean thrust on every foot: the rover's change of
+    /// momentum over the window (over whole cycles at a steady speed, near 0).
+    pub momentum: f64,
+}
+
+/// The gap of `point`, at its own slip, for the leg `leg` (at the vehicle's stepping angle), the
+/// plan's `legs` legs in stance each at the equal share `share` [N].
+pub fn gap(leg: &LegModel, legs: u32, share: f64, point: &DrawbarPoint) -> Gap {
+    let slip = point.slip.clamp(0.0, 1.0);
+    let n = f64::from(legs);
+    let forces = |load: f64, depth: f64| leg.forces(load, slip, depth.max(0.0), 0.0);
+    let paper = forces(share, point.sinkage).total();
+    let at_face = forces(share, point.stance_face_depth).total();
+    let there = forces(point.stance_load, point.stance_face_depth);
+    let loaded = there.total();
+    let t = point.terms;
+    let lptpt = n * paper;
+    let trench = n * (at_face - paper);
+    let load = n * (loaded - at_face);
+    let overlap = (point.stance_feet - n) * loaded;
+    let mobilised = point.stance_feet * (point.terms.total() - loaded);
+    Gap {
+        lptpt,
+        trench,
+        load,
+        overlap,
+        mobilised,
+        mobilised_terms: Terms {
+            shear_ho: t.shear_ho - there.shear_ho,
+            draught_fd: t.draught_fd - there.draught_fd,
+            active_fa: t.active_fa - there.active_fa,
+            friction_ff: t.friction_ff - there.friction_ff,
+            sole_tilt: t.sole_tilt,
+        },
+        unloaded: point.unloaded_stance_thrust,
+        swing: point.swing_drag,
+        momentum: point.pull - point.soil_thrust,
+    }
+}
+
+/// [`gap`] for `record` on the model's soil at each point (the vehicle's stepping angle, the
+/// model's gait); `None` on the rigid floor.
+pub fn gaps(
+    model: &RoverModel,
+    record: &VehicleRecord,
+    points: &[DrawbarPoint],
+) -> anyhow::Result<Option<Vec<Gap>>> {
+    let c = model.config();
+    let Floor::Soil(contact) = &c.floor else {
+        return Ok(None);
+    };
+    let v = &record.vehicle;
+    let leg = LegModel::new(
+        &contact.soil,
+        &v.leg,
+        c.gravity,
+        v.stepping_angle,
+        &contact.options,
+    )?;
+    let cond = Conditions {
+        gravity: c.gravity,
+        gait: c.gait.model_gait(),
+        slip: 0.0,
+        sinkage: None,
+        stepping_angle: v.stepping_angle,
+        slope: c.tilt.abs(),
+        surcharge: 0.0,
+    };
+    let p = terramech::predict(v, &contact.soil, &cond, &contact.options)?;
+    Ok(Some(
+        points
+            .iter()
+            .map(|pt| gap(&leg, p.legs_in_stance, p.leg_load, pt))
+            .collect(),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use testbed_model::data::{SoilDb, VehicleDb};
+    use testbed_model::terramech::ModelOptions;
+
+    fn leg() -> (LegModel, testbed_model::terramech::Vehicle) {
+        let v = VehicleDb::builtin().get("safer-1").unwrap().vehicle.clone();
+        let soil = SoilDb::builtin().get("viking-vl1").unwrap().soil.clone();
+        let leg = LegModel::new(&soil, &v.leg, 3.71, v.stepping_angle, &ModelOptions::default()).unwrap();
+        (leg, v)
+    }
+
+    /// A point whose every measurement is LPTPT's own: the faces at the sinkage, the equal
+    /// share, the plan's legs in stance, each carrying LPTPT's force, no swing drag, the tether
+    /// balanced.
+    fn lptpts_own(leg: &LegModel, legs: u32, share: f64) -> DrawbarPoint {
+        let (slip, sinkage) = (0.4, 0.012);
+        let f = leg.forces(share, slip, sinkage, 0.0);
+        let n = f64::from(legs);
+        DrawbarPoint {
+            pull: n * f.total(),
+            fraction: 0.0,
+            speed: 0.01,
+            slip,
+            sinkage,
+            loaded_feet: n,
+            soil_thrust: n * f.total(),
+            swing_drag: 0.0,
+            sideways_speed: 0.0,
+            body_contact_steps: 0,
+            terms: Terms {
+                shear_ho: f.shear_ho,
+                draught_fd: f.draught_fd,
+                active_fa: f.active_fa,
+                friction_ff: f.friction_ff,
+                sole_tilt: 0.0,
+            },
+            stance_rake: std::f64::consts::FRAC_PI_2,
+            stance_feet: n,
+            stance_load: share,
+            stance_face_depth: sinkage,
+            unloaded_stance_thrust: 0.0,
+        }
+    }
+
+    const LEGS: u32 = 5;
+    const SHARE: f64 = 0.63;
+
+    /// The point moved from LPTPT's own by `edit`, and its gap.
+    fn moved(edit: impl Fn(&LegModel, DrawbarPoint) -> DrawbarPoint) -> (DrawbarPoint, Gap) {
+        let (leg, _) = leg();
+        let p = edit(&leg, lptpts_own(&leg, LEGS, SHARE));
+        let g = gap(&leg, LEGS, SHARE, &p);
+        (p, g)
+    }
+
+    /// LPTPT's total leg force at the fixture's slip [N].
+    fn force(load: f64, depth: f64) -> f64 {
+        leg().0.forces(load, 0.4, depth, 0.0).total()
+    }
+
+    /// Each foot carrying LPTPT's force at its own load and face depth.
+    fn carrying(leg: &LegModel, load: f64, depth: f64) -> Terms {
+        let c = leg.forces(load, 0.4, depth, 0.0);
+        Terms {
+            shear_ho: c.shear_ho,
+            draught_fd: c.draught_fd,
+            active_fa: c.active_fa,
+            friction_ff: c.friction_ff,
+            sole_tilt: 0.0,
+        }
+    }
+
+    /// The named term is `want`, and every other term between LPTPT and the tether is 0.
+    fn only(g: Gap, field: fn(&Gap) -> f64, want: f64) {
+        let all = [
+            g.trench,
+            g.load,
+            g.overlap,
+            g.mobilised,
+            g.unloaded,
+            g.swing,
+            g.momentum,
+        ];
+        let named = field(&g);
+        assert!(
+            (named - want).abs() < 1e-12 * want.abs().max(1.0),
+            "{named} against {want}: {g:?}"
+        );
+        let others: f64 = all.iter().map(|t| t.abs()).sum::<f64>() - named.abs();
+        assert!(others < 1e-12, "{g:?}");
+    }
+
+    // Measured as LPTPT assumes (the faces at the sinkage, the equal share, the plan's legs,
+    // each carrying LPTPT's force, the tether balanced), LPTPT's pull is the tether's and every
+    // term between is 0.
+    #[test]
+    fn measured_as_lptpt_assumes_every_term_between_is_zero() {
+        let (p, g) = moved(|_, p| p);
+        only(g, |g| g.trench, 0.0);
+        assert!((g.lptpt - p.pull).abs() < 1e-12, "{g:?}");
+    }
+
+    // Each measurement moved alone shows in its own term only, as its own LPTPT difference: the
+    // faces 4 mm shallower in `trench` (down), a heavier stance foot in `load`, half a foot
+    // fewer in `overlap`, a weaker Fd in `mobilised` (and its Fd column), a swing drag in
+    // `swing`, a tether not balanced in `momentum`; LPTPT's pull and the four differences add up
+    // to what the loaded stance feet carried. Catches two terms swapped, a term taken at the
+    // wrong depth or load, the overlap counted at the equal share.
+    #[test]
+    fn each_difference_shows_in_its_own_term() {
+        let n = f64::from(LEGS);
+        let (shallow, g) = moved(|leg, p| DrawbarPoint {
+            stance_face_depth: 0.008,
+            terms: carrying(leg, SHARE, 0.008),
+            ..p
+        });
+        only(g, |g| g.trench, n * (force(SHARE, 0.008) - force(SHARE, 0.012)));
+        assert!(g.trench < 0.0, "{g:?}");
+        let (heavy, g) = moved(|leg, p| DrawbarPoint {
+            stance_load: 0.8,
+            terms: carrying(leg, 0.8, 0.012),
+            ..p
+        });
+        only(g, |g| g.load, n * (force(0.8, 0.012) - force(SHARE, 0.012)));
+        let (fewer, g) = moved(|_, p| DrawbarPoint {
+            stance_feet: 4.5,
+            ..p
+        });
+        only(g, |g| g.overlap, -0.5 * force(SHARE, 0.012));
+        let (weak, g) = moved(|_, p| DrawbarPoint {
+            terms: Terms {
+                draught_fd: p.terms.draught_fd - 0.1,
+                ..p.terms
+            },
+            ..p
+        });
+        only(g, |g| g.mobilised, -0.1 * n);
+        assert!((g.mobilised_terms.draught_fd + 0.1).abs() < 1e-12, "{g:?}");
+        assert!(
+            (g.mobilised - n * g.mobilised_terms.total()).abs() < 1e-12,
+            "{g:?}"
+        );
+        let (dragged, g) = moved(|_, p| DrawbarPoint {
+            swing_drag: -0.2,
+            ..p
+        });
+        only(g, |g| g.swing, -0.2);
+        let (pulled, g) = moved(|_, p| DrawbarPoint {
+            pull: p.pull + 0.05,
+            ..p
+        });
+        only(g, |g| g.momentum, 0.05);
+        let (leg, _) = leg();
+        for p in [shallow, heavy, fewer, weak, dragged, pulled] {
+            let g = gap(&leg, LEGS, SHARE, &p);
+            let stance = g.lptpt + g.trench + g.load + g.overlap + g.mobilised;
+            assert!((stance - p.stance_feet * p.terms.total()).abs() < 1e-12, "{g:?}");
+        }
+    }
 }

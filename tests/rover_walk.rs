@@ -338,7 +338,8 @@ fn bad_rover_settings_are_clear_errors() {
 // at 0.3 W the feet dig to 30 mm, the body reaches the soil and the rover goes back. LPTPT's
 // gait-summed pull at the forward points is printed (1.6 W), not gated; its gap to the tether,
 // term by term (`drawbar::gap`), closes on every foot once, its first term is LPTPT's own pull,
-// and the footprints lower it (the stance faces shallower than the sinkage). Catches a tether
+// and the footprints lower it (the stance faces in the soil at least 3 mm shallower than their
+// soles sink). Catches a tether
 // pulling the wrong way, doubled or not at all, a soil that gives no shear across travel (the
 // rover ran sideways at up to 6 m/s before the bristle was made two-dimensional), a protocol
 // that does not stop.
@@ -377,12 +378,15 @@ fn the_drawbar_protocol_on_the_soil() {
             (g.lptpt - lptpt.drawbar_pull).abs() < 1e-9 * lptpt.drawbar_pull,
             "{g:?}"
         );
-        let stance = g.lptpt + g.trench + g.load + g.overlap + g.mobilised;
+        let stance = g.lptpt + g.sinkage + g.trench + g.load + g.overlap + g.mobilised;
         assert!(
             (stance + g.unloaded + g.swing - p.soil_thrust).abs() < 1e-9 * w,
             "{g:?} {p:?}"
         );
-        assert!(p.stance_face_depth < p.sinkage && g.trench < 0.0, "{g:?} {p:?}");
+        assert!(g.slope == 0.0 && (g.momentum - (p.pull - p.soil_thrust)).abs() < 1e-12 * w);
+        // The faces in the soil stand at least 3 mm shallower than their soles sink.
+        let in_soil = p.stance_face_depth / p.face_in_soil;
+        assert!(in_soil < p.stance_sinkage - 3e-3 && g.trench < 0.0, "{g:?} {p:?}");
         let at_rake = drawbar::lptpt(&model, record, p.slip, p.sinkage, p.stance_rake);
         eprintln!(
             "  stance rake {:.1} deg: LPTPT there {:?}",

@@ -62,8 +62,8 @@ pub(super) fn dbp_csv(
          sim_ho_n,sim_fd_n,sim_fa_n,sim_ff_n,sim_sole_tilt_n,lptpt_dp_n,lptpt_ho_n,lptpt_fd_n,lptpt_fa_n,lptpt_ff_n,\
          stance_rake_rad,lptpt_rake_dp_n,lptpt_rake_ho_n,lptpt_rake_fd_n,lptpt_rake_fa_n,lptpt_rake_ff_n,\
          testbed_slip,testbed_sinkage_m,testbed_ho_n,testbed_fd_n,testbed_fa_n,testbed_ff_n,testbed_leg_force_n,testbed_legs,testbed_dp_n,\
-         stance_feet,stance_load_n,stance_face_depth_m,gap_lptpt_n,gap_trench_n,gap_load_n,gap_overlap_n,gap_mobilised_n,\
-         gap_unloaded_n,gap_swing_n,gap_momentum_n\n",
+         stance_feet,planned_feet,stance_load_n,stance_sinkage_m,stance_face_depth_m,face_in_soil,gap_lptpt_n,gap_sinkage_n,\
+         gap_trench_n,gap_load_n,gap_overlap_n,gap_mobilised_n,gap_unloaded_n,gap_swing_n,gap_slope_n,gap_momentum_n\n",
     );
     let cells = |l: Option<&drawbar::Lptpt>| {
         l.map_or(",,,,".into(), |v| {
@@ -86,19 +86,11 @@ pub(super) fn dbp_csv(
             let parts = format!("{ho},{fd},{fa},{ff}");
             format!("{},{},{parts},{},{n},{dp}", k.slip, k.sinkage_m, k.force_n)
         });
-        let gap = gaps.and_then(|g| g.get(k)).map_or(",,,,,,,".into(), |g| {
-            format!(
-                "{},{},{},{},{},{},{},{}",
-                g.lptpt, g.trench, g.load, g.overlap, g.mobilised, g.unloaded, g.swing, g.momentum
-            )
-        });
+        let gap = gap_cells(p, gaps.and_then(|g| g.get(k)));
         let l = format!(
-            "{},{rake},{},{rig},{},{},{},{gap}",
+            "{},{rake},{},{rig},{gap}",
             cells(l.as_ref()),
-            cells(r.as_ref().ok().and_then(Option::as_ref)),
-            p.stance_feet,
-            p.stance_load,
-            p.stance_face_depth
+            cells(r.as_ref().ok().and_then(Option::as_ref))
         );
         let _ = writeln!(
             s,
@@ -124,6 +116,38 @@ pub(super) fn dbp_csv(
         );
     }
     s
+}
+
+/// The CSV's stance and gap cells of `p` (the gap's empty where there is none).
+fn gap_cells(p: &DrawbarPoint, gap: Option<&drawbar::Gap>) -> String {
+    let stance = [
+        p.stance_feet,
+        p.planned_feet,
+        p.stance_load,
+        p.stance_sinkage,
+        p.stance_face_depth,
+        p.face_in_soil,
+    ];
+    let gap = gap.map_or(",,,,,,,,,".into(), |g| {
+        gap_terms(g).map(|v| v.to_string()).join(",")
+    });
+    format!("{},{gap}", stance.map(|v| v.to_string()).join(","))
+}
+
+/// The gap's terms in the order of its table and CSV.
+fn gap_terms(g: &drawbar::Gap) -> [f64; 10] {
+    [
+        g.lptpt,
+        g.sinkage,
+        g.trench,
+        g.load,
+        g.overlap,
+        g.mobilised,
+        g.unloaded,
+        g.swing,
+        g.slope,
+        g.momentum,
+    ]
 }
 
 /// LPTPT at the rake a stance foot pushed with, or why the model refuses it.
@@ -281,75 +305,87 @@ mod tests {
 }
 
 /// LPTPT's gait-summed pull to the tether's, term by term ([`drawbar::gap`]), at each point,
-/// with `plan` legs in stance by the gait; nothing on the rigid floor (`gaps` `None`).
+/// with `plan` legs in stance by LPTPT's gait; nothing on the rigid floor (`gaps` `None`).
 pub(super) fn gap_table(points: &[DrawbarPoint], gaps: Option<&[drawbar::Gap]>, plan: u32) -> String {
     let Some(gaps) = gaps else {
         return String::new();
     };
     let mut s = String::from(
-        "\nLPTPT's pull to the tether's, term by term [N] (LPTPT at the vehicle's stepping angle and the rover's slip; \
-         trench: the stance faces at their depth below the deformed surface ahead, not the sinkage; load: a stance foot's \
-         measured load, not the equal share; overlap: the loaded stance feet measured, not the plan's; mobilised: what \
-         they carried less LPTPT there (below the traction limit, the reserve the tether did not ask for); unloaded: \
-         stance feet below the load threshold; swing: the swing feet's drag; momentum: the tether less the soil's thrust):\n",
+        "\nLPTPT's pull to the tether's, term by term [N] (LPTPT at the vehicle's stepping angle and the rover's slip, \
+         its face terms evaluated foot-step by foot-step; sinkage: each stance foot's own sinkage, not every loaded foot's \
+         mean; trench: each stance face at its depth below the deformed surface ahead, not its sole's sinkage; load: a \
+         stance foot's measured load, not the equal share; overlap: the loaded stance feet measured, not LPTPT's n; \
+         mobilised: what they carried less LPTPT there; unloaded: stance feet below the load threshold; swing: the swing \
+         feet's drag; slope: the weight along the rails; momentum: the rest, the change of momentum):\n",
     );
-    let heads = [
-        "LPTPT",
-        "trench",
-        "load",
-        "overlap",
-        "mobilised",
-        "unloaded",
-        "swing",
-        "momentum",
-    ];
-    let _ = write!(
+    let _ = writeln!(
         s,
-        "{:>8} {:>8} {:>7} {:>6} {:>4} |",
-        "pull/W", "face mm", "load N", "stance", "plan"
+        "{:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>4} |{}= {:>7}",
+        "pull/W",
+        "sink mm",
+        "face mm",
+        "in soil",
+        "load N",
+        "stance",
+        "n",
+        [
+            "LPTPT",
+            "sinkage",
+            "trench",
+            "load",
+            "overlap",
+            "mobilised",
+            "unloaded",
+            "swing",
+            "slope",
+            "momentum"
+        ]
+        .map(|h| format!("{h:>9} "))
+        .concat(),
+        "tether"
     );
-    for h in heads {
-        let _ = write!(s, " {h:>9}");
-    }
-    let _ = writeln!(s, " = {:>8}", "tether");
     for (p, g) in points.iter().zip(gaps) {
-        let _ = write!(
+        let terms = gap_terms(g);
+        let flag = if p.body_contact_steps > 0 || p.speed < 0.0 {
+            "  not a measurement: the rover went back or its body met the soil"
+        } else {
+            ""
+        };
+        let _ = writeln!(
             s,
-            "{:>8.3} {:>8.2} {:>7.3} {:>6.2} {plan:>4} |",
+            "{:>7.3} {:>7.2} {:>7.2} {:>6.2} {:>6.3} {:>6.2} {plan:>4} |{}= {:>7.3}{flag}",
             p.fraction,
+            p.stance_sinkage * 1e3,
             p.stance_face_depth * 1e3,
+            p.face_in_soil,
             p.stance_load,
-            p.stance_feet
+            p.stance_feet,
+            terms.map(|t| format!("{t:>9.3} ")).concat(),
+            p.pull
         );
-        let terms = [
-            g.lptpt,
-            g.trench,
-            g.load,
-            g.overlap,
-            g.mobilised,
-            g.unloaded,
-            g.swing,
-            g.momentum,
-        ];
-        for t in terms {
-            let _ = write!(s, " {t:>9.3}");
-        }
-        let _ = writeln!(s, " = {:>8.3}", p.pull);
     }
+    s + &mobilised_table(points, gaps)
+}
+
+/// `mobilised` per loaded stance foot, by LPTPT's terms.
+fn mobilised_table(points: &[DrawbarPoint], gaps: &[drawbar::Gap]) -> String {
+    let mut s = String::new();
     let _ = writeln!(
         s,
-        "\nmobilised, per loaded stance foot, by LPTPT's terms [N] (simulated less LPTPT at the foot's load and face depth):"
+        "\nmobilised, per loaded stance foot, by LPTPT's terms [N] (simulated less LPTPT at the foot's load and face depth; \
+         Ho's part is a model gap at every level, Fd's and Ff's hold the reserve the tether did not ask for below the \
+         traction limit; Fa is minus LPTPT's, the simulated shank meeting no soil):"
     );
     let _ = writeln!(
         s,
-        "{:>8} | {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
+        "{:>7} | {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
         "pull/W", "Ho", "Fd", "Fa", "Ff", "tilt", "sum"
     );
     for (p, g) in points.iter().zip(gaps) {
         let m = g.mobilised_terms;
         let _ = writeln!(
             s,
-            "{:>8.3} | {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3}",
+            "{:>7.3} | {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3}",
             p.fraction,
             m.shear_ho,
             m.draught_fd,

@@ -65,12 +65,24 @@ pub struct DrawbarPoint {
     /// Loaded stance feet (in stance by the plan, carrying more than the load threshold), mean
     /// per step: the feet [`terms`](Self::terms) is the mean of.
     pub stance_feet: f64,
-    /// The normal load on a loaded stance foot, mean over its foot-steps [N].
+    /// Feet in stance by the plan, mean per step (the gait's duty in feet, loaded or not).
+    pub planned_feet: f64,
+    /// The normal load on a loaded stance foot, mean over its foot-steps [N]: the soil's whole
+    /// vertical force on the foot (sole, face and damper), what the leg carries (LPTPT's W).
     pub stance_load: f64,
+    /// A loaded stance foot's sinkage below the undisturbed surface, mean over its foot-steps
+    /// [m] (`sinkage` is over every loaded foot, swing feet dragging included).
+    pub stance_sinkage: f64,
     /// The depth of a loaded stance foot's face below the deformed surface ahead of it, mean
-    /// over its foot-steps (0 where the face is out of the soil) [m]: where LPTPT's face would
-    /// stand in the footprints and trenches the rover walked on.
+    /// over its foot-steps (0 where the face is out of the soil) [m].
     pub stance_face_depth: f64,
+    /// The share of the loaded stance foot-steps whose face is in the soil.
+    pub face_in_soil: f64,
+    /// LPTPT's Fd, Fa and Ff (in [`Terms`]; Ho and tilt 0) of a loaded stance foot at its own
+    /// sinkage, and at its own face depth, each evaluated foot-step by foot-step and averaged
+    /// (no Jensen gap: Fd and Ff grow as z²); `None` on the rigid floor or where LPTPT refuses
+    /// the vehicle's stepping angle.
+    pub lptpt_faces: Option<(Terms, Terms)>,
     /// The soil's mean thrust along X on the feet in stance by the plan but not loaded
     /// (touching down, lifting off) [N]: with the loaded stance feet's and the swing feet's it
     /// makes `soil_thrust`.
@@ -224,12 +236,14 @@ fn measure_level(
     observe: &mut Observer<'_>,
 ) -> anyhow::Result<DrawbarPoint> {
     let threshold = run.load_threshold();
+    let leg = lptpt_leg(run.model());
     let (p0, t0) = (run.body_pose().0, run.time);
     let mut sums = Sums::default();
     while run.time < t0 + duration - 0.5 * run.model().config().dt {
         advance(run, observe)?;
-        sums.add(run, threshold);
+        sums.add(run, threshold, leg.as_ref());
     }
+    let per_stance = 1.0 / sums.stance.max(1) as f64;
     let n = sums.steps.max(1) as f64;
     let (p1, elapsed) = (run.body_pose().0, run.time - t0);
     let speed = (p1.x - p0.x) / elapsed;
@@ -251,8 +265,17 @@ fn measure_level(
             f64::NAN
         },
         stance_feet: sums.stance as f64 / n,
-        stance_load: sums.load / sums.stance.max(1) as f64,
-        stance_face_depth: sums.face_depth / sums.stance.max(1) as f64,
+        planned_feet: sums.planned as f64 / n,
+        stance_load: sums.load * per_stance,
+        stance_sinkage: sums.stance_sinkage * per_stance,
+        stance_face_depth: sums.face_depth * per_stance,
+        face_in_soil: sums.raked as f64 * per_stance,
+        lptpt_faces: leg.map(|_| {
+            (
+                sums.at_sinkage.scaled(per_stance),
+                sums.at_face.scaled(per_stance),
+            )
+        }),
         unloaded_stance_thrust: sums.unloaded / n,
     })
 }
@@ -277,11 +300,58 @@ struct Sums {
     face_depth: f64,
     /// Σ of the thrust on planned-stance feet below the load threshold.
     unloaded: f64,
+    /// Feet in stance by the plan, summed over the steps.
+    planned: u64,
+    /// Σ of the sinkage, and of LPTPT's face terms at the sinkage and at the face depth, over
+    /// the loaded stance foot-steps.
+    stance_sinkage: f64,
+    at_sinkage: Terms,
+    at_face: Terms,
+}
+
+/// LPTPT's leg for the run's soil, at the vehicle's stepping angle (the contact model's, the
+/// URDF's foot); `None` on the rigid floor or where LPTPT refuses the angle.
+fn lptpt_leg(model: &RoverModel) -> Option<LegModel> {
+    let c = model.config();
+    let Floor::Soil(contact) = &c.floor else {
+        return None;
+    };
+    LegModel::new(
+        &contact.soil,
+        &contact.leg,
+        c.gravity,
+        contact.stepping_angle,
+        &contact.options,
+    )
+    .ok()
+}
+
+/// LPTPT's Fd, Fa, Ff at sinkage `z` [m], as [`Terms`].
+fn face_terms(leg: &LegModel, z: f64) -> Terms {
+    let f = leg.sinkage_forces(z.max(0.0), 0.0);
+    Terms {
+        shear_ho: 0.0,
+        draught_fd: f.draught_fd,
+        active_fa: f.active_fa,
+        friction_ff: f.friction_ff,
+        sole_tilt: 0.0,
+    }
+}
+
+impl Terms {
+    fn add(&mut self, o: Terms) {
+        self.shear_ho += o.shear_ho;
+        self.draught_fd += o.draught_fd;
+        self.active_fa += o.active_fa;
+        self.friction_ff += o.friction_ff;
+        self.sole_tilt += o.sole_tilt;
+    }
 }
 
 impl Sums {
-    fn add(&mut self, run: &RoverRun, threshold: f64) {
+    fn add(&mut self, run: &RoverRun, threshold: f64, leg: Option<&LegModel>) {
         self.steps += 1;
+        self.planned += run.feet.iter().filter(|f| f.planned_stance).count() as u64;
         let feet: Vec<_> = run.feet.iter().filter(|f| f.loaded(threshold)).collect();
         self.loaded += feet.len() as f64;
         self.sinkage += feet.iter().map(|f| f.sinkage).sum::<f64>() / feet.len().max(1) as f64;
@@ -304,6 +374,11 @@ impl Sums {
             self.stance += 1;
             self.load += f.force.z;
             self.face_depth += c.face_depth;
+            self.stance_sinkage += f.sinkage;
+            if let Some(leg) = leg {
+                self.at_sinkage.add(face_terms(leg, f.sinkage));
+                self.at_face.add(face_terms(leg, c.face_depth));
+            }
             if c.face_depth > 0.0 {
                 self.rake += c.rake;
                 self.raked += 1;
@@ -355,92 +430,96 @@ pub fn lptpt(
 }
 
 /// LPTPT's gait-summed pull taken apart, term by term, into the pull the tether measured [N]
-/// (each term a difference of LPTPT evaluations, or a measured force): `lptpt` + `trench` +
-/// `load` + `overlap` + `mobilised` is what the loaded stance feet carried; with `unloaded`
-/// and `swing` it is the soil's thrust on every foot, and with `momentum` the tether's pull.
+/// (each term a difference of LPTPT evaluations, or a measured force): `lptpt` + `sinkage` +
+/// `trench` + `load` + `overlap` + `mobilised` is what the loaded stance feet carried; with
+/// `unloaded` and `swing` it is the soil's thrust on every foot; with `slope` and `momentum`
+/// the tether's pull. The order of the terms sets how a cross effect is shared (the overlap
+/// is counted at the measured load and face depth, the load at the plan's legs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gap {
-    /// LPTPT's drawbar pull: the plan's n legs in stance × one leg's force at the equal share
-    /// m g cos θ / n and the loaded feet's mean sinkage below the undisturbed surface.
+    /// LPTPT's drawbar pull: the gait's n legs in stance (LPTPT's) × one leg's force at the
+    /// equal share m g cos θ / n and the loaded feet's mean sinkage.
     pub lptpt: f64,
-    /// Footprints and trenches: the stance faces at their measured depth below the deformed
-    /// surface ahead of them instead of the sinkage (n × ΔF).
+    /// The stance feet's own sinkage: LPTPT's face terms at each loaded stance foot's sinkage,
+    /// foot-step by foot-step, in place of the one mean sinkage of every loaded foot (the
+    /// swing feet dragging excluded, and Fd's and Ff's growth as z² kept).
+    pub sinkage: f64,
+    /// Footprints and trenches: LPTPT's face terms at each stance face's depth below the
+    /// deformed surface ahead of it (0 out of the soil) in place of its sole's sinkage below the
+    /// undisturbed surface.
     pub trench: f64,
-    /// Load transfer: a loaded stance foot's measured mean load instead of the equal share
-    /// (the swing feet's share, the body's pitch).
+    /// Load transfer: LPTPT's Ho at a loaded stance foot's measured mean load instead of the
+    /// equal share (Ho is linear in the load: the mean is exact).
     pub load: f64,
-    /// Stance overlap: the loaded stance feet measured per step instead of the plan's n.
+    /// Stance overlap: the loaded stance feet measured per step instead of LPTPT's n (the
+    /// plan's duty and the feet below the load threshold).
     pub overlap: f64,
     /// Mobilisation: what the loaded stance feet carried along X, measured, less LPTPT's force
-    /// at their load, face depth and the rover's slip. Below the traction limit it holds the
-    /// reserve the tether did not ask for, so only at the last level is it a model gap.
+    /// at their load, face depths and the rover's slip. Ho's part is a model gap at every level
+    /// (LPTPT's Ho is at the measured slip); Fd's and Ff's are capacities, mobilised only as
+    /// far as the tether and the swing feet ask, so below the traction limit they hold a reserve.
     pub mobilised: f64,
     /// `mobilised` per loaded stance foot by LPTPT's terms: the simulated Ho, Fd, Fa, Ff less
-    /// LPTPT's at that foot's load and face depth, and the sole's tilt (no LPTPT term).
+    /// LPTPT's there, and the sole's tilt (no LPTPT term). The simulated shank meets no soil
+    /// (its Fa is 0), so the Fa part is minus LPTPT's Fa, a term not modelled, not mobilised.
     pub mobilised_terms: Terms,
     /// The thrust on the feet in stance by the plan but below the load threshold, measured.
     pub unloaded: f64,
     /// The swing feet's drag along X, measured (negative: it holds the rover back).
     pub swing: f64,
-    /// The tether's pull less the soil's mean thrust on every foot: the rover's change of
-    /// momentum over the window (over whole cycles at a steady speed, near 0).
+    /// The weight's component along the rails, −m g sin θ (0 on a level bin).
+    pub slope: f64,
+    /// The tether's pull less the soil's thrust and the weight along the rails: minus the
+    /// rover's change of momentum over the window per unit time (near 0 at a steady speed).
     pub momentum: f64,
 }
 
-/// The gap of `point`, at its own slip, for the leg `leg` (at the vehicle's stepping angle), the
-/// plan's `legs` legs in stance each at the equal share `share` [N].
-pub fn gap(leg: &LegModel, legs: u32, share: f64, point: &DrawbarPoint) -> Gap {
-    let slip = point.slip.clamp(0.0, 1.0);
+/// The gap of `point`, at its own slip (clamped to [0, 1]), for the leg `leg` (at the vehicle's
+/// stepping angle), LPTPT's `legs` legs in stance each at the equal share `share` [N], the
+/// weight along the rails `slope` [N]; `None` without the point's LPTPT face terms.
+pub fn gap(leg: &LegModel, legs: u32, share: f64, slope: f64, point: &DrawbarPoint) -> Option<Gap> {
+    let (at_sinkage, at_face) = point.lptpt_faces?;
+    let fraction = leg.shear_fraction(point.slip.clamp(0.0, 1.0));
+    let ho = |load: f64| leg.thrust_at_fraction(load, fraction);
     let n = f64::from(legs);
-    let forces = |load: f64, depth: f64| leg.forces(load, slip, depth.max(0.0), 0.0);
-    let paper = forces(share, point.sinkage).total();
-    let at_face = forces(share, point.stance_face_depth).total();
-    let there = forces(point.stance_load, point.stance_face_depth);
-    let loaded = there.total();
-    let t = point.terms;
-    let lptpt = n * paper;
-    let trench = n * (at_face - paper);
-    let load = n * (loaded - at_face);
-    let overlap = (point.stance_feet - n) * loaded;
-    let mobilised = point.stance_feet * (point.terms.total() - loaded);
-    Gap {
-        lptpt,
-        trench,
-        load,
-        overlap,
-        mobilised,
+    let paper = ho(share) + face_terms(leg, point.sinkage).total();
+    let own = ho(share) + at_sinkage.total();
+    let face = ho(share) + at_face.total();
+    let loaded = ho(point.stance_load) + at_face.total();
+    let (m, t) = (point.stance_feet, point.terms);
+    Some(Gap {
+        lptpt: n * paper,
+        sinkage: n * (own - paper),
+        trench: n * (face - own),
+        load: n * (loaded - face),
+        overlap: (m - n) * loaded,
+        mobilised: m * (t.total() - loaded),
         mobilised_terms: Terms {
-            shear_ho: t.shear_ho - there.shear_ho,
-            draught_fd: t.draught_fd - there.draught_fd,
-            active_fa: t.active_fa - there.active_fa,
-            friction_ff: t.friction_ff - there.friction_ff,
+            shear_ho: t.shear_ho - ho(point.stance_load),
+            draught_fd: t.draught_fd - at_face.draught_fd,
+            active_fa: t.active_fa - at_face.active_fa,
+            friction_ff: t.friction_ff - at_face.friction_ff,
             sole_tilt: t.sole_tilt,
         },
         unloaded: point.unloaded_stance_thrust,
         swing: point.swing_drag,
-        momentum: point.pull - point.soil_thrust,
-    }
+        slope,
+        momentum: point.pull - point.soil_thrust - slope,
+    })
 }
 
 /// [`gap`] for `record` on the model's soil at each point (the vehicle's stepping angle, the
-/// model's gait); `None` on the rigid floor.
+/// model's gait); `None` on the rigid floor or where LPTPT refuses the stepping angle.
 pub fn gaps(
     model: &RoverModel,
     record: &VehicleRecord,
     points: &[DrawbarPoint],
 ) -> anyhow::Result<Option<Vec<Gap>>> {
     let c = model.config();
-    let Floor::Soil(contact) = &c.floor else {
+    let Some(leg) = lptpt_leg(model) else {
         return Ok(None);
     };
     let v = &record.vehicle;
-    let leg = LegModel::new(
-        &contact.soil,
-        &v.leg,
-        c.gravity,
-        v.stepping_angle,
-        &contact.options,
-    )?;
     let cond = Conditions {
         gravity: c.gravity,
         gait: c.gait.model_gait(),
@@ -450,13 +529,16 @@ pub fn gaps(
         slope: c.tilt.abs(),
         surcharge: 0.0,
     };
+    let Floor::Soil(contact) = &c.floor else {
+        return Ok(None);
+    };
     let p = terramech::predict(v, &contact.soil, &cond, &contact.options)?;
-    Ok(Some(
-        points
-            .iter()
-            .map(|pt| gap(&leg, p.legs_in_stance, p.leg_load, pt))
-            .collect(),
-    ))
+    // (0 − …: a level bin's is +0, not −0.)
+    let slope = 0.0 - model.mass * c.gravity * c.tilt.sin();
+    let gaps = points
+        .iter()
+        .map(|pt| gap(&leg, p.legs_in_stance, p.leg_load, slope, pt));
+    Ok(gaps.collect())
 }
 
 #[cfg(test)]
@@ -465,65 +547,20 @@ mod tests {
     use testbed_model::data::{SoilDb, VehicleDb};
     use testbed_model::terramech::ModelOptions;
 
-    fn leg() -> (LegModel, testbed_model::terramech::Vehicle) {
-        let v = VehicleDb::builtin().get("safer-1").unwrap().vehicle.clone();
-        let soil = SoilDb::builtin().get("viking-vl1").unwrap().soil.clone();
-        let leg = LegModel::new(&soil, &v.leg, 3.71, v.stepping_angle, &ModelOptions::default()).unwrap();
-        (leg, v)
-    }
-
-    /// A point whose every measurement is LPTPT's own: the faces at the sinkage, the equal
-    /// share, the plan's legs in stance, each carrying LPTPT's force, no swing drag, the tether
-    /// balanced.
-    fn lptpts_own(leg: &LegModel, legs: u32, share: f64) -> DrawbarPoint {
-        let (slip, sinkage) = (0.4, 0.012);
-        let f = leg.forces(share, slip, sinkage, 0.0);
-        let n = f64::from(legs);
-        DrawbarPoint {
-            pull: n * f.total(),
-            fraction: 0.0,
-            speed: 0.01,
-            slip,
-            sinkage,
-            loaded_feet: n,
-            soil_thrust: n * f.total(),
-            swing_drag: 0.0,
-            sideways_speed: 0.0,
-            body_contact_steps: 0,
-            terms: Terms {
-                shear_ho: f.shear_ho,
-                draught_fd: f.draught_fd,
-                active_fa: f.active_fa,
-                friction_ff: f.friction_ff,
-                sole_tilt: 0.0,
-            },
-            stance_rake: std::f64::consts::FRAC_PI_2,
-            stance_feet: n,
-            stance_load: share,
-            stance_face_depth: sinkage,
-            unloaded_stance_thrust: 0.0,
-        }
-    }
-
     const LEGS: u32 = 5;
     const SHARE: f64 = 0.63;
+    const SLIP: f64 = 0.4;
+    const SINKAGE: f64 = 0.012;
 
-    /// The point moved from LPTPT's own by `edit`, and its gap.
-    fn moved(edit: impl Fn(&LegModel, DrawbarPoint) -> DrawbarPoint) -> (DrawbarPoint, Gap) {
-        let (leg, _) = leg();
-        let p = edit(&leg, lptpts_own(&leg, LEGS, SHARE));
-        let g = gap(&leg, LEGS, SHARE, &p);
-        (p, g)
-    }
-
-    /// LPTPT's total leg force at the fixture's slip [N].
-    fn force(load: f64, depth: f64) -> f64 {
-        leg().0.forces(load, 0.4, depth, 0.0).total()
+    fn leg() -> LegModel {
+        let v = VehicleDb::builtin().get("safer-1").unwrap().vehicle.clone();
+        let soil = SoilDb::builtin().get("viking-vl1").unwrap().soil.clone();
+        LegModel::new(&soil, &v.leg, 3.71, v.stepping_angle, &ModelOptions::default()).unwrap()
     }
 
     /// Each foot carrying LPTPT's force at its own load and face depth.
     fn carrying(leg: &LegModel, load: f64, depth: f64) -> Terms {
-        let c = leg.forces(load, 0.4, depth, 0.0);
+        let c = leg.forces(load, SLIP, depth, 0.0);
         Terms {
             shear_ho: c.shear_ho,
             draught_fd: c.draught_fd,
@@ -533,64 +570,133 @@ mod tests {
         }
     }
 
-    /// The named term is `want`, and every other term between LPTPT and the tether is 0.
-    fn only(g: Gap, field: fn(&Gap) -> f64, want: f64) {
-        let all = [
+    /// LPTPT's total leg force at the fixture's slip [N].
+    fn force(load: f64, depth: f64) -> f64 {
+        leg().forces(load, SLIP, depth, 0.0).total()
+    }
+
+    /// A point whose every measurement is LPTPT's own: every stance foot and face at the
+    /// sinkage, the equal share, LPTPT's legs in stance, each carrying LPTPT's force, no swing
+    /// drag, a level bin, the tether balanced.
+    fn lptpts_own(leg: &LegModel) -> DrawbarPoint {
+        let n = f64::from(LEGS);
+        let total = n * force(SHARE, SINKAGE);
+        let faces = face_terms(leg, SINKAGE);
+        DrawbarPoint {
+            pull: total,
+            fraction: 0.0,
+            speed: 0.01,
+            slip: SLIP,
+            sinkage: SINKAGE,
+            loaded_feet: n,
+            soil_thrust: total,
+            swing_drag: 0.0,
+            sideways_speed: 0.0,
+            body_contact_steps: 0,
+            terms: carrying(leg, SHARE, SINKAGE),
+            stance_rake: std::f64::consts::FRAC_PI_2,
+            stance_feet: n,
+            planned_feet: n,
+            stance_load: SHARE,
+            stance_sinkage: SINKAGE,
+            stance_face_depth: SINKAGE,
+            face_in_soil: 1.0,
+            lptpt_faces: Some((faces, faces)),
+            unloaded_stance_thrust: 0.0,
+        }
+    }
+
+    /// The point moved from LPTPT's own by `edit`, and its gap on a bin whose weight along the
+    /// rails is `slope` [N].
+    fn moved(slope: f64, edit: impl Fn(&LegModel, DrawbarPoint) -> DrawbarPoint) -> (DrawbarPoint, Gap) {
+        let leg = leg();
+        let p = edit(&leg, lptpts_own(&leg));
+        let g = gap(&leg, LEGS, SHARE, slope, &p).unwrap();
+        (p, g)
+    }
+
+    fn terms_between(g: &Gap) -> [f64; 9] {
+        [
+            g.sinkage,
             g.trench,
             g.load,
             g.overlap,
             g.mobilised,
             g.unloaded,
             g.swing,
+            g.slope,
             g.momentum,
-        ];
+        ]
+    }
+
+    /// The named term is `want`, and every other term between LPTPT and the tether is 0.
+    fn only(g: Gap, field: fn(&Gap) -> f64, want: f64) {
         let named = field(&g);
         assert!(
             (named - want).abs() < 1e-12 * want.abs().max(1.0),
             "{named} against {want}: {g:?}"
         );
-        let others: f64 = all.iter().map(|t| t.abs()).sum::<f64>() - named.abs();
+        let others: f64 = terms_between(&g).iter().map(|t| t.abs()).sum::<f64>() - named.abs();
         assert!(others < 1e-12, "{g:?}");
     }
 
-    // Measured as LPTPT assumes (the faces at the sinkage, the equal share, the plan's legs,
-    // each carrying LPTPT's force, the tether balanced), LPTPT's pull is the tether's and every
-    // term between is 0.
+    // Measured as LPTPT assumes, LPTPT's pull is the tether's and every term between is 0; a
+    // point without LPTPT's face terms (the rigid floor) has no gap.
     #[test]
     fn measured_as_lptpt_assumes_every_term_between_is_zero() {
-        let (p, g) = moved(|_, p| p);
+        let (p, g) = moved(0.0, |_, p| p);
         only(g, |g| g.trench, 0.0);
         assert!((g.lptpt - p.pull).abs() < 1e-12, "{g:?}");
+        let bare = DrawbarPoint {
+            lptpt_faces: None,
+            ..p
+        };
+        assert!(gap(&leg(), LEGS, SHARE, 0.0, &bare).is_none());
     }
 
     // Each measurement moved alone shows in its own term only, as its own LPTPT difference: the
-    // faces 4 mm shallower in `trench` (down), a heavier stance foot in `load`, half a foot
-    // fewer in `overlap`, a weaker Fd in `mobilised` (and its Fd column), a swing drag in
-    // `swing`, a tether not balanced in `momentum`; LPTPT's pull and the four differences add up
-    // to what the loaded stance feet carried. Catches two terms swapped, a term taken at the
-    // wrong depth or load, the overlap counted at the equal share.
+    // stance feet sunk 2 mm deeper than every loaded foot's mean in `sinkage`, the faces 4 mm
+    // above their soles in `trench` (down), a heavier stance foot in `load`, half a foot fewer
+    // in `overlap`, a weaker Fd in `mobilised` (and its Fd column), a swing drag in `swing`, a
+    // tilted bin in `slope`, a tether not balanced in `momentum`.
     #[test]
     fn each_difference_shows_in_its_own_term() {
         let n = f64::from(LEGS);
-        let (shallow, g) = moved(|leg, p| DrawbarPoint {
+        let (_, g) = moved(0.0, |leg, p| {
+            let own = face_terms(leg, 0.014);
+            DrawbarPoint {
+                stance_sinkage: 0.014,
+                stance_face_depth: 0.014,
+                lptpt_faces: Some((own, own)),
+                terms: carrying(leg, SHARE, 0.014),
+                ..p
+            }
+        });
+        only(
+            g,
+            |g| g.sinkage,
+            n * (force(SHARE, 0.014) - force(SHARE, SINKAGE)),
+        );
+        let (_, g) = moved(0.0, |leg, p| DrawbarPoint {
             stance_face_depth: 0.008,
+            lptpt_faces: Some((face_terms(leg, SINKAGE), face_terms(leg, 0.008))),
             terms: carrying(leg, SHARE, 0.008),
             ..p
         });
-        only(g, |g| g.trench, n * (force(SHARE, 0.008) - force(SHARE, 0.012)));
+        only(g, |g| g.trench, n * (force(SHARE, 0.008) - force(SHARE, SINKAGE)));
         assert!(g.trench < 0.0, "{g:?}");
-        let (heavy, g) = moved(|leg, p| DrawbarPoint {
+        let (_, g) = moved(0.0, |leg, p| DrawbarPoint {
             stance_load: 0.8,
-            terms: carrying(leg, 0.8, 0.012),
+            terms: carrying(leg, 0.8, SINKAGE),
             ..p
         });
-        only(g, |g| g.load, n * (force(0.8, 0.012) - force(SHARE, 0.012)));
-        let (fewer, g) = moved(|_, p| DrawbarPoint {
+        only(g, |g| g.load, n * (force(0.8, SINKAGE) - force(SHARE, SINKAGE)));
+        let (_, g) = moved(0.0, |_, p| DrawbarPoint {
             stance_feet: 4.5,
             ..p
         });
-        only(g, |g| g.overlap, -0.5 * force(SHARE, 0.012));
-        let (weak, g) = moved(|_, p| DrawbarPoint {
+        only(g, |g| g.overlap, -0.5 * force(SHARE, SINKAGE));
+        let (_, g) = moved(0.0, |_, p| DrawbarPoint {
             terms: Terms {
                 draught_fd: p.terms.draught_fd - 0.1,
                 ..p.terms
@@ -599,25 +705,71 @@ mod tests {
         });
         only(g, |g| g.mobilised, -0.1 * n);
         assert!((g.mobilised_terms.draught_fd + 0.1).abs() < 1e-12, "{g:?}");
-        assert!(
-            (g.mobilised - n * g.mobilised_terms.total()).abs() < 1e-12,
-            "{g:?}"
-        );
-        let (dragged, g) = moved(|_, p| DrawbarPoint {
+        let (_, g) = moved(0.0, |_, p| DrawbarPoint {
             swing_drag: -0.2,
             ..p
         });
         only(g, |g| g.swing, -0.2);
-        let (pulled, g) = moved(|_, p| DrawbarPoint {
+        // A tether balancing the soil's thrust less the weight down a slope.
+        let (_, g) = moved(-0.3, |_, p| DrawbarPoint {
+            pull: p.pull - 0.3,
+            ..p
+        });
+        only(g, |g| g.slope, -0.3);
+        let (_, g) = moved(0.0, |_, p| DrawbarPoint {
             pull: p.pull + 0.05,
             ..p
         });
         only(g, |g| g.momentum, 0.05);
-        let (leg, _) = leg();
-        for p in [shallow, heavy, fewer, weak, dragged, pulled] {
-            let g = gap(&leg, LEGS, SHARE, &p);
-            let stance = g.lptpt + g.trench + g.load + g.overlap + g.mobilised;
-            assert!((stance - p.stance_feet * p.terms.total()).abs() < 1e-12, "{g:?}");
-        }
+    }
+
+    // Everything moved at once: fewer, heavier stance feet in shallower faces, each carrying
+    // less than LPTPT there. The overlap is counted at the measured load and face depth, the
+    // mobilised at the measured feet (not LPTPT's n), the Ho split at the measured load; the
+    // terms add up to what the loaded stance feet carried, and with the unloaded and swing feet
+    // to the soil's thrust. Catches the overlap taken at the equal share or the sinkage, the
+    // mobilised multiplied by n, two terms swapped.
+    #[test]
+    fn moved_together_each_term_keeps_its_own_difference() {
+        let leg = leg();
+        let (m, load, depth) = (4.5, 0.8, 0.008);
+        let carried = Terms {
+            shear_ho: 0.05,
+            draught_fd: 0.1,
+            active_fa: 0.0,
+            friction_ff: 0.07,
+            sole_tilt: -0.01,
+        };
+        // The soil's thrust is every foot's, the tether 10 mN off it.
+        let thrust = m * carried.total() + 0.03 - 0.2;
+        let (p, g) = moved(0.0, |leg, p| DrawbarPoint {
+            stance_feet: m,
+            stance_load: load,
+            stance_face_depth: depth,
+            lptpt_faces: Some((face_terms(leg, SINKAGE), face_terms(leg, depth))),
+            terms: carried,
+            swing_drag: -0.2,
+            unloaded_stance_thrust: 0.03,
+            soil_thrust: thrust,
+            pull: thrust + 0.01,
+            ..p
+        });
+        let there = force(load, depth);
+        assert!((g.overlap - (m - 5.0) * there).abs() < 1e-12, "{g:?}");
+        assert!(
+            (g.mobilised - m * (p.terms.total() - there)).abs() < 1e-12,
+            "{g:?}"
+        );
+        let ho = leg.forces(load, SLIP, depth, 0.0).shear_ho;
+        assert!((g.mobilised_terms.shear_ho - (0.05 - ho)).abs() < 1e-12, "{g:?}");
+        assert!(
+            (g.mobilised - m * g.mobilised_terms.total()).abs() < 1e-12,
+            "{g:?}"
+        );
+        let stance = g.lptpt + g.sinkage + g.trench + g.load + g.overlap + g.mobilised;
+        assert!((stance - m * p.terms.total()).abs() < 1e-12, "{g:?}");
+        let every_foot = stance + g.unloaded + g.swing;
+        assert!((every_foot - p.soil_thrust).abs() < 1e-12, "{g:?}");
+        assert!((g.momentum - 0.01).abs() < 1e-12, "{g:?}");
     }
 }

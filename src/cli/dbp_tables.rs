@@ -128,26 +128,8 @@ fn gap_cells(p: &DrawbarPoint, gap: Option<&drawbar::Gap>) -> String {
         p.stance_face_depth,
         p.face_in_soil,
     ];
-    let gap = gap.map_or(",,,,,,,,,".into(), |g| {
-        gap_terms(g).map(|v| v.to_string()).join(",")
-    });
+    let gap = gap.map_or(",,,,,,,,,".into(), |g| g.terms().map(|v| v.to_string()).join(","));
     format!("{},{gap}", stance.map(|v| v.to_string()).join(","))
-}
-
-/// The gap's terms in the order of its table and CSV.
-fn gap_terms(g: &drawbar::Gap) -> [f64; 10] {
-    [
-        g.lptpt,
-        g.sinkage,
-        g.trench,
-        g.load,
-        g.overlap,
-        g.mobilised,
-        g.unloaded,
-        g.swing,
-        g.slope,
-        g.momentum,
-    ]
 }
 
 /// LPTPT at the rake a stance foot pushed with, or why the model refuses it.
@@ -345,7 +327,7 @@ pub(super) fn gap_table(points: &[DrawbarPoint], gaps: Option<&[drawbar::Gap]>, 
         "tether"
     );
     for (p, g) in points.iter().zip(gaps) {
-        let terms = gap_terms(g);
+        let terms = g.terms();
         let flag = if p.body_contact_steps > 0 || p.speed < 0.0 {
             "  not a measurement: the rover went back or its body met the soil"
         } else {

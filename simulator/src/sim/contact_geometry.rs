@@ -43,6 +43,27 @@ pub fn read(source: &str, robot: &urdf_rs::Robot, foot: &str, shank: &str) -> an
     Ok(LegGeometry { foot, leg_width })
 }
 
+/// Refuses a soil model built for `model`'s foot and shank where the URDF's collisions give
+/// `urdf` (named `source`), naming both rather than running on the wrong one; `hint`, if not
+/// empty, says how to mend it.
+pub fn require(source: &str, urdf: &LegGeometry, model: &LegGeometry, hint: &str) -> anyhow::Result<()> {
+    if urdf != model {
+        let hint = if hint.is_empty() {
+            String::new()
+        } else {
+            format!("; {hint}")
+        };
+        bail!(
+            "{source}: the soil contact's foot {:?} and shank {} m are not the URDF's <collision> ({:?}, shank {} m){hint}",
+            model.foot,
+            model.leg_width,
+            urdf.foot,
+            urdf.leg_width
+        );
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -340,16 +340,7 @@ fn check_contact_geometry(
     model: &ContactModel,
 ) -> anyhow::Result<()> {
     let urdf = contact_geometry(source, robot, legs)?;
-    if urdf != model.leg {
-        bail!(
-            "{source}: the soil contact's foot {:?} and shank {} m are not the URDF's <collision> ({:?}, shank {} m)",
-            model.leg.foot,
-            model.leg.leg_width,
-            urdf.foot,
-            urdf.leg_width
-        );
-    }
-    Ok(())
+    crate::sim::contact_geometry::require(source, &urdf, &model.leg, "")
 }
 
 /// The soil's laws for every foot and its fresh state, on a soil floor (none on the rigid one),

@@ -7,8 +7,9 @@
 //! slip, with the sinkage the rover's stance feet actually reached: the gait-summed gross
 //! thrust of the paper (legs in stance × one leg's Ho + Fd + Fa + Ff, each signed as the model
 //! signs it: Fa, the active pressure on the shank, is negative), and that pull taken apart
-//! into the tether's, term by term ([`gap`]: footprints, load transfer, stance overlap, what the
-//! stance feet mobilised, the unloaded stance feet, the swing feet's drag, the momentum).
+//! into the tether's, term by term ([`gap`]: the stance feet's own sinkage, footprints, load
+//! transfer, stance overlap, what they mobilised, the unloaded stance feet, the swing feet's
+//! drag, the slope, the momentum).
 
 use std::sync::Arc;
 
@@ -105,6 +106,17 @@ pub struct Terms {
 }
 
 impl Terms {
+    /// LPTPT's leg forces as terms (`sole_tilt` 0: the paper's sole is level).
+    pub fn of_leg(f: terramech::LegForces) -> Terms {
+        Terms {
+            shear_ho: f.shear_ho,
+            draught_fd: f.draught_fd,
+            active_fa: f.active_fa,
+            friction_ff: f.friction_ff,
+            sole_tilt: 0.0,
+        }
+    }
+
     /// Their sum [N].
     pub fn total(&self) -> f64 {
         self.shear_ho + self.draught_fd + self.active_fa + self.friction_ff + self.sole_tilt
@@ -328,14 +340,7 @@ fn lptpt_leg(model: &RoverModel) -> Option<LegModel> {
 
 /// LPTPT's Fd, Fa, Ff at sinkage `z` [m], as [`Terms`].
 fn face_terms(leg: &LegModel, z: f64) -> Terms {
-    let f = leg.sinkage_forces(z.max(0.0), 0.0);
-    Terms {
-        shear_ho: 0.0,
-        draught_fd: f.draught_fd,
-        active_fa: f.active_fa,
-        friction_ff: f.friction_ff,
-        sole_tilt: 0.0,
-    }
+    Terms::of_leg(leg.sinkage_forces(z.max(0.0), 0.0).with_thrust(0.0))
 }
 
 impl Terms {
@@ -366,11 +371,13 @@ impl Sums {
         self.touching += run.body_touches() as u64;
         for f in feet.iter().filter(|f| f.planned_stance) {
             let c = &f.contact;
-            self.terms.shear_ho += c.shear_ho;
-            self.terms.draught_fd += c.draught_fd;
-            self.terms.active_fa += c.active_fa;
-            self.terms.friction_ff += c.friction_ff;
-            self.terms.sole_tilt += c.sole_tilt;
+            self.terms.add(Terms {
+                shear_ho: c.shear_ho,
+                draught_fd: c.draught_fd,
+                active_fa: c.active_fa,
+                friction_ff: c.friction_ff,
+                sole_tilt: c.sole_tilt,
+            });
             self.stance += 1;
             self.load += f.force.z;
             self.face_depth += c.face_depth;
@@ -419,13 +426,7 @@ pub fn lptpt(
         drawbar_pull: p.drawbar_pull,
         legs_in_stance: p.legs_in_stance,
         leg_load: p.leg_load,
-        leg: Terms {
-            shear_ho: f.shear_ho,
-            draught_fd: f.draught_fd,
-            active_fa: f.active_fa,
-            friction_ff: f.friction_ff,
-            sole_tilt: 0.0,
-        },
+        leg: Terms::of_leg(f),
     }))
 }
 
@@ -472,6 +473,24 @@ pub struct Gap {
     /// The tether's pull less the soil's thrust and the weight along the rails: minus the
     /// rover's change of momentum over the window per unit time (near 0 at a steady speed).
     pub momentum: f64,
+}
+
+impl Gap {
+    /// Its terms in order, LPTPT's first and the momentum last (the table's and the CSV's).
+    pub fn terms(&self) -> [f64; 10] {
+        [
+            self.lptpt,
+            self.sinkage,
+            self.trench,
+            self.load,
+            self.overlap,
+            self.mobilised,
+            self.unloaded,
+            self.swing,
+            self.slope,
+            self.momentum,
+        ]
+    }
 }
 
 /// The gap of `point`, at its own slip (clamped to [0, 1]), for the leg `leg` (at the vehicle's
@@ -560,14 +579,7 @@ mod tests {
 
     /// Each foot carrying LPTPT's force at its own load and face depth.
     fn carrying(leg: &LegModel, load: f64, depth: f64) -> Terms {
-        let c = leg.forces(load, SLIP, depth, 0.0);
-        Terms {
-            shear_ho: c.shear_ho,
-            draught_fd: c.draught_fd,
-            active_fa: c.active_fa,
-            friction_ff: c.friction_ff,
-            sole_tilt: 0.0,
-        }
+        Terms::of_leg(leg.forces(load, SLIP, depth, 0.0))
     }
 
     /// LPTPT's total leg force at the fixture's slip [N].
@@ -615,20 +627,6 @@ mod tests {
         (p, g)
     }
 
-    fn terms_between(g: &Gap) -> [f64; 9] {
-        [
-            g.sinkage,
-            g.trench,
-            g.load,
-            g.overlap,
-            g.mobilised,
-            g.unloaded,
-            g.swing,
-            g.slope,
-            g.momentum,
-        ]
-    }
-
     /// The named term is `want`, and every other term between LPTPT and the tether is 0.
     fn only(g: Gap, field: fn(&Gap) -> f64, want: f64) {
         let named = field(&g);
@@ -636,7 +634,7 @@ mod tests {
             (named - want).abs() < 1e-12 * want.abs().max(1.0),
             "{named} against {want}: {g:?}"
         );
-        let others: f64 = terms_between(&g).iter().map(|t| t.abs()).sum::<f64>() - named.abs();
+        let others: f64 = g.terms()[1..].iter().map(|t| t.abs()).sum::<f64>() - named.abs();
         assert!(others < 1e-12, "{g:?}");
     }
 

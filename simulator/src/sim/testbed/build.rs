@@ -554,17 +554,8 @@ fn check_contact_geometry(
     leg: &crate::terramech::LegGeometry,
 ) -> anyhow::Result<()> {
     let urdf = contact_geometry(source, robot)?;
-    if urdf != *leg {
-        bail!(
-            "{source}: the soil contact's foot {:?} and shank {} m are not the URDF's <collision> ({:?}, shank {} m); \
-             write the scenario's foot into the URDF (set_contact_geometry)",
-            leg.foot,
-            leg.leg_width,
-            urdf.foot,
-            urdf.leg_width
-        );
-    }
-    Ok(())
+    let hint = "write the scenario's foot into the URDF (set_contact_geometry)";
+    crate::sim::contact_geometry::require(source, &urdf, leg, hint)
 }
 
 impl TestbedModel {
